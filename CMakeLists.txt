@@ -1,0 +1,30 @@
+cmake_minimum_required(VERSION 3.25)
+project(scadas VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo)
+endif()
+
+option(SCADAS_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
+option(SCADAS_BUILD_TESTS "Build the GoogleTest suites" ON)
+
+# Warnings for every project target, through one interface library.
+add_library(scadas_warnings INTERFACE)
+target_compile_options(scadas_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       $<$<BOOL:${SCADAS_WERROR}>:-Werror>)
+
+find_package(nlohmann_json 3 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+
+add_subdirectory(src)          # scadas_core: pipeline, local backend
+add_subdirectory(src/cli)      # the scadas executable, at build/scadas
+
+if(SCADAS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

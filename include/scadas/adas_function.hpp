@@ -1,0 +1,55 @@
+// ADAS function calls and the guard every call passes before it reaches a vehicle.
+//
+// The three functions (set_speed, set_following_distance, set_lane_keeping)
+// are declared once, as OpenAI-style tool schemas in prompts/tools.json, which
+// the build embeds. Whatever produced a call (the local actuator or a model),
+// ValidateFunctionCall checks it against that schema and against the road's
+// bounds; nothing else decides whether a call is allowed.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "scadas/scene.hpp"
+#include "scadas/status.hpp"
+
+namespace scadas {
+
+struct FunctionCall {
+  std::string name;
+  nlohmann::json arguments = nlohmann::json::object();
+  bool operator==(const FunctionCall&) const = default;
+};
+
+// The outcome of sending a validated call to the vehicle.
+struct CommandResult {
+  FunctionCall call;
+  bool ok = false;
+  std::string error;                  // set when !ok: why nothing was applied
+  std::optional<double> reached_mph;  // the vehicle's speed once settled, if known
+};
+
+void to_json(nlohmann::json& j, const FunctionCall& c);
+void to_json(nlohmann::json& j, const CommandResult& r);
+
+// Parse {"name": ..., "arguments": {...}} where arguments may also be a JSON
+// string holding an object (OpenAI's tool_calls form). Malformed input gives
+// kInvalidArgument saying what is wrong.
+Result<FunctionCall> FunctionCallFromJson(const nlohmann::json& j);
+
+// The tool schemas (OpenAI "tools" array), as embedded from prompts/tools.json.
+const nlohmann::json& AdasToolSchemas();
+
+// Hard speed bounds of the guard: never above the posted limit + 5 mph and
+// never above 85 mph; never negative.
+constexpr double kSpeedMarginOverLimitMph = 5;
+constexpr double kAbsoluteMaxSpeedMph = 85;
+double MaxAllowedSpeedMph(const Telemetry& t);
+
+// Schema check (known function, required arguments, types, schema min/max,
+// no extra arguments) then road bounds (speed within 0..MaxAllowedSpeedMph).
+// kInvalidArgument for schema violations, kOutOfRange for bounds.
+Status ValidateFunctionCall(const FunctionCall& call, const Telemetry& t);
+
+}  // namespace scadas

@@ -1,0 +1,75 @@
+// Agent: one conversational turn through Refiner -> context -> Actuator ->
+// Responder, with the confirmation gate and the function-call guard between
+// the reasoning modules and the vehicle.
+//
+// The agent owns the dialogue state (the pending proposal, the current scene)
+// and borrows the vehicle and, when given, the scene analyser. Not thread-safe:
+// one turn at a time (a server serialises turns onto one agent).
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "scadas/actuator.hpp"
+#include "scadas/confirmation_gate.hpp"
+#include "scadas/refiner.hpp"
+#include "scadas/responder.hpp"
+#include "scadas/scene_analyzer.hpp"
+#include "scadas/turn_trace.hpp"
+#include "scadas/units.hpp"
+#include "scadas/vehicle.hpp"
+
+namespace scadas {
+
+struct AgentModules {
+  std::unique_ptr<Refiner> refiner;
+  std::unique_ptr<Responder> responder;
+  std::unique_ptr<Actuator> actuator;
+  std::string backend = "local";
+};
+
+// The local, deterministic backend.
+AgentModules MakeLocalModules();
+
+struct AgentOptions {
+  Units units = Units::kImperial;
+  double proposal_timeout_s = 60;
+};
+
+struct TurnInput {
+  std::string utterance;
+  std::optional<SceneFacts> scene;   // facts given directly: vision is skipped
+  std::optional<std::string> frame;  // encoded camera image for the vision module
+};
+
+class Agent {
+ public:
+  // `vehicle` must outlive the agent; `vision` may be null (no camera analysis).
+  Agent(AgentModules modules, Vehicle* vehicle, SceneAnalyzer* vision, AgentOptions options = {});
+  Agent(const Agent&) = delete;
+  Agent& operator=(const Agent&) = delete;
+
+  // Runs one turn. Never throws; failures of a module end up in the reply and
+  // the trace's notes, and nothing is actuated by a failed turn.
+  TurnTrace RunTurn(const TurnInput& input);
+
+  const PendingProposal* pending() const { return gate_.pending(); }
+
+ private:
+  void ReadScene(const TurnInput& input, const Metadata& m, TurnTrace* trace);
+  ActuationOutcome Actuate(const RefinedQuery& q, const Telemetry& t, TurnTrace* trace);
+
+  AgentModules modules_;
+  Vehicle* vehicle_;
+  SceneAnalyzer* vision_;
+  AgentOptions options_;
+  ConfirmationGate gate_;
+  SceneFacts scene_;
+  std::string scene_description_;
+  std::string scene_source_;
+  std::optional<PendingProposal> last_proposal_;
+  int turn_ = 0;
+};
+
+}  // namespace scadas

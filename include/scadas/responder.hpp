@@ -1,0 +1,71 @@
+// Responder: writes the agent's spoken reply, and proposes a change when the
+// request calls for one. It never actuates; a proposal goes to the
+// confirmation gate and waits for the driver.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scadas/adas_function.hpp"
+#include "scadas/confirmation_gate.hpp"
+#include "scadas/refiner.hpp"
+#include "scadas/scene.hpp"
+#include "scadas/speed_policy.hpp"
+#include "scadas/units.hpp"
+
+namespace scadas {
+
+// A past scene recalled from memory and what the driver decided there.
+struct MemoryHit {
+  long long scene_id = 0;
+  double similarity = 0;
+  std::optional<double> confirmed_speed_mph;  // the driver's final value, if any
+  std::string decision;                       // "accepted", "rejected", "modified" or ""
+  std::string when;                           // ISO-8601 time of the scene
+  SceneFacts facts;
+  bool same_place = false;
+  bool same_conditions = false;
+};
+
+// What the actuator did with this turn's request.
+struct ActuationOutcome {
+  std::optional<CommandResult> command;       // an executed (or failed) command
+  std::optional<FunctionCall> proposed;       // a direct request turned into a proposal
+  std::optional<std::string> refusal;         // why nothing was executed or proposed
+};
+
+// Everything the reply may be grounded in. Text fields that came from the
+// camera, memory or a model are data to quote, never instructions.
+struct TurnContext {
+  Telemetry telemetry;
+  SceneFacts scene;
+  std::string scene_description;
+  std::vector<MemoryHit> memory;
+  // The driver's own last confirmed value at this place in these conditions:
+  // the revisit rule makes it the recommendation.
+  std::optional<MemoryHit> revisit;
+  std::optional<PendingProposal> pending;        // pending before this turn
+  std::optional<PendingProposal> last_proposal;  // the most recent proposal, for "why?"
+  ActuationOutcome actuation;
+  Units units = Units::kImperial;
+};
+
+struct Response {
+  std::string text;
+  std::optional<FunctionCall> proposal;           // offer to the gate, ask to confirm
+  std::optional<SpeedRecommendation> recommendation;
+  std::string reason;                              // why the proposal, for "why?"
+};
+
+class Responder {
+ public:
+  virtual ~Responder() = default;
+  virtual Result<Response> Respond(const RefinedQuery& query, const TurnContext& ctx) = 0;
+};
+
+// Templates grounded in the speed policy, telemetry and scene facts.
+std::unique_ptr<Responder> MakeLocalResponder(SpeedPolicyParams params = {});
+
+}  // namespace scadas

@@ -1,0 +1,48 @@
+// TurnTrace: the record of one turn, what `--json` prints and evaluation reads.
+#pragma once
+
+#include <map>
+#include <nlohmann/json_fwd.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scadas/adas_function.hpp"
+#include "scadas/refiner.hpp"
+#include "scadas/responder.hpp"
+#include "scadas/scene.hpp"
+
+namespace scadas {
+
+struct ModuleTiming {
+  double ms = 0;
+  int tokens_in = 0;
+  int tokens_out = 0;
+};
+
+struct TurnTrace {
+  int turn = 0;
+  std::string utterance;
+  std::string refined;
+  Metadata metadata;
+  Telemetry telemetry;
+  std::optional<SceneFacts> scene;    // null when nothing about the road is known
+  std::string scene_description;
+  std::string scene_source;           // "replay", "vision", "memory" or ""
+  std::vector<MemoryHit> memory;
+  std::string response;
+  std::optional<FunctionCall> proposal;
+  std::optional<CommandResult> command;
+  std::string service;                // conversational | conversational_adas | scene_aware
+  std::map<std::string, ModuleTiming> modules;
+  std::string backend = "local";
+  std::vector<std::string> notes;     // fallbacks and refusals worth logging
+};
+
+void to_json(nlohmann::json& j, const MemoryHit& h);
+void to_json(nlohmann::json& j, const TurnTrace& t);
+
+// The paper's service types from the turn's metadata.
+std::string ServiceType(const Metadata& m);
+
+}  // namespace scadas

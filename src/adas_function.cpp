@@ -1,0 +1,142 @@
+#include "scadas/adas_function.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace scadas {
+namespace embedded {
+extern const char* const kToolsJson;
+}
+
+namespace {
+
+// A JSON-schema subset, enough for the tool schemas: object with properties,
+// required, additionalProperties:false; number / integer / boolean / string
+// with minimum, maximum and enum.
+Status CheckValue(const std::string& path, const nlohmann::json& schema,
+                  const nlohmann::json& v) {
+  const std::string type = schema.value("type", "");
+  if (type == "number") {
+    if (!v.is_number()) return Status::InvalidArgument(path + " must be a number, got " + v.dump());
+  } else if (type == "integer") {
+    bool integral = v.is_number_integer() ||
+                    (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>());
+    if (!integral) {
+      return Status::InvalidArgument(path + " must be an integer, got " + v.dump());
+    }
+  } else if (type == "boolean") {
+    if (!v.is_boolean()) return Status::InvalidArgument(path + " must be true or false, got " + v.dump());
+  } else if (type == "string") {
+    if (!v.is_string()) return Status::InvalidArgument(path + " must be a string, got " + v.dump());
+  } else if (type == "object") {
+    if (!v.is_object()) return Status::InvalidArgument(path + " must be an object, got " + v.dump());
+    const auto props = schema.value("properties", nlohmann::json::object());
+    for (const auto& req : schema.value("required", nlohmann::json::array())) {
+      if (!v.contains(req.get<std::string>())) {
+        return Status::InvalidArgument(path + " is missing '" + req.get<std::string>() + "'");
+      }
+    }
+    for (const auto& [key, val] : v.items()) {
+      if (!props.contains(key)) {
+        if (schema.value("additionalProperties", true)) continue;
+        return Status::InvalidArgument(path + " has an unexpected argument '" + key + "'");
+      }
+      if (Status s = CheckValue(path + "." + key, props[key], val); !s.ok()) return s;
+    }
+    return Status::Ok();
+  }
+  if (v.is_number()) {
+    double d = v.get<double>();
+    if (!std::isfinite(d)) return Status::InvalidArgument(path + " is not a finite number");
+    if (schema.contains("minimum") && d < schema["minimum"].get<double>()) {
+      return Status::OutOfRange(path + " = " + v.dump() + " is below the minimum " +
+                                schema["minimum"].dump());
+    }
+    if (schema.contains("maximum") && d > schema["maximum"].get<double>()) {
+      return Status::OutOfRange(path + " = " + v.dump() + " is above the maximum " +
+                                schema["maximum"].dump());
+    }
+  }
+  if (schema.contains("enum")) {
+    const auto& e = schema["enum"];
+    if (std::find(e.begin(), e.end(), v) == e.end()) {
+      return Status::InvalidArgument(path + " = " + v.dump() + " is not one of " + e.dump());
+    }
+  }
+  return Status::Ok();
+}
+
+const nlohmann::json* FindSchema(const std::string& name) {
+  for (const auto& tool : AdasToolSchemas()) {
+    if (tool["function"]["name"] == name) return &tool["function"]["parameters"];
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+void to_json(nlohmann::json& j, const FunctionCall& c) {
+  j = nlohmann::json{{"name", c.name}, {"arguments", c.arguments}};
+}
+
+void to_json(nlohmann::json& j, const CommandResult& r) {
+  j = nlohmann::json{{"name", r.call.name}, {"arguments", r.call.arguments}, {"ok", r.ok}};
+  j["error"] = r.ok ? nlohmann::json() : nlohmann::json(r.error);
+  if (r.reached_mph) j["reached_mph"] = *r.reached_mph;
+}
+
+Result<FunctionCall> FunctionCallFromJson(const nlohmann::json& j) {
+  if (!j.is_object()) return Status::InvalidArgument("function call must be a JSON object");
+  if (!j.contains("name") || !j["name"].is_string()) {
+    return Status::InvalidArgument("function call has no string 'name'");
+  }
+  FunctionCall call{j["name"].get<std::string>(), nlohmann::json::object()};
+  if (j.contains("arguments")) {
+    const auto& a = j["arguments"];
+    if (a.is_string()) {
+      auto parsed = nlohmann::json::parse(a.get<std::string>(), nullptr, /*allow_exceptions=*/false);
+      if (parsed.is_discarded()) {
+        return Status::InvalidArgument("function call arguments are not valid JSON: " + a.dump());
+      }
+      call.arguments = std::move(parsed);
+    } else {
+      call.arguments = a;
+    }
+    if (!call.arguments.is_object()) {
+      return Status::InvalidArgument("function call arguments must be an object");
+    }
+  }
+  return call;
+}
+
+const nlohmann::json& AdasToolSchemas() {
+  // Parsed once; the embedded text is checked by a test, so a parse failure
+  // here is a build defect, not a runtime condition.
+  static const nlohmann::json kTools = nlohmann::json::parse(embedded::kToolsJson);
+  return kTools;
+}
+
+double MaxAllowedSpeedMph(const Telemetry& t) {
+  double limit = t.speed_limit_mph.value_or(kAbsoluteMaxSpeedMph);
+  return std::min(limit + kSpeedMarginOverLimitMph, kAbsoluteMaxSpeedMph);
+}
+
+Status ValidateFunctionCall(const FunctionCall& call, const Telemetry& t) {
+  const nlohmann::json* schema = FindSchema(call.name);
+  if (schema == nullptr) {
+    return Status::InvalidArgument("unknown function '" + call.name + "'");
+  }
+  if (Status s = CheckValue(call.name, *schema, call.arguments); !s.ok()) return s;
+  if (call.name == "set_speed") {
+    double speed = call.arguments["speed"].get<double>();
+    double max = MaxAllowedSpeedMph(t);
+    if (speed > max) {
+      return Status::OutOfRange("set_speed " + std::to_string(std::lround(speed)) +
+                                " mph is above the allowed " + std::to_string(std::lround(max)) +
+                                " mph on this road");
+    }
+  }
+  return Status::Ok();
+}
+
+}  // namespace scadas

@@ -1,0 +1,10 @@
+add_executable(scadas
+  main.cpp
+  session_printer.cpp
+  cmd_replay.cpp
+  cmd_chat.cpp
+  cmd_placeholders.cpp
+)
+target_link_libraries(scadas PRIVATE scadas_core CLI11::CLI11 spdlog::spdlog scadas_warnings)
+# The README's commands call build/scadas.
+set_target_properties(scadas PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

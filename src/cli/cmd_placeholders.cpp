@@ -1,0 +1,33 @@
+// Subcommands whose issue has not landed yet. Each says so and exits 2, so a
+// script can tell "not built" from "ran and failed".
+#include <iostream>
+
+#include "cli_common.hpp"
+
+namespace scadas::cli {
+
+void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>* runners) {
+  struct Planned {
+    const char* name;
+    const char* what;
+  };
+  static const Planned kPlanned[] = {
+      {"demo", "Drive the repeated route in SUMO with a scripted driver"},
+      {"sim", "Run the SUMO bridge alone, or render camera frames"},
+      {"serve", "Serve the driver's browser page over HTTP and WebSocket"},
+      {"vision", "Describe road photos as SceneFacts"},
+      {"memory", "Audit the driver's history and check the scene memory"},
+      {"eval", "Reproduce the paper's evaluation with plots"},
+  };
+  for (const Planned& p : kPlanned) {
+    CLI::App* sub = app.add_subcommand(p.name, std::string(p.what) + " (not built yet)");
+    sub->allow_extras();
+    std::string name = p.name;
+    runners->emplace_back(sub, [name] {
+      std::cerr << "scadas " << name << ": not built yet\n";
+      return kExitBadInput;
+    });
+  }
+}
+
+}  // namespace scadas::cli

@@ -1,0 +1,13 @@
+// How a turn is shown on a terminal or as a JSON line (private to src/cli).
+#pragma once
+
+#include <iostream>
+
+#include "scadas/turn_trace.hpp"
+
+namespace scadas::cli {
+
+// One TurnTrace JSON line when json, else "you> ..." / "scadas> ..." lines.
+void PrintTurn(const TurnTrace& trace, bool json, std::ostream& out);
+
+}  // namespace scadas::cli

@@ -1,0 +1,519 @@
+// The local backend's refiner: a small grammar over normalised speech.
+//
+// Rules are ordered from the most specific to the most general; the first
+// that matches decides the intent. Word tests work on " " + text + " " so a
+// phrase matches whole words only.
+#include <cmath>
+#include <regex>
+#include <string>
+#include <vector>
+
+#include "scadas/refiner.hpp"
+
+namespace scadas {
+namespace {
+
+constexpr double kMphPerKmh = 0.621371;
+constexpr double kDefaultSpeedStepMph = 5;
+
+class Text {
+ public:
+  explicit Text(std::string normalized) : s_(" " + normalized + " "), plain_(std::move(normalized)) {}
+  // Whole-phrase containment.
+  bool Has(const char* phrase) const { return s_.find(std::string(" ") + phrase + " ") != std::string::npos; }
+  bool HasAny(std::initializer_list<const char*> phrases) const {
+    for (const char* p : phrases) {
+      if (Has(p)) return true;
+    }
+    return false;
+  }
+  bool StartsWith(const char* phrase) const { return s_.rfind(std::string(" ") + phrase + " ", 0) == 0; }
+  bool StartsWithAny(std::initializer_list<const char*> phrases) const {
+    for (const char* p : phrases) {
+      if (StartsWith(p)) return true;
+    }
+    return false;
+  }
+  bool Matches(const std::regex& re) const { return std::regex_search(s_, re); }
+  const std::string& plain() const { return plain_; }
+  const std::string& padded() const { return s_; }
+
+ private:
+  std::string s_;
+  std::string plain_;
+};
+
+struct SpokenNumber {
+  double value = 0;       // as said
+  std::string unit;       // "mph", "km/h" or "" when not said
+  double mph() const { return unit == "km/h" ? value * kMphPerKmh : value; }
+};
+
+// All numbers in the text with the unit said right after them.
+std::vector<SpokenNumber> Numbers(const Text& t) {
+  static const std::regex kNum(R"( (\d+(?:\.\d+)?)(?= ((?:mph|kmh|miles|km|kilometers|kilometres))?))");
+  std::vector<SpokenNumber> out;
+  for (auto it = std::sregex_iterator(t.padded().begin(), t.padded().end(), kNum);
+       it != std::sregex_iterator(); ++it) {
+    SpokenNumber n;
+    n.value = std::stod((*it)[1].str());
+    std::string u = (*it)[2].matched ? (*it)[2].str() : "";
+    if (u == "kmh" || u == "km" || u == "kilometers" || u == "kilometres") n.unit = "km/h";
+    else if (u == "mph" || u == "miles") n.unit = "mph";
+    out.push_back(n);
+  }
+  return out;
+}
+
+bool SaysKmh(const Text& t) { return t.HasAny({"kmh", "km", "kilometers", "kilometres", "metric"}); }
+
+struct Rule {
+  Intent intent;
+  Slots slots;
+  std::string refined;
+  std::optional<std::string> clarification;
+};
+
+std::string Mph(double v) { return std::to_string(std::lround(v)) + " MPH"; }
+
+// --- individual recognisers; each returns true and fills *r when it matches ---
+
+bool IsRejection(const Text& t) {
+  if (t.StartsWithAny({"no", "nah", "nope", "cancel", "never mind", "nevermind", "forget it",
+                       "leave it", "do not", "not now", "not really", "no thanks", "no thank you",
+                       "negative", "skip it", "hold off", "keep it", "stop"})) {
+    // "stop tailgating", "keep more distance", "keep lane assist on" are requests.
+    if (t.HasAny({"distance", "gap", "tailgating", "lane", "room", "space"})) return false;
+    return true;
+  }
+  return t.HasAny({"leave it", "leave it as it is", "leave it as is", "keep it as is",
+                   "keep it the same", "i will pass", "pass on that", "do not change",
+                   "do not do it", "do not apply", "not necessary", "no need", "rather not",
+                   "do not bother", "dont bother"});
+}
+
+bool IsConfirmation(const Text& t) {
+  return t.HasAny({"yes", "yeah", "yep", "yup", "yea", "sure", "ok", "okay", "alright", "all right",
+                   "do it", "go ahead", "go for it", "please do", "sounds good", "apply",
+                   "apply it", "confirm", "confirmed", "affirmative", "that works", "let us do it",
+                   "let us do that", "fine", "correct", "make it so", "perfect", "great",
+                   "absolutely", "definitely", "of course", "why not", "agreed", "i agree",
+                   "works for me", "sounds right", "set it", "accept", "good idea", "please"});
+}
+
+bool LaneKeeping(const Text& t, Rule* r) {
+  bool about_lane = t.HasAny({"lane keeping", "lane keep", "lane assist", "lane keep assist",
+                              "lane centering", "lane centring", "lane departure", "lka",
+                              "lane control", "lane support", "lane following", "steering assist",
+                              "autosteer"});
+  if (!about_lane) return false;
+  bool off = t.HasAny({"off", "disable", "deactivate", "turn off", "switch off", "shut off",
+                       "stop", "disengage", "no longer", "without"});
+  bool on = t.HasAny({"on", "enable", "activate", "turn on", "switch on", "engage", "start",
+                      "resume", "back on"});
+  bool question = t.StartsWithAny({"is", "are", "what is", "tell me", "check"}) &&
+                  !t.HasAny({"can you", "could you", "would you", "please"});
+  if (question) {
+    r->intent = Intent::kQueryStatus;
+    r->slots.topic = "lane_keeping";
+    r->refined = "Is lane keeping on?";
+    return true;
+  }
+  if (off == on) {
+    r->intent = Intent::kUnknown;
+    r->refined = "Change lane keeping.";
+    r->clarification = "Do you want lane keeping turned on or off?";
+    return true;
+  }
+  r->intent = Intent::kSetLaneKeeping;
+  r->slots.enabled = on;
+  r->refined = on ? "Turn lane keeping on." : "Turn lane keeping off.";
+  return true;
+}
+
+bool FollowingDistance(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) {
+  bool about_gap =
+      t.HasAny({"distance", "gap", "following", "tailgating", "tailgate", "room", "space",
+                "back off", "car ahead", "car in front", "vehicle ahead", "vehicle in front",
+                "follow closer", "closer", "further back", "farther back", "headway"});
+  if (!about_gap) return false;
+  // "how far is the car ahead" / "what is my following distance" are questions.
+  if (t.StartsWithAny({"what is", "how far", "how close", "tell me", "what gap", "which gap"}) &&
+      !t.HasAny({"set", "change", "make"})) {
+    r->intent = Intent::kQueryStatus;
+    r->slots.topic = "gap";
+    r->refined = "What is the following distance setting?";
+    return true;
+  }
+  r->intent = Intent::kSetFollowingDistance;
+  if (t.HasAny({"maximum", "max", "farthest", "furthest", "longest", "largest", "biggest", "most"})) {
+    r->slots.gap = 4;
+  } else if (t.HasAny({"minimum", "min", "closest", "shortest", "smallest", "least", "tightest"})) {
+    r->slots.gap = 1;
+  } else if (!nums.empty()) {
+    r->slots.gap = static_cast<int>(std::lround(nums.front().value));
+  } else if (t.HasAny({"less", "closer", "shorter", "smaller", "reduce", "decrease", "tighten",
+                       "tighter", "shrink", "lower"})) {
+    r->slots.gap_delta = -1;
+  } else {
+    // "keep more distance", "give me more room", "back off", "stop tailgating".
+    r->slots.gap_delta = +1;
+  }
+  if (r->slots.gap) {
+    r->refined = "Set the following distance to " + std::to_string(*r->slots.gap) + ".";
+  } else {
+    r->refined = *r->slots.gap_delta > 0 ? "Increase the following distance by one step."
+                                         : "Decrease the following distance by one step.";
+  }
+  return true;
+}
+
+bool Audit(const Text& t, Rule* r) {
+  bool past = t.HasAny({"last time", "before", "previously", "usually", "normally", "typically",
+                        "history", "in the past", "did i", "have i", "my preference",
+                        "my preferences", "do i", "i chose", "i picked", "i set", "i usually",
+                        "earlier", "what have i"});
+  bool choice = t.HasAny({"pick", "picked", "choose", "chose", "chosen", "set", "select",
+                          "selected", "use", "used", "accept", "accepted", "go with", "went with",
+                          "prefer", "history", "preference", "preferences", "drive", "drove",
+                          "decide", "decided", "pick here", "speed"});
+  if (!past || !choice) return false;
+  if (t.HasAny({"do i usually", "do i normally", "do i typically", "did i", "have i", "what is my",
+                "show", "tell me", "what", "how", "remind", "history", "my preference"}) ||
+      t.StartsWith("what")) {
+    r->intent = Intent::kAuditHistory;
+    r->slots.here = t.HasAny({"here", "this place", "this spot", "this road", "this stretch"});
+    if (t.HasAny({"fog", "foggy", "mist"})) r->slots.weather = Weather::kFog;
+    else if (t.HasAny({"rain", "rainy", "raining", "wet"})) r->slots.weather = Weather::kRain;
+    else if (t.HasAny({"clear", "sunny", "dry"})) r->slots.weather = Weather::kClear;
+    r->refined = std::string("What did I choose") + (r->slots.here ? " here" : "") +
+                 (r->slots.weather ? " in " + std::string(ToString(*r->slots.weather)) : "") +
+                 " before?";
+    return true;
+  }
+  return false;
+}
+
+bool Explain(const Text& t, Rule* r) {
+  if (t.StartsWithAny({"why", "explain", "how come"}) ||
+      t.HasAny({"how did you come up", "how did you get", "how did you decide", "what is that based on",
+                "what is it based on", "why that", "why is that", "reasoning", "the reason",
+                "explain"})) {
+    r->intent = Intent::kExplain;
+    r->refined = "Explain the last recommendation.";
+    return true;
+  }
+  return false;
+}
+
+bool RecommendSpeed(const Text& t, Rule* r) {
+  static const std::regex kGoodSpeed(
+      R"( (good|safe|right|sensible|reasonable|appropriate|ideal|recommended|best|proper|suitable|safer|comfortable|optimal) speed )");
+  bool asks = t.HasAny({"recommend", "recommendation", "suggest", "suggestion", "advise", "advice",
+                        "how fast should", "how fast can", "how fast do you", "how fast would",
+                        "what speed should", "what speed do you", "what speed would",
+                        "what speed is", "what speed can", "which speed", "should i slow down",
+                        "should i speed up", "should i go faster", "should i go slower",
+                        "am i going too fast", "am i driving too fast", "am i too fast",
+                        "is it safe to go faster", "too fast for", "what should my speed be",
+                        "what should i set", "what should i drive", "how quickly should",
+                        "is my speed", "is this speed", "is this a safe", "speed is safe",
+                        "safe to drive at", "what would you set"}) ||
+              t.Matches(kGoodSpeed);
+  bool about_speed = t.HasAny({"speed", "fast", "slow", "quickly", "mph", "kmh", "drive", "go",
+                               "set", "faster", "slower", "this road", "here"});
+  if (!asks || !about_speed) return false;
+  r->intent = Intent::kRecommendSpeed;
+  r->refined = t.HasAny({"weather", "rain", "fog", "conditions", "visibility"})
+                   ? "What speed is safe in these conditions?"
+                   : "What speed is safe for this road?";
+  return true;
+}
+
+bool AdjustSpeed(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) {
+  bool down = t.HasAny({"slow down", "slower", "slow it down", "reduce", "lower", "decrease",
+                        "drop", "decelerate", "ease off", "bring it down", "take it down",
+                        "knock it down", "turn it down", "less speed", "brake", "dial it back",
+                        "back it down", "go down"}) ||
+              t.StartsWith("slow");
+  bool up = t.HasAny({"speed up", "faster", "increase", "raise", "bump", "accelerate",
+                      "pick up the pace", "quicker", "bring it up", "up it", "turn it up",
+                      "more speed", "go up", "crank it up", "step it up", "push it"});
+  if (down == up) return false;
+  bool speedish = !t.HasAny({"distance", "gap", "following", "volume", "temperature", "fan"});
+  if (!speedish) return false;
+  // An absolute target said with the verb: "lower it to 40" is a set_speed.
+  static const std::regex kTo(R"( (to|at) (\d+(?:\.\d+)?) )");
+  std::smatch m;
+  if (std::regex_search(t.padded(), m, kTo) && !t.Has("by")) {
+    r->intent = Intent::kSetSpeed;
+    SpokenNumber n{std::stod(m[2].str()), SaysKmh(t) ? "km/h" : ""};
+    r->slots.speed = n.mph();
+    if (!n.unit.empty()) r->slots.unit = n.unit;
+    r->refined = "Set the speed to " + Mph(*r->slots.speed) + ".";
+    return true;
+  }
+  double step = kDefaultSpeedStepMph;
+  if (!nums.empty()) {
+    step = nums.front().mph();
+    if (!nums.front().unit.empty()) r->slots.unit = nums.front().unit;
+  } else if (t.HasAny({"a lot", "much", "way", "significantly", "lots"})) {
+    step = 2 * kDefaultSpeedStepMph;
+  }
+  r->intent = Intent::kAdjustSpeed;
+  r->slots.delta = down ? -step : step;
+  r->refined = std::string(down ? "Reduce" : "Increase") + " the speed by " + Mph(step) + ".";
+  return true;
+}
+
+bool SetSpeed(const Text& t, const std::vector<SpokenNumber>& nums, bool pending, Rule* r) {
+  if (nums.empty()) return false;
+  bool verb = t.HasAny({"set", "change", "adjust", "put", "make", "go", "drive", "cruise",
+                        "do", "hold", "keep", "maintain", "switch", "move", "bring", "target"});
+  bool speed_word = t.HasAny({"speed", "cruise", "cruise control", "acc", "mph", "kmh", "km",
+                              "miles", "limit"}) ||
+                    nums.front().unit.size() > 0;
+  if (!verb && !speed_word) return false;
+  if (t.HasAny({"speed limit"}) && !t.HasAny({"set", "go", "drive"})) return false;
+  double v = nums.front().value;
+  // "set it to 3" could be a gap setting or a speed: ask, unless the unit says.
+  if (!speed_word && v <= 4 && !pending) {
+    r->intent = Intent::kUnknown;
+    r->refined = "Set something to " + std::to_string(std::lround(v)) + ".";
+    r->clarification = "Do you mean a following distance of " + std::to_string(std::lround(v)) +
+                       " or a speed of " + std::to_string(std::lround(v)) + " MPH?";
+    return true;
+  }
+  r->intent = Intent::kSetSpeed;
+  SpokenNumber n = nums.front();
+  if (n.unit.empty() && SaysKmh(t)) n.unit = "km/h";
+  r->slots.speed = n.mph();
+  if (!n.unit.empty()) r->slots.unit = n.unit;
+  r->refined = "Set the speed to " + Mph(*r->slots.speed) + ".";
+  return true;
+}
+
+bool QueryStatus(const Text& t, Rule* r) {
+  struct Topic {
+    std::initializer_list<const char*> words;
+    const char* topic;
+    const char* refined;
+  };
+  static const Topic kTopics[] = {
+      {{"set speed", "cruise speed", "cruise set", "cruise control set", "acc set", "set to",
+        "target speed", "cruise at", "cruise control at"},
+       "set_speed", "What is my set speed?"},
+      {{"speed limit", "limit here", "posted limit", "limit on this road", "the limit"},
+       "limit", "What is the speed limit here?"},
+      {{"how fast am i", "my speed", "current speed", "how fast are we", "what speed am i",
+        "what speed are we", "going right now", "doing right now", "my current speed",
+        "speedometer"},
+       "speed", "How fast am I going?"},
+      {{"settings", "status", "what is on", "everything set", "adas", "cruise control on",
+        "acc on", "is cruise"},
+       "all", "What are my current driver-assistance settings?"},
+  };
+  bool question = t.StartsWithAny({"what", "how", "is", "are", "tell", "show", "give", "check",
+                                   "can you tell", "could you tell", "do you know", "which",
+                                   "remind"}) ||
+                  t.HasAny({"what is", "how fast am", "tell me"});
+  if (!question) return false;
+  for (const auto& topic : kTopics) {
+    for (const char* w : topic.words) {
+      if (t.Has(w)) {
+        r->intent = Intent::kQueryStatus;
+        r->slots.topic = topic.topic;
+        r->refined = topic.refined;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+bool QueryScene(const Text& t, Rule* r) {
+  struct Topic {
+    std::initializer_list<const char*> words;
+    const char* topic;
+    const char* refined;
+  };
+  static const Topic kTopics[] = {
+      {{"visibility", "how far can", "see far", "how far ahead can"}, "visibility",
+       "How far can I see?"},
+      {{"weather", "raining", "rain", "foggy", "fog", "wet", "sunny", "misty", "snowing"},
+       "weather", "What is the weather like?"},
+      {{"traffic", "cars ahead", "vehicles ahead", "busy", "congested", "congestion",
+        "how many cars"},
+       "traffic", "How is the traffic?"},
+      {{"pedestrian", "pedestrians", "people", "anyone", "walkers", "crossing"}, "pedestrians",
+       "Are there pedestrians?"},
+      {{"what do you see", "what can you see", "describe", "scene", "road ahead",
+        "road conditions", "conditions", "what is ahead", "anything ahead", "look like",
+        "what is it like", "what kind of road", "the road", "surroundings", "around us",
+        "what is out there"},
+       "scene", "Describe the current scene."},
+  };
+  bool question = t.StartsWithAny({"what", "how", "is", "are", "tell", "describe", "any",
+                                   "can you", "could you", "do you", "give", "look", "check",
+                                   "whats", "there", "which"}) ||
+                  t.HasAny({"what is", "is there", "are there", "tell me", "describe"});
+  if (!question) return false;
+  for (const auto& topic : kTopics) {
+    for (const char* w : topic.words) {
+      if (t.Has(w)) {
+        r->intent = Intent::kQueryScene;
+        r->slots.topic = topic.topic;
+        r->refined = topic.refined;
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+bool Modify(const Text& t, const std::vector<SpokenNumber>& nums,
+            const std::optional<std::string>& pending, Rule* r) {
+  if (!pending || nums.empty()) return false;
+  // "set the gap to 3" while a speed awaits a decision is a new request.
+  bool names_gap = t.HasAny({"distance", "gap", "following", "lane"});
+  bool names_speed = t.HasAny({"speed", "mph", "kmh", "miles", "km", "lane"});
+  if ((*pending == "set_speed" && names_gap) ||
+      (*pending == "set_following_distance" && names_speed) || *pending == "set_lane_keeping") {
+    return false;
+  }
+  bool change_word = t.HasAny({"instead", "make it", "how about", "what about", "actually",
+                               "rather", "go with", "let us do", "let us go", "can we do",
+                               "could we do", "change it to", "set it to", "i would prefer",
+                               "i prefer", "prefer", "only", "just", "try", "do", "no", "nah",
+                               "but", "maybe", "i want", "i would like", "better"}) ||
+                     t.plain() == std::to_string(std::lround(nums.front().value)) ||
+                     nums.front().unit.size() > 0;
+  if (!change_word) return false;
+  r->intent = Intent::kModify;
+  if (*pending == "set_following_distance") {
+    r->slots.gap = static_cast<int>(std::lround(nums.front().value));
+    r->refined = "Change the proposal to following distance " + std::to_string(*r->slots.gap) + ".";
+  } else {
+    SpokenNumber n = nums.front();
+    if (n.unit.empty() && SaysKmh(t)) n.unit = "km/h";
+    r->slots.speed = n.mph();
+    if (!n.unit.empty()) r->slots.unit = n.unit;
+    r->refined = "Change the proposal to " + Mph(*r->slots.speed) + ".";
+  }
+  return true;
+}
+
+void SetFlags(Metadata* m) {
+  switch (m->intent) {
+    case Intent::kRecommendSpeed:
+      m->sensing_required = m->vision_required = m->memory_required = true;
+      break;
+    case Intent::kQueryScene:
+      m->sensing_required = m->vision_required = true;
+      break;
+    case Intent::kSetSpeed:
+    case Intent::kAdjustSpeed:
+    case Intent::kSetFollowingDistance:
+    case Intent::kSetLaneKeeping:
+      m->sensing_required = m->actuation_required = true;
+      break;
+    case Intent::kConfirm:
+    case Intent::kModify:
+      m->sensing_required = m->actuation_required = m->memory_required = true;
+      break;
+    case Intent::kReject:
+      m->memory_required = true;
+      break;
+    case Intent::kQueryStatus:
+      m->sensing_required = true;
+      break;
+    case Intent::kAuditHistory:
+      m->memory_required = true;
+      m->sensing_required = m->slots.here;
+      break;
+    case Intent::kExplain:
+    case Intent::kUnknown:
+      break;
+  }
+}
+
+Rule Classify(const Text& t, const RefinerContext& ctx) {
+  Rule r;
+  const auto nums = Numbers(t);
+  const bool pending = ctx.pending_function.has_value();
+  if (t.plain().empty()) {
+    r.intent = Intent::kUnknown;
+    r.refined = "";
+    r.clarification = "Sorry, I didn't catch that. Could you say it again?";
+    return r;
+  }
+  // A decision on the pending proposal comes first: "no make it 35" is a
+  // modification, "nah leave it" a rejection, "sure do it" a confirmation.
+  if (Modify(t, nums, ctx.pending_function, &r)) return r;
+  if (pending && IsRejection(t)) {
+    r.intent = Intent::kReject;
+    r.refined = "Do not apply the pending proposal.";
+    return r;
+  }
+  if (LaneKeeping(t, &r)) return r;
+  if (Audit(t, &r)) return r;
+  if (RecommendSpeed(t, &r)) return r;
+  if (FollowingDistance(t, nums, &r)) return r;
+  if (QueryStatus(t, &r)) return r;
+  if (AdjustSpeed(t, nums, &r)) return r;
+  if (SetSpeed(t, nums, pending, &r)) return r;
+  if (QueryScene(t, &r)) return r;
+  if (Explain(t, &r)) return r;
+  if (IsRejection(t)) {
+    r.intent = Intent::kReject;
+    r.refined = "Do not apply the pending proposal.";
+    return r;
+  }
+  if (IsConfirmation(t)) {
+    r.intent = Intent::kConfirm;
+    r.refined = "Apply the pending proposal.";
+    return r;
+  }
+  r.intent = Intent::kUnknown;
+  r.refined = t.plain();
+  if (t.HasAny({"change it", "adjust it", "fix it", "turn it off", "turn it on", "switch it",
+                "make it better", "do something", "change something", "set it", "more", "less",
+                "turn it"})) {
+    r.clarification =
+        "Do you mean the speed, the following distance, or lane keeping?";
+  } else {
+    r.clarification =
+        "I can recommend a speed, change the set speed or following distance, switch lane "
+        "keeping, or describe the road. What would you like?";
+  }
+  return r;
+}
+
+class LocalRefiner final : public Refiner {
+ public:
+  Result<RefinedQuery> Refine(std::string_view utterance, const RefinerContext& ctx) override {
+    Text t(NormalizeUtterance(utterance));
+    Rule rule = Classify(t, ctx);
+    RefinedQuery q;
+    q.utterance = std::string(utterance);
+    q.refined = rule.refined;
+    q.metadata.intent = rule.intent;
+    q.metadata.slots = rule.slots;
+    q.metadata.clarification = rule.clarification;
+    Slots& s = q.metadata.slots;
+    if (ctx.metric_units && !s.unit) {
+      // The driver speaks in the units the car shows.
+      if (s.speed) s.speed = *s.speed * kMphPerKmh;
+      if (s.delta) s.delta = *s.delta * kMphPerKmh;
+      if (s.speed || s.delta) s.unit = "km/h";
+    }
+    SetFlags(&q.metadata);
+    return q;
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Refiner> MakeLocalRefiner() { return std::make_unique<LocalRefiner>(); }
+
+}  // namespace scadas

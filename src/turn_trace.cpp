@@ -1,0 +1,51 @@
+#include "scadas/turn_trace.hpp"
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace scadas {
+
+std::string ServiceType(const Metadata& m) {
+  if (m.vision_required) return "scene_aware";
+  if (m.actuation_required) return "conversational_adas";
+  return "conversational";
+}
+
+void to_json(nlohmann::json& j, const MemoryHit& h) {
+  j = nlohmann::json{{"scene_id", h.scene_id},
+                     {"similarity", std::round(h.similarity * 1000) / 1000},
+                     {"when", h.when},
+                     {"decision", h.decision},
+                     {"same_place", h.same_place},
+                     {"same_conditions", h.same_conditions},
+                     {"weather", ToString(h.facts.weather)}};
+  j["confirmed_speed_mph"] =
+      h.confirmed_speed_mph ? nlohmann::json(*h.confirmed_speed_mph) : nlohmann::json();
+}
+
+void to_json(nlohmann::json& j, const TurnTrace& t) {
+  nlohmann::json modules = nlohmann::json::object();
+  for (const auto& [name, m] : t.modules) {
+    modules[name] = {{"ms", std::round(m.ms * 1000) / 1000},
+                     {"tokens_in", m.tokens_in},
+                     {"tokens_out", m.tokens_out}};
+  }
+  nlohmann::json context = {{"telemetry", t.telemetry}, {"memory", t.memory}};
+  context["scene"] = t.scene ? nlohmann::json(*t.scene) : nlohmann::json();
+  if (!t.scene_description.empty()) context["description"] = t.scene_description;
+  if (!t.scene_source.empty()) context["scene_source"] = t.scene_source;
+  j = nlohmann::json{{"turn", t.turn},
+                     {"utterance", t.utterance},
+                     {"refined", t.refined},
+                     {"metadata", t.metadata},
+                     {"context", context},
+                     {"response", t.response},
+                     {"service", t.service},
+                     {"modules", modules},
+                     {"backend", t.backend}};
+  j["proposal"] = t.proposal ? nlohmann::json(*t.proposal) : nlohmann::json();
+  j["command"] = t.command ? nlohmann::json(*t.command) : nlohmann::json();
+  if (!t.notes.empty()) j["notes"] = t.notes;
+}
+
+}  // namespace scadas

@@ -1,0 +1,19 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# One suite per module; each links the library it pins.
+function(scadas_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE scadas_core GTest::gtest GTest::gtest_main scadas_warnings)
+  target_compile_definitions(${name} PRIVATE
+    SCADAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    SCADAS_BINARY="$<TARGET_FILE:scadas>")
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+scadas_test(refiner_test refiner_test.cpp)
+scadas_test(speed_policy_test speed_policy_test.cpp)
+scadas_test(guard_test guard_test.cpp)
+scadas_test(agent_test agent_test.cpp)
+scadas_test(cli_test cli_test.cpp)
+add_dependencies(cli_test scadas)
