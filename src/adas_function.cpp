@@ -126,16 +126,17 @@ Status ValidateFunctionCall(const FunctionCall& call, const Telemetry& t) {
   if (schema == nullptr) {
     return Status::InvalidArgument("unknown function '" + call.name + "'");
   }
-  if (Status s = CheckValue(call.name, *schema, call.arguments); !s.ok()) return s;
-  if (call.name == "set_speed") {
+  // The road's bound first: "90 is above the 40 allowed here" says more than
+  // the schema's absolute maximum.
+  if (call.name == "set_speed" && call.arguments.is_object() && call.arguments.contains("speed") &&
+      call.arguments["speed"].is_number() &&
+      call.arguments["speed"].get<double>() > MaxAllowedSpeedMph(t)) {
     double speed = call.arguments["speed"].get<double>();
-    double max = MaxAllowedSpeedMph(t);
-    if (speed > max) {
-      return Status::OutOfRange("set_speed " + std::to_string(std::lround(speed)) +
-                                " mph is above the allowed " + std::to_string(std::lround(max)) +
-                                " mph on this road");
-    }
+    return Status::OutOfRange(std::to_string(std::lround(speed)) + " MPH is above the " +
+                              std::to_string(std::lround(MaxAllowedSpeedMph(t))) +
+                              " MPH allowed on this road");
   }
+  if (Status s = CheckValue(call.name, *schema, call.arguments); !s.ok()) return s;
   return Status::Ok();
 }
 

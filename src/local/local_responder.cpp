@@ -195,7 +195,7 @@ class LocalResponder final : public Responder {
                                  : "I see " + std::to_string(*s.pedestrians) + " pedestrians.";
     }
     std::string d = c.scene_description.empty() ? Describe(s) : c.scene_description;
-    return "I see " + d + ".";
+    return "Here is what I see: " + d + ".";
   }
 
   static std::string Audit(const Metadata& m, const TurnContext& c) {
