@@ -1,1 +1,363 @@
+// The local refiner on speech-recogniser text: intents, slots and flags.
 #include <gtest/gtest.h>
+
+#include <cmath>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "scadas/refiner.hpp"
+
+namespace scadas {
+namespace {
+
+struct Case {
+  const char* utterance;
+  Intent intent;
+  const char* pending = nullptr;    // function awaiting a decision, if any
+  std::optional<double> speed = {};
+  std::optional<double> delta = {};
+  std::optional<int> gap = {};
+  std::optional<int> gap_delta = {};
+  std::optional<bool> enabled = {};
+  const char* topic = nullptr;
+};
+
+Metadata Refine(const char* utterance, const char* pending = nullptr, bool metric = false) {
+  auto refiner = MakeLocalRefiner();
+  RefinerContext ctx;
+  if (pending) ctx.pending_function = pending;
+  ctx.metric_units = metric;
+  auto q = refiner->Refine(utterance, ctx);
+  EXPECT_TRUE(q.ok());
+  return q->metadata;
+}
+
+constexpr Intent R = Intent::kRecommendSpeed, S = Intent::kSetSpeed, A = Intent::kAdjustSpeed,
+                 G = Intent::kSetFollowingDistance, L = Intent::kSetLaneKeeping,
+                 QS = Intent::kQueryScene, QT = Intent::kQueryStatus, H = Intent::kAuditHistory,
+                 Y = Intent::kConfirm, N = Intent::kReject, M = Intent::kModify,
+                 E = Intent::kExplain, U = Intent::kUnknown;
+constexpr const char* kSpeed = "set_speed";
+constexpr const char* kGap = "set_following_distance";
+constexpr const char* kLane = "set_lane_keeping";
+
+const std::vector<Case>& Corpus() {
+  static const std::vector<Case> k = {
+      // recommend_speed
+      {"Could you recommend a safe speed for this road?", R},
+      {"could you recommend a safe speed for this road", R},
+      {"what's a good speed here", R},
+      {"whats a good speed here", R},
+      {"how fast should i go in this weather", R},
+      {"um how fast should i be going", R},
+      {"what speed should i drive at", R},
+      {"what speed do you recommend", R},
+      {"what speed do you suggest for this road", R},
+      {"recommend a speed", R},
+      {"suggest a speed please", R},
+      {"give me a speed recommendation", R},
+      {"what is a safe speed", R},
+      {"uh what would be a sensible speed right now", R},
+      {"is my speed safe", R},
+      {"am i going too fast", R},
+      {"am i driving too fast for this fog", R},
+      {"should i slow down", R},
+      {"is it safe to go faster", R},
+      {"what speed is safe in this rain", R},
+      {"how fast can i go here", R},
+      {"what should my speed be", R},
+      {"any advice on speed", R},
+      {"what's the right speed for these conditions", R},
+      {"hmm what speed would you set here", R},
+      {"what is the best speed for this road", R},
+      {"how quickly should i drive in this fog", R},
+      {"is this speed ok for the weather", R},
+      {"hey could you tell me what speed is appropriate", R},
+      {"do you think this is too fast", R},
+      // set_speed
+      {"set speed to forty", S, nullptr, 40},
+      {"set the speed to 40", S, nullptr, 40},
+      {"set cruise to forty five", S, nullptr, 45},
+      {"set the cruise control to sixty five mph", S, nullptr, 65},
+      {"change my speed to thirty", S, nullptr, 30},
+      {"go fifty", S, nullptr, 50},
+      {"drive at thirty five miles per hour", S, nullptr, 35},
+      {"cruise at fifty five", S, nullptr, 55},
+      {"make it thirty five", S, nullptr, 35},
+      {"set speed to one hundred", S, nullptr, 100},
+      {"set speed to one hundred and ten", S, nullptr, 110},
+      {"set the speed to sixty kilometers per hour", S, nullptr, 60 * 0.621371},
+      {"set speed to 80 km/h", S, nullptr, 80 * 0.621371},
+      {"set speed to eighty kph", S, nullptr, 80 * 0.621371},
+      {"um set it to forty", S, nullptr, 40},
+      {"hold forty five", S, nullptr, 45},
+      {"put the speed at twenty five", S, nullptr, 25},
+      {"thirty mph please", S, nullptr, 30},
+      {"lower it to forty", S, nullptr, 40},
+      {"maintain sixty", S, nullptr, 60},
+      {"set the set speed to seventy", S, nullptr, 70},
+      {"can you set the speed to 45", S, nullptr, 45},
+      // adjust_speed
+      {"slow down a bit", A, nullptr, {}, -5},
+      {"slow down", A, nullptr, {}, -5},
+      {"bump it up by five", A, nullptr, {}, 5},
+      {"bump it up", A, nullptr, {}, 5},
+      {"speed up a little", A, nullptr, {}, 5},
+      {"go a little faster", A, nullptr, {}, 5},
+      {"reduce speed by ten", A, nullptr, {}, -10},
+      {"drop it by five mph", A, nullptr, {}, -5},
+      {"increase the speed by three", A, nullptr, {}, 3},
+      {"slower please", A, nullptr, {}, -5},
+      {"a bit slower", A, nullptr, {}, -5},
+      {"go faster", A, nullptr, {}, 5},
+      {"slow down a lot", A, nullptr, {}, -10},
+      {"ease off a little", A, nullptr, {}, -5},
+      {"raise the speed by ten", A, nullptr, {}, 10},
+      {"take it down by five", A, nullptr, {}, -5},
+      {"decrease speed", A, nullptr, {}, -5},
+      {"pick up the pace", A, nullptr, {}, 5},
+      {"um uh slow it down", A, nullptr, {}, -5},
+      {"can you speed it up a touch", A, nullptr, {}, 5},
+      {"i think we should go slower", A, nullptr, {}, -5},
+      // set_following_distance
+      {"keep more distance", G, nullptr, {}, {}, {}, +1},
+      {"give me more room", G, nullptr, {}, {}, {}, +1},
+      {"back off from the car ahead", G, nullptr, {}, {}, {}, +1},
+      {"increase the following distance", G, nullptr, {}, {}, {}, +1},
+      {"increase the gap", G, nullptr, {}, {}, {}, +1},
+      {"stop tailgating", G, nullptr, {}, {}, {}, +1},
+      {"i'm too close to the car in front", G, nullptr, {}, {}, {}, +1},
+      {"follow closer", G, nullptr, {}, {}, {}, -1},
+      {"reduce the following distance", G, nullptr, {}, {}, {}, -1},
+      {"shorter gap please", G, nullptr, {}, {}, {}, -1},
+      {"less distance", G, nullptr, {}, {}, {}, -1},
+      {"set the gap to three", G, nullptr, {}, {}, 3},
+      {"following distance two", G, nullptr, {}, {}, 2},
+      {"set following distance to four", G, nullptr, {}, {}, 4},
+      {"maximum following distance", G, nullptr, {}, {}, 4},
+      {"use the longest gap", G, nullptr, {}, {}, 4},
+      {"closest following distance", G, nullptr, {}, {}, 1},
+      {"minimum gap", G, nullptr, {}, {}, 1},
+      {"set the gap to seven", G, nullptr, {}, {}, 7},  // out of range: the guard refuses
+      {"set the gap to 3", G, kSpeed, {}, {}, 3},      // a new request, not a modification
+      // set_lane_keeping
+      {"turn off lane assist", L, nullptr, {}, {}, {}, {}, false},
+      {"turn on lane keeping", L, nullptr, {}, {}, {}, {}, true},
+      {"disable lane keep assist", L, nullptr, {}, {}, {}, {}, false},
+      {"enable lane keeping", L, nullptr, {}, {}, {}, {}, true},
+      {"switch lane centering off", L, nullptr, {}, {}, {}, {}, false},
+      {"lane assist on please", L, nullptr, {}, {}, {}, {}, true},
+      {"can you turn the lane keeping assist back on", L, nullptr, {}, {}, {}, {}, true},
+      {"deactivate lane departure assist", L, nullptr, {}, {}, {}, {}, false},
+      {"stop lane keeping", L, nullptr, {}, {}, {}, {}, false},
+      {"activate lka", L, nullptr, {}, {}, {}, {}, true},
+      // query_scene
+      {"what's the weather like", QS, nullptr, {}, {}, {}, {}, {}, "weather"},
+      {"is it raining", QS, nullptr, {}, {}, {}, {}, {}, "weather"},
+      {"is it foggy out there", QS, nullptr, {}, {}, {}, {}, {}, "weather"},
+      {"how is the visibility", QS, nullptr, {}, {}, {}, {}, {}, "visibility"},
+      {"how far can i see", QS, nullptr, {}, {}, {}, {}, {}, "visibility"},
+      {"is there much traffic", QS, nullptr, {}, {}, {}, {}, {}, "traffic"},
+      {"how's the traffic ahead", QS, nullptr, {}, {}, {}, {}, {}, "traffic"},
+      {"are there any pedestrians", QS, nullptr, {}, {}, {}, {}, {}, "pedestrians"},
+      {"what do you see", QS, nullptr, {}, {}, {}, {}, {}, "scene"},
+      {"describe the scene", QS, nullptr, {}, {}, {}, {}, {}, "scene"},
+      {"how is the road ahead", QS, nullptr, {}, {}, {}, {}, {}, "scene"},
+      {"what are the road conditions", QS, nullptr, {}, {}, {}, {}, {}, "scene"},
+      {"anything ahead", QS, nullptr, {}, {}, {}, {}, {}, "scene"},
+      {"what kind of road is this", QS, nullptr, {}, {}, {}, {}, {}, "scene"},
+      {"what is going on ahead", QS, nullptr, {}, {}, {}, {}, {}, "scene"},
+      // query_status
+      {"what is my set speed", QT, nullptr, {}, {}, {}, {}, {}, "set_speed"},
+      {"what's my set speed", QT, nullptr, {}, {}, {}, {}, {}, "set_speed"},
+      {"what is the cruise set to", QT, nullptr, {}, {}, {}, {}, {}, "set_speed"},
+      {"how fast am i going", QT, nullptr, {}, {}, {}, {}, {}, "speed"},
+      {"what's my current speed", QT, nullptr, {}, {}, {}, {}, {}, "speed"},
+      {"what is the speed limit", QT, nullptr, {}, {}, {}, {}, {}, "limit"},
+      {"whats the speed limit here", QT, nullptr, {}, {}, {}, {}, {}, "limit"},
+      {"what is my following distance", QT, nullptr, {}, {}, {}, {}, {}, "gap"},
+      {"is lane keeping on", QT, nullptr, {}, {}, {}, {}, {}, "lane_keeping"},
+      {"is lane assist enabled", QT, nullptr, {}, {}, {}, {}, {}, "lane_keeping"},
+      {"what are my current settings", QT, nullptr, {}, {}, {}, {}, {}, "all"},
+      {"tell me the status", QT, nullptr, {}, {}, {}, {}, {}, "all"},
+      {"what speed am i set to", QT, nullptr, {}, {}, {}, {}, {}, "set_speed"},
+      // audit_history
+      {"what speed did i pick here last time", H},
+      {"what do i usually set in fog", H},
+      {"what did i choose before", H},
+      {"what speed have i used here before", H},
+      {"show me my history", H},
+      {"what do i normally drive in the rain", H},
+      {"remind me what i set here last time", H},
+      // confirm
+      {"Yes, go ahead.", Y, kSpeed},
+      {"yes", Y, kSpeed},
+      {"yeah", Y, kSpeed},
+      {"yep do it", Y, kSpeed},
+      {"sure, do it", Y, kSpeed},
+      {"sure do it", Y, kSpeed},
+      {"ok", Y, kSpeed},
+      {"okay sounds good", Y, kSpeed},
+      {"go ahead", Y, kSpeed},
+      {"please do", Y, kSpeed},
+      {"apply it", Y, kSpeed},
+      {"confirm", Y, kGap},
+      {"alright let's do it", Y, kSpeed},
+      {"that works", Y, kLane},
+      {"um yeah go for it", Y, kSpeed},
+      {"yes", Y},  // nothing pending: still a confirmation; the gate refuses it
+      // reject
+      {"nah leave it", N, kSpeed},
+      {"no", N, kSpeed},
+      {"no thanks", N, kSpeed},
+      {"nope", N, kSpeed},
+      {"cancel", N, kSpeed},
+      {"never mind", N, kGap},
+      {"don't do that", N, kSpeed},
+      {"leave it as it is", N, kSpeed},
+      {"not now", N, kLane},
+      {"forget it", N, kSpeed},
+      {"keep it the same", N, kSpeed},
+      // modify
+      {"make it 35 instead", M, kSpeed, 35},
+      {"make it thirty five instead", M, kSpeed, 35},
+      {"how about forty", M, kSpeed, 40},
+      {"no make it thirty", M, kSpeed, 30},
+      {"actually fifty five", M, kSpeed, 55},
+      {"thirty five", M, kSpeed, 35},
+      {"let's do forty five", M, kSpeed, 45},
+      {"can we do sixty instead", M, kSpeed, 60},
+      {"i'd prefer twenty five", M, kSpeed, 25},
+      {"make it sixty kilometers per hour", M, kSpeed, 60 * 0.621371},
+      {"yes but make it 40", M, kSpeed, 40},
+      {"how about three", M, kGap, {}, {}, 3},
+      {"make it two instead", M, kGap, {}, {}, 2},
+      // explain
+      {"why", E},
+      {"why that speed", E},
+      {"how did you come up with that", E},
+      {"explain", E},
+      {"what is that based on", E},
+      // unknown / ambiguous: a clarifying question, never a guessed action
+      {"change it", U},
+      {"set it to three", U},
+      {"turn it off", U},
+      {"make it better", U},
+      {"", U},
+      {"um uh", U},
+      {"sing me a song", U},
+      {"lane keeping", U},
+  };
+  return k;
+}
+
+TEST(LocalRefiner, CorpusHasAtLeast150Utterances) { EXPECT_GE(Corpus().size(), 150u); }
+
+TEST(LocalRefiner, ClassifiesEveryUtteranceOfTheCorpus) {
+  int wrong = 0;
+  for (const Case& c : Corpus()) {
+    SCOPED_TRACE(std::string("utterance: \"") + c.utterance + "\"" +
+                 (c.pending ? std::string(" pending ") + c.pending : ""));
+    Metadata m = Refine(c.utterance, c.pending);
+    EXPECT_EQ(ToString(m.intent), ToString(c.intent));
+    if (m.intent != c.intent) ++wrong;
+    auto near = [](std::optional<double> a, std::optional<double> b) {
+      return a.has_value() == b.has_value() && (!a || std::fabs(*a - *b) < 0.01);
+    };
+    if (c.speed || c.intent == S || c.intent == M) {
+      if (c.gap) {
+        EXPECT_EQ(m.slots.gap, c.gap);
+      } else {
+        EXPECT_TRUE(near(m.slots.speed, c.speed));
+      }
+    }
+    if (c.delta) {
+      EXPECT_TRUE(near(m.slots.delta, c.delta)) << "delta " << m.slots.delta.value_or(-999);
+    }
+    if (c.intent == G) {
+      EXPECT_EQ(m.slots.gap, c.gap);
+      EXPECT_EQ(m.slots.gap_delta, c.gap_delta);
+    }
+    if (c.enabled) {
+      EXPECT_EQ(m.slots.enabled, c.enabled);
+    }
+    if (c.topic) {
+      EXPECT_EQ(m.slots.topic.value_or(""), c.topic);
+    }
+    if (c.intent == U) {
+      EXPECT_TRUE(m.clarification.has_value());
+    }
+  }
+  EXPECT_EQ(wrong, 0);
+}
+
+TEST(LocalRefiner, FlagsFollowThePaperServiceTypes) {
+  Metadata rec = Refine("could you recommend a safe speed for this road");
+  EXPECT_TRUE(rec.sensing_required);
+  EXPECT_TRUE(rec.vision_required);
+  EXPECT_FALSE(rec.actuation_required);
+  EXPECT_TRUE(rec.memory_required);
+
+  Metadata yes = Refine("yes go ahead", kSpeed);
+  EXPECT_TRUE(yes.actuation_required);
+  EXPECT_FALSE(yes.vision_required);
+
+  Metadata status = Refine("what is my set speed");
+  EXPECT_TRUE(status.sensing_required);
+  EXPECT_FALSE(status.actuation_required);
+  EXPECT_FALSE(status.vision_required);
+
+  Metadata chat = Refine("why");
+  EXPECT_FALSE(chat.sensing_required || chat.vision_required || chat.actuation_required);
+}
+
+TEST(LocalRefiner, AmbiguousRequestsAskInsteadOfGuessing) {
+  Metadata m = Refine("set it to three");
+  EXPECT_EQ(m.intent, Intent::kUnknown);
+  ASSERT_TRUE(m.clarification.has_value());
+  EXPECT_NE(m.clarification->find("following distance"), std::string::npos);
+  EXPECT_FALSE(m.actuation_required);
+}
+
+TEST(LocalRefiner, MetricUnitsReadBareNumbersAsKmh) {
+  Metadata m = Refine("set speed to sixty", nullptr, /*metric=*/true);
+  ASSERT_TRUE(m.slots.speed.has_value());
+  EXPECT_NEAR(*m.slots.speed, 60 * 0.621371, 0.01);
+  Metadata mph = Refine("set speed to forty mph", nullptr, /*metric=*/true);
+  EXPECT_NEAR(*mph.slots.speed, 40, 0.01);
+}
+
+TEST(LocalRefiner, RefinedQueryIsCanonicalEnglish) {
+  auto refiner = MakeLocalRefiner();
+  auto q = refiner->Refine("um set cruise to forty five", {});
+  ASSERT_TRUE(q.ok());
+  EXPECT_EQ(q->refined, "Set the speed to 45 MPH.");
+}
+
+TEST(NormalizeUtterance, SpokenNumbersFillersAndContractions) {
+  EXPECT_EQ(NormalizeUtterance("Um, forty five please"), "45");
+  EXPECT_EQ(NormalizeUtterance("What's the speed limit?"), "what is the speed limit");
+  EXPECT_EQ(NormalizeUtterance("one hundred and ten"), "110");
+  EXPECT_EQ(NormalizeUtterance("thirty-five mph"), "35 mph");
+  EXPECT_EQ(NormalizeUtterance("sixty kilometres per hour"), "60 kmh");
+  EXPECT_EQ(NormalizeUtterance("five five"), "5 5");
+  EXPECT_EQ(NormalizeUtterance("35mph"), "35 mph");
+  EXPECT_EQ(NormalizeUtterance("I\xE2\x80\x99m fine"), "i am fine");
+}
+
+TEST(MetadataJson, RoundTripsAndRejectsUnknownIntents) {
+  Metadata m = Refine("set the gap to three");
+  nlohmann::json j = m;
+  Metadata back;
+  ASSERT_TRUE(MetadataFromJson(j, &back).ok());
+  EXPECT_EQ(back.intent, m.intent);
+  EXPECT_EQ(back.slots, m.slots);
+  EXPECT_FALSE(MetadataFromJson({{"intent", "launch_rockets"}}, &back).ok());
+  EXPECT_FALSE(MetadataFromJson({{"intent", "set_speed"}, {"slots", {{"speed", "fast"}}}}, &back).ok());
+}
+
+}  // namespace
+}  // namespace scadas

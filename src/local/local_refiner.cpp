@@ -93,6 +93,7 @@ bool IsRejection(const Text& t) {
 }
 
 bool IsConfirmation(const Text& t) {
+  if (t.plain() == "do") return true;  // "please do" once the filler is gone
   return t.HasAny({"yes", "yeah", "yep", "yup", "yea", "sure", "ok", "okay", "alright", "all right",
                    "do it", "go ahead", "go for it", "please do", "sounds good", "apply",
                    "apply it", "confirm", "confirmed", "affirmative", "that works", "let us do it",
@@ -171,7 +172,7 @@ bool FollowingDistance(const Text& t, const std::vector<SpokenNumber>& nums, Rul
 bool Audit(const Text& t, Rule* r) {
   bool past = t.HasAny({"last time", "before", "previously", "usually", "normally", "typically",
                         "history", "in the past", "did i", "have i", "my preference",
-                        "my preferences", "do i", "i chose", "i picked", "i set", "i usually",
+                        "my preferences", "i chose", "i picked", "i usually",
                         "earlier", "what have i"});
   bool choice = t.HasAny({"pick", "picked", "choose", "chose", "chosen", "set", "select",
                           "selected", "use", "used", "accept", "accepted", "go with", "went with",
@@ -218,7 +219,7 @@ bool RecommendSpeed(const Text& t, Rule* r) {
                         "is it safe to go faster", "too fast for", "what should my speed be",
                         "what should i set", "what should i drive", "how quickly should",
                         "is my speed", "is this speed", "is this a safe", "speed is safe",
-                        "safe to drive at", "what would you set"}) ||
+                        "safe to drive at", "what would you set", "too fast", "too slow"}) ||
               t.Matches(kGoodSpeed);
   bool about_speed = t.HasAny({"speed", "fast", "slow", "quickly", "mph", "kmh", "drive", "go",
                                "set", "faster", "slower", "this road", "here"});
@@ -236,7 +237,7 @@ bool AdjustSpeed(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) 
                         "knock it down", "turn it down", "less speed", "brake", "dial it back",
                         "back it down", "go down"}) ||
               t.StartsWith("slow");
-  bool up = t.HasAny({"speed up", "faster", "increase", "raise", "bump", "accelerate",
+  bool up = t.HasAny({"speed up", "speed it up", "faster", "increase", "raise", "bump", "accelerate",
                       "pick up the pace", "quicker", "bring it up", "up it", "turn it up",
                       "more speed", "go up", "crank it up", "step it up", "push it"});
   if (down == up) return false;
@@ -350,10 +351,10 @@ bool QueryScene(const Text& t, Rule* r) {
       {{"what do you see", "what can you see", "describe", "scene", "road ahead",
         "road conditions", "conditions", "what is ahead", "anything ahead", "look like",
         "what is it like", "what kind of road", "the road", "surroundings", "around us",
-        "what is out there"},
+        "what is out there", "going on", "happening", "ahead"},
        "scene", "Describe the current scene."},
   };
-  bool question = t.StartsWithAny({"what", "how", "is", "are", "tell", "describe", "any",
+  bool question = t.StartsWithAny({"what", "how", "is", "are", "tell", "describe", "any", "anything",
                                    "can you", "could you", "do you", "give", "look", "check",
                                    "whats", "there", "which"}) ||
                   t.HasAny({"what is", "is there", "are there", "tell me", "describe"});
