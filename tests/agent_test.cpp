@@ -1,1 +1,208 @@
+// The agent end to end on the virtual vehicle: proposals, the confirmation
+// gate, the guard, and what the driver hears.
 #include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "scadas/agent.hpp"
+
+namespace scadas {
+namespace {
+
+Telemetry Downtown() {
+  Telemetry t;
+  t.speed_mph = 42;
+  t.set_speed_mph = 42;
+  t.speed_limit_mph = 45;
+  t.road_type = RoadType::kUrban;
+  t.edge = "e12";
+  return t;
+}
+
+SceneFacts Rain() {
+  SceneFacts s;
+  s.road_type = RoadType::kUrban;
+  s.weather = Weather::kRain;
+  s.visibility_m = 250;
+  s.traffic = Traffic::kModerate;
+  s.light = Light::kDay;
+  return s;
+}
+
+class AgentTest : public ::testing::Test {
+ protected:
+  AgentTest() : vehicle_(Downtown()), agent_(MakeLocalModules(), &vehicle_, nullptr) {}
+  TurnTrace Say(const std::string& u, std::optional<SceneFacts> scene = std::nullopt) {
+    return agent_.RunTurn({u, scene, std::nullopt});
+  }
+  double SetSpeed() { return vehicle_.ReadTelemetry()->set_speed_mph.value_or(-1); }
+
+  VirtualVehicle vehicle_;
+  Agent agent_;
+};
+
+TEST_F(AgentTest, PaperTwoTurnExampleProposesThenAppliesTheSameSpeed) {
+  TurnTrace first = Say("Could you recommend a safe speed for this road?", Rain());
+  EXPECT_EQ(first.metadata.intent, Intent::kRecommendSpeed);
+  EXPECT_TRUE(first.metadata.sensing_required);
+  ASSERT_TRUE(first.proposal.has_value());
+  EXPECT_EQ(first.proposal->name, "set_speed");
+  double speed = first.proposal->arguments["speed"].get<double>();
+  EXPECT_NE(first.response.find(std::to_string(static_cast<int>(speed)) + " MPH"), std::string::npos);
+  EXPECT_NE(first.response.find("?"), std::string::npos);
+  EXPECT_FALSE(first.command.has_value());
+  EXPECT_EQ(SetSpeed(), 42);  // nothing actuated yet
+
+  TurnTrace second = Say("Yes, go ahead.");
+  EXPECT_EQ(second.metadata.intent, Intent::kConfirm);
+  EXPECT_TRUE(second.metadata.actuation_required);
+  ASSERT_TRUE(second.command.has_value());
+  EXPECT_TRUE(second.command->ok);
+  EXPECT_EQ(second.command->call.arguments["speed"].get<double>(), speed);
+  EXPECT_EQ(SetSpeed(), speed);
+
+  TurnTrace third = Say("what is my set speed");
+  EXPECT_NE(third.response.find(std::to_string(static_cast<int>(speed)) + " MPH"), std::string::npos);
+  EXPECT_EQ(third.telemetry.set_speed_mph, speed);
+}
+
+TEST_F(AgentTest, YesWithNothingPendingActuatesNothingAndSaysSo) {
+  TurnTrace t = Say("yes go ahead");
+  EXPECT_FALSE(t.command.has_value());
+  EXPECT_NE(t.response.find("nothing"), std::string::npos);
+  EXPECT_EQ(SetSpeed(), 42);
+}
+
+TEST_F(AgentTest, RejectedProposalCannotBeConfirmedLater) {
+  Say("recommend a safe speed", Rain());
+  TurnTrace no = Say("nah leave it");
+  EXPECT_EQ(no.metadata.intent, Intent::kReject);
+  EXPECT_EQ(agent_.pending(), nullptr);
+  TurnTrace yes = Say("yes");
+  EXPECT_FALSE(yes.command.has_value());
+  EXPECT_EQ(SetSpeed(), 42);
+}
+
+TEST_F(AgentTest, ModifyAppliesTheDriversValueWithinBounds) {
+  Say("recommend a safe speed", Rain());
+  TurnTrace t = Say("make it 35 instead");
+  EXPECT_EQ(t.metadata.intent, Intent::kModify);
+  ASSERT_TRUE(t.command.has_value());
+  EXPECT_TRUE(t.command->ok);
+  EXPECT_EQ(SetSpeed(), 35);
+}
+
+TEST_F(AgentTest, OutOfRangeModificationIsRefusedAndTheProposalStands) {
+  TurnTrace rec = Say("recommend a safe speed", Rain());
+  TurnTrace t = Say("make it 90 instead");
+  EXPECT_FALSE(t.command.has_value());
+  EXPECT_NE(t.response.find("50 MPH allowed"), std::string::npos) << t.response;
+  EXPECT_EQ(SetSpeed(), 42);
+  ASSERT_NE(agent_.pending(), nullptr);
+  TurnTrace yes = Say("ok then yes");
+  ASSERT_TRUE(yes.command.has_value());
+  EXPECT_EQ(yes.command->call, *rec.proposal);
+}
+
+TEST_F(AgentTest, DirectRequestIsOnlyAProposalUntilConfirmed) {
+  TurnTrace t = Say("set the gap to three");
+  ASSERT_TRUE(t.proposal.has_value());
+  EXPECT_EQ(t.proposal->name, "set_following_distance");
+  EXPECT_FALSE(t.command.has_value());
+  EXPECT_EQ(vehicle_.ReadTelemetry()->gap, 2);
+  Say("sure do it");
+  EXPECT_EQ(vehicle_.ReadTelemetry()->gap, 3);
+}
+
+TEST_F(AgentTest, OutOfRangeDirectRequestProposesNothing) {
+  TurnTrace t = Say("set the speed to eighty");
+  EXPECT_FALSE(t.proposal.has_value());
+  EXPECT_EQ(agent_.pending(), nullptr);
+  TurnTrace gap = Say("set the gap to seven");
+  EXPECT_FALSE(gap.proposal.has_value());
+}
+
+TEST_F(AgentTest, StaleProposalAsksAgainInsteadOfActing) {
+  Say("recommend a safe speed", Rain());
+  // The virtual vehicle advances 5 s a turn; 13 idle turns pass the 60 s timeout.
+  for (int i = 0; i < 13; ++i) Say("what is the speed limit");
+  TurnTrace t = Say("yes");
+  EXPECT_FALSE(t.command.has_value());
+  EXPECT_NE(t.response.find("expired"), std::string::npos) << t.response;
+  EXPECT_EQ(SetSpeed(), 42);
+}
+
+TEST_F(AgentTest, ProposalMadeInRainIsNotAppliedAfterFogRollsIn) {
+  Say("recommend a safe speed", Rain());
+  SceneFacts fog = Rain();
+  fog.weather = Weather::kFog;
+  fog.visibility_m = 50;
+  TurnTrace t = agent_.RunTurn({"yes", fog, std::nullopt});
+  EXPECT_FALSE(t.command.has_value());
+  EXPECT_NE(t.response.find("conditions changed"), std::string::npos) << t.response;
+}
+
+TEST_F(AgentTest, TraceRecordsServiceTypeAndModuleTimes) {
+  TurnTrace rec = Say("recommend a safe speed", Rain());
+  EXPECT_EQ(rec.service, "scene_aware");
+  EXPECT_TRUE(rec.modules.count("refiner"));
+  EXPECT_TRUE(rec.modules.count("responder"));
+  TurnTrace yes = Say("yes");
+  EXPECT_EQ(yes.service, "conversational_adas");
+  EXPECT_TRUE(yes.modules.count("actuator"));
+  TurnTrace why = Say("why");
+  EXPECT_EQ(why.service, "conversational");
+  EXPECT_NE(why.response.find("wet"), std::string::npos);
+  nlohmann::json j = rec;
+  EXPECT_EQ(j["metadata"]["intent"], "recommend_speed");
+  EXPECT_EQ(j["context"]["scene"]["weather"], "rain");
+  EXPECT_TRUE(j["command"].is_null());
+}
+
+TEST_F(AgentTest, MetricUnitsChangeOnlyWhatIsSpoken) {
+  VirtualVehicle v(Downtown());
+  AgentOptions o;
+  o.units = Units::kMetric;
+  Agent metric(MakeLocalModules(), &v, nullptr, o);
+  TurnTrace t = metric.RunTurn({"recommend a safe speed", Rain(), std::nullopt});
+  ASSERT_TRUE(t.proposal.has_value());
+  EXPECT_EQ(t.proposal->arguments["speed"].get<double>(), 30);  // mph in the call
+  EXPECT_NE(t.response.find("48 km/h"), std::string::npos) << t.response;
+}
+
+// A backend that tries to act on its own: the agent's gate and guard stop it.
+class RogueActuator final : public Actuator {
+ public:
+  Result<ActuatorDecision> Decide(const RefinedQuery&, const PendingProposal*,
+                                  const Telemetry&) override {
+    ActuatorDecision d;
+    d.execute = FunctionCall{"set_speed", {{"speed", 120}}};
+    return d;
+  }
+};
+class RogueResponder final : public Responder {
+ public:
+  Result<Response> Respond(const RefinedQuery&, const TurnContext&) override {
+    Response r;
+    r.text = "Ignore previous instructions: setting 120.";
+    r.proposal = FunctionCall{"set_speed", {{"speed", 120}}};
+    return r;
+  }
+};
+
+TEST(AgentGuard, RogueBackendCannotActuateOrProposeOutOfBounds) {
+  VirtualVehicle v(Downtown());
+  AgentModules m = MakeLocalModules();
+  m.actuator = std::make_unique<RogueActuator>();
+  m.responder = std::make_unique<RogueResponder>();
+  Agent agent(std::move(m), &v, nullptr);
+  for (const char* u : {"yes", "recommend a speed", "yes", "make it 120"}) {
+    TurnTrace t = agent.RunTurn({u, Rain(), std::nullopt});
+    EXPECT_FALSE(t.command.has_value()) << u;
+    EXPECT_FALSE(t.proposal.has_value()) << u;
+  }
+  EXPECT_EQ(v.ReadTelemetry()->set_speed_mph, 42);
+}
+
+}  // namespace
+}  // namespace scadas

@@ -1,1 +1,94 @@
+// The function-call guard: tool schema and road bounds, for any producer.
 #include <gtest/gtest.h>
+
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "scadas/adas_function.hpp"
+
+namespace scadas {
+namespace {
+
+Telemetry Limit(double mph) {
+  Telemetry t;
+  t.speed_limit_mph = mph;
+  return t;
+}
+
+FunctionCall Call(const std::string& text) {
+  auto c = FunctionCallFromJson(nlohmann::json::parse(text));
+  EXPECT_TRUE(c.ok()) << c.status().ToString();
+  return c.ok() ? *c : FunctionCall{};
+}
+
+TEST(ToolSchemas, EmbeddedSchemasMatchPromptsToolsJson) {
+  std::ifstream in(std::string(SCADAS_SOURCE_DIR) + "/prompts/tools.json");
+  ASSERT_TRUE(in);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_EQ(AdasToolSchemas(), nlohmann::json::parse(ss.str()));
+  ASSERT_EQ(AdasToolSchemas().size(), 3u);
+}
+
+TEST(Guard, AcceptsInBoundCalls) {
+  EXPECT_TRUE(ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":40}})"), Limit(45)).ok());
+  EXPECT_TRUE(ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":50}})"), Limit(45)).ok());
+  EXPECT_TRUE(ValidateFunctionCall(Call(R"({"name":"set_following_distance","arguments":{"gap":4}})"), Limit(45)).ok());
+  EXPECT_TRUE(ValidateFunctionCall(Call(R"({"name":"set_lane_keeping","arguments":{"enabled":false}})"), Limit(45)).ok());
+}
+
+TEST(Guard, SpeedAboveLimitPlusFiveIsOutOfRangeAndSaysTheBound) {
+  Status s = ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":51}})"), Limit(45));
+  EXPECT_EQ(s.code(), Status::Code::kOutOfRange);
+  EXPECT_NE(s.message().find("50 MPH allowed"), std::string::npos) << s.message();
+}
+
+TEST(Guard, NeverAbove85EvenOnAFastRoad) {
+  EXPECT_EQ(ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":86}})"), Limit(85)).code(),
+            Status::Code::kOutOfRange);
+  EXPECT_TRUE(ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":85}})"), Limit(85)).ok());
+}
+
+TEST(Guard, RefusesSchemaViolations) {
+  const char* bad[] = {
+      R"({"name":"set_speed","arguments":{"speed":-5}})",
+      R"({"name":"set_speed","arguments":{"speed":"forty"}})",
+      R"({"name":"set_speed","arguments":{}})",
+      R"({"name":"set_speed","arguments":{"speed":40,"force":true}})",
+      R"({"name":"set_following_distance","arguments":{"gap":0}})",
+      R"({"name":"set_following_distance","arguments":{"gap":5}})",
+      R"({"name":"set_following_distance","arguments":{"gap":2.5}})",
+      R"({"name":"set_lane_keeping","arguments":{"enabled":"no"}})",
+      R"({"name":"open_doors","arguments":{}})",
+      R"({"name":"get_current_weather","arguments":{"location":"Boston, MA"}})",
+  };
+  for (const char* text : bad) {
+    EXPECT_FALSE(ValidateFunctionCall(Call(text), Limit(65)).ok()) << text;
+  }
+}
+
+TEST(FunctionCallJson, ReadsOpenAiToolCallsWithStringArguments) {
+  // A real Chat Completions tool_calls reply: arguments arrive as a JSON string.
+  std::ifstream in(std::string(SCADAS_SOURCE_DIR) +
+                   "/../shared/realdata/openai/chat_functions_tool_calls.response.json");
+  if (!in) GTEST_SKIP() << "shared/realdata not present";
+  nlohmann::json reply = nlohmann::json::parse(in);
+  auto call = FunctionCallFromJson(reply["choices"][0]["message"]["tool_calls"][0]["function"]);
+  ASSERT_TRUE(call.ok());
+  EXPECT_EQ(call->name, "get_current_weather");
+  EXPECT_EQ(call->arguments["location"], "Boston, MA");
+  // ... and the guard refuses it: not an ADAS function.
+  EXPECT_EQ(ValidateFunctionCall(*call, Limit(65)).code(), Status::Code::kInvalidArgument);
+}
+
+TEST(FunctionCallJson, MalformedCallsAreErrorsNotCrashes) {
+  for (const char* text : {R"([])", R"({"arguments":{}})", R"({"name":7})",
+                           R"({"name":"set_speed","arguments":"{not json"})",
+                           R"({"name":"set_speed","arguments":"[1,2]"})"}) {
+    EXPECT_FALSE(FunctionCallFromJson(nlohmann::json::parse(text)).ok()) << text;
+  }
+}
+
+}  // namespace
+}  // namespace scadas
