@@ -22,6 +22,8 @@ void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner
   for (const Planned& p : kPlanned) {
     CLI::App* sub = app.add_subcommand(p.name, std::string(p.what) + " (not built yet)");
     sub->prefix_command();  // accept any arguments until the real command lands
+    sub->allow_extras();
+    sub->fallthrough(false);
     std::string name = p.name;
     runners->emplace_back(sub, [name] {
       std::cerr << "scadas " << name << ": not built yet\n";
