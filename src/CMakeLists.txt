@@ -1,10 +1,17 @@
 # scadas_core: the pipeline, the local backend and the contracts' JSON forms.
 
-# The tool schemas are embedded so the binary needs no prompts/ at run time.
-set(SCADAS_TOOLS_FILE ${PROJECT_SOURCE_DIR}/prompts/tools.json)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SCADAS_TOOLS_FILE})
-file(READ ${SCADAS_TOOLS_FILE} SCADAS_TOOLS_JSON)
-configure_file(embedded_tools.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/embedded_tools.cpp @ONLY)
+# Prompt templates and tool schemas are embedded so the binary needs no
+# prompts/ at run time; a prompts directory given at run time overrides them.
+file(GLOB SCADAS_PROMPT_FILES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/prompts/*)
+set(SCADAS_EMBEDDED_PROMPTS ${CMAKE_CURRENT_BINARY_DIR}/embedded_prompts.cpp)
+add_custom_command(
+  OUTPUT ${SCADAS_EMBEDDED_PROMPTS}
+  COMMAND ${CMAKE_COMMAND} -DDIR=${PROJECT_SOURCE_DIR}/prompts -DOUT=${SCADAS_EMBEDDED_PROMPTS}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_prompts.cmake
+  DEPENDS ${SCADAS_PROMPT_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_prompts.cmake
+  COMMENT "Embedding prompts/")
+
+find_package(CURL REQUIRED)
 
 add_library(scadas_core STATIC
   status.cpp
@@ -12,7 +19,8 @@ add_library(scadas_core STATIC
   units.cpp
   metadata.cpp
   adas_function.cpp
-  ${CMAKE_CURRENT_BINARY_DIR}/embedded_tools.cpp
+  ${SCADAS_EMBEDDED_PROMPTS}
+  prompt_library.cpp
   speed_policy.cpp
   confirmation_gate.cpp
   virtual_vehicle.cpp
@@ -27,4 +35,4 @@ add_library(scadas_core STATIC
 target_include_directories(scadas_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(scadas_core
   PUBLIC nlohmann_json::nlohmann_json
-  PRIVATE spdlog::spdlog scadas_warnings)
+  PRIVATE spdlog::spdlog CURL::libcurl scadas_warnings)

@@ -2,10 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
 
 namespace scadas {
 namespace embedded {
-extern const char* const kToolsJson;
+const std::map<std::string, std::string>& Prompts();
 }
 
 namespace {
@@ -112,7 +113,7 @@ Result<FunctionCall> FunctionCallFromJson(const nlohmann::json& j) {
 const nlohmann::json& AdasToolSchemas() {
   // Parsed once; the embedded text is checked by a test, so a parse failure
   // here is a build defect, not a runtime condition.
-  static const nlohmann::json kTools = nlohmann::json::parse(embedded::kToolsJson);
+  static const nlohmann::json kTools = nlohmann::json::parse(embedded::Prompts().at("tools.json"));
   return kTools;
 }
 

@@ -1,0 +1,15 @@
+# Writes OUT: a C++ table of every file in DIR (name -> contents), so the
+# binary carries its prompt templates and tool schemas. Run at build time.
+file(GLOB files RELATIVE ${DIR} ${DIR}/*)
+list(SORT files)
+set(body "// Generated from prompts/ by src/embed_prompts.cmake; edit those files instead.\n")
+string(APPEND body "#include <map>\n#include <string>\nnamespace scadas::embedded {\n")
+string(APPEND body "const std::map<std::string, std::string>& Prompts() {\n")
+string(APPEND body "  static const std::map<std::string, std::string> k = {\n")
+foreach(f ${files})
+  file(READ ${DIR}/${f} text)
+  string(APPEND body "    {\"${f}\", R\"SCADAS_PROMPT(${text})SCADAS_PROMPT\"},\n")
+endforeach()
+string(APPEND body "  };\n  return k;\n}\n}  // namespace scadas::embedded\n")
+file(WRITE ${OUT}.tmp "${body}")
+execute_process(COMMAND ${CMAKE_COMMAND} -E copy_if_different ${OUT}.tmp ${OUT})

@@ -1,0 +1,291 @@
+// The libcurl Chat Completions client: request building, retries, errors.
+#include <curl/curl.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <mutex>
+#include <thread>
+
+#include "scadas/llm_client.hpp"
+
+namespace scadas {
+namespace {
+
+std::string Env(const char* name) {
+  const char* v = std::getenv(name);
+  return v ? v : "";
+}
+
+std::string TrimSlash(std::string s) {
+  while (!s.empty() && s.back() == '/') s.pop_back();
+  return s;
+}
+
+// curl_global_init is not thread-safe; do it once.
+void GlobalInit() {
+  static std::once_flag once;
+  std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
+}
+
+struct HttpReply {
+  long status = 0;
+  std::string body;
+  std::optional<double> retry_after_s;
+  CURLcode curl = CURLE_OK;
+  std::string curl_error;
+};
+
+size_t OnBody(char* data, size_t size, size_t n, void* user) {
+  static_cast<std::string*>(user)->append(data, size * n);
+  return size * n;
+}
+
+size_t OnHeader(char* data, size_t size, size_t n, void* user) {
+  std::string line(data, size * n);
+  auto* reply = static_cast<HttpReply*>(user);
+  std::string lower = line;
+  std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+  auto value = [&line](size_t colon) {
+    std::string v = line.substr(colon + 1);
+    v.erase(0, v.find_first_not_of(" \t"));
+    while (!v.empty() && (v.back() == '\r' || v.back() == '\n' || v.back() == ' ')) v.pop_back();
+    return v;
+  };
+  // Retry-After in seconds; OpenAI also sends retry-after-ms.
+  if (lower.rfind("retry-after-ms:", 0) == 0) {
+    reply->retry_after_s = std::atof(value(line.find(':')).c_str()) / 1000.0;
+  } else if (lower.rfind("retry-after:", 0) == 0 && !reply->retry_after_s) {
+    std::string v = value(line.find(':'));
+    char* end = nullptr;
+    double s = std::strtod(v.c_str(), &end);
+    if (end != v.c_str()) reply->retry_after_s = s;
+  }
+  return size * n;
+}
+
+bool Retryable(const HttpReply& r) {
+  if (r.curl != CURLE_OK) {
+    return r.curl == CURLE_OPERATION_TIMEDOUT || r.curl == CURLE_COULDNT_CONNECT ||
+           r.curl == CURLE_RECV_ERROR || r.curl == CURLE_SEND_ERROR ||
+           r.curl == CURLE_GOT_NOTHING || r.curl == CURLE_PARTIAL_FILE;
+  }
+  return r.status == 429 || r.status == 500 || r.status == 502 || r.status == 503 ||
+         r.status == 504;
+}
+
+// "the model server answered HTTP 401: Incorrect API key provided"
+std::string ServerError(const HttpReply& r) {
+  std::string message;
+  auto j = nlohmann::json::parse(r.body, nullptr, false);
+  if (!j.is_discarded() && j.is_object() && j.contains("error")) {
+    const auto& e = j["error"];
+    if (e.is_object() && e.contains("message") && e["message"].is_string()) {
+      message = e["message"].get<std::string>();
+    } else if (e.is_string()) {
+      message = e.get<std::string>();
+    }
+  }
+  if (message.empty()) message = r.body.substr(0, 200);
+  return "the model server answered HTTP " + std::to_string(r.status) + ": " + message;
+}
+
+class HttpLlmClient final : public LlmClient {
+ public:
+  explicit HttpLlmClient(LlmConfig c) : config_(std::move(c)) {
+    GlobalInit();
+    if (!config_.sleep) {
+      config_.sleep = [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
+    }
+  }
+
+  Result<ChatResponse> Complete(const ChatRequest& request) override {
+    bool structured = config_.structured_output;
+    double backoff = config_.backoff_initial_s;
+    for (int attempt = 1;; ++attempt) {
+      LlmConfig c = config_;
+      c.structured_output = structured;
+      HttpReply r = Post(ChatCompletionsUrl(c), RequestHeaders(c), BuildRequestBody(c, request).dump());
+      if (r.curl == CURLE_OK && r.status == 200) {
+        Result<ChatResponse> parsed = ParseChatResponse(r.body);
+        if (parsed.ok()) parsed->attempts = attempt;
+        return parsed;
+      }
+      // A server without json_schema support: say it once, then plain JSON.
+      if (r.curl == CURLE_OK && r.status == 400 && structured && !request.response_format.is_null() &&
+          r.body.find("response_format") != std::string::npos) {
+        spdlog::warn("{}: server refused response_format; falling back to plain JSON", request.module);
+        structured = false;
+        continue;
+      }
+      if (!Retryable(r) || attempt > config_.max_retries) {
+        if (r.curl != CURLE_OK) {
+          std::string what = r.curl == CURLE_OPERATION_TIMEDOUT
+                                 ? "timed out after " + std::to_string(config_.timeout_ms) + " ms"
+                                 : r.curl_error;
+          return Status::Unavailable("cannot reach the model server at " + ChatCompletionsUrl(c) +
+                                     ": " + what + " (" + std::to_string(attempt) + " attempts)");
+        }
+        if (r.status == 429 || r.status >= 500) {
+          return Status::Unavailable(ServerError(r) + " (" + std::to_string(attempt) + " attempts)");
+        }
+        return Status::InvalidArgument(ServerError(r));
+      }
+      double wait = r.retry_after_s ? *r.retry_after_s : backoff;
+      wait = std::clamp(wait, 0.0, config_.backoff_max_s);
+      spdlog::info("{}: retry {} in {:.2f} s ({})", request.module, attempt, wait,
+                   r.curl != CURLE_OK ? r.curl_error : "HTTP " + std::to_string(r.status));
+      config_.sleep(wait);
+      backoff = std::min(backoff * 2, config_.backoff_max_s);
+    }
+  }
+
+ private:
+  HttpReply Post(const std::string& url, const std::vector<std::string>& headers,
+                 const std::string& body) const {
+    HttpReply reply;
+    CURL* curl = curl_easy_init();
+    if (curl == nullptr) {
+      reply.curl = CURLE_FAILED_INIT;
+      reply.curl_error = "curl_easy_init failed";
+      return reply;
+    }
+    curl_slist* list = nullptr;
+    for (const auto& h : headers) list = curl_slist_append(list, h.c_str());
+    char error[CURL_ERROR_SIZE] = {0};
+    curl_easy_setopt(curl, CURLOPT_URL, url.c_str());
+    curl_easy_setopt(curl, CURLOPT_HTTPHEADER, list);
+    curl_easy_setopt(curl, CURLOPT_POSTFIELDS, body.c_str());
+    curl_easy_setopt(curl, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
+    curl_easy_setopt(curl, CURLOPT_TIMEOUT_MS, config_.timeout_ms);
+    curl_easy_setopt(curl, CURLOPT_CONNECTTIMEOUT_MS, std::min(config_.timeout_ms, 10000L));
+    curl_easy_setopt(curl, CURLOPT_NOSIGNAL, 1L);
+    curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, OnBody);
+    curl_easy_setopt(curl, CURLOPT_WRITEDATA, &reply.body);
+    curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, OnHeader);
+    curl_easy_setopt(curl, CURLOPT_HEADERDATA, &reply);
+    curl_easy_setopt(curl, CURLOPT_ERRORBUFFER, error);
+    reply.curl = curl_easy_perform(curl);
+    if (reply.curl == CURLE_OK) {
+      curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &reply.status);
+    } else {
+      reply.curl_error = error[0] ? error : curl_easy_strerror(reply.curl);
+    }
+    curl_slist_free_all(list);
+    curl_easy_cleanup(curl);
+    return reply;
+  }
+
+  LlmConfig config_;
+};
+
+}  // namespace
+
+Result<LlmConfig> LlmConfigFromEnv() {
+  LlmConfig c;
+  if (std::string m = Env("SCADAS_MODEL"); !m.empty()) c.model = m;
+  if (std::string endpoint = Env("AZURE_OPENAI_ENDPOINT"); !endpoint.empty()) {
+    c.kind = LlmConfig::Kind::kAzure;
+    c.azure_endpoint = TrimSlash(endpoint);
+    c.api_key = Env("AZURE_OPENAI_API_KEY");
+    c.azure_deployment = Env("AZURE_OPENAI_DEPLOYMENT");
+    if (std::string v = Env("AZURE_OPENAI_API_VERSION"); !v.empty()) c.azure_api_version = v;
+    if (c.azure_deployment.empty()) {
+      return Status::InvalidArgument("AZURE_OPENAI_ENDPOINT is set but AZURE_OPENAI_DEPLOYMENT is not");
+    }
+    if (c.api_key.empty()) {
+      return Status::InvalidArgument("AZURE_OPENAI_ENDPOINT is set but AZURE_OPENAI_API_KEY is not");
+    }
+    return c;
+  }
+  if (std::string base = Env("OPENAI_BASE_URL"); !base.empty()) c.base_url = TrimSlash(base);
+  c.api_key = Env("OPENAI_API_KEY");
+  // Local servers (llama.cpp, Ollama, vLLM) take no key; the public API does.
+  if (c.api_key.empty() && c.base_url.find("api.openai.com") != std::string::npos) {
+    return Status::InvalidArgument(
+        "the openai backend needs OPENAI_API_KEY (or OPENAI_BASE_URL for a local server)");
+  }
+  return c;
+}
+
+std::string ChatCompletionsUrl(const LlmConfig& c) {
+  if (c.kind == LlmConfig::Kind::kAzure) {
+    return TrimSlash(c.azure_endpoint) + "/openai/deployments/" + c.azure_deployment +
+           "/chat/completions?api-version=" + c.azure_api_version;
+  }
+  return TrimSlash(c.base_url) + "/chat/completions";
+}
+
+std::vector<std::string> RequestHeaders(const LlmConfig& c) {
+  std::vector<std::string> h = {"Content-Type: application/json", "Accept: application/json"};
+  if (!c.api_key.empty()) {
+    h.push_back(c.kind == LlmConfig::Kind::kAzure ? "api-key: " + c.api_key
+                                                  : "Authorization: Bearer " + c.api_key);
+  }
+  return h;
+}
+
+nlohmann::json BuildRequestBody(const LlmConfig& c, const ChatRequest& r) {
+  nlohmann::json body = {{"messages", r.messages},
+                         {"max_tokens", r.max_tokens},
+                         {"temperature", r.temperature}};
+  // Azure names the model by its deployment in the URL.
+  if (c.kind == LlmConfig::Kind::kOpenAi) body["model"] = c.model;
+  if (r.seed && c.send_seed) body["seed"] = *r.seed;
+  if (!r.tools.is_null()) {
+    body["tools"] = r.tools;
+    if (!r.tool_choice.is_null()) body["tool_choice"] = r.tool_choice;
+  }
+  if (!r.response_format.is_null()) {
+    body["response_format"] =
+        c.structured_output ? r.response_format : nlohmann::json{{"type", "json_object"}};
+  }
+  return body;
+}
+
+Result<ChatResponse> ParseChatResponse(const std::string& body) try {
+  auto j = nlohmann::json::parse(body, nullptr, false);
+  if (j.is_discarded()) {
+    return Status::InvalidArgument("the model server sent a reply that is not JSON: " +
+                                   body.substr(0, 80));
+  }
+  if (!j.is_object() || !j.contains("choices") || !j["choices"].is_array() || j["choices"].empty()) {
+    return Status::InvalidArgument("the model server's reply has no choices");
+  }
+  const auto& choice = j["choices"][0];
+  if (!choice.is_object() || !choice.contains("message") || !choice["message"].is_object()) {
+    return Status::InvalidArgument("the model server's reply has no message");
+  }
+  const auto& msg = choice["message"];
+  ChatResponse out;
+  if (msg.contains("content") && msg["content"].is_string()) out.content = msg["content"].get<std::string>();
+  if (choice.contains("finish_reason") && choice["finish_reason"].is_string()) {
+    out.finish_reason = choice["finish_reason"].get<std::string>();
+  }
+  if (msg.contains("tool_calls") && msg["tool_calls"].is_array()) {
+    for (const auto& tc : msg["tool_calls"]) {
+      if (!tc.is_object() || !tc.contains("function")) {
+        return Status::InvalidArgument("the model server sent a tool call without a function");
+      }
+      Result<FunctionCall> call = FunctionCallFromJson(tc["function"]);
+      if (!call.ok()) return Status::InvalidArgument("the model's tool call: " + call.status().message());
+      out.tool_calls.push_back(std::move(*call));
+    }
+  }
+  if (j.contains("usage") && j["usage"].is_object()) {
+    out.usage.prompt_tokens = j["usage"].value("prompt_tokens", 0);
+    out.usage.completion_tokens = j["usage"].value("completion_tokens", 0);
+  }
+  return out;
+} catch (const nlohmann::json::exception& e) {
+  // Wrong types inside an otherwise valid reply (e.g. "usage": {"prompt_tokens": null}).
+  return Status::InvalidArgument(std::string("the model server's reply is malformed: ") + e.what());
+}
+
+std::unique_ptr<LlmClient> MakeHttpLlmClient(LlmConfig config) {
+  return std::make_unique<HttpLlmClient>(std::move(config));
+}
+
+}  // namespace scadas
