@@ -21,6 +21,10 @@ add_library(scadas_core STATIC
   adas_function.cpp
   ${SCADAS_EMBEDDED_PROMPTS}
   prompt_library.cpp
+  llm/http_llm_client.cpp
+  llm/prompt_builder.cpp
+  llm/recording_llm_client.cpp
+  llm/llm_modules.cpp
   speed_policy.cpp
   confirmation_gate.cpp
   virtual_vehicle.cpp

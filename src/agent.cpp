@@ -1,7 +1,9 @@
 #include "scadas/agent.hpp"
 
-#include <chrono>
 #include <spdlog/spdlog.h>
+
+#include <chrono>
+#include <future>
 
 namespace scadas {
 namespace {
@@ -17,6 +19,18 @@ class Stopwatch {
  private:
   std::chrono::steady_clock::time_point start_;
 };
+
+// Copies a module's usage into the trace; a fallback becomes a note.
+void Account(const char* module, const ModuleUsage& u, TurnTrace* tr) {
+  ModuleTiming& m = tr->modules[module];
+  m.calls += u.calls;
+  m.tokens_in += u.tokens_in;
+  m.tokens_out += u.tokens_out;
+  if (u.fallback) {
+    tr->fell_back = true;
+    tr->notes.push_back(std::string(module) + ": " + *u.fallback);
+  }
+}
 
 }  // namespace
 
@@ -36,7 +50,7 @@ Agent::Agent(AgentModules modules, Vehicle* vehicle, SceneAnalyzer* vision, Agen
       options_(options),
       gate_(options.proposal_timeout_s) {}
 
-void Agent::ReadScene(const TurnInput& in, const Metadata& m, TurnTrace* tr) {
+void Agent::ReadScene(const TurnInput& in, const Metadata& m, EarlyVision* early, TurnTrace* tr) {
   if (in.scene) {
     scene_ = *in.scene;
     scene_description_ = Describe(scene_);
@@ -51,12 +65,19 @@ void Agent::ReadScene(const TurnInput& in, const Metadata& m, TurnTrace* tr) {
     return;
   }
   Stopwatch sw;
-  Result<SceneAnalysis> a = vision_->Analyze(*frame);
-  tr->modules["vision"].ms = sw.ms();
+  Result<SceneAnalysis> a = Status::Internal("vision did not run");
+  if (early->future.valid()) {
+    a = early->future.get();  // started beside the refiner
+    tr->modules["vision"].ms = early->ms;
+  } else {
+    a = vision_->Analyze(*frame);
+    tr->modules["vision"].ms = sw.ms();
+  }
   if (!a.ok()) {
     tr->notes.push_back("vision: " + a.status().message());
     return;
   }
+  Account("vision", a->usage, tr);
   scene_ = a->facts;
   scene_description_ = a->description.empty() ? Describe(scene_) : a->description;
   scene_source_ = "vision";
@@ -67,6 +88,7 @@ ActuationOutcome Agent::Actuate(const RefinedQuery& q, const Telemetry& t, TurnT
   Stopwatch sw;
   Result<ActuatorDecision> d = modules_.actuator->Decide(q, gate_.pending(), t);
   tr->modules["actuator"].ms = sw.ms();
+  if (d.ok()) Account("actuator", d->usage, tr);
   if (!d.ok()) {
     out.refusal = "the actuator failed: " + d.status().message();
     tr->notes.push_back(*out.refusal);
@@ -125,6 +147,22 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     tr.notes.push_back("telemetry: " + telemetry.status().message());
   }
 
+  // Vision beside refinement when the words already say the camera is needed
+  // (the paper ran them one after the other).
+  EarlyVision early;
+  std::optional<std::string> frame = in.frame ? in.frame : std::nullopt;
+  if (!in.scene && vision_ != nullptr && LooksSceneRelated(in.utterance)) {
+    if (!frame) frame = vehicle_->LatestFrameJpeg();
+    if (frame) {
+      early.future = std::async(std::launch::async, [this, &early, img = *frame] {
+        Stopwatch vsw;
+        Result<SceneAnalysis> a = vision_->Analyze(img);
+        early.ms = vsw.ms();
+        return a;
+      });
+    }
+  }
+
   RefinerContext rctx;
   if (gate_.pending()) rctx.pending_function = gate_.pending()->call.name;
   rctx.metric_units = options_.units == Units::kMetric;
@@ -134,6 +172,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   RefinedQuery q;
   if (refined.ok()) {
     q = std::move(*refined);
+    Account("refiner", q.usage, &tr);
   } else {
     q.utterance = in.utterance;
     q.metadata.clarification = "Sorry, I couldn't process that: " + refined.status().message();
@@ -143,7 +182,8 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   tr.metadata = q.metadata;
   tr.service = ServiceType(q.metadata);
 
-  ReadScene(in, q.metadata, &tr);
+  ReadScene(in, q.metadata, &early, &tr);
+  if (early.future.valid()) early.future.wait();  // started for nothing: the refiner said no
 
   TurnContext ctx;
   ctx.telemetry = t;
@@ -168,6 +208,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     tr.response = "Sorry, I couldn't put an answer together: " + response.status().message();
     tr.notes.push_back("responder: " + response.status().message());
   } else {
+    Account("responder", response->usage, &tr);
     tr.response = response->text;
     if (response->proposal) {
       // The guard sees every proposal, whichever backend wrote it.
@@ -180,6 +221,13 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
         tr.notes.push_back("dropped proposal: " + s.message());
       }
     }
+  }
+  if (tr.fell_back) {
+    bool unreachable = false;
+    for (const auto& n : tr.notes) unreachable |= n.find("server is unavailable") != std::string::npos;
+    tr.response = std::string(unreachable ? "I can't reach the model right now, so I'm answering on board. "
+                                          : "The model's answer couldn't be used, so I'm answering on board. ") +
+                  tr.response;
   }
   tr.command = ctx.actuation.command;
   tr.telemetry = t;

@@ -23,12 +23,19 @@ void to_json(nlohmann::json& j, const MemoryHit& h) {
       h.confirmed_speed_mph ? nlohmann::json(*h.confirmed_speed_mph) : nlohmann::json();
 }
 
+int TurnTrace::llm_calls() const {
+  int n = 0;
+  for (const auto& [name, m] : modules) n += m.calls;
+  return n;
+}
+
 void to_json(nlohmann::json& j, const TurnTrace& t) {
   nlohmann::json modules = nlohmann::json::object();
   for (const auto& [name, m] : t.modules) {
     modules[name] = {{"ms", std::round(m.ms * 1000) / 1000},
                      {"tokens_in", m.tokens_in},
-                     {"tokens_out", m.tokens_out}};
+                     {"tokens_out", m.tokens_out},
+                     {"calls", m.calls}};
   }
   nlohmann::json context = {{"telemetry", t.telemetry}, {"memory", t.memory}};
   context["scene"] = t.scene ? nlohmann::json(*t.scene) : nlohmann::json();
@@ -42,10 +49,12 @@ void to_json(nlohmann::json& j, const TurnTrace& t) {
                      {"response", t.response},
                      {"service", t.service},
                      {"modules", modules},
-                     {"backend", t.backend}};
+                     {"backend", t.backend},
+                     {"llm_calls", t.llm_calls()}};
   j["proposal"] = t.proposal ? nlohmann::json(*t.proposal) : nlohmann::json();
   j["command"] = t.command ? nlohmann::json(*t.command) : nlohmann::json();
   if (!t.notes.empty()) j["notes"] = t.notes;
+  if (t.fell_back) j["fell_back"] = true;
 }
 
 }  // namespace scadas

@@ -13,6 +13,7 @@
 
 #include "scadas/adas_function.hpp"
 #include "scadas/confirmation_gate.hpp"
+#include "scadas/module_usage.hpp"
 #include "scadas/refiner.hpp"
 #include "scadas/scene.hpp"
 
@@ -22,6 +23,7 @@ struct ActuatorDecision {
   std::optional<FunctionCall> execute;  // run now: the driver decided on the pending proposal
   std::optional<FunctionCall> propose;  // offer for confirmation
   std::optional<std::string> refusal;   // why neither (spoken to the driver)
+  ModuleUsage usage;
 };
 
 class Actuator {

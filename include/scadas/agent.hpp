@@ -7,6 +7,7 @@
 // one turn at a time (a server serialises turns onto one agent).
 #pragma once
 
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -57,7 +58,11 @@ class Agent {
   const PendingProposal* pending() const { return gate_.pending(); }
 
  private:
-  void ReadScene(const TurnInput& input, const Metadata& m, TurnTrace* trace);
+  struct EarlyVision {
+    std::future<Result<SceneAnalysis>> future;
+    double ms = 0;
+  };
+  void ReadScene(const TurnInput& input, const Metadata& m, EarlyVision* early, TurnTrace* trace);
   ActuationOutcome Actuate(const RefinedQuery& q, const Telemetry& t, TurnTrace* trace);
 
   AgentModules modules_;

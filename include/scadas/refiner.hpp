@@ -12,6 +12,7 @@
 #include <string>
 #include <string_view>
 
+#include "scadas/module_usage.hpp"
 #include "scadas/scene.hpp"
 #include "scadas/status.hpp"
 
@@ -65,6 +66,7 @@ struct RefinedQuery {
   std::string utterance;  // as heard
   std::string refined;    // canonical English restatement
   Metadata metadata;
+  ModuleUsage usage;
 };
 
 void to_json(nlohmann::json& j, const Metadata& m);
@@ -95,5 +97,10 @@ std::unique_ptr<Refiner> MakeLocalRefiner();
 // removed, contractions expanded, number words turned into digits
 // ("um forty five please" -> "45").
 std::string NormalizeUtterance(std::string_view utterance);
+
+// A cheap test, before refinement, of whether the utterance will need the
+// camera ("what's a safe speed in this fog", "what do you see"): the agent then
+// starts vision beside the refiner instead of after it.
+bool LooksSceneRelated(std::string_view utterance);
 
 }  // namespace scadas

@@ -10,6 +10,7 @@
 
 #include "scadas/adas_function.hpp"
 #include "scadas/confirmation_gate.hpp"
+#include "scadas/module_usage.hpp"
 #include "scadas/refiner.hpp"
 #include "scadas/scene.hpp"
 #include "scadas/speed_policy.hpp"
@@ -57,6 +58,7 @@ struct Response {
   std::optional<FunctionCall> proposal;           // offer to the gate, ask to confirm
   std::optional<SpeedRecommendation> recommendation;
   std::string reason;                              // why the proposal, for "why?"
+  ModuleUsage usage;
 };
 
 class Responder {

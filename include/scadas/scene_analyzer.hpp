@@ -4,6 +4,7 @@
 #include <memory>
 #include <string>
 
+#include "scadas/module_usage.hpp"
 #include "scadas/scene.hpp"
 #include "scadas/status.hpp"
 
@@ -13,6 +14,7 @@ struct SceneAnalysis {
   SceneFacts facts;
   double confidence = 0;     // 0..1: how sure the analyser is of the weather call
   std::string description;   // Describe(facts) for the local analyser
+  ModuleUsage usage;
 };
 
 class SceneAnalyzer {

@@ -18,6 +18,7 @@ struct ModuleTiming {
   double ms = 0;
   int tokens_in = 0;
   int tokens_out = 0;
+  int calls = 0;  // model calls (0 on the local backend)
 };
 
 struct TurnTrace {
@@ -37,6 +38,8 @@ struct TurnTrace {
   std::map<std::string, ModuleTiming> modules;
   std::string backend = "local";
   std::vector<std::string> notes;     // fallbacks and refusals worth logging
+  bool fell_back = false;             // a model answer was unusable; the local backend answered
+  int llm_calls() const;
 };
 
 void to_json(nlohmann::json& j, const MemoryHit& h);

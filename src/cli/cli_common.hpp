@@ -5,6 +5,8 @@
 #include <functional>
 #include <string>
 
+#include "scadas/agent.hpp"
+#include "scadas/scene_analyzer.hpp"
 #include "scadas/units.hpp"
 
 namespace scadas::cli {
@@ -16,6 +18,10 @@ struct GlobalOptions {
   std::string memory_path;
   std::string units = "imperial";
   std::string log_level = "warn";
+  std::string record_dir;      // openai: save every model call here
+  std::string replay_llm_dir;  // openai: answer from a recording
+  std::string history = "bounded";
+  std::string prompts_dir;
   Units ParsedUnits() const { return units == "metric" ? Units::kMetric : Units::kImperial; }
 };
 
@@ -35,7 +41,11 @@ void RegisterChat(CLI::App& app, const GlobalOptions& g, Runner* run);
 // Subcommands a later issue builds; they say so and exit 2.
 void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>* runners);
 
-// Checks the backend choice: the openai backend is not built yet.
-int CheckBackend(const GlobalOptions& g);
+// The reasoning modules and the scene analyser the --backend flag selects.
+struct ReasoningBackend {
+  AgentModules modules;
+  std::unique_ptr<SceneAnalyzer> vision;  // may be null: no camera analysis
+};
+Result<ReasoningBackend> MakeReasoningBackend(const GlobalOptions& g);
 
 }  // namespace scadas::cli

@@ -28,7 +28,8 @@ double TypicalVisibility(Weather w) {
 }
 
 int RunChat(const GlobalOptions& g, const ChatOptions& o) {
-  if (int rc = CheckBackend(g); rc != kExitOk) return rc;
+  Result<ReasoningBackend> backend = MakeReasoningBackend(g);
+  if (!backend.ok()) return Fail(backend.status().message());
   if (!o.no_sim) {
     return Fail("the simulator bridge is not built yet; run `scadas chat --no-sim`");
   }
@@ -44,7 +45,7 @@ int RunChat(const GlobalOptions& g, const ChatOptions& o) {
   VirtualVehicle vehicle(*start);
   AgentOptions options;
   options.units = g.ParsedUnits();
-  Agent agent(MakeLocalModules(), &vehicle, nullptr, options);
+  Agent agent(std::move(backend->modules), &vehicle, backend->vision.get(), options);
   const bool interactive = isatty(STDIN_FILENO) != 0;
   if (interactive && !g.json) {
     std::cout << "scadas chat (" << o.scenario << ", " << o.weather << ", no simulator). "

@@ -16,7 +16,8 @@ struct ReplayOptions {
 };
 
 int RunReplay(const GlobalOptions& g, const ReplayOptions& o) {
-  if (int rc = CheckBackend(g); rc != kExitOk) return rc;
+  Result<ReasoningBackend> backend = MakeReasoningBackend(g);
+  if (!backend.ok()) return Fail(backend.status().message());
   Result<std::vector<ReplayTurn>> turns = ReadReplayFile(o.file);
   if (!turns.ok()) return Fail(turns.status().message());
   // Every frame must be readable before the first turn runs.
@@ -37,7 +38,7 @@ int RunReplay(const GlobalOptions& g, const ReplayOptions& o) {
   VirtualVehicle vehicle(start);
   AgentOptions options;
   options.units = g.ParsedUnits();
-  Agent agent(MakeLocalModules(), &vehicle, /*vision=*/nullptr, options);
+  Agent agent(std::move(backend->modules), &vehicle, backend->vision.get(), options);
   for (const ReplayTurn& t : *turns) {
     if (t.telemetry) {
       if (Status s = vehicle.Override(*t.telemetry); !s.ok()) return Fail(s.message());

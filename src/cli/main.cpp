@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "cli_common.hpp"
+#include "scadas/llm_backend.hpp"
 
 namespace scadas::cli {
 
@@ -13,11 +14,28 @@ int Fail(const std::string& message) {
   return kExitBadInput;
 }
 
-int CheckBackend(const GlobalOptions& g) {
-  if (g.backend == "openai") {
-    return Fail("the openai backend is not built yet; use --backend local");
+Result<ReasoningBackend> MakeReasoningBackend(const GlobalOptions& g) {
+  ReasoningBackend b;
+  if (g.backend == "local") {
+    b.modules = MakeLocalModules();
+    return b;
   }
-  return kExitOk;
+  OpenAiBackendOptions o;
+  if (g.replay_llm_dir.empty()) {
+    Result<LlmConfig> config = LlmConfigFromEnv();
+    if (!config.ok()) return config.status();
+    o.config = *config;
+  }
+  o.history = g.history == "unbounded" ? HistoryMode::kUnbounded : HistoryMode::kBounded;
+  o.prompts_dir = g.prompts_dir;
+  o.record_dir = g.record_dir;
+  o.replay_dir = g.replay_llm_dir;
+  o.units = g.ParsedUnits();
+  Result<OpenAiBackend> openai = MakeOpenAiBackend(o);
+  if (!openai.ok()) return openai.status();
+  b.modules = std::move(openai->modules);
+  b.vision = std::move(openai->vision);
+  return b;
 }
 
 }  // namespace scadas::cli
@@ -40,6 +58,15 @@ int main(int argc, char** argv) {
   app.add_option("--units", g.units, "Units spoken and shown")
       ->check(CLI::IsMember({"imperial", "metric"}))
       ->capture_default_str();
+  app.add_option("--record", g.record_dir, "openai backend: save every model request/response in DIR");
+  app.add_option("--replay-llm", g.replay_llm_dir,
+                 "openai backend: answer model calls from a recording made with --record")
+      ->check(CLI::ExistingDirectory);
+  app.add_option("--history", g.history, "openai backend: prompt history kept inside a token budget, or all of it (the paper's way)")
+      ->check(CLI::IsMember({"bounded", "unbounded"}))
+      ->capture_default_str();
+  app.add_option("--prompts", g.prompts_dir, "openai backend: a directory of prompt files overriding the built-in prompts/")
+      ->check(CLI::ExistingDirectory);
   app.add_option("--log-level", g.log_level, "Log level on stderr")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))
       ->capture_default_str();

@@ -517,4 +517,11 @@ class LocalRefiner final : public Refiner {
 
 std::unique_ptr<Refiner> MakeLocalRefiner() { return std::make_unique<LocalRefiner>(); }
 
+bool LooksSceneRelated(std::string_view utterance) {
+  Text t(NormalizeUtterance(utterance));
+  return t.HasAny({"safe", "recommend", "suggest", "how fast should", "good speed", "what speed should",
+                   "weather", "fog", "foggy", "rain", "raining", "visibility", "see", "road ahead",
+                   "conditions", "traffic", "pedestrians", "describe", "ahead"});
+}
+
 }  // namespace scadas

@@ -1,0 +1,48 @@
+// The `openai` backend: Refiner, Responder, Actuator and SceneAnalyzer as
+// prompts to an OpenAI-compatible Chat Completions endpoint.
+//
+// Every module's output passes the same validation as the local backend's;
+// a malformed reply, an unknown function, out-of-range arguments or a
+// recommendation above the speed policy is refused and logged, and that
+// module's work falls back to the local backend (ModuleUsage::fallback says
+// why, the reply says so). The modules share one conversation history, kept
+// inside the token budget by the PromptBuilder.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "scadas/agent.hpp"
+#include "scadas/llm_client.hpp"
+#include "scadas/prompt_builder.hpp"
+#include "scadas/scene_analyzer.hpp"
+
+namespace scadas {
+
+struct OpenAiBackendOptions {
+  LlmConfig config;
+  HistoryMode history = HistoryMode::kBounded;
+  PromptBudget budget;
+  std::string prompts_dir;  // overrides the embedded prompts/ when set
+  std::string record_dir;   // save every request/response here when set
+  std::string replay_dir;   // answer from a recording instead of the network when set
+  Units units = Units::kImperial;
+  std::string image_detail = "low";  // "low" (85 tokens, fast) or "high"
+};
+
+struct OpenAiBackend {
+  AgentModules modules;
+  std::unique_ptr<SceneAnalyzer> vision;
+  // Per-call prompt sizes, newest last (for the token evaluation).
+  std::shared_ptr<const std::vector<PromptStats>> prompt_log;
+};
+
+// `client` replaces the HTTP/record/replay client (tests); null builds it
+// from the options.
+Result<OpenAiBackend> MakeOpenAiBackend(const OpenAiBackendOptions& options,
+                                        std::unique_ptr<LlmClient> client = nullptr);
+
+// Encodes bytes as base64 (for image data URIs).
+std::string Base64Encode(const std::string& bytes);
+
+}  // namespace scadas
