@@ -11,6 +11,7 @@ PACKAGES=(
   build-essential cmake pkg-config git
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libcurl4-openssl-dev libboost-dev
 )
 
 missing=()

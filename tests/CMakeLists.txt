@@ -11,9 +11,19 @@ function(scadas_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# The Chat Completions test server (Boost.Beast on loopback).
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+add_library(scadas_test_support STATIC support/chat_test_server.cpp)
+target_include_directories(scadas_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scadas_test_support PUBLIC Boost::headers Threads::Threads nlohmann_json::nlohmann_json
+                      PRIVATE scadas_warnings)
+
 scadas_test(refiner_test refiner_test.cpp)
 scadas_test(speed_policy_test speed_policy_test.cpp)
 scadas_test(guard_test guard_test.cpp)
 scadas_test(agent_test agent_test.cpp)
 scadas_test(cli_test cli_test.cpp)
 add_dependencies(cli_test scadas)
+scadas_test(llm_client_test llm_client_test.cpp)
+target_link_libraries(llm_client_test PRIVATE scadas_test_support)

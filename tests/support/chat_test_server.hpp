@@ -1,0 +1,60 @@
+// A Chat Completions test server on a real loopback socket (Boost.Beast):
+// the test double at the one network edge we cannot reach, the LLM provider.
+// Each request is recorded and answered by a handler the test supplies.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+namespace scadas::testing {
+
+struct ReceivedRequest {
+  std::string method;
+  std::string target;                          // path and query
+  std::map<std::string, std::string> headers;  // lower-case names
+  std::string body;
+  nlohmann::json Json() const { return nlohmann::json::parse(body, nullptr, false); }
+};
+
+struct CannedReply {
+  int status = 200;
+  std::string body;
+  std::vector<std::pair<std::string, std::string>> headers;
+  double delay_s = 0;        // answer after this long (a slow model)
+  bool hang_up = false;      // close the connection without answering
+};
+
+// A 200 reply with assistant text and usage.
+CannedReply TextReply(const std::string& content, int prompt_tokens = 100, int completion_tokens = 20);
+// A 200 reply with one tool call (arguments as the JSON string OpenAI sends).
+CannedReply ToolCallReply(const std::string& name, const nlohmann::json& arguments);
+// An OpenAI-shaped error body.
+CannedReply ErrorReply(int status, const std::string& message, const std::string& type = "invalid_request_error");
+
+class ChatTestServer {
+ public:
+  using Handler = std::function<CannedReply(const ReceivedRequest&)>;
+  explicit ChatTestServer(Handler handler);
+  ~ChatTestServer();
+  ChatTestServer(const ChatTestServer&) = delete;
+  ChatTestServer& operator=(const ChatTestServer&) = delete;
+
+  int port() const { return port_; }
+  std::string base_url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/v1"; }
+  std::string root_url() const { return "http://127.0.0.1:" + std::to_string(port_); }
+  std::vector<ReceivedRequest> requests() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  int port_ = 0;
+};
+
+}  // namespace scadas::testing
