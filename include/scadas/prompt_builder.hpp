@@ -46,10 +46,10 @@ struct ConversationTurn {
 enum class HistoryMode { kBounded, kUnbounded };
 
 struct PromptBudget {
-  int refiner = 900;
+  int refiner = 800;
   int vision = 600;
-  int responder = 1400;
-  int actuator = 900;
+  int responder = 1000;
+  int actuator = 800;
   int ForModule(const std::string& module) const;
 };
 

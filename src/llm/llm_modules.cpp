@@ -173,7 +173,7 @@ class LlmResponder final : public Responder {
     if (q.metadata.clarification) data["clarifying_question"] = *q.metadata.clarification;
     auto system = PromptLibrary::Fill(s_->Template("responder.txt"),
                                       {{"units", c.units == Units::kMetric ? "km/h" : "MPH"},
-                                       {"data", data.dump(1)}});
+                                       {"data", data.dump()}});
     if (!system.ok()) return system.status();
     ChatRequest req;
     req.module = "responder";
@@ -235,7 +235,7 @@ class LlmActuator final : public Actuator {
                                     {"gap", t.gap},
                                     {"lane_keeping", t.lane_keeping},
                                     {"speed_limit_mph", t.speed_limit_mph ? nlohmann::json(*t.speed_limit_mph) : nlohmann::json()}}}};
-    auto system = PromptLibrary::Fill(s_->Template("actuator.txt"), {{"data", data.dump(1)}});
+    auto system = PromptLibrary::Fill(s_->Template("actuator.txt"), {{"data", data.dump()}});
     if (!system.ok()) return system.status();
     ChatRequest req;
     req.module = "actuator";
