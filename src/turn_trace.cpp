@@ -21,6 +21,7 @@ void to_json(nlohmann::json& j, const MemoryHit& h) {
                      {"weather", ToString(h.facts.weather)}};
   j["confirmed_speed_mph"] =
       h.confirmed_speed_mph ? nlohmann::json(*h.confirmed_speed_mph) : nlohmann::json();
+  if (h.recommended_speed_mph) j["recommended_speed_mph"] = *h.recommended_speed_mph;
 }
 
 void to_json(nlohmann::json& j, const TurnTrace& t) {

@@ -22,6 +22,7 @@ struct MemoryHit {
   long long scene_id = 0;
   double similarity = 0;
   std::optional<double> confirmed_speed_mph;  // the driver's final value, if any
+  std::optional<double> recommended_speed_mph;  // what was proposed there
   std::string decision;                       // "accepted", "rejected", "modified" or ""
   std::string when;                           // ISO-8601 time of the scene
   SceneFacts facts;
@@ -43,8 +44,9 @@ struct TurnContext {
   SceneFacts scene;
   std::string scene_description;
   std::vector<MemoryHit> memory;
-  // The driver's own last confirmed value at this place in these conditions:
-  // the revisit rule makes it the recommendation.
+  // The driver's last decision at this place in these conditions. When it
+  // carries a confirmed value the revisit rule makes it the recommendation;
+  // when it was a rejection, the rejected value is not offered again unchanged.
   std::optional<MemoryHit> revisit;
   std::optional<PendingProposal> pending;        // pending before this turn
   std::optional<PendingProposal> last_proposal;  // the most recent proposal, for "why?"

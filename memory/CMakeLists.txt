@@ -1,0 +1,17 @@
+# scadas_memory: the scene memory (SQLite store, faiss index, OpenCV embedding).
+find_package(SQLite3 REQUIRED)
+find_package(OpenMP REQUIRED)  # faiss's exported target needs OpenMP::OpenMP_CXX
+find_package(faiss REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+
+add_library(scadas_memory STATIC
+  embedding.cpp
+  sqlite_db.cpp
+  vector_index.cpp
+  scene_memory.cpp
+)
+target_include_directories(scadas_memory PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(scadas_memory SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(scadas_memory
+  PUBLIC scadas_core
+  PRIVATE SQLite::SQLite3 faiss ${OpenCV_LIBS} nlohmann_json::nlohmann_json scadas_warnings)

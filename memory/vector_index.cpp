@@ -1,0 +1,148 @@
+#include "vector_index.hpp"
+
+#include <faiss/IndexFlat.h>
+#include <faiss/IndexHNSW.h>
+#include <faiss/IndexIDMap.h>
+#include <faiss/impl/FaissException.h>
+#include <faiss/index_io.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <system_error>
+
+namespace scadas::memory {
+namespace {
+
+// HNSW: 32 links a node, efConstruction 40 (faiss's default), efSearch 128.
+// At 1M rows of this embedding that gives recall@10 above 0.95 with queries
+// well under a millisecond (see `scadas memory bench`).
+constexpr int kHnswM = 32;
+constexpr int kHnswEfConstruction = 40;
+constexpr int kHnswEfSearch = 128;
+
+faiss::Index* MakeInner(int dim, VectorIndex::Kind kind) {
+  if (kind == VectorIndex::Kind::kFlat) return new faiss::IndexFlatIP(dim);
+  auto* h = new faiss::IndexHNSWFlat(dim, kHnswM, faiss::METRIC_INNER_PRODUCT);
+  h->hnsw.efConstruction = kHnswEfConstruction;
+  h->hnsw.efSearch = kHnswEfSearch;
+  return h;
+}
+
+}  // namespace
+
+VectorIndex::VectorIndex(int dim, Kind kind) : dim_(dim), kind_(kind) {
+  auto* map = new faiss::IndexIDMap(MakeInner(dim, kind));
+  map->own_fields = true;
+  index_.reset(map);
+}
+
+VectorIndex::VectorIndex(int dim, Kind kind, faiss::Index* index) : dim_(dim), kind_(kind), index_(index) {}
+
+VectorIndex::~VectorIndex() = default;
+
+long long VectorIndex::size() const { return index_->ntotal; }
+
+Status VectorIndex::Add(long long n, const float* vectors, const int64_t* ids) {
+  if (n <= 0) return Status::Ok();
+  try {
+    index_->add_with_ids(n, vectors, ids);
+  } catch (const std::exception& e) {
+    return Status::Internal(std::string("faiss add failed: ") + e.what());
+  }
+  for (long long i = 0; i < n; ++i) max_id_ = std::max<long long>(max_id_, ids[i]);
+  return Status::Ok();
+}
+
+Status VectorIndex::Search(const float* query, int k, std::vector<int64_t>* ids,
+                           std::vector<float>* scores) const {
+  ids->clear();
+  scores->clear();
+  if (k <= 0 || index_->ntotal == 0) return Status::Ok();
+  std::vector<faiss::Index::idx_t> labels(k);
+  std::vector<float> dist(k);
+  try {
+    index_->search(1, query, k, dist.data(), labels.data());
+  } catch (const std::exception& e) {
+    return Status::Internal(std::string("faiss search failed: ") + e.what());
+  }
+  for (int i = 0; i < k; ++i) {
+    if (labels[i] < 0) continue;
+    ids->push_back(labels[i]);
+    scores->push_back(dist[i]);
+  }
+  return Status::Ok();
+}
+
+Status VectorIndex::Save(const std::string& path, int embedding_version) const {
+  std::string tmp = path + ".tmp";
+  std::string meta_tmp = path + ".json.tmp";
+  try {
+    faiss::write_index(index_.get(), tmp.c_str());
+  } catch (const std::exception& e) {
+    std::error_code ec;
+    std::filesystem::remove(tmp, ec);
+    return Status::IOError("could not write the index " + path + ": " + e.what());
+  }
+  nlohmann::json meta = {{"rows", size()}, {"max_id", max_id_}, {"embedding_version", embedding_version},
+                         {"dim", dim_}, {"kind", kind_name()}};
+  {
+    std::ofstream out(meta_tmp, std::ios::trunc);
+    out << meta.dump() << "\n";
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      std::filesystem::remove(tmp, ec);
+      std::filesystem::remove(meta_tmp, ec);
+      return Status::IOError("could not write " + meta_tmp + " (disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (!ec) std::filesystem::rename(meta_tmp, path + ".json", ec);
+  if (ec) return Status::IOError("could not replace the index " + path + ": " + ec.message());
+  return Status::Ok();
+}
+
+Result<std::unique_ptr<VectorIndex>> VectorIndex::Load(const std::string& path, IndexMeta* meta) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec) || !std::filesystem::exists(path + ".json", ec)) {
+    return Status::NotFound("no index file at " + path);
+  }
+  try {
+    std::ifstream in(path + ".json");
+    nlohmann::json j = nlohmann::json::parse(in);
+    meta->rows = j.at("rows").get<long long>();
+    meta->max_id = j.at("max_id").get<long long>();
+    meta->embedding_version = j.at("embedding_version").get<int>();
+    meta->dim = j.at("dim").get<int>();
+    meta->kind = j.at("kind").get<std::string>();
+  } catch (const std::exception& e) {
+    return Status::InvalidArgument("unreadable index metadata " + path + ".json: " + e.what());
+  }
+  std::unique_ptr<faiss::Index> index;
+  try {
+    index.reset(faiss::read_index(path.c_str()));
+  } catch (const std::exception& e) {
+    return Status::InvalidArgument("unreadable index " + path + ": " + e.what());
+  }
+  auto* map = dynamic_cast<faiss::IndexIDMap*>(index.get());
+  if (map == nullptr || index->d != meta->dim || index->ntotal != meta->rows) {
+    return Status::InvalidArgument("index " + path + " does not match its metadata");
+  }
+  Kind kind = Kind::kFlat;
+  if (auto* h = dynamic_cast<faiss::IndexHNSWFlat*>(map->index)) {
+    kind = Kind::kHnsw;
+    h->hnsw.efSearch = kHnswEfSearch;
+  } else if (dynamic_cast<faiss::IndexFlatIP*>(map->index) == nullptr) {
+    return Status::InvalidArgument("index " + path + " is of an unexpected kind");
+  }
+  if (meta->kind != (kind == Kind::kFlat ? "flat" : "hnsw")) {
+    return Status::InvalidArgument("index " + path + " does not match its metadata");
+  }
+  std::unique_ptr<VectorIndex> out(new VectorIndex(static_cast<int>(index->d), kind, index.release()));
+  out->max_id_ = meta->max_id;
+  return out;
+}
+
+}  // namespace scadas::memory
