@@ -163,14 +163,4 @@ double Similarity(const std::vector<float>& a, const std::vector<float>& b) {
   return ff / std::sqrt(fa * fb);
 }
 
-bool SameConditions(const SceneFacts& a, const SceneFacts& b) {
-  if (a.road_type != b.road_type || a.weather != b.weather || a.light != b.light) return false;
-  if (a.visibility_m.has_value() != b.visibility_m.has_value()) return false;
-  if (a.visibility_m && b.visibility_m) {
-    double lo = std::min(*a.visibility_m, *b.visibility_m), hi = std::max(*a.visibility_m, *b.visibility_m);
-    if (lo <= 0 || hi / lo > kSameVisibilityFactor) return false;
-  }
-  return true;
-}
-
 }  // namespace scadas

@@ -140,7 +140,8 @@ Result<std::unique_ptr<VectorIndex>> VectorIndex::Load(const std::string& path, 
   if (meta->kind != (kind == Kind::kFlat ? "flat" : "hnsw")) {
     return Status::InvalidArgument("index " + path + " does not match its metadata");
   }
-  std::unique_ptr<VectorIndex> out(new VectorIndex(static_cast<int>(index->d), kind, index.release()));
+  const int dim = static_cast<int>(index->d);
+  std::unique_ptr<VectorIndex> out(new VectorIndex(dim, kind, index.release()));
   out->max_id_ = meta->max_id;
   return out;
 }

@@ -1,7 +1,10 @@
 #include "scadas/agent.hpp"
 
 #include <chrono>
+#include <cmath>
 #include <spdlog/spdlog.h>
+
+#include "scadas/scene_memory.hpp"
 
 namespace scadas {
 namespace {
@@ -95,6 +98,12 @@ ActuationOutcome Agent::Actuate(const RefinedQuery& q, const Telemetry& t, TurnT
       return out;
     }
     out.command = vehicle_->Apply(call);
+    RecordDecision(*taken, q.metadata.intent, call, tr);
+    if (options_.memory != nullptr) {
+      if (Status s = options_.memory->RecordCommand(taken->memory_id, *out.command); !s.ok()) {
+        tr->notes.push_back("memory: " + s.message());
+      }
+    }
     return out;
   }
   if (d->propose) {
@@ -108,6 +117,99 @@ ActuationOutcome Agent::Actuate(const RefinedQuery& q, const Telemetry& t, TurnT
   }
   out.refusal = d->refusal;
   return out;
+}
+
+namespace {
+
+SceneObservation Observation(const TurnInput& in, const Telemetry& t, const SceneFacts& scene,
+                             const std::string& description) {
+  SceneObservation o;
+  o.telemetry = t;
+  o.facts = scene;
+  o.description = description;
+  o.frame = in.frame;
+  return o;
+}
+
+}  // namespace
+
+void Agent::Recall(const RefinedQuery& q, const TurnInput& in, const Telemetry& t, TurnContext* ctx,
+                   TurnTrace* tr) {
+  const Metadata& m = q.metadata;
+  if (options_.memory == nullptr) return;
+  if (m.intent != Intent::kRecommendSpeed && m.intent != Intent::kAuditHistory) return;
+  Stopwatch sw;
+  if (m.intent == Intent::kAuditHistory && !m.slots.here) {
+    // "What do I usually set in fog": the driver's decisions anywhere.
+    AuditFilter f;
+    f.weather = m.slots.weather;
+    f.decided_only = true;
+    f.limit = 50;
+    Result<std::vector<AuditEntry>> rows = options_.memory->Audit(f);
+    if (!rows.ok()) {
+      tr->notes.push_back("memory: " + rows.status().message());
+      return;
+    }
+    for (const AuditEntry& e : *rows) {
+      MemoryHit h;
+      h.scene_id = e.scene_id;
+      h.when = e.when;
+      h.facts = e.facts;
+      h.decision = e.decision;
+      h.confirmed_speed_mph = e.final_mph;
+      h.recommended_speed_mph = e.recommended_mph;
+      h.same_place = !t.edge.empty() && e.edge == t.edge && std::abs(e.pos_m - t.pos_m) <= kSamePlaceRadiusM;
+      h.same_conditions = SameConditions(e.facts, scene_);
+      ctx->memory.push_back(std::move(h));
+    }
+  } else {
+    Result<std::vector<MemoryHit>> hits =
+        options_.memory->Recall(Observation(in, t, scene_, scene_description_), 10);
+    if (!hits.ok()) {
+      tr->notes.push_back("memory: " + hits.status().message());
+      return;
+    }
+    ctx->memory = std::move(*hits);
+    // The revisit rule: the newest decision at this place in these conditions.
+    for (const MemoryHit& h : ctx->memory) {
+      if (!h.same_place || !h.same_conditions || h.decision.empty()) continue;
+      if (h.similarity < kRevisitMinSimilarity) continue;
+      if (!ctx->revisit || h.scene_id > ctx->revisit->scene_id) ctx->revisit = h;
+    }
+  }
+  tr->memory = ctx->memory;
+  tr->modules["memory"].ms = sw.ms();
+}
+
+std::optional<long long> Agent::RecordRecommendation(const TurnInput& in, const Telemetry& t, const Response& r,
+                                                     TurnTrace* tr) {
+  if (options_.memory == nullptr) return std::nullopt;
+  Result<long long> scene = options_.memory->RecordScene(Observation(in, t, scene_, scene_description_));
+  if (!scene.ok()) {
+    tr->notes.push_back("memory: " + scene.status().message());
+    return std::nullopt;
+  }
+  std::optional<double> speed;
+  if (r.recommendation) speed = r.recommendation->speed_mph;
+  Result<long long> id = options_.memory->RecordRecommendation(*scene, r.proposal, speed, r.reason);
+  if (!id.ok()) {
+    tr->notes.push_back("memory: " + id.status().message());
+    return std::nullopt;
+  }
+  return *id;
+}
+
+void Agent::RecordDecision(const PendingProposal& p, Intent intent, const std::optional<FunctionCall>& final_call,
+                           TurnTrace* tr) {
+  if (options_.memory == nullptr || !p.memory_id) return;
+  DriverDecision d = intent == Intent::kReject   ? DriverDecision::kRejected
+                     : intent == Intent::kModify ? DriverDecision::kModified
+                                                 : DriverDecision::kAccepted;
+  std::optional<double> final_mph;
+  if (final_call && final_call->arguments.contains("speed")) final_mph = final_call->arguments["speed"].get<double>();
+  if (Status s = options_.memory->RecordDecision(*p.memory_id, d, final_mph); !s.ok()) {
+    tr->notes.push_back("memory: " + s.message());
+  }
 }
 
 TurnTrace Agent::RunTurn(const TurnInput& in) {
@@ -152,6 +254,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   if (gate_.pending()) ctx.pending = *gate_.pending();
   ctx.last_proposal = last_proposal_;
   ctx.units = options_.units;
+  Recall(q, in, t, &ctx, &tr);
   if (q.metadata.actuation_required) {
     if (!t.valid) {
       ctx.actuation.refusal = "I can't reach the car right now";
@@ -159,7 +262,10 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
       ctx.actuation = Actuate(q, t, &tr);
     }
   }
-  if (q.metadata.intent == Intent::kReject) gate_.Withdraw();
+  if (q.metadata.intent == Intent::kReject) {
+    std::optional<PendingProposal> withdrawn = gate_.Withdraw();
+    if (withdrawn) RecordDecision(*withdrawn, Intent::kReject, std::nullopt, &tr);
+  }
 
   sw = Stopwatch();
   Result<Response> response = modules_.responder->Respond(q, ctx);
@@ -169,10 +275,12 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     tr.notes.push_back("responder: " + response.status().message());
   } else {
     tr.response = response->text;
+    std::optional<long long> memory_id;
+    if (q.metadata.intent == Intent::kRecommendSpeed) memory_id = RecordRecommendation(in, t, *response, &tr);
     if (response->proposal) {
       // The guard sees every proposal, whichever backend wrote it.
       if (Status s = ValidateFunctionCall(*response->proposal, t); s.ok()) {
-        PendingProposal p{*response->proposal, t.time_s, scene_, t, response->reason, std::nullopt};
+        PendingProposal p{*response->proposal, t.time_s, scene_, t, response->reason, memory_id};
         last_proposal_ = p;
         gate_.Offer(std::move(p));
         tr.proposal = response->proposal;

@@ -22,6 +22,8 @@
 
 namespace scadas {
 
+class SceneMemory;
+
 struct AgentModules {
   std::unique_ptr<Refiner> refiner;
   std::unique_ptr<Responder> responder;
@@ -35,6 +37,10 @@ AgentModules MakeLocalModules();
 struct AgentOptions {
   Units units = Units::kImperial;
   double proposal_timeout_s = 60;
+  // Borrowed, may be null (no memory); must outlive the agent. With a memory,
+  // recommendation turns record their scene and recommendation, decisions and
+  // commands are recorded, and past scenes ground the reply (the revisit rule).
+  SceneMemory* memory = nullptr;
 };
 
 struct TurnInput {
@@ -59,6 +65,13 @@ class Agent {
  private:
   void ReadScene(const TurnInput& input, const Metadata& m, TurnTrace* trace);
   ActuationOutcome Actuate(const RefinedQuery& q, const Telemetry& t, TurnTrace* trace);
+  // Scene memory (no-ops without one); a memory failure is a note, never a failed turn.
+  void Recall(const RefinedQuery& q, const TurnInput& input, const Telemetry& t, TurnContext* ctx,
+              TurnTrace* trace);
+  std::optional<long long> RecordRecommendation(const TurnInput& input, const Telemetry& t,
+                                                const Response& r, TurnTrace* trace);
+  void RecordDecision(const PendingProposal& p, Intent intent, const std::optional<FunctionCall>& final_call,
+                      TurnTrace* trace);
 
   AgentModules modules_;
   Vehicle* vehicle_;

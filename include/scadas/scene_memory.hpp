@@ -193,8 +193,18 @@ int EmbeddingDim();
 // Cosine similarity of two embeddings of this version.
 double Similarity(const std::vector<float>& a, const std::vector<float>& b);
 
-// True when a and b are the same conditions in the revisit rule's sense.
-bool SameConditions(const SceneFacts& a, const SceneFacts& b);
+// True when a and b are the same conditions in the revisit rule's sense
+// (inline: the agent uses it without linking the memory library).
+inline bool SameConditions(const SceneFacts& a, const SceneFacts& b) {
+  if (a.road_type != b.road_type || a.weather != b.weather || a.light != b.light) return false;
+  if (a.visibility_m.has_value() != b.visibility_m.has_value()) return false;
+  if (a.visibility_m && b.visibility_m) {
+    double lo = *a.visibility_m < *b.visibility_m ? *a.visibility_m : *b.visibility_m;
+    double hi = *a.visibility_m < *b.visibility_m ? *b.visibility_m : *a.visibility_m;
+    if (lo <= 0 || hi / lo > kSameVisibilityFactor) return false;
+  }
+  return true;
+}
 
 // `scadas memory bench`: rows inserted into a fresh database under `dir`,
 // then queries against it.

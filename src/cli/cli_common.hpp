@@ -3,8 +3,11 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <memory>
 #include <string>
+#include <vector>
 
+#include "scadas/scene_memory.hpp"
 #include "scadas/units.hpp"
 
 namespace scadas::cli {
@@ -13,7 +16,8 @@ namespace scadas::cli {
 struct GlobalOptions {
   bool json = false;
   std::string backend = "local";
-  std::string memory_path;
+  std::string memory_path;  // "" = DefaultMemoryPath()
+  bool no_memory = false;
   std::string units = "imperial";
   std::string log_level = "warn";
   Units ParsedUnits() const { return units == "metric" ? Units::kMetric : Units::kImperial; }
@@ -32,6 +36,15 @@ using Runner = std::function<int()>;
 // Each Register* adds one subcommand to `app` and stores its runner in *run.
 void RegisterReplay(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterChat(CLI::App& app, const GlobalOptions& g, Runner* run);
+// `scadas memory audit|stats|rebuild-index|bench`.
+void RegisterMemory(CLI::App& app, const GlobalOptions& g, std::vector<std::pair<CLI::App*, Runner>>* runners);
+
+// The scene memory at --memory (or the default path). For the agent
+// (replay, chat): null with --no-memory; when the default path cannot be
+// opened, a warning and null (an explicit --memory that fails is an error).
+Result<std::unique_ptr<SceneMemory>> OpenMemory(const GlobalOptions& g, bool* used_default);
+Result<std::unique_ptr<SceneMemory>> OpenMemoryForAgent(const GlobalOptions& g);
+
 // Subcommands a later issue builds; they say so and exit 2.
 void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>* runners);
 

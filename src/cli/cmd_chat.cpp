@@ -41,9 +41,12 @@ int RunChat(const GlobalOptions& g, const ChatOptions& o) {
   scene.light = Light::kDay;
   scene.visibility_m = o.visibility_m > 0 ? o.visibility_m : TypicalVisibility(scene.weather);
 
+  Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g);
+  if (!memory.ok()) return Fail(memory.status().message());
   VirtualVehicle vehicle(*start);
   AgentOptions options;
   options.units = g.ParsedUnits();
+  options.memory = memory->get();
   Agent agent(MakeLocalModules(), &vehicle, nullptr, options);
   const bool interactive = isatty(STDIN_FILENO) != 0;
   if (interactive && !g.json) {

@@ -19,9 +19,10 @@ int RunReplay(const GlobalOptions& g, const ReplayOptions& o) {
   if (int rc = CheckBackend(g); rc != kExitOk) return rc;
   Result<std::vector<ReplayTurn>> turns = ReadReplayFile(o.file);
   if (!turns.ok()) return Fail(turns.status().message());
-  // Every frame must be readable before the first turn runs.
+  // Every frame must be readable before the first turn runs. A frame next to
+  // given scene facts still feeds the scene memory's image descriptor.
   for (const ReplayTurn& t : *turns) {
-    if (t.frame_path && !t.scene) {
+    if (t.frame_path) {
       Result<std::string> bytes = ReadFileBytes(*t.frame_path);
       if (!bytes.ok()) {
         return Fail(o.file + ":" + std::to_string(t.line) + ": frame: " + bytes.status().message());
@@ -34,16 +35,19 @@ int RunReplay(const GlobalOptions& g, const ReplayOptions& o) {
     if (!preset.ok()) return Fail(preset.status().message());
     start = *preset;
   }
+  Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g);
+  if (!memory.ok()) return Fail(memory.status().message());
   VirtualVehicle vehicle(start);
   AgentOptions options;
   options.units = g.ParsedUnits();
+  options.memory = memory->get();
   Agent agent(MakeLocalModules(), &vehicle, /*vision=*/nullptr, options);
   for (const ReplayTurn& t : *turns) {
     if (t.telemetry) {
       if (Status s = vehicle.Override(*t.telemetry); !s.ok()) return Fail(s.message());
     }
     TurnInput in{t.utterance, t.scene, std::nullopt};
-    if (t.frame_path && !t.scene) {
+    if (t.frame_path) {
       Result<std::string> bytes = ReadFileBytes(*t.frame_path);
       if (bytes.ok()) in.frame = std::move(*bytes);
     }

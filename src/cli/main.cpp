@@ -36,7 +36,10 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"local", "openai"}))
       ->envname("SCADAS_BACKEND")
       ->capture_default_str();
-  app.add_option("--memory", g.memory_path, "Scene memory database file");
+  app.add_option("--memory", g.memory_path,
+                 "Scene memory database file (default $XDG_DATA_HOME/scadas/memory.db or "
+                 "~/.local/share/scadas/memory.db, created on first use)");
+  app.add_flag("--no-memory", g.no_memory, "Run the agent without scene memory (nothing recalled or recorded)");
   app.add_option("--units", g.units, "Units spoken and shown")
       ->check(CLI::IsMember({"imperial", "metric"}))
       ->capture_default_str();
@@ -50,6 +53,7 @@ int main(int argc, char** argv) {
   runners.emplace_back(app.get_subcommand("replay"), replay);
   RegisterChat(app, g, &chat);
   runners.emplace_back(app.get_subcommand("chat"), chat);
+  RegisterMemory(app, g, &runners);
   RegisterPlaceholders(app, &runners);
 
   try {

@@ -1,7 +1,10 @@
 // The local backend's responder: short spoken replies from templates,
 // grounded in telemetry, scene facts, memory and the speed policy.
+#include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <map>
+#include <vector>
 
 #include "scadas/responder.hpp"
 
@@ -45,6 +48,46 @@ std::string Done(const FunctionCall& c, Units u) {
 std::string Visibility(double m) {
   double step = m < 100 ? 10 : m < 1000 ? 50 : 100;
   return "about " + std::to_string(std::lround(std::round(m / step) * step)) + " m";
+}
+
+// " in rain", " in fog", " in clear weather" (and " at night"), or "".
+std::string InWeather(const SceneFacts& f) {
+  std::string w;
+  if (f.weather == Weather::kClear) w = " in clear weather";
+  if (f.weather == Weather::kRain || f.weather == Weather::kFog) w = " in " + std::string(ToString(f.weather));
+  if (f.light == Light::kNight) w += " at night";
+  return w;
+}
+
+// What differs between the conditions then and now, e.g. "it is foggy with
+// visibility about 60 m"; "" when nothing the policy uses changed.
+std::string WhatChanged(const SceneFacts& then, const SceneFacts& now) {
+  std::vector<std::string> parts;
+  if (then.weather != now.weather) {
+    switch (now.weather) {
+      case Weather::kRain: parts.push_back("it is raining"); break;
+      case Weather::kFog: parts.push_back("it is foggy"); break;
+      case Weather::kClear: parts.push_back("it is clear"); break;
+      default: parts.push_back("I can't tell the weather"); break;
+    }
+  }
+  if (then.light != now.light && now.light != Light::kUnknown) {
+    parts.push_back(now.light == Light::kNight ? "it is dark" : "it is daylight");
+  }
+  if (now.visibility_m && (!then.visibility_m || std::abs(*now.visibility_m - *then.visibility_m) >
+                                                     0.3 * std::max(*now.visibility_m, *then.visibility_m))) {
+    parts.push_back("visibility is " + Visibility(*now.visibility_m) +
+                    (then.visibility_m ? " instead of " + Visibility(*then.visibility_m) : std::string()));
+  }
+  if (then.road_type != now.road_type && now.road_type != RoadType::kUnknown) {
+    parts.push_back("the road reads as " + std::string(ToString(now.road_type)));
+  }
+  std::string out;
+  for (size_t i = 0; i < parts.size(); ++i) {
+    if (i > 0) out += i + 1 == parts.size() ? " and " : ", ";
+    out += parts[i];
+  }
+  return out;
 }
 
 class LocalResponder final : public Responder {
@@ -97,6 +140,28 @@ class LocalResponder final : public Responder {
         lead = "Last time here" + (c.scene.weather != Weather::kUnknown ? " in " + weather : "") +
                " you chose " + FormatSpeed(mine, c.units) + ". ";
         reason = "that is your own choice for this place in these conditions";
+      }
+    }
+    bool kept_mine = rec.limiter == SpeedLimiter::kDriverPreference;
+    if (!kept_mine && c.revisit && c.revisit->decision == "rejected" && c.revisit->recommended_speed_mph &&
+        std::lround(*c.revisit->recommended_speed_mph) == speed) {
+      // A rejected recommendation is not offered again unchanged.
+      r.recommendation = rec;
+      r.reason = reason;
+      r.text = "Last time here" + InWeather(c.scene) + " you turned down " + FormatSpeed(speed, c.units) +
+               ", so I won't offer it again. It is still what I'd suggest: " + reason +
+               ". Tell me a speed if you'd like a change.";
+      return r;
+    }
+    if (!kept_mine) {
+      // A known place in other conditions: recompute, and say what changed.
+      for (const MemoryHit& h : c.memory) {
+        if (!h.same_place || h.same_conditions || !h.confirmed_speed_mph) continue;
+        std::string changed = WhatChanged(h.facts, c.scene);
+        if (changed.empty()) continue;
+        lead = "Last time here" + InWeather(h.facts) + " you chose " + FormatSpeed(*h.confirmed_speed_mph, c.units) +
+               "; now " + changed + ", so I worked it out again. ";
+        break;
       }
     }
     r.recommendation = rec;
@@ -199,14 +264,38 @@ class LocalResponder final : public Responder {
   }
 
   static std::string Audit(const Metadata& m, const TurnContext& c) {
+    std::vector<const MemoryHit*> mine;
     for (const MemoryHit& h : c.memory) {
       if (!h.confirmed_speed_mph) continue;
       if (m.slots.weather && h.facts.weather != *m.slots.weather) continue;
-      std::string where = h.same_place ? "here" : "in a similar scene";
-      std::string w = h.facts.weather != Weather::kUnknown ? " in " + std::string(ToString(h.facts.weather)) : "";
-      return "Last time " + where + w + " you chose " + FormatSpeed(*h.confirmed_speed_mph, c.units) + ".";
+      if (m.slots.here && !h.same_place) continue;
+      mine.push_back(&h);
     }
-    return "I don't have a decision of yours stored for that yet.";
+    std::string w = m.slots.weather ? " in " + std::string(ToString(*m.slots.weather)) : "";
+    if (mine.empty()) {
+      return m.slots.here ? "I don't have a decision of yours stored for this place" + w + " yet."
+                          : "I don't have a decision of yours stored for that yet.";
+    }
+    const MemoryHit* last = *std::max_element(mine.begin(), mine.end(), [](const MemoryHit* a, const MemoryHit* b) {
+      return a->scene_id < b->scene_id;
+    });
+    if (m.slots.here || mine.size() == 1) {
+      std::string where = last->same_place ? "here" : "in a similar scene";
+      return "Last time " + where + InWeather(last->facts) + " you chose " +
+             FormatSpeed(*last->confirmed_speed_mph, c.units) + ".";
+    }
+    // "Usually": the value chosen most often (the newest wins a tie).
+    std::map<long, std::pair<int, long long>> counts;  // mph -> (times, newest scene)
+    for (const MemoryHit* h : mine) {
+      auto& e = counts[std::lround(*h->confirmed_speed_mph)];
+      e.first++;
+      e.second = std::max(e.second, h->scene_id);
+    }
+    auto best = std::max_element(counts.begin(), counts.end(),
+                                 [](const auto& a, const auto& b) { return a.second < b.second; });
+    return "You usually choose " + FormatSpeed(static_cast<double>(best->first), c.units) + w + " (" +
+           std::to_string(best->second.first) + " of your " + std::to_string(mine.size()) +
+           " decisions); last time you chose " + FormatSpeed(*last->confirmed_speed_mph, c.units) + ".";
   }
 
   static Response Explain(const TurnContext& c) {
