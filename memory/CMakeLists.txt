@@ -14,4 +14,4 @@ target_include_directories(scadas_memory PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(scadas_memory SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(scadas_memory
   PUBLIC scadas_core
-  PRIVATE SQLite::SQLite3 faiss ${OpenCV_LIBS} nlohmann_json::nlohmann_json scadas_warnings)
+  PRIVATE SQLite::SQLite3 faiss OpenMP::OpenMP_CXX ${OpenCV_LIBS} nlohmann_json::nlohmann_json scadas_warnings)

@@ -153,7 +153,7 @@ class SqliteSceneMemory final : public SceneMemory {
       : options_(std::move(options)), path_(std::move(path)), index_path_(IndexPathFor(path_)), db_(db) {}
 
   ~SqliteSceneMemory() override {
-    if (dirty_) SaveIndex();
+    if (dirty_ || !pending_ids_.empty()) SaveIndex();
     sqlite3_close(db_);
   }
 
@@ -558,13 +558,14 @@ class SqliteSceneMemory final : public SceneMemory {
     Result<long long> old = Count("SELECT count(*) FROM scenes WHERE embedding_version <> " +
                                   std::to_string(kEmbeddingVersion));
     if (!old.ok()) return old.status();
+    if (*old > 0) return Rebuild("embedding version changed");
     memory::IndexMeta meta;
     Result<std::unique_ptr<VectorIndex>> loaded = VectorIndex::Load(index_path_, &meta);
     if (!loaded.ok()) {
       return Rebuild(loaded.status().code() == Status::Code::kNotFound ? "index missing"
                                                                        : "index unreadable");
     }
-    if (*old > 0 || meta.embedding_version != kEmbeddingVersion || meta.dim != EmbeddingDim()) {
+    if (meta.embedding_version != kEmbeddingVersion || meta.dim != EmbeddingDim()) {
       return Rebuild("embedding version changed");
     }
     if (meta.rows > *rows || meta.max_id > *max_id || (*loaded)->kind() != KindFor(meta.rows)) {

@@ -6,6 +6,8 @@
 #include <faiss/impl/FaissException.h>
 #include <faiss/index_io.h>
 
+#include <omp.h>
+
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -61,11 +63,17 @@ Status VectorIndex::Search(const float* query, int k, std::vector<int64_t>* ids,
   if (k <= 0 || index_->ntotal == 0) return Status::Ok();
   std::vector<faiss::Index::idx_t> labels(k);
   std::vector<float> dist(k);
+  // One query gains nothing from OpenMP, and on a busy machine its threads'
+  // spin-waits cost milliseconds: search on this thread alone.
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(1);
   try {
     index_->search(1, query, k, dist.data(), labels.data());
   } catch (const std::exception& e) {
+    omp_set_num_threads(threads);
     return Status::Internal(std::string("faiss search failed: ") + e.what());
   }
+  omp_set_num_threads(threads);
   for (int i = 0; i < k; ++i) {
     if (labels[i] < 0) continue;
     ids->push_back(labels[i]);

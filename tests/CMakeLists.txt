@@ -8,7 +8,9 @@ function(scadas_test name)
   target_compile_definitions(${name} PRIVATE
     SCADAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SCADAS_BINARY="$<TARGET_FILE:scadas>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # Tests never touch the user's own scene memory.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data")
 endfunction()
 
 scadas_test(refiner_test refiner_test.cpp)
@@ -17,3 +19,9 @@ scadas_test(guard_test guard_test.cpp)
 scadas_test(agent_test agent_test.cpp)
 scadas_test(cli_test cli_test.cpp)
 add_dependencies(cli_test scadas)
+
+find_package(SQLite3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+scadas_test(memory_test memory_test.cpp)
+target_link_libraries(memory_test PRIVATE scadas_memory SQLite::SQLite3 ${OpenCV_LIBS})
+target_include_directories(memory_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
