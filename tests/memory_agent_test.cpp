@@ -1,0 +1,231 @@
+// The agent with a real scene memory: the revisit rule, rejections, changed
+// conditions, audit from memory, and the consistency it buys on revisits.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "scadas/agent.hpp"
+#include "scadas/scene_memory.hpp"
+
+namespace scadas {
+namespace {
+
+namespace fs = std::filesystem;
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "scadas-agent-memory-XXXXXX").string();
+    path_ = mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string file(const std::string& name) const { return (fs::path(path_) / name).string(); }
+
+ private:
+  std::string path_;
+};
+
+SceneFacts Facts(Weather w, double visibility_m, RoadType road = RoadType::kUrban) {
+  SceneFacts f;
+  f.road_type = road;
+  f.weather = w;
+  f.visibility_m = visibility_m;
+  f.traffic = Traffic::kModerate;
+  f.light = Light::kDay;
+  return f;
+}
+
+// One driver session: an agent on a virtual vehicle, with the memory at `db`
+// (opened for this session and closed with it, like one scadas process).
+class Session {
+ public:
+  explicit Session(const std::string& db, bool with_memory = true) {
+    Telemetry t;
+    t.speed_mph = 42;
+    t.set_speed_mph = 42;
+    t.speed_limit_mph = 45;
+    t.road_type = RoadType::kUrban;
+    t.edge = "e12";
+    t.pos_m = 130;
+    vehicle_ = std::make_unique<VirtualVehicle>(t);
+    AgentOptions o;
+    if (with_memory) {
+      Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open({}, db);
+      EXPECT_TRUE(m.ok()) << m.status().ToString();
+      if (m.ok()) memory_ = std::move(*m);
+      o.memory = memory_.get();
+    }
+    agent_ = std::make_unique<Agent>(MakeLocalModules(), vehicle_.get(), nullptr, o);
+  }
+
+  // Puts the car at (edge, pos) with set speed `set_mph` and says `utterance`.
+  TurnTrace At(const std::string& edge, double pos, const SceneFacts& facts, const std::string& utterance,
+               std::optional<std::string> frame = std::nullopt, double set_mph = 45) {
+    EXPECT_TRUE(vehicle_->Override({{"edge", edge}, {"pos_m", pos}, {"set_speed_mph", set_mph}}).ok());
+    return agent_->RunTurn(TurnInput{utterance, facts, std::move(frame)});
+  }
+  TurnTrace Say(const std::string& utterance) { return agent_->RunTurn(TurnInput{utterance, std::nullopt, std::nullopt}); }
+
+  SceneMemory* memory() { return memory_.get(); }
+
+ private:
+  std::unique_ptr<SceneMemory> memory_;
+  std::unique_ptr<VirtualVehicle> vehicle_;
+  std::unique_ptr<Agent> agent_;
+};
+
+std::optional<double> ProposedMph(const TurnTrace& t) {
+  if (!t.proposal || t.proposal->name != "set_speed") return std::nullopt;
+  return t.proposal->arguments["speed"].get<double>();
+}
+
+constexpr const char* kAsk = "could you recommend a safe speed for this road";
+
+TEST(AgentMemory, RevisitProposesTheDriversConfirmedValueAndSaysWhyInThisAndTheNextProcess) {
+  TempDir dir;
+  std::string db = dir.file("memory.db");
+  {
+    Session s(db);
+    TurnTrace first = s.At("e12", 130, Facts(Weather::kRain, 250), kAsk);
+    ASSERT_EQ(ProposedMph(first), 30);  // the policy: wet road, a third below 45
+    EXPECT_TRUE(first.memory.empty());
+    TurnTrace changed = s.Say("make it 35 instead");
+    ASSERT_TRUE(changed.command && changed.command->ok);
+    s.At("e40", 60, Facts(Weather::kClear, 1000), kAsk, std::nullopt, 35);
+    ASSERT_TRUE(s.Say("yes").command);
+    TurnTrace back = s.At("e12", 134, Facts(Weather::kRain, 250), kAsk);
+    EXPECT_EQ(ProposedMph(back), 35);
+    EXPECT_NE(back.response.find("Last time here in rain you chose 35 MPH"), std::string::npos) << back.response;
+    ASSERT_FALSE(back.memory.empty());
+    EXPECT_TRUE(back.memory.front().same_place && back.memory.front().same_conditions);
+    EXPECT_EQ(back.memory.front().confirmed_speed_mph, 35);
+    ASSERT_TRUE(s.Say("yes").command);
+  }
+  // A later process on the same file gets the same answer.
+  Session next(db);
+  TurnTrace back = next.At("e12", 126, Facts(Weather::kRain, 250), kAsk);
+  EXPECT_EQ(ProposedMph(back), 35);
+  EXPECT_NE(back.response.find("Last time here in rain you chose 35 MPH"), std::string::npos) << back.response;
+  // And the audit answers from memory.
+  TurnTrace here = next.At("e12", 128, Facts(Weather::kRain, 250), "what speed did I pick here last time");
+  EXPECT_EQ(here.response, "Last time here in rain you chose 35 MPH.");
+  TurnTrace usual = next.Say("what do I usually set in rain");
+  EXPECT_NE(usual.response.find("You usually choose 35 MPH in rain"), std::string::npos) << usual.response;
+}
+
+TEST(AgentMemory, DecisionsAndCommandsAreRecordedAgainstTheRecommendation) {
+  TempDir dir;
+  std::string db = dir.file("memory.db");
+  Session s(db);
+  TurnTrace first = s.At("e12", 130, Facts(Weather::kRain, 250), kAsk);
+  ASSERT_TRUE(first.proposal);
+  s.Say("make it 35 instead");
+  auto rows = s.memory()->Audit({});
+  ASSERT_TRUE(rows.ok());
+  ASSERT_EQ(rows->size(), 1u);
+  EXPECT_EQ(rows->front().recommended_mph, 30);
+  EXPECT_EQ(rows->front().decision, "modified");
+  EXPECT_EQ(rows->front().final_mph, 35);
+  EXPECT_TRUE(rows->front().executed);
+  auto stats = s.memory()->Stats();
+  EXPECT_EQ(stats->commands, 1);
+}
+
+TEST(AgentMemory, ARejectedRecommendationIsNotOfferedAgainUnchanged) {
+  TempDir dir;
+  std::string db = dir.file("memory.db");
+  Session s(db);
+  ASSERT_EQ(ProposedMph(s.At("e12", 130, Facts(Weather::kRain, 250), kAsk)), 30);
+  s.Say("no thanks");
+  TurnTrace again = s.At("e12", 132, Facts(Weather::kRain, 250), kAsk);
+  EXPECT_FALSE(again.proposal);
+  EXPECT_NE(again.response.find("Last time here in rain you turned down 30 MPH"), std::string::npos)
+      << again.response;
+  // Elsewhere the same conditions still get the offer.
+  EXPECT_EQ(ProposedMph(s.At("e99", 10, Facts(Weather::kRain, 250), kAsk)), 30);
+}
+
+TEST(AgentMemory, OtherConditionsAtAKnownPlaceAreRecomputedAndTheReplySaysWhatChanged) {
+  TempDir dir;
+  std::string db = dir.file("memory.db");
+  Session s(db);
+  s.At("e12", 130, Facts(Weather::kRain, 250), kAsk);
+  s.Say("make it 35 instead");
+  TurnTrace fog = s.At("e12", 131, Facts(Weather::kFog, 40), kAsk);
+  ASSERT_TRUE(ProposedMph(fog));
+  EXPECT_LT(*ProposedMph(fog), 35);  // the policy's value for fog, not the rain choice
+  EXPECT_NE(fog.response.find("Last time here in rain you chose 35 MPH; now it is foggy"), std::string::npos)
+      << fog.response;
+  EXPECT_NE(fog.response.find("so I worked it out again"), std::string::npos);
+}
+
+std::string NoisyFrame(int shift, double noise, unsigned seed) {
+  cv::Mat img(240, 320, CV_8UC3, cv::Scalar(190, 190, 190));
+  cv::rectangle(img, {0, 120}, {320, 240}, {120, 125, 120}, cv::FILLED);
+  std::vector<cv::Point> road = {{140 + shift, 120}, {180 + shift, 120}, {300 + shift, 240}, {20 + shift, 240}};
+  cv::fillConvexPoly(img, road, cv::Scalar(100, 100, 100));
+  cv::line(img, {160 + shift, 125}, {160 + shift, 240}, {220, 220, 220}, 3);
+  cv::Mat n(img.size(), CV_16SC3), tmp;
+  cv::theRNG().state = seed;
+  cv::randn(n, cv::Scalar::all(0), cv::Scalar::all(noise));
+  img.convertTo(tmp, CV_16SC3);
+  tmp += n;
+  tmp.convertTo(img, CV_8UC3);
+  std::vector<uchar> buf;
+  cv::imencode(".jpg", img, buf);
+  return std::string(buf.begin(), buf.end());
+}
+
+// Ten passes through one fog bank on the highway: the frames differ by noise
+// and a few pixels, and the visibility estimate wanders as a camera's would.
+std::vector<int> TenFogRevisits(const std::string& db, bool with_memory) {
+  const double visibility[] = {62, 48, 70, 55, 66, 50, 74, 58, 52, 68};
+  Session s(db, with_memory);
+  // The first pass: the policy's proposal, which the driver changes to 30.
+  s.At("hw", 500, Facts(Weather::kFog, 60, RoadType::kHighway), kAsk, NoisyFrame(0, 6, 1), 55);
+  s.Say("make it 30 instead");
+  std::vector<int> proposed;
+  for (int i = 0; i < 10; ++i) {
+    s.At("elsewhere", 10, Facts(Weather::kClear, 1000, RoadType::kHighway), kAsk, std::nullopt, 55);
+    s.Say("no");
+    TurnTrace t = s.At("hw", 495 + i, Facts(Weather::kFog, visibility[i], RoadType::kHighway), kAsk,
+                       NoisyFrame((i % 5) - 2, 6, 10 + i), 55);
+    proposed.push_back(static_cast<int>(ProposedMph(t).value_or(-1)));
+    s.Say("yes");
+  }
+  return proposed;
+}
+
+TEST(AgentMemory, TenRevisitsOfOnePlaceAndConditionsGiveOneValue) {
+  TempDir dir;
+  std::vector<int> with = TenFogRevisits(dir.file("with.db"), true);
+  std::vector<int> without = TenFogRevisits(dir.file("unused.db"), false);
+  auto spread = [](const std::vector<int>& v) { return *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end()); };
+  std::cout << "[ figures  ] proposals with memory:   " << nlohmann::json(with).dump() << " spread "
+            << spread(with) << " mph\n";
+  std::cout << "[ figures  ] proposals without memory:" << nlohmann::json(without).dump() << " spread "
+            << spread(without) << " mph\n";
+  EXPECT_EQ(spread(with), 0);
+  EXPECT_EQ(with.front(), 30);
+  EXPECT_GT(spread(without), 0);  // the policy alone follows the wandering estimate
+}
+
+TEST(AgentMemory, WithoutMemoryNothingIsRecalledAndTurnsStillRun) {
+  Session s("", /*with_memory=*/false);
+  TurnTrace t = s.At("e12", 130, Facts(Weather::kRain, 250), kAsk);
+  EXPECT_EQ(ProposedMph(t), 30);
+  EXPECT_TRUE(t.memory.empty());
+  EXPECT_EQ(s.Say("what speed did I pick here last time").response,
+            "I don't have a decision of yours stored for this place yet.");
+}
+
+}  // namespace
+}  // namespace scadas
