@@ -24,7 +24,7 @@ constexpr int kFactsDim = kRoadDim + kWeatherDim + kLightDim + kTrafficDim + kVi
 constexpr double kRoadW = 1.0, kWeatherW = 2.0, kLightW = 1.0, kTrafficW = 0.5, kVisW = 1.0;
 constexpr double kFactsShare = 0.6;  // of the squared norm, when there is an image
 
-constexpr int kThumbW = 8, kThumbH = 4;
+constexpr int kThumbW = 4, kThumbH = 4;
 constexpr int kThumbDim = kThumbW * kThumbH * 3;
 constexpr int kHueBins = 8, kValueBins = 4, kHistDim = kHueBins + kValueBins;
 constexpr int kEdgeBins = 8;

@@ -154,6 +154,7 @@ class SqliteSceneMemory final : public SceneMemory {
 
   ~SqliteSceneMemory() override {
     if (dirty_ || !pending_ids_.empty()) SaveIndex();
+    recall_row_.reset();
     sqlite3_close(db_);
   }
 
@@ -276,6 +277,7 @@ class SqliteSceneMemory final : public SceneMemory {
 
   Result<std::vector<MemoryHit>> Recall(const SceneObservation& now, int k) override {
     if (k <= 0) return std::vector<MemoryHit>{};
+    ReadTransaction txn(db_);  // one snapshot and one lock for all the reads below
     if (Status s = CatchUp(); !s.ok()) return s;
     std::vector<float> q = EmbedScene(now.facts, now.frame);
     std::map<long long, MemoryHit> found;
@@ -309,7 +311,8 @@ class SqliteSceneMemory final : public SceneMemory {
       }
     }
 
-    Stmt row(db_,
+    if (!recall_row_) {
+      recall_row_ = std::make_unique<Stmt>(db_,
              "SELECT s.time, s.edge, s.lane, s.pos_m, s.road_type, s.weather, s.visibility_m, s.traffic, "
              "s.light, s.embedding, s.embedding_version, "
              "(SELECT r.speed_mph FROM recommendations r WHERE r.scene_id = s.id ORDER BY r.id DESC LIMIT 1), "
@@ -317,6 +320,8 @@ class SqliteSceneMemory final : public SceneMemory {
              " FROM recommendations r JOIN confirmations c ON c.recommendation_id = r.id "
              " WHERE r.scene_id = s.id ORDER BY c.id DESC LIMIT 1) "
              "FROM scenes s WHERE s.id = ?");
+    }
+    Stmt& row = *recall_row_;
     if (!row.ok()) return SqliteStatus(row.prepare_rc(), db_, "reading past scenes", path_);
     for (long long id : ids) {
       row.Reset();
@@ -451,6 +456,23 @@ class SqliteSceneMemory final : public SceneMemory {
 
   // Confirmations and commands are the driver's word: synced to disk before
   // the call returns, whatever the default for the cheaper rows.
+  // A read transaction for the length of a scope (none when one is open).
+  class ReadTransaction {
+   public:
+    explicit ReadTransaction(sqlite3* db) : db_(db), own_(sqlite3_get_autocommit(db) != 0) {
+      if (own_) own_ = sqlite3_exec(db_, "BEGIN", nullptr, nullptr, nullptr) == SQLITE_OK;
+    }
+    ~ReadTransaction() {
+      if (own_) sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+    }
+    ReadTransaction(const ReadTransaction&) = delete;
+    ReadTransaction& operator=(const ReadTransaction&) = delete;
+
+   private:
+    sqlite3* db_;
+    bool own_;
+  };
+
   class FullSync {
    public:
     explicit FullSync(sqlite3* db) : db_(db) { sqlite3_exec(db_, "PRAGMA synchronous=FULL", nullptr, nullptr, nullptr); }
@@ -677,6 +699,7 @@ class SqliteSceneMemory final : public SceneMemory {
   std::string index_path_;
   sqlite3* db_;
   std::unique_ptr<VectorIndex> index_;
+  std::unique_ptr<Stmt> recall_row_;  // prepared once: Recall runs every recommendation turn
   std::vector<long long> pending_ids_;
   std::vector<float> pending_;
   bool dirty_ = false;
@@ -824,17 +847,21 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     r.index_build_s = std::chrono::duration<double>(t2 - t1).count();
     r.index = m.index()->kind_name();
 
-    std::vector<double> ms;
+    std::vector<double> ms, cpu_ms;
     std::vector<std::vector<float>> recall_queries;
     for (int qi = 0; qi < o.queries; ++qi) {
       make(&obs, &desc);
       if (qi < 200) recall_queries.push_back(memory::Combine(obs.facts, desc));
       // Query latency is what a turn pays: Recall with its anchor lookup and rows.
+      timespec c0{}, c1{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
       auto q0 = std::chrono::steady_clock::now();
       Result<std::vector<MemoryHit>> hits = m.Recall(obs, 10);
       auto q1 = std::chrono::steady_clock::now();
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
       if (!hits.ok()) return hits.status();
       ms.push_back(std::chrono::duration<double, std::milli>(q1 - q0).count());
+      cpu_ms.push_back((c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) / 1e6);
     }
     r.rss_mb = RssMb();  // before the exact index below doubles the vectors
 
@@ -870,9 +897,13 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
       recall_sum += b.empty() ? 1.0 : static_cast<double>(common) / static_cast<double>(b.size());
     }
     r.recall_at_10 = recall_sum / std::max<size_t>(1, recall_queries.size());
-    std::sort(ms.begin(), ms.end());
-    r.p50_ms = ms[ms.size() / 2];
-    r.p99_ms = ms[std::min(ms.size() - 1, static_cast<size_t>(std::ceil(ms.size() * 0.99)) - 1)];
+    auto pct = [](std::vector<double> v, double p) {
+      std::sort(v.begin(), v.end());
+      return v[std::min(v.size() - 1, static_cast<size_t>(std::ceil(v.size() * p)) - 1)];
+    };
+    r.p50_ms = pct(ms, 0.5);
+    r.p99_ms = pct(ms, 0.99);
+    r.p99_cpu_ms = pct(cpu_ms, 0.99);
   }
   for (const char* suffix : {"", "-wal", "-shm", ".faiss", ".faiss.json"}) fs::remove(path + suffix, ec);
   if (o.dir.empty()) fs::remove(dir, ec);

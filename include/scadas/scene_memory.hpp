@@ -218,7 +218,8 @@ struct MemoryBenchResult {
   double insert_per_s = 0;
   double index_build_s = 0;
   double p50_ms = 0;
-  double p99_ms = 0;
+  double p99_ms = 0;      // wall time of Recall(), what a turn waits
+  double p99_cpu_ms = 0;  // CPU time of Recall(): the same without other processes' share
   double recall_at_10 = 0;  // index top-10 against exact search
   double rss_mb = 0;
   std::string index;
