@@ -1,0 +1,165 @@
+// `scadas` with a scene memory, as separate processes on one --memory file.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Outcome {
+  int code = -1;
+  std::string out;
+  std::string err;
+  std::vector<nlohmann::json> lines() const {
+    std::vector<nlohmann::json> v;
+    std::istringstream in(out);
+    std::string l;
+    while (std::getline(in, l)) {
+      if (!l.empty() && l[0] == '{') v.push_back(nlohmann::json::parse(l));
+    }
+    return v;
+  }
+};
+
+class MemoryCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string tmpl = (fs::temp_directory_path() / "scadas-memory-cli-XXXXXX").string();
+    dir_ = mkdtemp(tmpl.data());
+    db_ = dir_ + "/memory.db";
+  }
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(dir_, ec);
+  }
+
+  Outcome Scadas(const std::string& args) {
+    Outcome r;
+    std::string err = dir_ + "/stderr.txt";
+    std::string cmd = std::string("cd ") + SCADAS_SOURCE_DIR + " && " + SCADAS_BINARY + " " + args + " 2>" + err;
+    FILE* p = popen(cmd.c_str(), "r");
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.out.append(buf, n);
+    int status = pclose(p);
+    r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::ifstream e(err);
+    std::stringstream ss;
+    ss << e.rdbuf();
+    r.err = ss.str();
+    return r;
+  }
+
+  std::string dir_, db_;
+};
+
+double Speed(const nlohmann::json& turn) { return turn["proposal"]["arguments"]["speed"].get<double>(); }
+
+TEST_F(MemoryCli, TheReturnVisitInASecondProcessGetsTheDriversValueAndSaysWhy) {
+  Outcome first = Scadas("--memory " + db_ + " replay data/sessions/revisit.jsonl --json");
+  ASSERT_EQ(first.code, 0) << first.err;
+  std::vector<nlohmann::json> t = first.lines();
+  ASSERT_EQ(t.size(), 8u);
+  EXPECT_EQ(Speed(t[0]), 30);
+  EXPECT_EQ(t[1]["command"]["arguments"]["speed"], 35);
+  EXPECT_EQ(Speed(t[4]), 35);
+  EXPECT_NE(t[4]["response"].get<std::string>().find("Last time here in rain you chose 35 MPH"), std::string::npos);
+  EXPECT_EQ(t[6]["response"], "Last time here in rain you chose 35 MPH.");
+
+  Outcome second = Scadas("replay data/sessions/revisit_return.jsonl --json --memory " + db_);
+  ASSERT_EQ(second.code, 0) << second.err;
+  std::vector<nlohmann::json> r = second.lines();
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(Speed(r[0]), 35);
+  EXPECT_NE(r[0]["response"].get<std::string>().find("Last time here in rain you chose 35 MPH"), std::string::npos)
+      << r[0]["response"];
+  ASSERT_FALSE(r[0]["context"]["memory"].empty());
+  EXPECT_EQ(r[0]["context"]["memory"][0]["confirmed_speed_mph"], 35);
+  EXPECT_TRUE(r[0]["context"]["memory"][0]["same_place"].get<bool>());
+  EXPECT_EQ(r[1]["command"]["ok"], true);
+
+  // Without memory the return visit is the policy's 30 again.
+  Outcome off = Scadas("--no-memory replay data/sessions/revisit_return.jsonl --json");
+  ASSERT_EQ(off.code, 0) << off.err;
+  EXPECT_EQ(Speed(off.lines().at(0)), 30);
+}
+
+TEST_F(MemoryCli, AuditStatsAndRebuildIndex) {
+  ASSERT_EQ(Scadas("--memory " + db_ + " replay data/sessions/revisit.jsonl").code, 0);
+  Outcome audit = Scadas("--memory " + db_ + " memory audit --weather rain --json");
+  ASSERT_EQ(audit.code, 0) << audit.err;
+  std::vector<nlohmann::json> rows = audit.lines();
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0]["decision"], "accepted");
+  EXPECT_EQ(rows[0]["final_mph"], 35);
+  EXPECT_EQ(rows[1]["decision"], "modified");
+  EXPECT_EQ(rows[1]["recommended_mph"], 30);
+  EXPECT_EQ(Scadas("--memory " + db_ + " memory audit --road highway --json").lines().size(), 0u);
+  EXPECT_EQ(Scadas("--memory " + db_ + " memory audit --since 1d --json").lines().size(), 3u);
+  EXPECT_EQ(Scadas("--memory " + db_ + " memory audit --since 2999-01-01 --json").lines().size(), 0u);
+  Outcome text = Scadas("--memory " + db_ + " memory audit");
+  EXPECT_NE(text.out.find("modified"), std::string::npos);
+  EXPECT_NE(Scadas("--memory " + db_ + " memory audit --weather snow").code, 0);
+
+  fs::remove(db_ + ".faiss");
+  Outcome stats = Scadas("--memory " + db_ + " memory stats --json");
+  ASSERT_EQ(stats.code, 0) << stats.err;
+  nlohmann::json s = stats.lines().at(0);
+  EXPECT_EQ(s["scenes"], 3);
+  EXPECT_EQ(s["confirmations"], 3);
+  EXPECT_EQ(s["commands"], 3);
+  EXPECT_EQ(s["index"], "flat");
+  EXPECT_EQ(s["index_rows"], 3);
+  EXPECT_EQ(s["last_rebuild_reason"], "index missing");
+  EXPECT_GT(s["db_bytes"].get<long long>(), 0);
+
+  Outcome rebuilt = Scadas("--memory " + db_ + " memory rebuild-index --json");
+  ASSERT_EQ(rebuilt.code, 0) << rebuilt.err;
+  EXPECT_EQ(rebuilt.lines().at(0)["last_rebuild_reason"], "requested");
+  Outcome plain = Scadas("--memory " + db_ + " memory stats");
+  EXPECT_NE(plain.out.find("3 scenes"), std::string::npos) << plain.out;
+}
+
+TEST_F(MemoryCli, ACorruptDatabaseIsAClearErrorAndStaysAsItWas) {
+  {
+    std::ofstream f(db_, std::ios::binary);
+    f << std::string(4096, 'x');
+  }
+  Outcome r = Scadas("--memory " + db_ + " replay data/sessions/revisit.jsonl");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("is not a scadas memory database or is corrupt"), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty());
+  EXPECT_EQ(fs::file_size(db_), 4096u);
+  EXPECT_EQ(Scadas("--memory " + db_ + " memory stats").code, 2);
+}
+
+TEST_F(MemoryCli, TheDefaultDatabaseLivesUnderXdgDataHome) {
+  std::string env = "XDG_DATA_HOME=" + dir_ + "/xdg ";
+  std::string cmd_env = std::string("env ") + env + SCADAS_BINARY;
+  FILE* p = popen((std::string("cd ") + SCADAS_SOURCE_DIR + " && " + cmd_env +
+                   " replay data/sessions/revisit_return.jsonl >/dev/null 2>&1").c_str(), "r");
+  EXPECT_EQ(pclose(p), 0);
+  EXPECT_TRUE(fs::exists(dir_ + "/xdg/scadas/memory.db"));
+}
+
+TEST_F(MemoryCli, BenchPrintsTheDesignFields) {
+  Outcome r = Scadas("memory bench --rows 2000 --queries 200 --json --dir " + dir_ + "/bench");
+  ASSERT_EQ(r.code, 0) << r.err;
+  nlohmann::json b = r.lines().at(0);
+  std::cout << "[ figures  ] " << b.dump() << "\n";
+  for (const char* k : {"rows", "insert_per_s", "p50_ms", "p99_ms", "recall_at_10", "rss_mb", "index"}) {
+    EXPECT_TRUE(b.contains(k)) << k;
+  }
+  EXPECT_EQ(b["rows"], 2000);
+  EXPECT_EQ(b["index"], "flat");
+}
+
+}  // namespace
