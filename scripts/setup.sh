@@ -11,6 +11,7 @@ PACKAGES=(
   build-essential cmake pkg-config git
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libsqlite3-dev libfaiss-dev libblas-dev liblapack-dev libopencv-dev
 )
 
 missing=()
