@@ -4,6 +4,8 @@
 // change of weather is what must never look like a revisit; traffic the
 // least (0.5) because it changes from one pass to the next. With a frame, the
 // facts hold 60 % of the squared norm and the image 40 %.
+#include "embedding.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -12,7 +14,6 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "embedding.hpp"
 #include "scadas/scene_memory.hpp"
 
 namespace scadas {
@@ -120,7 +121,8 @@ std::vector<float> Combine(const SceneFacts& f, const std::optional<std::vector<
   if (f.visibility_m && *f.visibility_m > 0) {
     // Log scale 10 m .. 10 km onto a quarter circle: a factor 1.5 moves the
     // point by 0.09 rad (cosine 0.996).
-    double t = std::clamp(std::log10(*f.visibility_m / 10.0) / 3.0, 0.0, 1.0) * std::numbers::pi / 2;
+    double t =
+        std::clamp(std::log10(*f.visibility_m / 10.0) / 3.0, 0.0, 1.0) * std::numbers::pi / 2;
     v[off] = static_cast<float>(kVisW * std::cos(t));
     v[off + 1] = static_cast<float>(kVisW * std::sin(t));
   }

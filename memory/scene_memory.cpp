@@ -7,13 +7,13 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
-#include <cstdio>
 #include <map>
-#include <numbers>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <system_error>
 
 #include "embedding.hpp"
@@ -28,9 +28,12 @@ using memory::VectorIndex;
 
 std::string_view ToString(DriverDecision d) {
   switch (d) {
-    case DriverDecision::kAccepted: return "accepted";
-    case DriverDecision::kRejected: return "rejected";
-    case DriverDecision::kModified: return "modified";
+    case DriverDecision::kAccepted:
+      return "accepted";
+    case DriverDecision::kRejected:
+      return "rejected";
+    case DriverDecision::kModified:
+      return "modified";
   }
   return "accepted";
 }
@@ -150,7 +153,10 @@ SceneFacts FactsFromRow(const Stmt& s, int road, int weather, int vis, int traff
 class SqliteSceneMemory final : public SceneMemory {
  public:
   SqliteSceneMemory(SceneMemoryOptions options, std::string path, sqlite3* db)
-      : options_(std::move(options)), path_(std::move(path)), index_path_(IndexPathFor(path_)), db_(db) {}
+      : options_(std::move(options)),
+        path_(std::move(path)),
+        index_path_(IndexPathFor(path_)),
+        db_(db) {}
 
   ~SqliteSceneMemory() override {
     if (dirty_ || !pending_ids_.empty()) SaveIndex();
@@ -171,11 +177,13 @@ class SqliteSceneMemory final : public SceneMemory {
 
   // The part of RecordScene after the frame is described (the bench feeds
   // synthetic descriptors here).
-  Result<long long> InsertScene(const SceneObservation& scene, const std::optional<std::vector<float>>& desc) {
+  Result<long long> InsertScene(const SceneObservation& scene,
+                                const std::optional<std::vector<float>>& desc) {
     if (Status s = Writable(); !s.ok()) return s;
     std::vector<float> e = memory::Combine(scene.facts, desc);
     Stmt st(db_,
-            "INSERT INTO scenes(time, session, route, edge, lane, pos_m, pos_bucket, road_type, weather, "
+            "INSERT INTO scenes(time, session, route, edge, lane, pos_m, pos_bucket, road_type, "
+            "weather, "
             "visibility_m, traffic, light, description, embedding, embedding_version, image_desc, "
             "image_desc_version) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "storing a scene", path_);
@@ -213,7 +221,8 @@ class SqliteSceneMemory final : public SceneMemory {
   }
 
   Result<long long> RecordRecommendation(long long scene_id, std::optional<FunctionCall> proposal,
-                                         std::optional<double> speed_mph, const std::string& reason) override {
+                                         std::optional<double> speed_mph,
+                                         const std::string& reason) override {
     if (Status s = Writable(); !s.ok()) return s;
     Stmt st(db_,
             "INSERT INTO recommendations(scene_id, time, function, arguments, speed_mph, reason) "
@@ -243,7 +252,8 @@ class SqliteSceneMemory final : public SceneMemory {
     if (Status s = Writable(); !s.ok()) return s;
     FullSync sync(db_);
     Stmt st(db_,
-            "INSERT INTO confirmations(recommendation_id, time, decision, final_speed_mph) VALUES(?,?,?,?)");
+            "INSERT INTO confirmations(recommendation_id, time, decision, final_speed_mph) "
+            "VALUES(?,?,?,?)");
     if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "storing your decision", path_);
     st.Bind(1, recommendation_id);
     st.Bind(2, Now());
@@ -254,11 +264,13 @@ class SqliteSceneMemory final : public SceneMemory {
     return Status::Ok();
   }
 
-  Status RecordCommand(std::optional<long long> recommendation_id, const CommandResult& c) override {
+  Status RecordCommand(std::optional<long long> recommendation_id,
+                       const CommandResult& c) override {
     if (Status s = Writable(); !s.ok()) return s;
     FullSync sync(db_);
     Stmt st(db_,
-            "INSERT INTO commands(recommendation_id, time, function, arguments, ok, error) VALUES(?,?,?,?,?,?)");
+            "INSERT INTO commands(recommendation_id, time, function, arguments, ok, error) "
+            "VALUES(?,?,?,?,?,?)");
     if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "storing a command", path_);
     if (recommendation_id) {
       st.Bind(1, *recommendation_id);
@@ -312,14 +324,18 @@ class SqliteSceneMemory final : public SceneMemory {
     }
 
     if (!recall_row_) {
-      recall_row_ = std::make_unique<Stmt>(db_,
-             "SELECT s.time, s.edge, s.lane, s.pos_m, s.road_type, s.weather, s.visibility_m, s.traffic, "
-             "s.light, s.embedding, s.embedding_version, "
-             "(SELECT r.speed_mph FROM recommendations r WHERE r.scene_id = s.id ORDER BY r.id DESC LIMIT 1), "
-             "(SELECT c.decision || '|' || IFNULL(c.final_speed_mph, '') || '|' || IFNULL(r.speed_mph, '') "
-             " FROM recommendations r JOIN confirmations c ON c.recommendation_id = r.id "
-             " WHERE r.scene_id = s.id ORDER BY c.id DESC LIMIT 1) "
-             "FROM scenes s WHERE s.id = ?");
+      recall_row_ = std::make_unique<Stmt>(
+          db_,
+          "SELECT s.time, s.edge, s.lane, s.pos_m, s.road_type, s.weather, s.visibility_m, "
+          "s.traffic, "
+          "s.light, s.embedding, s.embedding_version, "
+          "(SELECT r.speed_mph FROM recommendations r WHERE r.scene_id = s.id ORDER BY r.id DESC "
+          "LIMIT 1), "
+          "(SELECT c.decision || '|' || IFNULL(c.final_speed_mph, '') || '|' || "
+          "IFNULL(r.speed_mph, '') "
+          " FROM recommendations r JOIN confirmations c ON c.recommendation_id = r.id "
+          " WHERE r.scene_id = s.id ORDER BY c.id DESC LIMIT 1) "
+          "FROM scenes s WHERE s.id = ?");
     }
     Stmt& row = *recall_row_;
     if (!row.ok()) return SqliteStatus(row.prepare_rc(), db_, "reading past scenes", path_);
@@ -420,7 +436,8 @@ class SqliteSceneMemory final : public SceneMemory {
     s.db_bytes = FileSize(path_) + FileSize(path_ + "-wal");
     s.index_bytes = FileSize(index_path_);
     s.last_rebuild = GetMeta("last_rebuild").value_or(last_rebuild_);
-    s.last_rebuild_ms = std::atof(GetMeta("last_rebuild_ms").value_or(std::to_string(last_rebuild_ms_)).c_str());
+    s.last_rebuild_ms =
+        std::atof(GetMeta("last_rebuild_ms").value_or(std::to_string(last_rebuild_ms_)).c_str());
     s.last_rebuild_reason = GetMeta("last_rebuild_reason").value_or(last_rebuild_reason_);
     s.schema_version = kSceneMemorySchemaVersion;
     s.embedding_version = kEmbeddingVersion;
@@ -475,7 +492,9 @@ class SqliteSceneMemory final : public SceneMemory {
 
   class FullSync {
    public:
-    explicit FullSync(sqlite3* db) : db_(db) { sqlite3_exec(db_, "PRAGMA synchronous=FULL", nullptr, nullptr, nullptr); }
+    explicit FullSync(sqlite3* db) : db_(db) {
+      sqlite3_exec(db_, "PRAGMA synchronous=FULL", nullptr, nullptr, nullptr);
+    }
     ~FullSync() { sqlite3_exec(db_, "PRAGMA synchronous=NORMAL", nullptr, nullptr, nullptr); }
     FullSync(const FullSync&) = delete;
     FullSync& operator=(const FullSync&) = delete;
@@ -525,7 +544,8 @@ class SqliteSceneMemory final : public SceneMemory {
     Result<long long> version = Count("PRAGMA user_version");
     if (!version.ok()) return version.status();
     if (*version == 0 && *tables > 0) {
-      return Status::InvalidArgument(path_ + " is an SQLite database but not a scadas memory database; "
+      return Status::InvalidArgument(path_ +
+                                     " is an SQLite database but not a scadas memory database; "
                                      "it was left untouched: pass another --memory");
     }
     if (*version > kSceneMemorySchemaVersion) {
@@ -537,7 +557,8 @@ class SqliteSceneMemory final : public SceneMemory {
       Stmt wal(db_, "PRAGMA journal_mode=WAL");
       int rc = wal.ok() ? wal.Step() : wal.prepare_rc();
       if (rc != SQLITE_ROW) return SqliteStatus(rc, db_, "switching to WAL", path_);
-      if (Status s = Exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON", "configuring"); !s.ok()) {
+      if (Status s = Exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON", "configuring");
+          !s.ok()) {
         return s;
       }
       if (options_.max_page_count > 0) {
@@ -547,9 +568,9 @@ class SqliteSceneMemory final : public SceneMemory {
     }
     if (*version == kSceneMemorySchemaVersion) return Status::Ok();
     if (options_.read_only) {
-      return Status::FailedPrecondition(path_ + " needs a schema upgrade (version " + std::to_string(*version) +
-                                        " to " + std::to_string(kSceneMemorySchemaVersion) +
-                                        "), which a read-only open cannot do");
+      return Status::FailedPrecondition(
+          path_ + " needs a schema upgrade (version " + std::to_string(*version) + " to " +
+          std::to_string(kSceneMemorySchemaVersion) + "), which a read-only open cannot do");
     }
     // All steps in one transaction: a failed migration leaves the old version.
     if (Status s = Exec("BEGIN IMMEDIATE", "upgrading the schema"); !s.ok()) return s;
@@ -596,7 +617,8 @@ class SqliteSceneMemory final : public SceneMemory {
     // The index may lag behind (another process wrote, or this one was
     // killed before saving): when it holds exactly the rows up to its max id,
     // adding the newer ones catches it up; anything else is a rebuild.
-    Result<long long> prefix = Count("SELECT count(*) FROM scenes WHERE id <= " + std::to_string(meta.max_id));
+    Result<long long> prefix =
+        Count("SELECT count(*) FROM scenes WHERE id <= " + std::to_string(meta.max_id));
     if (!prefix.ok()) return prefix.status();
     if (*prefix != meta.rows) return Rebuild("index stale");
     index_ = std::move(*loaded);
@@ -645,7 +667,8 @@ class SqliteSceneMemory final : public SceneMemory {
     if (!rows.ok()) return rows.status();
     auto index = std::make_unique<VectorIndex>(EmbeddingDim(), KindFor(*rows));
     Stmt st(db_,
-            "SELECT id, embedding, embedding_version, road_type, weather, visibility_m, traffic, light, "
+            "SELECT id, embedding, embedding_version, road_type, weather, visibility_m, traffic, "
+            "light, "
             "image_desc, image_desc_version FROM scenes ORDER BY id");
     if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "rebuilding the index", path_);
     std::vector<int64_t> ids;
@@ -666,7 +689,8 @@ class SqliteSceneMemory final : public SceneMemory {
       vecs.insert(vecs.end(), e.begin(), e.end());
     }
     if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "rebuilding the index", path_);
-    if (Status s = index->Add(static_cast<long long>(ids.size()), vecs.data(), ids.data()); !s.ok()) return s;
+    if (Status s = index->Add(static_cast<long long>(ids.size()), vecs.data(), ids.data()); !s.ok())
+      return s;
     if (!reembedded.empty() && !options_.read_only) {
       // The new embeddings go back to the truth, in one transaction.
       if (Status s = Exec("BEGIN IMMEDIATE", "storing new embeddings"); !s.ok()) return s;
@@ -685,7 +709,8 @@ class SqliteSceneMemory final : public SceneMemory {
     }
     index_ = std::move(index);
     dirty_ = true;
-    last_rebuild_ms_ = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    last_rebuild_ms_ =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     last_rebuild_ = IsoNow();
     last_rebuild_reason_ = reason;
     PutMeta("last_rebuild", last_rebuild_);
@@ -708,7 +733,8 @@ class SqliteSceneMemory final : public SceneMemory {
   std::string last_rebuild_reason_;
 };
 
-Result<std::unique_ptr<SqliteSceneMemory>> OpenImpl(const SceneMemoryOptions& options, const std::string& path) {
+Result<std::unique_ptr<SqliteSceneMemory>> OpenImpl(const SceneMemoryOptions& options,
+                                                    const std::string& path) {
   if (path.empty()) return Status::InvalidArgument("no memory database path given");
   namespace fs = std::filesystem;
   std::error_code ec;
@@ -729,12 +755,14 @@ Result<std::unique_ptr<SqliteSceneMemory>> OpenImpl(const SceneMemoryOptions& op
     fs::path parent = fs::path(path).parent_path();
     std::string dir = parent.empty() ? "." : parent.string();
     if ((exists && access(path.c_str(), W_OK) != 0) || access(dir.c_str(), W_OK) != 0) {
-      return Status::FailedPrecondition("the memory database " + path +
-                                        " is read-only (no write permission on the file or its folder); "
-                                        "fix the permissions or pass another --memory");
+      return Status::FailedPrecondition(
+          "the memory database " + path +
+          " is read-only (no write permission on the file or its folder); "
+          "fix the permissions or pass another --memory");
     }
   }
-  int flags = options.read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
+  int flags =
+      options.read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);
   sqlite3* db = nullptr;
   int rc = sqlite3_open_v2(path.c_str(), &db, flags | SQLITE_OPEN_NOMUTEX, nullptr);
   if (rc != SQLITE_OK) {
@@ -755,7 +783,8 @@ struct BenchGen {
   unsigned long long state;
   double Uniform() {
     state = state * 6364136223846793005ULL + 1442695040888963407ULL;
-    return static_cast<double>((state >> 11) & ((1ULL << 53) - 1)) / static_cast<double>(1ULL << 53);
+    return static_cast<double>((state >> 11) & ((1ULL << 53) - 1)) /
+           static_cast<double>(1ULL << 53);
   }
   double Gauss() {
     double u = std::max(1e-12, Uniform()), v = Uniform();
@@ -765,7 +794,8 @@ struct BenchGen {
 
 }  // namespace
 
-Result<std::unique_ptr<SceneMemory>> SceneMemory::Open(const SceneMemoryOptions& options, const std::string& path) {
+Result<std::unique_ptr<SceneMemory>> SceneMemory::Open(const SceneMemoryOptions& options,
+                                                       const std::string& path) {
   Result<std::unique_ptr<SqliteSceneMemory>> m = OpenImpl(options, path);
   if (!m.ok()) return m.status();
   return std::unique_ptr<SceneMemory>(std::move(*m));
@@ -787,13 +817,17 @@ double RssMb() {
 
 Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
   namespace fs = std::filesystem;
-  if (o.rows <= 0 || o.queries <= 0) return Status::InvalidArgument("bench needs --rows and --queries above 0");
+  if (o.rows <= 0 || o.queries <= 0)
+    return Status::InvalidArgument("bench needs --rows and --queries above 0");
   std::error_code ec;
-  fs::path dir = o.dir.empty() ? fs::temp_directory_path() / ("scadas-bench-" + std::to_string(getpid())) : fs::path(o.dir);
+  fs::path dir = o.dir.empty()
+                     ? fs::temp_directory_path() / ("scadas-bench-" + std::to_string(getpid()))
+                     : fs::path(o.dir);
   fs::create_directories(dir, ec);
   if (ec) return Status::IOError("cannot create " + dir.string() + ": " + ec.message());
   std::string path = (dir / "bench.db").string();
-  for (const char* suffix : {"", "-wal", "-shm", ".faiss", ".faiss.json"}) fs::remove(path + suffix, ec);
+  for (const char* suffix : {"", "-wal", "-shm", ".faiss", ".faiss.json"})
+    fs::remove(path + suffix, ec);
 
   MemoryBenchResult r;
   {
@@ -818,7 +852,8 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
       obs->facts.traffic = static_cast<Traffic>(1 + static_cast<int>(g.Uniform() * 3));
       obs->facts.visibility_m = 30 + g.Uniform() * 1500;
       desc->resize(image_dim);
-      for (int i = 0; i < image_dim; ++i) (*desc)[i] = looks[look][i] + static_cast<float>(0.6 * g.Gauss());
+      for (int i = 0; i < image_dim; ++i)
+        (*desc)[i] = looks[look][i] + static_cast<float>(0.6 * g.Gauss());
     };
     SceneObservation obs;
     std::vector<float> desc;
@@ -879,7 +914,8 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
           std::vector<float> e = all.Floats(1);
           vecs.insert(vecs.end(), e.begin(), e.end());
         }
-        if (Status s = exact.Add(static_cast<long long>(ids.size()), vecs.data(), ids.data()); !s.ok()) {
+        if (Status s = exact.Add(static_cast<long long>(ids.size()), vecs.data(), ids.data());
+            !s.ok()) {
           sqlite3_close(db);
           return s;
         }
@@ -905,7 +941,8 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     r.p99_ms = pct(ms, 0.99);
     r.p99_cpu_ms = pct(cpu_ms, 0.99);
   }
-  for (const char* suffix : {"", "-wal", "-shm", ".faiss", ".faiss.json"}) fs::remove(path + suffix, ec);
+  for (const char* suffix : {"", "-wal", "-shm", ".faiss", ".faiss.json"})
+    fs::remove(path + suffix, ec);
   if (o.dir.empty()) fs::remove(dir, ec);
   return r;
 }

@@ -8,19 +8,22 @@ Status SqliteStatus(int rc, sqlite3* db, const std::string& what, const std::str
   std::string detail = db != nullptr ? sqlite3_errmsg(db) : sqlite3_errstr(rc);
   switch (rc & 0xff) {
     case SQLITE_FULL:
-      return Status::IOError("the disk is full while " + what + " (" + path +
-                             "): nothing was written and everything stored before is intact; free some space");
+      return Status::IOError(
+          "the disk is full while " + what + " (" + path +
+          "): nothing was written and everything stored before is intact; free some space");
     case SQLITE_READONLY:
       return Status::FailedPrecondition("the memory database " + path + " is read-only (" + detail +
                                         "); fix its permissions or pass another --memory");
     case SQLITE_NOTADB:
     case SQLITE_CORRUPT:
-      return Status::InvalidArgument(path + " is not a scadas memory database or is corrupt (" + detail +
-                                     "); it was left untouched: move it away or pass another --memory");
+      return Status::InvalidArgument(
+          path + " is not a scadas memory database or is corrupt (" + detail +
+          "); it was left untouched: move it away or pass another --memory");
     case SQLITE_BUSY:
     case SQLITE_LOCKED:
-      return Status::Unavailable("the memory database " + path + " is locked by another process while " +
-                                 what + " (" + detail + ")");
+      return Status::Unavailable("the memory database " + path +
+                                 " is locked by another process while " + what + " (" + detail +
+                                 ")");
     case SQLITE_CANTOPEN:
     case SQLITE_PERM:
     case SQLITE_AUTH:

@@ -5,7 +5,6 @@
 #include <faiss/IndexIDMap.h>
 #include <faiss/impl/FaissException.h>
 #include <faiss/index_io.h>
-
 #include <omp.h>
 
 #include <filesystem>
@@ -39,7 +38,8 @@ VectorIndex::VectorIndex(int dim, Kind kind) : dim_(dim), kind_(kind) {
   index_.reset(map);
 }
 
-VectorIndex::VectorIndex(int dim, Kind kind, faiss::Index* index) : dim_(dim), kind_(kind), index_(index) {}
+VectorIndex::VectorIndex(int dim, Kind kind, faiss::Index* index)
+    : dim_(dim), kind_(kind), index_(index) {}
 
 VectorIndex::~VectorIndex() = default;
 
@@ -92,8 +92,11 @@ Status VectorIndex::Save(const std::string& path, int embedding_version) const {
     std::filesystem::remove(tmp, ec);
     return Status::IOError("could not write the index " + path + ": " + e.what());
   }
-  nlohmann::json meta = {{"rows", size()}, {"max_id", max_id_}, {"embedding_version", embedding_version},
-                         {"dim", dim_}, {"kind", kind_name()}};
+  nlohmann::json meta = {{"rows", size()},
+                         {"max_id", max_id_},
+                         {"embedding_version", embedding_version},
+                         {"dim", dim_},
+                         {"kind", kind_name()}};
   {
     std::ofstream out(meta_tmp, std::ios::trunc);
     out << meta.dump() << "\n";

@@ -41,7 +41,8 @@ class VectorIndex {
   // n vectors of dim() floats, row-major, with their scene ids.
   Status Add(long long n, const float* vectors, const int64_t* ids);
   // Best k by inner product; ids of -1 (not enough rows) are dropped.
-  Status Search(const float* query, int k, std::vector<int64_t>* ids, std::vector<float>* scores) const;
+  Status Search(const float* query, int k, std::vector<int64_t>* ids,
+                std::vector<float>* scores) const;
 
   // Writes the index and a meta sidecar ("<path>.json") atomically (temp +
   // rename), so a crash leaves either the old pair or the new one.

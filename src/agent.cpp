@@ -1,8 +1,9 @@
 #include "scadas/agent.hpp"
 
+#include <spdlog/spdlog.h>
+
 #include <chrono>
 #include <cmath>
-#include <spdlog/spdlog.h>
 
 #include "scadas/scene_memory.hpp"
 
@@ -158,7 +159,8 @@ void Agent::Recall(const RefinedQuery& q, const TurnInput& in, const Telemetry& 
       h.decision = e.decision;
       h.confirmed_speed_mph = e.final_mph;
       h.recommended_speed_mph = e.recommended_mph;
-      h.same_place = !t.edge.empty() && e.edge == t.edge && std::abs(e.pos_m - t.pos_m) <= kSamePlaceRadiusM;
+      h.same_place =
+          !t.edge.empty() && e.edge == t.edge && std::abs(e.pos_m - t.pos_m) <= kSamePlaceRadiusM;
       h.same_conditions = SameConditions(e.facts, scene_);
       ctx->memory.push_back(std::move(h));
     }
@@ -181,10 +183,11 @@ void Agent::Recall(const RefinedQuery& q, const TurnInput& in, const Telemetry& 
   tr->modules["memory"].ms = sw.ms();
 }
 
-std::optional<long long> Agent::RecordRecommendation(const TurnInput& in, const Telemetry& t, const Response& r,
-                                                     TurnTrace* tr) {
+std::optional<long long> Agent::RecordRecommendation(const TurnInput& in, const Telemetry& t,
+                                                     const Response& r, TurnTrace* tr) {
   if (options_.memory == nullptr) return std::nullopt;
-  Result<long long> scene = options_.memory->RecordScene(Observation(in, t, scene_, scene_description_));
+  Result<long long> scene =
+      options_.memory->RecordScene(Observation(in, t, scene_, scene_description_));
   if (!scene.ok()) {
     tr->notes.push_back("memory: " + scene.status().message());
     return std::nullopt;
@@ -199,14 +202,15 @@ std::optional<long long> Agent::RecordRecommendation(const TurnInput& in, const 
   return *id;
 }
 
-void Agent::RecordDecision(const PendingProposal& p, Intent intent, const std::optional<FunctionCall>& final_call,
-                           TurnTrace* tr) {
+void Agent::RecordDecision(const PendingProposal& p, Intent intent,
+                           const std::optional<FunctionCall>& final_call, TurnTrace* tr) {
   if (options_.memory == nullptr || !p.memory_id) return;
   DriverDecision d = intent == Intent::kReject   ? DriverDecision::kRejected
                      : intent == Intent::kModify ? DriverDecision::kModified
                                                  : DriverDecision::kAccepted;
   std::optional<double> final_mph;
-  if (final_call && final_call->arguments.contains("speed")) final_mph = final_call->arguments["speed"].get<double>();
+  if (final_call && final_call->arguments.contains("speed"))
+    final_mph = final_call->arguments["speed"].get<double>();
   if (Status s = options_.memory->RecordDecision(*p.memory_id, d, final_mph); !s.ok()) {
     tr->notes.push_back("memory: " + s.message());
   }
@@ -276,7 +280,8 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   } else {
     tr.response = response->text;
     std::optional<long long> memory_id;
-    if (q.metadata.intent == Intent::kRecommendSpeed) memory_id = RecordRecommendation(in, t, *response, &tr);
+    if (q.metadata.intent == Intent::kRecommendSpeed)
+      memory_id = RecordRecommendation(in, t, *response, &tr);
     if (response->proposal) {
       // The guard sees every proposal, whichever backend wrote it.
       if (Status s = ValidateFunctionCall(*response->proposal, t); s.ok()) {

@@ -67,12 +67,16 @@ class Session {
   }
 
   // Puts the car at (edge, pos) with set speed `set_mph` and says `utterance`.
-  TurnTrace At(const std::string& edge, double pos, const SceneFacts& facts, const std::string& utterance,
-               std::optional<std::string> frame = std::nullopt, double set_mph = 45) {
-    EXPECT_TRUE(vehicle_->Override({{"edge", edge}, {"pos_m", pos}, {"set_speed_mph", set_mph}}).ok());
+  TurnTrace At(const std::string& edge, double pos, const SceneFacts& facts,
+               const std::string& utterance, std::optional<std::string> frame = std::nullopt,
+               double set_mph = 45) {
+    EXPECT_TRUE(
+        vehicle_->Override({{"edge", edge}, {"pos_m", pos}, {"set_speed_mph", set_mph}}).ok());
     return agent_->RunTurn(TurnInput{utterance, facts, std::move(frame)});
   }
-  TurnTrace Say(const std::string& utterance) { return agent_->RunTurn(TurnInput{utterance, std::nullopt, std::nullopt}); }
+  TurnTrace Say(const std::string& utterance) {
+    return agent_->RunTurn(TurnInput{utterance, std::nullopt, std::nullopt});
+  }
 
   SceneMemory* memory() { return memory_.get(); }
 
@@ -103,7 +107,8 @@ TEST(AgentMemory, RevisitProposesTheDriversConfirmedValueAndSaysWhyInThisAndTheN
     ASSERT_TRUE(s.Say("yes").command);
     TurnTrace back = s.At("e12", 134, Facts(Weather::kRain, 250), kAsk);
     EXPECT_EQ(ProposedMph(back), 35);
-    EXPECT_NE(back.response.find("Last time here in rain you chose 35 MPH"), std::string::npos) << back.response;
+    EXPECT_NE(back.response.find("Last time here in rain you chose 35 MPH"), std::string::npos)
+        << back.response;
     ASSERT_FALSE(back.memory.empty());
     EXPECT_TRUE(back.memory.front().same_place && back.memory.front().same_conditions);
     EXPECT_EQ(back.memory.front().confirmed_speed_mph, 35);
@@ -113,12 +118,15 @@ TEST(AgentMemory, RevisitProposesTheDriversConfirmedValueAndSaysWhyInThisAndTheN
   Session next(db);
   TurnTrace back = next.At("e12", 126, Facts(Weather::kRain, 250), kAsk);
   EXPECT_EQ(ProposedMph(back), 35);
-  EXPECT_NE(back.response.find("Last time here in rain you chose 35 MPH"), std::string::npos) << back.response;
+  EXPECT_NE(back.response.find("Last time here in rain you chose 35 MPH"), std::string::npos)
+      << back.response;
   // And the audit answers from memory.
-  TurnTrace here = next.At("e12", 128, Facts(Weather::kRain, 250), "what speed did I pick here last time");
+  TurnTrace here =
+      next.At("e12", 128, Facts(Weather::kRain, 250), "what speed did I pick here last time");
   EXPECT_EQ(here.response, "Last time here in rain you chose 35 MPH.");
   TurnTrace usual = next.Say("what do I usually set in rain");
-  EXPECT_NE(usual.response.find("You usually choose 35 MPH in rain"), std::string::npos) << usual.response;
+  EXPECT_NE(usual.response.find("You usually choose 35 MPH in rain"), std::string::npos)
+      << usual.response;
 }
 
 TEST(AgentMemory, DecisionsAndCommandsAreRecordedAgainstTheRecommendation) {
@@ -162,7 +170,8 @@ TEST(AgentMemory, OtherConditionsAtAKnownPlaceAreRecomputedAndTheReplySaysWhatCh
   TurnTrace fog = s.At("e12", 131, Facts(Weather::kFog, 40), kAsk);
   ASSERT_TRUE(ProposedMph(fog));
   EXPECT_LT(*ProposedMph(fog), 35);  // the policy's value for fog, not the rain choice
-  EXPECT_NE(fog.response.find("Last time here in rain you chose 35 MPH; now it is foggy"), std::string::npos)
+  EXPECT_NE(fog.response.find("Last time here in rain you chose 35 MPH; now it is foggy"),
+            std::string::npos)
       << fog.response;
   EXPECT_NE(fog.response.find("so I worked it out again"), std::string::npos);
 }
@@ -170,7 +179,8 @@ TEST(AgentMemory, OtherConditionsAtAKnownPlaceAreRecomputedAndTheReplySaysWhatCh
 std::string NoisyFrame(int shift, double noise, unsigned seed) {
   cv::Mat img(240, 320, CV_8UC3, cv::Scalar(190, 190, 190));
   cv::rectangle(img, {0, 120}, {320, 240}, {120, 125, 120}, cv::FILLED);
-  std::vector<cv::Point> road = {{140 + shift, 120}, {180 + shift, 120}, {300 + shift, 240}, {20 + shift, 240}};
+  std::vector<cv::Point> road = {
+      {140 + shift, 120}, {180 + shift, 120}, {300 + shift, 240}, {20 + shift, 240}};
   cv::fillConvexPoly(img, road, cv::Scalar(100, 100, 100));
   cv::line(img, {160 + shift, 125}, {160 + shift, 240}, {220, 220, 220}, 3);
   cv::Mat n(img.size(), CV_16SC3), tmp;
@@ -208,11 +218,13 @@ TEST(AgentMemory, TenRevisitsOfOnePlaceAndConditionsGiveOneValue) {
   TempDir dir;
   std::vector<int> with = TenFogRevisits(dir.file("with.db"), true);
   std::vector<int> without = TenFogRevisits(dir.file("unused.db"), false);
-  auto spread = [](const std::vector<int>& v) { return *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end()); };
+  auto spread = [](const std::vector<int>& v) {
+    return *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end());
+  };
   std::cout << "[ figures  ] proposals with memory:   " << nlohmann::json(with).dump() << " spread "
             << spread(with) << " mph\n";
-  std::cout << "[ figures  ] proposals without memory:" << nlohmann::json(without).dump() << " spread "
-            << spread(without) << " mph\n";
+  std::cout << "[ figures  ] proposals without memory:" << nlohmann::json(without).dump()
+            << " spread " << spread(without) << " mph\n";
   EXPECT_EQ(spread(with), 0);
   EXPECT_EQ(with.front(), 30);
   EXPECT_GT(spread(without), 0);  // the policy alone follows the wandering estimate

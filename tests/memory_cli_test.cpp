@@ -44,7 +44,8 @@ class MemoryCli : public ::testing::Test {
   Outcome Scadas(const std::string& args) {
     Outcome r;
     std::string err = dir_ + "/stderr.txt";
-    std::string cmd = std::string("cd ") + SCADAS_SOURCE_DIR + " && " + SCADAS_BINARY + " " + args + " 2>" + err;
+    std::string cmd =
+        std::string("cd ") + SCADAS_SOURCE_DIR + " && " + SCADAS_BINARY + " " + args + " 2>" + err;
     FILE* p = popen(cmd.c_str(), "r");
     char buf[4096];
     size_t n;
@@ -61,7 +62,9 @@ class MemoryCli : public ::testing::Test {
   std::string dir_, db_;
 };
 
-double Speed(const nlohmann::json& turn) { return turn["proposal"]["arguments"]["speed"].get<double>(); }
+double Speed(const nlohmann::json& turn) {
+  return turn["proposal"]["arguments"]["speed"].get<double>();
+}
 
 TEST_F(MemoryCli, TheReturnVisitInASecondProcessGetsTheDriversValueAndSaysWhy) {
   Outcome first = Scadas("--memory " + db_ + " replay data/sessions/revisit.jsonl --json");
@@ -71,7 +74,8 @@ TEST_F(MemoryCli, TheReturnVisitInASecondProcessGetsTheDriversValueAndSaysWhy) {
   EXPECT_EQ(Speed(t[0]), 30);
   EXPECT_EQ(t[1]["command"]["arguments"]["speed"], 35);
   EXPECT_EQ(Speed(t[4]), 35);
-  EXPECT_NE(t[4]["response"].get<std::string>().find("Last time here in rain you chose 35 MPH"), std::string::npos);
+  EXPECT_NE(t[4]["response"].get<std::string>().find("Last time here in rain you chose 35 MPH"),
+            std::string::npos);
   EXPECT_EQ(t[6]["response"], "Last time here in rain you chose 35 MPH.");
 
   Outcome second = Scadas("replay data/sessions/revisit_return.jsonl --json --memory " + db_);
@@ -79,7 +83,8 @@ TEST_F(MemoryCli, TheReturnVisitInASecondProcessGetsTheDriversValueAndSaysWhy) {
   std::vector<nlohmann::json> r = second.lines();
   ASSERT_EQ(r.size(), 2u);
   EXPECT_EQ(Speed(r[0]), 35);
-  EXPECT_NE(r[0]["response"].get<std::string>().find("Last time here in rain you chose 35 MPH"), std::string::npos)
+  EXPECT_NE(r[0]["response"].get<std::string>().find("Last time here in rain you chose 35 MPH"),
+            std::string::npos)
       << r[0]["response"];
   ASSERT_FALSE(r[0]["context"]["memory"].empty());
   EXPECT_EQ(r[0]["context"]["memory"][0]["confirmed_speed_mph"], 35);
@@ -104,7 +109,8 @@ TEST_F(MemoryCli, AuditStatsAndRebuildIndex) {
   EXPECT_EQ(rows[1]["recommended_mph"], 30);
   EXPECT_EQ(Scadas("--memory " + db_ + " memory audit --road highway --json").lines().size(), 0u);
   EXPECT_EQ(Scadas("--memory " + db_ + " memory audit --since 1d --json").lines().size(), 3u);
-  EXPECT_EQ(Scadas("--memory " + db_ + " memory audit --since 2999-01-01 --json").lines().size(), 0u);
+  EXPECT_EQ(Scadas("--memory " + db_ + " memory audit --since 2999-01-01 --json").lines().size(),
+            0u);
   Outcome text = Scadas("--memory " + db_ + " memory audit");
   EXPECT_NE(text.out.find("modified"), std::string::npos);
   EXPECT_NE(Scadas("--memory " + db_ + " memory audit --weather snow").code, 0);
@@ -135,7 +141,8 @@ TEST_F(MemoryCli, ACorruptDatabaseIsAClearErrorAndStaysAsItWas) {
   }
   Outcome r = Scadas("--memory " + db_ + " replay data/sessions/revisit.jsonl");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("is not a scadas memory database or is corrupt"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("is not a scadas memory database or is corrupt"), std::string::npos)
+      << r.err;
   EXPECT_TRUE(r.out.empty());
   EXPECT_EQ(fs::file_size(db_), 4096u);
   EXPECT_EQ(Scadas("--memory " + db_ + " memory stats").code, 2);
@@ -145,7 +152,9 @@ TEST_F(MemoryCli, TheDefaultDatabaseLivesUnderXdgDataHome) {
   std::string env = "XDG_DATA_HOME=" + dir_ + "/xdg ";
   std::string cmd_env = std::string("env ") + env + SCADAS_BINARY;
   FILE* p = popen((std::string("cd ") + SCADAS_SOURCE_DIR + " && " + cmd_env +
-                   " replay data/sessions/revisit_return.jsonl >/dev/null 2>&1").c_str(), "r");
+                   " replay data/sessions/revisit_return.jsonl >/dev/null 2>&1")
+                      .c_str(),
+                  "r");
   EXPECT_EQ(pclose(p), 0);
   EXPECT_TRUE(fs::exists(dir_ + "/xdg/scadas/memory.db"));
 }
@@ -155,7 +164,8 @@ TEST_F(MemoryCli, BenchPrintsTheDesignFields) {
   ASSERT_EQ(r.code, 0) << r.err;
   nlohmann::json b = r.lines().at(0);
   std::cout << "[ figures  ] " << b.dump() << "\n";
-  for (const char* k : {"rows", "insert_per_s", "p50_ms", "p99_ms", "recall_at_10", "rss_mb", "index"}) {
+  for (const char* k :
+       {"rows", "insert_per_s", "p50_ms", "p99_ms", "recall_at_10", "rss_mb", "index"}) {
     EXPECT_TRUE(b.contains(k)) << k;
   }
   EXPECT_EQ(b["rows"], 2000);

@@ -74,7 +74,8 @@ SceneObservation At(const std::string& edge, double pos, SceneFacts f) {
 std::string RoadFrame(int shift, double noise, unsigned seed, cv::Scalar sky = {200, 170, 140}) {
   cv::Mat img(240, 320, CV_8UC3, sky);
   cv::rectangle(img, {0, 120}, {320, 240}, {90, 110, 90}, cv::FILLED);
-  std::vector<cv::Point> road = {{140 + shift, 120}, {180 + shift, 120}, {300 + shift, 240}, {20 + shift, 240}};
+  std::vector<cv::Point> road = {
+      {140 + shift, 120}, {180 + shift, 120}, {300 + shift, 240}, {20 + shift, 240}};
   cv::fillConvexPoly(img, road, cv::Scalar(70, 70, 70));
   cv::line(img, {160 + shift, 125}, {160 + shift, 240}, {230, 230, 230}, 3);
   cv::rectangle(img, {150 + shift, 150}, {185 + shift, 175}, {40, 40, 160}, cv::FILLED);
@@ -103,8 +104,8 @@ long long Decide(SceneMemory& m, const SceneObservation& o, double recommended, 
                  std::optional<double> final_mph) {
   Result<long long> scene = m.RecordScene(o);
   EXPECT_TRUE(scene.ok()) << scene.status().ToString();
-  Result<long long> rec =
-      m.RecordRecommendation(*scene, FunctionCall{"set_speed", {{"speed", recommended}}}, std::nullopt, "test");
+  Result<long long> rec = m.RecordRecommendation(
+      *scene, FunctionCall{"set_speed", {{"speed", recommended}}}, std::nullopt, "test");
   EXPECT_TRUE(rec.ok()) << rec.status().ToString();
   EXPECT_TRUE(m.RecordDecision(*rec, d, final_mph).ok());
   return *rec;
@@ -130,18 +131,22 @@ TEST(SceneEmbedding, AChangeOfWeatherScoresBelowTheRevisitThreshold) {
   SceneFacts clear = Rain();
   clear.weather = Weather::kClear;
   clear.visibility_m = 1000;
-  double same_frame = Similarity(EmbedScene(Rain(), RoadFrame(0, 0, 1)), EmbedScene(clear, RoadFrame(0, 0, 1)));
+  double same_frame =
+      Similarity(EmbedScene(Rain(), RoadFrame(0, 0, 1)), EmbedScene(clear, RoadFrame(0, 0, 1)));
   double no_frame = Similarity(EmbedScene(Rain(), std::nullopt), EmbedScene(clear, std::nullopt));
-  std::cout << "[ figures  ] rain vs clear: " << same_frame << " (same frame), " << no_frame << " (no frame)\n";
+  std::cout << "[ figures  ] rain vs clear: " << same_frame << " (same frame), " << no_frame
+            << " (no frame)\n";
   EXPECT_LT(same_frame, 0.75);
   EXPECT_LT(no_frame, 0.75);
   // Traffic and a little visibility wander are not a change of scene.
   SceneFacts busier = Rain();
   busier.traffic = Traffic::kHeavy;
   busier.visibility_m = 300;
-  EXPECT_GT(Similarity(EmbedScene(Rain(), std::nullopt), EmbedScene(busier, std::nullopt)), kRevisitMinSimilarity);
+  EXPECT_GT(Similarity(EmbedScene(Rain(), std::nullopt), EmbedScene(busier, std::nullopt)),
+            kRevisitMinSimilarity);
   // A frame on one side only: the facts decide.
-  EXPECT_NEAR(Similarity(EmbedScene(Rain(), RoadFrame(0, 0, 1)), EmbedScene(Rain(), std::nullopt)), 1.0, 1e-6);
+  EXPECT_NEAR(Similarity(EmbedScene(Rain(), RoadFrame(0, 0, 1)), EmbedScene(Rain(), std::nullopt)),
+              1.0, 1e-6);
   // An undecodable frame is no frame.
   EXPECT_EQ(EmbedScene(Rain(), std::string("not a jpeg")), EmbedScene(Rain(), std::nullopt));
 }
@@ -203,7 +208,8 @@ TEST_P(IndexRebuild, DamagedIndexIsRebuiltFromSqliteNotAnError) {
   {
     auto m = MustOpen(db);
     ASSERT_TRUE(m);
-    for (int i = 0; i < 20; ++i) Decide(*m, At("e" + std::to_string(i), 10, Rain()), 30, DriverDecision::kAccepted, 30);
+    for (int i = 0; i < 20; ++i)
+      Decide(*m, At("e" + std::to_string(i), 10, Rain()), 30, DriverDecision::kAccepted, 30);
   }
   ASSERT_TRUE(fs::exists(IndexPathFor(db)));
   GetParam().damage(IndexPathFor(db));
@@ -214,7 +220,8 @@ TEST_P(IndexRebuild, DamagedIndexIsRebuiltFromSqliteNotAnError) {
   EXPECT_EQ(s->last_rebuild_reason, GetParam().reason);
   EXPECT_EQ(s->index_rows, 20);
   EXPECT_EQ(s->scenes, 20);
-  std::cout << "[ figures  ] rebuild (" << GetParam().name << ", 20 rows): " << s->last_rebuild_ms << " ms\n";
+  std::cout << "[ figures  ] rebuild (" << GetParam().name << ", 20 rows): " << s->last_rebuild_ms
+            << " ms\n";
   auto hits = m->Recall(At("e7", 10, Rain()), 3);
   ASSERT_TRUE(hits.ok());
   ASSERT_FALSE(hits->empty());
@@ -226,7 +233,8 @@ INSTANTIATE_TEST_SUITE_P(
     Damage, IndexRebuild,
     ::testing::Values(
         IndexCase{"deleted", [](const std::string& p) { fs::remove(p); }, "index missing"},
-        IndexCase{"garbage", [](const std::string& p) { WriteAll(p, "this is not a faiss index"); }, "index unreadable"},
+        IndexCase{"garbage", [](const std::string& p) { WriteAll(p, "this is not a faiss index"); },
+                  "index unreadable"},
         IndexCase{"truncated",
                   [](const std::string& p) {
                     std::string b = ReadAll(p);
@@ -256,9 +264,17 @@ INSTANTIATE_TEST_SUITE_P(
 TEST(SceneMemoryStore, AnIndexThatLagsBehindCatchesUpWithoutARebuild) {
   TempDir dir;
   std::string db = dir.file("m.db");
-  { auto m = MustOpen(db); ASSERT_TRUE(m); Decide(*m, At("a", 0, Rain()), 30, DriverDecision::kAccepted, 30); }
+  {
+    auto m = MustOpen(db);
+    ASSERT_TRUE(m);
+    Decide(*m, At("a", 0, Rain()), 30, DriverDecision::kAccepted, 30);
+  }
   std::string idx = ReadAll(IndexPathFor(db)), meta = ReadAll(IndexPathFor(db) + ".json");
-  { auto m = MustOpen(db); ASSERT_TRUE(m); Decide(*m, At("b", 0, Rain()), 25, DriverDecision::kAccepted, 25); }
+  {
+    auto m = MustOpen(db);
+    ASSERT_TRUE(m);
+    Decide(*m, At("b", 0, Rain()), 25, DriverDecision::kAccepted, 25);
+  }
   // As if the second writer had been killed before saving its index.
   WriteAll(IndexPathFor(db), idx);
   WriteAll(IndexPathFor(db) + ".json", meta);
@@ -369,7 +385,8 @@ TEST(SceneMemoryErrors, ACorruptDatabaseIsReportedClearlyAndLeftUntouched) {
   Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open({}, db);
   ASSERT_FALSE(m.ok());
   EXPECT_EQ(m.status().code(), Status::Code::kInvalidArgument);
-  EXPECT_NE(m.status().message().find("is not a scadas memory database or is corrupt"), std::string::npos)
+  EXPECT_NE(m.status().message().find("is not a scadas memory database or is corrupt"),
+            std::string::npos)
       << m.status().message();
   EXPECT_NE(m.status().message().find(db), std::string::npos);
   EXPECT_EQ(ReadAll(db), junk);
@@ -382,7 +399,8 @@ TEST(SceneMemoryErrors, AForeignSqliteDatabaseIsNotTakenOver) {
   std::string db = dir.file("other.db");
   sqlite3* h = nullptr;
   ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(h, "CREATE TABLE songs(title TEXT)", nullptr, nullptr, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(h, "CREATE TABLE songs(title TEXT)", nullptr, nullptr, nullptr),
+            SQLITE_OK);
   sqlite3_close(h);
   std::string before = ReadAll(db);
   Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open({}, db);
@@ -394,7 +412,11 @@ TEST(SceneMemoryErrors, AForeignSqliteDatabaseIsNotTakenOver) {
 TEST(SceneMemoryErrors, ReadOnlyOpenRecallsButRefusesWrites) {
   TempDir dir;
   std::string db = dir.file("m.db");
-  { auto m = MustOpen(db); ASSERT_TRUE(m); Decide(*m, At("e", 0, Rain()), 30, DriverDecision::kAccepted, 30); }
+  {
+    auto m = MustOpen(db);
+    ASSERT_TRUE(m);
+    Decide(*m, At("e", 0, Rain()), 30, DriverDecision::kAccepted, 30);
+  }
   SceneMemoryOptions ro;
   ro.read_only = true;
   auto m = MustOpen(db, ro);
@@ -534,8 +556,9 @@ TEST(SceneMemoryBench, SmallRunPrintsFigures) {
   o.dir = dir.file("bench");
   Result<MemoryBenchResult> r = RunMemoryBench(o);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
-  std::cout << "[ figures  ] bench rows=" << r->rows << " insert_per_s=" << r->insert_per_s << " p50_ms=" << r->p50_ms
-            << " p99_ms=" << r->p99_ms << " recall_at_10=" << r->recall_at_10 << " rss_mb=" << r->rss_mb
+  std::cout << "[ figures  ] bench rows=" << r->rows << " insert_per_s=" << r->insert_per_s
+            << " p50_ms=" << r->p50_ms << " p99_ms=" << r->p99_ms
+            << " recall_at_10=" << r->recall_at_10 << " rss_mb=" << r->rss_mb
             << " index=" << r->index << "\n";
   EXPECT_EQ(r->rows, 3000);
   EXPECT_EQ(r->index, "flat");

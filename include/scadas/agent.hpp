@@ -70,8 +70,8 @@ class Agent {
               TurnTrace* trace);
   std::optional<long long> RecordRecommendation(const TurnInput& input, const Telemetry& t,
                                                 const Response& r, TurnTrace* trace);
-  void RecordDecision(const PendingProposal& p, Intent intent, const std::optional<FunctionCall>& final_call,
-                      TurnTrace* trace);
+  void RecordDecision(const PendingProposal& p, Intent intent,
+                      const std::optional<FunctionCall>& final_call, TurnTrace* trace);
 
   AgentModules modules_;
   Vehicle* vehicle_;

@@ -66,7 +66,7 @@ inline constexpr double kSameVisibilityFactor = 1.5;
 
 // What the agent saw at one moment: the map anchor, the facts, the frame.
 struct SceneObservation {
-  Telemetry telemetry;             // edge / lane / pos_m are the map anchor
+  Telemetry telemetry;  // edge / lane / pos_m are the map anchor
   SceneFacts facts;
   std::string description;
   std::optional<std::string> frame;  // encoded camera image (JPEG/PNG), if any
@@ -88,9 +88,9 @@ struct AuditEntry {
   double pos_m = 0;
   SceneFacts facts;
   std::optional<double> recommended_mph;
-  std::string decision;                 // "accepted", "rejected", "modified" or ""
-  std::optional<double> final_mph;      // the value the driver ended with
-  bool executed = false;                // a command ran and the vehicle acked it
+  std::string decision;             // "accepted", "rejected", "modified" or ""
+  std::optional<double> final_mph;  // the value the driver ended with
+  bool executed = false;            // a command ran and the vehicle acked it
 };
 
 struct AuditFilter {
@@ -106,7 +106,7 @@ struct MemoryStats {
   long long recommendations = 0;
   long long confirmations = 0;
   long long commands = 0;
-  std::string index_kind;     // "flat" or "hnsw"
+  std::string index_kind;  // "flat" or "hnsw"
   long long index_rows = 0;
   long long db_bytes = 0;     // database + WAL on disk
   long long index_bytes = 0;  // the saved index file
@@ -136,7 +136,7 @@ class SceneMemory {
   // migrates its schema, and loads or rebuilds the index at IndexPathFor(path).
   // The caller owns the returned object; destroying it saves the index.
   static Result<std::unique_ptr<SceneMemory>> Open(const SceneMemoryOptions& options,
-                                                  const std::string& path);
+                                                   const std::string& path);
 
   SceneMemory() = default;
   SceneMemory(const SceneMemory&) = delete;
@@ -147,7 +147,8 @@ class SceneMemory {
   virtual Result<long long> RecordScene(const SceneObservation& scene) = 0;
   // Stores what was recommended for scene `scene_id` (a set_speed proposal,
   // or the recommended value when nothing was proposed) and returns its id.
-  virtual Result<long long> RecordRecommendation(long long scene_id, std::optional<FunctionCall> proposal,
+  virtual Result<long long> RecordRecommendation(long long scene_id,
+                                                 std::optional<FunctionCall> proposal,
                                                  std::optional<double> speed_mph,
                                                  const std::string& reason) = 0;
   // The driver's decision on a recommendation; `final_mph` is the value they
@@ -218,8 +219,8 @@ struct MemoryBenchResult {
   double insert_per_s = 0;
   double index_build_s = 0;
   double p50_ms = 0;
-  double p99_ms = 0;      // wall time of Recall(), what a turn waits
-  double p99_cpu_ms = 0;  // CPU time of Recall(): the same without other processes' share
+  double p99_ms = 0;        // wall time of Recall(), what a turn waits
+  double p99_cpu_ms = 0;    // CPU time of Recall(): the same without other processes' share
   double recall_at_10 = 0;  // index top-10 against exact search
   double rss_mb = 0;
   std::string index;

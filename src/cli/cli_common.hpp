@@ -37,7 +37,8 @@ using Runner = std::function<int()>;
 void RegisterReplay(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterChat(CLI::App& app, const GlobalOptions& g, Runner* run);
 // `scadas memory audit|stats|rebuild-index|bench`.
-void RegisterMemory(CLI::App& app, const GlobalOptions& g, std::vector<std::pair<CLI::App*, Runner>>* runners);
+void RegisterMemory(CLI::App& app, const GlobalOptions& g,
+                    std::vector<std::pair<CLI::App*, Runner>>* runners);
 
 // The scene memory at --memory (or the default path). For the agent
 // (replay, chat): null with --no-memory; when the default path cannot be

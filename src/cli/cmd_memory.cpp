@@ -61,7 +61,8 @@ Result<std::string> SinceToIso(const std::string& s) {
     }
   }
   if (s.size() >= 4 && std::isdigit(static_cast<unsigned char>(s[0]))) return s;
-  return Status::InvalidArgument("--since " + s + ": give an ISO time (2026-12-01T08:00) or an age (7d, 24h, 30m)");
+  return Status::InvalidArgument("--since " + s +
+                                 ": give an ISO time (2026-12-01T08:00) or an age (7d, 24h, 30m)");
 }
 
 std::string Fmt(std::optional<double> v) {
@@ -76,7 +77,8 @@ int RunAudit(const GlobalOptions& g, const AuditOptions& o) {
   f.limit = o.limit;
   if (!o.weather.empty()) {
     Weather w;
-    if (!ParseWeather(o.weather, &w)) return Fail("--weather " + o.weather + ": expected clear, rain or fog");
+    if (!ParseWeather(o.weather, &w))
+      return Fail("--weather " + o.weather + ": expected clear, rain or fog");
     f.weather = w;
   }
   if (!o.road.empty()) {
@@ -92,8 +94,8 @@ int RunAudit(const GlobalOptions& g, const AuditOptions& o) {
   Result<std::vector<AuditEntry>> rows = (*m)->Audit(f);
   if (!rows.ok()) return Fail(rows.status().message());
   if (!g.json) {
-    std::printf("%-24s %-10s %-5s %-7s %-6s %6s  %4s %-9s %5s %s\n", "when", "edge", "lane", "pos_m", "weather", "vis_m",
-                "rec", "decision", "final", "applied");
+    std::printf("%-24s %-10s %-5s %-7s %-6s %6s  %4s %-9s %5s %s\n", "when", "edge", "lane",
+                "pos_m", "weather", "vis_m", "rec", "decision", "final", "applied");
   }
   for (const AuditEntry& e : *rows) {
     if (g.json) {
@@ -102,14 +104,16 @@ int RunAudit(const GlobalOptions& g, const AuditOptions& o) {
                           {"lane", e.lane},         {"pos_m", e.pos_m},
                           {"scene", e.facts},       {"decision", e.decision},
                           {"executed", e.executed}};
-      j["recommended_mph"] = e.recommended_mph ? nlohmann::json(*e.recommended_mph) : nlohmann::json();
+      j["recommended_mph"] =
+          e.recommended_mph ? nlohmann::json(*e.recommended_mph) : nlohmann::json();
       j["final_mph"] = e.final_mph ? nlohmann::json(*e.final_mph) : nlohmann::json();
       std::cout << j.dump() << "\n";
     } else {
-      std::printf("%-24s %-10s %-5d %-7.0f %-6s %6s  %4s %-9s %5s %s\n", e.when.c_str(), e.edge.c_str(), e.lane,
-                  e.pos_m, std::string(ToString(e.facts.weather)).c_str(), Fmt(e.facts.visibility_m).c_str(),
-                  Fmt(e.recommended_mph).c_str(), e.decision.empty() ? "-" : e.decision.c_str(),
-                  Fmt(e.final_mph).c_str(), e.executed ? "yes" : "no");
+      std::printf("%-24s %-10s %-5d %-7.0f %-6s %6s  %4s %-9s %5s %s\n", e.when.c_str(),
+                  e.edge.c_str(), e.lane, e.pos_m, std::string(ToString(e.facts.weather)).c_str(),
+                  Fmt(e.facts.visibility_m).c_str(), Fmt(e.recommended_mph).c_str(),
+                  e.decision.empty() ? "-" : e.decision.c_str(), Fmt(e.final_mph).c_str(),
+                  e.executed ? "yes" : "no");
     }
   }
   if (!g.json) std::printf("%zu rows\n", rows->size());
@@ -141,13 +145,15 @@ int PrintStats(const GlobalOptions& g, SceneMemory& m) {
     std::cout << StatsJson(*s).dump() << "\n";
     return kExitOk;
   }
-  std::printf("database     %s (%.1f KiB, schema %d)\n", s->path.c_str(), s->db_bytes / 1024.0, s->schema_version);
-  std::printf("rows         %lld scenes, %lld recommendations, %lld decisions, %lld commands\n", s->scenes,
-              s->recommendations, s->confirmations, s->commands);
-  std::printf("index        %s, %lld rows, %.1f KiB (%s, embedding v%d)\n", s->index_kind.c_str(), s->index_rows,
-              s->index_bytes / 1024.0, s->index_path.c_str(), s->embedding_version);
-  std::printf("last rebuild %s (%.1f ms, %s)\n", s->last_rebuild.empty() ? "never" : s->last_rebuild.c_str(),
-              s->last_rebuild_ms, s->last_rebuild_reason.empty() ? "-" : s->last_rebuild_reason.c_str());
+  std::printf("database     %s (%.1f KiB, schema %d)\n", s->path.c_str(), s->db_bytes / 1024.0,
+              s->schema_version);
+  std::printf("rows         %lld scenes, %lld recommendations, %lld decisions, %lld commands\n",
+              s->scenes, s->recommendations, s->confirmations, s->commands);
+  std::printf("index        %s, %lld rows, %.1f KiB (%s, embedding v%d)\n", s->index_kind.c_str(),
+              s->index_rows, s->index_bytes / 1024.0, s->index_path.c_str(), s->embedding_version);
+  std::printf("last rebuild %s (%.1f ms, %s)\n",
+              s->last_rebuild.empty() ? "never" : s->last_rebuild.c_str(), s->last_rebuild_ms,
+              s->last_rebuild_reason.empty() ? "-" : s->last_rebuild_reason.c_str());
   return kExitOk;
 }
 
@@ -191,28 +197,40 @@ int RunBench(const GlobalOptions& g, const BenchOptions& o) {
 
 }  // namespace
 
-void RegisterMemory(CLI::App& app, const GlobalOptions& g, std::vector<std::pair<CLI::App*, Runner>>* runners) {
-  CLI::App* mem = app.add_subcommand("memory", "Audit the driver's history and check the scene memory (--memory PATH)");
+void RegisterMemory(CLI::App& app, const GlobalOptions& g,
+                    std::vector<std::pair<CLI::App*, Runner>>* runners) {
+  CLI::App* mem = app.add_subcommand(
+      "memory", "Audit the driver's history and check the scene memory (--memory PATH)");
   mem->require_subcommand(1);
 
   auto audit = std::make_shared<AuditOptions>();
-  CLI::App* a = mem->add_subcommand("audit", "The driver's recommendations and decisions, newest first");
+  CLI::App* a =
+      mem->add_subcommand("audit", "The driver's recommendations and decisions, newest first");
   a->add_option("--weather", audit->weather, "Only scenes in this weather: clear, rain, fog");
   a->add_option("--road", audit->road, "Only this road type: highway, urban");
-  a->add_option("--since", audit->since, "Only since this time: ISO-8601 (2026-12-01T08:00) or an age (7d, 24h)");
-  a->add_option("--limit", audit->limit, "At most this many rows")->check(CLI::Range(1, 1'000'000))->capture_default_str();
+  a->add_option("--since", audit->since,
+                "Only since this time: ISO-8601 (2026-12-01T08:00) or an age (7d, 24h)");
+  a->add_option("--limit", audit->limit, "At most this many rows")
+      ->check(CLI::Range(1, 1'000'000))
+      ->capture_default_str();
   runners->emplace_back(a, [&g, audit] { return RunAudit(g, *audit); });
 
   CLI::App* s = mem->add_subcommand("stats", "Rows, index kind, size on disk, last index rebuild");
   runners->emplace_back(s, [&g] { return RunStats(g); });
 
-  CLI::App* r = mem->add_subcommand("rebuild-index", "Rebuild the faiss index from the SQLite database");
+  CLI::App* r =
+      mem->add_subcommand("rebuild-index", "Rebuild the faiss index from the SQLite database");
   runners->emplace_back(r, [&g] { return RunRebuild(g); });
 
   auto bench = std::make_shared<BenchOptions>();
-  CLI::App* b = mem->add_subcommand("bench", "Insert N synthetic scenes into a scratch database and time queries");
-  b->add_option("--rows", bench->rows, "Rows to insert")->check(CLI::Range(1LL, 100'000'000LL))->capture_default_str();
-  b->add_option("--queries", bench->queries, "Queries to time")->check(CLI::Range(1, 1'000'000))->capture_default_str();
+  CLI::App* b = mem->add_subcommand(
+      "bench", "Insert N synthetic scenes into a scratch database and time queries");
+  b->add_option("--rows", bench->rows, "Rows to insert")
+      ->check(CLI::Range(1LL, 100'000'000LL))
+      ->capture_default_str();
+  b->add_option("--queries", bench->queries, "Queries to time")
+      ->check(CLI::Range(1, 1'000'000))
+      ->capture_default_str();
   b->add_option("--dir", bench->dir, "Scratch directory (default: a temporary one, removed after)");
   runners->emplace_back(b, [&g, bench] { return RunBench(g, *bench); });
 }

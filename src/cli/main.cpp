@@ -39,7 +39,8 @@ int main(int argc, char** argv) {
   app.add_option("--memory", g.memory_path,
                  "Scene memory database file (default $XDG_DATA_HOME/scadas/memory.db or "
                  "~/.local/share/scadas/memory.db, created on first use)");
-  app.add_flag("--no-memory", g.no_memory, "Run the agent without scene memory (nothing recalled or recorded)");
+  app.add_flag("--no-memory", g.no_memory,
+               "Run the agent without scene memory (nothing recalled or recorded)");
   app.add_option("--units", g.units, "Units spoken and shown")
       ->check(CLI::IsMember({"imperial", "metric"}))
       ->capture_default_str();

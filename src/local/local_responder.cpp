@@ -54,7 +54,8 @@ std::string Visibility(double m) {
 std::string InWeather(const SceneFacts& f) {
   std::string w;
   if (f.weather == Weather::kClear) w = " in clear weather";
-  if (f.weather == Weather::kRain || f.weather == Weather::kFog) w = " in " + std::string(ToString(f.weather));
+  if (f.weather == Weather::kRain || f.weather == Weather::kFog)
+    w = " in " + std::string(ToString(f.weather));
   if (f.light == Light::kNight) w += " at night";
   return w;
 }
@@ -65,19 +66,29 @@ std::string WhatChanged(const SceneFacts& then, const SceneFacts& now) {
   std::vector<std::string> parts;
   if (then.weather != now.weather) {
     switch (now.weather) {
-      case Weather::kRain: parts.push_back("it is raining"); break;
-      case Weather::kFog: parts.push_back("it is foggy"); break;
-      case Weather::kClear: parts.push_back("it is clear"); break;
-      default: parts.push_back("I can't tell the weather"); break;
+      case Weather::kRain:
+        parts.push_back("it is raining");
+        break;
+      case Weather::kFog:
+        parts.push_back("it is foggy");
+        break;
+      case Weather::kClear:
+        parts.push_back("it is clear");
+        break;
+      default:
+        parts.push_back("I can't tell the weather");
+        break;
     }
   }
   if (then.light != now.light && now.light != Light::kUnknown) {
     parts.push_back(now.light == Light::kNight ? "it is dark" : "it is daylight");
   }
-  if (now.visibility_m && (!then.visibility_m || std::abs(*now.visibility_m - *then.visibility_m) >
-                                                     0.3 * std::max(*now.visibility_m, *then.visibility_m))) {
-    parts.push_back("visibility is " + Visibility(*now.visibility_m) +
-                    (then.visibility_m ? " instead of " + Visibility(*then.visibility_m) : std::string()));
+  if (now.visibility_m &&
+      (!then.visibility_m || std::abs(*now.visibility_m - *then.visibility_m) >
+                                 0.3 * std::max(*now.visibility_m, *then.visibility_m))) {
+    parts.push_back(
+        "visibility is " + Visibility(*now.visibility_m) +
+        (then.visibility_m ? " instead of " + Visibility(*then.visibility_m) : std::string()));
   }
   if (then.road_type != now.road_type && now.road_type != RoadType::kUnknown) {
     parts.push_back("the road reads as " + std::string(ToString(now.road_type)));
@@ -143,12 +154,14 @@ class LocalResponder final : public Responder {
       }
     }
     bool kept_mine = rec.limiter == SpeedLimiter::kDriverPreference;
-    if (!kept_mine && c.revisit && c.revisit->decision == "rejected" && c.revisit->recommended_speed_mph &&
+    if (!kept_mine && c.revisit && c.revisit->decision == "rejected" &&
+        c.revisit->recommended_speed_mph &&
         std::lround(*c.revisit->recommended_speed_mph) == speed) {
       // A rejected recommendation is not offered again unchanged.
       r.recommendation = rec;
       r.reason = reason;
-      r.text = "Last time here" + InWeather(c.scene) + " you turned down " + FormatSpeed(speed, c.units) +
+      r.text = "Last time here" + InWeather(c.scene) + " you turned down " +
+               FormatSpeed(speed, c.units) +
                ", so I won't offer it again. It is still what I'd suggest: " + reason +
                ". Tell me a speed if you'd like a change.";
       return r;
@@ -159,8 +172,9 @@ class LocalResponder final : public Responder {
         if (!h.same_place || h.same_conditions || !h.confirmed_speed_mph) continue;
         std::string changed = WhatChanged(h.facts, c.scene);
         if (changed.empty()) continue;
-        lead = "Last time here" + InWeather(h.facts) + " you chose " + FormatSpeed(*h.confirmed_speed_mph, c.units) +
-               "; now " + changed + ", so I worked it out again. ";
+        lead = "Last time here" + InWeather(h.facts) + " you chose " +
+               FormatSpeed(*h.confirmed_speed_mph, c.units) + "; now " + changed +
+               ", so I worked it out again. ";
         break;
       }
     }
@@ -276,9 +290,9 @@ class LocalResponder final : public Responder {
       return m.slots.here ? "I don't have a decision of yours stored for this place" + w + " yet."
                           : "I don't have a decision of yours stored for that yet.";
     }
-    const MemoryHit* last = *std::max_element(mine.begin(), mine.end(), [](const MemoryHit* a, const MemoryHit* b) {
-      return a->scene_id < b->scene_id;
-    });
+    const MemoryHit* last = *std::max_element(
+        mine.begin(), mine.end(),
+        [](const MemoryHit* a, const MemoryHit* b) { return a->scene_id < b->scene_id; });
     if (m.slots.here || mine.size() == 1) {
       std::string where = last->same_place ? "here" : "in a similar scene";
       return "Last time " + where + InWeather(last->facts) + " you chose " +
@@ -293,9 +307,10 @@ class LocalResponder final : public Responder {
     }
     auto best = std::max_element(counts.begin(), counts.end(),
                                  [](const auto& a, const auto& b) { return a.second < b.second; });
-    return "You usually choose " + FormatSpeed(static_cast<double>(best->first), c.units) + w + " (" +
-           std::to_string(best->second.first) + " of your " + std::to_string(mine.size()) +
-           " decisions); last time you chose " + FormatSpeed(*last->confirmed_speed_mph, c.units) + ".";
+    return "You usually choose " + FormatSpeed(static_cast<double>(best->first), c.units) + w +
+           " (" + std::to_string(best->second.first) + " of your " + std::to_string(mine.size()) +
+           " decisions); last time you chose " + FormatSpeed(*last->confirmed_speed_mph, c.units) +
+           ".";
   }
 
   static Response Explain(const TurnContext& c) {
