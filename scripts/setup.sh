@@ -12,6 +12,7 @@ PACKAGES=(
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcurl4-openssl-dev libboost-dev
+  libsqlite3-dev libfaiss-dev libblas-dev liblapack-dev libopencv-dev
 )
 
 missing=()

@@ -8,7 +8,9 @@ function(scadas_test name)
   target_compile_definitions(${name} PRIVATE
     SCADAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SCADAS_BINARY="$<TARGET_FILE:scadas>")
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  # Tests never touch the user's own scene memory.
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data")
 endfunction()
 
 # The Chat Completions test server (Boost.Beast on loopback).
@@ -30,3 +32,14 @@ target_link_libraries(llm_client_test PRIVATE scadas_test_support)
 scadas_test(llm_backend_test llm_backend_test.cpp)
 target_link_libraries(llm_backend_test PRIVATE scadas_test_support)
 scadas_test(prompt_builder_test prompt_builder_test.cpp)
+
+find_package(SQLite3 REQUIRED)
+find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
+scadas_test(memory_test memory_test.cpp)
+target_link_libraries(memory_test PRIVATE scadas_memory SQLite::SQLite3 ${OpenCV_LIBS})
+target_include_directories(memory_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+scadas_test(memory_agent_test memory_agent_test.cpp)
+target_link_libraries(memory_agent_test PRIVATE scadas_memory ${OpenCV_LIBS})
+target_include_directories(memory_agent_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+scadas_test(memory_cli_test memory_cli_test.cpp)
+add_dependencies(memory_cli_test scadas)
