@@ -14,8 +14,7 @@ namespace {
 // A JSON-schema subset, enough for the tool schemas: object with properties,
 // required, additionalProperties:false; number / integer / boolean / string
 // with minimum, maximum and enum.
-Status CheckValue(const std::string& path, const nlohmann::json& schema,
-                  const nlohmann::json& v) {
+Status CheckValue(const std::string& path, const nlohmann::json& schema, const nlohmann::json& v) {
   const std::string type = schema.value("type", "");
   if (type == "number") {
     if (!v.is_number()) return Status::InvalidArgument(path + " must be a number, got " + v.dump());
@@ -26,11 +25,13 @@ Status CheckValue(const std::string& path, const nlohmann::json& schema,
       return Status::InvalidArgument(path + " must be an integer, got " + v.dump());
     }
   } else if (type == "boolean") {
-    if (!v.is_boolean()) return Status::InvalidArgument(path + " must be true or false, got " + v.dump());
+    if (!v.is_boolean())
+      return Status::InvalidArgument(path + " must be true or false, got " + v.dump());
   } else if (type == "string") {
     if (!v.is_string()) return Status::InvalidArgument(path + " must be a string, got " + v.dump());
   } else if (type == "object") {
-    if (!v.is_object()) return Status::InvalidArgument(path + " must be an object, got " + v.dump());
+    if (!v.is_object())
+      return Status::InvalidArgument(path + " must be an object, got " + v.dump());
     const auto props = schema.value("properties", nlohmann::json::object());
     for (const auto& req : schema.value("required", nlohmann::json::array())) {
       if (!v.contains(req.get<std::string>())) {
@@ -95,7 +96,8 @@ Result<FunctionCall> FunctionCallFromJson(const nlohmann::json& j) {
   if (j.contains("arguments")) {
     const auto& a = j["arguments"];
     if (a.is_string()) {
-      auto parsed = nlohmann::json::parse(a.get<std::string>(), nullptr, /*allow_exceptions=*/false);
+      auto parsed =
+          nlohmann::json::parse(a.get<std::string>(), nullptr, /*allow_exceptions=*/false);
       if (parsed.is_discarded()) {
         return Status::InvalidArgument("function call arguments are not valid JSON: " + a.dump());
       }

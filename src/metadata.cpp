@@ -112,7 +112,8 @@ Status MetadataFromJson(const nlohmann::json& j, Metadata* out) {
       m.slots.enabled = s["enabled"].get<bool>();
     }
     if (s.contains("unit") && s["unit"].is_string()) m.slots.unit = s["unit"].get<std::string>();
-    if (s.contains("topic") && s["topic"].is_string()) m.slots.topic = s["topic"].get<std::string>();
+    if (s.contains("topic") && s["topic"].is_string())
+      m.slots.topic = s["topic"].get<std::string>();
     if (s.contains("weather") && s["weather"].is_string()) {
       Weather w;
       if (ParseWeather(s["weather"].get<std::string>(), &w)) m.slots.weather = w;

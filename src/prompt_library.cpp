@@ -44,7 +44,8 @@ Result<std::string> PromptLibrary::Fill(const std::string& tmpl,
     if (close == std::string::npos) break;
     std::string key = tmpl.substr(open + 2, close - open - 2);
     auto it = values.find(key);
-    if (it == values.end()) return Status::InvalidArgument("prompt placeholder {{" + key + "}} has no value");
+    if (it == values.end())
+      return Status::InvalidArgument("prompt placeholder {{" + key + "}} has no value");
     out.append(tmpl, pos, open - pos);
     out += it->second;
     pos = close + 2;

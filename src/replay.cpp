@@ -59,7 +59,8 @@ Result<std::vector<ReplayTurn>> ParseReplay(const std::string& text, const std::
         scene.reset();
       } else {
         SceneFacts f = scene.value_or(SceneFacts{});
-        if (Status s = SceneFactsFromJson(j["scene"], &f); !s.ok()) return fail("scene: " + s.message());
+        if (Status s = SceneFactsFromJson(j["scene"], &f); !s.ok())
+          return fail("scene: " + s.message());
         scene = f;
       }
     }

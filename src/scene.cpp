@@ -13,22 +13,24 @@ struct Spelling {
 };
 
 constexpr Spelling<RoadType> kRoadWords[] = {
-    {"highway", RoadType::kHighway}, {"freeway", RoadType::kHighway},
+    {"highway", RoadType::kHighway},  {"freeway", RoadType::kHighway},
     {"motorway", RoadType::kHighway}, {"urban", RoadType::kUrban},
     {"city", RoadType::kUrban},       {"downtown", RoadType::kUrban},
     {"unknown", RoadType::kUnknown}};
 constexpr Spelling<Weather> kWeatherWords[] = {
-    {"clear", Weather::kClear}, {"sunny", Weather::kClear}, {"dry", Weather::kClear},
-    {"rain", Weather::kRain},   {"rainy", Weather::kRain},  {"wet", Weather::kRain},
-    {"fog", Weather::kFog},     {"foggy", Weather::kFog},   {"mist", Weather::kFog},
+    {"clear", Weather::kClear}, {"sunny", Weather::kClear},    {"dry", Weather::kClear},
+    {"rain", Weather::kRain},   {"rainy", Weather::kRain},     {"wet", Weather::kRain},
+    {"fog", Weather::kFog},     {"foggy", Weather::kFog},      {"mist", Weather::kFog},
     {"haze", Weather::kFog},    {"unknown", Weather::kUnknown}};
-constexpr Spelling<Light> kLightWords[] = {
-    {"day", Light::kDay}, {"daylight", Light::kDay}, {"night", Light::kNight},
-    {"dark", Light::kNight}, {"unknown", Light::kUnknown}};
+constexpr Spelling<Light> kLightWords[] = {{"day", Light::kDay},
+                                           {"daylight", Light::kDay},
+                                           {"night", Light::kNight},
+                                           {"dark", Light::kNight},
+                                           {"unknown", Light::kUnknown}};
 constexpr Spelling<Traffic> kTrafficWords[] = {
-    {"light", Traffic::kLight},     {"none", Traffic::kLight},   {"free", Traffic::kLight},
-    {"moderate", Traffic::kModerate}, {"medium", Traffic::kModerate},
-    {"heavy", Traffic::kHeavy},     {"dense", Traffic::kHeavy},  {"unknown", Traffic::kUnknown}};
+    {"light", Traffic::kLight},       {"none", Traffic::kLight},      {"free", Traffic::kLight},
+    {"moderate", Traffic::kModerate}, {"medium", Traffic::kModerate}, {"heavy", Traffic::kHeavy},
+    {"dense", Traffic::kHeavy},       {"unknown", Traffic::kUnknown}};
 
 template <typename E, size_t N>
 bool ParseWord(const Spelling<E> (&table)[N], std::string_view s, E* out) {
@@ -68,8 +70,7 @@ Status ReadNumber(const nlohmann::json& j, const char* key, double lo, double hi
   }
   double d = v.get<double>();
   if (!std::isfinite(d) || d < lo || d > hi) {
-    return Status::InvalidArgument(std::string("field '") + key + "' is out of range: " +
-                                   v.dump());
+    return Status::InvalidArgument(std::string("field '") + key + "' is out of range: " + v.dump());
   }
   *out = d;
   return Status::Ok();
@@ -95,32 +96,46 @@ Status ReadBool(const nlohmann::json& j, const char* key, std::optional<bool>* o
 
 std::string_view ToString(RoadType v) {
   switch (v) {
-    case RoadType::kHighway: return "highway";
-    case RoadType::kUrban: return "urban";
-    default: return "unknown";
+    case RoadType::kHighway:
+      return "highway";
+    case RoadType::kUrban:
+      return "urban";
+    default:
+      return "unknown";
   }
 }
 std::string_view ToString(Weather v) {
   switch (v) {
-    case Weather::kClear: return "clear";
-    case Weather::kRain: return "rain";
-    case Weather::kFog: return "fog";
-    default: return "unknown";
+    case Weather::kClear:
+      return "clear";
+    case Weather::kRain:
+      return "rain";
+    case Weather::kFog:
+      return "fog";
+    default:
+      return "unknown";
   }
 }
 std::string_view ToString(Light v) {
   switch (v) {
-    case Light::kDay: return "day";
-    case Light::kNight: return "night";
-    default: return "unknown";
+    case Light::kDay:
+      return "day";
+    case Light::kNight:
+      return "night";
+    default:
+      return "unknown";
   }
 }
 std::string_view ToString(Traffic v) {
   switch (v) {
-    case Traffic::kLight: return "light";
-    case Traffic::kModerate: return "moderate";
-    case Traffic::kHeavy: return "heavy";
-    default: return "unknown";
+    case Traffic::kLight:
+      return "light";
+    case Traffic::kModerate:
+      return "moderate";
+    case Traffic::kHeavy:
+      return "heavy";
+    default:
+      return "unknown";
   }
 }
 
@@ -136,16 +151,29 @@ std::string Describe(const SceneFacts& f) {
     out += part;
   };
   switch (f.road_type) {
-    case RoadType::kHighway: add("highway"); break;
-    case RoadType::kUrban: add("urban road"); break;
-    default: add("road of unknown type"); break;
+    case RoadType::kHighway:
+      add("highway");
+      break;
+    case RoadType::kUrban:
+      add("urban road");
+      break;
+    default:
+      add("road of unknown type");
+      break;
   }
   if (f.traffic != Traffic::kUnknown) add(std::string(ToString(f.traffic)) + " traffic");
   switch (f.weather) {
-    case Weather::kClear: add("clear"); break;
-    case Weather::kRain: add("rain"); break;
-    case Weather::kFog: add("fog"); break;
-    default: break;
+    case Weather::kClear:
+      add("clear");
+      break;
+    case Weather::kRain:
+      add("rain");
+      break;
+    case Weather::kFog:
+      add("fog");
+      break;
+    default:
+      break;
   }
   if (f.light == Light::kNight) add("at night");
   if (f.visibility_m) {
@@ -185,8 +213,7 @@ void to_json(nlohmann::json& j, const Telemetry& t) {
                      {"time_s", t.time_s},
                      {"valid", t.valid}};
   j["set_speed_mph"] = t.set_speed_mph ? nlohmann::json(*t.set_speed_mph) : nlohmann::json();
-  j["speed_limit_mph"] =
-      t.speed_limit_mph ? nlohmann::json(*t.speed_limit_mph) : nlohmann::json();
+  j["speed_limit_mph"] = t.speed_limit_mph ? nlohmann::json(*t.speed_limit_mph) : nlohmann::json();
 }
 
 Status SceneFactsFromJson(const nlohmann::json& j, SceneFacts* f) {

@@ -14,7 +14,6 @@ int FloorToStep(double v, double step) {
 
 std::string Round(double v) { return std::to_string(std::lround(v)); }
 
-
 std::string VisibilityWords(double m) {
   double step = m < 100 ? 10 : m < 1000 ? 50 : 100;
   return "about " + Round(std::round(m / step) * step) + " m";
@@ -69,7 +68,8 @@ SpeedRecommendation RecommendSpeed(const SceneFacts& scene, const Telemetry& tel
   }
   if (r.wet) bind(r.posted_limit_mph * p.wet_limit_fraction, SpeedLimiter::kWetRoad);
   if (scene.traffic == Traffic::kHeavy) {
-    bind(std::min(best, r.posted_limit_mph) - p.heavy_traffic_reduction_mph, SpeedLimiter::kTraffic);
+    bind(std::min(best, r.posted_limit_mph) - p.heavy_traffic_reduction_mph,
+         SpeedLimiter::kTraffic);
   }
   if (scene.pedestrians && *scene.pedestrians > 0 && scene.road_type == RoadType::kUrban) {
     bind(std::min(best, r.posted_limit_mph) - p.pedestrian_reduction_mph,

@@ -32,22 +32,35 @@ TEST(ToolSchemas, EmbeddedSchemasMatchPromptsToolsJson) {
 }
 
 TEST(Guard, AcceptsInBoundCalls) {
-  EXPECT_TRUE(ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":40}})"), Limit(45)).ok());
-  EXPECT_TRUE(ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":50}})"), Limit(45)).ok());
-  EXPECT_TRUE(ValidateFunctionCall(Call(R"({"name":"set_following_distance","arguments":{"gap":4}})"), Limit(45)).ok());
-  EXPECT_TRUE(ValidateFunctionCall(Call(R"({"name":"set_lane_keeping","arguments":{"enabled":false}})"), Limit(45)).ok());
+  EXPECT_TRUE(
+      ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":40}})"), Limit(45))
+          .ok());
+  EXPECT_TRUE(
+      ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":50}})"), Limit(45))
+          .ok());
+  EXPECT_TRUE(ValidateFunctionCall(
+                  Call(R"({"name":"set_following_distance","arguments":{"gap":4}})"), Limit(45))
+                  .ok());
+  EXPECT_TRUE(ValidateFunctionCall(
+                  Call(R"({"name":"set_lane_keeping","arguments":{"enabled":false}})"), Limit(45))
+                  .ok());
 }
 
 TEST(Guard, SpeedAboveLimitPlusFiveIsOutOfRangeAndSaysTheBound) {
-  Status s = ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":51}})"), Limit(45));
+  Status s =
+      ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":51}})"), Limit(45));
   EXPECT_EQ(s.code(), Status::Code::kOutOfRange);
   EXPECT_NE(s.message().find("50 MPH allowed"), std::string::npos) << s.message();
 }
 
 TEST(Guard, NeverAbove85EvenOnAFastRoad) {
-  EXPECT_EQ(ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":86}})"), Limit(85)).code(),
-            Status::Code::kOutOfRange);
-  EXPECT_TRUE(ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":85}})"), Limit(85)).ok());
+  EXPECT_EQ(
+      ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":86}})"), Limit(85))
+          .code(),
+      Status::Code::kOutOfRange);
+  EXPECT_TRUE(
+      ValidateFunctionCall(Call(R"({"name":"set_speed","arguments":{"speed":85}})"), Limit(85))
+          .ok());
 }
 
 TEST(Guard, RefusesSchemaViolations) {

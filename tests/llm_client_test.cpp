@@ -1,11 +1,12 @@
 // The libcurl Chat Completions client against a real HTTP test server.
+#include "scadas/llm_client.hpp"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <fstream>
 #include <sstream>
 
-#include "scadas/llm_client.hpp"
 #include "support/chat_test_server.hpp"
 
 namespace scadas {
@@ -84,7 +85,9 @@ TEST(LlmClient, AzureRequestUsesDeploymentUrlApiVersionAndApiKeyHeader) {
 }
 
 TEST(LlmClient, ParsesToolCallsWithStringArguments) {
-  ChatTestServer server([](const ReceivedRequest&) { return ToolCallReply("set_speed", {{"speed", 40}}); });
+  ChatTestServer server([](const ReceivedRequest&) {
+    return ToolCallReply("set_speed", {{"speed", 40}});
+  });
   auto r = MakeHttpLlmClient(OpenAi(server))->Complete(Hello());
   ASSERT_TRUE(r.ok());
   ASSERT_EQ(r->tool_calls.size(), 1u);
@@ -108,7 +111,9 @@ TEST(LlmClient, ErrorBodiesAreQuotedAndNotRetried) {
 TEST(LlmClient, RealErrorBodiesFromTheApiAreQuoted) {
   std::string body = RealData("errors/400_context_length_exceeded.json");
   if (body.empty()) GTEST_SKIP() << "shared/realdata not present";
-  ChatTestServer server([&](const ReceivedRequest&) { return CannedReply{400, body, {}, 0, false}; });
+  ChatTestServer server([&](const ReceivedRequest&) {
+    return CannedReply{400, body, {}, 0, false};
+  });
   auto r = MakeHttpLlmClient(OpenAi(server))->Complete(Hello());
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("context length"), std::string::npos) << r.status().message();
@@ -174,8 +179,16 @@ TEST(LlmClient, GarbageTruncatedAndHungUpRepliesAreErrorsNotCrashes) {
       {200, "<html>Bad gateway</html>", {}, 0, false},
       {200, R"({"choices":[{"message":{"content":"hel)", {}, 0, false},
       {200, R"({"choices":[]})", {}, 0, false},
-      {200, R"({"choices":[{"message":{"tool_calls":[{"function":{"name":"set_speed","arguments":"{"}}]}}]})", {}, 0, false},
-      {200, R"({"choices":[{"message":{"content":"x"}}],"usage":{"prompt_tokens":null}})", {}, 0, false},
+      {200,
+       R"({"choices":[{"message":{"tool_calls":[{"function":{"name":"set_speed","arguments":"{"}}]}}]})",
+       {},
+       0,
+       false},
+      {200,
+       R"({"choices":[{"message":{"content":"x"}}],"usage":{"prompt_tokens":null}})",
+       {},
+       0,
+       false},
       {200, "", {}, 0, true},
   };
   for (const CannedReply& reply : replies) {
@@ -191,12 +204,15 @@ TEST(LlmClient, FallsBackToPlainJsonWhenStructuredOutputIsRefused) {
   ChatTestServer server([](const ReceivedRequest& req) {
     auto body = req.Json();
     if (body["response_format"].value("type", "") == "json_schema") {
-      return ErrorReply(400, "Invalid parameter: 'response_format' of type 'json_schema' is not supported with this model.");
+      return ErrorReply(400,
+                        "Invalid parameter: 'response_format' of type 'json_schema' is not "
+                        "supported with this model.");
     }
     return TextReply(R"({"intent":"unknown"})");
   });
   ChatRequest req = Hello();
-  req.response_format = {{"type", "json_schema"}, {"json_schema", {{"name", "x"}, {"schema", {{"type", "object"}}}}}};
+  req.response_format = {{"type", "json_schema"},
+                         {"json_schema", {{"name", "x"}, {"schema", {{"type", "object"}}}}}};
   auto r = MakeHttpLlmClient(OpenAi(server))->Complete(req);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_EQ(server.requests().size(), 2u);
@@ -231,8 +247,9 @@ TEST(LlmConfig, EnvironmentSelectsOpenAiOrAzure) {
   setenv("AZURE_OPENAI_DEPLOYMENT", "dep", 1);
   auto azure = LlmConfigFromEnv();
   ASSERT_TRUE(azure.ok());
-  EXPECT_EQ(ChatCompletionsUrl(*azure),
-            "https://x.openai.azure.com/openai/deployments/dep/chat/completions?api-version=2024-10-21");
+  EXPECT_EQ(
+      ChatCompletionsUrl(*azure),
+      "https://x.openai.azure.com/openai/deployments/dep/chat/completions?api-version=2024-10-21");
   unsetenv("AZURE_OPENAI_ENDPOINT");
   unsetenv("AZURE_OPENAI_API_KEY");
   unsetenv("AZURE_OPENAI_DEPLOYMENT");

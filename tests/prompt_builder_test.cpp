@@ -1,10 +1,11 @@
 // Token counting against the API's own figures, and the bounded builder.
+#include "scadas/prompt_builder.hpp"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
 
-#include "scadas/prompt_builder.hpp"
 #include "scadas/prompt_library.hpp"
 
 namespace scadas {
@@ -23,9 +24,11 @@ TEST(TokenCounter, MatchesTheApiUsageOfTheReferenceExamples) {
     nlohmann::json req = RealData(std::string(name) + ".request.json");
     nlohmann::json res = RealData(std::string(name) + ".response.json");
     if (req.is_null() || res.is_null()) GTEST_SKIP() << "shared/realdata not present";
-    int estimate = counter.CountMessages(req["messages"]) + counter.CountTools(req.value("tools", nlohmann::json()));
+    int estimate = counter.CountMessages(req["messages"]) +
+                   counter.CountTools(req.value("tools", nlohmann::json()));
     int actual = res["usage"]["prompt_tokens"];
-    std::printf("%-28s estimate %4d  api %4d  (%+.0f%%)\n", name, estimate, actual, 100.0 * (estimate - actual) / actual);
+    std::printf("%-28s estimate %4d  api %4d  (%+.0f%%)\n", name, estimate, actual,
+                100.0 * (estimate - actual) / actual);
     EXPECT_NEAR(estimate, actual, std::max(1.0, 0.15 * actual)) << name;
     ++checked;
   }
@@ -47,11 +50,13 @@ TEST(PromptBuilder, KeepsNewestTurnsVerbatimAndFoldsTheRest) {
   PromptBuilder b(&c, budget, HistoryMode::kBounded);
   std::vector<ConversationTurn> history;
   for (int i = 0; i < 40; ++i) {
-    history.push_back({"recommend a safe speed number " + std::to_string(i), "I recommend 30 MPH. Apply it?",
+    history.push_back({"recommend a safe speed number " + std::to_string(i),
+                       "I recommend 30 MPH. Apply it?",
                        i == 3 ? "set_speed {\"speed\":30} ok" : ""});
   }
   PromptStats stats;
-  nlohmann::json m = b.Build("responder", "You are the voice of the car.", history, "and now?", nullptr, &stats);
+  nlohmann::json m =
+      b.Build("responder", "You are the voice of the car.", history, "and now?", nullptr, &stats);
   EXPECT_LE(stats.estimated_tokens, 300);
   EXPECT_GT(stats.turns_verbatim, 0);
   EXPECT_EQ(stats.turns_verbatim + stats.turns_summarised, 40);
@@ -72,7 +77,8 @@ TEST(PromptBuilder, KeepsNewestTurnsVerbatimAndFoldsTheRest) {
 TEST(PromptLibrary, EmbedsEveryPromptAndFillsPlaceholders) {
   auto lib = PromptLibrary::Load();
   ASSERT_TRUE(lib.ok());
-  for (const char* f : {"refiner.txt", "vision.txt", "responder.txt", "actuator.txt", "tools.json", "schemas.json"}) {
+  for (const char* f : {"refiner.txt", "vision.txt", "responder.txt", "actuator.txt", "tools.json",
+                        "schemas.json"}) {
     EXPECT_TRUE(lib->Get(f).ok()) << f;
   }
   auto filled = PromptLibrary::Fill("speed {{v}} in {{u}}", {{"v", "40"}, {"u", "MPH"}});

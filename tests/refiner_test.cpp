@@ -1,14 +1,13 @@
 // The local refiner on speech-recogniser text: intents, slots and flags.
+#include "scadas/refiner.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
-
-#include "scadas/refiner.hpp"
 
 namespace scadas {
 namespace {
@@ -16,7 +15,7 @@ namespace {
 struct Case {
   const char* utterance;
   Intent intent;
-  const char* pending = nullptr;    // function awaiting a decision, if any
+  const char* pending = nullptr;  // function awaiting a decision, if any
   std::optional<double> speed = {};
   std::optional<double> delta = {};
   std::optional<int> gap = {};
@@ -142,7 +141,7 @@ const std::vector<Case>& Corpus() {
       {"closest following distance", G, nullptr, {}, {}, 1},
       {"minimum gap", G, nullptr, {}, {}, 1},
       {"set the gap to seven", G, nullptr, {}, {}, 7},  // out of range: the guard refuses
-      {"set the gap to 3", G, kSpeed, {}, {}, 3},      // a new request, not a modification
+      {"set the gap to 3", G, kSpeed, {}, {}, 3},       // a new request, not a modification
       // set_lane_keeping
       {"turn off lane assist", L, nullptr, {}, {}, {}, {}, false},
       {"turn on lane keeping", L, nullptr, {}, {}, {}, {}, true},
@@ -356,7 +355,8 @@ TEST(MetadataJson, RoundTripsAndRejectsUnknownIntents) {
   EXPECT_EQ(back.intent, m.intent);
   EXPECT_EQ(back.slots, m.slots);
   EXPECT_FALSE(MetadataFromJson({{"intent", "launch_rockets"}}, &back).ok());
-  EXPECT_FALSE(MetadataFromJson({{"intent", "set_speed"}, {"slots", {{"speed", "fast"}}}}, &back).ok());
+  EXPECT_FALSE(
+      MetadataFromJson({{"intent", "set_speed"}, {"slots", {{"speed", "fast"}}}}, &back).ok());
 }
 
 }  // namespace

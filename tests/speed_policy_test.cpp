@@ -1,8 +1,8 @@
 // The speed policy: AASHTO stopping sight distance against visibility, wet
 // roads, traffic, night; the paper's 2x3 matrix.
-#include <gtest/gtest.h>
-
 #include "scadas/speed_policy.hpp"
+
+#include <gtest/gtest.h>
 
 namespace scadas {
 namespace {
@@ -14,7 +14,8 @@ Telemetry Road(double limit, RoadType type) {
   return t;
 }
 
-SceneFacts Scene(RoadType road, Weather w, double visibility_m, Traffic traffic = Traffic::kModerate) {
+SceneFacts Scene(RoadType road, Weather w, double visibility_m,
+                 Traffic traffic = Traffic::kModerate) {
   SceneFacts s;
   s.road_type = road;
   s.weather = w;
@@ -58,8 +59,8 @@ TEST(SpeedPolicy, PaperMatrixIsDifferentiatedAndOrdered) {
     EXPECT_EQ(r.speed_mph % 5, 0);
     EXPECT_LE(r.speed_mph, c.limit);
   }
-  for (auto [road, limit, fog_vis] : {std::tuple{RoadType::kHighway, 65.0, 60.0},
-                                      std::tuple{RoadType::kUrban, 35.0, 40.0}}) {
+  for (auto [road, limit, fog_vis] :
+       {std::tuple{RoadType::kHighway, 65.0, 60.0}, std::tuple{RoadType::kUrban, 35.0, 40.0}}) {
     int clear = RecommendSpeed(Scene(road, Weather::kClear, 1000), Road(limit, road)).speed_mph;
     int rain = RecommendSpeed(Scene(road, Weather::kRain, 300), Road(limit, road)).speed_mph;
     int fog = RecommendSpeed(Scene(road, Weather::kFog, fog_vis), Road(limit, road)).speed_mph;
@@ -70,7 +71,8 @@ TEST(SpeedPolicy, PaperMatrixIsDifferentiatedAndOrdered) {
 
 TEST(SpeedPolicy, RecommendedSpeedStopsWithinVisibility) {
   for (double vis = 20; vis <= 400; vis += 7) {
-    auto r = RecommendSpeed(Scene(RoadType::kHighway, Weather::kFog, vis), Road(65, RoadType::kHighway));
+    auto r =
+        RecommendSpeed(Scene(RoadType::kHighway, Weather::kFog, vis), Road(65, RoadType::kHighway));
     if (r.speed_mph > 5) {
       EXPECT_LE(StoppingSightDistanceFt(r.speed_mph, 2.5, 11.2), vis * 3.28084 + 1e-6) << vis;
       // ...and is the highest 5 mph step that does.
@@ -84,7 +86,9 @@ TEST(SpeedPolicy, RecommendedSpeedStopsWithinVisibility) {
 TEST(SpeedPolicy, DenserFogNeverRecommendsFaster) {
   int previous = 1000;
   for (double vis = 400; vis >= 10; vis -= 5) {
-    int v = RecommendSpeed(Scene(RoadType::kHighway, Weather::kFog, vis), Road(65, RoadType::kHighway)).speed_mph;
+    int v =
+        RecommendSpeed(Scene(RoadType::kHighway, Weather::kFog, vis), Road(65, RoadType::kHighway))
+            .speed_mph;
     EXPECT_LE(v, previous) << vis;
     previous = v;
   }
@@ -92,8 +96,10 @@ TEST(SpeedPolicy, DenserFogNeverRecommendsFaster) {
 
 TEST(SpeedPolicy, HeavyTrafficNightAndPedestriansSlowDown) {
   Telemetry hw = Road(65, RoadType::kHighway);
-  int light = RecommendSpeed(Scene(RoadType::kHighway, Weather::kClear, 1000, Traffic::kLight), hw).speed_mph;
-  auto heavy = RecommendSpeed(Scene(RoadType::kHighway, Weather::kClear, 1000, Traffic::kHeavy), hw);
+  int light = RecommendSpeed(Scene(RoadType::kHighway, Weather::kClear, 1000, Traffic::kLight), hw)
+                  .speed_mph;
+  auto heavy =
+      RecommendSpeed(Scene(RoadType::kHighway, Weather::kClear, 1000, Traffic::kHeavy), hw);
   EXPECT_EQ(light, 65);
   EXPECT_EQ(heavy.speed_mph, 60);
   EXPECT_EQ(heavy.limiter, SpeedLimiter::kTraffic);

@@ -29,8 +29,7 @@ struct ActuatorDecision {
 class Actuator {
  public:
   virtual ~Actuator() = default;
-  virtual Result<ActuatorDecision> Decide(const RefinedQuery& query,
-                                          const PendingProposal* pending,
+  virtual Result<ActuatorDecision> Decide(const RefinedQuery& query, const PendingProposal* pending,
                                           const Telemetry& telemetry) = 0;
 };
 

@@ -17,10 +17,10 @@ namespace scadas {
 
 struct PendingProposal {
   FunctionCall call;
-  double created_s = 0;      // session clock when proposed
-  SceneFacts scene;          // conditions it was made for
-  Telemetry telemetry;       // where it was made (map anchor)
-  std::string reason;        // why it was proposed, for "why?"
+  double created_s = 0;                // session clock when proposed
+  SceneFacts scene;                    // conditions it was made for
+  Telemetry telemetry;                 // where it was made (map anchor)
+  std::string reason;                  // why it was proposed, for "why?"
   std::optional<long long> memory_id;  // scene-memory recommendation row, when recorded
 };
 

@@ -20,12 +20,12 @@
 namespace scadas {
 
 struct ChatRequest {
-  std::string module;                               // "refiner", "vision", ... for logs
+  std::string module;  // "refiner", "vision", ... for logs
   nlohmann::json messages = nlohmann::json::array();
-  nlohmann::json tools;                             // null: no tools
-  nlohmann::json tool_choice;                       // null, "auto", "required" or an object
-  nlohmann::json response_format;                   // null or {"type":"json_schema",...}
-  int max_tokens = 300;                             // 500 for vision calls
+  nlohmann::json tools;            // null: no tools
+  nlohmann::json tool_choice;      // null, "auto", "required" or an object
+  nlohmann::json response_format;  // null or {"type":"json_schema",...}
+  int max_tokens = 300;            // 500 for vision calls
   double temperature = 0;
   std::optional<int> seed = 7;
 };
@@ -36,11 +36,11 @@ struct ChatUsage {
 };
 
 struct ChatResponse {
-  std::string content;                  // the assistant text ("" when only tool calls)
-  std::vector<FunctionCall> tool_calls; // parsed; arguments decoded from their JSON string
+  std::string content;                   // the assistant text ("" when only tool calls)
+  std::vector<FunctionCall> tool_calls;  // parsed; arguments decoded from their JSON string
   ChatUsage usage;
   std::string finish_reason;
-  int attempts = 1;                     // HTTP attempts, retries included
+  int attempts = 1;  // HTTP attempts, retries included
 };
 
 struct LlmConfig {
@@ -49,14 +49,14 @@ struct LlmConfig {
   std::string base_url = "https://api.openai.com/v1";  // OpenAI-style, /v1 included
   std::string api_key;
   std::string model = "gpt-4o";
-  std::string azure_endpoint;          // https://NAME.openai.azure.com
+  std::string azure_endpoint;  // https://NAME.openai.azure.com
   std::string azure_deployment;
   std::string azure_api_version = "2024-10-21";
-  long timeout_ms = 30000;             // per attempt
-  int max_retries = 3;                 // on 429, 5xx, timeouts and refused connections
-  double backoff_initial_s = 0.5;      // doubled each retry unless Retry-After says otherwise
+  long timeout_ms = 30000;         // per attempt
+  int max_retries = 3;             // on 429, 5xx, timeouts and refused connections
+  double backoff_initial_s = 0.5;  // doubled each retry unless Retry-After says otherwise
   double backoff_max_s = 20;
-  bool structured_output = true;       // send response_format json_schema when asked
+  bool structured_output = true;  // send response_format json_schema when asked
   bool send_seed = true;
   // Seam for tests: how the client waits between retries.
   std::function<void(double seconds)> sleep;
@@ -80,7 +80,8 @@ std::unique_ptr<LlmClient> MakeHttpLlmClient(LlmConfig config);
 
 // Saves every request/response pair under dir (one JSON file each) while
 // passing calls to `inner`.
-std::unique_ptr<LlmClient> MakeRecordingLlmClient(std::unique_ptr<LlmClient> inner, std::string dir);
+std::unique_ptr<LlmClient> MakeRecordingLlmClient(std::unique_ptr<LlmClient> inner,
+                                                  std::string dir);
 // Answers from a directory written by the recording client: a request is
 // matched by its content; an unseen request is kNotFound naming the module.
 Result<std::unique_ptr<LlmClient>> MakeReplayLlmClient(const std::string& dir);

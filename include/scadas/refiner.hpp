@@ -39,15 +39,15 @@ bool ParseIntent(std::string_view s, Intent* out);
 
 // Slots a request may carry. Speeds are in mph whatever unit was said.
 struct Slots {
-  std::optional<double> speed;      // absolute target speed, mph
-  std::optional<double> delta;      // signed speed change, mph
-  std::optional<int> gap;           // following distance 1 (closest) .. 4 (farthest)
-  std::optional<int> gap_delta;     // relative gap change: +1 farther, -1 closer
-  std::optional<bool> enabled;      // lane keeping on / off
-  std::optional<std::string> unit;  // "mph" or "km/h" when the driver named one
-  std::optional<std::string> topic; // what a query is about: "set_speed", "limit", "weather", ...
-  std::optional<Weather> weather;   // audit filter: "what do I usually set in fog"
-  bool here = false;                // the driver refers to the current place
+  std::optional<double> speed;       // absolute target speed, mph
+  std::optional<double> delta;       // signed speed change, mph
+  std::optional<int> gap;            // following distance 1 (closest) .. 4 (farthest)
+  std::optional<int> gap_delta;      // relative gap change: +1 farther, -1 closer
+  std::optional<bool> enabled;       // lane keeping on / off
+  std::optional<std::string> unit;   // "mph" or "km/h" when the driver named one
+  std::optional<std::string> topic;  // what a query is about: "set_speed", "limit", "weather", ...
+  std::optional<Weather> weather;    // audit filter: "what do I usually set in fog"
+  bool here = false;                 // the driver refers to the current place
   bool operator==(const Slots&) const = default;
 };
 
@@ -78,7 +78,7 @@ Status MetadataFromJson(const nlohmann::json& j, Metadata* out);
 // as "35" or "yes": which function (if any) awaits the driver's decision.
 struct RefinerContext {
   std::optional<std::string> pending_function;  // e.g. "set_speed"
-  bool metric_units = false;  // a bare number means km/h
+  bool metric_units = false;                    // a bare number means km/h
 };
 
 class Refiner {

@@ -17,11 +17,11 @@
 namespace scadas {
 
 struct ReplayTurn {
-  int line = 0;                           // 1-based line in the file
+  int line = 0;  // 1-based line in the file
   std::string utterance;
   std::optional<nlohmann::json> telemetry;  // fields given on this line only
-  std::optional<SceneFacts> scene;        // effective scene (carried over)
-  std::optional<std::string> frame_path;  // effective frame (carried over), resolved
+  std::optional<SceneFacts> scene;          // effective scene (carried over)
+  std::optional<std::string> frame_path;    // effective frame (carried over), resolved
 };
 
 // Parses replay text; `origin` names the source in errors, `base_dir`

@@ -38,15 +38,15 @@ struct SceneFacts {
   std::optional<double> visibility_m;  // meteorological visibility estimate
   Traffic traffic = Traffic::kUnknown;
   Light light = Light::kUnknown;
-  std::optional<int> lanes;             // lanes visible in our direction
-  std::optional<bool> lane_markings;    // markings found
+  std::optional<int> lanes;           // lanes visible in our direction
+  std::optional<bool> lane_markings;  // markings found
   std::optional<int> vehicles_ahead;
   std::optional<int> pedestrians;
 
   // True when nothing about the weather or road is known (no camera, no scene).
   bool Empty() const {
-    return road_type == RoadType::kUnknown && weather == Weather::kUnknown &&
-           !visibility_m && traffic == Traffic::kUnknown;
+    return road_type == RoadType::kUnknown && weather == Weather::kUnknown && !visibility_m &&
+           traffic == Traffic::kUnknown;
   }
   bool operator==(const SceneFacts&) const = default;
 };
@@ -56,17 +56,17 @@ struct SceneFacts {
 std::string Describe(const SceneFacts& facts);
 
 struct Telemetry {
-  double speed_mph = 0;                  // current speed
-  std::optional<double> set_speed_mph;   // ACC set speed, when ACC is engaged
-  std::optional<double> speed_limit_mph; // posted limit of the current road
+  double speed_mph = 0;                   // current speed
+  std::optional<double> set_speed_mph;    // ACC set speed, when ACC is engaged
+  std::optional<double> speed_limit_mph;  // posted limit of the current road
   RoadType road_type = RoadType::kUnknown;
-  std::string edge;                      // map anchor: SUMO edge id
+  std::string edge;  // map anchor: SUMO edge id
   int lane = 0;
-  double pos_m = 0;                      // position along the edge
-  int gap = 2;                           // following distance setting 1..4
+  double pos_m = 0;  // position along the edge
+  int gap = 2;       // following distance setting 1..4
   bool lane_keeping = true;
-  double time_s = 0;                     // simulation / session time
-  bool valid = true;                     // false when the source is stale or dead
+  double time_s = 0;  // simulation / session time
+  bool valid = true;  // false when the source is stale or dead
   bool operator==(const Telemetry&) const = default;
 };
 

@@ -17,9 +17,9 @@
 namespace scadas {
 
 struct SpeedPolicyParams {
-  double reaction_s = 2.5;           // AASHTO design perception-reaction time
-  double decel_dry_ftps2 = 11.2;     // AASHTO design deceleration
-  double decel_wet_ftps2 = 8.4;      // rain: friction down by about a quarter
+  double reaction_s = 2.5;        // AASHTO design perception-reaction time
+  double decel_dry_ftps2 = 11.2;  // AASHTO design deceleration
+  double decel_wet_ftps2 = 8.4;   // rain: friction down by about a quarter
   // Drivers' manuals (e.g. the US CDL manual) say to cut speed by about a third
   // on wet roads; the policy caps rain at this fraction of the posted limit.
   double wet_limit_fraction = 2.0 / 3.0;
@@ -32,8 +32,16 @@ struct SpeedPolicyParams {
 };
 
 // Why the recommended speed is what it is; the first binding constraint.
-enum class SpeedLimiter { kPostedLimit, kVisibility, kWetRoad, kTraffic, kPedestrians, kNight,
-                          kDriverPreference, kNoScene };
+enum class SpeedLimiter {
+  kPostedLimit,
+  kVisibility,
+  kWetRoad,
+  kTraffic,
+  kPedestrians,
+  kNight,
+  kDriverPreference,
+  kNoScene
+};
 
 struct SpeedRecommendation {
   int speed_mph = 0;

@@ -18,13 +18,13 @@ class Status {
  public:
   enum class Code {
     kOk = 0,
-    kInvalidArgument,    // bad input from a user, a file or a model reply
-    kNotFound,           // a file, row or vehicle that does not exist
-    kFailedPrecondition, // e.g. "yes" with nothing pending
-    kOutOfRange,         // a value outside the road's or the schema's bounds
-    kUnavailable,        // a peer (simulator, LLM endpoint) is down or silent
-    kIOError,            // disk, socket
-    kUnimplemented,      // not built yet
+    kInvalidArgument,     // bad input from a user, a file or a model reply
+    kNotFound,            // a file, row or vehicle that does not exist
+    kFailedPrecondition,  // e.g. "yes" with nothing pending
+    kOutOfRange,          // a value outside the road's or the schema's bounds
+    kUnavailable,         // a peer (simulator, LLM endpoint) is down or silent
+    kIOError,             // disk, socket
+    kUnimplemented,       // not built yet
     kInternal,
   };
 

@@ -97,7 +97,9 @@ class HttpLlmClient final : public LlmClient {
   explicit HttpLlmClient(LlmConfig c) : config_(std::move(c)) {
     GlobalInit();
     if (!config_.sleep) {
-      config_.sleep = [](double s) { std::this_thread::sleep_for(std::chrono::duration<double>(s)); };
+      config_.sleep = [](double s) {
+        std::this_thread::sleep_for(std::chrono::duration<double>(s));
+      };
     }
   }
 
@@ -107,16 +109,19 @@ class HttpLlmClient final : public LlmClient {
     for (int attempt = 1;; ++attempt) {
       LlmConfig c = config_;
       c.structured_output = structured;
-      HttpReply r = Post(ChatCompletionsUrl(c), RequestHeaders(c), BuildRequestBody(c, request).dump());
+      HttpReply r =
+          Post(ChatCompletionsUrl(c), RequestHeaders(c), BuildRequestBody(c, request).dump());
       if (r.curl == CURLE_OK && r.status == 200) {
         Result<ChatResponse> parsed = ParseChatResponse(r.body);
         if (parsed.ok()) parsed->attempts = attempt;
         return parsed;
       }
       // A server without json_schema support: say it once, then plain JSON.
-      if (r.curl == CURLE_OK && r.status == 400 && structured && !request.response_format.is_null() &&
+      if (r.curl == CURLE_OK && r.status == 400 && structured &&
+          !request.response_format.is_null() &&
           r.body.find("response_format") != std::string::npos) {
-        spdlog::warn("{}: server refused response_format; falling back to plain JSON", request.module);
+        spdlog::warn("{}: server refused response_format; falling back to plain JSON",
+                     request.module);
         structured = false;
         continue;
       }
@@ -129,7 +134,8 @@ class HttpLlmClient final : public LlmClient {
                                      ": " + what + " (" + std::to_string(attempt) + " attempts)");
         }
         if (r.status == 429 || r.status >= 500) {
-          return Status::Unavailable(ServerError(r) + " (" + std::to_string(attempt) + " attempts)");
+          return Status::Unavailable(ServerError(r) + " (" + std::to_string(attempt) +
+                                     " attempts)");
         }
         return Status::InvalidArgument(ServerError(r));
       }
@@ -193,10 +199,12 @@ Result<LlmConfig> LlmConfigFromEnv() {
     c.azure_deployment = Env("AZURE_OPENAI_DEPLOYMENT");
     if (std::string v = Env("AZURE_OPENAI_API_VERSION"); !v.empty()) c.azure_api_version = v;
     if (c.azure_deployment.empty()) {
-      return Status::InvalidArgument("AZURE_OPENAI_ENDPOINT is set but AZURE_OPENAI_DEPLOYMENT is not");
+      return Status::InvalidArgument(
+          "AZURE_OPENAI_ENDPOINT is set but AZURE_OPENAI_DEPLOYMENT is not");
     }
     if (c.api_key.empty()) {
-      return Status::InvalidArgument("AZURE_OPENAI_ENDPOINT is set but AZURE_OPENAI_API_KEY is not");
+      return Status::InvalidArgument(
+          "AZURE_OPENAI_ENDPOINT is set but AZURE_OPENAI_API_KEY is not");
     }
     return c;
   }
@@ -228,9 +236,8 @@ std::vector<std::string> RequestHeaders(const LlmConfig& c) {
 }
 
 nlohmann::json BuildRequestBody(const LlmConfig& c, const ChatRequest& r) {
-  nlohmann::json body = {{"messages", r.messages},
-                         {"max_tokens", r.max_tokens},
-                         {"temperature", r.temperature}};
+  nlohmann::json body = {
+      {"messages", r.messages}, {"max_tokens", r.max_tokens}, {"temperature", r.temperature}};
   // Azure names the model by its deployment in the URL.
   if (c.kind == LlmConfig::Kind::kOpenAi) body["model"] = c.model;
   if (r.seed && c.send_seed) body["seed"] = *r.seed;
@@ -251,7 +258,8 @@ Result<ChatResponse> ParseChatResponse(const std::string& body) try {
     return Status::InvalidArgument("the model server sent a reply that is not JSON: " +
                                    body.substr(0, 80));
   }
-  if (!j.is_object() || !j.contains("choices") || !j["choices"].is_array() || j["choices"].empty()) {
+  if (!j.is_object() || !j.contains("choices") || !j["choices"].is_array() ||
+      j["choices"].empty()) {
     return Status::InvalidArgument("the model server's reply has no choices");
   }
   const auto& choice = j["choices"][0];
@@ -260,7 +268,8 @@ Result<ChatResponse> ParseChatResponse(const std::string& body) try {
   }
   const auto& msg = choice["message"];
   ChatResponse out;
-  if (msg.contains("content") && msg["content"].is_string()) out.content = msg["content"].get<std::string>();
+  if (msg.contains("content") && msg["content"].is_string())
+    out.content = msg["content"].get<std::string>();
   if (choice.contains("finish_reason") && choice["finish_reason"].is_string()) {
     out.finish_reason = choice["finish_reason"].get<std::string>();
   }
@@ -270,7 +279,8 @@ Result<ChatResponse> ParseChatResponse(const std::string& body) try {
         return Status::InvalidArgument("the model server sent a tool call without a function");
       }
       Result<FunctionCall> call = FunctionCallFromJson(tc["function"]);
-      if (!call.ok()) return Status::InvalidArgument("the model's tool call: " + call.status().message());
+      if (!call.ok())
+        return Status::InvalidArgument("the model's tool call: " + call.status().message());
       out.tool_calls.push_back(std::move(*call));
     }
   }

@@ -24,7 +24,8 @@ struct LlmSession {
   std::string image_detail = "low";
   std::mutex mu;  // history, counter and log; vision may run beside the refiner
   std::vector<ConversationTurn> history;
-  std::shared_ptr<std::vector<PromptStats>> prompt_log = std::make_shared<std::vector<PromptStats>>();
+  std::shared_ptr<std::vector<PromptStats>> prompt_log =
+      std::make_shared<std::vector<PromptStats>>();
   static constexpr std::chrono::seconds kRetryServerAfter{30};
   std::chrono::steady_clock::time_point down_until{};
   std::string down_reason;
@@ -76,7 +77,8 @@ Result<nlohmann::json> JsonObjectIn(const std::string& text, const char* module)
   size_t open = text.find('{');
   size_t close = text.rfind('}');
   if (open == std::string::npos || close == std::string::npos || close < open) {
-    return Status::InvalidArgument(std::string(module) + ": the model's reply holds no JSON object");
+    return Status::InvalidArgument(std::string(module) +
+                                   ": the model's reply holds no JSON object");
   }
   auto j = nlohmann::json::parse(text.substr(open, close - open + 1), nullptr, false);
   if (j.is_discarded() || !j.is_object()) {
@@ -102,10 +104,10 @@ class LlmRefiner final : public Refiner {
       q.usage = {};
       return q;
     }
-    auto system = PromptLibrary::Fill(
-        s_->Template("refiner.txt"),
-        {{"pending", ctx.pending_function.value_or("none")},
-         {"metric_rule", ctx.metric_units ? "; a bare number is km/h" : ""}});
+    auto system =
+        PromptLibrary::Fill(s_->Template("refiner.txt"),
+                            {{"pending", ctx.pending_function.value_or("none")},
+                             {"metric_rule", ctx.metric_units ? "; a bare number is km/h" : ""}});
     if (!system.ok()) return system.status();
     ChatRequest req;
     req.module = "refiner";
@@ -116,7 +118,8 @@ class LlmRefiner final : public Refiner {
     if (!r.ok()) return r.status();
     Result<nlohmann::json> j = JsonObjectIn(r->content, "refiner");
     if (!j.ok()) return j.status();
-    if (Status st = MetadataFromJson(*j, &q.metadata); !st.ok()) return Status::InvalidArgument("refiner: " + st.message());
+    if (Status st = MetadataFromJson(*j, &q.metadata); !st.ok())
+      return Status::InvalidArgument("refiner: " + st.message());
     q.refined = j->value("refined", std::string(utterance));
     ModuleUsage usage = q.usage;
     q.usage = {};
@@ -133,13 +136,15 @@ class LlmRefiner final : public Refiner {
 nlohmann::json MemoryJson(const std::vector<MemoryHit>& hits) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& h : hits) {
-    a.push_back({{"similarity", h.similarity},
-                 {"decision", h.decision},
-                 {"confirmed_speed_mph", h.confirmed_speed_mph ? nlohmann::json(*h.confirmed_speed_mph) : nlohmann::json()},
-                 {"weather", ToString(h.facts.weather)},
-                 {"same_place", h.same_place},
-                 {"same_conditions", h.same_conditions},
-                 {"when", h.when}});
+    a.push_back(
+        {{"similarity", h.similarity},
+         {"decision", h.decision},
+         {"confirmed_speed_mph",
+          h.confirmed_speed_mph ? nlohmann::json(*h.confirmed_speed_mph) : nlohmann::json()},
+         {"weather", ToString(h.facts.weather)},
+         {"same_place", h.same_place},
+         {"same_conditions", h.same_conditions},
+         {"when", h.when}});
   }
   return a;
 }
@@ -151,7 +156,8 @@ class LlmResponder final : public Responder {
   Result<Response> Respond(const RefinedQuery& q, const TurnContext& c) override {
     SpeedRecommendation safe = RecommendSpeed(c.scene, c.telemetry, policy_);
     double bound = safe.speed_mph;
-    if (c.revisit && c.revisit->confirmed_speed_mph) bound = std::max(bound, *c.revisit->confirmed_speed_mph);
+    if (c.revisit && c.revisit->confirmed_speed_mph)
+      bound = std::max(bound, *c.revisit->confirmed_speed_mph);
     nlohmann::json data = {
         {"driver_said", q.utterance},
         {"request", q.refined},
@@ -160,8 +166,8 @@ class LlmResponder final : public Responder {
         {"scene", c.scene.Empty() ? nlohmann::json() : nlohmann::json(c.scene)},
         {"scene_description", c.scene_description},
         {"memory", MemoryJson(c.memory)},
-        {"safe_speed_policy", {{"max_recommendation_mph", bound},
-                               {"reason", SpeedReason(safe, c.scene, c.units)}}}};
+        {"safe_speed_policy",
+         {{"max_recommendation_mph", bound}, {"reason", SpeedReason(safe, c.scene, c.units)}}}};
     if (c.revisit && c.revisit->confirmed_speed_mph) {
       data["your_choice_here_before_mph"] = *c.revisit->confirmed_speed_mph;
     }
@@ -171,9 +177,9 @@ class LlmResponder final : public Responder {
     if (a.proposed) data["proposed_action"] = *a.proposed;
     if (a.refusal) data["refused_because"] = *a.refusal;
     if (q.metadata.clarification) data["clarifying_question"] = *q.metadata.clarification;
-    auto system = PromptLibrary::Fill(s_->Template("responder.txt"),
-                                      {{"units", c.units == Units::kMetric ? "km/h" : "MPH"},
-                                       {"data", data.dump()}});
+    auto system = PromptLibrary::Fill(
+        s_->Template("responder.txt"),
+        {{"units", c.units == Units::kMetric ? "km/h" : "MPH"}, {"data", data.dump()}});
     if (!system.ok()) return system.status();
     ChatRequest req;
     req.module = "responder";
@@ -183,7 +189,8 @@ class LlmResponder final : public Responder {
     if (!r.ok()) return r.status();
     Result<nlohmann::json> j = JsonObjectIn(r->content, "responder");
     if (!j.ok()) return j.status();
-    if (!j->contains("reply") || !(*j)["reply"].is_string() || (*j)["reply"].get<std::string>().empty()) {
+    if (!j->contains("reply") || !(*j)["reply"].is_string() ||
+        (*j)["reply"].get<std::string>().empty()) {
       return Status::InvalidArgument("responder: the model's reply has no text");
     }
     out.text = (*j)["reply"].get<std::string>();
@@ -195,12 +202,14 @@ class LlmResponder final : public Responder {
       Result<FunctionCall> p = FunctionCallFromJson((*j)["proposal"]);
       if (!p.ok()) return Status::InvalidArgument("responder: " + p.status().message());
       if (Status st = ValidateFunctionCall(*p, c.telemetry); !st.ok()) {
-        return Status::InvalidArgument("responder: the model proposed " + CallText(*p) + ": " + st.message());
+        return Status::InvalidArgument("responder: the model proposed " + CallText(*p) + ": " +
+                                       st.message());
       }
       if (p->name == "set_speed" && p->arguments["speed"].get<double>() > bound + 1e-9) {
-        return Status::OutOfRange("responder: the model recommended " + p->arguments["speed"].dump() +
-                                  " MPH, above the safe-speed policy's " + std::to_string(static_cast<int>(bound)) +
-                                  " MPH");
+        return Status::OutOfRange("responder: the model recommended " +
+                                  p->arguments["speed"].dump() +
+                                  " MPH, above the safe-speed policy's " +
+                                  std::to_string(static_cast<int>(bound)) + " MPH");
       }
       out.proposal = *p;
       out.reason = SpeedReason(safe, c.scene, c.units);
@@ -209,7 +218,8 @@ class LlmResponder final : public Responder {
     std::lock_guard<std::mutex> lock(s_->mu);
     std::string action = a.command ? CallText(a.command->call) + (a.command->ok ? " ok" : " failed")
                          : out.proposal ? "proposed " + CallText(*out.proposal)
-                         : q.metadata.intent == Intent::kReject ? "rejected the proposal" : "";
+                         : q.metadata.intent == Intent::kReject ? "rejected the proposal"
+                                                                : "";
     s_->history.push_back({q.utterance, out.text, action});
     return out;
   }
@@ -226,15 +236,18 @@ class LlmActuator final : public Actuator {
   Result<ActuatorDecision> Decide(const RefinedQuery& q, const PendingProposal* pending,
                                   const Telemetry& t) override {
     nlohmann::json slots = q.metadata;
-    nlohmann::json data = {{"intent", ToString(q.metadata.intent)},
-                           {"slots", slots["slots"]},
-                           {"request", q.refined},
-                           {"pending_proposal", pending ? nlohmann::json(pending->call) : nlohmann::json()},
-                           {"car", {{"set_speed_mph", t.set_speed_mph ? nlohmann::json(*t.set_speed_mph) : nlohmann::json()},
-                                    {"speed_mph", t.speed_mph},
-                                    {"gap", t.gap},
-                                    {"lane_keeping", t.lane_keeping},
-                                    {"speed_limit_mph", t.speed_limit_mph ? nlohmann::json(*t.speed_limit_mph) : nlohmann::json()}}}};
+    nlohmann::json data = {
+        {"intent", ToString(q.metadata.intent)},
+        {"slots", slots["slots"]},
+        {"request", q.refined},
+        {"pending_proposal", pending ? nlohmann::json(pending->call) : nlohmann::json()},
+        {"car",
+         {{"set_speed_mph", t.set_speed_mph ? nlohmann::json(*t.set_speed_mph) : nlohmann::json()},
+          {"speed_mph", t.speed_mph},
+          {"gap", t.gap},
+          {"lane_keeping", t.lane_keeping},
+          {"speed_limit_mph",
+           t.speed_limit_mph ? nlohmann::json(*t.speed_limit_mph) : nlohmann::json()}}}};
     auto system = PromptLibrary::Fill(s_->Template("actuator.txt"), {{"data", data.dump()}});
     if (!system.ok()) return system.status();
     ChatRequest req;
@@ -245,8 +258,8 @@ class LlmActuator final : public Actuator {
     Result<ChatResponse> r = s_->Call(req, *system, q.utterance, &d.usage);
     if (!r.ok()) return r.status();
     if (r->tool_calls.size() > 1) {
-      return Status::InvalidArgument("actuator: the model asked for " + std::to_string(r->tool_calls.size()) +
-                                     " actions at once");
+      return Status::InvalidArgument("actuator: the model asked for " +
+                                     std::to_string(r->tool_calls.size()) + " actions at once");
     }
     if (r->tool_calls.empty()) {
       d.refusal = r->content.empty() ? "there is nothing to do" : r->content;
@@ -254,11 +267,14 @@ class LlmActuator final : public Actuator {
     }
     const FunctionCall& call = r->tool_calls.front();
     if (Status st = ValidateFunctionCall(call, t); !st.ok()) {
-      return Status::InvalidArgument("actuator: the model called " + CallText(call) + ": " + st.message());
+      return Status::InvalidArgument("actuator: the model called " + CallText(call) + ": " +
+                                     st.message());
     }
     bool decision = q.metadata.intent == Intent::kConfirm || q.metadata.intent == Intent::kModify;
-    if (decision) d.execute = call;
-    else d.propose = call;
+    if (decision)
+      d.execute = call;
+    else
+      d.propose = call;
     return d;
   }
 
@@ -267,7 +283,8 @@ class LlmActuator final : public Actuator {
 };
 
 std::string MimeOf(const std::string& bytes) {
-  if (bytes.size() > 3 && static_cast<unsigned char>(bytes[0]) == 0x89 && bytes[1] == 'P') return "image/png";
+  if (bytes.size() > 3 && static_cast<unsigned char>(bytes[0]) == 0x89 && bytes[1] == 'P')
+    return "image/png";
   return "image/jpeg";
 }
 
@@ -276,12 +293,14 @@ class LlmSceneAnalyzer final : public SceneAnalyzer {
   explicit LlmSceneAnalyzer(std::shared_ptr<LlmSession> s) : s_(std::move(s)) {}
 
   Result<SceneAnalysis> Analyze(const std::string& image) override {
-    if (image.size() < 8) return Status::InvalidArgument("vision: the camera frame is empty or truncated");
+    if (image.size() < 8)
+      return Status::InvalidArgument("vision: the camera frame is empty or truncated");
     nlohmann::json user = nlohmann::json::array(
         {{{"type", "text"}, {"text", "Describe this front-camera frame."}},
          {{"type", "image_url"},
-          {"image_url", {{"url", "data:" + MimeOf(image) + ";base64," + Base64Encode(image)},
-                         {"detail", s_->image_detail}}}}});
+          {"image_url",
+           {{"url", "data:" + MimeOf(image) + ";base64," + Base64Encode(image)},
+            {"detail", s_->image_detail}}}}});
     ChatRequest req;
     req.module = "vision";
     req.max_tokens = 500;
@@ -291,8 +310,11 @@ class LlmSceneAnalyzer final : public SceneAnalyzer {
     if (!r.ok()) return r.status();
     Result<nlohmann::json> j = JsonObjectIn(r->content, "vision");
     if (!j.ok()) return j.status();
-    if (Status st = SceneFactsFromJson(*j, &a.facts); !st.ok()) return Status::InvalidArgument("vision: " + st.message());
-    a.confidence = (*j).contains("confidence") && (*j)["confidence"].is_number() ? (*j)["confidence"].get<double>() : 0.5;
+    if (Status st = SceneFactsFromJson(*j, &a.facts); !st.ok())
+      return Status::InvalidArgument("vision: " + st.message());
+    a.confidence = (*j).contains("confidence") && (*j)["confidence"].is_number()
+                       ? (*j)["confidence"].get<double>()
+                       : 0.5;
     // Fixed wording from the facts: the model's own sentence varies run to
     // run, and varying words moved the paper's recommendations.
     a.description = Describe(a.facts);
@@ -306,13 +328,15 @@ class LlmSceneAnalyzer final : public SceneAnalyzer {
 // --- fallback to the local backend ---
 
 std::string FallbackWhy(const Status& s) {
-  if (s.code() == Status::Code::kUnavailable) return "the model server is unavailable (" + s.message() + ")";
+  if (s.code() == Status::Code::kUnavailable)
+    return "the model server is unavailable (" + s.message() + ")";
   return "the model's answer could not be used (" + s.message() + ")";
 }
 
 class FallbackRefiner final : public Refiner {
  public:
-  FallbackRefiner(std::unique_ptr<Refiner> p, std::unique_ptr<Refiner> f) : p_(std::move(p)), f_(std::move(f)) {}
+  FallbackRefiner(std::unique_ptr<Refiner> p, std::unique_ptr<Refiner> f)
+      : p_(std::move(p)), f_(std::move(f)) {}
   Result<RefinedQuery> Refine(std::string_view u, const RefinerContext& c) override {
     Result<RefinedQuery> r = p_->Refine(u, c);
     if (r.ok()) return r;
@@ -331,7 +355,8 @@ class FallbackRefiner final : public Refiner {
 
 class FallbackResponder final : public Responder {
  public:
-  FallbackResponder(std::unique_ptr<Responder> p, std::unique_ptr<Responder> f) : p_(std::move(p)), f_(std::move(f)) {}
+  FallbackResponder(std::unique_ptr<Responder> p, std::unique_ptr<Responder> f)
+      : p_(std::move(p)), f_(std::move(f)) {}
   Result<Response> Respond(const RefinedQuery& q, const TurnContext& c) override {
     Result<Response> r = p_->Respond(q, c);
     if (r.ok()) return r;
@@ -350,8 +375,10 @@ class FallbackResponder final : public Responder {
 
 class FallbackActuator final : public Actuator {
  public:
-  FallbackActuator(std::unique_ptr<Actuator> p, std::unique_ptr<Actuator> f) : p_(std::move(p)), f_(std::move(f)) {}
-  Result<ActuatorDecision> Decide(const RefinedQuery& q, const PendingProposal* pending, const Telemetry& t) override {
+  FallbackActuator(std::unique_ptr<Actuator> p, std::unique_ptr<Actuator> f)
+      : p_(std::move(p)), f_(std::move(f)) {}
+  Result<ActuatorDecision> Decide(const RefinedQuery& q, const PendingProposal* pending,
+                                  const Telemetry& t) override {
     Result<ActuatorDecision> r = p_->Decide(q, pending, t);
     if (r.ok()) return r;
     spdlog::warn("actuator fell back to local: {}", r.status().message());
@@ -375,7 +402,8 @@ std::string Base64Encode(const std::string& in) {
   out.reserve((in.size() + 2) / 3 * 4);
   size_t i = 0;
   for (; i + 2 < in.size(); i += 3) {
-    unsigned v = (static_cast<unsigned char>(in[i]) << 16) | (static_cast<unsigned char>(in[i + 1]) << 8) |
+    unsigned v = (static_cast<unsigned char>(in[i]) << 16) |
+                 (static_cast<unsigned char>(in[i + 1]) << 8) |
                  static_cast<unsigned char>(in[i + 2]);
     out += kAlphabet[(v >> 18) & 63];
     out += kAlphabet[(v >> 12) & 63];
@@ -393,16 +421,20 @@ std::string Base64Encode(const std::string& in) {
   return out;
 }
 
-Result<OpenAiBackend> MakeOpenAiBackend(const OpenAiBackendOptions& o, std::unique_ptr<LlmClient> client) {
+Result<OpenAiBackend> MakeOpenAiBackend(const OpenAiBackendOptions& o,
+                                        std::unique_ptr<LlmClient> client) {
   auto session = std::make_shared<LlmSession>();
   Result<PromptLibrary> prompts = PromptLibrary::Load(o.prompts_dir);
   if (!prompts.ok()) return prompts.status();
   session->prompts = std::move(*prompts);
-  for (const char* name : {"refiner.txt", "responder.txt", "actuator.txt", "vision.txt", "schemas.json"}) {
+  for (const char* name :
+       {"refiner.txt", "responder.txt", "actuator.txt", "vision.txt", "schemas.json"}) {
     if (Result<std::string> t = session->prompts.Get(name); !t.ok()) return t.status();
   }
-  session->schemas = nlohmann::json::parse(session->prompts.Get("schemas.json").value(), nullptr, false);
-  if (session->schemas.is_discarded()) return Status::InvalidArgument("prompts/schemas.json is not valid JSON");
+  session->schemas =
+      nlohmann::json::parse(session->prompts.Get("schemas.json").value(), nullptr, false);
+  if (session->schemas.is_discarded())
+    return Status::InvalidArgument("prompts/schemas.json is not valid JSON");
   session->builder = PromptBuilder(&session->counter, o.budget, o.history);
   session->units = o.units;
   session->image_detail = o.image_detail;
@@ -419,10 +451,12 @@ Result<OpenAiBackend> MakeOpenAiBackend(const OpenAiBackendOptions& o, std::uniq
   session->client = std::move(client);
 
   OpenAiBackend b;
-  b.modules.refiner = std::make_unique<FallbackRefiner>(std::make_unique<LlmRefiner>(session), MakeLocalRefiner());
-  b.modules.responder = std::make_unique<FallbackResponder>(std::make_unique<LlmResponder>(session, SpeedPolicyParams{}),
-                                                            MakeLocalResponder());
-  b.modules.actuator = std::make_unique<FallbackActuator>(std::make_unique<LlmActuator>(session), MakeLocalActuator());
+  b.modules.refiner =
+      std::make_unique<FallbackRefiner>(std::make_unique<LlmRefiner>(session), MakeLocalRefiner());
+  b.modules.responder = std::make_unique<FallbackResponder>(
+      std::make_unique<LlmResponder>(session, SpeedPolicyParams{}), MakeLocalResponder());
+  b.modules.actuator = std::make_unique<FallbackActuator>(std::make_unique<LlmActuator>(session),
+                                                          MakeLocalActuator());
   b.modules.backend = "openai";
   b.vision = std::make_unique<LlmSceneAnalyzer>(session);
   b.prompt_log = session->prompt_log;

@@ -10,7 +10,7 @@ constexpr int kTokensPerMessage = 3;
 constexpr int kReplyPriming = 3;
 constexpr int kLowDetailImageTokens = 85;
 constexpr int kHighDetailImageTokens = 765;  // 640x360 at high detail: 4 tiles + base
-constexpr int kSummaryReserve = 60;           // room kept for the summary line
+constexpr int kSummaryReserve = 60;          // room kept for the summary line
 
 bool IsLetter(unsigned char c) { return std::isalpha(c) || c >= 0x80; }
 
@@ -55,7 +55,8 @@ int TokenCounter::CountMessages(const nlohmann::json& messages) const {
   int tokens = kReplyPriming;
   for (const auto& m : messages) {
     tokens += kTokensPerMessage;
-    if (m.contains("role") && m["role"].is_string()) tokens += CountText(m["role"].get<std::string>());
+    if (m.contains("role") && m["role"].is_string())
+      tokens += CountText(m["role"].get<std::string>());
     if (!m.contains("content")) continue;
     const auto& content = m["content"];
     if (content.is_string()) {
@@ -64,7 +65,8 @@ int TokenCounter::CountMessages(const nlohmann::json& messages) const {
       for (const auto& part : content) {
         if (part.value("type", "") == "text") tokens += CountText(part.value("text", ""));
         if (part.value("type", "") == "image_url") {
-          bool low = part.contains("image_url") && part["image_url"].value("detail", "auto") == "low";
+          bool low =
+              part.contains("image_url") && part["image_url"].value("detail", "auto") == "low";
           tokens += low ? kLowDetailImageTokens : kHighDetailImageTokens;
         }
       }
@@ -124,7 +126,8 @@ std::string SummariseTurns(const std::vector<ConversationTurn>& turns) {
     actions += it->action;
     ++shown;
   }
-  std::string s = "Earlier in this drive (" + std::to_string(turns.size()) + " turns, oldest not shown)";
+  std::string s =
+      "Earlier in this drive (" + std::to_string(turns.size()) + " turns, oldest not shown)";
   if (!actions.empty()) s += ": " + actions;
   return s + ".";
 }
@@ -137,8 +140,8 @@ nlohmann::json PromptBuilder::Build(const std::string& module, const std::string
   json head = json::array({{{"role", "system"}, {"content", system}}});
   json tail = json::array({{{"role", "user"}, {"content", user}}});
   auto pair_of = [](const ConversationTurn& t) {
-    return json::array({{{"role", "user"}, {"content", t.driver}},
-                        {{"role", "assistant"}, {"content", t.agent}}});
+    return json::array(
+        {{{"role", "user"}, {"content", t.driver}}, {{"role", "assistant"}, {"content", t.agent}}});
   };
   std::vector<json> kept;  // newest first
   size_t verbatim = 0;
@@ -160,7 +163,8 @@ nlohmann::json PromptBuilder::Build(const std::string& module, const std::string
   size_t older = history.size() - verbatim;
   PromptStats s;
   if (older > 0) {
-    std::vector<ConversationTurn> folded(history.begin(), history.begin() + static_cast<long>(older));
+    std::vector<ConversationTurn> folded(history.begin(),
+                                         history.begin() + static_cast<long>(older));
     messages.push_back({{"role", "system"}, {"content", SummariseTurns(folded)}});
     s.turns_summarised = static_cast<int>(older);
   }

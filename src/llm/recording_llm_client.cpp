@@ -4,11 +4,12 @@
 // Each call is one file DIR/NNNN-<module>.json holding {"key", "module",
 // "request", "response"}; the key is a stable hash (FNV-1a) of the request, so
 // replay finds the answer to the same question however the calls interleave.
+#include <spdlog/spdlog.h>
+
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
-#include <spdlog/spdlog.h>
 #include <sstream>
 
 #include "scadas/llm_client.hpp"
@@ -20,9 +21,12 @@ namespace {
 namespace fs = std::filesystem;
 
 std::string RequestKey(const ChatRequest& r) {
-  nlohmann::json j = {{"module", r.module},     {"messages", r.messages},
-                      {"tools", r.tools},       {"tool_choice", r.tool_choice},
-                      {"response_format", r.response_format}, {"max_tokens", r.max_tokens}};
+  nlohmann::json j = {{"module", r.module},
+                      {"messages", r.messages},
+                      {"tools", r.tools},
+                      {"tool_choice", r.tool_choice},
+                      {"response_format", r.response_format},
+                      {"max_tokens", r.max_tokens}};
   std::string s = j.dump();
   uint64_t h = 1469598103934665603ull;
   for (unsigned char c : s) {
@@ -40,7 +44,9 @@ nlohmann::json ResponseJson(const ChatResponse& r) {
   return {{"content", r.content},
           {"tool_calls", calls},
           {"finish_reason", r.finish_reason},
-          {"usage", {{"prompt_tokens", r.usage.prompt_tokens}, {"completion_tokens", r.usage.completion_tokens}}}};
+          {"usage",
+           {{"prompt_tokens", r.usage.prompt_tokens},
+            {"completion_tokens", r.usage.completion_tokens}}}};
 }
 
 Result<ChatResponse> ResponseFromJson(const nlohmann::json& j) {
@@ -79,8 +85,10 @@ class RecordingLlmClient final : public LlmClient {
     fs::path p = fs::path(dir_) / (name + request.module + ".json");
     nlohmann::json j = {{"key", RequestKey(request)},
                         {"module", request.module},
-                        {"request", {{"messages", request.messages}, {"tools", request.tools},
-                                     {"max_tokens", request.max_tokens}}},
+                        {"request",
+                         {{"messages", request.messages},
+                          {"tools", request.tools},
+                          {"max_tokens", request.max_tokens}}},
                         {"response", ResponseJson(*r)}};
     std::ofstream out(p);
     out << j.dump(1) << "\n";
@@ -105,8 +113,9 @@ class ReplayLlmClient final : public LlmClient {
     std::string key = RequestKey(request);
     auto it = answers_.find(key);
     if (it == answers_.end()) {
-      return Status::NotFound("the recording has no answer to this " + request.module +
-                              " request (the prompt, history or input changed since it was recorded)");
+      return Status::NotFound(
+          "the recording has no answer to this " + request.module +
+          " request (the prompt, history or input changed since it was recorded)");
     }
     // The same request asked again gets the next recorded answer, then the last.
     size_t& used = used_[key];
@@ -123,7 +132,8 @@ class ReplayLlmClient final : public LlmClient {
 
 }  // namespace
 
-std::unique_ptr<LlmClient> MakeRecordingLlmClient(std::unique_ptr<LlmClient> inner, std::string dir) {
+std::unique_ptr<LlmClient> MakeRecordingLlmClient(std::unique_ptr<LlmClient> inner,
+                                                  std::string dir) {
   return std::make_unique<RecordingLlmClient>(std::move(inner), std::move(dir));
 }
 
@@ -147,7 +157,8 @@ Result<std::unique_ptr<LlmClient>> MakeReplayLlmClient(const std::string& dir) {
     if (!r.ok()) return Status::InvalidArgument(f.string() + ": " + r.status().message());
     answers[j["key"].get<std::string>()].push_back(std::move(*r));
   }
-  if (answers.empty()) return Status::NotFound("the recording directory holds no model calls: " + dir);
+  if (answers.empty())
+    return Status::NotFound("the recording directory holds no model calls: " + dir);
   return std::unique_ptr<LlmClient>(std::make_unique<ReplayLlmClient>(std::move(answers)));
 }
 

@@ -7,9 +7,7 @@
 namespace scadas {
 namespace {
 
-FunctionCall SetSpeed(double mph) {
-  return {"set_speed", {{"speed", std::lround(mph)}}};
-}
+FunctionCall SetSpeed(double mph) { return {"set_speed", {{"speed", std::lround(mph)}}}; }
 FunctionCall SetGap(int gap) { return {"set_following_distance", {{"gap", gap}}}; }
 FunctionCall SetLaneKeeping(bool on) { return {"set_lane_keeping", {{"enabled", on}}}; }
 
@@ -21,8 +19,10 @@ class LocalActuator final : public Actuator {
     const Slots& s = q.metadata.slots;
     switch (q.metadata.intent) {
       case Intent::kConfirm:
-        if (pending) d.execute = pending->call;
-        else d.refusal = "there is nothing waiting for confirmation";
+        if (pending)
+          d.execute = pending->call;
+        else
+          d.refusal = "there is nothing waiting for confirmation";
         break;
       case Intent::kModify:
         if (!pending) {
@@ -36,8 +36,10 @@ class LocalActuator final : public Actuator {
         }
         break;
       case Intent::kSetSpeed:
-        if (s.speed) d.propose = SetSpeed(*s.speed);
-        else d.refusal = "I didn't get the speed you want";
+        if (s.speed)
+          d.propose = SetSpeed(*s.speed);
+        else
+          d.refusal = "I didn't get the speed you want";
         break;
       case Intent::kAdjustSpeed: {
         double base = t.set_speed_mph.value_or(t.speed_mph);

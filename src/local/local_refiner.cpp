@@ -18,16 +18,21 @@ constexpr double kDefaultSpeedStepMph = 5;
 
 class Text {
  public:
-  explicit Text(std::string normalized) : s_(" " + normalized + " "), plain_(std::move(normalized)) {}
+  explicit Text(std::string normalized)
+      : s_(" " + normalized + " "), plain_(std::move(normalized)) {}
   // Whole-phrase containment.
-  bool Has(const char* phrase) const { return s_.find(std::string(" ") + phrase + " ") != std::string::npos; }
+  bool Has(const char* phrase) const {
+    return s_.find(std::string(" ") + phrase + " ") != std::string::npos;
+  }
   bool HasAny(std::initializer_list<const char*> phrases) const {
     for (const char* p : phrases) {
       if (Has(p)) return true;
     }
     return false;
   }
-  bool StartsWith(const char* phrase) const { return s_.rfind(std::string(" ") + phrase + " ", 0) == 0; }
+  bool StartsWith(const char* phrase) const {
+    return s_.rfind(std::string(" ") + phrase + " ", 0) == 0;
+  }
   bool StartsWithAny(std::initializer_list<const char*> phrases) const {
     for (const char* p : phrases) {
       if (StartsWith(p)) return true;
@@ -44,28 +49,33 @@ class Text {
 };
 
 struct SpokenNumber {
-  double value = 0;       // as said
-  std::string unit;       // "mph", "km/h" or "" when not said
+  double value = 0;  // as said
+  std::string unit;  // "mph", "km/h" or "" when not said
   double mph() const { return unit == "km/h" ? value * kMphPerKmh : value; }
 };
 
 // All numbers in the text with the unit said right after them.
 std::vector<SpokenNumber> Numbers(const Text& t) {
-  static const std::regex kNum(R"( (\d+(?:\.\d+)?)(?= ((?:mph|kmh|miles|km|kilometers|kilometres))?))");
+  static const std::regex kNum(
+      R"( (\d+(?:\.\d+)?)(?= ((?:mph|kmh|miles|km|kilometers|kilometres))?))");
   std::vector<SpokenNumber> out;
   for (auto it = std::sregex_iterator(t.padded().begin(), t.padded().end(), kNum);
        it != std::sregex_iterator(); ++it) {
     SpokenNumber n;
     n.value = std::stod((*it)[1].str());
     std::string u = (*it)[2].matched ? (*it)[2].str() : "";
-    if (u == "kmh" || u == "km" || u == "kilometers" || u == "kilometres") n.unit = "km/h";
-    else if (u == "mph" || u == "miles") n.unit = "mph";
+    if (u == "kmh" || u == "km" || u == "kilometers" || u == "kilometres")
+      n.unit = "km/h";
+    else if (u == "mph" || u == "miles")
+      n.unit = "mph";
     out.push_back(n);
   }
   return out;
 }
 
-bool SaysKmh(const Text& t) { return t.HasAny({"kmh", "km", "kilometers", "kilometres", "metric"}); }
+bool SaysKmh(const Text& t) {
+  return t.HasAny({"kmh", "km", "kilometers", "kilometres", "metric"});
+}
 
 struct Rule {
   Intent intent;
@@ -94,24 +104,58 @@ bool IsRejection(const Text& t) {
 
 bool IsConfirmation(const Text& t) {
   if (t.plain() == "do") return true;  // "please do" once the filler is gone
-  return t.HasAny({"yes", "yeah", "yep", "yup", "yea", "sure", "ok", "okay", "alright", "all right",
-                   "do it", "go ahead", "go for it", "please do", "sounds good", "apply",
-                   "apply it", "confirm", "confirmed", "affirmative", "that works", "let us do it",
-                   "let us do that", "fine", "correct", "make it so", "perfect", "great",
-                   "absolutely", "definitely", "of course", "why not", "agreed", "i agree",
-                   "works for me", "sounds right", "set it", "accept", "good idea", "please"});
+  return t.HasAny({"yes",
+                   "yeah",
+                   "yep",
+                   "yup",
+                   "yea",
+                   "sure",
+                   "ok",
+                   "okay",
+                   "alright",
+                   "all right",
+                   "do it",
+                   "go ahead",
+                   "go for it",
+                   "please do",
+                   "sounds good",
+                   "apply",
+                   "apply it",
+                   "confirm",
+                   "confirmed",
+                   "affirmative",
+                   "that works",
+                   "let us do it",
+                   "let us do that",
+                   "fine",
+                   "correct",
+                   "make it so",
+                   "perfect",
+                   "great",
+                   "absolutely",
+                   "definitely",
+                   "of course",
+                   "why not",
+                   "agreed",
+                   "i agree",
+                   "works for me",
+                   "sounds right",
+                   "set it",
+                   "accept",
+                   "good idea",
+                   "please"});
 }
 
 bool LaneKeeping(const Text& t, Rule* r) {
-  bool about_lane = t.HasAny({"lane keeping", "lane keep", "lane assist", "lane keep assist",
-                              "lane centering", "lane centring", "lane departure", "lka",
-                              "lane control", "lane support", "lane following", "steering assist",
-                              "autosteer"});
+  bool about_lane =
+      t.HasAny({"lane keeping", "lane keep", "lane assist", "lane keep assist", "lane centering",
+                "lane centring", "lane departure", "lka", "lane control", "lane support",
+                "lane following", "steering assist", "autosteer"});
   if (!about_lane) return false;
-  bool off = t.HasAny({"off", "disable", "deactivate", "turn off", "switch off", "shut off",
-                       "stop", "disengage", "no longer", "without"});
-  bool on = t.HasAny({"on", "enable", "activate", "turn on", "switch on", "engage", "start",
-                      "resume", "back on"});
+  bool off = t.HasAny({"off", "disable", "deactivate", "turn off", "switch off", "shut off", "stop",
+                       "disengage", "no longer", "without"});
+  bool on = t.HasAny(
+      {"on", "enable", "activate", "turn on", "switch on", "engage", "start", "resume", "back on"});
   bool question = t.StartsWithAny({"is", "are", "what is", "tell me", "check"}) &&
                   !t.HasAny({"can you", "could you", "would you", "please"});
   if (question) {
@@ -147,7 +191,8 @@ bool FollowingDistance(const Text& t, const std::vector<SpokenNumber>& nums, Rul
     return true;
   }
   r->intent = Intent::kSetFollowingDistance;
-  if (t.HasAny({"maximum", "max", "farthest", "furthest", "longest", "largest", "biggest", "most"})) {
+  if (t.HasAny(
+          {"maximum", "max", "farthest", "furthest", "longest", "largest", "biggest", "most"})) {
     r->slots.gap = 4;
   } else if (t.HasAny({"minimum", "min", "closest", "shortest", "smallest", "least", "tightest"})) {
     r->slots.gap = 1;
@@ -170,23 +215,26 @@ bool FollowingDistance(const Text& t, const std::vector<SpokenNumber>& nums, Rul
 }
 
 bool Audit(const Text& t, Rule* r) {
-  bool past = t.HasAny({"last time", "before", "previously", "usually", "normally", "typically",
-                        "history", "in the past", "did i", "have i", "my preference",
-                        "my preferences", "i chose", "i picked", "i usually",
-                        "earlier", "what have i"});
-  bool choice = t.HasAny({"pick", "picked", "choose", "chose", "chosen", "set", "select",
-                          "selected", "use", "used", "accept", "accepted", "go with", "went with",
-                          "prefer", "history", "preference", "preferences", "drive", "drove",
-                          "decide", "decided", "pick here", "speed"});
+  bool past =
+      t.HasAny({"last time", "before", "previously", "usually", "normally", "typically", "history",
+                "in the past", "did i", "have i", "my preference", "my preferences", "i chose",
+                "i picked", "i usually", "earlier", "what have i"});
+  bool choice = t.HasAny({"pick",    "picked",    "choose", "chose",   "chosen",     "set",
+                          "select",  "selected",  "use",    "used",    "accept",     "accepted",
+                          "go with", "went with", "prefer", "history", "preference", "preferences",
+                          "drive",   "drove",     "decide", "decided", "pick here",  "speed"});
   if (!past || !choice) return false;
   if (t.HasAny({"do i usually", "do i normally", "do i typically", "did i", "have i", "what is my",
                 "show", "tell me", "what", "how", "remind", "history", "my preference"}) ||
       t.StartsWith("what")) {
     r->intent = Intent::kAuditHistory;
     r->slots.here = t.HasAny({"here", "this place", "this spot", "this road", "this stretch"});
-    if (t.HasAny({"fog", "foggy", "mist"})) r->slots.weather = Weather::kFog;
-    else if (t.HasAny({"rain", "rainy", "raining", "wet"})) r->slots.weather = Weather::kRain;
-    else if (t.HasAny({"clear", "sunny", "dry"})) r->slots.weather = Weather::kClear;
+    if (t.HasAny({"fog", "foggy", "mist"}))
+      r->slots.weather = Weather::kFog;
+    else if (t.HasAny({"rain", "rainy", "raining", "wet"}))
+      r->slots.weather = Weather::kRain;
+    else if (t.HasAny({"clear", "sunny", "dry"}))
+      r->slots.weather = Weather::kClear;
     r->refined = std::string("What did I choose") + (r->slots.here ? " here" : "") +
                  (r->slots.weather ? " in " + std::string(ToString(*r->slots.weather)) : "") +
                  " before?";
@@ -197,9 +245,9 @@ bool Audit(const Text& t, Rule* r) {
 
 bool Explain(const Text& t, Rule* r) {
   if (t.StartsWithAny({"why", "explain", "how come"}) ||
-      t.HasAny({"how did you come up", "how did you get", "how did you decide", "what is that based on",
-                "what is it based on", "why that", "why is that", "reasoning", "the reason",
-                "explain"})) {
+      t.HasAny({"how did you come up", "how did you get", "how did you decide",
+                "what is that based on", "what is it based on", "why that", "why is that",
+                "reasoning", "the reason", "explain"})) {
     r->intent = Intent::kExplain;
     r->refined = "Explain the last recommendation.";
     return true;
@@ -210,16 +258,43 @@ bool Explain(const Text& t, Rule* r) {
 bool RecommendSpeed(const Text& t, Rule* r) {
   static const std::regex kGoodSpeed(
       R"( (good|safe|right|sensible|reasonable|appropriate|ideal|recommended|best|proper|suitable|safer|comfortable|optimal) speed )");
-  bool asks = t.HasAny({"recommend", "recommendation", "suggest", "suggestion", "advise", "advice",
-                        "how fast should", "how fast can", "how fast do you", "how fast would",
-                        "what speed should", "what speed do you", "what speed would",
-                        "what speed is", "what speed can", "which speed", "should i slow down",
-                        "should i speed up", "should i go faster", "should i go slower",
-                        "am i going too fast", "am i driving too fast", "am i too fast",
-                        "is it safe to go faster", "too fast for", "what should my speed be",
-                        "what should i set", "what should i drive", "how quickly should",
-                        "is my speed", "is this speed", "is this a safe", "speed is safe",
-                        "safe to drive at", "what would you set", "too fast", "too slow"}) ||
+  bool asks = t.HasAny({"recommend",
+                        "recommendation",
+                        "suggest",
+                        "suggestion",
+                        "advise",
+                        "advice",
+                        "how fast should",
+                        "how fast can",
+                        "how fast do you",
+                        "how fast would",
+                        "what speed should",
+                        "what speed do you",
+                        "what speed would",
+                        "what speed is",
+                        "what speed can",
+                        "which speed",
+                        "should i slow down",
+                        "should i speed up",
+                        "should i go faster",
+                        "should i go slower",
+                        "am i going too fast",
+                        "am i driving too fast",
+                        "am i too fast",
+                        "is it safe to go faster",
+                        "too fast for",
+                        "what should my speed be",
+                        "what should i set",
+                        "what should i drive",
+                        "how quickly should",
+                        "is my speed",
+                        "is this speed",
+                        "is this a safe",
+                        "speed is safe",
+                        "safe to drive at",
+                        "what would you set",
+                        "too fast",
+                        "too slow"}) ||
               t.Matches(kGoodSpeed);
   bool about_speed = t.HasAny({"speed", "fast", "slow", "quickly", "mph", "kmh", "drive", "go",
                                "set", "faster", "slower", "this road", "here"});
@@ -237,9 +312,9 @@ bool AdjustSpeed(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) 
                         "knock it down", "turn it down", "less speed", "brake", "dial it back",
                         "back it down", "go down"}) ||
               t.StartsWith("slow");
-  bool up = t.HasAny({"speed up", "speed it up", "faster", "increase", "raise", "bump", "accelerate",
-                      "pick up the pace", "quicker", "bring it up", "up it", "turn it up",
-                      "more speed", "go up", "crank it up", "step it up", "push it"});
+  bool up = t.HasAny({"speed up", "speed it up", "faster", "increase", "raise", "bump",
+                      "accelerate", "pick up the pace", "quicker", "bring it up", "up it",
+                      "turn it up", "more speed", "go up", "crank it up", "step it up", "push it"});
   if (down == up) return false;
   bool speedish = !t.HasAny({"distance", "gap", "following", "volume", "temperature", "fan"});
   if (!speedish) return false;
@@ -269,8 +344,8 @@ bool AdjustSpeed(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) 
 
 bool SetSpeed(const Text& t, const std::vector<SpokenNumber>& nums, bool pending, Rule* r) {
   if (nums.empty()) return false;
-  bool verb = t.HasAny({"set", "change", "adjust", "put", "make", "go", "drive", "cruise",
-                        "do", "hold", "keep", "maintain", "switch", "move", "bring", "target"});
+  bool verb = t.HasAny({"set", "change", "adjust", "put", "make", "go", "drive", "cruise", "do",
+                        "hold", "keep", "maintain", "switch", "move", "bring", "target"});
   bool speed_word = t.HasAny({"speed", "cruise", "cruise control", "acc", "mph", "kmh", "km",
                               "miles", "limit"}) ||
                     nums.front().unit.size() > 0;
@@ -303,21 +378,25 @@ bool QueryStatus(const Text& t, Rule* r) {
   static const Topic kTopics[] = {
       {{"set speed", "cruise speed", "cruise set", "cruise control set", "acc set", "set to",
         "target speed", "cruise at", "cruise control at"},
-       "set_speed", "What is my set speed?"},
+       "set_speed",
+       "What is my set speed?"},
       {{"speed limit", "limit here", "posted limit", "limit on this road", "the limit"},
-       "limit", "What is the speed limit here?"},
+       "limit",
+       "What is the speed limit here?"},
       {{"how fast am i", "my speed", "current speed", "how fast are we", "what speed am i",
         "what speed are we", "going right now", "doing right now", "my current speed",
         "speedometer"},
-       "speed", "How fast am I going?"},
-      {{"settings", "status", "what is on", "everything set", "adas", "cruise control on",
-        "acc on", "is cruise"},
-       "all", "What are my current driver-assistance settings?"},
+       "speed",
+       "How fast am I going?"},
+      {{"settings", "status", "what is on", "everything set", "adas", "cruise control on", "acc on",
+        "is cruise"},
+       "all",
+       "What are my current driver-assistance settings?"},
   };
-  bool question = t.StartsWithAny({"what", "how", "is", "are", "tell", "show", "give", "check",
-                                   "can you tell", "could you tell", "do you know", "which",
-                                   "remind"}) ||
-                  t.HasAny({"what is", "how fast am", "tell me"});
+  bool question =
+      t.StartsWithAny({"what", "how", "is", "are", "tell", "show", "give", "check", "can you tell",
+                       "could you tell", "do you know", "which", "remind"}) ||
+      t.HasAny({"what is", "how fast am", "tell me"});
   if (!question) return false;
   for (const auto& topic : kTopics) {
     for (const char* w : topic.words) {
@@ -339,24 +418,29 @@ bool QueryScene(const Text& t, Rule* r) {
     const char* refined;
   };
   static const Topic kTopics[] = {
-      {{"visibility", "how far can", "see far", "how far ahead can"}, "visibility",
+      {{"visibility", "how far can", "see far", "how far ahead can"},
+       "visibility",
        "How far can I see?"},
       {{"weather", "raining", "rain", "foggy", "fog", "wet", "sunny", "misty", "snowing"},
-       "weather", "What is the weather like?"},
+       "weather",
+       "What is the weather like?"},
       {{"traffic", "cars ahead", "vehicles ahead", "busy", "congested", "congestion",
         "how many cars"},
-       "traffic", "How is the traffic?"},
-      {{"pedestrian", "pedestrians", "people", "anyone", "walkers", "crossing"}, "pedestrians",
+       "traffic",
+       "How is the traffic?"},
+      {{"pedestrian", "pedestrians", "people", "anyone", "walkers", "crossing"},
+       "pedestrians",
        "Are there pedestrians?"},
-      {{"what do you see", "what can you see", "describe", "scene", "road ahead",
-        "road conditions", "conditions", "what is ahead", "anything ahead", "look like",
-        "what is it like", "what kind of road", "the road", "surroundings", "around us",
-        "what is out there", "going on", "happening", "ahead"},
-       "scene", "Describe the current scene."},
+      {{"what do you see", "what can you see", "describe", "scene", "road ahead", "road conditions",
+        "conditions", "what is ahead", "anything ahead", "look like", "what is it like",
+        "what kind of road", "the road", "surroundings", "around us", "what is out there",
+        "going on", "happening", "ahead"},
+       "scene",
+       "Describe the current scene."},
   };
-  bool question = t.StartsWithAny({"what", "how", "is", "are", "tell", "describe", "any", "anything",
-                                   "can you", "could you", "do you", "give", "look", "check",
-                                   "whats", "there", "which"}) ||
+  bool question = t.StartsWithAny({"what", "how", "is", "are", "tell", "describe", "any",
+                                   "anything", "can you", "could you", "do you", "give", "look",
+                                   "check", "whats", "there", "which"}) ||
                   t.HasAny({"what is", "is there", "are there", "tell me", "describe"});
   if (!question) return false;
   for (const auto& topic : kTopics) {
@@ -382,11 +466,20 @@ bool Modify(const Text& t, const std::vector<SpokenNumber>& nums,
       (*pending == "set_following_distance" && names_speed) || *pending == "set_lane_keeping") {
     return false;
   }
-  bool change_word = t.HasAny({"instead", "make it", "how about", "what about", "actually",
-                               "rather", "go with", "let us do", "let us go", "can we do",
-                               "could we do", "change it to", "set it to", "i would prefer",
-                               "i prefer", "prefer", "only", "just", "try", "do", "no", "nah",
-                               "but", "maybe", "i want", "i would like", "better"}) ||
+  bool change_word = t.HasAny({"instead",     "make it",
+                               "how about",   "what about",
+                               "actually",    "rather",
+                               "go with",     "let us do",
+                               "let us go",   "can we do",
+                               "could we do", "change it to",
+                               "set it to",   "i would prefer",
+                               "i prefer",    "prefer",
+                               "only",        "just",
+                               "try",         "do",
+                               "no",          "nah",
+                               "but",         "maybe",
+                               "i want",      "i would like",
+                               "better"}) ||
                      t.plain() == std::to_string(std::lround(nums.front().value)) ||
                      nums.front().unit.size() > 0;
   if (!change_word) return false;
@@ -480,8 +573,7 @@ Rule Classify(const Text& t, const RefinerContext& ctx) {
   if (t.HasAny({"change it", "adjust it", "fix it", "turn it off", "turn it on", "switch it",
                 "make it better", "do something", "change something", "set it", "more", "less",
                 "turn it"})) {
-    r.clarification =
-        "Do you mean the speed, the following distance, or lane keeping?";
+    r.clarification = "Do you mean the speed, the following distance, or lane keeping?";
   } else {
     r.clarification =
         "I can recommend a speed, change the set speed or following distance, switch lane "
@@ -519,9 +611,10 @@ std::unique_ptr<Refiner> MakeLocalRefiner() { return std::make_unique<LocalRefin
 
 bool LooksSceneRelated(std::string_view utterance) {
   Text t(NormalizeUtterance(utterance));
-  return t.HasAny({"safe", "recommend", "suggest", "how fast should", "good speed", "what speed should",
-                   "weather", "fog", "foggy", "rain", "raining", "visibility", "see", "road ahead",
-                   "conditions", "traffic", "pedestrians", "describe", "ahead"});
+  return t.HasAny({"safe", "recommend", "suggest", "how fast should", "good speed",
+                   "what speed should", "weather", "fog", "foggy", "rain", "raining", "visibility",
+                   "see", "road ahead", "conditions", "traffic", "pedestrians", "describe",
+                   "ahead"});
 }
 
 }  // namespace scadas

@@ -13,10 +13,10 @@ namespace {
 
 const std::unordered_map<std::string, int>& SmallNumbers() {
   static const std::unordered_map<std::string, int> k = {
-      {"zero", 0},     {"oh", 0},        {"one", 1},        {"two", 2},       {"three", 3},
-      {"four", 4},     {"five", 5},      {"six", 6},        {"seven", 7},     {"eight", 8},
-      {"nine", 9},     {"ten", 10},      {"eleven", 11},    {"twelve", 12},   {"thirteen", 13},
-      {"fourteen", 14}, {"fifteen", 15}, {"sixteen", 16},   {"seventeen", 17}, {"eighteen", 18},
+      {"zero", 0},      {"oh", 0},       {"one", 1},      {"two", 2},        {"three", 3},
+      {"four", 4},      {"five", 5},     {"six", 6},      {"seven", 7},      {"eight", 8},
+      {"nine", 9},      {"ten", 10},     {"eleven", 11},  {"twelve", 12},    {"thirteen", 13},
+      {"fourteen", 14}, {"fifteen", 15}, {"sixteen", 16}, {"seventeen", 17}, {"eighteen", 18},
       {"nineteen", 19}};
   return k;
 }
@@ -45,26 +45,56 @@ constexpr std::array<std::pair<const char*, const char*>, 12> kPhraseFolds = {{
 }};
 
 const std::unordered_map<std::string, std::string>& Contractions() {
-  static const std::unordered_map<std::string, std::string> k = {
-      {"what's", "what is"}, {"whats", "what is"},   {"how's", "how is"},   {"hows", "how is"},
-      {"that's", "that is"}, {"thats", "that is"},   {"it's", "it is"},     {"there's", "there is"},
-      {"theres", "there is"}, {"i'd", "i would"},    {"i'm", "i am"},       {"im", "i am"},
-      {"don't", "do not"},   {"dont", "do not"},     {"doesn't", "does not"}, {"let's", "let us"},
-      {"lets", "let us"},    {"can't", "cannot"},    {"cant", "cannot"},    {"won't", "will not"},
-      {"isn't", "is not"},   {"isnt", "is not"},     {"i've", "i have"},    {"ive", "i have"},
-      {"we're", "we are"},   {"you're", "you are"},  {"where's", "where is"}, {"who's", "who is"},
-      {"shouldn't", "should not"}, {"wouldn't", "would not"}, {"didn't", "did not"},
-      {"y'know", " "},       {"gonna", "going to"},  {"wanna", "want to"},  {"gotta", "got to"},
-      {"kph", "kmh"},        {"kmph", "kmh"},        {"k/h", "kmh"},        {"km/h", "kmh"},
-      {"kmhr", "kmh"},       {"m.p.h", "mph"},       {"mph.", "mph"}};
+  static const std::unordered_map<std::string, std::string> k = {{"what's", "what is"},
+                                                                 {"whats", "what is"},
+                                                                 {"how's", "how is"},
+                                                                 {"hows", "how is"},
+                                                                 {"that's", "that is"},
+                                                                 {"thats", "that is"},
+                                                                 {"it's", "it is"},
+                                                                 {"there's", "there is"},
+                                                                 {"theres", "there is"},
+                                                                 {"i'd", "i would"},
+                                                                 {"i'm", "i am"},
+                                                                 {"im", "i am"},
+                                                                 {"don't", "do not"},
+                                                                 {"dont", "do not"},
+                                                                 {"doesn't", "does not"},
+                                                                 {"let's", "let us"},
+                                                                 {"lets", "let us"},
+                                                                 {"can't", "cannot"},
+                                                                 {"cant", "cannot"},
+                                                                 {"won't", "will not"},
+                                                                 {"isn't", "is not"},
+                                                                 {"isnt", "is not"},
+                                                                 {"i've", "i have"},
+                                                                 {"ive", "i have"},
+                                                                 {"we're", "we are"},
+                                                                 {"you're", "you are"},
+                                                                 {"where's", "where is"},
+                                                                 {"who's", "who is"},
+                                                                 {"shouldn't", "should not"},
+                                                                 {"wouldn't", "would not"},
+                                                                 {"didn't", "did not"},
+                                                                 {"y'know", " "},
+                                                                 {"gonna", "going to"},
+                                                                 {"wanna", "want to"},
+                                                                 {"gotta", "got to"},
+                                                                 {"kph", "kmh"},
+                                                                 {"kmph", "kmh"},
+                                                                 {"k/h", "kmh"},
+                                                                 {"km/h", "kmh"},
+                                                                 {"kmhr", "kmh"},
+                                                                 {"m.p.h", "mph"},
+                                                                 {"mph.", "mph"}};
   return k;
 }
 
 const std::unordered_map<std::string, bool>& Fillers() {
   static const std::unordered_map<std::string, bool> k = {
-      {"um", true},   {"umm", true},  {"uh", true},    {"uhh", true}, {"uhm", true},
-      {"er", true},   {"erm", true},  {"hmm", true},   {"hm", true},  {"ah", true},
-      {"mm", true},   {"please", true}, {"kindly", true}, {"hey", true}, {"car", false}};
+      {"um", true}, {"umm", true},    {"uh", true},     {"uhh", true}, {"uhm", true},
+      {"er", true}, {"erm", true},    {"hmm", true},    {"hm", true},  {"ah", true},
+      {"mm", true}, {"please", true}, {"kindly", true}, {"hey", true}, {"car", false}};
   return k;
 }
 
@@ -170,7 +200,9 @@ std::string NormalizeUtterance(std::string_view utterance) {
     for (std::string part : Split(clean)) {
       // "35mph" / "60kmh" glued by the recogniser.
       size_t d = 0;
-      while (d < part.size() && (std::isdigit(static_cast<unsigned char>(part[d])) || part[d] == '.')) ++d;
+      while (d < part.size() &&
+             (std::isdigit(static_cast<unsigned char>(part[d])) || part[d] == '.'))
+        ++d;
       if (d > 0 && d < part.size()) {
         words.push_back(part.substr(0, d));
         part = part.substr(d);

@@ -12,15 +12,16 @@ namespace http = beast::http;
 using tcp = boost::asio::ip::tcp;
 
 CannedReply TextReply(const std::string& content, int prompt_tokens, int completion_tokens) {
-  nlohmann::json j = {
-      {"id", "chatcmpl-test"},
-      {"object", "chat.completion"},
-      {"choices", {{{"index", 0},
-                    {"message", {{"role", "assistant"}, {"content", content}}},
-                    {"finish_reason", "stop"}}}},
-      {"usage", {{"prompt_tokens", prompt_tokens},
-                 {"completion_tokens", completion_tokens},
-                 {"total_tokens", prompt_tokens + completion_tokens}}}};
+  nlohmann::json j = {{"id", "chatcmpl-test"},
+                      {"object", "chat.completion"},
+                      {"choices",
+                       {{{"index", 0},
+                         {"message", {{"role", "assistant"}, {"content", content}}},
+                         {"finish_reason", "stop"}}}},
+                      {"usage",
+                       {{"prompt_tokens", prompt_tokens},
+                        {"completion_tokens", completion_tokens},
+                        {"total_tokens", prompt_tokens + completion_tokens}}}};
   return {200, j.dump(), {}, 0, false};
 }
 
@@ -28,19 +29,23 @@ CannedReply ToolCallReply(const std::string& name, const nlohmann::json& argumen
   nlohmann::json j = {
       {"id", "chatcmpl-test"},
       {"object", "chat.completion"},
-      {"choices", {{{"index", 0},
-                    {"message", {{"role", "assistant"},
-                                 {"content", nullptr},
-                                 {"tool_calls", {{{"id", "call_1"},
-                                                  {"type", "function"},
-                                                  {"function", {{"name", name}, {"arguments", arguments.dump()}}}}}}}},
-                    {"finish_reason", "tool_calls"}}}},
+      {"choices",
+       {{{"index", 0},
+         {"message",
+          {{"role", "assistant"},
+           {"content", nullptr},
+           {"tool_calls",
+            {{{"id", "call_1"},
+              {"type", "function"},
+              {"function", {{"name", name}, {"arguments", arguments.dump()}}}}}}}},
+         {"finish_reason", "tool_calls"}}}},
       {"usage", {{"prompt_tokens", 150}, {"completion_tokens", 12}, {"total_tokens", 162}}}};
   return {200, j.dump(), {}, 0, false};
 }
 
 CannedReply ErrorReply(int status, const std::string& message, const std::string& type) {
-  nlohmann::json j = {{"error", {{"message", message}, {"type", type}, {"param", nullptr}, {"code", nullptr}}}};
+  nlohmann::json j = {
+      {"error", {{"message", message}, {"type", type}, {"param", nullptr}, {"code", nullptr}}}};
   return {status, j.dump(), {}, 0, false};
 }
 
@@ -109,7 +114,8 @@ ChatTestServer::ChatTestServer(Handler handler) : impl_(std::make_unique<Impl>()
       impl->acceptor.accept(socket, ec);
       if (ec || impl->stopping) break;
       std::lock_guard<std::mutex> lock(impl->mu);
-      impl->connections.emplace_back([impl, s = std::move(socket)]() mutable { impl->Serve(std::move(s)); });
+      impl->connections.emplace_back(
+          [impl, s = std::move(socket)]() mutable { impl->Serve(std::move(s)); });
     }
   });
 }
@@ -120,7 +126,8 @@ ChatTestServer::~ChatTestServer() {
   try {
     boost::asio::io_context ioc;
     tcp::socket s(ioc);
-    s.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port_)));
+    s.connect(tcp::endpoint(boost::asio::ip::make_address("127.0.0.1"),
+                            static_cast<unsigned short>(port_)));
   } catch (...) {
   }
   impl_->accept_thread.join();

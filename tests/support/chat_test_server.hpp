@@ -27,16 +27,18 @@ struct CannedReply {
   int status = 200;
   std::string body;
   std::vector<std::pair<std::string, std::string>> headers;
-  double delay_s = 0;        // answer after this long (a slow model)
-  bool hang_up = false;      // close the connection without answering
+  double delay_s = 0;    // answer after this long (a slow model)
+  bool hang_up = false;  // close the connection without answering
 };
 
 // A 200 reply with assistant text and usage.
-CannedReply TextReply(const std::string& content, int prompt_tokens = 100, int completion_tokens = 20);
+CannedReply TextReply(const std::string& content, int prompt_tokens = 100,
+                      int completion_tokens = 20);
 // A 200 reply with one tool call (arguments as the JSON string OpenAI sends).
 CannedReply ToolCallReply(const std::string& name, const nlohmann::json& arguments);
 // An OpenAI-shaped error body.
-CannedReply ErrorReply(int status, const std::string& message, const std::string& type = "invalid_request_error");
+CannedReply ErrorReply(int status, const std::string& message,
+                       const std::string& type = "invalid_request_error");
 
 class ChatTestServer {
  public:
