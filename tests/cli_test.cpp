@@ -42,9 +42,13 @@ std::string Slurp(const fs::path& p) {
   return ss.str();
 }
 
-// Runs `scadas ARGS` with optional stdin text.
+// Runs `scadas ARGS` with optional stdin text, with a scene memory of its own
+// under a fresh XDG_DATA_HOME so no earlier run's decisions leak in.
 ProcessResult Scadas(const std::string& args, const std::string& input = "") {
   fs::path in = TempDir() / "stdin.txt", err = TempDir() / "stderr.txt";
+  fs::path data = TempDir() / "xdg";
+  fs::remove_all(data);
+  setenv("XDG_DATA_HOME", data.c_str(), 1);
   std::ofstream(in) << input;
   std::string cmd = std::string(SCADAS_BINARY) + " " + args + " < " + in.string() + " 2> " + err.string();
   ProcessResult r;
