@@ -17,3 +17,10 @@ scadas_test(guard_test guard_test.cpp)
 scadas_test(agent_test agent_test.cpp)
 scadas_test(cli_test cli_test.cpp)
 add_dependencies(cli_test scadas)
+
+# Simulator suites (sim/): they link scadas_sim and OpenCV.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+scadas_test(camera_renderer_test camera_renderer_test.cpp)
+target_link_libraries(camera_renderer_test PRIVATE scadas_sim ${OpenCV_LIBS})
+target_include_directories(camera_renderer_test PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_dependencies(camera_renderer_test scadas)

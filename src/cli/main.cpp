@@ -50,6 +50,9 @@ int main(int argc, char** argv) {
   runners.emplace_back(app.get_subcommand("replay"), replay);
   RegisterChat(app, g, &chat);
   runners.emplace_back(app.get_subcommand("chat"), chat);
+  Runner sim;
+  RegisterSim(app, g, &sim);
+  runners.emplace_back(app.get_subcommand("sim"), sim);
   RegisterPlaceholders(app, &runners);
 
   try {
