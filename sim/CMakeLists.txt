@@ -4,9 +4,13 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 
 add_library(scadas_sim STATIC
   camera_renderer.cpp
+  traci_client.cpp
 )
 target_include_directories(scadas_sim PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${OpenCV_INCLUDE_DIRS})
+# Private headers (TraCI client, bridge) for the sim tests.
+target_include_directories(scadas_sim INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(scadas_sim PUBLIC SCADAS_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 target_link_libraries(scadas_sim
   PUBLIC scadas_core
   PRIVATE ${OpenCV_LIBS} scadas_warnings)
