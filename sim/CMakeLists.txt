@@ -1,10 +1,15 @@
 # scadas_sim: the SUMO bridge (TraCI client, ZeroMQ bridge, SUMO vehicle) and
 # the front-camera renderer.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
+find_package(Threads REQUIRED)
 
 add_library(scadas_sim STATIC
   camera_renderer.cpp
   traci_client.cpp
+  sim_bridge.cpp
+  sumo_vehicle.cpp
 )
 target_include_directories(scadas_sim PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${OpenCV_INCLUDE_DIRS})
@@ -13,4 +18,4 @@ target_include_directories(scadas_sim INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(scadas_sim PUBLIC SCADAS_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 target_link_libraries(scadas_sim
   PUBLIC scadas_core
-  PRIVATE ${OpenCV_LIBS} scadas_warnings)
+  PRIVATE ${OpenCV_LIBS} PkgConfig::ZMQ Threads::Threads scadas_warnings)

@@ -1,0 +1,207 @@
+#include "scadas/sumo_vehicle.hpp"
+
+#include <time.h>
+
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <mutex>
+#include <thread>
+#include <zmq.hpp>
+#include <zmq_addon.hpp>
+
+namespace scadas {
+
+namespace {
+double MonoNow() {
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+}  // namespace
+
+struct SumoVehicle::Impl {
+  SumoVehicleOptions o;
+  zmq::context_t ctx{1};
+  std::unique_ptr<zmq::socket_t> req;
+  std::thread rx;
+  std::atomic<bool> stop{false};
+  std::mutex mu;
+  std::condition_variable cv;
+  nlohmann::json telemetry;   // newest
+  double telemetry_at = -1;   // our monotonic receive time
+  std::string frame;
+  nlohmann::json frame_header;
+  long next_id = 1;
+
+  void Receive() {
+    zmq::socket_t sub(ctx, zmq::socket_type::sub);
+    sub.set(zmq::sockopt::linger, 0);
+    sub.set(zmq::sockopt::rcvtimeo, 100);
+    sub.set(zmq::sockopt::subscribe, "");
+    sub.connect(o.telemetry_endpoint);
+    while (!stop.load()) {
+      std::vector<zmq::message_t> parts;
+      zmq::recv_result_t r;
+      try {
+        r = zmq::recv_multipart(sub, std::back_inserter(parts));
+      } catch (const zmq::error_t&) {
+        break;  // context terminated
+      }
+      if (!r || parts.empty()) continue;
+      std::string topic = parts[0].to_string();
+      if (topic == "telemetry" && parts.size() == 2) {
+        nlohmann::json j = nlohmann::json::parse(parts[1].to_string(), nullptr, false);
+        if (j.is_discarded()) continue;
+        std::lock_guard<std::mutex> l(mu);
+        telemetry = std::move(j);
+        telemetry_at = MonoNow();
+        cv.notify_all();
+      } else if (topic == "frame" && parts.size() == 3) {
+        nlohmann::json h = nlohmann::json::parse(parts[1].to_string(), nullptr, false);
+        if (h.is_discarded()) continue;
+        std::lock_guard<std::mutex> l(mu);
+        frame_header = std::move(h);
+        frame = parts[2].to_string();
+      }
+    }
+  }
+
+  void NewReq() {
+    req = std::make_unique<zmq::socket_t>(ctx, zmq::socket_type::req);
+    req->set(zmq::sockopt::linger, 0);
+    req->set(zmq::sockopt::rcvtimeo, static_cast<int>(o.command_timeout_s * 1000));
+    req->set(zmq::sockopt::sndtimeo, static_cast<int>(o.command_timeout_s * 1000));
+    req->connect(o.command_endpoint);
+  }
+
+  // Checks the newest telemetry under the lock.
+  Result<Telemetry> Current() {
+    if (telemetry_at < 0) {
+      return Status::Unavailable("the simulator bridge is silent (no telemetry from " +
+                                 o.telemetry_endpoint + ")");
+    }
+    double age = MonoNow() - telemetry_at;
+    if (age > o.stale_after_s) {
+      return Status::Unavailable("the simulator bridge went silent (last telemetry " +
+                                 std::to_string(static_cast<int>(age * 10) / 10.0).substr(0, 4) +
+                                 " s ago)");
+    }
+    if (!telemetry.value("valid", false)) {
+      return Status::Unavailable(telemetry.value("error", std::string("the simulator marked its state invalid")));
+    }
+    Telemetry t;
+    if (Status s = TelemetryFromJson(telemetry, &t); !s.ok()) {
+      return Status::Internal("bad telemetry from the bridge: " + s.message());
+    }
+    return t;
+  }
+};
+
+SumoVehicle::SumoVehicle(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+SumoVehicle::~SumoVehicle() {
+  impl_->stop.store(true);
+  if (impl_->rx.joinable()) impl_->rx.join();
+  impl_->req.reset();
+}
+
+Result<std::unique_ptr<SumoVehicle>> SumoVehicle::Connect(const SumoVehicleOptions& o) {
+  auto impl = std::make_unique<Impl>();
+  impl->o = o;
+  try {
+    impl->NewReq();
+  } catch (const zmq::error_t& e) {
+    return Status::InvalidArgument("cannot connect to " + o.command_endpoint + ": " + e.what());
+  }
+  Impl* raw = impl.get();
+  impl->rx = std::thread([raw] { raw->Receive(); });
+  return std::unique_ptr<SumoVehicle>(new SumoVehicle(std::move(impl)));
+}
+
+Result<Telemetry> SumoVehicle::ReadTelemetry() {
+  std::lock_guard<std::mutex> l(impl_->mu);
+  return impl_->Current();
+}
+
+CommandResult SumoVehicle::Apply(const FunctionCall& call) {
+  CommandResult r{call, false, "", std::nullopt};
+  {
+    std::lock_guard<std::mutex> l(impl_->mu);
+    Result<Telemetry> t = impl_->Current();
+    if (!t.ok()) {
+      r.error = "the vehicle is not reachable: " + t.status().message();
+      return r;
+    }
+  }
+  long id = impl_->next_id++;
+  nlohmann::json req{{"id", id}, {"name", call.name}, {"arguments", call.arguments}};
+  try {
+    std::string body = req.dump();
+    if (!impl_->req->send(zmq::buffer(body), zmq::send_flags::none)) {
+      impl_->NewReq();
+      r.error = "the vehicle is not reachable: the command could not be sent";
+      return r;
+    }
+    zmq::message_t m;
+    if (!impl_->req->recv(m, zmq::recv_flags::none)) {
+      impl_->NewReq();  // a REQ socket without its reply is stuck: start over
+      r.error = "the vehicle is not reachable: no acknowledgement within " +
+                std::to_string(static_cast<int>(impl_->o.command_timeout_s)) + " s";
+      return r;
+    }
+    nlohmann::json rep = nlohmann::json::parse(m.to_string(), nullptr, false);
+    if (rep.is_discarded() || !rep.is_object() || rep.value("id", -1L) != id) {
+      r.error = "the simulator sent a malformed acknowledgement";
+      return r;
+    }
+    r.ok = rep.value("ok", false);
+    if (!r.ok) r.error = rep.value("error", std::string("the simulator refused the command"));
+  } catch (const zmq::error_t& e) {
+    impl_->NewReq();
+    r.error = std::string("the vehicle is not reachable: ") + e.what();
+  }
+  return r;
+}
+
+std::optional<std::string> SumoVehicle::LatestFrameJpeg() {
+  std::lock_guard<std::mutex> l(impl_->mu);
+  if (impl_->frame.empty()) return std::nullopt;
+  return impl_->frame;
+}
+
+nlohmann::json SumoVehicle::LatestTelemetryJson() {
+  std::lock_guard<std::mutex> l(impl_->mu);
+  return impl_->telemetry;
+}
+
+std::optional<SceneFacts> SumoVehicle::LatestSceneTruth() {
+  std::lock_guard<std::mutex> l(impl_->mu);
+  if (!impl_->frame_header.contains("truth")) return std::nullopt;
+  SceneFacts f;
+  if (!SceneFactsFromJson(impl_->frame_header["truth"]["facts"], &f).ok()) return std::nullopt;
+  return f;
+}
+
+Result<Telemetry> SumoVehicle::WaitFor(const std::function<bool(const Telemetry&)>& done,
+                                       double timeout_s) {
+  const double deadline = MonoNow() + timeout_s;
+  std::unique_lock<std::mutex> l(impl_->mu);
+  while (true) {
+    Result<Telemetry> t = impl_->Current();
+    if (t.ok() && done(*t)) return t;
+    const bool heard = impl_->telemetry_at >= 0;
+    // SUMO died, or the bridge went quiet after talking: no point waiting.
+    if (heard && (impl_->telemetry.value("fatal", false) ||
+                  MonoNow() - impl_->telemetry_at > impl_->o.stale_after_s)) {
+      return t.status();
+    }
+    if (MonoNow() >= deadline) {
+      if (!t.ok()) return t.status();
+      return Status::OutOfRange("the vehicle did not reach the awaited state in time");
+    }
+    impl_->cv.wait_for(l, std::chrono::milliseconds(200));
+  }
+}
+
+}  // namespace scadas
