@@ -10,6 +10,7 @@ add_library(scadas_sim STATIC
   traci_client.cpp
   sim_bridge.cpp
   sumo_vehicle.cpp
+  demo.cpp
 )
 target_include_directories(scadas_sim PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -415,7 +415,7 @@ Result<std::unique_ptr<SimBridge>> SimBridge::Start(const BridgeOptions& o) {
   }
   sim::SumoLaunch launch;
   launch.binary = o.sumo_binary;
-  launch.args = {"-c", cfg, "--step-length", "0.1", "--xml-validation", "never"};
+  launch.args = {"-c", cfg, "--xml-validation", "never"};
   Result<std::unique_ptr<sim::SumoProcess>> p = sim::SumoProcess::Start(launch);
   if (!p.ok()) return p.status();
   impl->sumo = std::move(*p);

@@ -186,21 +186,30 @@ std::optional<SceneFacts> SumoVehicle::LatestSceneTruth() {
 Result<Telemetry> SumoVehicle::WaitFor(const std::function<bool(const Telemetry&)>& done,
                                        double timeout_s) {
   const double deadline = MonoNow() + timeout_s;
-  std::unique_lock<std::mutex> l(impl_->mu);
+  double seen_at = -2;  // receive time of the last message the predicate saw
   while (true) {
-    Result<Telemetry> t = impl_->Current();
-    if (t.ok() && done(*t)) return t;
-    const bool heard = impl_->telemetry_at >= 0;
-    // SUMO died, or the bridge went quiet after talking: no point waiting.
-    if (heard && (impl_->telemetry.value("fatal", false) ||
-                  MonoNow() - impl_->telemetry_at > impl_->o.stale_after_s)) {
-      return t.status();
+    Result<Telemetry> t = Status::Unavailable("");
+    bool fatal = false, stale = false, fresh = false;
+    {
+      std::unique_lock<std::mutex> l(impl_->mu);
+      if (impl_->telemetry_at == seen_at) {
+        impl_->cv.wait_for(l, std::chrono::milliseconds(200));
+      }
+      t = impl_->Current();
+      const bool heard = impl_->telemetry_at >= 0;
+      fatal = heard && impl_->telemetry.value("fatal", false);
+      stale = heard && MonoNow() - impl_->telemetry_at > impl_->o.stale_after_s;
+      fresh = impl_->telemetry_at != seen_at;
+      seen_at = impl_->telemetry_at;
     }
+    // The predicate runs unlocked: it may read the vehicle too.
+    if (t.ok() && fresh && done(*t)) return t;
+    // SUMO died, or the bridge went quiet after talking: no point waiting.
+    if (fatal || stale) return t.status();
     if (MonoNow() >= deadline) {
       if (!t.ok()) return t.status();
       return Status::OutOfRange("the vehicle did not reach the awaited state in time");
     }
-    impl_->cv.wait_for(l, std::chrono::milliseconds(200));
   }
 }
 

@@ -4,6 +4,7 @@ add_executable(scadas
   cmd_replay.cpp
   cmd_chat.cpp
   cmd_sim.cpp
+  cmd_demo.cpp
   cmd_placeholders.cpp
 )
 target_link_libraries(scadas PRIVATE scadas_core scadas_sim CLI11::CLI11 spdlog::spdlog scadas_warnings)

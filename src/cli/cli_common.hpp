@@ -33,6 +33,7 @@ using Runner = std::function<int()>;
 void RegisterReplay(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterChat(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run);
+void RegisterDemo(CLI::App& app, const GlobalOptions& g, Runner* run);
 // Subcommands a later issue builds; they say so and exit 2.
 void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>* runners);
 

@@ -12,7 +12,6 @@ void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner
     const char* what;
   };
   static const Planned kPlanned[] = {
-      {"demo", "Drive the repeated route in SUMO with a scripted driver"},
       {"serve", "Serve the driver's browser page over HTTP and WebSocket"},
       {"vision", "Describe road photos as SceneFacts"},
       {"memory", "Audit the driver's history and check the scene memory"},

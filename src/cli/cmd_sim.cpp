@@ -1,5 +1,8 @@
 // scadas sim: run the SUMO bridge alone; scadas sim render: write camera
 // frames with their ground truth.
+#include <signal.h>
+
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -10,6 +13,7 @@
 
 #include "cli_common.hpp"
 #include "scadas/camera_renderer.hpp"
+#include "scadas/sim_bridge.hpp"
 
 namespace scadas::cli {
 namespace {
@@ -65,6 +69,78 @@ int RunRender(const GlobalOptions& g, const RenderOptionsCli& o) {
   return kExitOk;
 }
 
+struct BridgeCli {
+  std::string scenario = "highway";
+  std::string weather;
+  double visibility_m = 0;
+  bool night = false;
+  std::string sumocfg;
+  std::string ego = "ego";
+  std::string pub = kDefaultTelemetryEndpoint;
+  std::string rep = kDefaultCommandEndpoint;
+  double telemetry_hz = 10;
+  double frame_hz = 2;
+  double pace = 1;
+  double duration_s = 0;
+};
+
+std::atomic<SimBridge*> g_bridge{nullptr};
+extern "C" void StopBridge(int) {
+  if (SimBridge* b = g_bridge.load()) b->RequestStop();
+}
+
+int RunBridge(const GlobalOptions& g, const BridgeCli& o) {
+  BridgeOptions b;
+  b.scenario = o.sumocfg.empty() ? o.scenario : "";
+  b.sumocfg = o.sumocfg;
+  b.ego_id = o.ego;
+  if (!o.weather.empty()) {
+    Weather w;
+    if (!ParseWeather(o.weather, &w)) return Fail("unknown weather '" + o.weather + "'");
+    b.weather = w;
+    if (o.visibility_m > 0) b.visibility_m = o.visibility_m;
+  } else if (o.visibility_m > 0) {
+    return Fail("--visibility needs --weather");
+  }
+  b.night = o.night;
+  b.pub_endpoint = o.pub;
+  b.rep_endpoint = o.rep;
+  b.telemetry_hz = o.telemetry_hz;
+  b.frame_hz = o.frame_hz;
+  b.pace = o.pace;
+  b.max_sim_s = o.duration_s;
+  Result<std::unique_ptr<SimBridge>> bridge = SimBridge::Start(b);
+  if (!bridge.ok()) return Fail(bridge.status().message());
+  std::cerr << "scadas sim: " << (o.sumocfg.empty() ? o.scenario : o.sumocfg) << ", ego '" << o.ego
+            << "', telemetry and frames on " << o.pub << ", commands on " << o.rep
+            << " (Ctrl-C stops)\n";
+  g_bridge.store(bridge->get());
+  struct sigaction sa {};
+  sa.sa_handler = StopBridge;
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+  Status s = (*bridge)->Run();
+  g_bridge.store(nullptr);
+  BridgeStats st = (*bridge)->stats();
+  nlohmann::json j = st;
+  j["ok"] = s.ok();
+  if (!s.ok()) j["error"] = s.message();
+  if (g.json) {
+    std::cout << j.dump() << "\n";
+  } else {
+    std::printf("simulated %.1f s in %.1f s: %ld telemetry (%.1f/s), %ld frames (%.1f/s, %.1f ms each), "
+                "%ld commands, CPU %.0f%% of one core\n",
+                st.sim_s, st.wall_s, st.telemetry, j["telemetry_per_s"].get<double>(), st.frames,
+                j["frames_per_s"].get<double>(), st.render_ms, st.commands,
+                100 * j["cpu_share"].get<double>());
+  }
+  if (!s.ok()) {
+    std::cerr << "scadas sim: error: " << s.message() << "\n";
+    return 1;
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run) {
@@ -84,10 +160,31 @@ void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run) {
   render->add_option("--start", ro->start, "Index of the first frame along the scenario")
       ->check(CLI::NonNegativeNumber);
   render->add_option("--out", ro->out, "Output directory")->required();
-  *run = [&g, ro, render] {
+  auto bo = std::make_shared<BridgeCli>();
+  sim->add_option("--scenario", bo->scenario, "Built-in scenario: highway or downtown")
+      ->check(CLI::IsMember({"highway", "downtown"}))
+      ->capture_default_str();
+  sim->add_option("--weather", bo->weather, "Weather for the whole run (default: the scenario's schedule)")
+      ->check(CLI::IsMember({"clear", "rain", "fog"}));
+  sim->add_option("--visibility", bo->visibility_m, "Visibility in metres, with --weather")
+      ->check(CLI::Range(1.0, 100000.0));
+  sim->add_flag("--night", bo->night, "Render the camera at night");
+  sim->add_option("--sumocfg", bo->sumocfg, "Your own SUMO config instead of a built-in scenario")
+      ->check(CLI::ExistingFile);
+  sim->add_option("--ego", bo->ego, "Id of the vehicle to drive (with --sumocfg)")->capture_default_str();
+  sim->add_option("--pub", bo->pub, "PUB endpoint for telemetry and frames")->capture_default_str();
+  sim->add_option("--rep", bo->rep, "REP endpoint for commands")->capture_default_str();
+  sim->add_option("--telemetry-hz", bo->telemetry_hz, "Telemetry per simulated second")
+      ->check(CLI::Range(0.1, 100.0))->capture_default_str();
+  sim->add_option("--frame-hz", bo->frame_hz, "Camera frames per simulated second (0: none)")
+      ->check(CLI::Range(0.0, 30.0))->capture_default_str();
+  sim->add_option("--pace", bo->pace, "Simulated seconds per wall second (0: as fast as possible)")
+      ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
+  sim->add_option("--duration", bo->duration_s, "Stop after this many simulated seconds (0: run until Ctrl-C)")
+      ->check(CLI::NonNegativeNumber);
+  *run = [&g, ro, render, bo] {
     if (render->parsed()) return RunRender(g, *ro);
-    std::cerr << "scadas sim: the bridge is not built yet; `scadas sim render` is\n";
-    return kExitBadInput;
+    return RunBridge(g, *bo);
   };
 }
 

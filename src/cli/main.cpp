@@ -53,6 +53,9 @@ int main(int argc, char** argv) {
   Runner sim;
   RegisterSim(app, g, &sim);
   runners.emplace_back(app.get_subcommand("sim"), sim);
+  Runner demo;
+  RegisterDemo(app, g, &demo);
+  runners.emplace_back(app.get_subcommand("demo"), demo);
   RegisterPlaceholders(app, &runners);
 
   try {

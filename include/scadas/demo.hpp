@@ -1,0 +1,76 @@
+// The demo: SUMO, the bridge and the agent together, with a scripted driver.
+//
+// RunDemo starts the bridge (in-process, on its own thread, over real ZeroMQ
+// sockets on free ports), connects a SumoVehicle and an Agent with the local
+// modules, and drives `laps` laps of the scenario's loop. At fixed places on
+// every lap the driver asks for a speed recommendation, confirms it (and on
+// the first lap at one place modifies it), and asks scene and status
+// questions. After each confirmed set_speed it watches the ego settle in SUMO
+// and records the speed reached and whether a slower leader held it back.
+// The scene the agent sees is the camera renderer's ground truth for the
+// newest frame (no vision module is involved).
+#pragma once
+
+#include <iosfwd>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scadas/adas_function.hpp"
+#include "scadas/scene.hpp"
+#include "scadas/sim_bridge.hpp"
+#include "scadas/status.hpp"
+#include "scadas/units.hpp"
+
+namespace scadas {
+
+struct DemoOptions {
+  std::string scenario = "highway";  // highway or downtown
+  int laps = 3;
+  std::optional<Weather> weather;    // whole run; default: the scenario's schedule
+  double pace = 30;                  // simulated seconds per wall second
+  double timeout_s = 110;            // wall-clock limit for the whole run
+  double settle_s = 30;              // simulated seconds to watch a set_speed settle
+  Units units = Units::kImperial;
+  std::string sumo_binary = "sumo";
+};
+
+struct DemoCommand {
+  FunctionCall call;
+  bool ok = false;
+  std::string error;
+  std::optional<double> reached_mph;  // set_speed only
+  bool leader_limited = false;
+};
+
+struct DemoRevisit {
+  std::string place;    // "edge@pos"
+  std::string weather;
+  std::vector<double> recommended_mph;  // lap by lap
+};
+
+struct DemoSummary {
+  std::string scenario;
+  int laps = 0;          // laps driven
+  int turns = 0;
+  std::vector<DemoCommand> commands;
+  std::vector<DemoRevisit> revisits;
+  double max_revisit_spread_mph = 0;
+  BridgeStats bridge;
+  double wall_s = 0;
+  std::string error;     // set when the run ended early (e.g. SUMO died)
+};
+
+// The DESIGN.md `scadas demo --json` object (plus "wall_s", "bridge" and,
+// on failure, "error").
+void to_json(nlohmann::json& j, const DemoSummary& s);
+
+// Runs the demo, writing the dialogue ("you> ..." / "scadas> ...") to
+// `dialogue` and a progress line per place to `progress`. Returns the summary
+// also when the run ended early (summary.error says why); a non-ok Status
+// only when nothing could start (unknown scenario, no sumo, ports).
+Result<DemoSummary> RunDemo(const DemoOptions& options, std::ostream& dialogue,
+                            std::ostream& progress);
+
+}  // namespace scadas

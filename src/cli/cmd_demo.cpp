@@ -1,0 +1,90 @@
+// scadas demo: SUMO, the bridge and the agent with a scripted driver.
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "cli_common.hpp"
+#include "scadas/demo.hpp"
+
+namespace scadas::cli {
+namespace {
+
+struct DemoCli {
+  std::string scenario = "highway";
+  int laps = 3;
+  std::string weather;
+  double pace = 30;
+  double timeout_s = 110;
+};
+
+int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
+  if (int rc = CheckBackend(g); rc != kExitOk) return rc;
+  DemoOptions o;
+  o.scenario = c.scenario;
+  o.laps = c.laps;
+  o.pace = c.pace;
+  o.timeout_s = c.timeout_s;
+  o.units = g.ParsedUnits();
+  if (!c.weather.empty()) {
+    Weather w;
+    if (!ParseWeather(c.weather, &w)) return Fail("unknown weather '" + c.weather + "'");
+    o.weather = w;
+  }
+  // With --json the dialogue goes to stderr so stdout holds the one object.
+  std::ostream& dialogue = g.json ? std::cerr : std::cout;
+  Result<DemoSummary> s = RunDemo(o, dialogue, std::cerr);
+  if (!s.ok()) return Fail(s.status().message());
+  if (g.json) {
+    std::cout << nlohmann::json(*s).dump() << "\n";
+  } else {
+    std::cout << "\nsummary: " << s->laps << " laps, " << s->turns << " turns, " << s->commands.size()
+              << " commands in " << static_cast<int>(s->wall_s) << " s\n";
+    for (const DemoCommand& d : s->commands) {
+      std::cout << "  " << d.call.name << " " << d.call.arguments.dump() << ": "
+                << (d.ok ? "acknowledged" : "failed: " + d.error);
+      if (d.reached_mph) std::cout << ", reached " << *d.reached_mph << " mph";
+      if (d.leader_limited) std::cout << " (held back by a slower leader)";
+      std::cout << "\n";
+    }
+    for (const DemoRevisit& r : s->revisits) {
+      std::cout << "  " << r.place << " (" << r.weather << "): recommended";
+      for (double v : r.recommended_mph) std::cout << " " << v;
+      std::cout << " mph\n";
+    }
+    std::cout << "  max revisit spread: " << s->max_revisit_spread_mph << " mph\n";
+  }
+  if (!s->error.empty()) {
+    std::cerr << "scadas demo: error: " << s->error << "\n";
+    return 1;
+  }
+  for (const DemoCommand& d : s->commands) {
+    if (!d.ok) {
+      std::cerr << "scadas demo: error: a command was not acknowledged: " << d.error << "\n";
+      return 1;
+    }
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void RegisterDemo(CLI::App& app, const GlobalOptions& g, Runner* run) {
+  auto c = std::make_shared<DemoCli>();
+  CLI::App* sub = app.add_subcommand(
+      "demo", "Drive the repeated route in SUMO with a scripted driver and print the dialogue and a summary");
+  sub->add_option("--scenario", c->scenario, "highway or downtown")
+      ->check(CLI::IsMember({"highway", "downtown"}))
+      ->capture_default_str();
+  sub->add_option("--laps", c->laps, "Laps of the loop")->check(CLI::Range(1, 50))->capture_default_str();
+  sub->add_option("--weather", c->weather, "Weather for the whole run (default: the scenario's schedule)")
+      ->check(CLI::IsMember({"clear", "rain", "fog"}));
+  sub->add_option("--pace", c->pace, "Simulated seconds per wall second")
+      ->check(CLI::Range(1.0, 1000.0))
+      ->capture_default_str();
+  sub->add_option("--timeout", c->timeout_s, "Give up after this many wall seconds")
+      ->check(CLI::Range(5.0, 3600.0))
+      ->capture_default_str();
+  *run = [&g, c] { return RunDemoCli(g, *c); };
+}
+
+}  // namespace scadas::cli
