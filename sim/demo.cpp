@@ -51,7 +51,7 @@ std::vector<Place> PlacesFor(const std::string& scenario) {
         {"$confirm", "turn off lane keeping", "$confirm"},
         {"$confirm", "turn on lane keeping", "$confirm"}}},
       {"main_st_1", 40,
-       {{"make it 20 instead", "what do you see ahead"},
+       {{"make it 25 instead", "what do you see ahead"},
         {"$confirm", "what is my current speed"}}},
   };
 }

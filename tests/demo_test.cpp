@@ -1,0 +1,160 @@
+// The agent driving real SUMO through the bridge, and the demo end to end.
+#include "scadas/demo.hpp"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "scadas/agent.hpp"
+#include "scadas/sim_bridge.hpp"
+#include "scadas/sumo_vehicle.hpp"
+
+extern char** environ;
+
+namespace scadas {
+namespace {
+
+TEST(AgentOnSumo, ConfirmedSetSpeed40SettlesAndShowsInTheNextTurn) {
+  BridgeOptions b;
+  b.scenario = "highway";
+  b.pace = 0;  // as fast as SUMO can; settling is measured in simulated time
+  b.frame_hz = 0.5;
+  b.pub_endpoint = "tcp://127.0.0.1:" + std::to_string(*FreeLocalPort());
+  b.rep_endpoint = "tcp://127.0.0.1:" + std::to_string(*FreeLocalPort());
+  Result<std::unique_ptr<SimBridge>> bridge = SimBridge::Start(b);
+  ASSERT_TRUE(bridge.ok()) << bridge.status().ToString();
+  std::thread loop([&] { (*bridge)->Run(); });
+  SumoVehicleOptions vo;
+  vo.telemetry_endpoint = b.pub_endpoint;
+  vo.command_endpoint = b.rep_endpoint;
+  std::unique_ptr<SumoVehicle> v = SumoVehicle::Connect(vo).value();
+  ASSERT_TRUE(v->WaitFor([](const Telemetry& t) { return t.speed_mph > 50; }, 30).ok());
+  Agent agent(MakeLocalModules(), v.get(), nullptr);
+  TurnTrace ask = agent.RunTurn({"set the speed to 40", std::nullopt, std::nullopt});
+  ASSERT_TRUE(ask.proposal.has_value()) << ask.response;
+  EXPECT_FALSE(ask.command.has_value());  // nothing moves before the driver confirms
+  TurnTrace yes = agent.RunTurn({"yes", std::nullopt, std::nullopt});
+  ASSERT_TRUE(yes.command.has_value()) << yes.response;
+  EXPECT_TRUE(yes.command->ok) << yes.command->error;
+  EXPECT_NE(yes.response.find("40"), std::string::npos) << yes.response;
+  double since = -1;
+  Result<Telemetry> settled = v->WaitFor(
+      [&since](const Telemetry& t) {
+        if (std::abs(t.speed_mph - 40) >= 2) since = -1;
+        else if (since < 0) since = t.time_s;
+        return since >= 0 && t.time_s - since >= 10;
+      },
+      60);
+  ASSERT_TRUE(settled.ok()) << settled.status().ToString();
+  TurnTrace status = agent.RunTurn({"what is my set speed", std::nullopt, std::nullopt});
+  ASSERT_TRUE(status.telemetry.set_speed_mph.has_value());
+  EXPECT_NEAR(*status.telemetry.set_speed_mph, 40, 0.01);
+  EXPECT_NEAR(status.telemetry.speed_mph, 40, 2);
+  EXPECT_NE(status.response.find("40"), std::string::npos) << status.response;
+  (*bridge)->RequestStop();
+  loop.join();
+}
+
+TEST(Demo, OneHighwayLapAcknowledgesEveryCommandAndReachesTheSetSpeeds) {
+  DemoOptions o;
+  o.scenario = "highway";
+  o.laps = 1;
+  o.pace = 60;
+  std::ostringstream dialogue, progress;
+  Result<DemoSummary> s = RunDemo(o, dialogue, progress);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_TRUE(s->error.empty()) << s->error << "\n" << progress.str();
+  EXPECT_EQ(s->laps, 1);
+  EXPECT_GE(s->turns, 5);
+  ASSERT_FALSE(s->commands.empty());
+  for (const DemoCommand& c : s->commands) {
+    EXPECT_TRUE(c.ok) << c.error;
+    if (c.call.name == "set_speed") {
+      ASSERT_TRUE(c.reached_mph.has_value());
+      if (!c.leader_limited) {
+        EXPECT_NEAR(*c.reached_mph, c.call.arguments["speed"].get<double>(), 2);
+      }
+    }
+  }
+  ASSERT_EQ(s->revisits.size(), 2u);
+  EXPECT_EQ(s->revisits[1].weather, "fog");  // the schedule's foggy segment
+  nlohmann::json j = *s;
+  for (const char* k : {"scenario", "laps", "turns", "commands", "revisits", "max_revisit_spread_mph"}) {
+    EXPECT_TRUE(j.contains(k)) << k;
+  }
+  EXPECT_TRUE(j["commands"][0].contains("reached_mph"));
+  EXPECT_TRUE(j["commands"][0].contains("leader_limited"));
+  EXPECT_NE(dialogue.str().find("you>"), std::string::npos);
+}
+
+// Runs `scadas demo`, kills its sumo once the drive is under way.
+TEST(DemoCli, KilledSumoEndsTheDemoWithAClearErrorAndNoActuation) {
+  std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                              ("scadas_demo_kill_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::string out = (dir / "out.json").string(), err = (dir / "err.txt").string();
+  posix_spawn_file_actions_t fa;
+  posix_spawn_file_actions_init(&fa);
+  posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  std::vector<std::string> args{SCADAS_BINARY, "demo", "--scenario", "highway", "--laps", "3",
+                                "--pace", "20", "--json"};
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  ASSERT_EQ(posix_spawn(&pid, SCADAS_BINARY, &fa, nullptr, argv.data(), environ), 0);
+  posix_spawn_file_actions_destroy(&fa);
+  // Wait for the first place of lap 1, then kill the demo's own sumo child.
+  auto read = [](const std::string& p) {
+    std::ifstream in(p);
+    std::stringstream ss;
+    ss << in.rdbuf();
+    return ss.str();
+  };
+  for (int i = 0; i < 300 && read(err).find("[lap 1/3]") == std::string::npos; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  ASSERT_NE(read(err).find("[lap 1/3]"), std::string::npos) << read(err);
+  pid_t sumo = -1;
+  for (const auto& e : std::filesystem::directory_iterator("/proc")) {
+    std::ifstream stat(e.path() / "stat");
+    std::string pid_s, comm, state;
+    long ppid = 0;
+    if (stat >> pid_s >> comm >> state >> ppid && ppid == pid && comm == "(sumo)") {
+      sumo = static_cast<pid_t>(std::stol(pid_s));
+    }
+  }
+  ASSERT_GT(sumo, 0);
+  ::kill(sumo, SIGKILL);
+  int status = 0;
+  ASSERT_EQ(waitpid(pid, &status, 0), pid);
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 1);
+  std::string e = read(err);
+  EXPECT_NE(e.find("scadas demo: error:"), std::string::npos) << e;
+  EXPECT_NE(e.find("SUMO is not reachable"), std::string::npos) << e;
+  EXPECT_NE(e.find("can't"), std::string::npos) << e;  // the agent said so to the driver
+  nlohmann::json j = nlohmann::json::parse(read(out));
+  EXPECT_TRUE(j.contains("error"));
+  for (const auto& c : j["commands"]) {
+    // Whatever was acknowledged before the crash stays recorded; nothing after.
+    if (!c["ok"].get<bool>()) {
+      EXPECT_NE(c["error"].get<std::string>().find("not reachable"), std::string::npos);
+    }
+  }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace scadas
