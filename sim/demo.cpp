@@ -267,6 +267,7 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
   if (!failed.ok()) {
     // Let the driver hear it from the agent, then stop.
     driver.Say("what is my current speed");
+    driver.Say("set the speed to 50");
     s.error = failed.message();
   }
   (*bridge)->RequestStop();

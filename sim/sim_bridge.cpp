@@ -10,6 +10,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <sstream>
+#include <unistd.h>
 #include <mutex>
 #include <thread>
 #include <zmq.hpp>
@@ -33,6 +35,22 @@ double MonoNow() {
   timespec ts{};
   clock_gettime(CLOCK_MONOTONIC, &ts);
   return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
+}
+
+// CPU seconds (user + system) of another process, 0 when unreadable.
+double ProcessCpuSeconds(pid_t pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string line;
+  if (pid <= 0 || !std::getline(in, line)) return 0;
+  auto close = line.rfind(')');
+  if (close == std::string::npos) return 0;
+  std::istringstream rest(line.substr(close + 2));
+  std::string field;
+  double ticks = 0;
+  for (int i = 3; i <= 15 && rest >> field; ++i) {
+    if (i == 14 || i == 15) ticks += std::stod(field);
+  }
+  return ticks / static_cast<double>(sysconf(_SC_CLK_TCK));
 }
 
 double CpuSeconds() {
@@ -97,10 +115,11 @@ std::string Msg(const nlohmann::json& j) { return j.dump(); }
 void to_json(nlohmann::json& j, const BridgeStats& s) {
   j = {{"steps", s.steps},     {"telemetry", s.telemetry}, {"frames", s.frames},
        {"commands", s.commands}, {"sim_s", s.sim_s},       {"wall_s", s.wall_s},
-       {"cpu_s", s.cpu_s},     {"render_ms", s.render_ms}};
+       {"cpu_s", s.cpu_s},     {"sumo_cpu_s", s.sumo_cpu_s}, {"render_ms", s.render_ms}};
   j["telemetry_per_s"] = s.wall_s > 0 ? s.telemetry / s.wall_s : 0.0;
   j["frames_per_s"] = s.wall_s > 0 ? s.frames / s.wall_s : 0.0;
   j["cpu_share"] = s.wall_s > 0 ? s.cpu_s / s.wall_s : 0.0;
+  j["sumo_cpu_share"] = s.wall_s > 0 ? s.sumo_cpu_s / s.wall_s : 0.0;
 }
 
 std::string ScenarioDirectory() {
@@ -432,6 +451,8 @@ Status SimBridge::Run() {
     std::lock_guard<std::mutex> l(m.stats_mu);
     m.st.wall_s = MonoNow() - wall0;
     m.st.cpu_s = CpuSeconds() - cpu0;
+    double sumo_cpu = ProcessCpuSeconds(m.sumo->pid());
+    if (sumo_cpu > 0) m.st.sumo_cpu_s = sumo_cpu;
     return s;
   };
   while (!m.stop.load()) {

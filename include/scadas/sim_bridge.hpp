@@ -61,6 +61,7 @@ struct BridgeStats {
   double sim_s = 0;
   double wall_s = 0;
   double cpu_s = 0;        // this process's CPU time while running (all threads)
+  double sumo_cpu_s = 0;   // the sumo process's CPU time (from /proc), if readable
   double render_ms = 0;    // mean per frame
 };
 void to_json(nlohmann::json& j, const BridgeStats& s);

@@ -129,10 +129,10 @@ int RunBridge(const GlobalOptions& g, const BridgeCli& o) {
     std::cout << j.dump() << "\n";
   } else {
     std::printf("simulated %.1f s in %.1f s: %ld telemetry (%.1f/s), %ld frames (%.1f/s, %.1f ms each), "
-                "%ld commands, CPU %.0f%% of one core\n",
+                "%ld commands; CPU: bridge %.0f%%, sumo %.0f%% of one core\n",
                 st.sim_s, st.wall_s, st.telemetry, j["telemetry_per_s"].get<double>(), st.frames,
                 j["frames_per_s"].get<double>(), st.render_ms, st.commands,
-                100 * j["cpu_share"].get<double>());
+                100 * j["cpu_share"].get<double>(), 100 * j["sumo_cpu_share"].get<double>());
   }
   if (!s.ok()) {
     std::cerr << "scadas sim: error: " << s.message() << "\n";
