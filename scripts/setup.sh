@@ -13,6 +13,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcurl4-openssl-dev libboost-dev
   libsqlite3-dev libfaiss-dev libblas-dev liblapack-dev libopencv-dev
+  sumo sumo-tools libzmq3-dev cppzmq-dev
 )
 
 missing=()
