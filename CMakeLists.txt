@@ -22,6 +22,7 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 
 add_subdirectory(src)          # scadas_core: pipeline, local backend
+add_subdirectory(vision)       # scadas_vision: the local scene analyser (OpenCV)
 add_subdirectory(src/cli)      # the scadas executable, at build/scadas
 
 if(SCADAS_BUILD_TESTS)

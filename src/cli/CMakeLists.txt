@@ -3,8 +3,9 @@ add_executable(scadas
   session_printer.cpp
   cmd_replay.cpp
   cmd_chat.cpp
+  cmd_vision.cpp
   cmd_placeholders.cpp
 )
-target_link_libraries(scadas PRIVATE scadas_core CLI11::CLI11 spdlog::spdlog scadas_warnings)
+target_link_libraries(scadas PRIVATE scadas_core scadas_vision CLI11::CLI11 spdlog::spdlog scadas_warnings)
 # The README's commands call build/scadas.
 set_target_properties(scadas PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -32,6 +32,7 @@ using Runner = std::function<int()>;
 // Each Register* adds one subcommand to `app` and stores its runner in *run.
 void RegisterReplay(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterChat(CLI::App& app, const GlobalOptions& g, Runner* run);
+void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run);
 // Subcommands a later issue builds; they say so and exit 2.
 void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>* runners);
 

@@ -6,6 +6,8 @@
 
 #include "cli_common.hpp"
 #include "scadas/agent.hpp"
+#include "scadas/local_scene_analyzer.hpp"
+#include "scadas/replay.hpp"
 #include "session_printer.hpp"
 
 namespace scadas::cli {
@@ -17,6 +19,7 @@ struct ChatOptions {
   std::string weather = "clear";
   double visibility_m = 0;  // 0: a typical value for the weather
   std::string traffic = "moderate";
+  std::string frame;  // camera image analysed on turns that need vision
 };
 
 double TypicalVisibility(Weather w) {
@@ -41,10 +44,19 @@ int RunChat(const GlobalOptions& g, const ChatOptions& o) {
   scene.light = Light::kDay;
   scene.visibility_m = o.visibility_m > 0 ? o.visibility_m : TypicalVisibility(scene.weather);
 
+  // With --frame the scene comes from the camera image, not from the flags.
+  std::optional<std::string> frame;
+  if (!o.frame.empty()) {
+    Result<std::string> bytes = ReadFileBytes(o.frame);
+    if (!bytes.ok()) return Fail("--frame: " + bytes.status().message());
+    frame = std::move(*bytes);
+  }
+
   VirtualVehicle vehicle(*start);
   AgentOptions options;
   options.units = g.ParsedUnits();
-  Agent agent(MakeLocalModules(), &vehicle, nullptr, options);
+  std::unique_ptr<SceneAnalyzer> vision = MakeLocalSceneAnalyzer();
+  Agent agent(MakeLocalModules(), &vehicle, vision.get(), options);
   const bool interactive = isatty(STDIN_FILENO) != 0;
   if (interactive && !g.json) {
     std::cout << "scadas chat (" << o.scenario << ", " << o.weather << ", no simulator). "
@@ -57,7 +69,7 @@ int RunChat(const GlobalOptions& g, const ChatOptions& o) {
     if (!std::getline(std::cin, line)) break;
     if (line == "quit" || line == "exit") break;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    TurnInput in{line, first ? std::optional<SceneFacts>(scene) : std::nullopt, std::nullopt};
+    TurnInput in{line, first && !frame ? std::optional<SceneFacts>(scene) : std::nullopt, frame};
     first = false;
     TurnTrace t = agent.RunTurn(in);
     if (interactive && !g.json) {
@@ -86,6 +98,9 @@ void RegisterChat(CLI::App& app, const GlobalOptions& g, Runner* run) {
   sub->add_option("--traffic", opts->traffic, "Traffic of the virtual scene")
       ->check(CLI::IsMember({"light", "moderate", "heavy"}))
       ->capture_default_str();
+  sub->add_option("--frame", opts->frame,
+                  "Camera image the vision module analyses on every turn that needs it "
+                  "(replaces --weather/--visibility/--traffic)");
   *run = [&g, opts] { return RunChat(g, *opts); };
 }
 

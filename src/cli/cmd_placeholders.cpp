@@ -15,7 +15,6 @@ void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner
       {"demo", "Drive the repeated route in SUMO with a scripted driver"},
       {"sim", "Run the SUMO bridge alone, or render camera frames"},
       {"serve", "Serve the driver's browser page over HTTP and WebSocket"},
-      {"vision", "Describe road photos as SceneFacts"},
       {"memory", "Audit the driver's history and check the scene memory"},
       {"eval", "Reproduce the paper's evaluation with plots"},
   };

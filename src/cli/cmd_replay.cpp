@@ -4,6 +4,7 @@
 
 #include "cli_common.hpp"
 #include "scadas/agent.hpp"
+#include "scadas/local_scene_analyzer.hpp"
 #include "scadas/replay.hpp"
 #include "session_printer.hpp"
 
@@ -37,7 +38,8 @@ int RunReplay(const GlobalOptions& g, const ReplayOptions& o) {
   VirtualVehicle vehicle(start);
   AgentOptions options;
   options.units = g.ParsedUnits();
-  Agent agent(MakeLocalModules(), &vehicle, /*vision=*/nullptr, options);
+  std::unique_ptr<SceneAnalyzer> vision = MakeLocalSceneAnalyzer();
+  Agent agent(MakeLocalModules(), &vehicle, vision.get(), options);
   for (const ReplayTurn& t : *turns) {
     if (t.telemetry) {
       if (Status s = vehicle.Override(*t.telemetry); !s.ok()) return Fail(s.message());

@@ -45,11 +45,13 @@ int main(int argc, char** argv) {
       ->capture_default_str();
 
   std::vector<std::pair<CLI::App*, Runner>> runners;
-  Runner replay, chat;
+  Runner replay, chat, vision;
   RegisterReplay(app, g, &replay);
   runners.emplace_back(app.get_subcommand("replay"), replay);
   RegisterChat(app, g, &chat);
   runners.emplace_back(app.get_subcommand("chat"), chat);
+  RegisterVision(app, g, &vision);
+  runners.emplace_back(app.get_subcommand("vision"), vision);
   RegisterPlaceholders(app, &runners);
 
   try {

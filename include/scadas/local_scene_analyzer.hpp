@@ -1,0 +1,88 @@
+// The local scene analyser: classic image processing (OpenCV inside, no
+// OpenCV types here) that turns one camera frame into SceneFacts.
+//
+// What it estimates, per frame:
+//   - weather clear / rain / fog, and light day / night, with a confidence;
+//   - visibility in metres: a Koschmieder fit of the dark channel along the
+//     road (transmission exp(-beta*d), visibility 3.912/beta) on a flat-road
+//     camera model, the horizon taken from the lane lines' vanishing point
+//     when they are found;
+//   - road type highway / urban, lanes visible, lane markings found;
+//   - vehicles ahead and a traffic density class;
+//   - pedestrians, with OpenCV's default HOG people detector, on urban frames
+//     only and at one scale (people about 128 px tall or more at 640 px
+//     width, i.e. the ones close enough to matter), to keep the cost low.
+// The description is Describe(facts), so the same facts give the same words.
+//
+// Odd input never crashes it: undecodable bytes, truncated or tiny images
+// (below kMinSide px) are kInvalidArgument with a message naming the problem;
+// featureless frames (all black, all white) and truncated JPEGs that still
+// decode give an answer with a low confidence (< 0.3).
+//
+// Thread-safety: one analyser per thread (it keeps a HOG detector).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "scadas/scene_analyzer.hpp"
+#include "scadas/status.hpp"
+
+namespace scadas {
+
+struct LocalSceneAnalyzerOptions {
+  bool detect_pedestrians = true;  // run the HOG detector on urban frames
+  // Camera model used to turn image rows into road distances. The defaults
+  // match a typical dash camera (and the scadas renderer).
+  double camera_height_m = 1.4;
+  double horizontal_fov_deg = 60;
+};
+
+// Smallest width or height the analyser accepts.
+inline constexpr int kMinSide = 32;
+
+// The raw measurements behind one analysis, for calibration and debugging
+// (`scadas vision describe --signals`). Plain numbers; their meaning may change
+// between versions.
+struct SceneSignals {
+  int width = 0, height = 0;      // decoded size, before the analyser's resize
+  bool truncated = false;         // JPEG without its end marker
+  double mean_luma = 0;           // 0..255
+  double contrast = 0;            // RMS contrast of the luma / 255
+  double dark_channel = 0;        // mean dark channel / 255
+  double airlight = 0;            // atmospheric light estimate / 255
+  double saturation = 0;          // mean HSV saturation / 255
+  double edge_density = 0;        // share of pixels with a strong gradient
+  double haze_beta = 0;           // fitted extinction coefficient, 1/m
+  double horizon_frac = 0;        // horizon row / height
+  double rain_streaks = 0;        // share of pixels on thin near-vertical bright streaks
+  double vertical_structure = 0;  // near-vertical edge share above the horizon
+  double sky_frac = 0;            // smooth bright share above the horizon
+  double fog_score = 0, rain_score = 0, urban_score = 0;
+  int marking_lines = 0;
+  int vehicle_blobs = 0;
+  double ms = 0;                  // decode + analysis wall time
+};
+
+// Analyses one frame and also returns the signals behind the answer.
+// `image` holds encoded bytes (JPEG, PNG, BMP, ...).
+Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
+                                   const LocalSceneAnalyzerOptions& options,
+                                   SceneSignals* signals);
+
+// The SceneAnalyzer the agent uses by default.
+std::unique_ptr<SceneAnalyzer> MakeLocalSceneAnalyzer(LocalSceneAnalyzerOptions options = {});
+
+// Cost figures of `scadas vision bench`: each input is resized to
+// width x height, encoded as JPEG (quality 90) in memory, then decoded and
+// analysed `rounds` times; times are per frame, decode included.
+struct VisionBenchResult {
+  int frames = 0;
+  double median_ms = 0, p90_ms = 0, mean_ms = 0, max_ms = 0;
+};
+Result<VisionBenchResult> BenchLocalAnalyzer(const std::vector<std::string>& encoded_images,
+                                             int width, int height, int rounds,
+                                             const LocalSceneAnalyzerOptions& options = {});
+
+}  // namespace scadas

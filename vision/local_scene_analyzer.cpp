@@ -1,0 +1,518 @@
+// The local scene analyser. Everything runs on a 320 px wide copy of the
+// frame except the HOG people detector, which needs the 640 px one.
+#include "scadas/local_scene_analyzer.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numeric>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/objdetect.hpp>
+#include <vector>
+
+#include "image_decode.hpp"
+
+namespace scadas {
+namespace {
+
+using vision::DecodeFrame;
+using vision::DecodedImage;
+
+constexpr int kWorkWidth = 320;
+constexpr int kHogWidth = 640;
+constexpr double kDefaultHorizonFrac = 0.5;
+constexpr double kCarWidthM = 1.8;
+constexpr double kLaneWidthM = 3.5;
+
+double Clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
+// Logistic squash, for turning a score margin into a confidence.
+double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+
+double Now() {
+  using namespace std::chrono;
+  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
+}
+
+// Percentile of an 8-bit image (or mask region) through its histogram.
+int Percentile8(const cv::Mat& img, double q, const cv::Mat& mask = cv::Mat()) {
+  int hist[256] = {0};
+  int n = 0;
+  for (int y = 0; y < img.rows; ++y) {
+    const uchar* p = img.ptr<uchar>(y);
+    const uchar* m = mask.empty() ? nullptr : mask.ptr<uchar>(y);
+    for (int x = 0; x < img.cols; ++x) {
+      if (m && !m[x]) continue;
+      ++hist[p[x]];
+      ++n;
+    }
+  }
+  if (n == 0) return 0;
+  int target = static_cast<int>(q * (n - 1));
+  int acc = 0;
+  for (int v = 0; v < 256; ++v) {
+    acc += hist[v];
+    if (acc > target) return v;
+  }
+  return 255;
+}
+
+// Camera model: a flat road seen from `height_m` with focal `f_px`; row y
+// below the horizon row yh is at distance h*f/(y-yh).
+struct Camera {
+  double height_m = 1.4;
+  double f_px = 277;  // at kWorkWidth
+  double horizon = 90;
+  double Distance(double y) const { return y > horizon ? height_m * f_px / (y - horizon) : 1e9; }
+  // Pixels per metre, across the image, at a road row.
+  double PxPerMetre(double y) const { return y > horizon ? (y - horizon) / height_m : 0; }
+};
+
+struct LaneResult {
+  int marking_lines = 0;
+  std::optional<double> vanishing_row;
+};
+
+// Lane markings: bright, thin, slanted lines below the horizon.
+LaneResult FindLaneMarkings(const cv::Mat& gray, double horizon_guess) {
+  LaneResult out;
+  const int W = gray.cols, H = gray.rows;
+  int top = std::clamp(static_cast<int>(horizon_guess + 0.06 * H), 0, H - 8);
+  cv::Mat roi = gray.rowRange(top, H);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(roi, mean, stddev);
+  // Stretch the contrast so that faint (foggy) markings still give edges;
+  // the floor on the spread stops noise in flat frames from being amplified.
+  double alpha = std::clamp(45.0 / std::max(stddev[0], 4.0), 0.5, 4.0);
+  cv::Mat stretched;
+  roi.convertTo(stretched, CV_8U, alpha, 128 - alpha * mean[0]);
+  cv::Mat edges;
+  cv::Canny(stretched, edges, 60, 150);
+  std::vector<cv::Vec4i> segs;
+  cv::HoughLinesP(edges, segs, 1, CV_PI / 180, 18, 0.06 * W, 5);
+
+  struct Line {
+    double xb, angle, len, slope;  // x at the bottom row; angle in degrees; dx/dy
+    double x0, y0;                 // a point on it (full-image coordinates)
+  };
+  std::vector<Line> kept;
+  for (const cv::Vec4i& s : segs) {
+    double x1 = s[0], y1 = s[1] + top, x2 = s[2], y2 = s[3] + top;
+    double dx = x2 - x1, dy = y2 - y1;
+    if (std::abs(dy) < 1) continue;
+    double angle = std::atan2(std::abs(dy), std::abs(dx)) * 180 / CV_PI;
+    if (angle < 20 || angle > 80) continue;
+    // Brighter than the road on both sides at several points along it.
+    int bright = 0;
+    for (int k = 0; k < 5; ++k) {
+      double t = (k + 0.5) / 5;
+      int x = static_cast<int>(std::lround(x1 + t * dx));
+      int y = static_cast<int>(std::lround(y1 + t * dy)) - top;
+      if (x < 8 || x >= W - 8 || y < 0 || y >= stretched.rows) continue;
+      const uchar* row = stretched.ptr<uchar>(y);
+      int centre = *std::max_element(row + x - 2, row + x + 3);
+      int side = std::min(row[x - 7], row[x + 7]);
+      if (centre - side > 14) ++bright;
+    }
+    if (bright < 3) continue;
+    double slope = dx / dy;
+    kept.push_back({x1 + (H - 1 - y1) * slope, angle, std::hypot(dx, dy), slope, x1, y1});
+  }
+  // Group segments of the same marking line (same angle, same bottom x).
+  std::vector<std::vector<Line>> groups;
+  for (const Line& l : kept) {
+    bool placed = false;
+    for (auto& g : groups) {
+      if (std::abs(g[0].angle - l.angle) < 8 && std::abs(g[0].xb - l.xb) < 0.08 * W &&
+          (g[0].slope > 0) == (l.slope > 0)) {
+        g.push_back(l);
+        placed = true;
+        break;
+      }
+    }
+    if (!placed) groups.push_back({l});
+  }
+  const Line* best_left = nullptr;   // x decreases downwards: left of the ego
+  const Line* best_right = nullptr;
+  double left_len = 0, right_len = 0;
+  for (const auto& g : groups) {
+    double len = 0;
+    const Line* longest = &g[0];
+    for (const Line& l : g) {
+      len += l.len;
+      if (l.len > longest->len) longest = &l;
+    }
+    if (len < 0.08 * H) continue;
+    ++out.marking_lines;
+    if (longest->slope < 0 && len > left_len) {
+      left_len = len;
+      best_left = longest;
+    } else if (longest->slope > 0 && len > right_len) {
+      right_len = len;
+      best_right = longest;
+    }
+  }
+  if (best_left && best_right) {
+    // x = x0 + (y - y0) * slope for both; solve for y.
+    double ds = best_left->slope - best_right->slope;
+    if (std::abs(ds) > 1e-3) {
+      double y = (best_right->x0 - best_left->x0 + best_left->y0 * best_left->slope -
+                  best_right->y0 * best_right->slope) /
+                 ds;
+      out.vanishing_row = y;
+    }
+  }
+  return out;
+}
+
+struct HazeFit {
+  double beta = 0;
+  int rows = 0;
+};
+
+// Koschmieder along the road: the dark channel of row y rises towards the
+// airlight A as the road recedes, dc = A - (A - J) exp(-beta d(y)); a line
+// through ln(A - dc) against d gives -beta.
+HazeFit FitHaze(const cv::Mat& dark, double airlight, const Camera& cam) {
+  HazeFit fit;
+  const int W = dark.cols, H = dark.rows;
+  int x0 = static_cast<int>(0.3 * W), x1 = static_cast<int>(0.7 * W);
+  std::vector<double> ds, ls;
+  std::vector<uchar> vals;
+  int y_from = static_cast<int>(std::ceil(cam.horizon)) + 1;
+  int y_to = static_cast<int>(0.96 * H);  // skip the bottom: hoods, bumpers
+  for (int y = std::max(0, y_from); y < y_to; ++y) {
+    double d = cam.Distance(y);
+    if (d > 150 || d < 3) continue;
+    const uchar* p = dark.ptr<uchar>(y);
+    vals.assign(p + x0, p + x1);
+    std::nth_element(vals.begin(), vals.begin() + vals.size() / 2, vals.end());
+    double gap = airlight - vals[vals.size() / 2];
+    if (gap < 2) continue;
+    ds.push_back(d);
+    ls.push_back(std::log(gap));
+  }
+  auto regress = [&](const std::vector<int>& idx, double* slope, double* icpt) {
+    double n = static_cast<double>(idx.size()), sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (int i : idx) {
+      sx += ds[i];
+      sy += ls[i];
+      sxx += ds[i] * ds[i];
+      sxy += ds[i] * ls[i];
+    }
+    double den = n * sxx - sx * sx;
+    if (n < 6 || std::abs(den) < 1e-9) return false;
+    *slope = (n * sxy - sx * sy) / den;
+    *icpt = (sy - *slope * sx) / n;
+    return true;
+  };
+  std::vector<int> idx(ds.size());
+  std::iota(idx.begin(), idx.end(), 0);
+  double slope = 0, icpt = 0;
+  if (!regress(idx, &slope, &icpt)) return fit;
+  // One pass of outlier rejection (vehicles, markings crossing the band).
+  std::vector<double> res;
+  for (int i : idx) res.push_back(std::abs(ls[i] - (icpt + slope * ds[i])));
+  std::vector<double> sorted = res;
+  std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
+  double mad = std::max(sorted[sorted.size() / 2], 0.02);
+  std::vector<int> inliers;
+  for (size_t i = 0; i < idx.size(); ++i) {
+    if (res[i] <= 2.5 * mad) inliers.push_back(idx[i]);
+  }
+  regress(inliers, &slope, &icpt);
+  fit.beta = std::max(0.0, -slope);
+  fit.rows = static_cast<int>(inliers.size());
+  return fit;
+}
+
+// Vehicles: blobs that differ from the road surface and have the size a car
+// would have at their row.
+int CountVehicles(const cv::Mat& bgr, const cv::Mat& gray, const Camera& cam, double contrast_gain,
+                  int* blobs_out) {
+  const int W = bgr.cols, H = bgr.rows;
+  int top = std::clamp(static_cast<int>(cam.horizon) - 2, 0, H - 1);
+  int ref_y0 = static_cast<int>(0.80 * H), ref_y1 = static_cast<int>(0.90 * H);
+  if (ref_y0 <= top) return 0;
+  cv::Mat ref = gray(cv::Range(ref_y0, ref_y1), cv::Range(static_cast<int>(0.4 * W),
+                                                          static_cast<int>(0.6 * W)));
+  double road = Percentile8(ref, 0.5);
+  cv::Mat below = gray.rowRange(top, H);
+  cv::Mat diff;
+  cv::absdiff(below, cv::Scalar(road), diff);
+  cv::Mat mask;
+  cv::threshold(diff, mask, std::max(12.0, 30.0 / contrast_gain), 255, cv::THRESH_BINARY);
+  // Thin things (markings, rain streaks) out; a car body is a solid blob.
+  cv::morphologyEx(mask, mask, cv::MORPH_OPEN,
+                   cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
+  cv::morphologyEx(mask, mask, cv::MORPH_CLOSE,
+                   cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 3)));
+  cv::Mat labels, stats, centroids;
+  int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  int vehicles = 0, blobs = 0;
+  for (int i = 1; i < n; ++i) {
+    int bx = stats.at<int>(i, cv::CC_STAT_LEFT), bw = stats.at<int>(i, cv::CC_STAT_WIDTH);
+    int by = stats.at<int>(i, cv::CC_STAT_TOP) + top, bh = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    double bottom = by + bh;
+    if (bottom >= 0.97 * H || bottom < cam.horizon + 2) continue;
+    double ppm = cam.PxPerMetre(bottom);
+    double expected = kCarWidthM * ppm;
+    if (expected < 3) continue;  // too far to tell
+    double cx = bx + bw / 2.0;
+    if (std::abs(cx - W / 2.0) > 2.5 * kLaneWidthM * ppm) continue;  // beyond two lanes aside
+    if (bw < 0.5 * expected || bh < 0.3 * expected || bh > 2.2 * expected) continue;
+    if (bw > 0.7 * W) continue;  // a shadow or the roadside, not a car
+    ++blobs;
+    vehicles += std::max(1, static_cast<int>(std::lround(bw / (1.3 * expected))));
+  }
+  *blobs_out = blobs;
+  return vehicles;
+}
+
+class LocalSceneAnalyzer final : public SceneAnalyzer {
+ public:
+  explicit LocalSceneAnalyzer(LocalSceneAnalyzerOptions o) : options_(o) {}
+  Result<SceneAnalysis> Analyze(const std::string& image) override {
+    SceneSignals s;
+    return AnalyzeFrame(image, options_, &s);
+  }
+
+ private:
+  LocalSceneAnalyzerOptions options_;
+};
+
+cv::HOGDescriptor& PeopleDetector() {
+  thread_local cv::HOGDescriptor hog = [] {
+    cv::HOGDescriptor h;
+    h.setSVMDetector(cv::HOGDescriptor::getDefaultPeopleDetector());
+    h.nlevels = 1;
+    return h;
+  }();
+  return hog;
+}
+
+int CountPedestrians(const cv::Mat& bgr640, double horizon_frac) {
+  const int H = bgr640.rows;
+  int yh = static_cast<int>(horizon_frac * H);
+  int y0 = std::clamp(yh - 48, 0, H), y1 = std::clamp(yh + 152, 0, H);
+  if (y1 - y0 < 128 || bgr640.cols < 64) return 0;
+  cv::Mat roi;
+  cv::cvtColor(bgr640.rowRange(y0, y1), roi, cv::COLOR_BGR2GRAY);
+  std::vector<cv::Rect> found;
+  std::vector<double> weights;
+  PeopleDetector().detectMultiScale(roi, found, weights, 0.5, cv::Size(8, 8), cv::Size(0, 0),
+                                    1.05, 2.0);
+  int n = 0;
+  for (size_t i = 0; i < found.size(); ++i) {
+    if (found[i].y + found[i].height + y0 > yh) ++n;  // feet below the horizon
+  }
+  return n;
+}
+
+}  // namespace
+
+Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
+                                   const LocalSceneAnalyzerOptions& options, SceneSignals* s) {
+  const double t0 = Now();
+  Result<DecodedImage> dec = DecodeFrame(image, kHogWidth, kMinSide);
+  if (!dec.ok()) return dec.status();
+  *s = SceneSignals{};
+  s->width = dec->source_width;
+  s->height = dec->source_height;
+  s->truncated = dec->header.truncated;
+  const cv::Mat& src = dec->bgr;
+  const double aspect = static_cast<double>(src.rows) / src.cols;
+  if (aspect < 0.2 || aspect > 2.0) {
+    return Status::InvalidArgument("image is " + std::to_string(src.cols) + "x" +
+                                   std::to_string(src.rows) +
+                                   "; its aspect ratio is not a camera frame's");
+  }
+  const int W = kWorkWidth, H = std::max(kMinSide, static_cast<int>(std::lround(W * aspect)));
+  cv::Mat bgr;
+  cv::resize(src, bgr, cv::Size(W, H), 0, 0, src.cols > W ? cv::INTER_AREA : cv::INTER_LINEAR);
+
+  // Global photometry.
+  cv::Mat gray, hsv;
+  cv::cvtColor(bgr, gray, cv::COLOR_BGR2GRAY);
+  cv::cvtColor(bgr, hsv, cv::COLOR_BGR2HSV);
+  cv::Scalar mean, stddev;
+  cv::meanStdDev(gray, mean, stddev);
+  s->mean_luma = mean[0];
+  s->contrast = stddev[0] / 255;
+  s->saturation = cv::mean(hsv)[1] / 255;
+
+  // Dark channel (He et al.): per-pixel minimum over colour, then over a patch.
+  std::vector<cv::Mat> ch;
+  cv::split(bgr, ch);
+  cv::Mat dark = cv::min(cv::min(ch[0], ch[1]), ch[2]);
+  cv::erode(dark, dark, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(7, 7)));
+  s->dark_channel = cv::mean(dark)[0] / 255;
+  const double airlight = std::max(1, Percentile8(dark, 0.995));
+  s->airlight = airlight / 255;
+
+  cv::Mat gx, gy, mag;
+  cv::Sobel(gray, gx, CV_16S, 1, 0, 3);
+  cv::Sobel(gray, gy, CV_16S, 0, 1, 3);
+  cv::Mat agx = cv::abs(gx), agy = cv::abs(gy);
+  cv::Mat mag16 = agx + agy;
+  mag16.convertTo(mag, CV_8U, 0.25);  // 0..255
+  s->edge_density = cv::countNonZero(mag > 20) / static_cast<double>(W * H);
+
+  const bool featureless = stddev[0] < 3 || s->edge_density < 0.002;
+
+  // Geometry: horizon from the lane lines when they agree, else the default.
+  Camera cam;
+  cam.height_m = options.camera_height_m;
+  cam.f_px = (W / 2.0) / std::tan(options.horizontal_fov_deg * CV_PI / 360);
+  cam.horizon = kDefaultHorizonFrac * H;
+  LaneResult lanes = FindLaneMarkings(gray, cam.horizon);
+  if (lanes.vanishing_row && *lanes.vanishing_row > 0.3 * H && *lanes.vanishing_row < 0.7 * H) {
+    cam.horizon = *lanes.vanishing_row;
+  }
+  s->horizon_frac = cam.horizon / H;
+  s->marking_lines = lanes.marking_lines;
+
+  HazeFit haze = FitHaze(dark, airlight, cam);
+  s->haze_beta = haze.beta;
+
+  // Upper region (above the horizon): sky, buildings, rain against the sky.
+  const int yh = std::clamp(static_cast<int>(cam.horizon), 8, H - 8);
+  {
+    cv::Mat up_gx = agx.rowRange(0, yh), up_gy = agy.rowRange(0, yh);
+    cv::Mat up_mag = mag.rowRange(0, yh), up_gray = gray.rowRange(0, yh);
+    // Contrast-relative threshold so fog does not hide buildings entirely.
+    double thr = std::max(6.0, 2.0 * cv::mean(up_mag)[0]);
+    cv::Mat vert = (up_gx > 2 * up_gy) & (up_mag > thr);
+    double area = static_cast<double>(up_mag.total());
+    s->vertical_structure = cv::countNonZero(vert) / area;
+    cv::Mat smooth_bright = (up_mag < 4) & (up_gray > mean[0]);
+    s->sky_frac = cv::countNonZero(smooth_bright) / area;
+
+    // Rain streaks: thin (< 5 px wide) bright features at least 7 px tall.
+    cv::Mat opened, tophat, streaks;
+    cv::morphologyEx(up_gray, opened, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 1)));
+    cv::subtract(up_gray, opened, tophat);
+    cv::threshold(tophat, streaks, 10, 255, cv::THRESH_BINARY);
+    cv::morphologyEx(streaks, streaks, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(1, 7)));
+    s->rain_streaks = cv::countNonZero(streaks) / area;
+  }
+
+  // Traffic.
+  double gain = Clamp01(s->contrast / 0.2) + 0.25;
+  int blobs = 0;
+  int vehicles = CountVehicles(bgr, gray, cam, gain, &blobs);
+  s->vehicle_blobs = blobs;
+
+  // --- Decisions ---------------------------------------------------------
+  SceneFacts f;
+  const double vis_fit = haze.beta > 1e-4 ? 3.912 / haze.beta : 1e5;
+  f.light = s->mean_luma < 50 ? Light::kNight : Light::kDay;
+
+  // Fog: a washed-out frame (bright dark channel, low contrast) or a steep
+  // Koschmieder fit along the road.
+  s->fog_score = 4.0 * (s->dark_channel - 0.35) + 3.0 * (0.18 - s->contrast) +
+                 (haze.rows >= 6 ? 0.8 * std::log(250 / std::clamp(vis_fit, 10.0, 5000.0)) : 0);
+  s->rain_score = 400 * (s->rain_streaks - 0.004);
+  s->urban_score = 25 * (s->vertical_structure - 0.06) - 3 * (s->sky_frac - 0.2);
+
+  double confidence;
+  if (featureless) {
+    f.weather = Weather::kUnknown;
+    confidence = 0.05;
+  } else if (s->fog_score > 0 && s->fog_score >= s->rain_score) {
+    f.weather = Weather::kFog;
+    confidence = Sigmoid(2 * s->fog_score);
+  } else if (s->rain_score > 0) {
+    f.weather = Weather::kRain;
+    confidence = Sigmoid(2 * s->rain_score);
+  } else {
+    f.weather = Weather::kClear;
+    confidence = Sigmoid(-2 * std::max(s->fog_score, s->rain_score));
+  }
+  if (s->truncated) confidence = std::min(confidence, 0.25);
+
+  if (!featureless) {
+    f.road_type = s->urban_score > 0 ? RoadType::kUrban : RoadType::kHighway;
+    // Visibility: the fit in fog; in clear or rainy frames the fit is the
+    // lower bound of a long range the camera cannot resolve.
+    switch (f.weather) {
+      case Weather::kFog:
+        f.visibility_m = std::round(std::clamp(haze.rows >= 6 ? vis_fit : 100.0, 10.0, 1000.0));
+        break;
+      case Weather::kRain:
+        f.visibility_m = std::round(std::clamp(vis_fit, 150.0, 1000.0));
+        break;
+      default:
+        f.visibility_m = std::round(std::clamp(vis_fit, 1000.0, 10000.0));
+        break;
+    }
+    if (f.light == Light::kNight) f.visibility_m = std::min(*f.visibility_m, 100.0);
+    f.lane_markings = lanes.marking_lines > 0;
+    f.lanes = lanes.marking_lines >= 2 ? lanes.marking_lines - 1 : 1;
+    f.vehicles_ahead = vehicles;
+    f.traffic = vehicles <= 1 ? Traffic::kLight : vehicles <= 4 ? Traffic::kModerate
+                                                                : Traffic::kHeavy;
+    if (options.detect_pedestrians && f.road_type == RoadType::kUrban) {
+      cv::Mat big = src;
+      if (src.cols != kHogWidth) {
+        cv::resize(src, big, cv::Size(kHogWidth, static_cast<int>(std::lround(kHogWidth * aspect))),
+                   0, 0, src.cols > kHogWidth ? cv::INTER_AREA : cv::INTER_LINEAR);
+      }
+      f.pedestrians = CountPedestrians(big, s->horizon_frac);
+    } else {
+      f.pedestrians = 0;
+    }
+  }
+  SceneAnalysis out;
+  out.facts = f;
+  out.confidence = std::round(confidence * 100) / 100;
+  out.description = Describe(f);
+  s->ms = Now() - t0;
+  return out;
+}
+
+std::unique_ptr<SceneAnalyzer> MakeLocalSceneAnalyzer(LocalSceneAnalyzerOptions options) {
+  return std::make_unique<LocalSceneAnalyzer>(options);
+}
+
+Result<VisionBenchResult> BenchLocalAnalyzer(const std::vector<std::string>& encoded, int width,
+                                             int height, int rounds,
+                                             const LocalSceneAnalyzerOptions& options) {
+  if (encoded.empty()) return Status::InvalidArgument("no images to benchmark");
+  if (width < kMinSide || height < kMinSide || rounds < 1) {
+    return Status::InvalidArgument("bench needs a frame size of at least 32x32 and rounds >= 1");
+  }
+  std::vector<std::string> frames;
+  for (const std::string& e : encoded) {
+    Result<DecodedImage> d = DecodeFrame(e, width, kMinSide);
+    if (!d.ok()) continue;
+    cv::Mat sized;
+    cv::resize(d->bgr, sized, cv::Size(width, height), 0, 0, cv::INTER_AREA);
+    std::vector<uchar> buf;
+    cv::imencode(".jpg", sized, buf, {cv::IMWRITE_JPEG_QUALITY, 90});
+    frames.emplace_back(buf.begin(), buf.end());
+  }
+  if (frames.empty()) return Status::InvalidArgument("none of the images could be decoded");
+  std::vector<double> ms;
+  SceneSignals s;
+  for (int r = 0; r < rounds; ++r) {
+    for (const std::string& f : frames) {
+      double t0 = Now();
+      Result<SceneAnalysis> a = AnalyzeFrame(f, options, &s);
+      ms.push_back(Now() - t0);
+      if (!a.ok()) return a.status();
+    }
+  }
+  std::sort(ms.begin(), ms.end());
+  VisionBenchResult out;
+  out.frames = static_cast<int>(ms.size());
+  out.median_ms = ms[ms.size() / 2];
+  out.p90_ms = ms[std::min(ms.size() - 1, ms.size() * 9 / 10)];
+  out.mean_ms = std::accumulate(ms.begin(), ms.end(), 0.0) / static_cast<double>(ms.size());
+  out.max_ms = ms.back();
+  return out;
+}
+
+}  // namespace scadas
