@@ -52,6 +52,9 @@ int main(int argc, char** argv) {
   runners.emplace_back(app.get_subcommand("chat"), chat);
   RegisterVision(app, g, &vision);
   runners.emplace_back(app.get_subcommand("vision"), vision);
+  Runner sim;
+  RegisterSim(app, g, &sim);
+  runners.emplace_back(app.get_subcommand("sim"), sim);
   RegisterPlaceholders(app, &runners);
 
   try {
