@@ -21,7 +21,6 @@ using vision::DecodedImage;
 
 constexpr int kWorkWidth = 320;
 constexpr int kHogWidth = 640;
-constexpr double kDefaultHorizonFrac = 0.5;
 constexpr double kCarWidthM = 1.8;
 constexpr double kLaneWidthM = 3.5;
 
@@ -167,31 +166,14 @@ LaneResult FindLaneMarkings(const cv::Mat& gray, double horizon_guess) {
 
 struct HazeFit {
   double beta = 0;
-  int rows = 0;
+  int rows = 0;        // rows behind the chosen fit
+  double range_m = 0;  // distance range those rows cover
 };
 
-// Koschmieder along the road: the dark channel of row y rises towards the
-// airlight A as the road recedes, dc = A - (A - J) exp(-beta d(y)); a line
-// through ln(A - dc) against d gives -beta.
-HazeFit FitHaze(const cv::Mat& dark, double airlight, const Camera& cam) {
+// Least squares of l = a + slope * d over the points, one pass of outlier
+// rejection (markings, streaks crossing a strip).
+HazeFit FitLine(const std::vector<double>& ds, const std::vector<double>& ls) {
   HazeFit fit;
-  const int W = dark.cols, H = dark.rows;
-  int x0 = static_cast<int>(0.3 * W), x1 = static_cast<int>(0.7 * W);
-  std::vector<double> ds, ls;
-  std::vector<uchar> vals;
-  int y_from = static_cast<int>(std::ceil(cam.horizon)) + 1;
-  int y_to = static_cast<int>(0.96 * H);  // skip the bottom: hoods, bumpers
-  for (int y = std::max(0, y_from); y < y_to; ++y) {
-    double d = cam.Distance(y);
-    if (d > 150 || d < 3) continue;
-    const uchar* p = dark.ptr<uchar>(y);
-    vals.assign(p + x0, p + x1);
-    std::nth_element(vals.begin(), vals.begin() + vals.size() / 2, vals.end());
-    double gap = airlight - vals[vals.size() / 2];
-    if (gap < 2) continue;
-    ds.push_back(d);
-    ls.push_back(std::log(gap));
-  }
   auto regress = [&](const std::vector<int>& idx, double* slope, double* icpt) {
     double n = static_cast<double>(idx.size()), sx = 0, sy = 0, sxx = 0, sxy = 0;
     for (int i : idx) {
@@ -210,26 +192,85 @@ HazeFit FitHaze(const cv::Mat& dark, double airlight, const Camera& cam) {
   std::iota(idx.begin(), idx.end(), 0);
   double slope = 0, icpt = 0;
   if (!regress(idx, &slope, &icpt)) return fit;
-  // One pass of outlier rejection (vehicles, markings crossing the band).
   std::vector<double> res;
   for (int i : idx) res.push_back(std::abs(ls[i] - (icpt + slope * ds[i])));
   std::vector<double> sorted = res;
   std::nth_element(sorted.begin(), sorted.begin() + sorted.size() / 2, sorted.end());
   double mad = std::max(sorted[sorted.size() / 2], 0.02);
   std::vector<int> inliers;
+  double dmin = 1e9, dmax = 0;
   for (size_t i = 0; i < idx.size(); ++i) {
-    if (res[i] <= 2.5 * mad) inliers.push_back(idx[i]);
+    if (res[i] <= 2.5 * mad) {
+      inliers.push_back(idx[i]);
+      dmin = std::min(dmin, ds[idx[i]]);
+      dmax = std::max(dmax, ds[idx[i]]);
+    }
   }
-  regress(inliers, &slope, &icpt);
+  if (!regress(inliers, &slope, &icpt)) return fit;
   fit.beta = std::max(0.0, -slope);
   fit.rows = static_cast<int>(inliers.size());
+  fit.range_m = dmax - dmin;
   return fit;
+}
+
+// Koschmieder along the ground: in a strip of constant lateral position the
+// minimum colour channel of row y rises towards the airlight A as the ground
+// recedes, m = A - (A - J) exp(-beta d(y)); a line through ln(A - m)
+// against d gives -beta. Strips follow the lanes ahead (and the ground
+// beside the road); a strip stops where something stands on it (a sudden
+// darkening: a vehicle's shadow or body), and the strips that see farthest
+// decide.
+HazeFit FitHaze(const cv::Mat& min_rgb, double airlight, const Camera& cam) {
+  const int W = min_rgb.cols, H = min_rgb.rows;
+  const double cx = W / 2.0;
+  static constexpr double kStripCentres[] = {-7.0, -3.5, 0.0, 3.5, 7.0};
+  constexpr double kHalfWidthM = 1.0;
+  const int y_to = static_cast<int>(0.96 * H);  // skip the bottom: hoods, bumpers
+  std::vector<HazeFit> fits;
+  std::vector<uchar> vals;
+  for (double lat : kStripCentres) {
+    std::vector<double> ds, ls;
+    double smooth = 0;
+    for (int y = y_to - 1; y > cam.horizon + 1; --y) {  // near to far
+      double d = cam.Distance(y);
+      if (d < 3) continue;
+      if (d > 150) break;
+      double ppm = cam.PxPerMetre(y);
+      int xa = static_cast<int>(std::floor(cx + (lat - kHalfWidthM) * ppm));
+      int xb = static_cast<int>(std::ceil(cx + (lat + kHalfWidthM) * ppm));
+      if (xb <= 0 || xa >= W) continue;  // not in view at this row yet
+      xa = std::max(xa, 0);
+      xb = std::min(xb, W);
+      if (xb - xa < 2) continue;
+      const uchar* p = min_rgb.ptr<uchar>(y);
+      vals.assign(p + xa, p + xb);
+      std::nth_element(vals.begin(), vals.begin() + vals.size() / 2, vals.end());
+      double gap = airlight - vals[vals.size() / 2];
+      if (gap < 2) break;  // merged with the airlight: nothing more to see
+      double l = std::log(gap);
+      if (!ds.empty() && l > smooth + 0.35) break;  // something stands here
+      smooth = ds.empty() ? l : 0.7 * smooth + 0.3 * l;
+      ds.push_back(d);
+      ls.push_back(l);
+    }
+    HazeFit f = FitLine(ds, ls);
+    if (f.rows >= 6 && f.range_m >= 8) fits.push_back(f);
+  }
+  if (fits.empty()) return {};
+  // Anything standing on a strip (a vehicle, the barrier) flattens its
+  // profile and lowers its beta; the steepest clean strip is the ground.
+  // A single steep strip can be noise (a marking ending, a streak): with
+  // three or more strips, the second steepest.
+  std::sort(fits.begin(), fits.end(),
+            [](const HazeFit& a, const HazeFit& b) { return a.beta > b.beta; });
+  HazeFit out = fits.size() >= 3 ? fits[1] : fits[0];
+  return out;
 }
 
 // Vehicles: blobs that differ from the road surface and have the size a car
 // would have at their row.
 int CountVehicles(const cv::Mat& bgr, const cv::Mat& gray, const Camera& cam, double contrast_gain,
-                  int* blobs_out) {
+                  int* blobs_out, double* road_luma) {
   const int W = bgr.cols, H = bgr.rows;
   int top = std::clamp(static_cast<int>(cam.horizon) - 2, 0, H - 1);
   int ref_y0 = static_cast<int>(0.80 * H), ref_y1 = static_cast<int>(0.90 * H);
@@ -237,6 +278,7 @@ int CountVehicles(const cv::Mat& bgr, const cv::Mat& gray, const Camera& cam, do
   cv::Mat ref = gray(cv::Range(ref_y0, ref_y1), cv::Range(static_cast<int>(0.4 * W),
                                                           static_cast<int>(0.6 * W)));
   double road = Percentile8(ref, 0.5);
+  *road_luma = road / 255;
   cv::Mat below = gray.rowRange(top, H);
   cv::Mat diff;
   cv::absdiff(below, cv::Scalar(road), diff);
@@ -344,8 +386,9 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   // Dark channel (He et al.): per-pixel minimum over colour, then over a patch.
   std::vector<cv::Mat> ch;
   cv::split(bgr, ch);
-  cv::Mat dark = cv::min(cv::min(ch[0], ch[1]), ch[2]);
-  cv::erode(dark, dark, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(7, 7)));
+  cv::Mat min_rgb = cv::min(cv::min(ch[0], ch[1]), ch[2]);
+  cv::Mat dark;
+  cv::erode(min_rgb, dark, cv::getStructuringElement(cv::MORPH_RECT, cv::Size(7, 7)));
   s->dark_channel = cv::mean(dark)[0] / 255;
   const double airlight = std::max(1, Percentile8(dark, 0.995));
   s->airlight = airlight / 255;
@@ -364,7 +407,7 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   Camera cam;
   cam.height_m = options.camera_height_m;
   cam.f_px = (W / 2.0) / std::tan(options.horizontal_fov_deg * CV_PI / 360);
-  cam.horizon = kDefaultHorizonFrac * H;
+  cam.horizon = options.horizon_frac * H;
   LaneResult lanes = FindLaneMarkings(gray, cam.horizon);
   if (lanes.vanishing_row && *lanes.vanishing_row > 0.3 * H && *lanes.vanishing_row < 0.7 * H) {
     cam.horizon = *lanes.vanishing_row;
@@ -372,7 +415,9 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   s->horizon_frac = cam.horizon / H;
   s->marking_lines = lanes.marking_lines;
 
-  HazeFit haze = FitHaze(dark, airlight, cam);
+  // The fit uses the unfiltered minimum: the patch minimum would shift rows
+  // towards the camera and bias beta low near the horizon.
+  HazeFit haze = FitHaze(min_rgb, airlight, cam);
   s->haze_beta = haze.beta;
 
   // Upper region (above the horizon): sky, buildings, rain against the sky.
@@ -397,12 +442,59 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
     cv::morphologyEx(streaks, streaks, cv::MORPH_OPEN,
                      cv::getStructuringElement(cv::MORPH_RECT, cv::Size(1, 7)));
     s->rain_streaks = cv::countNonZero(streaks) / area;
+
+    // Sides above the horizon against the sky in the middle of the same row:
+    // buildings stand out there even in fog (they are near at the edges).
+    const int side = W / 4, c0 = 2 * W / 5, c1 = 3 * W / 5;
+    double acc = 0;
+    int cnt = 0;
+    std::vector<uchar> mid;
+    for (int y = 0; y < static_cast<int>(0.9 * yh); ++y) {
+      const uchar* p = gray.ptr<uchar>(y);
+      mid.assign(p + c0, p + c1);
+      std::nth_element(mid.begin(), mid.begin() + mid.size() / 2, mid.end());
+      const int ref = mid[mid.size() / 2];
+      for (int x = 0; x < side; ++x) {
+        acc += std::abs(p[x] - ref) + std::abs(p[W - 1 - x] - ref);
+        cnt += 2;
+      }
+    }
+    s->side_structure = cnt > 0 ? acc / cnt / 255 : 0;
+    s->sky_saturation = cv::mean(hsv.rowRange(0, yh))[1] / 255;
+  }
+  {
+    // Rain streaks at 640 px: thin bright lines leaning like the rain. The
+    // same count for the mirrored lean measures vertical structure (window
+    // edges, poles), which responds to both.
+    cv::Mat g640;
+    cv::Mat src_gray;
+    cv::cvtColor(src, src_gray, cv::COLOR_BGR2GRAY);
+    const int h640 = static_cast<int>(std::lround(kHogWidth * aspect));
+    cv::resize(src_gray, g640, cv::Size(kHogWidth, h640), 0, 0, cv::INTER_AREA);
+    cv::Mat opened, tophat;
+    cv::morphologyEx(g640, opened, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 1)));
+    cv::subtract(g640, opened, tophat);
+    auto lean = [](int dir) {
+      cv::Mat k = cv::Mat::zeros(11, 3, CV_8U);
+      for (int y = 0; y < 11; ++y) {
+        int x = std::clamp(1 + static_cast<int>(std::lround(-0.25 * dir * (y - 5))), 0, 2);
+        k.at<uchar>(y, x) = 1;
+      }
+      return k;
+    };
+    cv::Mat a, b;
+    cv::erode(tophat, a, lean(1));
+    cv::erode(tophat, b, lean(-1));
+    const double area = static_cast<double>(tophat.total());
+    s->streaks_slant = cv::countNonZero(a > 4) / area;
+    s->streaks_mirror = cv::countNonZero(b > 4) / area;
   }
 
   // Traffic.
   double gain = Clamp01(s->contrast / 0.2) + 0.25;
   int blobs = 0;
-  int vehicles = CountVehicles(bgr, gray, cam, gain, &blobs);
+  int vehicles = CountVehicles(bgr, gray, cam, gain, &blobs, &s->road_luma);
   s->vehicle_blobs = blobs;
 
   // --- Decisions ---------------------------------------------------------

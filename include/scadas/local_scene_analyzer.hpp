@@ -35,8 +35,9 @@ struct LocalSceneAnalyzerOptions {
   bool detect_pedestrians = true;  // run the HOG detector on urban frames
   // Camera model used to turn image rows into road distances. The defaults
   // match a typical dash camera (and the scadas renderer).
-  double camera_height_m = 1.4;
-  double horizontal_fov_deg = 60;
+  double camera_height_m = 1.3;
+  double horizontal_fov_deg = 70;
+  double horizon_frac = 0.42;  // horizon row / height when no lane lines give it
 };
 
 // Smallest width or height the analyser accepts.
@@ -59,6 +60,11 @@ struct SceneSignals {
   double rain_streaks = 0;        // share of pixels on thin near-vertical bright streaks
   double vertical_structure = 0;  // near-vertical edge share above the horizon
   double sky_frac = 0;            // smooth bright share above the horizon
+  double streaks_slant = 0;       // thin bright streaks leaning like rain (640 px frame)
+  double streaks_mirror = 0;      // the same, leaning the other way (structure, not rain)
+  double side_structure = 0;      // upper side regions' difference from the sky, / 255
+  double road_luma = 0;           // road surface in front, / 255
+  double sky_saturation = 0;      // mean saturation above the horizon, / 255
   double fog_score = 0, rain_score = 0, urban_score = 0;
   int marking_lines = 0;
   int vehicle_blobs = 0;
