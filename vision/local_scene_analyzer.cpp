@@ -401,7 +401,7 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   mag16.convertTo(mag, CV_8U, 0.25);  // 0..255
   s->edge_density = cv::countNonZero(mag > 20) / static_cast<double>(W * H);
 
-  const bool featureless = stddev[0] < 3 || s->edge_density < 0.002;
+  const bool featureless = stddev[0] < 2.0 || (stddev[0] < 6 && s->edge_density < 0.0005);
 
   // Geometry: horizon from the lane lines when they agree, else the default.
   Camera cam;
@@ -461,6 +461,11 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
     }
     s->side_structure = cnt > 0 ? acc / cnt / 255 : 0;
     s->sky_saturation = cv::mean(hsv.rowRange(0, yh))[1] / 255;
+    // Vegetation beside the road (trees, hedges) is structure too, but rural.
+    cv::Mat sides_hsv = hsv.rowRange(0, yh);
+    cv::Mat green;
+    cv::inRange(sides_hsv, cv::Scalar(30, 50, 30), cv::Scalar(90, 255, 255), green);
+    s->side_green = cv::countNonZero(green) / static_cast<double>(green.total());
   }
   {
     // Rain streaks at 640 px: thin bright lines leaning like the rain. The
@@ -502,27 +507,33 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   const double vis_fit = haze.beta > 1e-4 ? 3.912 / haze.beta : 1e5;
   f.light = s->mean_luma < 50 ? Light::kNight : Light::kDay;
 
-  // Fog: a washed-out frame (bright dark channel, low contrast) or a steep
-  // Koschmieder fit along the road.
-  s->fog_score = 4.0 * (s->dark_channel - 0.35) + 3.0 * (0.18 - s->contrast) +
-                 (haze.rows >= 6 ? 0.8 * std::log(250 / std::clamp(vis_fit, 10.0, 5000.0)) : 0);
-  s->rain_score = 400 * (s->rain_streaks - 0.004);
-  s->urban_score = 25 * (s->vertical_structure - 0.06) - 3 * (s->sky_frac - 0.2);
+  // Rain: streaks leaning one way (vertical structure leans both ways and
+  // cancels out).
+  const double streaks = s->streaks_slant - s->streaks_mirror;
+  s->rain_score = (streaks - 0.006) / 0.0015;
+  // Fog: a desaturated sky (blue in clear weather) and a bright dark channel
+  // (airlight added everywhere).
+  s->fog_score = (0.125 - s->sky_saturation) / 0.04 + 0.5 * (s->dark_channel - 0.40) / 0.08;
+  // Urban: the sides above the horizon are not sky (buildings), unless green
+  // (trees along a rural road or a freeway).
+  s->urban_score = (s->side_structure - 0.06) / 0.02 - 60 * s->side_green;
 
   double confidence;
   if (featureless) {
     f.weather = Weather::kUnknown;
     confidence = 0.05;
-  } else if (s->fog_score > 0 && s->fog_score >= s->rain_score) {
-    f.weather = Weather::kFog;
-    confidence = Sigmoid(2 * s->fog_score);
   } else if (s->rain_score > 0) {
     f.weather = Weather::kRain;
-    confidence = Sigmoid(2 * s->rain_score);
+    confidence = Sigmoid(s->rain_score);
+  } else if (s->fog_score > 0) {
+    f.weather = Weather::kFog;
+    confidence = Sigmoid(2 * s->fog_score) * Sigmoid(-s->rain_score);
   } else {
     f.weather = Weather::kClear;
-    confidence = Sigmoid(-2 * std::max(s->fog_score, s->rain_score));
+    confidence = Sigmoid(-2 * s->fog_score) * Sigmoid(-s->rain_score);
   }
+  // At night colour and streaks are weak evidence.
+  if (f.light == Light::kNight) confidence = std::min(confidence, 0.5);
   if (s->truncated) confidence = std::min(confidence, 0.25);
 
   if (!featureless) {
@@ -531,13 +542,14 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
     // lower bound of a long range the camera cannot resolve.
     switch (f.weather) {
       case Weather::kFog:
-        f.visibility_m = std::round(std::clamp(haze.rows >= 6 ? vis_fit : 100.0, 10.0, 1000.0));
+        // Without a usable ground profile, a typical fog value.
+        f.visibility_m = std::round(std::clamp(haze.rows >= 6 ? vis_fit : 80.0, 10.0, 1000.0));
         break;
       case Weather::kRain:
         f.visibility_m = std::round(std::clamp(vis_fit, 150.0, 1000.0));
         break;
       default:
-        f.visibility_m = std::round(std::clamp(vis_fit, 1000.0, 10000.0));
+        f.visibility_m = std::round(std::clamp(vis_fit, 1000.0, 5000.0));
         break;
     }
     if (f.light == Light::kNight) f.visibility_m = std::min(*f.visibility_m, 100.0);

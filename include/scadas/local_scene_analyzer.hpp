@@ -65,6 +65,7 @@ struct SceneSignals {
   double side_structure = 0;      // upper side regions' difference from the sky, / 255
   double road_luma = 0;           // road surface in front, / 255
   double sky_saturation = 0;      // mean saturation above the horizon, / 255
+  double side_green = 0;          // share of vegetation-green pixels above the horizon
   double fog_score = 0, rain_score = 0, urban_score = 0;
   int marking_lines = 0;
   int vehicle_blobs = 0;

@@ -46,6 +46,7 @@ nlohmann::json SignalsJson(const SceneSignals& s) {
           {"side_structure", s.side_structure},
           {"road_luma", s.road_luma},
           {"sky_saturation", s.sky_saturation},
+          {"side_green", s.side_green},
           {"fog_score", s.fog_score},
           {"rain_score", s.rain_score},
           {"urban_score", s.urban_score},
