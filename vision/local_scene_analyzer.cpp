@@ -505,7 +505,10 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   // --- Decisions ---------------------------------------------------------
   SceneFacts f;
   const double vis_fit = haze.beta > 1e-4 ? 3.912 / haze.beta : 1e5;
-  f.light = s->mean_luma < 50 ? Light::kNight : Light::kDay;
+  // Night: a dark frame, or a dark top of the frame (night sky, unlit
+  // facades) even when lit windows and headlights brighten the rest.
+  s->top_luma = Percentile8(gray.rowRange(0, std::max(1, H * 15 / 100)), 0.5);
+  f.light = s->mean_luma < 50 || (s->top_luma < 66 && s->mean_luma < 80) ? Light::kNight : Light::kDay;
 
   // Rain: streaks leaning one way (vertical structure leans both ways and
   // cancels out).

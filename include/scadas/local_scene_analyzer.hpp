@@ -50,6 +50,7 @@ struct SceneSignals {
   int width = 0, height = 0;      // decoded size, before the analyser's resize
   bool truncated = false;         // JPEG without its end marker
   double mean_luma = 0;           // 0..255
+  double top_luma = 0;            // median luma of the top 15 % of rows, 0..255
   double contrast = 0;            // RMS contrast of the luma / 255
   double dark_channel = 0;        // mean dark channel / 255
   double airlight = 0;            // atmospheric light estimate / 255

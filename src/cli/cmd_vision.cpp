@@ -31,6 +31,7 @@ nlohmann::json SignalsJson(const SceneSignals& s) {
           {"height", s.height},
           {"truncated", s.truncated},
           {"mean_luma", s.mean_luma},
+          {"top_luma", s.top_luma},
           {"contrast", s.contrast},
           {"dark_channel", s.dark_channel},
           {"airlight", s.airlight},
