@@ -4,6 +4,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs objdetect)
 add_library(scadas_vision STATIC
   image_decode.cpp
   local_scene_analyzer.cpp
+  vision_eval.cpp
 )
 target_include_directories(scadas_vision PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scadas_vision

@@ -10,6 +10,7 @@
 #include "cli_common.hpp"
 #include "scadas/local_scene_analyzer.hpp"
 #include "scadas/replay.hpp"
+#include "scadas/vision_eval.hpp"
 
 namespace scadas::cli {
 namespace {
@@ -18,6 +19,12 @@ struct DescribeOptions {
   std::vector<std::string> files;
   bool signals = false;
   bool no_pedestrians = false;
+};
+
+struct EvalOptions {
+  std::vector<std::string> rendered;
+  std::string labels;
+  bool no_flagged = false;
 };
 
 struct BenchOptions {
@@ -153,6 +160,31 @@ int RunBench(const GlobalOptions& g, const BenchOptions& o) {
   return kExitOk;
 }
 
+int RunEval(const GlobalOptions& g, const EvalOptions& o) {
+  if (o.rendered.empty() && o.labels.empty()) {
+    return Fail("vision eval: give --rendered DIR and/or --labels CSV");
+  }
+  std::vector<LabelledFrame> frames;
+  for (const std::string& dir : o.rendered) {
+    Result<std::vector<LabelledFrame>> r = ReadRenderedFrames(dir);
+    if (!r.ok()) return Fail(r.status().message());
+    frames.insert(frames.end(), r->begin(), r->end());
+  }
+  if (!o.labels.empty()) {
+    Result<std::vector<LabelledFrame>> r = ReadLabelsCsv(o.labels);
+    if (!r.ok()) return Fail(r.status().message());
+    frames.insert(frames.end(), r->begin(), r->end());
+  }
+  std::unique_ptr<SceneAnalyzer> analyzer = MakeLocalSceneAnalyzer();
+  VisionEval ev = EvaluateFrames(frames, *analyzer, !o.no_flagged);
+  if (g.json) {
+    std::cout << ev.ToJson().dump() << "\n";
+  } else {
+    std::cout << ev.Markdown();
+  }
+  return kExitOk;
+}
+
 }  // namespace
 
 void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run) {
@@ -181,8 +213,17 @@ void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run) {
       ->capture_default_str();
   bench->add_flag("--no-pedestrians", b->no_pedestrians, "Skip the HOG people detector");
 
-  *run = [&g, d, b, describe, bench] {
+  auto e = std::make_shared<EvalOptions>();
+  CLI::App* eval = vision->add_subcommand(
+      "eval", "Score the analyser on rendered frames (NNNN.jpg + NNNN.json) or labelled photos");
+  eval->add_option("--rendered", e->rendered, "Directory written by `scadas sim render` (repeatable)");
+  eval->add_option("--labels", e->labels, "Labels CSV (file,weather,road_type,...,note)");
+  eval->add_flag("--no-flagged", e->no_flagged,
+                 "Leave out frames whose CSV note doubts the weather label");
+
+  *run = [&g, d, b, e, describe, bench, eval] {
     if (describe->parsed()) return RunDescribe(g, *d);
+    if (eval->parsed()) return RunEval(g, *e);
     if (bench->parsed()) return RunBench(g, *b);
     return Fail("vision: give a subcommand: describe or bench");
   };

@@ -1,0 +1,71 @@
+// Scoring a SceneAnalyzer against labelled frames: rendered frames with their
+// ground truth (`scadas sim render`'s NNNN.jpg + NNNN.json) or photos listed
+// in a labels CSV (../shared/realdata/images/LABELS.csv).
+//
+// Used by `scadas vision eval` and by the vision accuracy tests. Not
+// thread-safe (it drives one analyser).
+#pragma once
+
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "scadas/scene.hpp"
+#include "scadas/scene_analyzer.hpp"
+#include "scadas/status.hpp"
+
+namespace scadas {
+
+struct LabelledFrame {
+  std::string file;                     // where the image is (also its name in reports)
+  std::string bytes;                    // encoded image; empty: read `file`
+  std::string group;                    // e.g. "highway-fog": reports count per group too
+  std::optional<Weather> weather;       // unset: not scored
+  std::optional<RoadType> road_type;
+  std::optional<Light> light;
+  std::optional<Traffic> traffic;
+  std::optional<double> visibility_m;   // exact truth (rendered frames only)
+  bool flagged = false;                 // the labels doubt this frame (CSV `note`)
+  std::string note;
+};
+
+// DIR/NNNN.jpg with DIR/NNNN.json ({"facts": SceneFacts, "visibility_m", ...}).
+// The group is "<road>-<weather>" from the truth. Missing dir: kNotFound.
+Result<std::vector<LabelledFrame>> ReadRenderedFrames(const std::string& dir);
+
+// CSV with a header holding at least `file` and `weather`; optional
+// `road_type` (free text: "urban..." and "highway..." are scored, anything
+// else is not) and `note` (non-empty marks the frame flagged, except notes
+// that only say it duplicates another frame or describe the whole source).
+// Files are relative to the CSV's folder. The group is the weather label.
+Result<std::vector<LabelledFrame>> ReadLabelsCsv(const std::string& csv_path);
+
+// Rows are the truth, columns the answer.
+struct Confusion {
+  std::map<std::string, std::map<std::string, int>> cells;
+  int correct = 0, total = 0;
+  void Add(std::string_view truth, std::string_view answer);
+  double Accuracy() const { return total > 0 ? static_cast<double>(correct) / total : 0; }
+  // A Markdown table, rows and columns in the given order (others appended).
+  std::string Markdown(const std::vector<std::string>& order) const;
+};
+
+struct VisionEval {
+  Confusion weather, road_type, light, traffic;
+  int frames = 0, errors = 0;               // errors: analyser returned an error
+  int fog_frames_with_truth = 0;            // fog frames with a true visibility
+  int fog_visibility_within_1_5 = 0;        // estimate within a factor 1.5
+  double fog_visibility_ratio_median = 0;   // estimate / truth
+  double median_confidence = 0;
+  std::map<std::string, Confusion> weather_by_group;
+  nlohmann::json ToJson() const;
+  std::string Markdown() const;             // the tables the README shows
+};
+
+// Runs `analyzer` on every frame (flagged ones only if include_flagged).
+VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyzer& analyzer,
+                          bool include_flagged = true);
+
+}  // namespace scadas

@@ -1,0 +1,295 @@
+#include "scadas/vision_eval.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <filesystem>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "scadas/replay.hpp"
+
+namespace scadas {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Lower(std::string s) {
+  std::transform(s.begin(), s.end(), s.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return s;
+}
+
+// One CSV record (RFC 4180 quoting; no newlines inside fields).
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool quoted = false;
+  for (size_t i = 0; i < line.size(); ++i) {
+    char c = line[i];
+    if (quoted) {
+      if (c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+        out.back() += '"';
+        ++i;
+      } else if (c == '"') {
+        quoted = false;
+      } else {
+        out.back() += c;
+      }
+    } else if (c == '"') {
+      quoted = true;
+    } else if (c == ',') {
+      out.emplace_back();
+    } else if (c != '\r') {
+      out.back() += c;
+    }
+  }
+  return out;
+}
+
+// A note doubts the weather label when it says the frame looks like
+// something else (rain, spray, snow) or is too dark to tell.
+bool NoteDoubtsWeather(const std::string& note) {
+  const std::string n = Lower(note);
+  for (const char* w : {"rain", "spray", "snow", "dark", "dusk", "night"}) {
+    if (n.find(w) != std::string::npos) return true;
+  }
+  return false;
+}
+
+std::string Pct(int num, int den) {
+  if (den == 0) return "n/a";
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(1);
+  o << 100.0 * num / den << " % (" << num << "/" << den << ")";
+  return o.str();
+}
+
+}  // namespace
+
+Result<std::vector<LabelledFrame>> ReadRenderedFrames(const std::string& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return Status::NotFound(dir + ": no such directory");
+  std::vector<fs::path> jsons;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    if (e.path().extension() == ".json") jsons.push_back(e.path());
+  }
+  std::sort(jsons.begin(), jsons.end());
+  std::vector<LabelledFrame> out;
+  for (const fs::path& j : jsons) {
+    fs::path jpg = j;
+    jpg.replace_extension(".jpg");
+    if (!fs::exists(jpg, ec)) continue;
+    Result<std::string> text = ReadFileBytes(j.string());
+    if (!text.ok()) return text.status();
+    nlohmann::json truth = nlohmann::json::parse(*text, nullptr, false);
+    if (truth.is_discarded() || !truth.contains("facts")) {
+      return Status::InvalidArgument(j.string() + ": not a ground-truth file");
+    }
+    SceneFacts f;
+    if (Status s = SceneFactsFromJson(truth["facts"], &f); !s.ok()) {
+      return Status::InvalidArgument(j.string() + ": " + s.message());
+    }
+    LabelledFrame lf;
+    lf.file = jpg.string();
+    lf.weather = f.weather;
+    lf.road_type = f.road_type;
+    lf.light = f.light;
+    lf.traffic = f.traffic;
+    if (truth.contains("visibility_m") && truth["visibility_m"].is_number()) {
+      lf.visibility_m = truth["visibility_m"].get<double>();
+    } else if (f.visibility_m) {
+      lf.visibility_m = f.visibility_m;
+    }
+    lf.group = std::string(ToString(f.road_type)) + "-" + std::string(ToString(f.weather));
+    if (f.light == Light::kNight) lf.group += "-night";
+    out.push_back(std::move(lf));
+  }
+  if (out.empty()) return Status::NotFound(dir + ": no NNNN.jpg + NNNN.json frames");
+  return out;
+}
+
+Result<std::vector<LabelledFrame>> ReadLabelsCsv(const std::string& csv_path) {
+  std::ifstream in(csv_path);
+  if (!in) return Status::NotFound(csv_path + ": cannot open");
+  std::string line;
+  if (!std::getline(in, line)) return Status::InvalidArgument(csv_path + ": empty");
+  std::vector<std::string> header = SplitCsv(line);
+  auto col = [&header](const char* name) -> int {
+    for (size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return static_cast<int>(i);
+    }
+    return -1;
+  };
+  const int c_file = col("file"), c_weather = col("weather"), c_road = col("road_type"),
+            c_note = col("note");
+  if (c_file < 0 || c_weather < 0) {
+    return Status::InvalidArgument(csv_path + ": needs the columns file and weather");
+  }
+  const fs::path base = fs::path(csv_path).parent_path();
+  std::vector<LabelledFrame> out;
+  int line_no = 1;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    std::vector<std::string> f = SplitCsv(line);
+    auto get = [&f](int c) { return c >= 0 && c < static_cast<int>(f.size()) ? f[c] : ""; };
+    LabelledFrame lf;
+    lf.file = (base / get(c_file)).string();
+    Weather w;
+    if (!ParseWeather(Lower(get(c_weather)), &w)) {
+      return Status::InvalidArgument(csv_path + ":" + std::to_string(line_no) +
+                                     ": unknown weather '" + get(c_weather) + "'");
+    }
+    lf.weather = w;
+    lf.group = std::string(ToString(w));
+    const std::string road = Lower(get(c_road));
+    if (road.rfind("urban", 0) == 0) {
+      lf.road_type = RoadType::kUrban;
+    } else if (road.rfind("highway", 0) == 0) {
+      lf.road_type = RoadType::kHighway;
+    }
+    lf.note = get(c_note);
+    lf.flagged = NoteDoubtsWeather(lf.note);
+    out.push_back(std::move(lf));
+  }
+  return out;
+}
+
+void Confusion::Add(std::string_view truth, std::string_view answer) {
+  ++cells[std::string(truth)][std::string(answer)];
+  ++total;
+  if (truth == answer) ++correct;
+}
+
+std::string Confusion::Markdown(const std::vector<std::string>& order) const {
+  std::vector<std::string> labels = order;
+  auto add = [&labels](const std::string& l) {
+    if (std::find(labels.begin(), labels.end(), l) == labels.end()) labels.push_back(l);
+  };
+  std::set<std::string> used;
+  for (const auto& [t, row] : cells) {
+    used.insert(t);
+    for (const auto& [a, n] : row) used.insert(a);
+  }
+  for (const std::string& l : used) add(l);
+  labels.erase(std::remove_if(labels.begin(), labels.end(),
+                              [&used](const std::string& l) { return !used.count(l); }),
+               labels.end());
+  std::ostringstream o;
+  o << "| truth \\ answer |";
+  for (const std::string& l : labels) o << " " << l << " |";
+  o << "\n|---|";
+  for (size_t i = 0; i < labels.size(); ++i) o << "---:|";
+  o << "\n";
+  for (const std::string& t : labels) {
+    auto it = cells.find(t);
+    if (it == cells.end()) continue;
+    o << "| " << t << " |";
+    for (const std::string& a : labels) {
+      auto c = it->second.find(a);
+      o << " " << (c == it->second.end() ? 0 : c->second) << " |";
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyzer& analyzer,
+                          bool include_flagged) {
+  VisionEval ev;
+  std::vector<double> ratios, confidences;
+  for (const LabelledFrame& lf : frames) {
+    if (lf.flagged && !include_flagged) continue;
+    ++ev.frames;
+    std::string bytes = lf.bytes;
+    if (bytes.empty()) {
+      Result<std::string> b = ReadFileBytes(lf.file);
+      if (b.ok()) bytes = std::move(*b);
+    }
+    Result<SceneAnalysis> a = analyzer.Analyze(bytes);
+    if (!a.ok()) {
+      ++ev.errors;
+      // An error counts as a wrong answer everywhere.
+      if (lf.weather) ev.weather.Add(ToString(*lf.weather), "error");
+      if (lf.road_type) ev.road_type.Add(ToString(*lf.road_type), "error");
+      continue;
+    }
+    const SceneFacts& f = a->facts;
+    confidences.push_back(a->confidence);
+    if (lf.weather) {
+      ev.weather.Add(ToString(*lf.weather), ToString(f.weather));
+      ev.weather_by_group[lf.group].Add(ToString(*lf.weather), ToString(f.weather));
+    }
+    if (lf.road_type) ev.road_type.Add(ToString(*lf.road_type), ToString(f.road_type));
+    if (lf.light) ev.light.Add(ToString(*lf.light), ToString(f.light));
+    if (lf.traffic) ev.traffic.Add(ToString(*lf.traffic), ToString(f.traffic));
+    if (lf.weather == Weather::kFog && lf.visibility_m && *lf.visibility_m > 0) {
+      ++ev.fog_frames_with_truth;
+      double r = f.visibility_m ? *f.visibility_m / *lf.visibility_m : 0;
+      ratios.push_back(r);
+      if (r >= 1 / 1.5 && r <= 1.5) ++ev.fog_visibility_within_1_5;
+    }
+  }
+  auto median = [](std::vector<double> v) {
+    if (v.empty()) return 0.0;
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+  };
+  ev.fog_visibility_ratio_median = median(ratios);
+  ev.median_confidence = median(confidences);
+  return ev;
+}
+
+nlohmann::json VisionEval::ToJson() const {
+  auto conf = [](const Confusion& c) {
+    return nlohmann::json{{"accuracy", c.Accuracy()},
+                          {"correct", c.correct},
+                          {"total", c.total},
+                          {"confusion", c.cells}};
+  };
+  nlohmann::json groups = nlohmann::json::object();
+  for (const auto& [g, c] : weather_by_group) groups[g] = conf(c);
+  return {{"frames", frames},
+          {"errors", errors},
+          {"weather", conf(weather)},
+          {"road_type", conf(road_type)},
+          {"light", conf(light)},
+          {"traffic", conf(traffic)},
+          {"weather_by_group", groups},
+          {"fog_visibility", {{"frames", fog_frames_with_truth},
+                              {"within_1_5", fog_visibility_within_1_5},
+                              {"median_ratio", fog_visibility_ratio_median}}},
+          {"median_confidence", median_confidence}};
+}
+
+std::string VisionEval::Markdown() const {
+  std::ostringstream o;
+  o << "frames: " << frames << ", analyser errors: " << errors << "\n\n";
+  o << "weather accuracy: " << Pct(weather.correct, weather.total) << "\n\n";
+  o << weather.Markdown({"clear", "rain", "fog", "unknown", "error"}) << "\n";
+  if (road_type.total > 0) {
+    o << "road type accuracy: " << Pct(road_type.correct, road_type.total) << "\n\n";
+    o << road_type.Markdown({"highway", "urban", "unknown", "error"}) << "\n";
+  }
+  if (light.total > 0) o << "light accuracy: " << Pct(light.correct, light.total) << "\n\n";
+  if (traffic.total > 0) {
+    o << "traffic class accuracy: " << Pct(traffic.correct, traffic.total) << "\n\n";
+    o << traffic.Markdown({"light", "moderate", "heavy", "unknown"}) << "\n";
+  }
+  if (fog_frames_with_truth > 0) {
+    o << "fog visibility within a factor 1.5 of the truth: "
+      << Pct(fog_visibility_within_1_5, fog_frames_with_truth)
+      << ", median estimate/truth " << fog_visibility_ratio_median << "\n\n";
+  }
+  if (weather_by_group.size() > 1) {
+    o << "| group | weather accuracy |\n|---|---:|\n";
+    for (const auto& [g, c] : weather_by_group) {
+      o << "| " << g << " | " << Pct(c.correct, c.total) << " |\n";
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+
+}  // namespace scadas
