@@ -24,3 +24,9 @@ scadas_test(camera_renderer_test camera_renderer_test.cpp)
 target_link_libraries(camera_renderer_test PRIVATE scadas_sim ${OpenCV_LIBS})
 target_include_directories(camera_renderer_test PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(camera_renderer_test scadas)
+
+# Vision suites (vision/): the analyser on odd inputs, rendered frames and real photos.
+scadas_test(vision_test vision_test.cpp)
+target_link_libraries(vision_test PRIVATE scadas_vision scadas_sim ${OpenCV_LIBS})
+target_include_directories(vision_test PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_dependencies(vision_test scadas)

@@ -105,11 +105,13 @@ Result<DecodedImage> DecodeFrame(const std::string& bytes, int min_width, int mi
   }
   int flags = cv::IMREAD_COLOR;
   if (h.format == ImageFormat::kJpeg && h.width > 0) {
-    if (h.width >= 8 * min_width) {
+    // Reduce only as far as both sides stay comfortably above the minimum.
+    auto fits = [&](int f) { return h.width >= f * min_width && h.height >= f * 4 * min_side; };
+    if (fits(8)) {
       flags = cv::IMREAD_REDUCED_COLOR_8;
-    } else if (h.width >= 4 * min_width) {
+    } else if (fits(4)) {
       flags = cv::IMREAD_REDUCED_COLOR_4;
-    } else if (h.width >= 2 * min_width) {
+    } else if (fits(2)) {
       flags = cv::IMREAD_REDUCED_COLOR_2;
     }
   }
