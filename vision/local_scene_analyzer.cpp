@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
@@ -27,6 +28,14 @@ constexpr double kLaneWidthM = 3.5;
 double Clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
 // Logistic squash, for turning a score margin into a confidence.
 double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
+
+// CPU time of this thread: unlike wall time it does not count the waits
+// when other processes share the cores.
+double ThreadCpuMs() {
+  timespec ts{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
+}
 
 double Now() {
   using namespace std::chrono;
@@ -602,23 +611,26 @@ Result<VisionBenchResult> BenchLocalAnalyzer(const std::vector<std::string>& enc
     frames.emplace_back(buf.begin(), buf.end());
   }
   if (frames.empty()) return Status::InvalidArgument("none of the images could be decoded");
-  std::vector<double> ms;
+  std::vector<double> ms, cpu;
   SceneSignals s;
   for (int r = 0; r < rounds; ++r) {
     for (const std::string& f : frames) {
-      double t0 = Now();
+      double t0 = Now(), c0 = ThreadCpuMs();
       Result<SceneAnalysis> a = AnalyzeFrame(f, options, &s);
+      cpu.push_back(ThreadCpuMs() - c0);
       ms.push_back(Now() - t0);
       if (!a.ok()) return a.status();
     }
   }
   std::sort(ms.begin(), ms.end());
+  std::sort(cpu.begin(), cpu.end());
   VisionBenchResult out;
   out.frames = static_cast<int>(ms.size());
   out.median_ms = ms[ms.size() / 2];
   out.p90_ms = ms[std::min(ms.size() - 1, ms.size() * 9 / 10)];
   out.mean_ms = std::accumulate(ms.begin(), ms.end(), 0.0) / static_cast<double>(ms.size());
   out.max_ms = ms.back();
+  out.cpu_median_ms = cpu[cpu.size() / 2];
   return out;
 }
 

@@ -87,7 +87,8 @@ std::unique_ptr<SceneAnalyzer> MakeLocalSceneAnalyzer(LocalSceneAnalyzerOptions 
 // analysed `rounds` times; times are per frame, decode included.
 struct VisionBenchResult {
   int frames = 0;
-  double median_ms = 0, p90_ms = 0, mean_ms = 0, max_ms = 0;
+  double median_ms = 0, p90_ms = 0, mean_ms = 0, max_ms = 0;  // wall time
+  double cpu_median_ms = 0;  // thread CPU time: what the frame costs on an idle core
 };
 Result<VisionBenchResult> BenchLocalAnalyzer(const std::vector<std::string>& encoded_images,
                                              int width, int height, int rounds,

@@ -148,14 +148,15 @@ int RunBench(const GlobalOptions& g, const BenchOptions& o) {
                                 {"median_ms", r->median_ms},
                                 {"p90_ms", r->p90_ms},
                                 {"mean_ms", r->mean_ms},
-                                {"max_ms", r->max_ms}}
+                                {"max_ms", r->max_ms},
+                                {"cpu_median_ms", r->cpu_median_ms}}
                      .dump()
               << "\n";
   } else {
     std::cout << std::fixed << std::setprecision(2) << r->frames << " frames of " << o.width
               << "x" << o.height << " (decode + analysis): median " << r->median_ms
               << " ms, p90 " << r->p90_ms << " ms, mean " << r->mean_ms << " ms, max "
-              << r->max_ms << " ms\n";
+              << r->max_ms << " ms; CPU time median " << r->cpu_median_ms << " ms\n";
   }
   return kExitOk;
 }
