@@ -25,7 +25,6 @@ constexpr int kHogWidth = 640;
 constexpr double kCarWidthM = 1.8;
 constexpr double kLaneWidthM = 3.5;
 
-double Clamp01(double v) { return std::clamp(v, 0.0, 1.0); }
 // Logistic squash, for turning a score margin into a confidence.
 double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 
@@ -177,6 +176,7 @@ struct HazeFit {
   double beta = 0;
   int rows = 0;        // rows behind the chosen fit
   double range_m = 0;  // distance range those rows cover
+  double intercept = 0;  // ln(A - J) at d = 0
 };
 
 // Least squares of l = a + slope * d over the points, one pass of outlier
@@ -217,6 +217,7 @@ HazeFit FitLine(const std::vector<double>& ds, const std::vector<double>& ls) {
   }
   if (!regress(inliers, &slope, &icpt)) return fit;
   fit.beta = std::max(0.0, -slope);
+  fit.intercept = icpt;
   fit.rows = static_cast<int>(inliers.size());
   fit.range_m = dmax - dmin;
   return fit;
@@ -276,47 +277,95 @@ HazeFit FitHaze(const cv::Mat& min_rgb, double airlight, const Camera& cam) {
   return out;
 }
 
-// Vehicles: blobs that differ from the road surface and have the size a car
-// would have at their row.
-int CountVehicles(const cv::Mat& bgr, const cv::Mat& gray, const Camera& cam, double contrast_gain,
-                  int* blobs_out, double* road_luma) {
-  const int W = bgr.cols, H = bgr.rows;
-  int top = std::clamp(static_cast<int>(cam.horizon) - 2, 0, H - 1);
-  int ref_y0 = static_cast<int>(0.80 * H), ref_y1 = static_cast<int>(0.90 * H);
-  if (ref_y0 <= top) return 0;
-  cv::Mat ref = gray(cv::Range(ref_y0, ref_y1), cv::Range(static_cast<int>(0.4 * W),
-                                                          static_cast<int>(0.6 * W)));
-  double road = Percentile8(ref, 0.5);
+// Vehicles: the dark band a vehicle casts on the road (its shadow, bumper
+// and rear window), found against what the road itself would look like at
+// that row: the near road surface J fading into the airlight A as
+// A - (A - J) exp(-beta d). Candidates must be as wide as a vehicle at their
+// row; a candidate right above an accepted one is the same vehicle (its
+// rear window).
+int CountVehicles(const cv::Mat& gray, const Camera& cam, double airlight, double max_distance_m,
+                  double max_lateral_m, int* blobs_out, double* road_luma) {
+  const int W = gray.cols, H = gray.rows;
+  *blobs_out = 0;
+  const int y_top = static_cast<int>(std::ceil(cam.horizon)) + 1;
+  const int ref_y0 = static_cast<int>(0.82 * H), ref_y1 = static_cast<int>(0.92 * H);
+  if (ref_y0 <= y_top + 4) return 0;
+  cv::Mat ref = gray(cv::Range(ref_y0, ref_y1),
+                     cv::Range(static_cast<int>(0.42 * W), static_cast<int>(0.58 * W)));
+  const double road = Percentile8(ref, 0.5);
   *road_luma = road / 255;
-  cv::Mat below = gray.rowRange(top, H);
-  cv::Mat diff;
-  cv::absdiff(below, cv::Scalar(road), diff);
-  cv::Mat mask;
-  cv::threshold(diff, mask, std::max(12.0, 30.0 / contrast_gain), 255, cv::THRESH_BINARY);
-  // Thin things (markings, rain streaks) out; a car body is a solid blob.
-  cv::morphologyEx(mask, mask, cv::MORPH_OPEN,
-                   cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 5)));
-  cv::morphologyEx(mask, mask, cv::MORPH_CLOSE,
-                   cv::getStructuringElement(cv::MORPH_RECT, cv::Size(5, 3)));
-  cv::Mat labels, stats, centroids;
-  int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
-  int vehicles = 0, blobs = 0;
-  for (int i = 1; i < n; ++i) {
-    int bx = stats.at<int>(i, cv::CC_STAT_LEFT), bw = stats.at<int>(i, cv::CC_STAT_WIDTH);
-    int by = stats.at<int>(i, cv::CC_STAT_TOP) + top, bh = stats.at<int>(i, cv::CC_STAT_HEIGHT);
-    double bottom = by + bh;
-    if (bottom >= 0.97 * H || bottom < cam.horizon + 2) continue;
-    double ppm = cam.PxPerMetre(bottom);
-    double expected = kCarWidthM * ppm;
-    if (expected < 3) continue;  // too far to tell
-    double cx = bx + bw / 2.0;
-    if (std::abs(cx - W / 2.0) > 2.5 * kLaneWidthM * ppm) continue;  // beyond two lanes aside
-    if (bw < 0.5 * expected || bh < 0.3 * expected || bh > 2.2 * expected) continue;
-    if (bw > 0.7 * W) continue;  // a shadow or the roadside, not a car
-    ++blobs;
-    vehicles += std::max(1, static_cast<int>(std::lround(bw / (1.3 * expected))));
+  cv::Mat mask = cv::Mat::zeros(H - y_top, W, CV_8U);
+  // The road profile: the ego lane's median per row, fitted robustly
+  // (vehicles in the lane are outliers) with the airlight model.
+  std::vector<uchar> band;
+  std::vector<double> ds, ls;
+  for (int y = y_top; y < H; ++y) {
+    const double d = cam.Distance(y);
+    if (d > max_distance_m) continue;
+    const double ppm = cam.PxPerMetre(y);
+    const int xa = std::max(0, static_cast<int>(W / 2.0 - 1.2 * ppm));
+    const int xb = std::min(W, static_cast<int>(W / 2.0 + 1.2 * ppm) + 1);
+    if (xb - xa < 4) continue;
+    const uchar* p = gray.ptr<uchar>(y);
+    band.assign(p + xa, p + xb);
+    std::nth_element(band.begin(), band.begin() + band.size() / 2, band.end());
+    ds.push_back(d);
+    ls.push_back(std::log(std::max(1.0, airlight - band[band.size() / 2])));
   }
-  *blobs_out = blobs;
+  const HazeFit profile = FitLine(ds, ls);
+  if (profile.rows < 6) return 0;
+  for (int y = y_top; y < H; ++y) {
+    const double d = cam.Distance(y);
+    if (d > max_distance_m) continue;
+    const double gap = std::exp(profile.intercept - profile.beta * d);  // A - road(y)
+    const double row_ref = airlight - gap;
+    // How much of the near contrast survives here.
+    const double t = std::clamp(gap / std::max(1.0, airlight - road), 0.0, 1.0);
+    if (t < 0.05) continue;
+    const double thr = std::max(5.0, 0.35 * road * t);
+    const uchar* p = gray.ptr<uchar>(y);
+    uchar* m = mask.ptr<uchar>(y - y_top);
+    for (int x = 0; x < W; ++x) m[x] = p[x] < row_ref - thr ? 255 : 0;
+  }
+  cv::Mat labels, stats, centroids;
+  const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  struct Box {
+    int x0, x1;
+    double bottom, expected;
+  };
+  std::vector<Box> cands;
+  for (int i = 1; i < n; ++i) {
+    const int bx = stats.at<int>(i, cv::CC_STAT_LEFT), bw = stats.at<int>(i, cv::CC_STAT_WIDTH);
+    const int bh = stats.at<int>(i, cv::CC_STAT_HEIGHT);
+    const double bottom = stats.at<int>(i, cv::CC_STAT_TOP) + bh + y_top;
+    if (bottom >= 0.97 * H) continue;  // hood, bumper of the ego car
+    const double ppm = cam.PxPerMetre(bottom);
+    const double expected = 1.8 * ppm;
+    if (expected < 4) continue;
+    const double cx = bx + bw / 2.0;
+    if (std::abs(cx - W / 2.0) > max_lateral_m * ppm) continue;
+    if (bw < 0.5 * expected || bh > 1.5 * expected || bw > 0.8 * W) continue;
+    cands.push_back({bx, bx + bw, bottom, expected});
+  }
+  std::sort(cands.begin(), cands.end(),
+            [](const Box& a, const Box& b) { return a.bottom > b.bottom; });  // near first
+  std::vector<Box> kept;
+  int vehicles = 0;
+  for (const Box& c : cands) {
+    bool same = false;
+    for (const Box& k : kept) {
+      const int overlap = std::min(c.x1, k.x1) - std::max(c.x0, k.x0);
+      if (overlap > 0.5 * (c.x1 - c.x0) && c.bottom < k.bottom &&
+          c.bottom > k.bottom - 1.6 * k.expected) {
+        same = true;
+        break;
+      }
+    }
+    if (same) continue;
+    kept.push_back(c);
+    vehicles += std::max(1, static_cast<int>(std::lround((c.x1 - c.x0) / (1.4 * c.expected))));
+  }
+  *blobs_out = static_cast<int>(kept.size());
   return vehicles;
 }
 
@@ -476,11 +525,11 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
     cv::inRange(sides_hsv, cv::Scalar(30, 50, 30), cv::Scalar(90, 255, 255), green);
     s->side_green = cv::countNonZero(green) / static_cast<double>(green.total());
   }
+  cv::Mat g640;
   {
     // Rain streaks at 640 px: thin bright lines leaning like the rain. The
     // same count for the mirrored lean measures vertical structure (window
     // edges, poles), which responds to both.
-    cv::Mat g640;
     cv::Mat src_gray;
     cv::cvtColor(src, src_gray, cv::COLOR_BGR2GRAY);
     const int h640 = static_cast<int>(std::lround(kHogWidth * aspect));
@@ -506,10 +555,6 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   }
 
   // Traffic.
-  double gain = Clamp01(s->contrast / 0.2) + 0.25;
-  int blobs = 0;
-  int vehicles = CountVehicles(bgr, gray, cam, gain, &blobs, &s->road_luma);
-  s->vehicle_blobs = blobs;
 
   // --- Decisions ---------------------------------------------------------
   SceneFacts f;
@@ -565,6 +610,16 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
         break;
     }
     if (f.light == Light::kNight) f.visibility_m = std::min(*f.visibility_m, 100.0);
+    Camera cam640 = cam;
+    cam640.f_px *= static_cast<double>(g640.cols) / W;
+    cam640.horizon *= static_cast<double>(g640.rows) / H;
+    int blobs = 0;
+    // Vehicles within what the fog lets the camera see, on the road: up to two
+    // lanes aside on a highway, one downtown.
+    const double max_d = std::min(150.0, 0.9 * vis_fit);
+    const double max_lat = f.road_type == RoadType::kUrban ? 5.0 : 2.2 * kLaneWidthM;
+    int vehicles = CountVehicles(g640, cam640, airlight, max_d, max_lat, &blobs, &s->road_luma);
+    s->vehicle_blobs = blobs;
     f.lane_markings = lanes.marking_lines > 0;
     f.lanes = lanes.marking_lines >= 2 ? lanes.marking_lines - 1 : 1;
     f.vehicles_ahead = vehicles;
