@@ -369,6 +369,112 @@ int CountVehicles(const cv::Mat& gray, const Camera& cam, double airlight, doubl
   return vehicles;
 }
 
+// Lane markings across the road: bright narrow peaks on rows 6..30 m ahead,
+// placed in metres from the camera axis; a marking is a lateral position
+// seen on several rows. Lanes are the marking-to-marking gaps of lane width
+// in the chain around the ego (a double line counts once).
+struct LaneCount {
+  int markings = 0;
+  int lanes = 0;
+};
+
+LaneCount CountLanes(const cv::Mat& gray, const cv::Mat& bgr, const Camera& cam, double beta) {
+  LaneCount out;
+  const int W = gray.cols, H = gray.rows;
+  std::vector<std::pair<double, bool>> lats;  // lateral m, yellow
+  for (double d = 6; d <= 30; d += 1) {
+    const int y = static_cast<int>(std::lround(cam.horizon + cam.f_px * cam.height_m / d));
+    if (y >= static_cast<int>(0.95 * H) || y <= cam.horizon) continue;
+    const double ppm = cam.PxPerMetre(y);
+    const int w = std::max(3, static_cast<int>(0.6 * ppm));
+    const double t = std::exp(-beta * d);
+    // Two profiles: luminance (white and yellow lines) and yellowness
+    // (a yellow line beside a bright barrier or curb has no luminance peak).
+    const uchar* p = gray.ptr<uchar>(y);
+    const cv::Vec3b* c = bgr.ptr<cv::Vec3b>(y);
+    std::vector<uchar> luma(p, p + W), yellowness(W);
+    for (int x = 0; x < W; ++x) {
+      yellowness[x] = cv::saturate_cast<uchar>((c[x][1] + c[x][2]) / 2.0 - c[x][0]);
+    }
+    for (int channel = 0; channel < 2; ++channel) {
+      const std::vector<uchar>& row = channel == 0 ? luma : yellowness;
+      std::vector<uchar> sorted = row;
+      std::sort(sorted.begin(), sorted.end());
+      // Markings are the brightest things on a road row: rain streaks and
+      // texture stay well below their contrast.
+      const double thr = std::max(channel == 0 ? 12.0 : 25.0 * t + 8,
+                                  0.35 * (sorted[W * 99 / 100] - sorted[W / 2]));
+      int run_start = -1;
+      for (int x = 2 * w; x <= W - 2 * w; ++x) {
+        bool peak = false;
+        if (x < W - 2 * w) {
+          double left = 0, right = 0;
+          for (int k = w; k < 2 * w; ++k) {
+            left += row[x - k];
+            right += row[x + k];
+          }
+          peak = row[x] - std::max(left, right) / w > thr;
+        }
+        if (peak && run_start < 0) run_start = x;
+        if (!peak && run_start >= 0) {
+          const double width_m = (x - run_start) / ppm;
+          if (width_m >= 0.05 && width_m <= 0.5) {
+            const int xc = (run_start + x - 1) / 2;
+            const bool yellow = yellowness[xc] > std::max(25.0, 60 * t);
+            // A yellow line found in both profiles is counted once.
+            const double lat = (xc - W / 2.0) / ppm;
+            if (channel == 0 || !yellow ||
+                std::none_of(lats.end() - std::min<size_t>(lats.size(), 8), lats.end(),
+                             [lat](const auto& l) { return std::abs(l.first - lat) < 0.3; })) {
+              lats.emplace_back(lat, yellow);
+            }
+          }
+          run_start = -1;
+        }
+      }
+    }
+  }
+  std::sort(lats.begin(), lats.end());
+  std::vector<double> marks;  // cluster centres with enough support
+  std::vector<bool> yellow;
+  for (size_t i = 0; i < lats.size();) {
+    size_t j = i;
+    double sum = 0;
+    int yellows = 0;
+    while (j < lats.size() && lats[j].first - lats[i].first < 0.6) {
+      yellows += lats[j].second;
+      sum += lats[j++].first;
+    }
+    const int n = static_cast<int>(j - i);
+    if (n >= 3) {
+      marks.push_back(sum / n);
+      yellow.push_back(2 * yellows > n);
+    }
+    i = j;
+  }
+  out.markings = static_cast<int>(marks.size());
+  if (marks.empty()) return out;
+  // The chain of lane-wide gaps that contains the ego (lateral 0).
+  int ego = -1;
+  for (size_t i = 0; i + 1 < marks.size(); ++i) {
+    if (marks[i] <= 0 && marks[i + 1] >= 0) ego = static_cast<int>(i);
+  }
+  auto lane_gap = [](double g) { return g >= 2.5 && g <= 4.6; };
+  if (ego < 0 || !lane_gap(marks[ego + 1] - marks[ego])) {
+    out.lanes = 1;
+    return out;
+  }
+  // A yellow line bounds our direction on the left (centre line, or the
+  // left edge of a carriageway).
+  int lanes = 1;
+  for (int i = ego - 1; i >= 0 && !yellow[i + 1] && lane_gap(marks[i + 1] - marks[i]); --i) {
+    ++lanes;
+  }
+  for (size_t i = ego + 2; i < marks.size() && lane_gap(marks[i] - marks[i - 1]); ++i) ++lanes;
+  out.lanes = lanes;
+  return out;
+}
+
 class LocalSceneAnalyzer final : public SceneAnalyzer {
  public:
   explicit LocalSceneAnalyzer(LocalSceneAnalyzerOptions o) : options_(o) {}
@@ -620,8 +726,12 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
     const double max_lat = f.road_type == RoadType::kUrban ? 5.0 : 2.2 * kLaneWidthM;
     int vehicles = CountVehicles(g640, cam640, airlight, max_d, max_lat, &blobs, &s->road_luma);
     s->vehicle_blobs = blobs;
-    f.lane_markings = lanes.marking_lines > 0;
-    f.lanes = lanes.marking_lines >= 2 ? lanes.marking_lines - 1 : 1;
+    cv::Mat bgr640;
+    cv::resize(src, bgr640, g640.size(), 0, 0, cv::INTER_AREA);
+    const LaneCount lc = CountLanes(g640, bgr640, cam640, haze.beta);
+    s->marking_lines = lc.markings;
+    f.lane_markings = lc.markings > 0;
+    f.lanes = std::max(1, lc.lanes);
     f.vehicles_ahead = vehicles;
     f.traffic = vehicles <= 1 ? Traffic::kLight : vehicles <= 4 ? Traffic::kModerate
                                                                 : Traffic::kHeavy;
