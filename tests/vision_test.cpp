@@ -183,6 +183,8 @@ VisionEval EvaluateRendered(int start, int per_cell) {
       lf.light = f->facts.light;
       lf.traffic = f->facts.traffic;
       lf.visibility_m = VisibilityFromBeta(f->fog_beta);
+      lf.lanes = f->facts.lanes;
+      lf.vehicles_ahead = f->facts.vehicles_ahead;
       frames.push_back(std::move(lf));
     }
   }

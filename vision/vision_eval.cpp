@@ -101,6 +101,8 @@ Result<std::vector<LabelledFrame>> ReadRenderedFrames(const std::string& dir) {
     } else if (f.visibility_m) {
       lf.visibility_m = f.visibility_m;
     }
+    lf.lanes = f.lanes;
+    lf.vehicles_ahead = f.vehicles_ahead;
     lf.group = std::string(ToString(f.road_type)) + "-" + std::string(ToString(f.weather));
     if (f.light == Light::kNight) lf.group += "-night";
     out.push_back(std::move(lf));
@@ -224,6 +226,13 @@ VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyze
     if (lf.road_type) ev.road_type.Add(ToString(*lf.road_type), ToString(f.road_type));
     if (lf.light) ev.light.Add(ToString(*lf.light), ToString(f.light));
     if (lf.traffic) ev.traffic.Add(ToString(*lf.traffic), ToString(f.traffic));
+    if (lf.lanes) ev.lanes.Add(std::to_string(*lf.lanes), f.lanes ? std::to_string(*f.lanes) : "?");
+    if (lf.vehicles_ahead) {
+      const int err = f.vehicles_ahead.value_or(0) - *lf.vehicles_ahead;
+      ++ev.vehicle_frames;
+      ev.vehicles_mean_error += err;
+      ev.vehicles_mean_abs_error += std::abs(err);
+    }
     if (lf.weather == Weather::kFog && lf.visibility_m && *lf.visibility_m > 0) {
       ++ev.fog_frames_with_truth;
       double r = f.visibility_m ? *f.visibility_m / *lf.visibility_m : 0;
@@ -236,6 +245,10 @@ VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyze
     std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
     return v[v.size() / 2];
   };
+  if (ev.vehicle_frames > 0) {
+    ev.vehicles_mean_error /= ev.vehicle_frames;
+    ev.vehicles_mean_abs_error /= ev.vehicle_frames;
+  }
   ev.fog_visibility_ratio_median = median(ratios);
   ev.median_confidence = median(confidences);
   return ev;
@@ -256,6 +269,10 @@ nlohmann::json VisionEval::ToJson() const {
           {"road_type", conf(road_type)},
           {"light", conf(light)},
           {"traffic", conf(traffic)},
+          {"lanes", conf(lanes)},
+          {"vehicles_ahead", {{"frames", vehicle_frames},
+                              {"mean_abs_error", vehicles_mean_abs_error},
+                              {"mean_error", vehicles_mean_error}}},
           {"weather_by_group", groups},
           {"fog_visibility", {{"frames", fog_frames_with_truth},
                               {"within_1_5", fog_visibility_within_1_5},
@@ -276,6 +293,14 @@ std::string VisionEval::Markdown() const {
   if (traffic.total > 0) {
     o << "traffic class accuracy: " << Pct(traffic.correct, traffic.total) << "\n\n";
     o << traffic.Markdown({"light", "moderate", "heavy", "unknown"}) << "\n";
+  }
+  if (lanes.total > 0) {
+    o << "lanes accuracy: " << Pct(lanes.correct, lanes.total) << "\n\n";
+    o << lanes.Markdown({"1", "2", "3", "4"}) << "\n";
+  }
+  if (vehicle_frames > 0) {
+    o << "vehicles ahead: mean absolute error " << vehicles_mean_abs_error
+      << ", mean error (answer - truth) " << vehicles_mean_error << "\n\n";
   }
   if (fog_frames_with_truth > 0) {
     o << "fog visibility within a factor 1.5 of the truth: "

@@ -27,6 +27,8 @@ struct LabelledFrame {
   std::optional<Light> light;
   std::optional<Traffic> traffic;
   std::optional<double> visibility_m;   // exact truth (rendered frames only)
+  std::optional<int> lanes;             // lanes in our direction (rendered frames)
+  std::optional<int> vehicles_ahead;    // vehicles the truth counts (rendered frames)
   bool flagged = false;                 // the labels doubt this frame (CSV `note`)
   std::string note;
 };
@@ -53,7 +55,9 @@ struct Confusion {
 };
 
 struct VisionEval {
-  Confusion weather, road_type, light, traffic;
+  Confusion weather, road_type, light, traffic, lanes;
+  int vehicle_frames = 0;
+  double vehicles_mean_abs_error = 0, vehicles_mean_error = 0;  // answer - truth
   int frames = 0, errors = 0;               // errors: analyser returned an error
   int fog_frames_with_truth = 0;            // fog frames with a true visibility
   int fog_visibility_within_1_5 = 0;        // estimate within a factor 1.5
