@@ -28,11 +28,11 @@ constexpr double kLaneWidthM = 3.5;
 // Logistic squash, for turning a score margin into a confidence.
 double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 
-// CPU time of this thread: unlike wall time it does not count the waits
-// when other processes share the cores.
-double ThreadCpuMs() {
+// CPU time of the process (all threads, OpenCV's included): unlike wall
+// time it does not count the waits when other processes share the cores.
+double ProcessCpuMs() {
   timespec ts{};
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
   return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
 }
 
@@ -404,16 +404,16 @@ LaneCount CountLanes(const cv::Mat& gray, const cv::Mat& bgr, const Camera& cam,
       // texture stay well below their contrast.
       const double thr = std::max(channel == 0 ? 12.0 : 25.0 * t + 8,
                                   0.35 * (sorted[W * 99 / 100] - sorted[W / 2]));
+      std::vector<int> prefix(W + 1, 0);  // prefix[i] = sum of row[0..i)
+      for (int x = 0; x < W; ++x) prefix[x + 1] = prefix[x] + row[x];
       int run_start = -1;
       for (int x = 2 * w; x <= W - 2 * w; ++x) {
         bool peak = false;
         if (x < W - 2 * w) {
-          double left = 0, right = 0;
-          for (int k = w; k < 2 * w; ++k) {
-            left += row[x - k];
-            right += row[x + k];
-          }
-          peak = row[x] - std::max(left, right) / w > thr;
+          // Mean of row[x-2w+1 .. x-w] and of row[x+w .. x+2w-1].
+          const int left = prefix[x - w + 1] - prefix[x - 2 * w + 1];
+          const int right = prefix[x + 2 * w] - prefix[x + w];
+          peak = row[x] - static_cast<double>(std::max(left, right)) / w > thr;
         }
         if (peak && run_start < 0) run_start = x;
         if (!peak && run_start >= 0) {
@@ -500,7 +500,9 @@ cv::HOGDescriptor& PeopleDetector() {
 int CountPedestrians(const cv::Mat& bgr640, double horizon_frac) {
   const int H = bgr640.rows;
   int yh = static_cast<int>(horizon_frac * H);
-  int y0 = std::clamp(yh - 48, 0, H), y1 = std::clamp(yh + 152, 0, H);
+  // Rows a person 128 px or taller who stands on the road can cover (the
+  // horizon crosses them near head height: the camera is at 1.3 m).
+  int y0 = std::clamp(yh - 40, 0, H), y1 = std::clamp(yh + 136, 0, H);
   if (y1 - y0 < 128 || bgr640.cols < 64) return 0;
   cv::Mat roi;
   cv::cvtColor(bgr640.rowRange(y0, y1), roi, cv::COLOR_BGR2GRAY);
@@ -755,6 +757,7 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
 }
 
 std::unique_ptr<SceneAnalyzer> MakeLocalSceneAnalyzer(LocalSceneAnalyzerOptions options) {
+  if (options.single_threaded) cv::setNumThreads(1);
   return std::make_unique<LocalSceneAnalyzer>(options);
 }
 
@@ -776,13 +779,14 @@ Result<VisionBenchResult> BenchLocalAnalyzer(const std::vector<std::string>& enc
     frames.emplace_back(buf.begin(), buf.end());
   }
   if (frames.empty()) return Status::InvalidArgument("none of the images could be decoded");
+  if (options.single_threaded) cv::setNumThreads(1);
   std::vector<double> ms, cpu;
   SceneSignals s;
   for (int r = 0; r < rounds; ++r) {
     for (const std::string& f : frames) {
-      double t0 = Now(), c0 = ThreadCpuMs();
+      double t0 = Now(), c0 = ProcessCpuMs();
       Result<SceneAnalysis> a = AnalyzeFrame(f, options, &s);
-      cpu.push_back(ThreadCpuMs() - c0);
+      cpu.push_back(ProcessCpuMs() - c0);
       ms.push_back(Now() - t0);
       if (!a.ok()) return a.status();
     }

@@ -33,6 +33,9 @@ namespace scadas {
 
 struct LocalSceneAnalyzerOptions {
   bool detect_pedestrians = true;  // run the HOG detector on urban frames
+  // Run OpenCV on one thread (process-wide: cv::setNumThreads(1)). A frame
+  // costs a few ms; worker threads cost more than they save on shared cores.
+  bool single_threaded = true;
   // Camera model used to turn image rows into road distances. The defaults
   // match a typical dash camera (and the scadas renderer).
   double camera_height_m = 1.3;
@@ -88,7 +91,7 @@ std::unique_ptr<SceneAnalyzer> MakeLocalSceneAnalyzer(LocalSceneAnalyzerOptions 
 struct VisionBenchResult {
   int frames = 0;
   double median_ms = 0, p90_ms = 0, mean_ms = 0, max_ms = 0;  // wall time
-  double cpu_median_ms = 0;  // thread CPU time: what the frame costs on an idle core
+  double cpu_median_ms = 0;  // process CPU time: what the frame costs on an idle core
 };
 Result<VisionBenchResult> BenchLocalAnalyzer(const std::vector<std::string>& encoded_images,
                                              int width, int height, int rounds,
