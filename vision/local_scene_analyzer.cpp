@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <ctime>
+#include <malloc.h>
 #include <cmath>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
@@ -399,11 +400,13 @@ LaneCount CountLanes(const cv::Mat& gray, const cv::Mat& bgr, const Camera& cam,
     for (int channel = 0; channel < 2; ++channel) {
       const std::vector<uchar>& row = channel == 0 ? luma : yellowness;
       std::vector<uchar> sorted = row;
-      std::sort(sorted.begin(), sorted.end());
+      std::nth_element(sorted.begin(), sorted.begin() + W * 99 / 100, sorted.end());
+      const int p99 = sorted[W * 99 / 100];
+      std::nth_element(sorted.begin(), sorted.begin() + W / 2, sorted.begin() + W * 99 / 100);
+      const int p50 = sorted[W / 2];
       // Markings are the brightest things on a road row: rain streaks and
       // texture stay well below their contrast.
-      const double thr = std::max(channel == 0 ? 12.0 : 25.0 * t + 8,
-                                  0.35 * (sorted[W * 99 / 100] - sorted[W / 2]));
+      const double thr = std::max(channel == 0 ? 12.0 : 25.0 * t + 8, 0.35 * (p99 - p50));
       std::vector<int> prefix(W + 1, 0);  // prefix[i] = sum of row[0..i)
       for (int x = 0; x < W; ++x) prefix[x + 1] = prefix[x] + row[x];
       int run_start = -1;
@@ -756,8 +759,19 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   return out;
 }
 
+// Process-wide tuning for a frame loop: one thread for OpenCV, and keep
+// freed frame buffers in the heap (glibc would return them to the kernel and
+// take page faults again on the next frame: a fifth of the cost).
+void TuneProcess(const LocalSceneAnalyzerOptions& o) {
+  if (o.single_threaded) cv::setNumThreads(1);
+  if (o.keep_buffers) {
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 128 << 20);
+  }
+}
+
 std::unique_ptr<SceneAnalyzer> MakeLocalSceneAnalyzer(LocalSceneAnalyzerOptions options) {
-  if (options.single_threaded) cv::setNumThreads(1);
+  TuneProcess(options);
   return std::make_unique<LocalSceneAnalyzer>(options);
 }
 
@@ -779,7 +793,7 @@ Result<VisionBenchResult> BenchLocalAnalyzer(const std::vector<std::string>& enc
     frames.emplace_back(buf.begin(), buf.end());
   }
   if (frames.empty()) return Status::InvalidArgument("none of the images could be decoded");
-  if (options.single_threaded) cv::setNumThreads(1);
+  TuneProcess(options);
   std::vector<double> ms, cpu;
   SceneSignals s;
   for (int r = 0; r < rounds; ++r) {

@@ -36,6 +36,9 @@ struct LocalSceneAnalyzerOptions {
   // Run OpenCV on one thread (process-wide: cv::setNumThreads(1)). A frame
   // costs a few ms; worker threads cost more than they save on shared cores.
   bool single_threaded = true;
+  // Keep freed frame buffers in the heap instead of returning them to the
+  // kernel (process-wide glibc mallopt); saves the page faults of every frame.
+  bool keep_buffers = true;
   // Camera model used to turn image rows into road distances. The defaults
   // match a typical dash camera (and the scadas renderer).
   double camera_height_m = 1.3;
