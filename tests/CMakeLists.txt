@@ -61,3 +61,9 @@ add_dependencies(demo_test scadas)
 scadas_test(sim_cli_test sim_cli_test.cpp)
 target_link_libraries(sim_cli_test PRIVATE scadas_sim)
 add_dependencies(sim_cli_test scadas)
+
+# Vision suites (vision/): the analyser on odd inputs, rendered frames and real photos.
+scadas_test(vision_test vision_test.cpp)
+target_link_libraries(vision_test PRIVATE scadas_vision scadas_sim ${OpenCV_LIBS})
+target_include_directories(vision_test PRIVATE ${OpenCV_INCLUDE_DIRS})
+add_dependencies(vision_test scadas)

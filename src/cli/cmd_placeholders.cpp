@@ -13,7 +13,6 @@ void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner
   };
   static const Planned kPlanned[] = {
       {"serve", "Serve the driver's browser page over HTTP and WebSocket"},
-      {"vision", "Describe road photos as SceneFacts"},
       {"eval", "Reproduce the paper's evaluation with plots"},
   };
   for (const Planned& p : kPlanned) {

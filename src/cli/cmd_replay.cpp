@@ -4,6 +4,7 @@
 
 #include "cli_common.hpp"
 #include "scadas/agent.hpp"
+#include "scadas/local_scene_analyzer.hpp"
 #include "scadas/replay.hpp"
 #include "session_printer.hpp"
 

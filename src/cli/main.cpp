@@ -6,6 +6,7 @@
 
 #include "cli_common.hpp"
 #include "scadas/llm_backend.hpp"
+#include "scadas/local_scene_analyzer.hpp"
 
 namespace scadas::cli {
 
@@ -18,6 +19,7 @@ Result<ReasoningBackend> MakeReasoningBackend(const GlobalOptions& g) {
   ReasoningBackend b;
   if (g.backend == "local") {
     b.modules = MakeLocalModules();
+    b.vision = MakeLocalSceneAnalyzer();
     return b;
   }
   OpenAiBackendOptions o;
@@ -76,12 +78,14 @@ int main(int argc, char** argv) {
       ->capture_default_str();
 
   std::vector<std::pair<CLI::App*, Runner>> runners;
-  Runner replay, chat;
+  Runner replay, chat, vision;
   RegisterReplay(app, g, &replay);
   runners.emplace_back(app.get_subcommand("replay"), replay);
   RegisterChat(app, g, &chat);
   runners.emplace_back(app.get_subcommand("chat"), chat);
   RegisterMemory(app, g, &runners);
+  RegisterVision(app, g, &vision);
+  runners.emplace_back(app.get_subcommand("vision"), vision);
   Runner sim;
   RegisterSim(app, g, &sim);
   runners.emplace_back(app.get_subcommand("sim"), sim);
