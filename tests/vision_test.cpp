@@ -45,7 +45,8 @@ class VisionRobustness : public ::testing::Test {
 };
 
 TEST_F(VisionRobustness, BlackFrameGivesALowConfidenceAnswer) {
-  Result<SceneAnalysis> a = analyzer_->Analyze(Encode(cv::Mat(360, 640, CV_8UC3, cv::Scalar::all(0))));
+  Result<SceneAnalysis> a =
+      analyzer_->Analyze(Encode(cv::Mat(360, 640, CV_8UC3, cv::Scalar::all(0))));
   ASSERT_TRUE(a.ok()) << a.status().ToString();
   EXPECT_LT(a->confidence, 0.3);
   EXPECT_EQ(a->facts.weather, Weather::kUnknown);
@@ -118,7 +119,8 @@ TEST_F(VisionRobustness, NonImagesAreAClearError) {
 }
 
 TEST_F(VisionRobustness, StripLikeFramesAreRefused) {
-  Result<SceneAnalysis> a = analyzer_->Analyze(Encode(cv::Mat(40, 2000, CV_8UC3, cv::Scalar(80, 80, 80))));
+  Result<SceneAnalysis> a =
+      analyzer_->Analyze(Encode(cv::Mat(40, 2000, CV_8UC3, cv::Scalar(80, 80, 80))));
   ASSERT_FALSE(a.ok());
   EXPECT_NE(a.status().message().find("aspect"), std::string::npos);
 }
@@ -207,7 +209,9 @@ void ExpectIssueTargets(const VisionEval& ev) {
 }
 
 // The frames `scadas sim render --frames 60` writes for each cell.
-TEST(VisionAccuracy, RenderedMatrixMeetsTheIssueTargets) { ExpectIssueTargets(EvaluateRendered(0, 60)); }
+TEST(VisionAccuracy, RenderedMatrixMeetsTheIssueTargets) {
+  ExpectIssueTargets(EvaluateRendered(0, 60));
+}
 
 // Frames the thresholds were not tuned on (other visits of the loop).
 TEST(VisionAccuracy, RenderedMatrixHeldOutFramesMeetTheTargets) {
@@ -257,7 +261,8 @@ struct CliRun {
 };
 
 CliRun RunScadas(const std::string& args) {
-  const fs::path out = fs::temp_directory_path() / ("scadas_vision_cli_" + std::to_string(getpid()));
+  const fs::path out =
+      fs::temp_directory_path() / ("scadas_vision_cli_" + std::to_string(getpid()));
   std::string cmd = std::string(SCADAS_BINARY) + " " + args + " > " + out.string() + " 2>/dev/null";
   int status = std::system(cmd.c_str());
   std::ifstream in(out);
@@ -281,7 +286,7 @@ class VisionCli : public ::testing::Test {
 
 TEST_F(VisionCli, DescribeJsonGivesOneLinePerImageAndErrorsPerFile) {
   CliRun r = RunScadas("vision describe --json " + (dir_ / "fog.jpg").string() + " " +
-                    (dir_ / "notes.txt").string() + " " + (dir_ / "missing.jpg").string());
+                       (dir_ / "notes.txt").string() + " " + (dir_ / "missing.jpg").string());
   EXPECT_EQ(r.code, 0);  // at least one image was analysed
   std::istringstream lines(r.out);
   std::vector<nlohmann::json> js;
@@ -316,6 +321,20 @@ TEST_F(VisionCli, ReplayAnalysesTheFrameWhenVisionIsNeeded) {
   EXPECT_EQ(t["context"]["scene_source"], "vision") << t.dump();
   EXPECT_EQ(t["context"]["scene"]["weather"], "fog") << t.dump();
   EXPECT_TRUE(t["modules"].contains("vision")) << t.dump();
+}
+
+TEST_F(VisionCli, ChatWithAFrameAnswersFromTheCamera) {
+  std::ofstream(dir_ / "chat.txt") << "what do you see\n";
+  CliRun r = RunScadas("chat --no-sim --scenario highway --json --frame " +
+                       (dir_ / "fog.jpg").string() + " < " + (dir_ / "chat.txt").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  nlohmann::json t = nlohmann::json::parse(r.out.substr(0, r.out.find('\n')));
+  EXPECT_EQ(t["context"]["scene_source"], "vision") << t.dump();
+  EXPECT_NE(t["response"].get<std::string>().find("fog"), std::string::npos) << t.dump();
+  EXPECT_EQ(RunScadas("chat --no-sim --frame " + (dir_ / "missing.jpg").string() + " < " +
+                      (dir_ / "chat.txt").string())
+                .code,
+            2);
 }
 
 }  // namespace

@@ -17,9 +17,7 @@ int32_t Le32(const std::string& b, size_t i) {
                               Byte(b, i + 3) << 24);
 }
 
-bool IsSof(unsigned m) {
-  return m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC;
-}
+bool IsSof(unsigned m) { return m >= 0xC0 && m <= 0xCF && m != 0xC4 && m != 0xC8 && m != 0xCC; }
 
 void SniffJpeg(const std::string& b, ImageHeader* h) {
   size_t pos = 2;

@@ -2,11 +2,12 @@
 // frame except the HOG people detector, which needs the 640 px one.
 #include "scadas/local_scene_analyzer.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <chrono>
-#include <ctime>
-#include <malloc.h>
 #include <cmath>
+#include <ctime>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -18,8 +19,8 @@
 namespace scadas {
 namespace {
 
-using vision::DecodeFrame;
 using vision::DecodedImage;
+using vision::DecodeFrame;
 
 constexpr int kWorkWidth = 320;
 constexpr int kHogWidth = 640;
@@ -140,7 +141,7 @@ LaneResult FindLaneMarkings(const cv::Mat& gray, double horizon_guess) {
     }
     if (!placed) groups.push_back({l});
   }
-  const Line* best_left = nullptr;   // x decreases downwards: left of the ego
+  const Line* best_left = nullptr;  // x decreases downwards: left of the ego
   const Line* best_right = nullptr;
   double left_len = 0, right_len = 0;
   for (const auto& g : groups) {
@@ -175,8 +176,8 @@ LaneResult FindLaneMarkings(const cv::Mat& gray, double horizon_guess) {
 
 struct HazeFit {
   double beta = 0;
-  int rows = 0;        // rows behind the chosen fit
-  double range_m = 0;  // distance range those rows cover
+  int rows = 0;          // rows behind the chosen fit
+  double range_m = 0;    // distance range those rows cover
   double intercept = 0;  // ln(A - J) at d = 0
 };
 
@@ -511,8 +512,8 @@ int CountPedestrians(const cv::Mat& bgr640, double horizon_frac) {
   cv::cvtColor(bgr640.rowRange(y0, y1), roi, cv::COLOR_BGR2GRAY);
   std::vector<cv::Rect> found;
   std::vector<double> weights;
-  PeopleDetector().detectMultiScale(roi, found, weights, 0.5, cv::Size(8, 8), cv::Size(0, 0),
-                                    1.05, 2.0);
+  PeopleDetector().detectMultiScale(roi, found, weights, 0.5, cv::Size(8, 8), cv::Size(0, 0), 1.05,
+                                    2.0);
   int n = 0;
   for (size_t i = 0; i < found.size(); ++i) {
     if (found[i].y + found[i].height + y0 > yh) ++n;  // feet below the horizon
@@ -673,7 +674,8 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   // Night: a dark frame, or a dark top of the frame (night sky, unlit
   // facades) even when lit windows and headlights brighten the rest.
   s->top_luma = Percentile8(gray.rowRange(0, std::max(1, H * 15 / 100)), 0.5);
-  f.light = s->mean_luma < 50 || (s->top_luma < 66 && s->mean_luma < 80) ? Light::kNight : Light::kDay;
+  f.light =
+      s->mean_luma < 50 || (s->top_luma < 66 && s->mean_luma < 80) ? Light::kNight : Light::kDay;
 
   // Rain: streaks leaning one way (vertical structure leans both ways and
   // cancels out).
@@ -738,8 +740,9 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
     f.lane_markings = lc.markings > 0;
     f.lanes = std::max(1, lc.lanes);
     f.vehicles_ahead = vehicles;
-    f.traffic = vehicles <= 1 ? Traffic::kLight : vehicles <= 4 ? Traffic::kModerate
-                                                                : Traffic::kHeavy;
+    f.traffic = vehicles <= 1   ? Traffic::kLight
+                : vehicles <= 4 ? Traffic::kModerate
+                                : Traffic::kHeavy;
     if (options.detect_pedestrians && f.road_type == RoadType::kUrban) {
       cv::Mat big = src;
       if (src.cols != kHogWidth) {

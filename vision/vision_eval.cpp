@@ -270,13 +270,15 @@ nlohmann::json VisionEval::ToJson() const {
           {"light", conf(light)},
           {"traffic", conf(traffic)},
           {"lanes", conf(lanes)},
-          {"vehicles_ahead", {{"frames", vehicle_frames},
-                              {"mean_abs_error", vehicles_mean_abs_error},
-                              {"mean_error", vehicles_mean_error}}},
+          {"vehicles_ahead",
+           {{"frames", vehicle_frames},
+            {"mean_abs_error", vehicles_mean_abs_error},
+            {"mean_error", vehicles_mean_error}}},
           {"weather_by_group", groups},
-          {"fog_visibility", {{"frames", fog_frames_with_truth},
-                              {"within_1_5", fog_visibility_within_1_5},
-                              {"median_ratio", fog_visibility_ratio_median}}},
+          {"fog_visibility",
+           {{"frames", fog_frames_with_truth},
+            {"within_1_5", fog_visibility_within_1_5},
+            {"median_ratio", fog_visibility_ratio_median}}},
           {"median_confidence", median_confidence}};
 }
 
@@ -304,8 +306,8 @@ std::string VisionEval::Markdown() const {
   }
   if (fog_frames_with_truth > 0) {
     o << "fog visibility within a factor 1.5 of the truth: "
-      << Pct(fog_visibility_within_1_5, fog_frames_with_truth)
-      << ", median estimate/truth " << fog_visibility_ratio_median << "\n\n";
+      << Pct(fog_visibility_within_1_5, fog_frames_with_truth) << ", median estimate/truth "
+      << fog_visibility_ratio_median << "\n\n";
   }
   if (weather_by_group.size() > 1) {
     o << "| group | weather accuracy |\n|---|---:|\n";

@@ -76,14 +76,13 @@ struct SceneSignals {
   double fog_score = 0, rain_score = 0, urban_score = 0;
   int marking_lines = 0;
   int vehicle_blobs = 0;
-  double ms = 0;                  // decode + analysis wall time
+  double ms = 0;  // decode + analysis wall time
 };
 
 // Analyses one frame and also returns the signals behind the answer.
 // `image` holds encoded bytes (JPEG, PNG, BMP, ...).
 Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
-                                   const LocalSceneAnalyzerOptions& options,
-                                   SceneSignals* signals);
+                                   const LocalSceneAnalyzerOptions& options, SceneSignals* signals);
 
 // The SceneAnalyzer the agent uses by default.
 std::unique_ptr<SceneAnalyzer> MakeLocalSceneAnalyzer(LocalSceneAnalyzerOptions options = {});

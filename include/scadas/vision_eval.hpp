@@ -19,17 +19,17 @@
 namespace scadas {
 
 struct LabelledFrame {
-  std::string file;                     // where the image is (also its name in reports)
-  std::string bytes;                    // encoded image; empty: read `file`
-  std::string group;                    // e.g. "highway-fog": reports count per group too
-  std::optional<Weather> weather;       // unset: not scored
+  std::string file;                // where the image is (also its name in reports)
+  std::string bytes;               // encoded image; empty: read `file`
+  std::string group;               // e.g. "highway-fog": reports count per group too
+  std::optional<Weather> weather;  // unset: not scored
   std::optional<RoadType> road_type;
   std::optional<Light> light;
   std::optional<Traffic> traffic;
-  std::optional<double> visibility_m;   // exact truth (rendered frames only)
-  std::optional<int> lanes;             // lanes in our direction (rendered frames)
-  std::optional<int> vehicles_ahead;    // vehicles the truth counts (rendered frames)
-  bool flagged = false;                 // the labels doubt this frame (CSV `note`)
+  std::optional<double> visibility_m;  // exact truth (rendered frames only)
+  std::optional<int> lanes;            // lanes in our direction (rendered frames)
+  std::optional<int> vehicles_ahead;   // vehicles the truth counts (rendered frames)
+  bool flagged = false;                // the labels doubt this frame (CSV `note`)
   std::string note;
 };
 
@@ -58,14 +58,14 @@ struct VisionEval {
   Confusion weather, road_type, light, traffic, lanes;
   int vehicle_frames = 0;
   double vehicles_mean_abs_error = 0, vehicles_mean_error = 0;  // answer - truth
-  int frames = 0, errors = 0;               // errors: analyser returned an error
-  int fog_frames_with_truth = 0;            // fog frames with a true visibility
-  int fog_visibility_within_1_5 = 0;        // estimate within a factor 1.5
-  double fog_visibility_ratio_median = 0;   // estimate / truth
+  int frames = 0, errors = 0;              // errors: analyser returned an error
+  int fog_frames_with_truth = 0;           // fog frames with a true visibility
+  int fog_visibility_within_1_5 = 0;       // estimate within a factor 1.5
+  double fog_visibility_ratio_median = 0;  // estimate / truth
   double median_confidence = 0;
   std::map<std::string, Confusion> weather_by_group;
   nlohmann::json ToJson() const;
-  std::string Markdown() const;             // the tables the README shows
+  std::string Markdown() const;  // the tables the README shows
 };
 
 // Runs `analyzer` on every frame (flagged ones only if include_flagged).

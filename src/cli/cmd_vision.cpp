@@ -79,8 +79,8 @@ int RunDescribe(const GlobalOptions& g, const DescribeOptions& o) {
     nlohmann::json line{{"file", file}};
     Result<std::string> bytes = ReadImageFile(file);
     SceneSignals signals;
-    Result<SceneAnalysis> a =
-        bytes.ok() ? AnalyzeFrame(*bytes, options, &signals) : Result<SceneAnalysis>(bytes.status());
+    Result<SceneAnalysis> a = bytes.ok() ? AnalyzeFrame(*bytes, options, &signals)
+                                         : Result<SceneAnalysis>(bytes.status());
     if (a.ok()) {
       ++ok;
       line["facts"] = a->facts;
@@ -93,8 +93,8 @@ int RunDescribe(const GlobalOptions& g, const DescribeOptions& o) {
     if (g.json) {
       std::cout << line.dump() << "\n";
     } else if (a.ok()) {
-      std::cout << file << ": " << a->description << " (confidence "
-                << std::fixed << std::setprecision(2) << a->confidence << ")\n";
+      std::cout << file << ": " << a->description << " (confidence " << std::fixed
+                << std::setprecision(2) << a->confidence << ")\n";
       if (o.signals) std::cout << "  signals " << line["signals"].dump() << "\n";
     } else {
       std::cout << file << ": error: " << a.status().message() << "\n";
@@ -142,21 +142,17 @@ int RunBench(const GlobalOptions& g, const BenchOptions& o) {
   Result<VisionBenchResult> r = BenchLocalAnalyzer(encoded, o.width, o.height, o.rounds, options);
   if (!r.ok()) return Fail(r.status().message());
   if (g.json) {
-    std::cout << nlohmann::json{{"frames", r->frames},
-                                {"width", o.width},
-                                {"height", o.height},
-                                {"median_ms", r->median_ms},
-                                {"p90_ms", r->p90_ms},
-                                {"mean_ms", r->mean_ms},
-                                {"max_ms", r->max_ms},
-                                {"cpu_median_ms", r->cpu_median_ms}}
+    std::cout << nlohmann::json{{"frames", r->frames}, {"width", o.width},
+                                {"height", o.height},  {"median_ms", r->median_ms},
+                                {"p90_ms", r->p90_ms}, {"mean_ms", r->mean_ms},
+                                {"max_ms", r->max_ms}, {"cpu_median_ms", r->cpu_median_ms}}
                      .dump()
               << "\n";
   } else {
-    std::cout << std::fixed << std::setprecision(2) << r->frames << " frames of " << o.width
-              << "x" << o.height << " (decode + analysis): median " << r->median_ms
-              << " ms, p90 " << r->p90_ms << " ms, mean " << r->mean_ms << " ms, max "
-              << r->max_ms << " ms; CPU time median " << r->cpu_median_ms << " ms\n";
+    std::cout << std::fixed << std::setprecision(2) << r->frames << " frames of " << o.width << "x"
+              << o.height << " (decode + analysis): median " << r->median_ms << " ms, p90 "
+              << r->p90_ms << " ms, mean " << r->mean_ms << " ms, max " << r->max_ms
+              << " ms; CPU time median " << r->cpu_median_ms << " ms\n";
   }
   return kExitOk;
 }
@@ -206,18 +202,22 @@ void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run) {
   CLI::App* bench = vision->add_subcommand(
       "bench", "Measure the cost per frame (decode + analysis) on images resized to WxH");
   bench->add_option("inputs", b->inputs, "Images, or directories of .jpg/.png")->required();
-  bench->add_option("--width", b->width, "Frame width")->check(CLI::Range(32, 8000))
+  bench->add_option("--width", b->width, "Frame width")
+      ->check(CLI::Range(32, 8000))
       ->capture_default_str();
-  bench->add_option("--height", b->height, "Frame height")->check(CLI::Range(32, 8000))
+  bench->add_option("--height", b->height, "Frame height")
+      ->check(CLI::Range(32, 8000))
       ->capture_default_str();
-  bench->add_option("--rounds", b->rounds, "Passes over the images")->check(CLI::Range(1, 1000))
+  bench->add_option("--rounds", b->rounds, "Passes over the images")
+      ->check(CLI::Range(1, 1000))
       ->capture_default_str();
   bench->add_flag("--no-pedestrians", b->no_pedestrians, "Skip the HOG people detector");
 
   auto e = std::make_shared<EvalOptions>();
   CLI::App* eval = vision->add_subcommand(
       "eval", "Score the analyser on rendered frames (NNNN.jpg + NNNN.json) or labelled photos");
-  eval->add_option("--rendered", e->rendered, "Directory written by `scadas sim render` (repeatable)");
+  eval->add_option("--rendered", e->rendered,
+                   "Directory written by `scadas sim render` (repeatable)");
   eval->add_option("--labels", e->labels, "Labels CSV (file,weather,road_type,...,note)");
   eval->add_flag("--no-flagged", e->no_flagged,
                  "Leave out frames whose CSV note doubts the weather label");
