@@ -84,6 +84,21 @@ TEST_F(VisionRobustness, HugeFrameIsReadLikeItsSmallVersion) {
   EXPECT_EQ(a->facts.road_type, RoadType::kHighway);
 }
 
+TEST_F(VisionRobustness, JpegClaimingAGiganticSizeIsRefusedBeforeDecoding) {
+  std::string jpeg = Rendered("highway", Weather::kClear, 0);
+  // Patch the frame header (SOF0/SOF2) to claim 30000x30000 pixels.
+  size_t sof = jpeg.find("\xff\xc0");
+  if (sof == std::string::npos) sof = jpeg.find("\xff\xc2");
+  ASSERT_NE(sof, std::string::npos);
+  for (size_t off : {sof + 5, sof + 7}) {
+    jpeg[off] = static_cast<char>(30000 >> 8);
+    jpeg[off + 1] = static_cast<char>(30000 & 0xff);
+  }
+  Result<SceneAnalysis> a = analyzer_->Analyze(jpeg);
+  ASSERT_FALSE(a.ok());
+  EXPECT_NE(a.status().message().find("200 Mpx"), std::string::npos) << a.status().message();
+}
+
 TEST_F(VisionRobustness, GrayscaleFrameIsAnalysed) {
   cv::Mat gray;
   cv::cvtColor(Decode(Rendered("downtown", Weather::kFog, 5)), gray, cv::COLOR_BGR2GRAY);
