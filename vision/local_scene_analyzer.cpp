@@ -632,10 +632,14 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
     s->side_structure = cnt > 0 ? acc / cnt / 255 : 0;
     s->sky_saturation = cv::mean(hsv.rowRange(0, yh))[1] / 255;
     // Vegetation beside the road (trees, hedges) is structure too, but rural.
-    cv::Mat sides_hsv = hsv.rowRange(0, yh);
+    // Only the side regions count (the same ones as the structure cue).
     cv::Mat green;
-    cv::inRange(sides_hsv, cv::Scalar(30, 50, 30), cv::Scalar(90, 255, 255), green);
-    s->side_green = cv::countNonZero(green) / static_cast<double>(green.total());
+    cv::inRange(hsv.rowRange(0, yh), cv::Scalar(30, 35, 25), cv::Scalar(90, 255, 255), green);
+    const int band = W / 4;
+    const double side_px = 2.0 * band * yh;
+    s->side_green = (cv::countNonZero(green.colRange(0, band)) +
+                     cv::countNonZero(green.colRange(W - band, W))) /
+                    side_px;
   }
   cv::Mat g640;
   {
