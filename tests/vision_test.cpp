@@ -250,7 +250,7 @@ TEST(VisionAccuracy, RealPhotosDoNotGetWorse) {
   EXPECT_EQ(all.errors, 0);
   EXPECT_GE(all.weather.correct, 28) << all.Markdown();      // of 30
   EXPECT_GE(clean.weather.correct, 24) << clean.Markdown();  // of 24 unflagged
-  EXPECT_GE(all.road_type.correct, 16) << all.Markdown();    // of 24 with a road label
+  EXPECT_GE(all.road_type.correct, 18) << all.Markdown();    // of 24 with a road label
 }
 
 // --- Cost ------------------------------------------------------------------
