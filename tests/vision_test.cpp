@@ -1,6 +1,8 @@
 // The local scene analyser: odd inputs never crash it, and it reads rendered
 // frames and real photos as well as it did when these figures were measured.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
