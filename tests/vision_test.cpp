@@ -162,6 +162,17 @@ TEST(VisionAnalyzer, SameFrameGivesTheSameWords) {
   EXPECT_EQ(a->description, Describe(a->facts));
 }
 
+TEST(VisionAnalyzer, RainLeaningTheOtherWayIsStillRain) {
+  auto analyzer = MakeLocalSceneAnalyzer();
+  for (int i = 0; i < 5; ++i) {
+    cv::Mat mirrored;
+    cv::flip(Decode(Rendered(i % 2 ? "downtown" : "highway", Weather::kRain, i)), mirrored, 1);
+    Result<SceneAnalysis> a = analyzer->Analyze(Encode(mirrored));
+    ASSERT_TRUE(a.ok());
+    EXPECT_EQ(a->facts.weather, Weather::kRain) << i;
+  }
+}
+
 TEST(VisionAnalyzer, SeesNightOnRenderedNightFrames) {
   auto analyzer = MakeLocalSceneAnalyzer();
   int night = 0;

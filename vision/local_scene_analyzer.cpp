@@ -681,9 +681,9 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   f.light =
       s->mean_luma < 50 || (s->top_luma < 66 && s->mean_luma < 80) ? Light::kNight : Light::kDay;
 
-  // Rain: streaks leaning one way (vertical structure leans both ways and
-  // cancels out).
-  const double streaks = s->streaks_slant - s->streaks_mirror;
+  // Rain: streaks leaning one way, either way (vertical structure leans both
+  // ways and cancels out; rain falling straight down is missed).
+  const double streaks = std::abs(s->streaks_slant - s->streaks_mirror);
   s->rain_score = (streaks - 0.006) / 0.0015;
   // Fog: a desaturated sky (blue in clear weather) and a bright dark channel
   // (airlight added everywhere).

@@ -67,8 +67,8 @@ struct SceneSignals {
   double rain_streaks = 0;        // share of pixels on thin near-vertical bright streaks
   double vertical_structure = 0;  // near-vertical edge share above the horizon
   double sky_frac = 0;            // smooth bright share above the horizon
-  double streaks_slant = 0;       // thin bright streaks leaning like rain (640 px frame)
-  double streaks_mirror = 0;      // the same, leaning the other way (structure, not rain)
+  double streaks_slant = 0;       // thin bright streaks leaning left-down (640 px frame)
+  double streaks_mirror = 0;      // the same, leaning right-down
   double side_structure = 0;      // upper side regions' difference from the sky, / 255
   double road_luma = 0;           // road surface in front, / 255
   double sky_saturation = 0;      // mean saturation above the horizon, / 255
