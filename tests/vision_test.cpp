@@ -1,6 +1,8 @@
 // The local scene analyser: odd inputs never crash it, and it reads rendered
 // frames and real photos as well as it did when these figures were measured.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -45,7 +47,8 @@ class VisionRobustness : public ::testing::Test {
 };
 
 TEST_F(VisionRobustness, BlackFrameGivesALowConfidenceAnswer) {
-  Result<SceneAnalysis> a = analyzer_->Analyze(Encode(cv::Mat(360, 640, CV_8UC3, cv::Scalar::all(0))));
+  Result<SceneAnalysis> a =
+      analyzer_->Analyze(Encode(cv::Mat(360, 640, CV_8UC3, cv::Scalar::all(0))));
   ASSERT_TRUE(a.ok()) << a.status().ToString();
   EXPECT_LT(a->confidence, 0.3);
   EXPECT_EQ(a->facts.weather, Weather::kUnknown);
@@ -83,6 +86,21 @@ TEST_F(VisionRobustness, HugeFrameIsReadLikeItsSmallVersion) {
   EXPECT_EQ(a->facts.road_type, RoadType::kHighway);
 }
 
+TEST_F(VisionRobustness, JpegClaimingAGiganticSizeIsRefusedBeforeDecoding) {
+  std::string jpeg = Rendered("highway", Weather::kClear, 0);
+  // Patch the frame header (SOF0/SOF2) to claim 30000x30000 pixels.
+  size_t sof = jpeg.find("\xff\xc0");
+  if (sof == std::string::npos) sof = jpeg.find("\xff\xc2");
+  ASSERT_NE(sof, std::string::npos);
+  for (size_t off : {sof + 5, sof + 7}) {
+    jpeg[off] = static_cast<char>(30000 >> 8);
+    jpeg[off + 1] = static_cast<char>(30000 & 0xff);
+  }
+  Result<SceneAnalysis> a = analyzer_->Analyze(jpeg);
+  ASSERT_FALSE(a.ok());
+  EXPECT_NE(a.status().message().find("200 Mpx"), std::string::npos) << a.status().message();
+}
+
 TEST_F(VisionRobustness, GrayscaleFrameIsAnalysed) {
   cv::Mat gray;
   cv::cvtColor(Decode(Rendered("downtown", Weather::kFog, 5)), gray, cv::COLOR_BGR2GRAY);
@@ -118,7 +136,8 @@ TEST_F(VisionRobustness, NonImagesAreAClearError) {
 }
 
 TEST_F(VisionRobustness, StripLikeFramesAreRefused) {
-  Result<SceneAnalysis> a = analyzer_->Analyze(Encode(cv::Mat(40, 2000, CV_8UC3, cv::Scalar(80, 80, 80))));
+  Result<SceneAnalysis> a =
+      analyzer_->Analyze(Encode(cv::Mat(40, 2000, CV_8UC3, cv::Scalar(80, 80, 80))));
   ASSERT_FALSE(a.ok());
   EXPECT_NE(a.status().message().find("aspect"), std::string::npos);
 }
@@ -141,6 +160,17 @@ TEST(VisionAnalyzer, SameFrameGivesTheSameWords) {
   EXPECT_EQ(a->facts, b->facts);
   EXPECT_EQ(a->description, b->description);
   EXPECT_EQ(a->description, Describe(a->facts));
+}
+
+TEST(VisionAnalyzer, RainLeaningTheOtherWayIsStillRain) {
+  auto analyzer = MakeLocalSceneAnalyzer();
+  for (int i = 0; i < 5; ++i) {
+    cv::Mat mirrored;
+    cv::flip(Decode(Rendered(i % 2 ? "downtown" : "highway", Weather::kRain, i)), mirrored, 1);
+    Result<SceneAnalysis> a = analyzer->Analyze(Encode(mirrored));
+    ASSERT_TRUE(a.ok());
+    EXPECT_EQ(a->facts.weather, Weather::kRain) << i;
+  }
 }
 
 TEST(VisionAnalyzer, SeesNightOnRenderedNightFrames) {
@@ -207,7 +237,9 @@ void ExpectIssueTargets(const VisionEval& ev) {
 }
 
 // The frames `scadas sim render --frames 60` writes for each cell.
-TEST(VisionAccuracy, RenderedMatrixMeetsTheIssueTargets) { ExpectIssueTargets(EvaluateRendered(0, 60)); }
+TEST(VisionAccuracy, RenderedMatrixMeetsTheIssueTargets) {
+  ExpectIssueTargets(EvaluateRendered(0, 60));
+}
 
 // Frames the thresholds were not tuned on (other visits of the loop).
 TEST(VisionAccuracy, RenderedMatrixHeldOutFramesMeetTheTargets) {
@@ -231,7 +263,7 @@ TEST(VisionAccuracy, RealPhotosDoNotGetWorse) {
   EXPECT_EQ(all.errors, 0);
   EXPECT_GE(all.weather.correct, 28) << all.Markdown();      // of 30
   EXPECT_GE(clean.weather.correct, 24) << clean.Markdown();  // of 24 unflagged
-  EXPECT_GE(all.road_type.correct, 16) << all.Markdown();    // of 24 with a road label
+  EXPECT_GE(all.road_type.correct, 18) << all.Markdown();    // of 24 with a road label
 }
 
 // --- Cost ------------------------------------------------------------------
@@ -257,7 +289,8 @@ struct CliRun {
 };
 
 CliRun RunScadas(const std::string& args) {
-  const fs::path out = fs::temp_directory_path() / ("scadas_vision_cli_" + std::to_string(getpid()));
+  const fs::path out =
+      fs::temp_directory_path() / ("scadas_vision_cli_" + std::to_string(getpid()));
   std::string cmd = std::string(SCADAS_BINARY) + " " + args + " > " + out.string() + " 2>/dev/null";
   int status = std::system(cmd.c_str());
   std::ifstream in(out);
@@ -281,7 +314,7 @@ class VisionCli : public ::testing::Test {
 
 TEST_F(VisionCli, DescribeJsonGivesOneLinePerImageAndErrorsPerFile) {
   CliRun r = RunScadas("vision describe --json " + (dir_ / "fog.jpg").string() + " " +
-                    (dir_ / "notes.txt").string() + " " + (dir_ / "missing.jpg").string());
+                       (dir_ / "notes.txt").string() + " " + (dir_ / "missing.jpg").string());
   EXPECT_EQ(r.code, 0);  // at least one image was analysed
   std::istringstream lines(r.out);
   std::vector<nlohmann::json> js;
@@ -316,6 +349,20 @@ TEST_F(VisionCli, ReplayAnalysesTheFrameWhenVisionIsNeeded) {
   EXPECT_EQ(t["context"]["scene_source"], "vision") << t.dump();
   EXPECT_EQ(t["context"]["scene"]["weather"], "fog") << t.dump();
   EXPECT_TRUE(t["modules"].contains("vision")) << t.dump();
+}
+
+TEST_F(VisionCli, ChatWithAFrameAnswersFromTheCamera) {
+  std::ofstream(dir_ / "chat.txt") << "what do you see\n";
+  CliRun r = RunScadas("chat --no-sim --scenario highway --json --frame " +
+                       (dir_ / "fog.jpg").string() + " < " + (dir_ / "chat.txt").string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  nlohmann::json t = nlohmann::json::parse(r.out.substr(0, r.out.find('\n')));
+  EXPECT_EQ(t["context"]["scene_source"], "vision") << t.dump();
+  EXPECT_NE(t["response"].get<std::string>().find("fog"), std::string::npos) << t.dump();
+  EXPECT_EQ(RunScadas("chat --no-sim --frame " + (dir_ / "missing.jpg").string() + " < " +
+                      (dir_ / "chat.txt").string())
+                .code,
+            2);
 }
 
 }  // namespace

@@ -2,11 +2,12 @@
 // frame except the HOG people detector, which needs the 640 px one.
 #include "scadas/local_scene_analyzer.hpp"
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <chrono>
-#include <ctime>
-#include <malloc.h>
 #include <cmath>
+#include <ctime>
 #include <numeric>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -18,8 +19,8 @@
 namespace scadas {
 namespace {
 
-using vision::DecodeFrame;
 using vision::DecodedImage;
+using vision::DecodeFrame;
 
 constexpr int kWorkWidth = 320;
 constexpr int kHogWidth = 640;
@@ -140,7 +141,7 @@ LaneResult FindLaneMarkings(const cv::Mat& gray, double horizon_guess) {
     }
     if (!placed) groups.push_back({l});
   }
-  const Line* best_left = nullptr;   // x decreases downwards: left of the ego
+  const Line* best_left = nullptr;  // x decreases downwards: left of the ego
   const Line* best_right = nullptr;
   double left_len = 0, right_len = 0;
   for (const auto& g : groups) {
@@ -175,8 +176,8 @@ LaneResult FindLaneMarkings(const cv::Mat& gray, double horizon_guess) {
 
 struct HazeFit {
   double beta = 0;
-  int rows = 0;        // rows behind the chosen fit
-  double range_m = 0;  // distance range those rows cover
+  int rows = 0;          // rows behind the chosen fit
+  double range_m = 0;    // distance range those rows cover
   double intercept = 0;  // ln(A - J) at d = 0
 };
 
@@ -511,8 +512,8 @@ int CountPedestrians(const cv::Mat& bgr640, double horizon_frac) {
   cv::cvtColor(bgr640.rowRange(y0, y1), roi, cv::COLOR_BGR2GRAY);
   std::vector<cv::Rect> found;
   std::vector<double> weights;
-  PeopleDetector().detectMultiScale(roi, found, weights, 0.5, cv::Size(8, 8), cv::Size(0, 0),
-                                    1.05, 2.0);
+  PeopleDetector().detectMultiScale(roi, found, weights, 0.5, cv::Size(8, 8), cv::Size(0, 0), 1.05,
+                                    2.0);
   int n = 0;
   for (size_t i = 0; i < found.size(); ++i) {
     if (found[i].y + found[i].height + y0 > yh) ++n;  // feet below the horizon
@@ -631,10 +632,14 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
     s->side_structure = cnt > 0 ? acc / cnt / 255 : 0;
     s->sky_saturation = cv::mean(hsv.rowRange(0, yh))[1] / 255;
     // Vegetation beside the road (trees, hedges) is structure too, but rural.
-    cv::Mat sides_hsv = hsv.rowRange(0, yh);
+    // Only the side regions count (the same ones as the structure cue).
     cv::Mat green;
-    cv::inRange(sides_hsv, cv::Scalar(30, 50, 30), cv::Scalar(90, 255, 255), green);
-    s->side_green = cv::countNonZero(green) / static_cast<double>(green.total());
+    cv::inRange(hsv.rowRange(0, yh), cv::Scalar(30, 35, 25), cv::Scalar(90, 255, 255), green);
+    const int band = W / 4;
+    const double side_px = 2.0 * band * yh;
+    s->side_green = (cv::countNonZero(green.colRange(0, band)) +
+                     cv::countNonZero(green.colRange(W - band, W))) /
+                    side_px;
   }
   cv::Mat g640;
   {
@@ -673,11 +678,12 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   // Night: a dark frame, or a dark top of the frame (night sky, unlit
   // facades) even when lit windows and headlights brighten the rest.
   s->top_luma = Percentile8(gray.rowRange(0, std::max(1, H * 15 / 100)), 0.5);
-  f.light = s->mean_luma < 50 || (s->top_luma < 66 && s->mean_luma < 80) ? Light::kNight : Light::kDay;
+  f.light =
+      s->mean_luma < 50 || (s->top_luma < 66 && s->mean_luma < 80) ? Light::kNight : Light::kDay;
 
-  // Rain: streaks leaning one way (vertical structure leans both ways and
-  // cancels out).
-  const double streaks = s->streaks_slant - s->streaks_mirror;
+  // Rain: streaks leaning one way, either way (vertical structure leans both
+  // ways and cancels out; rain falling straight down is missed).
+  const double streaks = std::abs(s->streaks_slant - s->streaks_mirror);
   s->rain_score = (streaks - 0.006) / 0.0015;
   // Fog: a desaturated sky (blue in clear weather) and a bright dark channel
   // (airlight added everywhere).
@@ -738,8 +744,9 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
     f.lane_markings = lc.markings > 0;
     f.lanes = std::max(1, lc.lanes);
     f.vehicles_ahead = vehicles;
-    f.traffic = vehicles <= 1 ? Traffic::kLight : vehicles <= 4 ? Traffic::kModerate
-                                                                : Traffic::kHeavy;
+    f.traffic = vehicles <= 1   ? Traffic::kLight
+                : vehicles <= 4 ? Traffic::kModerate
+                                : Traffic::kHeavy;
     if (options.detect_pedestrians && f.road_type == RoadType::kUrban) {
       cv::Mat big = src;
       if (src.cols != kHogWidth) {
