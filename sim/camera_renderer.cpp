@@ -71,8 +71,8 @@ void FillPoly(cv::Mat3f& img, cv::Mat1f& depth, const std::vector<cv::Point2f>& 
 
 // A flat quad on the road surface between distances d1 < d2 and lateral
 // offsets l1..l2; depth is the ground depth already in the buffer.
-void FillGround(const Camera& c, cv::Mat3f& img, cv::Mat1f& depth, double d1, double d2,
-                double l1, double l2, const cv::Vec3f& color) {
+void FillGround(const Camera& c, cv::Mat3f& img, cv::Mat1f& depth, double d1, double d2, double l1,
+                double l2, const cv::Vec3f& color) {
   d1 = std::max(d1, kNearDrawM);
   if (d2 <= d1) return;
   std::vector<cv::Point2f> q{c.Project(d1, l1, 0), c.Project(d1, l2, 0), c.Project(d2, l2, 0),
@@ -135,7 +135,7 @@ void DrawBuildings(const Camera& c, const Layout& l, std::mt19937& rng, cv::Mat3
     cv::Vec3f color;
   };
   std::vector<Block> blocks;
-  const cv::Vec3f tones[] = {Bgr(120, 130, 150), Bgr(90, 100, 130), Bgr(150, 150, 145),
+  const cv::Vec3f tones[] = {Bgr(120, 130, 150), Bgr(90, 100, 130),  Bgr(150, 150, 145),
                              Bgr(80, 90, 110),   Bgr(140, 120, 100), Bgr(110, 110, 120)};
   for (int side = 0; side < 2; ++side) {
     double lat = side == 0 ? l.right_edge - 3.5 : l.far_left + 3.5;
@@ -146,7 +146,8 @@ void DrawBuildings(const Camera& c, const Layout& l, std::mt19937& rng, cv::Mat3
       d += len + (u(rng) < 0.3 ? 12 : 1.5);  // a cross street now and then
     }
   }
-  std::sort(blocks.begin(), blocks.end(), [](const Block& a, const Block& b) { return a.d1 > b.d1; });
+  std::sort(blocks.begin(), blocks.end(),
+            [](const Block& a, const Block& b) { return a.d1 > b.d1; });
   for (const Block& b : blocks) {
     const double d1 = std::max(b.d1, kNearDrawM);
     // Side wall: depth along a column x is f·|lat|/|x - cx|.
@@ -183,8 +184,8 @@ struct TailLight {
 
 void DrawVehicles(const Camera& c, const CameraView& v, std::mt19937& rng, cv::Mat3f& img,
                   cv::Mat1f& depth, std::vector<cv::Rect>* tail_lights) {
-  const cv::Vec3f paints[] = {Bgr(40, 40, 200),  Bgr(200, 200, 200), Bgr(30, 30, 30),
-                              Bgr(160, 90, 30),  Bgr(60, 140, 60),   Bgr(120, 120, 120),
+  const cv::Vec3f paints[] = {Bgr(40, 40, 200),   Bgr(200, 200, 200), Bgr(30, 30, 30),
+                              Bgr(160, 90, 30),   Bgr(60, 140, 60),   Bgr(120, 120, 120),
                               Bgr(240, 240, 240), Bgr(20, 120, 200)};
   std::vector<const CameraVehicle*> order;
   for (const CameraVehicle& cv_ : v.vehicles) {
@@ -202,23 +203,32 @@ void DrawVehicles(const Camera& c, const CameraView& v, std::mt19937& rng, cv::M
     cv::Vec3f paint = p->truck ? Bgr(200, 205, 210) : paints[rng() % 8];
     const float bw = tr.x - bl.x, bh = bl.y - tr.y;
     // Shadow, body, rear window, bumper.
-    FillPoly(img, depth, {{bl.x - bw * 0.05f, bl.y}, {tr.x + bw * 0.05f, bl.y},
-                          {tr.x + bw * 0.02f, bl.y + bh * 0.06f}, {bl.x - bw * 0.02f, bl.y + bh * 0.06f}},
+    FillPoly(img, depth,
+             {{bl.x - bw * 0.05f, bl.y},
+              {tr.x + bw * 0.05f, bl.y},
+              {tr.x + bw * 0.02f, bl.y + bh * 0.06f},
+              {bl.x - bw * 0.02f, bl.y + bh * 0.06f}},
              Bgr(20, 20, 20), [&depth](int x, int y) { return depth(y, x); });
     FillPoly(img, depth, {{bl.x, bl.y}, {tr.x, bl.y}, {tr.x, tr.y}, {bl.x, tr.y}}, paint, at);
     if (!p->truck) {
-      FillPoly(img, depth, {{bl.x + bw * 0.12f, tr.y + bh * 0.08f}, {tr.x - bw * 0.12f, tr.y + bh * 0.08f},
-                            {tr.x - bw * 0.08f, tr.y + bh * 0.38f}, {bl.x + bw * 0.08f, tr.y + bh * 0.38f}},
+      FillPoly(img, depth,
+               {{bl.x + bw * 0.12f, tr.y + bh * 0.08f},
+                {tr.x - bw * 0.12f, tr.y + bh * 0.08f},
+                {tr.x - bw * 0.08f, tr.y + bh * 0.38f},
+                {bl.x + bw * 0.08f, tr.y + bh * 0.38f}},
                Bgr(45, 35, 30), at);
     }
-    FillPoly(img, depth, {{bl.x, bl.y - bh * 0.15f}, {tr.x, bl.y - bh * 0.15f}, {tr.x, bl.y}, {bl.x, bl.y}},
+    FillPoly(img, depth,
+             {{bl.x, bl.y - bh * 0.15f}, {tr.x, bl.y - bh * 0.15f}, {tr.x, bl.y}, {bl.x, bl.y}},
              paint * 0.5f, at);
     float ly = bl.y - bh * (p->truck ? 0.2f : 0.45f);
     float lw = std::max(1.f, bw * 0.14f), lh = std::max(1.f, bh * 0.09f);
-    tail_lights->push_back(cv::Rect(cv::Point(static_cast<int>(bl.x + bw * 0.04f), static_cast<int>(ly)),
-                                    cv::Size(static_cast<int>(lw), static_cast<int>(lh))));
-    tail_lights->push_back(cv::Rect(cv::Point(static_cast<int>(tr.x - bw * 0.04f - lw), static_cast<int>(ly)),
-                                    cv::Size(static_cast<int>(lw), static_cast<int>(lh))));
+    tail_lights->push_back(
+        cv::Rect(cv::Point(static_cast<int>(bl.x + bw * 0.04f), static_cast<int>(ly)),
+                 cv::Size(static_cast<int>(lw), static_cast<int>(lh))));
+    tail_lights->push_back(
+        cv::Rect(cv::Point(static_cast<int>(tr.x - bw * 0.04f - lw), static_cast<int>(ly)),
+                 cv::Size(static_cast<int>(lw), static_cast<int>(lh))));
   }
 }
 
@@ -232,9 +242,12 @@ Traffic TrafficFromCount(int n) {
 
 double DefaultFogBeta(Weather w) {
   switch (w) {
-    case Weather::kFog: return 3.912 / 60;
-    case Weather::kRain: return 3.912 / 300;
-    default: return 3.912 / 1000;
+    case Weather::kFog:
+      return 3.912 / 60;
+    case Weather::kRain:
+      return 3.912 / 300;
+    default:
+      return 3.912 / 1000;
   }
 }
 
@@ -307,11 +320,13 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
   Layout l = MakeLayout(v, urban);
   FillGround(c, img, depth, kNearDrawM, 1000, l.right_edge, l.far_left, pal.asphalt);
   if (urban) {  // curbs
-    FillGround(c, img, depth, kNearDrawM, 1000, l.right_edge - 0.25, l.right_edge, Bgr(190, 190, 190));
+    FillGround(c, img, depth, kNearDrawM, 1000, l.right_edge - 0.25, l.right_edge,
+               Bgr(190, 190, 190));
     FillGround(c, img, depth, kNearDrawM, 1000, l.far_left, l.far_left + 0.25, Bgr(190, 190, 190));
   } else {  // a concrete barrier left of the shoulder
-    std::vector<cv::Point2f> barrier{c.Project(kNearDrawM, l.far_left, 0), c.Project(1000, l.far_left, 0),
-                                     c.Project(1000, l.far_left, 0.8), c.Project(kNearDrawM, l.far_left, 0.8)};
+    std::vector<cv::Point2f> barrier{
+        c.Project(kNearDrawM, l.far_left, 0), c.Project(1000, l.far_left, 0),
+        c.Project(1000, l.far_left, 0.8), c.Project(kNearDrawM, l.far_left, 0.8)};
     const double lat = l.far_left;
     FillPoly(img, depth, barrier, Bgr(165, 168, 170), [&c, lat](int x, int) {
       return static_cast<float>(c.f * lat / std::max(0.5, c.cx - x));
@@ -348,7 +363,8 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
   // Emissive: lit windows and tail lights (brake-light red, brighter at night).
   for (const Window& w : windows) {
     if (v.night && w.lit) {
-      FillPoly(img, depth, w.quad, Bgr(90, 200, 250), [&depth](int x, int y) { return depth(y, x); });
+      FillPoly(img, depth, w.quad, Bgr(90, 200, 250),
+               [&depth](int x, int y) { return depth(y, x); });
     }
   }
   for (const cv::Rect& r : tails) {
@@ -375,7 +391,8 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
     const int n = o.width * o.height / 600;
     for (int i = 0; i < n; ++i) {
       double x = ux(rng), y = uy(rng), len = ul(rng) * o.height / 360.0;
-      cv::line(streaks, cv::Point2d(x, y), cv::Point2d(x - len * 0.25, y + len), sc, 1, cv::LINE_AA);
+      cv::line(streaks, cv::Point2d(x, y), cv::Point2d(x - len * 0.25, y + len), sc, 1,
+               cv::LINE_AA);
     }
     cv::addWeighted(img, 0.7, streaks, 0.3, 0, img);
     cv::GaussianBlur(img, img, cv::Size(3, 3), 0);
@@ -398,8 +415,11 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
     bool drawn = cv_.distance_m >= 3 && cv_.distance_m <= kMaxDrawDistanceM;
     bool visible = drawn && cv_.distance_m <= std::min(kTruthRangeM, visibility);
     if (visible) ++seen;
-    vehicles.push_back({{"distance_m", cv_.distance_m}, {"lateral_m", cv_.lateral_m},
-                        {"truck", cv_.truck}, {"drawn", drawn}, {"visible", visible}});
+    vehicles.push_back({{"distance_m", cv_.distance_m},
+                        {"lateral_m", cv_.lateral_m},
+                        {"truck", cv_.truck},
+                        {"drawn", drawn},
+                        {"visible", visible}});
   }
   f.facts.road_type = urban ? RoadType::kUrban : RoadType::kHighway;
   f.facts.weather = weather;
@@ -409,10 +429,10 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
   f.facts.lanes = v.lanes;
   f.facts.lane_markings = true;
   f.facts.vehicles_ahead = seen;
-  f.truth = {{"facts", f.facts},       {"fog_beta", beta},     {"visibility_m", visibility},
-             {"night", v.night},       {"lanes", v.lanes},     {"ego_lane", v.ego_lane},
+  f.truth = {{"facts", f.facts},         {"fog_beta", beta},     {"visibility_m", visibility},
+             {"night", v.night},         {"lanes", v.lanes},     {"ego_lane", v.ego_lane},
              {"buildings", v.buildings}, {"vehicles", vehicles}, {"seed", v.seed},
-             {"width", o.width},       {"height", o.height}};
+             {"width", o.width},         {"height", o.height}};
   return f;
 }
 
@@ -446,8 +466,8 @@ Result<SyntheticFrame> SyntheticScenarioFrame(const std::string& scenario, Weath
     v.road_type = RoadType::kHighway;
     v.lanes = 3;
   } else {
-    static const char* kEdges[] = {"main_st_w", "main_st_e", "first_ave", "south_st_e",
-                                   "south_st_w", "west_ave"};
+    static const char* kEdges[] = {"main_st_w",  "main_st_e",  "first_ave",
+                                   "south_st_e", "south_st_w", "west_ave"};
     t.edge = kEdges[place / 4];
     t.pos_m = (place % 4) * 45.0 + 20;
     t.road_type = RoadType::kUrban;
@@ -471,7 +491,8 @@ Result<SyntheticFrame> SyntheticScenarioFrame(const std::string& scenario, Weath
   bool dark = night;
   double vis = 0;
   if (w == Weather::kUnknown) {
-    static const Weather kCycle[] = {Weather::kClear, Weather::kRain, Weather::kFog, Weather::kClear};
+    static const Weather kCycle[] = {Weather::kClear, Weather::kRain, Weather::kFog,
+                                     Weather::kClear};
     w = kCycle[index % 4];
     dark = dark || index % 4 == 3;
   }

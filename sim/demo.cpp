@@ -36,23 +36,25 @@ struct Place {
 std::vector<Place> PlacesFor(const std::string& scenario) {
   if (scenario == "highway") {
     return {
-        {"hw_south", 300,
+        {"hw_south",
+         300,
          {{"$confirm", "what is my set speed"},
           {"$confirm", "set the following distance to 3", "$confirm"},
           {"$confirm", "what is my current speed"}}},
-        {"hw_north", 300,
-         {{"make it 30 instead", "what do you see ahead"},
-          {"$confirm", "what do you see ahead"}}},
+        {"hw_north",
+         300,
+         {{"make it 30 instead", "what do you see ahead"}, {"$confirm", "what do you see ahead"}}},
     };
   }
   return {
-      {"south_st_1", 60,
+      {"south_st_1",
+       60,
        {{"$confirm", "what is my set speed"},
         {"$confirm", "turn off lane keeping", "$confirm"},
         {"$confirm", "turn on lane keeping", "$confirm"}}},
-      {"main_st_1", 40,
-       {{"make it 25 instead", "what do you see ahead"},
-        {"$confirm", "what is my current speed"}}},
+      {"main_st_1",
+       40,
+       {{"make it 25 instead", "what do you see ahead"}, {"$confirm", "what is my current speed"}}},
   };
 }
 
@@ -72,8 +74,8 @@ std::optional<double> RecommendedMph(const TurnTrace& t) {
 
 class Driver {
  public:
-  Driver(const DemoOptions& o, SumoVehicle* v, Agent* a, std::ostream& dialogue, std::ostream& progress,
-         DemoSummary* s)
+  Driver(const DemoOptions& o, SumoVehicle* v, Agent* a, std::ostream& dialogue,
+         std::ostream& progress, DemoSummary* s)
       : o_(o), vehicle_(v), agent_(a), out_(dialogue), progress_(progress), s_(s) {}
 
   TurnTrace Say(const std::string& utterance) {
@@ -82,10 +84,14 @@ class Driver {
     in.scene = vehicle_->LatestSceneTruth();
     TurnTrace t = agent_->RunTurn(in);
     ++s_->turns;
-    out_ << "you>    " << utterance << "\n" << "scadas> " << t.response << "\n";
-    if (t.proposal) out_ << "        [pending: " << t.proposal->name << " " << t.proposal->arguments.dump() << "]\n";
+    out_ << "you>    " << utterance << "\n"
+         << "scadas> " << t.response << "\n";
+    if (t.proposal)
+      out_ << "        [pending: " << t.proposal->name << " " << t.proposal->arguments.dump()
+           << "]\n";
     if (t.command) {
-      out_ << "        [command: " << t.command->call.name << " " << t.command->call.arguments.dump() << " "
+      out_ << "        [command: " << t.command->call.name << " "
+           << t.command->call.arguments.dump() << " "
            << (t.command->ok ? "ok" : "failed: " + t.command->error) << "]\n";
     }
     out_.flush();
@@ -104,7 +110,8 @@ class Driver {
         std::max(0.1, deadline - MonoNow()));
     if (t.ok()) return Status::Ok();
     if (t.status().code() == Status::Code::kOutOfRange) {
-      return Status::Unavailable("the demo ran out of time (" + std::to_string(static_cast<int>(o_.timeout_s)) +
+      return Status::Unavailable("the demo ran out of time (" +
+                                 std::to_string(static_cast<int>(o_.timeout_s)) +
                                  " s) waiting for " + p.edge);
     }
     return t.status();
@@ -129,8 +136,10 @@ class Driver {
               last = t.speed_mph;
               best = std::max(best, t.speed_mph);
               bool near = std::abs(t.speed_mph - target) < 1;
-              if (!near) since = -1;
-              else if (since < 0) since = t.time_s;
+              if (!near)
+                since = -1;
+              else if (since < 0)
+                since = t.time_s;
               nlohmann::json j = vehicle_->LatestTelemetryJson();
               const nlohmann::json& l = j["leader"];
               slow_leader = l.is_object() && l.value("gap_m", 1e9) < 80 &&
@@ -140,7 +149,8 @@ class Driver {
             o_.settle_s / std::max(1.0, o_.pace) * 4 + 5);
         if (end.ok()) {
           bool settled = std::abs(last - target) < 1;
-          d.reached_mph = std::round((settled ? last : (target > start->speed_mph ? best : last)) * 10) / 10;
+          d.reached_mph =
+              std::round((settled ? last : (target > start->speed_mph ? best : last)) * 10) / 10;
           d.leader_limited = !settled && slow_leader && *d.reached_mph < target - 1;
         } else {
           error = end.status();
@@ -174,17 +184,20 @@ void to_json(nlohmann::json& j, const DemoSummary& s) {
   }
   nlohmann::json revisits = nlohmann::json::array();
   for (const DemoRevisit& r : s.revisits) {
-    revisits.push_back({{"place", r.place}, {"weather", r.weather}, {"recommended_mph", r.recommended_mph}});
+    revisits.push_back(
+        {{"place", r.place}, {"weather", r.weather}, {"recommended_mph", r.recommended_mph}});
   }
-  j = {{"scenario", s.scenario}, {"laps", s.laps},         {"turns", s.turns},
-       {"commands", commands},   {"revisits", revisits},   {"max_revisit_spread_mph", s.max_revisit_spread_mph},
+  j = {{"scenario", s.scenario}, {"laps", s.laps},
+       {"turns", s.turns},       {"commands", commands},
+       {"revisits", revisits},   {"max_revisit_spread_mph", s.max_revisit_spread_mph},
        {"wall_s", s.wall_s},     {"bridge", s.bridge}};
   if (!s.error.empty()) j["error"] = s.error;
 }
 
 Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::ostream& progress) {
   if (o.scenario != "highway" && o.scenario != "downtown") {
-    return Status::InvalidArgument("unknown scenario '" + o.scenario + "' (expected highway or downtown)");
+    return Status::InvalidArgument("unknown scenario '" + o.scenario +
+                                   "' (expected highway or downtown)");
   }
   if (o.laps < 1 || o.laps > 50) return Status::InvalidArgument("laps must be 1..50");
   const double start = MonoNow();
@@ -234,10 +247,12 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
         break;
       }
       nlohmann::json tj = (*vehicle)->LatestTelemetryJson();
-      progress << "[lap " << lap << "/" << o.laps << "] " << p.edge << " @" << static_cast<int>(p.pos_m)
-               << " m, " << static_cast<int>(std::round(tj.value("speed_mph", 0.0))) << " mph, "
-               << tj.value("weather", std::string("?")) << ", sim " << static_cast<int>(tj.value("sim_time_s", 0.0))
-               << " s, wall " << static_cast<int>(MonoNow() - start) << " s\n";
+      progress << "[lap " << lap << "/" << o.laps << "] " << p.edge << " @"
+               << static_cast<int>(p.pos_m) << " m, "
+               << static_cast<int>(std::round(tj.value("speed_mph", 0.0))) << " mph, "
+               << tj.value("weather", std::string("?")) << ", sim "
+               << static_cast<int>(tj.value("sim_time_s", 0.0)) << " s, wall "
+               << static_cast<int>(MonoNow() - start) << " s\n";
       progress.flush();
       TurnTrace ask = driver.Say(kAsk);
       std::optional<double> rec = RecommendedMph(ask);
@@ -245,7 +260,8 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
       std::string key = p.edge + "@" + std::to_string(static_cast<int>(p.pos_m)) + "|" + weather;
       if (!revisit_index.count(key)) {
         revisit_index[key] = s.revisits.size();
-        s.revisits.push_back({p.edge + "@" + std::to_string(static_cast<int>(p.pos_m)), weather, {}});
+        s.revisits.push_back(
+            {p.edge + "@" + std::to_string(static_cast<int>(p.pos_m)), weather, {}});
       }
       if (rec) s.revisits[revisit_index[key]].recommended_mph.push_back(*rec);
       const auto& lines = p.after[std::min(static_cast<size_t>(lap - 1), p.after.size() - 1)];

@@ -3,6 +3,7 @@
 
 #include <sys/resource.h>
 #include <time.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cmath>
@@ -10,9 +11,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
-#include <sstream>
-#include <unistd.h>
 #include <mutex>
+#include <sstream>
 #include <thread>
 #include <zmq.hpp>
 
@@ -96,14 +96,18 @@ Result<Schedule> LoadSchedule(const std::string& path) {
   std::ifstream in(path);
   if (!in) return s;  // no schedule: clear everywhere
   nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
-  if (j.is_discarded() || !j.is_object()) return Status::InvalidArgument(path + ": not a JSON object");
+  if (j.is_discarded() || !j.is_object())
+    return Status::InvalidArgument(path + ": not a JSON object");
   if (j.contains("default")) {
-    if (Status st = ParseSpec(j["default"], &s.fallback); !st.ok()) return Status::InvalidArgument(path + ": " + st.message());
+    if (Status st = ParseSpec(j["default"], &s.fallback); !st.ok())
+      return Status::InvalidArgument(path + ": " + st.message());
   }
   for (const auto& seg : j.value("segments", nlohmann::json::array())) {
     WeatherSpec w;
-    if (Status st = ParseSpec(seg, &w); !st.ok()) return Status::InvalidArgument(path + ": " + st.message());
-    for (const auto& e : seg.value("edges", nlohmann::json::array())) s.by_edge[e.get<std::string>()] = w;
+    if (Status st = ParseSpec(seg, &w); !st.ok())
+      return Status::InvalidArgument(path + ": " + st.message());
+    for (const auto& e : seg.value("edges", nlohmann::json::array()))
+      s.by_edge[e.get<std::string>()] = w;
   }
   return s;
 }
@@ -113,9 +117,9 @@ std::string Msg(const nlohmann::json& j) { return j.dump(); }
 }  // namespace
 
 void to_json(nlohmann::json& j, const BridgeStats& s) {
-  j = {{"steps", s.steps},     {"telemetry", s.telemetry}, {"frames", s.frames},
-       {"commands", s.commands}, {"sim_s", s.sim_s},       {"wall_s", s.wall_s},
-       {"cpu_s", s.cpu_s},     {"sumo_cpu_s", s.sumo_cpu_s}, {"render_ms", s.render_ms}};
+  j = {{"steps", s.steps},       {"telemetry", s.telemetry},   {"frames", s.frames},
+       {"commands", s.commands}, {"sim_s", s.sim_s},           {"wall_s", s.wall_s},
+       {"cpu_s", s.cpu_s},       {"sumo_cpu_s", s.sumo_cpu_s}, {"render_ms", s.render_ms}};
   j["telemetry_per_s"] = s.wall_s > 0 ? s.telemetry / s.wall_s : 0.0;
   j["frames_per_s"] = s.wall_s > 0 ? s.frames / s.wall_s : 0.0;
   j["cpu_share"] = s.wall_s > 0 ? s.cpu_s / s.wall_s : 0.0;
@@ -139,7 +143,7 @@ struct SimBridge::Impl {
   Schedule schedule;
   RoadType fixed_road = RoadType::kUnknown;  // known for the built-in scenarios
   bool buildings = false;
-  double step_s = 0.1;
+  double sumo_cpu0 = 0;
 
   // Ego state the bridge keeps (what SUMO cannot tell us back).
   bool ego_seen = false;
@@ -228,7 +232,7 @@ struct SimBridge::Impl {
     t.set_speed_mph = std::round(*maxs / kMpsPerMph * 100) / 100;
     Result<double> limit = LaneLimit(*lane_id);
     if (limit.ok()) t.speed_limit_mph = std::round(*limit / kMpsPerMph * 10) / 10;
-    t.road_type = fixed_road != RoadType::kUnknown ? fixed_road
+    t.road_type = fixed_road != RoadType::kUnknown                  ? fixed_road
                   : (t.speed_limit_mph && *t.speed_limit_mph >= 50) ? RoadType::kHighway
                                                                     : RoadType::kUrban;
     t.edge = *road;
@@ -265,7 +269,8 @@ struct SimBridge::Impl {
     WeatherSpec w = CurrentWeather();
     j["weather"] = ToString(w.weather);
     j["scene"] = last_facts ? nlohmann::json(*last_facts) : nlohmann::json();
-    if (!ego_present) j["error"] = "the ego vehicle '" + o.ego_id + "' is not in the simulation yet";
+    if (!ego_present)
+      j["error"] = "the ego vehicle '" + o.ego_id + "' is not in the simulation yet";
     pub.send(zmq::buffer(std::string("telemetry")), zmq::send_flags::sndmore);
     pub.send(zmq::buffer(Msg(j)), zmq::send_flags::dontwait);
     std::lock_guard<std::mutex> l(stats_mu);
@@ -313,17 +318,19 @@ struct SimBridge::Impl {
     }
     auto t0 = std::chrono::steady_clock::now();
     Result<RenderedFrame> f = RenderCameraFrame(v);
-    double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    double ms =
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (!f.ok()) return f.status();
     last_facts = f->facts;
-    nlohmann::json h{{"seq", ++seq},        {"mono_time_s", MonoNow()}, {"sim_time_s", last.time_s},
-                     {"valid", true},        {"encoding", "jpeg"},       {"width", 640},
-                     {"height", 360},        {"truth", f->truth},        {"ego", last}};
+    nlohmann::json h{{"seq", ++seq},  {"mono_time_s", MonoNow()}, {"sim_time_s", last.time_s},
+                     {"valid", true}, {"encoding", "jpeg"},       {"width", 640},
+                     {"height", 360}, {"truth", f->truth},        {"ego", last}};
     pub.send(zmq::buffer(std::string("frame")), zmq::send_flags::sndmore);
     pub.send(zmq::buffer(Msg(h)), zmq::send_flags::sndmore);
     pub.send(zmq::buffer(f->jpeg), zmq::send_flags::dontwait);
     std::lock_guard<std::mutex> l(stats_mu);
-    st.render_ms = (st.render_ms * static_cast<double>(st.frames) + ms) / static_cast<double>(st.frames + 1);
+    st.render_ms =
+        (st.render_ms * static_cast<double>(st.frames) + ms) / static_cast<double>(st.frames + 1);
     ++st.frames;
     return Status::Ok();
   }
@@ -331,8 +338,11 @@ struct SimBridge::Impl {
   // Applies one request; a TraCI failure is returned so the loop can stop.
   nlohmann::json Handle(const std::string& body, Status* traci) {
     nlohmann::json req = nlohmann::json::parse(body, nullptr, false);
-    nlohmann::json out{{"id", nullptr}, {"ok", false}, {"mono_time_s", MonoNow()},
-                       {"sim_time_s", last.time_s}};
+    nlohmann::json out{{"id", nullptr},
+                       {"ok", false},
+                       {"mono_time_s", MonoNow()},
+                       {"sim_time_s", last.time_s},
+                       {"valid", ego_present}};
     if (req.is_discarded() || !req.is_object()) {
       out["error"] = "the request is not a JSON object";
       return out;
@@ -443,7 +453,7 @@ Result<std::unique_ptr<SimBridge>> SimBridge::Start(const BridgeOptions& o) {
 
 Status SimBridge::Run() {
   Impl& m = *impl_;
-  const double wall0 = MonoNow(), cpu0 = CpuSeconds();
+  double wall0 = MonoNow(), cpu0 = CpuSeconds();
   double next_tel = 0, next_frame = 0;
   double pace_wall0 = -1, pace_sim0 = 0, absent_since = -1;
   Status result;
@@ -452,7 +462,7 @@ Status SimBridge::Run() {
     m.st.wall_s = MonoNow() - wall0;
     m.st.cpu_s = CpuSeconds() - cpu0;
     double sumo_cpu = ProcessCpuSeconds(m.sumo->pid());
-    if (sumo_cpu > 0) m.st.sumo_cpu_s = sumo_cpu;
+    if (sumo_cpu > 0) m.st.sumo_cpu_s = sumo_cpu - m.sumo_cpu0;
     return s;
   };
   while (!m.stop.load()) {
@@ -464,7 +474,17 @@ Status SimBridge::Run() {
       ++m.st.steps;
       m.st.sim_s = *now;
     }
+    const bool seen_before = m.ego_seen;
     Status ego = m.ReadEgo(*now);
+    if (!seen_before && m.ego_seen) {
+      // Rates and CPU are measured from here: before the ego enters, SUMO runs
+      // unpaced and nothing is rendered.
+      std::lock_guard<std::mutex> l(m.stats_mu);
+      wall0 = MonoNow();
+      cpu0 = CpuSeconds();
+      m.sumo_cpu0 = ProcessCpuSeconds(m.sumo->pid());
+      m.st.telemetry = 0;
+    }
     if (!ego.ok() && ego.code() != Status::Code::kNotFound) return finish(m.Fail(ego));
     // The route ended (a teleport hides the ego for a moment only).
     if (m.ego_present) absent_since = -1;
@@ -493,7 +513,8 @@ Status SimBridge::Run() {
       double due = pace_wall0 + (*now - pace_sim0) / m.o.pace;
       while (wall < due && !m.stop.load()) {
         zmq::pollitem_t items[] = {{static_cast<void*>(m.rep), 0, ZMQ_POLLIN, 0}};
-        zmq::poll(items, 1, std::chrono::milliseconds(std::max(1, static_cast<int>((due - wall) * 1000))));
+        zmq::poll(items, 1,
+                  std::chrono::milliseconds(std::max(1, static_cast<int>((due - wall) * 1000))));
         if (Status s = m.ServeCommands(); !s.ok()) return finish(m.Fail(s));
         wall = MonoNow();
       }

@@ -28,8 +28,8 @@ struct SumoVehicle::Impl {
   std::atomic<bool> stop{false};
   std::mutex mu;
   std::condition_variable cv;
-  nlohmann::json telemetry;   // newest
-  double telemetry_at = -1;   // our monotonic receive time
+  nlohmann::json telemetry;  // newest
+  double telemetry_at = -1;  // our monotonic receive time
   std::string frame;
   nlohmann::json frame_header;
   long next_id = 1;
@@ -87,8 +87,15 @@ struct SumoVehicle::Impl {
                                  std::to_string(static_cast<int>(age * 10) / 10.0).substr(0, 4) +
                                  " s ago)");
     }
+    // The bridge stamps CLOCK_MONOTONIC too: a message delayed in a queue is stale as well.
+    double sent_age = MonoNow() - telemetry.value("mono_time_s", MonoNow());
+    if (sent_age > o.stale_after_s) {
+      return Status::Unavailable("the simulator's telemetry is stale (sent " +
+                                 std::to_string(static_cast<int>(sent_age)) + " s ago)");
+    }
     if (!telemetry.value("valid", false)) {
-      return Status::Unavailable(telemetry.value("error", std::string("the simulator marked its state invalid")));
+      return Status::Unavailable(
+          telemetry.value("error", std::string("the simulator marked its state invalid")));
     }
     Telemetry t;
     if (Status s = TelemetryFromJson(telemetry, &t); !s.ok()) {

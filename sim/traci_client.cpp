@@ -1,6 +1,7 @@
 #include "traci_client.hpp"
 
 #include <arpa/inet.h>
+#include <fcntl.h>
 #include <netinet/in.h>
 #include <netinet/tcp.h>
 #include <signal.h>
@@ -14,7 +15,6 @@
 #include <chrono>
 #include <cstdint>
 #include <cstring>
-#include <fcntl.h>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -279,8 +279,8 @@ Result<double> TraciClient::GetTime() {
 }
 
 Result<std::vector<std::string>> TraciClient::GetVehicleIds() {
-  Result<std::string> v = Get(traci::kCmdGetVehicleVariable, traci::kResponseGetVehicleVariable,
-                              traci::kIdList, "");
+  Result<std::string> v =
+      Get(traci::kCmdGetVehicleVariable, traci::kResponseGetVehicleVariable, traci::kIdList, "");
   if (!v.ok()) return v.status();
   Reader r(*v);
   int type = 0;
@@ -323,8 +323,8 @@ Result<std::string> TraciClient::GetVehicleString(int variable, const std::strin
 }
 
 Result<Position2D> TraciClient::GetVehiclePosition(const std::string& id) {
-  Result<std::string> v = Get(traci::kCmdGetVehicleVariable, traci::kResponseGetVehicleVariable,
-                              traci::kPosition, id);
+  Result<std::string> v =
+      Get(traci::kCmdGetVehicleVariable, traci::kResponseGetVehicleVariable, traci::kPosition, id);
   if (!v.ok()) return v.status();
   Reader r(*v);
   int type = 0;
@@ -430,9 +430,10 @@ Result<std::unique_ptr<SumoProcess>> SumoProcess::Start(const SumoLaunch& launch
   p->port_ = *port;
   p->log_path_ = launch.log_path;
   if (p->log_path_.empty()) {
-    p->log_path_ = (std::filesystem::temp_directory_path() /
-                    ("scadas-sumo-" + std::to_string(::getpid()) + "-" + std::to_string(*port) + ".log"))
-                       .string();
+    p->log_path_ =
+        (std::filesystem::temp_directory_path() /
+         ("scadas-sumo-" + std::to_string(::getpid()) + "-" + std::to_string(*port) + ".log"))
+            .string();
   }
   std::vector<std::string> args{launch.binary};
   args.insert(args.end(), launch.args.begin(), launch.args.end());
@@ -520,7 +521,8 @@ SumoProcess::~SumoProcess() {
   client_.reset();
   if (pid_ > 0) {
     // Give sumo a moment to exit after close, then make sure.
-    for (int i = 0; i < 50 && Alive(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    for (int i = 0; i < 50 && Alive(); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
     if (pid_ > 0) {
       ::kill(pid_, SIGKILL);
       ::waitpid(pid_, nullptr, 0);

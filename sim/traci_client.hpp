@@ -60,7 +60,7 @@ class TraciClient {
 
   Status SetVehicleDouble(int variable, const std::string& id, double value);
   Status SetVehicleInt(int variable, const std::string& id, int value);
-  Status SetSpeed(const std::string& id, double mps);     // -1 gives control back
+  Status SetSpeed(const std::string& id, double mps);  // -1 gives control back
   Status SetMaxSpeed(const std::string& id, double mps);
   Status SetTau(const std::string& id, double seconds);
   Status SetLaneChangeMode(const std::string& id, int mode);

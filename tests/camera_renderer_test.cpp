@@ -159,8 +159,8 @@ TEST(SyntheticScenario, WalksTheLoopAndRevisitsPlaces) {
 }
 
 TEST(SimRenderCli, WritesFramesAndGroundTruth) {
-  std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                              ("scadas_render_" + std::to_string(::getpid()));
+  std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("scadas_render_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::string cmd = std::string(SCADAS_BINARY) + " sim render --scenario highway --weather fog " +
                     "--frames 3 --out " + dir.string() + " > /dev/null";

@@ -1,11 +1,11 @@
 // The agent driving real SUMO through the bridge, and the demo end to end.
 #include "scadas/demo.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -50,8 +50,10 @@ TEST(AgentOnSumo, ConfirmedSetSpeed40SettlesAndShowsInTheNextTurn) {
   double since = -1;
   Result<Telemetry> settled = v->WaitFor(
       [&since](const Telemetry& t) {
-        if (std::abs(t.speed_mph - 40) >= 2) since = -1;
-        else if (since < 0) since = t.time_s;
+        if (std::abs(t.speed_mph - 40) >= 2)
+          since = -1;
+        else if (since < 0)
+          since = t.time_s;
         return since >= 0 && t.time_s - since >= 10;
       },
       60);
@@ -89,7 +91,8 @@ TEST(Demo, OneHighwayLapAcknowledgesEveryCommandAndReachesTheSetSpeeds) {
   ASSERT_EQ(s->revisits.size(), 2u);
   EXPECT_EQ(s->revisits[1].weather, "fog");  // the schedule's foggy segment
   nlohmann::json j = *s;
-  for (const char* k : {"scenario", "laps", "turns", "commands", "revisits", "max_revisit_spread_mph"}) {
+  for (const char* k :
+       {"scenario", "laps", "turns", "commands", "revisits", "max_revisit_spread_mph"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   EXPECT_TRUE(j["commands"][0].contains("reached_mph"));
@@ -99,16 +102,16 @@ TEST(Demo, OneHighwayLapAcknowledgesEveryCommandAndReachesTheSetSpeeds) {
 
 // Runs `scadas demo`, kills its sumo once the drive is under way.
 TEST(DemoCli, KilledSumoEndsTheDemoWithAClearErrorAndNoActuation) {
-  std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                              ("scadas_demo_kill_" + std::to_string(::getpid()));
+  std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("scadas_demo_kill_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   std::string out = (dir / "out.json").string(), err = (dir / "err.txt").string();
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  std::vector<std::string> args{SCADAS_BINARY, "demo", "--scenario", "highway", "--laps", "3",
-                                "--pace", "20", "--json"};
+  std::vector<std::string> args{SCADAS_BINARY, "demo",   "--scenario", "highway", "--laps",
+                                "3",           "--pace", "20",         "--json"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

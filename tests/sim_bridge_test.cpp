@@ -97,7 +97,8 @@ TEST(SimBridge, PublishesTelemetryAndFramesAndAcksCommandsOverRealSockets) {
     EXPECT_TRUE(req.recv(m));
     return nlohmann::json::parse(m.to_string());
   };
-  nlohmann::json ok = ask(R"({"id": 7, "name": "set_following_distance", "arguments": {"gap": 3}})");
+  nlohmann::json ok =
+      ask(R"({"id": 7, "name": "set_following_distance", "arguments": {"gap": 3}})");
   EXPECT_EQ(ok["id"], 7);
   EXPECT_TRUE(ok["ok"]);
   EXPECT_EQ(ok["applied"]["gap"], 3);
@@ -125,8 +126,10 @@ TEST(SimBridge, ConfirmedSetSpeedSettlesInSumoAndShowsInTelemetry) {
   double since = -1;
   Result<Telemetry> settled = v->WaitFor(
       [&since](const Telemetry& t) {
-        if (std::abs(t.speed_mph - 40) >= 2) since = -1;
-        else if (since < 0) since = t.time_s;
+        if (std::abs(t.speed_mph - 40) >= 2)
+          since = -1;
+        else if (since < 0)
+          since = t.time_s;
         return since >= 0 && t.time_s - since >= 10;
       },
       60);

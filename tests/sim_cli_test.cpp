@@ -33,21 +33,22 @@ std::string Ports() {
 TEST(SimCli, RunsEachBuiltInScenarioInSumo) {
   for (const char* s : {"highway", "downtown"}) {
     auto [rc, out] = RunCommand(std::string(SCADAS_BINARY) + " sim --scenario " + s +
-                         " --duration 90 --pace 0 --json" + Ports() + " 2>/dev/null");
+                                " --duration 90 --pace 0 --json" + Ports() + " 2>/dev/null");
     ASSERT_EQ(rc, 0) << s << ": " << out;
     nlohmann::json j = nlohmann::json::parse(out);
     EXPECT_TRUE(j["ok"]) << s;
     EXPECT_NEAR(j["sim_s"].get<double>(), 90, 0.2) << s;
     EXPECT_GT(j["frames"].get<int>(), 50) << s;  // the ego drove for a minute
-    EXPECT_GT(j["telemetry"].get<int>(), 800) << s;
+    EXPECT_GT(j["telemetry"].get<int>(), 400) << s;  // counted from the ego's entry (10 Hz)
   }
 }
 
 TEST(SimCli, DrivesAUsersOwnSumoConfig) {
   const std::string cfg = "/work/shared/realdata/sumo/circles_official/circles.sumocfg";
   if (!std::filesystem::exists(cfg)) GTEST_SKIP() << cfg << " is not on this machine";
-  auto [rc, out] = RunCommand(std::string(SCADAS_BINARY) + " sim --sumocfg " + cfg +
-                       " --ego carflow.0 --duration 60 --pace 0 --json" + Ports() + " 2>/dev/null");
+  auto [rc, out] =
+      RunCommand(std::string(SCADAS_BINARY) + " sim --sumocfg " + cfg +
+                 " --ego carflow.0 --duration 60 --pace 0 --json" + Ports() + " 2>/dev/null");
   ASSERT_EQ(rc, 0) << out;
   nlohmann::json j = nlohmann::json::parse(out);
   EXPECT_TRUE(j["ok"]);
@@ -55,8 +56,8 @@ TEST(SimCli, DrivesAUsersOwnSumoConfig) {
 }
 
 TEST(SimCli, MissingConfigIsBadInput) {
-  auto [rc, out] = RunCommand(std::string(SCADAS_BINARY) + " sim --sumocfg /nonexistent.sumocfg" + Ports() +
-                       " 2>&1");
+  auto [rc, out] = RunCommand(std::string(SCADAS_BINARY) + " sim --sumocfg /nonexistent.sumocfg" +
+                              Ports() + " 2>&1");
   EXPECT_EQ(rc, 2);
   EXPECT_NE(out.find("scadas: error:"), std::string::npos) << out;
 }

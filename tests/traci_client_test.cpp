@@ -3,7 +3,6 @@
 #include "traci_client.hpp"
 
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <algorithm>

@@ -29,7 +29,7 @@ struct CameraVehicle {
   double lateral_m = 0;    // lateral offset of its centre from the ego lane centre, + = left
   double width_m = 1.8;
   double height_m = 1.5;
-  bool truck = false;      // drawn taller and wider (width/height ignored)
+  bool truck = false;  // drawn taller and wider (width/height ignored)
 };
 
 // What the camera sees; everything the renderer draws comes from here.
@@ -55,9 +55,9 @@ struct RenderOptions {
 };
 
 struct RenderedFrame {
-  std::string jpeg;      // encoded image
-  SceneFacts facts;      // the ground truth as drawn
-  double fog_beta = 0;   // the β actually used
+  std::string jpeg;     // encoded image
+  SceneFacts facts;     // the ground truth as drawn
+  double fog_beta = 0;  // the β actually used
   // {"facts": SceneFacts, "fog_beta", "visibility_m", "night", "lanes",
   //  "ego_lane", "vehicles": [{"distance_m","lateral_m","truck","visible"}],
   //  "width", "height"}

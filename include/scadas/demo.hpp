@@ -28,10 +28,10 @@ namespace scadas {
 struct DemoOptions {
   std::string scenario = "highway";  // highway or downtown
   int laps = 3;
-  std::optional<Weather> weather;    // whole run; default: the scenario's schedule
-  double pace = 30;                  // simulated seconds per wall second
-  double timeout_s = 110;            // wall-clock limit for the whole run
-  double settle_s = 30;              // simulated seconds to watch a set_speed settle
+  std::optional<Weather> weather;  // whole run; default: the scenario's schedule
+  double pace = 30;                // simulated seconds per wall second
+  double timeout_s = 110;          // wall-clock limit for the whole run
+  double settle_s = 30;            // simulated seconds to watch a set_speed settle
   Units units = Units::kImperial;
   std::string sumo_binary = "sumo";
 };
@@ -45,21 +45,21 @@ struct DemoCommand {
 };
 
 struct DemoRevisit {
-  std::string place;    // "edge@pos"
+  std::string place;  // "edge@pos"
   std::string weather;
   std::vector<double> recommended_mph;  // lap by lap
 };
 
 struct DemoSummary {
   std::string scenario;
-  int laps = 0;          // laps driven
+  int laps = 0;  // laps driven
   int turns = 0;
   std::vector<DemoCommand> commands;
   std::vector<DemoRevisit> revisits;
   double max_revisit_spread_mph = 0;
   BridgeStats bridge;
   double wall_s = 0;
-  std::string error;     // set when the run ended early (e.g. SUMO died)
+  std::string error;  // set when the run ended early (e.g. SUMO died)
 };
 
 // The DESIGN.md `scadas demo --json` object (plus "wall_s", "bridge" and,

@@ -53,6 +53,8 @@ struct BridgeOptions {
   std::string sumo_binary = "sumo";
 };
 
+// Counted from the moment the ego enters the network (before that SUMO runs
+// unpaced and nothing is drawn), except steps and sim_s, which are totals.
 struct BridgeStats {
   long steps = 0;
   long telemetry = 0;
@@ -60,9 +62,9 @@ struct BridgeStats {
   long commands = 0;
   double sim_s = 0;
   double wall_s = 0;
-  double cpu_s = 0;        // this process's CPU time while running (all threads)
-  double sumo_cpu_s = 0;   // the sumo process's CPU time (from /proc), if readable
-  double render_ms = 0;    // mean per frame
+  double cpu_s = 0;       // this process's CPU time while running (all threads)
+  double sumo_cpu_s = 0;  // the sumo process's CPU time (from /proc), if readable
+  double render_ms = 0;   // mean per frame
 };
 void to_json(nlohmann::json& j, const BridgeStats& s);
 

@@ -37,8 +37,8 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
   if (g.json) {
     std::cout << nlohmann::json(*s).dump() << "\n";
   } else {
-    std::cout << "\nsummary: " << s->laps << " laps, " << s->turns << " turns, " << s->commands.size()
-              << " commands in " << static_cast<int>(s->wall_s) << " s\n";
+    std::cout << "\nsummary: " << s->laps << " laps, " << s->turns << " turns, "
+              << s->commands.size() << " commands in " << static_cast<int>(s->wall_s) << " s\n";
     for (const DemoCommand& d : s->commands) {
       std::cout << "  " << d.call.name << " " << d.call.arguments.dump() << ": "
                 << (d.ok ? "acknowledged" : "failed: " + d.error);
@@ -70,13 +70,17 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
 
 void RegisterDemo(CLI::App& app, const GlobalOptions& g, Runner* run) {
   auto c = std::make_shared<DemoCli>();
-  CLI::App* sub = app.add_subcommand(
-      "demo", "Drive the repeated route in SUMO with a scripted driver and print the dialogue and a summary");
+  CLI::App* sub = app.add_subcommand("demo",
+                                     "Drive the repeated route in SUMO with a scripted driver and "
+                                     "print the dialogue and a summary");
   sub->add_option("--scenario", c->scenario, "highway or downtown")
       ->check(CLI::IsMember({"highway", "downtown"}))
       ->capture_default_str();
-  sub->add_option("--laps", c->laps, "Laps of the loop")->check(CLI::Range(1, 50))->capture_default_str();
-  sub->add_option("--weather", c->weather, "Weather for the whole run (default: the scenario's schedule)")
+  sub->add_option("--laps", c->laps, "Laps of the loop")
+      ->check(CLI::Range(1, 50))
+      ->capture_default_str();
+  sub->add_option("--weather", c->weather,
+                  "Weather for the whole run (default: the scenario's schedule)")
       ->check(CLI::IsMember({"clear", "rain", "fog"}));
   sub->add_option("--pace", c->pace, "Simulated seconds per wall second")
       ->check(CLI::Range(1.0, 1000.0))

@@ -41,7 +41,8 @@ int RunRender(const GlobalOptions& g, const RenderOptionsCli& o) {
     if (!sf.ok()) return Fail(sf.status().message());
     auto t0 = std::chrono::steady_clock::now();
     Result<RenderedFrame> fr = RenderCameraFrame(sf->view);
-    total_ms += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    total_ms +=
+        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (!fr.ok()) return Fail(fr.status().message());
     char name[32];
     std::snprintf(name, sizeof name, "%04d", i);
@@ -128,11 +129,13 @@ int RunBridge(const GlobalOptions& g, const BridgeCli& o) {
   if (g.json) {
     std::cout << j.dump() << "\n";
   } else {
-    std::printf("simulated %.1f s in %.1f s: %ld telemetry (%.1f/s), %ld frames (%.1f/s, %.1f ms each), "
-                "%ld commands; CPU: bridge %.0f%%, sumo %.0f%% of one core\n",
-                st.sim_s, st.wall_s, st.telemetry, j["telemetry_per_s"].get<double>(), st.frames,
-                j["frames_per_s"].get<double>(), st.render_ms, st.commands,
-                100 * j["cpu_share"].get<double>(), 100 * j["sumo_cpu_share"].get<double>());
+    std::printf(
+        "simulated %.1f s; since the ego entered, %.1f s wall: %ld telemetry (%.1f/s), "
+        "%ld frames (%.1f/s, %.1f ms each), %ld commands; CPU: bridge %.1f%%, sumo %.1f%% of one "
+        "core\n",
+        st.sim_s, st.wall_s, st.telemetry, j["telemetry_per_s"].get<double>(), st.frames,
+        j["frames_per_s"].get<double>(), st.render_ms, st.commands,
+        100 * j["cpu_share"].get<double>(), 100 * j["sumo_cpu_share"].get<double>());
   }
   if (!s.ok()) {
     std::cerr << "scadas sim: error: " << s.message() << "\n";
@@ -156,7 +159,9 @@ void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run) {
       ->check(CLI::IsMember({"clear", "rain", "fog", "mixed"}))
       ->capture_default_str();
   render->add_flag("--night", ro->night, "Draw every frame at night");
-  render->add_option("--frames", ro->frames, "How many frames")->check(CLI::Range(1, 100000))->capture_default_str();
+  render->add_option("--frames", ro->frames, "How many frames")
+      ->check(CLI::Range(1, 100000))
+      ->capture_default_str();
   render->add_option("--start", ro->start, "Index of the first frame along the scenario")
       ->check(CLI::NonNegativeNumber);
   render->add_option("--out", ro->out, "Output directory")->required();
@@ -164,23 +169,29 @@ void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run) {
   sim->add_option("--scenario", bo->scenario, "Built-in scenario: highway or downtown")
       ->check(CLI::IsMember({"highway", "downtown"}))
       ->capture_default_str();
-  sim->add_option("--weather", bo->weather, "Weather for the whole run (default: the scenario's schedule)")
+  sim->add_option("--weather", bo->weather,
+                  "Weather for the whole run (default: the scenario's schedule)")
       ->check(CLI::IsMember({"clear", "rain", "fog"}));
   sim->add_option("--visibility", bo->visibility_m, "Visibility in metres, with --weather")
       ->check(CLI::Range(1.0, 100000.0));
   sim->add_flag("--night", bo->night, "Render the camera at night");
   sim->add_option("--sumocfg", bo->sumocfg, "Your own SUMO config instead of a built-in scenario")
       ->check(CLI::ExistingFile);
-  sim->add_option("--ego", bo->ego, "Id of the vehicle to drive (with --sumocfg)")->capture_default_str();
+  sim->add_option("--ego", bo->ego, "Id of the vehicle to drive (with --sumocfg)")
+      ->capture_default_str();
   sim->add_option("--pub", bo->pub, "PUB endpoint for telemetry and frames")->capture_default_str();
   sim->add_option("--rep", bo->rep, "REP endpoint for commands")->capture_default_str();
   sim->add_option("--telemetry-hz", bo->telemetry_hz, "Telemetry per simulated second")
-      ->check(CLI::Range(0.1, 100.0))->capture_default_str();
+      ->check(CLI::Range(0.1, 100.0))
+      ->capture_default_str();
   sim->add_option("--frame-hz", bo->frame_hz, "Camera frames per simulated second (0: none)")
-      ->check(CLI::Range(0.0, 30.0))->capture_default_str();
+      ->check(CLI::Range(0.0, 30.0))
+      ->capture_default_str();
   sim->add_option("--pace", bo->pace, "Simulated seconds per wall second (0: as fast as possible)")
-      ->check(CLI::Range(0.0, 1000.0))->capture_default_str();
-  sim->add_option("--duration", bo->duration_s, "Stop after this many simulated seconds (0: run until Ctrl-C)")
+      ->check(CLI::Range(0.0, 1000.0))
+      ->capture_default_str();
+  sim->add_option("--duration", bo->duration_s,
+                  "Stop after this many simulated seconds (0: run until Ctrl-C)")
       ->check(CLI::NonNegativeNumber);
   *run = [&g, ro, render, bo] {
     if (render->parsed()) return RunRender(g, *ro);
