@@ -8,7 +8,6 @@
 #include <cmath>
 #include <map>
 #include <ostream>
-#include <regex>
 #include <thread>
 
 #include "scadas/agent.hpp"
@@ -60,15 +59,16 @@ std::vector<Place> PlacesFor(const std::string& scenario) {
 
 const char* kAsk = "could you recommend a safe speed for this road";
 
-// The speed a recommendation turn recommends: its proposal, else the first
-// "N MPH" of the reply ("your set speed of 40 MPH already fits").
+// The speed a recommendation turn recommends: its proposal, else (no
+// proposal: "your set speed of 40 MPH already fits") the set speed it found.
 std::optional<double> RecommendedMph(const TurnTrace& t) {
   if (t.proposal && t.proposal->name == "set_speed" && t.proposal->arguments.contains("speed")) {
     return t.proposal->arguments["speed"].get<double>();
   }
-  static const std::regex kMph("([0-9]+(\\.[0-9]+)?) (MPH|mph)");
-  std::smatch m;
-  if (std::regex_search(t.response, m, kMph)) return std::stod(m[1].str());
+  if (t.metadata.intent == Intent::kRecommendSpeed && t.telemetry.valid &&
+      t.telemetry.set_speed_mph) {
+    return std::round(*t.telemetry.set_speed_mph);
+  }
   return std::nullopt;
 }
 
