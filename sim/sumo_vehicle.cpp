@@ -164,6 +164,13 @@ CommandResult SumoVehicle::Apply(const FunctionCall& call) {
     }
     r.ok = rep.value("ok", false);
     if (!r.ok) r.error = rep.value("error", std::string("the simulator refused the command"));
+    // Wait for telemetry from after the change, so the next turn sees it.
+    const double applied_at = rep.value("sim_time_s", 0.0);
+    const double until = MonoNow() + impl_->o.command_timeout_s;
+    std::unique_lock<std::mutex> l(impl_->mu);
+    while (r.ok && impl_->telemetry.value("sim_time_s", -1.0) <= applied_at && MonoNow() < until) {
+      impl_->cv.wait_for(l, std::chrono::milliseconds(50));
+    }
   } catch (const zmq::error_t& e) {
     impl_->NewReq();
     r.error = std::string("the vehicle is not reachable: ") + e.what();

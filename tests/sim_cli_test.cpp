@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <thread>
 
 #include "scadas/sim_bridge.hpp"
 
@@ -38,7 +39,7 @@ TEST(SimCli, RunsEachBuiltInScenarioInSumo) {
     nlohmann::json j = nlohmann::json::parse(out);
     EXPECT_TRUE(j["ok"]) << s;
     EXPECT_NEAR(j["sim_s"].get<double>(), 90, 0.2) << s;
-    EXPECT_GT(j["frames"].get<int>(), 50) << s;  // the ego drove for a minute
+    EXPECT_GT(j["frames"].get<int>(), 50) << s;      // the ego drove for a minute
     EXPECT_GT(j["telemetry"].get<int>(), 400) << s;  // counted from the ego's entry (10 Hz)
   }
 }
@@ -53,6 +54,33 @@ TEST(SimCli, DrivesAUsersOwnSumoConfig) {
   nlohmann::json j = nlohmann::json::parse(out);
   EXPECT_TRUE(j["ok"]);
   EXPECT_GT(j["frames"].get<int>(), 20);
+}
+
+TEST(ChatCli, AttachesToARunningBridgeAndItsSetSpeedShowsNextTurn) {
+  BridgeOptions b;
+  b.scenario = "highway";
+  b.pace = 5;
+  b.pub_endpoint = "tcp://127.0.0.1:" + std::to_string(*FreeLocalPort());
+  b.rep_endpoint = "tcp://127.0.0.1:" + std::to_string(*FreeLocalPort());
+  std::unique_ptr<SimBridge> bridge = SimBridge::Start(b).value();
+  std::thread loop([&] { bridge->Run(); });
+  auto [rc, out] = RunCommand(
+      "printf 'set the speed to 50\\nyes\\nwhat is my set speed\\nwhat do you see ahead\\n' | " +
+      std::string(SCADAS_BINARY) + " chat --pub " + b.pub_endpoint + " --rep " + b.rep_endpoint +
+      " 2>&1");
+  bridge->RequestStop();
+  loop.join();
+  EXPECT_EQ(rc, 0) << out;
+  EXPECT_NE(out.find("set_speed {\"speed\":50} ok"), std::string::npos) << out;
+  EXPECT_NE(out.find("Your set speed is 50 MPH"), std::string::npos) << out;
+  EXPECT_NE(out.find("highway"), std::string::npos) << out;
+}
+
+TEST(ChatCli, WithoutABridgeSaysHowToStartOne) {
+  auto [rc, out] =
+      RunCommand("echo hi | " + std::string(SCADAS_BINARY) + " chat" + Ports() + " 2>&1");
+  EXPECT_EQ(rc, 2);
+  EXPECT_NE(out.find("scadas sim"), std::string::npos) << out;
 }
 
 TEST(SimCli, MissingConfigIsBadInput) {
