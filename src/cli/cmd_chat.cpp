@@ -62,12 +62,9 @@ int RunChatOnSim(const GlobalOptions& g, const ChatOptions& o) {
 
 double TypicalVisibility(Weather w) {
   switch (w) {
-    case Weather::kFog:
-      return 60;
-    case Weather::kRain:
-      return 300;
-    default:
-      return 1000;
+    case Weather::kFog: return 60;
+    case Weather::kRain: return 300;
+    default: return 1000;
   }
 }
 
@@ -117,15 +114,13 @@ void RegisterChat(CLI::App& app, const GlobalOptions& g, Runner* run) {
   auto opts = std::make_shared<ChatOptions>();
   CLI::App* sub = app.add_subcommand("chat", "Type to the agent, one line a turn (stdin)");
   sub->add_flag("--no-sim", opts->no_sim, "Drive a virtual vehicle instead of the simulator");
-  sub->add_option("--scenario", opts->scenario,
-                  "Road preset: highway (65 mph) or downtown (35 mph)")
+  sub->add_option("--scenario", opts->scenario, "Road preset: highway (65 mph) or downtown (35 mph)")
       ->check(CLI::IsMember({"highway", "downtown"}))
       ->capture_default_str();
   sub->add_option("--weather", opts->weather, "Weather of the virtual scene")
       ->check(CLI::IsMember({"clear", "rain", "fog"}))
       ->capture_default_str();
-  sub->add_option("--visibility", opts->visibility_m,
-                  "Visibility in metres (default: typical for the weather)")
+  sub->add_option("--visibility", opts->visibility_m, "Visibility in metres (default: typical for the weather)")
       ->check(CLI::Range(1.0, 100000.0));
   sub->add_option("--traffic", opts->traffic, "Traffic of the virtual scene")
       ->check(CLI::IsMember({"light", "moderate", "heavy"}))
