@@ -11,7 +11,7 @@ PACKAGES=(
   build-essential cmake pkg-config git
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libopencv-dev sumo sumo-tools libzmq3-dev cppzmq-dev
+  libopencv-dev sumo libzmq3-dev cppzmq-dev
 )
 
 missing=()

@@ -289,7 +289,7 @@ struct SimBridge::Impl {
     const double fx = std::sin(a), fy = std::cos(a);
     CameraView v;
     v.road_type = last.road_type == RoadType::kHighway ? RoadType::kHighway : RoadType::kUrban;
-    v.lanes = EdgeLanes(last.edge.empty() || last.edge[0] == ':' ? last.edge : last.edge);
+    v.lanes = EdgeLanes(last.edge);
     v.ego_lane = std::clamp(last.lane, 0, v.lanes - 1);
     v.buildings = buildings;
     WeatherSpec w = CurrentWeather();
