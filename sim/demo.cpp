@@ -128,30 +128,30 @@ class Driver {
       Result<Telemetry> start = vehicle_->ReadTelemetry();
       if (start.ok()) {
         const double t0 = start->time_s;
-        double best = start->speed_mph, last = best;
-        bool slow_leader = false;
+        std::vector<SpeedSample> samples{
+            {start->time_s, start->speed_mph, std::nullopt, std::nullopt}};
         double since = -1;
         Result<Telemetry> end = vehicle_->WaitFor(
             [&](const Telemetry& t) {
-              last = t.speed_mph;
-              best = std::max(best, t.speed_mph);
-              bool near = std::abs(t.speed_mph - target) < 1;
-              if (!near)
-                since = -1;
-              else if (since < 0)
-                since = t.time_s;
+              SpeedSample x{t.time_s, t.speed_mph, std::nullopt, std::nullopt};
               nlohmann::json j = vehicle_->LatestTelemetryJson();
-              const nlohmann::json& l = j["leader"];
-              slow_leader = l.is_object() && l.value("gap_m", 1e9) < 80 &&
-                            l.value("speed_mph", 1e9) < target - 1;
+              if (j["leader"].is_object()) {
+                x.leader_gap_m = j["leader"].value("gap_m", 1e9);
+                x.leader_speed_mph = j["leader"].value("speed_mph", 1e9);
+              }
+              samples.push_back(x);
+              if (std::abs(t.speed_mph - target) >= 1) {
+                since = -1;
+              } else if (since < 0) {
+                since = t.time_s;
+              }
               return (since >= 0 && t.time_s - since >= 3) || t.time_s - t0 >= o_.settle_s;
             },
             o_.settle_s / std::max(1.0, o_.pace) * 4 + 5);
         if (end.ok()) {
-          bool settled = std::abs(last - target) < 1;
-          d.reached_mph =
-              std::round((settled ? last : (target > start->speed_mph ? best : last)) * 10) / 10;
-          d.leader_limited = !settled && slow_leader && *d.reached_mph < target - 1;
+          SettleOutcome out = ClassifySettling(samples, target);
+          d.reached_mph = out.reached_mph;
+          d.leader_limited = out.leader_limited;
         } else {
           error = end.status();
         }
@@ -172,6 +172,23 @@ class Driver {
 };
 
 }  // namespace
+
+SettleOutcome ClassifySettling(const std::vector<SpeedSample>& samples, double target_mph) {
+  SettleOutcome o;
+  if (samples.empty()) return o;
+  const SpeedSample& last = samples.back();
+  const double start = samples.front().speed_mph;
+  o.settled = std::abs(last.speed_mph - target_mph) < 1;
+  double best = start;
+  for (const SpeedSample& x : samples) best = std::max(best, x.speed_mph);
+  // Not settled on the way up (a red light, a leader): the best it managed.
+  double reached = o.settled ? last.speed_mph : (target_mph > start ? best : last.speed_mph);
+  o.reached_mph = std::round(reached * 10) / 10;
+  const bool slow_leader = last.leader_gap_m && *last.leader_gap_m < 80 && last.leader_speed_mph &&
+                           *last.leader_speed_mph < target_mph - 1;
+  o.leader_limited = !o.settled && slow_leader && o.reached_mph < target_mph - 1;
+  return o;
+}
 
 void to_json(nlohmann::json& j, const DemoSummary& s) {
   nlohmann::json commands = nlohmann::json::array();

@@ -67,6 +67,26 @@ TEST(AgentOnSumo, ConfirmedSetSpeed40SettlesAndShowsInTheNextTurn) {
   loop.join();
 }
 
+TEST(ClassifySettling, SettledLeaderLimitedAndStoppedAreTold) {
+  // Reaches 40 from 62: settled, whatever is ahead.
+  SettleOutcome a =
+      ClassifySettling({{0, 62, {}, {}}, {10, 45, {}, {}}, {20, 40.3, 30.0, 35.0}}, 40);
+  EXPECT_TRUE(a.settled);
+  EXPECT_FALSE(a.leader_limited);
+  EXPECT_DOUBLE_EQ(a.reached_mph, 40.3);
+  // Wants 65, stuck at 52 behind a 52 mph truck 25 m ahead.
+  SettleOutcome b =
+      ClassifySettling({{0, 50, {}, {}}, {10, 52, 25.0, 52.0}, {30, 51.6, 24.0, 52.0}}, 65);
+  EXPECT_FALSE(b.settled);
+  EXPECT_TRUE(b.leader_limited);
+  EXPECT_DOUBLE_EQ(b.reached_mph, 52);
+  // Wants 35 downtown, stopped at a red light with nobody ahead: the best on the way up.
+  SettleOutcome c = ClassifySettling({{0, 20, {}, {}}, {8, 31, {}, {}}, {30, 0, {}, {}}}, 35);
+  EXPECT_FALSE(c.settled);
+  EXPECT_FALSE(c.leader_limited);
+  EXPECT_DOUBLE_EQ(c.reached_mph, 31);
+}
+
 TEST(Demo, OneHighwayLapAcknowledgesEveryCommandAndReachesTheSetSpeeds) {
   DemoOptions o;
   o.scenario = "highway";

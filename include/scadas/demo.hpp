@@ -62,6 +62,21 @@ struct DemoSummary {
   std::string error;  // set when the run ended early (e.g. SUMO died)
 };
 
+// How a set_speed played out, from telemetry samples taken after the ack
+// (first sample: the moment of the ack).
+struct SpeedSample {
+  double time_s = 0;
+  double speed_mph = 0;
+  std::optional<double> leader_gap_m;  // vehicle ahead in the lane, if any
+  std::optional<double> leader_speed_mph;
+};
+struct SettleOutcome {
+  double reached_mph = 0;  // last speed if settled (within 1 mph), else the best toward the target
+  bool settled = false;
+  bool leader_limited = false;  // not settled, and a slower leader within 80 m at the end
+};
+SettleOutcome ClassifySettling(const std::vector<SpeedSample>& samples, double target_mph);
+
 // The DESIGN.md `scadas demo --json` object (plus "wall_s", "bridge" and,
 // on failure, "error").
 void to_json(nlohmann::json& j, const DemoSummary& s);
