@@ -8,7 +8,6 @@
 #include <cmath>
 #include <map>
 #include <ostream>
-#include <regex>
 #include <thread>
 
 #include "scadas/agent.hpp"
@@ -36,44 +35,47 @@ struct Place {
 std::vector<Place> PlacesFor(const std::string& scenario) {
   if (scenario == "highway") {
     return {
-        {"hw_south", 300,
+        {"hw_south",
+         300,
          {{"$confirm", "what is my set speed"},
           {"$confirm", "set the following distance to 3", "$confirm"},
           {"$confirm", "what is my current speed"}}},
-        {"hw_north", 300,
-         {{"make it 30 instead", "what do you see ahead"},
-          {"$confirm", "what do you see ahead"}}},
+        {"hw_north",
+         300,
+         {{"make it 30 instead", "what do you see ahead"}, {"$confirm", "what do you see ahead"}}},
     };
   }
   return {
-      {"south_st_1", 60,
+      {"south_st_1",
+       60,
        {{"$confirm", "what is my set speed"},
         {"$confirm", "turn off lane keeping", "$confirm"},
         {"$confirm", "turn on lane keeping", "$confirm"}}},
-      {"main_st_1", 40,
-       {{"make it 25 instead", "what do you see ahead"},
-        {"$confirm", "what is my current speed"}}},
+      {"main_st_1",
+       40,
+       {{"make it 25 instead", "what do you see ahead"}, {"$confirm", "what is my current speed"}}},
   };
 }
 
 const char* kAsk = "could you recommend a safe speed for this road";
 
-// The speed a recommendation turn recommends: its proposal, else the first
-// "N MPH" of the reply ("your set speed of 40 MPH already fits").
+// The speed a recommendation turn recommends: its proposal, else (no
+// proposal: "your set speed of 40 MPH already fits") the set speed it found.
 std::optional<double> RecommendedMph(const TurnTrace& t) {
   if (t.proposal && t.proposal->name == "set_speed" && t.proposal->arguments.contains("speed")) {
     return t.proposal->arguments["speed"].get<double>();
   }
-  static const std::regex kMph("([0-9]+(\\.[0-9]+)?) (MPH|mph)");
-  std::smatch m;
-  if (std::regex_search(t.response, m, kMph)) return std::stod(m[1].str());
+  if (t.metadata.intent == Intent::kRecommendSpeed && t.telemetry.valid &&
+      t.telemetry.set_speed_mph) {
+    return std::round(*t.telemetry.set_speed_mph);
+  }
   return std::nullopt;
 }
 
 class Driver {
  public:
-  Driver(const DemoOptions& o, SumoVehicle* v, Agent* a, std::ostream& dialogue, std::ostream& progress,
-         DemoSummary* s)
+  Driver(const DemoOptions& o, SumoVehicle* v, Agent* a, std::ostream& dialogue,
+         std::ostream& progress, DemoSummary* s)
       : o_(o), vehicle_(v), agent_(a), out_(dialogue), progress_(progress), s_(s) {}
 
   TurnTrace Say(const std::string& utterance) {
@@ -82,10 +84,14 @@ class Driver {
     in.scene = vehicle_->LatestSceneTruth();
     TurnTrace t = agent_->RunTurn(in);
     ++s_->turns;
-    out_ << "you>    " << utterance << "\n" << "scadas> " << t.response << "\n";
-    if (t.proposal) out_ << "        [pending: " << t.proposal->name << " " << t.proposal->arguments.dump() << "]\n";
+    out_ << "you>    " << utterance << "\n"
+         << "scadas> " << t.response << "\n";
+    if (t.proposal)
+      out_ << "        [pending: " << t.proposal->name << " " << t.proposal->arguments.dump()
+           << "]\n";
     if (t.command) {
-      out_ << "        [command: " << t.command->call.name << " " << t.command->call.arguments.dump() << " "
+      out_ << "        [command: " << t.command->call.name << " "
+           << t.command->call.arguments.dump() << " "
            << (t.command->ok ? "ok" : "failed: " + t.command->error) << "]\n";
     }
     out_.flush();
@@ -104,7 +110,8 @@ class Driver {
         std::max(0.1, deadline - MonoNow()));
     if (t.ok()) return Status::Ok();
     if (t.status().code() == Status::Code::kOutOfRange) {
-      return Status::Unavailable("the demo ran out of time (" + std::to_string(static_cast<int>(o_.timeout_s)) +
+      return Status::Unavailable("the demo ran out of time (" +
+                                 std::to_string(static_cast<int>(o_.timeout_s)) +
                                  " s) waiting for " + p.edge);
     }
     return t.status();
@@ -121,27 +128,30 @@ class Driver {
       Result<Telemetry> start = vehicle_->ReadTelemetry();
       if (start.ok()) {
         const double t0 = start->time_s;
-        double best = start->speed_mph, last = best;
-        bool slow_leader = false;
+        std::vector<SpeedSample> samples{
+            {start->time_s, start->speed_mph, std::nullopt, std::nullopt}};
         double since = -1;
         Result<Telemetry> end = vehicle_->WaitFor(
             [&](const Telemetry& t) {
-              last = t.speed_mph;
-              best = std::max(best, t.speed_mph);
-              bool near = std::abs(t.speed_mph - target) < 1;
-              if (!near) since = -1;
-              else if (since < 0) since = t.time_s;
+              SpeedSample x{t.time_s, t.speed_mph, std::nullopt, std::nullopt};
               nlohmann::json j = vehicle_->LatestTelemetryJson();
-              const nlohmann::json& l = j["leader"];
-              slow_leader = l.is_object() && l.value("gap_m", 1e9) < 80 &&
-                            l.value("speed_mph", 1e9) < target - 1;
+              if (j["leader"].is_object()) {
+                x.leader_gap_m = j["leader"].value("gap_m", 1e9);
+                x.leader_speed_mph = j["leader"].value("speed_mph", 1e9);
+              }
+              samples.push_back(x);
+              if (std::abs(t.speed_mph - target) >= 1) {
+                since = -1;
+              } else if (since < 0) {
+                since = t.time_s;
+              }
               return (since >= 0 && t.time_s - since >= 3) || t.time_s - t0 >= o_.settle_s;
             },
             o_.settle_s / std::max(1.0, o_.pace) * 4 + 5);
         if (end.ok()) {
-          bool settled = std::abs(last - target) < 1;
-          d.reached_mph = std::round((settled ? last : (target > start->speed_mph ? best : last)) * 10) / 10;
-          d.leader_limited = !settled && slow_leader && *d.reached_mph < target - 1;
+          SettleOutcome out = ClassifySettling(samples, target);
+          d.reached_mph = out.reached_mph;
+          d.leader_limited = out.leader_limited;
         } else {
           error = end.status();
         }
@@ -163,6 +173,23 @@ class Driver {
 
 }  // namespace
 
+SettleOutcome ClassifySettling(const std::vector<SpeedSample>& samples, double target_mph) {
+  SettleOutcome o;
+  if (samples.empty()) return o;
+  const SpeedSample& last = samples.back();
+  const double start = samples.front().speed_mph;
+  o.settled = std::abs(last.speed_mph - target_mph) < 1;
+  double best = start;
+  for (const SpeedSample& x : samples) best = std::max(best, x.speed_mph);
+  // Not settled on the way up (a red light, a leader): the best it managed.
+  double reached = o.settled ? last.speed_mph : (target_mph > start ? best : last.speed_mph);
+  o.reached_mph = std::round(reached * 10) / 10;
+  const bool slow_leader = last.leader_gap_m && *last.leader_gap_m < 80 && last.leader_speed_mph &&
+                           *last.leader_speed_mph < target_mph - 1;
+  o.leader_limited = !o.settled && slow_leader && o.reached_mph < target_mph - 1;
+  return o;
+}
+
 void to_json(nlohmann::json& j, const DemoSummary& s) {
   nlohmann::json commands = nlohmann::json::array();
   for (const DemoCommand& c : s.commands) {
@@ -174,17 +201,20 @@ void to_json(nlohmann::json& j, const DemoSummary& s) {
   }
   nlohmann::json revisits = nlohmann::json::array();
   for (const DemoRevisit& r : s.revisits) {
-    revisits.push_back({{"place", r.place}, {"weather", r.weather}, {"recommended_mph", r.recommended_mph}});
+    revisits.push_back(
+        {{"place", r.place}, {"weather", r.weather}, {"recommended_mph", r.recommended_mph}});
   }
-  j = {{"scenario", s.scenario}, {"laps", s.laps},         {"turns", s.turns},
-       {"commands", commands},   {"revisits", revisits},   {"max_revisit_spread_mph", s.max_revisit_spread_mph},
+  j = {{"scenario", s.scenario}, {"laps", s.laps},
+       {"turns", s.turns},       {"commands", commands},
+       {"revisits", revisits},   {"max_revisit_spread_mph", s.max_revisit_spread_mph},
        {"wall_s", s.wall_s},     {"bridge", s.bridge}};
   if (!s.error.empty()) j["error"] = s.error;
 }
 
 Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::ostream& progress) {
   if (o.scenario != "highway" && o.scenario != "downtown") {
-    return Status::InvalidArgument("unknown scenario '" + o.scenario + "' (expected highway or downtown)");
+    return Status::InvalidArgument("unknown scenario '" + o.scenario +
+                                   "' (expected highway or downtown)");
   }
   if (o.laps < 1 || o.laps > 50) return Status::InvalidArgument("laps must be 1..50");
   const double start = MonoNow();
@@ -234,10 +264,12 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
         break;
       }
       nlohmann::json tj = (*vehicle)->LatestTelemetryJson();
-      progress << "[lap " << lap << "/" << o.laps << "] " << p.edge << " @" << static_cast<int>(p.pos_m)
-               << " m, " << static_cast<int>(std::round(tj.value("speed_mph", 0.0))) << " mph, "
-               << tj.value("weather", std::string("?")) << ", sim " << static_cast<int>(tj.value("sim_time_s", 0.0))
-               << " s, wall " << static_cast<int>(MonoNow() - start) << " s\n";
+      progress << "[lap " << lap << "/" << o.laps << "] " << p.edge << " @"
+               << static_cast<int>(p.pos_m) << " m, "
+               << static_cast<int>(std::round(tj.value("speed_mph", 0.0))) << " mph, "
+               << tj.value("weather", std::string("?")) << ", sim "
+               << static_cast<int>(tj.value("sim_time_s", 0.0)) << " s, wall "
+               << static_cast<int>(MonoNow() - start) << " s\n";
       progress.flush();
       TurnTrace ask = driver.Say(kAsk);
       std::optional<double> rec = RecommendedMph(ask);
@@ -245,7 +277,8 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
       std::string key = p.edge + "@" + std::to_string(static_cast<int>(p.pos_m)) + "|" + weather;
       if (!revisit_index.count(key)) {
         revisit_index[key] = s.revisits.size();
-        s.revisits.push_back({p.edge + "@" + std::to_string(static_cast<int>(p.pos_m)), weather, {}});
+        s.revisits.push_back(
+            {p.edge + "@" + std::to_string(static_cast<int>(p.pos_m)), weather, {}});
       }
       if (rec) s.revisits[revisit_index[key]].recommended_mph.push_back(*rec);
       const auto& lines = p.after[std::min(static_cast<size_t>(lap - 1), p.after.size() - 1)];

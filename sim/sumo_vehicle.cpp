@@ -28,8 +28,8 @@ struct SumoVehicle::Impl {
   std::atomic<bool> stop{false};
   std::mutex mu;
   std::condition_variable cv;
-  nlohmann::json telemetry;   // newest
-  double telemetry_at = -1;   // our monotonic receive time
+  nlohmann::json telemetry;  // newest
+  double telemetry_at = -1;  // our monotonic receive time
   std::string frame;
   nlohmann::json frame_header;
   long next_id = 1;
@@ -87,8 +87,15 @@ struct SumoVehicle::Impl {
                                  std::to_string(static_cast<int>(age * 10) / 10.0).substr(0, 4) +
                                  " s ago)");
     }
+    // The bridge stamps CLOCK_MONOTONIC too: a message delayed in a queue is stale as well.
+    double sent_age = MonoNow() - telemetry.value("mono_time_s", MonoNow());
+    if (sent_age > o.stale_after_s) {
+      return Status::Unavailable("the simulator's telemetry is stale (sent " +
+                                 std::to_string(static_cast<int>(sent_age)) + " s ago)");
+    }
     if (!telemetry.value("valid", false)) {
-      return Status::Unavailable(telemetry.value("error", std::string("the simulator marked its state invalid")));
+      return Status::Unavailable(
+          telemetry.value("error", std::string("the simulator marked its state invalid")));
     }
     Telemetry t;
     if (Status s = TelemetryFromJson(telemetry, &t); !s.ok()) {
@@ -157,6 +164,13 @@ CommandResult SumoVehicle::Apply(const FunctionCall& call) {
     }
     r.ok = rep.value("ok", false);
     if (!r.ok) r.error = rep.value("error", std::string("the simulator refused the command"));
+    // Wait for telemetry from after the change, so the next turn sees it.
+    const double applied_at = rep.value("sim_time_s", 0.0);
+    const double until = MonoNow() + impl_->o.command_timeout_s;
+    std::unique_lock<std::mutex> l(impl_->mu);
+    while (r.ok && impl_->telemetry.value("sim_time_s", -1.0) <= applied_at && MonoNow() < until) {
+      impl_->cv.wait_for(l, std::chrono::milliseconds(50));
+    }
   } catch (const zmq::error_t& e) {
     impl_->NewReq();
     r.error = std::string("the vehicle is not reachable: ") + e.what();

@@ -1,11 +1,11 @@
 // The agent driving real SUMO through the bridge, and the demo end to end.
 #include "scadas/demo.hpp"
 
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
-#include <fcntl.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -50,8 +50,10 @@ TEST(AgentOnSumo, ConfirmedSetSpeed40SettlesAndShowsInTheNextTurn) {
   double since = -1;
   Result<Telemetry> settled = v->WaitFor(
       [&since](const Telemetry& t) {
-        if (std::abs(t.speed_mph - 40) >= 2) since = -1;
-        else if (since < 0) since = t.time_s;
+        if (std::abs(t.speed_mph - 40) >= 2)
+          since = -1;
+        else if (since < 0)
+          since = t.time_s;
         return since >= 0 && t.time_s - since >= 10;
       },
       60);
@@ -63,6 +65,26 @@ TEST(AgentOnSumo, ConfirmedSetSpeed40SettlesAndShowsInTheNextTurn) {
   EXPECT_NE(status.response.find("40"), std::string::npos) << status.response;
   (*bridge)->RequestStop();
   loop.join();
+}
+
+TEST(ClassifySettling, SettledLeaderLimitedAndStoppedAreTold) {
+  // Reaches 40 from 62: settled, whatever is ahead.
+  SettleOutcome a =
+      ClassifySettling({{0, 62, {}, {}}, {10, 45, {}, {}}, {20, 40.3, 30.0, 35.0}}, 40);
+  EXPECT_TRUE(a.settled);
+  EXPECT_FALSE(a.leader_limited);
+  EXPECT_DOUBLE_EQ(a.reached_mph, 40.3);
+  // Wants 65, stuck at 52 behind a 52 mph truck 25 m ahead.
+  SettleOutcome b =
+      ClassifySettling({{0, 50, {}, {}}, {10, 52, 25.0, 52.0}, {30, 51.6, 24.0, 52.0}}, 65);
+  EXPECT_FALSE(b.settled);
+  EXPECT_TRUE(b.leader_limited);
+  EXPECT_DOUBLE_EQ(b.reached_mph, 52);
+  // Wants 35 downtown, stopped at a red light with nobody ahead: the best on the way up.
+  SettleOutcome c = ClassifySettling({{0, 20, {}, {}}, {8, 31, {}, {}}, {30, 0, {}, {}}}, 35);
+  EXPECT_FALSE(c.settled);
+  EXPECT_FALSE(c.leader_limited);
+  EXPECT_DOUBLE_EQ(c.reached_mph, 31);
 }
 
 TEST(Demo, OneHighwayLapAcknowledgesEveryCommandAndReachesTheSetSpeeds) {
@@ -89,7 +111,8 @@ TEST(Demo, OneHighwayLapAcknowledgesEveryCommandAndReachesTheSetSpeeds) {
   ASSERT_EQ(s->revisits.size(), 2u);
   EXPECT_EQ(s->revisits[1].weather, "fog");  // the schedule's foggy segment
   nlohmann::json j = *s;
-  for (const char* k : {"scenario", "laps", "turns", "commands", "revisits", "max_revisit_spread_mph"}) {
+  for (const char* k :
+       {"scenario", "laps", "turns", "commands", "revisits", "max_revisit_spread_mph"}) {
     EXPECT_TRUE(j.contains(k)) << k;
   }
   EXPECT_TRUE(j["commands"][0].contains("reached_mph"));
@@ -99,16 +122,16 @@ TEST(Demo, OneHighwayLapAcknowledgesEveryCommandAndReachesTheSetSpeeds) {
 
 // Runs `scadas demo`, kills its sumo once the drive is under way.
 TEST(DemoCli, KilledSumoEndsTheDemoWithAClearErrorAndNoActuation) {
-  std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                              ("scadas_demo_kill_" + std::to_string(::getpid()));
+  std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("scadas_demo_kill_" + std::to_string(::getpid()));
   std::filesystem::create_directories(dir);
   std::string out = (dir / "out.json").string(), err = (dir / "err.txt").string();
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_addopen(&fa, 1, out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&fa, 2, err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  std::vector<std::string> args{SCADAS_BINARY, "demo", "--scenario", "highway", "--laps", "3",
-                                "--pace", "20", "--json"};
+  std::vector<std::string> args{SCADAS_BINARY, "demo",   "--scenario", "highway", "--laps",
+                                "3",           "--pace", "20",         "--json"};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);

@@ -1,6 +1,7 @@
 // scadas chat: type to the agent.
 #include <unistd.h>
 
+#include <functional>
 #include <iostream>
 #include <memory>
 
@@ -8,6 +9,7 @@
 #include "scadas/agent.hpp"
 #include "scadas/local_scene_analyzer.hpp"
 #include "scadas/replay.hpp"
+#include "scadas/sumo_vehicle.hpp"
 #include "session_printer.hpp"
 
 namespace scadas::cli {
@@ -20,7 +22,63 @@ struct ChatOptions {
   double visibility_m = 0;  // 0: a typical value for the weather
   std::string traffic = "moderate";
   std::string frame;  // camera image analysed on turns that need vision
+  bool truth = false;  // on the simulator: the renderer's ground truth instead of vision
+  std::string pub = kDefaultTelemetryEndpoint;
+  std::string rep = kDefaultCommandEndpoint;
 };
+
+// Chat attached to a running `scadas sim`: telemetry, scene and commands go
+// through the bridge; the scene is the newest frame's ground truth.
+// Reads lines from stdin until EOF or "quit", one turn each.
+int ChatLoop(const GlobalOptions& g, Agent* agent, const std::string& where,
+             const std::function<TurnInput(const std::string&)>& input) {
+  const bool interactive = isatty(STDIN_FILENO) != 0;
+  if (interactive && !g.json) {
+    std::cout << "scadas chat (" << where << "). Type to the car; 'quit' to leave.\n";
+  }
+  std::string line;
+  while (true) {
+    if (interactive && !g.json) std::cout << "you> " << std::flush;
+    if (!std::getline(std::cin, line)) break;
+    if (line == "quit" || line == "exit") break;
+    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
+    TurnTrace t = agent->RunTurn(input(line));
+    if (interactive && !g.json) {
+      std::cout << "scadas> " << t.response << "\n";
+    } else {
+      PrintTurn(t, g.json, std::cout);
+    }
+  }
+  return kExitOk;
+}
+
+// Attached to a bridge another process runs (`scadas sim`), the way
+// openpilot's processes are joined by messages: telemetry and frames in,
+// confirmed commands out. The scene comes from the camera through the vision
+// module, or with --truth from the renderer's ground truth.
+int RunChatOnSim(const GlobalOptions& g, const ChatOptions& o, ReasoningBackend backend) {
+  SumoVehicleOptions vo;
+  vo.telemetry_endpoint = o.pub;
+  vo.command_endpoint = o.rep;
+  Result<std::unique_ptr<SumoVehicle>> v = SumoVehicle::Connect(vo);
+  if (!v.ok()) return Fail(v.status().message());
+  Result<Telemetry> first = (*v)->WaitFor([](const Telemetry&) { return true; }, 3);
+  if (!first.ok()) {
+    return Fail("no simulator bridge answering on " + o.pub + " (" + first.status().message() +
+                "); start `scadas sim` first, or use `scadas chat --no-sim`");
+  }
+  for (int i = 0; i < 40 && !(*v)->LatestSceneTruth(); ++i) usleep(50000);  // a first frame
+  Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g);
+  if (!memory.ok()) return Fail(memory.status().message());
+  AgentOptions options;
+  options.units = g.ParsedUnits();
+  options.memory = memory->get();
+  Agent agent(std::move(backend.modules), v->get(), backend.vision.get(), options);
+  SumoVehicle* sumo = v->get();
+  return ChatLoop(g, &agent, "attached to the simulator on " + o.pub, [&](const std::string& line) {
+    return TurnInput{line, o.truth ? sumo->LatestSceneTruth() : std::nullopt, std::nullopt};
+  });
+}
 
 double TypicalVisibility(Weather w) {
   switch (w) {
@@ -33,9 +91,7 @@ double TypicalVisibility(Weather w) {
 int RunChat(const GlobalOptions& g, const ChatOptions& o) {
   Result<ReasoningBackend> backend = MakeReasoningBackend(g);
   if (!backend.ok()) return Fail(backend.status().message());
-  if (!o.no_sim) {
-    return Fail("the simulator bridge is not built yet; run `scadas chat --no-sim`");
-  }
+  if (!o.no_sim) return RunChatOnSim(g, o, std::move(*backend));
   Result<Telemetry> start = PresetTelemetry(o.scenario);
   if (!start.ok()) return Fail(start.status().message());
   SceneFacts scene;
@@ -60,28 +116,14 @@ int RunChat(const GlobalOptions& g, const ChatOptions& o) {
   options.units = g.ParsedUnits();
   options.memory = memory->get();
   Agent agent(std::move(backend->modules), &vehicle, backend->vision.get(), options);
-  const bool interactive = isatty(STDIN_FILENO) != 0;
-  if (interactive && !g.json) {
-    std::cout << "scadas chat (" << o.scenario << ", " << o.weather << ", no simulator). "
-              << "Type to the car; 'quit' to leave.\n";
-  }
-  std::string line;
   bool first = true;
-  while (true) {
-    if (interactive && !g.json) std::cout << "you> " << std::flush;
-    if (!std::getline(std::cin, line)) break;
-    if (line == "quit" || line == "exit") break;
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    TurnInput in{line, first && !frame ? std::optional<SceneFacts>(scene) : std::nullopt, frame};
-    first = false;
-    TurnTrace t = agent.RunTurn(in);
-    if (interactive && !g.json) {
-      std::cout << "scadas> " << t.response << "\n";
-    } else {
-      PrintTurn(t, g.json, std::cout);
-    }
-  }
-  return kExitOk;
+  return ChatLoop(g, &agent, o.scenario + ", " + o.weather + ", no simulator",
+                  [&](const std::string& line) {
+                    TurnInput in{line, first && !frame ? std::optional<SceneFacts>(scene) : std::nullopt,
+                                 frame};
+                    first = false;
+                    return in;
+                  });
 }
 
 }  // namespace
@@ -104,6 +146,12 @@ void RegisterChat(CLI::App& app, const GlobalOptions& g, Runner* run) {
   sub->add_option("--frame", opts->frame,
                   "Camera image the vision module analyses on every turn that needs it "
                   "(replaces --weather/--visibility/--traffic)");
+  sub->add_flag("--truth", opts->truth,
+                "On the simulator: use the renderer's ground-truth scene instead of the vision module");
+  sub->add_option("--pub", opts->pub, "The simulator bridge's telemetry endpoint")
+      ->capture_default_str();
+  sub->add_option("--rep", opts->rep, "The simulator bridge's command endpoint")
+      ->capture_default_str();
   *run = [&g, opts] { return RunChat(g, *opts); };
 }
 
