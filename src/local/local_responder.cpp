@@ -294,9 +294,8 @@ class LocalResponder final : public Responder {
         mine.begin(), mine.end(),
         [](const MemoryHit* a, const MemoryHit* b) { return a->scene_id < b->scene_id; });
     if (m.slots.here || mine.size() == 1) {
-      std::string where = last->same_place ? "here" : "in a similar scene";
-      return "Last time " + where + InWeather(last->facts) + " you chose " +
-             FormatSpeed(*last->confirmed_speed_mph, c.units) + ".";
+      return "Last time" + std::string(last->same_place ? " here" : "") + InWeather(last->facts) +
+             " you chose " + FormatSpeed(*last->confirmed_speed_mph, c.units) + ".";
     }
     // "Usually": the value chosen most often (the newest wins a tie).
     std::map<long, std::pair<int, long long>> counts;  // mph -> (times, newest scene)
