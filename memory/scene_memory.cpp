@@ -190,7 +190,7 @@ class SqliteSceneMemory final : public SceneMemory {
     const Telemetry& t = scene.telemetry;
     const SceneFacts& f = scene.facts;
     st.Bind(1, Now());
-    st.Bind(2, scene.session);
+    st.Bind(2, scene.session.empty() ? options_.session : scene.session);
     st.Bind(3, scene.route);
     st.Bind(4, t.edge);
     st.Bind(5, t.lane);
@@ -941,8 +941,10 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     r.p99_ms = pct(ms, 0.99);
     r.p99_cpu_ms = pct(cpu_ms, 0.99);
   }
-  for (const char* suffix : {"", "-wal", "-shm", ".faiss", ".faiss.json"})
+  if (o.keep) return r;
+  for (const char* suffix : {"", "-wal", "-shm", ".faiss", ".faiss.json"}) {
     fs::remove(path + suffix, ec);
+  }
   if (o.dir.empty()) fs::remove(dir, ec);
   return r;
 }

@@ -126,6 +126,9 @@ struct SceneMemoryOptions {
   long long hnsw_threshold = kHnswRowThreshold;
   // Test seam for a full disk: caps the database at this many pages (0: no cap).
   long long max_page_count = 0;
+  // Stamped on scenes whose observation names no session (the CLI passes
+  // e.g. "replay revisit.jsonl 2026-12-12T10:00:00Z").
+  std::string session;
   // Test seam for the clock: ISO-8601 UTC time to stamp rows with ("" = now).
   std::string fixed_time;
 };
@@ -212,7 +215,8 @@ inline bool SameConditions(const SceneFacts& a, const SceneFacts& b) {
 struct MemoryBenchOptions {
   long long rows = 10'000;
   int queries = 1000;
-  std::string dir;  // a scratch directory; the database is deleted afterwards
+  std::string dir;    // a scratch directory; the database is deleted afterwards
+  bool keep = false;  // keep dir/bench.db (e.g. to time `memory rebuild-index` on it)
 };
 struct MemoryBenchResult {
   long long rows = 0;

@@ -43,8 +43,11 @@ void RegisterMemory(CLI::App& app, const GlobalOptions& g,
 // The scene memory at --memory (or the default path). For the agent
 // (replay, chat): null with --no-memory; when the default path cannot be
 // opened, a warning and null (an explicit --memory that fails is an error).
-Result<std::unique_ptr<SceneMemory>> OpenMemory(const GlobalOptions& g, bool* used_default);
-Result<std::unique_ptr<SceneMemory>> OpenMemoryForAgent(const GlobalOptions& g);
+// `session` labels the rows this process writes (the agent's gets a start time added).
+Result<std::unique_ptr<SceneMemory>> OpenMemory(const GlobalOptions& g, bool* used_default,
+                                                const std::string& session = "");
+Result<std::unique_ptr<SceneMemory>> OpenMemoryForAgent(const GlobalOptions& g,
+                                                        const std::string& session);
 
 // Subcommands a later issue builds; they say so and exit 2.
 void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>* runners);

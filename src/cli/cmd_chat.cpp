@@ -41,7 +41,7 @@ int RunChat(const GlobalOptions& g, const ChatOptions& o) {
   scene.light = Light::kDay;
   scene.visibility_m = o.visibility_m > 0 ? o.visibility_m : TypicalVisibility(scene.weather);
 
-  Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g);
+  Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "chat");
   if (!memory.ok()) return Fail(memory.status().message());
   VirtualVehicle vehicle(*start);
   AgentOptions options;

@@ -12,16 +12,25 @@
 
 namespace scadas::cli {
 
-Result<std::unique_ptr<SceneMemory>> OpenMemory(const GlobalOptions& g, bool* used_default) {
+Result<std::unique_ptr<SceneMemory>> OpenMemory(const GlobalOptions& g, bool* used_default,
+                                                const std::string& session) {
   if (used_default != nullptr) *used_default = g.memory_path.empty();
   std::string path = g.memory_path.empty() ? DefaultMemoryPath() : g.memory_path;
-  return SceneMemory::Open(SceneMemoryOptions{}, path);
+  SceneMemoryOptions options;
+  options.session = session;
+  return SceneMemory::Open(options, path);
 }
 
-Result<std::unique_ptr<SceneMemory>> OpenMemoryForAgent(const GlobalOptions& g) {
+Result<std::unique_ptr<SceneMemory>> OpenMemoryForAgent(const GlobalOptions& g,
+                                                        const std::string& session) {
   if (g.no_memory) return std::unique_ptr<SceneMemory>();
   bool used_default = false;
-  Result<std::unique_ptr<SceneMemory>> m = OpenMemory(g, &used_default);
+  std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char stamp[32];
+  std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", &tm);
+  Result<std::unique_ptr<SceneMemory>> m = OpenMemory(g, &used_default, session + " " + stamp);
   if (!m.ok() && used_default) {
     // The default file is a convenience: without it the agent still drives.
     std::cerr << "scadas: warning: scene memory off: " << m.status().message() << "\n";
@@ -41,6 +50,7 @@ struct BenchOptions {
   long long rows = 10'000;
   int queries = 1000;
   std::string dir;
+  bool keep = false;
 };
 
 // "7d", "24h", "30m" before now, or an ISO-8601 prefix as given.
@@ -100,10 +110,10 @@ int RunAudit(const GlobalOptions& g, const AuditOptions& o) {
   for (const AuditEntry& e : *rows) {
     if (g.json) {
       nlohmann::json j = {{"scene_id", e.scene_id}, {"recommendation_id", e.recommendation_id},
-                          {"when", e.when},         {"edge", e.edge},
-                          {"lane", e.lane},         {"pos_m", e.pos_m},
-                          {"scene", e.facts},       {"decision", e.decision},
-                          {"executed", e.executed}};
+                          {"session", e.session},   {"when", e.when},
+                          {"edge", e.edge},         {"lane", e.lane},
+                          {"pos_m", e.pos_m},       {"scene", e.facts},
+                          {"decision", e.decision}, {"executed", e.executed}};
       j["recommended_mph"] =
           e.recommended_mph ? nlohmann::json(*e.recommended_mph) : nlohmann::json();
       j["final_mph"] = e.final_mph ? nlohmann::json(*e.final_mph) : nlohmann::json();
@@ -175,6 +185,7 @@ int RunBench(const GlobalOptions& g, const BenchOptions& o) {
   b.rows = o.rows;
   b.queries = o.queries;
   b.dir = o.dir;
+  b.keep = o.keep;
   Result<MemoryBenchResult> r = RunMemoryBench(b);
   if (!r.ok()) return Fail(r.status().message());
   auto round = [](double v, double f) { return std::round(v * f) / f; };
@@ -232,6 +243,8 @@ void RegisterMemory(CLI::App& app, const GlobalOptions& g,
       ->check(CLI::Range(1, 1'000'000))
       ->capture_default_str();
   b->add_option("--dir", bench->dir, "Scratch directory (default: a temporary one, removed after)");
+  b->add_flag("--keep", bench->keep,
+              "Keep DIR/bench.db afterwards (to try stats or rebuild-index)");
   runners->emplace_back(b, [&g, bench] { return RunBench(g, *bench); });
 }
 

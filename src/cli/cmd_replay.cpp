@@ -35,7 +35,7 @@ int RunReplay(const GlobalOptions& g, const ReplayOptions& o) {
     if (!preset.ok()) return Fail(preset.status().message());
     start = *preset;
   }
-  Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g);
+  Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "replay " + o.file);
   if (!memory.ok()) return Fail(memory.status().message());
   VirtualVehicle vehicle(start);
   AgentOptions options;
