@@ -7,8 +7,11 @@
 #include <faiss/index_io.h>
 #include <omp.h>
 
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <system_error>
 
@@ -28,6 +31,29 @@ faiss::Index* MakeInner(int dim, VectorIndex::Kind kind) {
   h->hnsw.efConstruction = kHnswEfConstruction;
   h->hnsw.efSearch = kHnswEfSearch;
   return h;
+}
+
+// FNV-1a over the file, 8 bytes a step: a torn or scribbled index is caught
+// before faiss parses it (faiss trusts the sizes it reads).
+std::optional<std::string> FileChecksum(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  uint64_t h = 1469598103934665603ULL;
+  std::vector<char> buf(1 << 20);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    std::streamsize n = in.gcount();
+    std::streamsize i = 0;
+    for (; i + 8 <= n; i += 8) {
+      uint64_t w;
+      std::memcpy(&w, buf.data() + i, 8);
+      h = (h ^ w) * 1099511628211ULL;
+    }
+    for (; i < n; ++i) h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ULL;
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return std::string(out);
 }
 
 }  // namespace
@@ -92,7 +118,10 @@ Status VectorIndex::Save(const std::string& path, int embedding_version) const {
     std::filesystem::remove(tmp, ec);
     return Status::IOError("could not write the index " + path + ": " + e.what());
   }
+  std::optional<std::string> checksum = FileChecksum(tmp);
+  if (!checksum) return Status::IOError("could not read back the index " + tmp);
   nlohmann::json meta = {{"rows", size()},
+                         {"checksum", *checksum},
                          {"max_id", max_id_},
                          {"embedding_version", embedding_version},
                          {"dim", dim_},
@@ -128,6 +157,9 @@ Result<std::unique_ptr<VectorIndex>> VectorIndex::Load(const std::string& path, 
     meta->embedding_version = j.at("embedding_version").get<int>();
     meta->dim = j.at("dim").get<int>();
     meta->kind = j.at("kind").get<std::string>();
+    if (FileChecksum(path) != j.at("checksum").get<std::string>()) {
+      return Status::InvalidArgument("index " + path + " does not match its checksum");
+    }
   } catch (const std::exception& e) {
     return Status::InvalidArgument("unreadable index metadata " + path + ".json: " + e.what());
   }

@@ -241,6 +241,13 @@ INSTANTIATE_TEST_SUITE_P(
                     WriteAll(p, b.substr(0, b.size() / 2));
                   },
                   "index unreadable"},
+        IndexCase{"one byte flipped",
+                  [](const std::string& p) {
+                    std::string b = ReadAll(p);
+                    b[b.size() - 20] = static_cast<char>(b[b.size() - 20] ^ 0x5a);
+                    WriteAll(p, b);
+                  },
+                  "index unreadable"},
         IndexCase{"old embedding version",
                   [](const std::string& p) {
                     std::string j = ReadAll(p + ".json");
