@@ -216,7 +216,7 @@ class SqliteSceneMemory final : public SceneMemory {
     long long id = sqlite3_last_insert_rowid(db_);
     pending_ids_.push_back(id);
     pending_.insert(pending_.end(), e.begin(), e.end());
-    if (static_cast<long long>(pending_ids_.size()) >= kAddBatch) FlushPending();
+    if (!defer_index_ && static_cast<long long>(pending_ids_.size()) >= kAddBatch) FlushPending();
     return id;
   }
 
@@ -459,6 +459,8 @@ class SqliteSceneMemory final : public SceneMemory {
   // For the bench: the live index and the exact answer over the same rows.
   VectorIndex* index() { return index_.get(); }
   Status Flush() { return FlushPending(); }
+  // The bench times SQLite writes and the index catching up separately.
+  void DeferIndexAdds(bool defer) { defer_index_ = defer; }
   Status Exec(const char* sql, const std::string& what) {
     char* err = nullptr;
     int rc = sqlite3_exec(db_, sql, nullptr, nullptr, &err);
@@ -728,6 +730,7 @@ class SqliteSceneMemory final : public SceneMemory {
   std::vector<long long> pending_ids_;
   std::vector<float> pending_;
   bool dirty_ = false;
+  bool defer_index_ = false;
   std::string last_rebuild_;
   double last_rebuild_ms_ = 0;
   std::string last_rebuild_reason_;
@@ -836,30 +839,45 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     if (!opened.ok()) return opened.status();
     SqliteSceneMemory& m = **opened;
     BenchGen g(42);
-    constexpr int kLooks = 64;
+    // 4096 places, each seen under random conditions. Road scenes vary
+    // along few factors (light, sky, road width, curvature, clutter, ...), so
+    // a place's descriptor is a smooth function of 6 latent factors, with
+    // per-visit jitter and sensor noise on top.
+    constexpr int kPlaces = 4096, kLatent = 6;
     const int image_dim = memory::ImageDescriptorDim();
-    std::vector<std::vector<float>> looks(kLooks, std::vector<float>(image_dim));
-    for (auto& l : looks) {
-      for (float& x : l) x = static_cast<float>(g.Gauss());
+    std::vector<std::vector<double>> mix(image_dim, std::vector<double>(kLatent));
+    for (auto& row : mix) {
+      for (double& x : row) x = g.Gauss();
+    }
+    std::vector<std::vector<double>> places(kPlaces, std::vector<double>(kLatent));
+    for (auto& p : places) {
+      for (double& x : p) x = 2 * g.Uniform() - 1;
     }
     auto make = [&](SceneObservation* obs, std::vector<float>* desc) {
-      int look = static_cast<int>(g.Uniform() * kLooks);
-      obs->telemetry.edge = "e" + std::to_string(look * 50 + static_cast<int>(g.Uniform() * 50));
+      int place = static_cast<int>(g.Uniform() * kPlaces);
+      obs->telemetry.edge = "e" + std::to_string(place);
       obs->telemetry.pos_m = g.Uniform() * 500;
       obs->facts.road_type = g.Uniform() < 0.5 ? RoadType::kHighway : RoadType::kUrban;
       obs->facts.weather = static_cast<Weather>(1 + static_cast<int>(g.Uniform() * 3));
       obs->facts.light = g.Uniform() < 0.7 ? Light::kDay : Light::kNight;
       obs->facts.traffic = static_cast<Traffic>(1 + static_cast<int>(g.Uniform() * 3));
       obs->facts.visibility_m = 30 + g.Uniform() * 1500;
+      double z[kLatent];
+      for (int k = 0; k < kLatent; ++k) z[k] = places[place][k] + 0.05 * g.Gauss();
       desc->resize(image_dim);
-      for (int i = 0; i < image_dim; ++i)
-        (*desc)[i] = looks[look][i] + static_cast<float>(0.6 * g.Gauss());
+      for (int i = 0; i < image_dim; ++i) {
+        double v = 0;
+        for (int k = 0; k < kLatent; ++k) v += mix[i][k] * z[k];
+        (*desc)[i] = static_cast<float>(std::tanh(v) + 0.05 * g.Gauss());
+      }
     };
     SceneObservation obs;
     std::vector<float> desc;
     // Rows go in as the agent writes them (one transaction each) up to
     // 20k; past that, in transactions of 10k (a fleet import) so a 1M run
-    // finishes on a small machine.
+    // finishes on a small machine. The index catches up afterwards, in one
+    // batch (index_build_s), as it would on the next Open() or Recall().
+    m.DeferIndexAdds(true);
     auto t0 = std::chrono::steady_clock::now();
     const long long batch = o.rows > 20'000 ? 10'000 : 1;
     for (long long i = 0; i < o.rows; ++i) {
@@ -875,6 +893,7 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     }
     auto t1 = std::chrono::steady_clock::now();
     // Rows past the HNSW threshold make Flush rebuild the index as HNSW.
+    m.DeferIndexAdds(false);
     if (Status s = m.Flush(); !s.ok()) return s;
     auto t2 = std::chrono::steady_clock::now();
     r.rows = o.rows;

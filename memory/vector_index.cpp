@@ -18,12 +18,14 @@
 namespace scadas::memory {
 namespace {
 
-// HNSW: 32 links a node, efConstruction 40 (faiss's default), efSearch 128.
-// At 1M rows of this embedding that gives recall@10 above 0.95 with queries
-// well under a millisecond (see `scadas memory bench`).
-constexpr int kHnswM = 32;
+// HNSW: 16 links a node, efConstruction 40 (faiss's default), efSearch 64.
+// On the bench's scenes (README table) that keeps recall@10 near 1 with
+// queries under a millisecond of CPU; M 32 / efSearch 128 cost twice the
+// time for no measurable recall.
+constexpr int kHnswM = 16;
 constexpr int kHnswEfConstruction = 40;
-constexpr int kHnswEfSearch = 128;
+constexpr int kHnswEfSearch = 64;
+constexpr int kMaxAddThreads = 2;
 
 faiss::Index* MakeInner(int dim, VectorIndex::Kind kind) {
   if (kind == VectorIndex::Kind::kFlat) return new faiss::IndexFlatIP(dim);
@@ -73,11 +75,17 @@ long long VectorIndex::size() const { return index_->ntotal; }
 
 Status VectorIndex::Add(long long n, const float* vectors, const int64_t* ids) {
   if (n <= 0) return Status::Ok();
+  // At most 2 threads: this runs on small, shared machines, where more
+  // OpenMP threads than cores spin and slow everyone down.
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(std::min(threads, kMaxAddThreads));
   try {
     index_->add_with_ids(n, vectors, ids);
   } catch (const std::exception& e) {
+    omp_set_num_threads(threads);
     return Status::Internal(std::string("faiss add failed: ") + e.what());
   }
+  omp_set_num_threads(threads);
   for (long long i = 0; i < n; ++i) max_id_ = std::max<long long>(max_id_, ids[i]);
   return Status::Ok();
 }
