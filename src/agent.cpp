@@ -1,9 +1,8 @@
 #include "scadas/agent.hpp"
 
-#include <spdlog/spdlog.h>
-
 #include <chrono>
 #include <cmath>
+#include <spdlog/spdlog.h>
 
 #include "scadas/scene_memory.hpp"
 

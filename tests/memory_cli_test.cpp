@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -95,6 +96,36 @@ TEST_F(MemoryCli, TheReturnVisitInASecondProcessGetsTheDriversValueAndSaysWhy) {
   Outcome off = Scadas("--no-memory replay data/sessions/revisit_return.jsonl --json");
   ASSERT_EQ(off.code, 0) << off.err;
   EXPECT_EQ(Speed(off.lines().at(0)), 30);
+}
+
+// The return proposals of data/sessions/fog_revisits.jsonl (ten passes, one fog bank).
+std::vector<int> FogReturns(const Outcome& r) {
+  std::vector<int> v;
+  for (const nlohmann::json& t : r.lines()) {
+    if (!t["proposal"].is_null() && t["context"]["telemetry"]["edge"] == "hw_north") {
+      v.push_back(static_cast<int>(Speed(t)));
+    }
+  }
+  if (!v.empty()) v.erase(v.begin());  // the first pass precedes any decision
+  return v;
+}
+
+TEST_F(MemoryCli, TenFogRevisitsGiveOneValueWithMemoryAndWanderWithout) {
+  Outcome with = Scadas("--memory " + db_ + " replay data/sessions/fog_revisits.jsonl --json");
+  ASSERT_EQ(with.code, 0) << with.err;
+  Outcome without = Scadas("--no-memory replay data/sessions/fog_revisits.jsonl --json");
+  ASSERT_EQ(without.code, 0) << without.err;
+  std::vector<int> a = FogReturns(with), b = FogReturns(without);
+  ASSERT_EQ(a.size(), 10u);
+  ASSERT_EQ(b.size(), 10u);
+  auto spread = [](const std::vector<int>& v) {
+    return *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end());
+  };
+  std::cout << "[ figures  ] fog revisits: spread " << spread(a) << " mph with memory, " << spread(b)
+            << " mph without\n";
+  EXPECT_EQ(spread(a), 0);
+  EXPECT_EQ(a.front(), 30);
+  EXPECT_EQ(spread(b), 5);
 }
 
 TEST_F(MemoryCli, AuditStatsAndRebuildIndex) {
