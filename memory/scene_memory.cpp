@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <system_error>
+#include <unordered_set>
 
 #include "embedding.hpp"
 #include "sqlite_db.hpp"
@@ -159,7 +160,10 @@ class SqliteSceneMemory final : public SceneMemory {
         db_(db) {}
 
   ~SqliteSceneMemory() override {
-    if (dirty_ || !pending_ids_.empty()) SaveIndex();
+    // A few pending rows are not worth rewriting a big HNSW index for: the
+    // next Open() catches them up from SQLite. A flat index is cheap to save.
+    bool small = index_ && index_->kind() == VectorIndex::Kind::kFlat;
+    if (dirty_ || (small && !pending_ids_.empty())) SaveIndex();
     recall_row_.reset();
     sqlite3_close(db_);
   }
@@ -215,8 +219,11 @@ class SqliteSceneMemory final : public SceneMemory {
     if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "storing a scene", path_);
     long long id = sqlite3_last_insert_rowid(db_);
     pending_ids_.push_back(id);
+    pending_set_.insert(id);
     pending_.insert(pending_.end(), e.begin(), e.end());
-    if (!defer_index_ && static_cast<long long>(pending_ids_.size()) >= kAddBatch) FlushPending();
+    if (!defer_index_) {
+      if (Status s = MaybeFlush(); !s.ok()) return s;
+    }
     return id;
   }
 
@@ -320,6 +327,23 @@ class SqliteSceneMemory final : public SceneMemory {
       if (Status s = index_->Search(q.data(), std::max(k * 4, 40), &nn, &scores); !s.ok()) return s;
       for (int64_t id : nn) {
         if (!place_distance.count(id)) ids.push_back(id);
+      }
+    }
+    // Rows not in faiss yet (fewer than kAddBatch) are scored exactly.
+    if (!pending_ids_.empty()) {
+      const size_t dim = static_cast<size_t>(EmbeddingDim());
+      std::vector<std::pair<float, long long>> scored;
+      for (size_t i = 0; i < pending_ids_.size(); ++i) {
+        const float* v = pending_.data() + i * dim;
+        float dot = 0;
+        for (size_t j = 0; j < dim; ++j) dot += q[j] * v[j];
+        scored.emplace_back(dot, pending_ids_[i]);
+      }
+      size_t keep = std::min(scored.size(), static_cast<size_t>(std::max(k * 4, 40)));
+      std::partial_sort(scored.begin(), scored.begin() + static_cast<long>(keep), scored.end(),
+                        [](const auto& a, const auto& b) { return a.first > b.first; });
+      for (size_t i = 0; i < keep; ++i) {
+        if (!place_distance.count(scored[i].second)) ids.push_back(scored[i].second);
       }
     }
 
@@ -430,9 +454,9 @@ class SqliteSceneMemory final : public SceneMemory {
       if (!n.ok()) return n.status();
       *counts[i] = *n;
     }
-    if (Status st = FlushPending(); !st.ok()) return st;
     s.index_kind = index_ ? index_->kind_name() : "none";
-    s.index_rows = index_ ? index_->size() : 0;
+    // Searchable rows: in faiss, or pending and scored exactly.
+    s.index_rows = (index_ ? index_->size() : 0) + static_cast<long long>(pending_ids_.size());
     s.db_bytes = FileSize(path_) + FileSize(path_ + "-wal");
     s.index_bytes = FileSize(index_path_);
     s.last_rebuild = GetMeta("last_rebuild").value_or(last_rebuild_);
@@ -559,7 +583,7 @@ class SqliteSceneMemory final : public SceneMemory {
       Stmt wal(db_, "PRAGMA journal_mode=WAL");
       int rc = wal.ok() ? wal.Step() : wal.prepare_rc();
       if (rc != SQLITE_ROW) return SqliteStatus(rc, db_, "switching to WAL", path_);
-      if (Status s = Exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON", "configuring");
+      if (Status s = Exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON; PRAGMA cache_size=-16384", "configuring");
           !s.ok()) {
         return s;
       }
@@ -627,21 +651,35 @@ class SqliteSceneMemory final : public SceneMemory {
     return CatchUp();
   }
 
-  // Adds rows newer than the index's max id (written by another process).
+  // Takes in rows the index has not seen (written by another process, or
+  // before a crash), as pending rows.
   Status CatchUp() {
     if (!index_) return Rebuild("index missing");
-    if (Status s = FlushPending(); !s.ok()) return s;
+    caught_up_to_ = std::max(caught_up_to_, index_->max_id());
     Stmt st(db_, "SELECT id, embedding FROM scenes WHERE id > ? ORDER BY id");
     if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "reading scenes", path_);
-    st.Bind(1, index_->max_id());
+    st.Bind(1, caught_up_to_);
     int rc;
     while ((rc = st.Step()) == SQLITE_ROW) {
+      long long id = st.Int(0);
+      caught_up_to_ = std::max(caught_up_to_, id);
+      if (pending_set_.count(id)) continue;  // written by this process
       std::vector<float> e = st.Floats(1);
       if (static_cast<int>(e.size()) != EmbeddingDim()) continue;
-      pending_ids_.push_back(st.Int(0));
+      pending_ids_.push_back(id);
+      pending_set_.insert(id);
       pending_.insert(pending_.end(), e.begin(), e.end());
     }
     if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "reading scenes", path_);
+    return MaybeFlush();
+  }
+
+  // faiss's HNSW add does work in proportion to the whole index on every
+  // call, so rows go in by the thousand, not one per turn.
+  Status MaybeFlush() {
+    long long pending = static_cast<long long>(pending_ids_.size());
+    bool kind_changes = index_ && index_->kind() != KindFor(index_->size() + pending);
+    if (pending < kAddBatch && !kind_changes) return Status::Ok();
     return FlushPending();
   }
 
@@ -649,13 +687,12 @@ class SqliteSceneMemory final : public SceneMemory {
     if (pending_ids_.empty() || !index_) return Status::Ok();
     long long total = index_->size() + static_cast<long long>(pending_ids_.size());
     if (index_->kind() != KindFor(total)) {
-      pending_ids_.clear();
-      pending_.clear();
       return Rebuild("grew past the HNSW threshold");
     }
     std::vector<int64_t> ids(pending_ids_.begin(), pending_ids_.end());
     Status s = index_->Add(static_cast<long long>(ids.size()), pending_.data(), ids.data());
     pending_ids_.clear();
+    pending_set_.clear();
     pending_.clear();
     dirty_ = true;
     return s;
@@ -664,6 +701,7 @@ class SqliteSceneMemory final : public SceneMemory {
   Status Rebuild(const std::string& reason) {
     auto start = std::chrono::steady_clock::now();
     pending_ids_.clear();
+    pending_set_.clear();
     pending_.clear();
     Result<long long> rows = Count("SELECT count(*) FROM scenes");
     if (!rows.ok()) return rows.status();
@@ -726,8 +764,10 @@ class SqliteSceneMemory final : public SceneMemory {
   std::string index_path_;
   sqlite3* db_;
   std::unique_ptr<VectorIndex> index_;
-  std::unique_ptr<Stmt> recall_row_;  // prepared once: Recall runs every recommendation turn
-  std::vector<long long> pending_ids_;
+  std::unique_ptr<Stmt> recall_row_;    // prepared once: Recall runs every recommendation turn
+  std::vector<long long> pending_ids_;  // rows in SQLite, not yet in faiss
+  std::unordered_set<long long> pending_set_;
+  long long caught_up_to_ = 0;  // every row up to this id is in faiss or pending
   std::vector<float> pending_;
   bool dirty_ = false;
   bool defer_index_ = false;

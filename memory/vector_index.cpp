@@ -5,6 +5,7 @@
 #include <faiss/IndexIDMap.h>
 #include <faiss/impl/FaissException.h>
 #include <faiss/index_io.h>
+#include <malloc.h>
 #include <omp.h>
 
 #include <cstdio>
@@ -27,8 +28,22 @@ constexpr int kHnswEfConstruction = 40;
 constexpr int kHnswEfSearch = 64;
 constexpr int kMaxAddThreads = 2;
 
+// faiss's HNSW search allocates a visited table of one byte per row on
+// every query (1 MB at 1M rows). Left to glibc, that memory is mmapped and
+// unmapped each time, and the page faults cost milliseconds on a VM; kept in
+// the heap, a query pays a memset. Process-wide, set once.
+void KeepQueryBuffersInTheHeap() {
+  static const bool once = [] {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    return true;
+  }();
+  (void)once;
+}
+
 faiss::Index* MakeInner(int dim, VectorIndex::Kind kind) {
   if (kind == VectorIndex::Kind::kFlat) return new faiss::IndexFlatIP(dim);
+  KeepQueryBuffersInTheHeap();
   auto* h = new faiss::IndexHNSWFlat(dim, kHnswM, faiss::METRIC_INNER_PRODUCT);
   h->hnsw.efConstruction = kHnswEfConstruction;
   h->hnsw.efSearch = kHnswEfSearch;
@@ -184,6 +199,7 @@ Result<std::unique_ptr<VectorIndex>> VectorIndex::Load(const std::string& path, 
   Kind kind = Kind::kFlat;
   if (auto* h = dynamic_cast<faiss::IndexHNSWFlat*>(map->index)) {
     kind = Kind::kHnsw;
+    KeepQueryBuffersInTheHeap();
     h->hnsw.efSearch = kHnswEfSearch;
   } else if (dynamic_cast<faiss::IndexFlatIP*>(map->index) == nullptr) {
     return Status::InvalidArgument("index " + path + " is of an unexpected kind");
