@@ -46,8 +46,9 @@ inline constexpr int kImageDescriptorVersion = 1;
 // older version, from 1 on, inside one transaction.
 inline constexpr int kSceneMemorySchemaVersion = 2;
 
-// Below this many rows the index is exact (faiss IndexFlatIP); at or above it,
-// approximate (HNSW), which keeps queries well under a millisecond at 1M rows.
+// Below this many rows the index is exact (faiss IndexFlatIP, whose scan grows
+// with the rows); at or above it, approximate (HNSW), whose queries grow with
+// log(rows) (README: recall@10 0.998 at 1M rows).
 inline constexpr long long kHnswRowThreshold = 50'000;
 
 // The revisit rule's similarity bar (cosine of the embeddings). Scenes of the
