@@ -15,6 +15,7 @@
 #include <nlohmann/json.hpp>
 #include <numbers>
 #include <system_error>
+#include <unordered_set>
 
 #include "embedding.hpp"
 #include "sqlite_db.hpp"
@@ -159,7 +160,10 @@ class SqliteSceneMemory final : public SceneMemory {
         db_(db) {}
 
   ~SqliteSceneMemory() override {
-    if (dirty_ || !pending_ids_.empty()) SaveIndex();
+    // A few pending rows are not worth rewriting a big HNSW index for: the
+    // next Open() catches them up from SQLite. A flat index is cheap to save.
+    bool small = index_ && index_->kind() == VectorIndex::Kind::kFlat;
+    if (dirty_ || (small && !pending_ids_.empty())) SaveIndex();
     recall_row_.reset();
     sqlite3_close(db_);
   }
@@ -190,7 +194,7 @@ class SqliteSceneMemory final : public SceneMemory {
     const Telemetry& t = scene.telemetry;
     const SceneFacts& f = scene.facts;
     st.Bind(1, Now());
-    st.Bind(2, scene.session);
+    st.Bind(2, scene.session.empty() ? options_.session : scene.session);
     st.Bind(3, scene.route);
     st.Bind(4, t.edge);
     st.Bind(5, t.lane);
@@ -215,8 +219,11 @@ class SqliteSceneMemory final : public SceneMemory {
     if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "storing a scene", path_);
     long long id = sqlite3_last_insert_rowid(db_);
     pending_ids_.push_back(id);
+    pending_set_.insert(id);
     pending_.insert(pending_.end(), e.begin(), e.end());
-    if (static_cast<long long>(pending_ids_.size()) >= kAddBatch) FlushPending();
+    if (!defer_index_) {
+      if (Status s = MaybeFlush(); !s.ok()) return s;
+    }
     return id;
   }
 
@@ -320,6 +327,23 @@ class SqliteSceneMemory final : public SceneMemory {
       if (Status s = index_->Search(q.data(), std::max(k * 4, 40), &nn, &scores); !s.ok()) return s;
       for (int64_t id : nn) {
         if (!place_distance.count(id)) ids.push_back(id);
+      }
+    }
+    // Rows not in faiss yet (fewer than kAddBatch) are scored exactly.
+    if (!pending_ids_.empty()) {
+      const size_t dim = static_cast<size_t>(EmbeddingDim());
+      std::vector<std::pair<float, long long>> scored;
+      for (size_t i = 0; i < pending_ids_.size(); ++i) {
+        const float* v = pending_.data() + i * dim;
+        float dot = 0;
+        for (size_t j = 0; j < dim; ++j) dot += q[j] * v[j];
+        scored.emplace_back(dot, pending_ids_[i]);
+      }
+      size_t keep = std::min(scored.size(), static_cast<size_t>(std::max(k * 4, 40)));
+      std::partial_sort(scored.begin(), scored.begin() + static_cast<long>(keep), scored.end(),
+                        [](const auto& a, const auto& b) { return a.first > b.first; });
+      for (size_t i = 0; i < keep; ++i) {
+        if (!place_distance.count(scored[i].second)) ids.push_back(scored[i].second);
       }
     }
 
@@ -430,9 +454,9 @@ class SqliteSceneMemory final : public SceneMemory {
       if (!n.ok()) return n.status();
       *counts[i] = *n;
     }
-    if (Status st = FlushPending(); !st.ok()) return st;
     s.index_kind = index_ ? index_->kind_name() : "none";
-    s.index_rows = index_ ? index_->size() : 0;
+    // Searchable rows: in faiss, or pending and scored exactly.
+    s.index_rows = (index_ ? index_->size() : 0) + static_cast<long long>(pending_ids_.size());
     s.db_bytes = FileSize(path_) + FileSize(path_ + "-wal");
     s.index_bytes = FileSize(index_path_);
     s.last_rebuild = GetMeta("last_rebuild").value_or(last_rebuild_);
@@ -459,6 +483,8 @@ class SqliteSceneMemory final : public SceneMemory {
   // For the bench: the live index and the exact answer over the same rows.
   VectorIndex* index() { return index_.get(); }
   Status Flush() { return FlushPending(); }
+  // The bench times SQLite writes and the index catching up separately.
+  void DeferIndexAdds(bool defer) { defer_index_ = defer; }
   Status Exec(const char* sql, const std::string& what) {
     char* err = nullptr;
     int rc = sqlite3_exec(db_, sql, nullptr, nullptr, &err);
@@ -557,7 +583,7 @@ class SqliteSceneMemory final : public SceneMemory {
       Stmt wal(db_, "PRAGMA journal_mode=WAL");
       int rc = wal.ok() ? wal.Step() : wal.prepare_rc();
       if (rc != SQLITE_ROW) return SqliteStatus(rc, db_, "switching to WAL", path_);
-      if (Status s = Exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON", "configuring");
+      if (Status s = Exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON; PRAGMA cache_size=-16384", "configuring");
           !s.ok()) {
         return s;
       }
@@ -625,21 +651,35 @@ class SqliteSceneMemory final : public SceneMemory {
     return CatchUp();
   }
 
-  // Adds rows newer than the index's max id (written by another process).
+  // Takes in rows the index has not seen (written by another process, or
+  // before a crash), as pending rows.
   Status CatchUp() {
     if (!index_) return Rebuild("index missing");
-    if (Status s = FlushPending(); !s.ok()) return s;
+    caught_up_to_ = std::max(caught_up_to_, index_->max_id());
     Stmt st(db_, "SELECT id, embedding FROM scenes WHERE id > ? ORDER BY id");
     if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "reading scenes", path_);
-    st.Bind(1, index_->max_id());
+    st.Bind(1, caught_up_to_);
     int rc;
     while ((rc = st.Step()) == SQLITE_ROW) {
+      long long id = st.Int(0);
+      caught_up_to_ = std::max(caught_up_to_, id);
+      if (pending_set_.count(id)) continue;  // written by this process
       std::vector<float> e = st.Floats(1);
       if (static_cast<int>(e.size()) != EmbeddingDim()) continue;
-      pending_ids_.push_back(st.Int(0));
+      pending_ids_.push_back(id);
+      pending_set_.insert(id);
       pending_.insert(pending_.end(), e.begin(), e.end());
     }
     if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "reading scenes", path_);
+    return MaybeFlush();
+  }
+
+  // faiss's HNSW add does work in proportion to the whole index on every
+  // call, so rows go in by the thousand, not one per turn.
+  Status MaybeFlush() {
+    long long pending = static_cast<long long>(pending_ids_.size());
+    bool kind_changes = index_ && index_->kind() != KindFor(index_->size() + pending);
+    if (pending < kAddBatch && !kind_changes) return Status::Ok();
     return FlushPending();
   }
 
@@ -647,13 +687,12 @@ class SqliteSceneMemory final : public SceneMemory {
     if (pending_ids_.empty() || !index_) return Status::Ok();
     long long total = index_->size() + static_cast<long long>(pending_ids_.size());
     if (index_->kind() != KindFor(total)) {
-      pending_ids_.clear();
-      pending_.clear();
       return Rebuild("grew past the HNSW threshold");
     }
     std::vector<int64_t> ids(pending_ids_.begin(), pending_ids_.end());
     Status s = index_->Add(static_cast<long long>(ids.size()), pending_.data(), ids.data());
     pending_ids_.clear();
+    pending_set_.clear();
     pending_.clear();
     dirty_ = true;
     return s;
@@ -662,6 +701,7 @@ class SqliteSceneMemory final : public SceneMemory {
   Status Rebuild(const std::string& reason) {
     auto start = std::chrono::steady_clock::now();
     pending_ids_.clear();
+    pending_set_.clear();
     pending_.clear();
     Result<long long> rows = Count("SELECT count(*) FROM scenes");
     if (!rows.ok()) return rows.status();
@@ -724,10 +764,13 @@ class SqliteSceneMemory final : public SceneMemory {
   std::string index_path_;
   sqlite3* db_;
   std::unique_ptr<VectorIndex> index_;
-  std::unique_ptr<Stmt> recall_row_;  // prepared once: Recall runs every recommendation turn
-  std::vector<long long> pending_ids_;
+  std::unique_ptr<Stmt> recall_row_;    // prepared once: Recall runs every recommendation turn
+  std::vector<long long> pending_ids_;  // rows in SQLite, not yet in faiss
+  std::unordered_set<long long> pending_set_;
+  long long caught_up_to_ = 0;  // every row up to this id is in faiss or pending
   std::vector<float> pending_;
   bool dirty_ = false;
+  bool defer_index_ = false;
   std::string last_rebuild_;
   double last_rebuild_ms_ = 0;
   std::string last_rebuild_reason_;
@@ -836,30 +879,45 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     if (!opened.ok()) return opened.status();
     SqliteSceneMemory& m = **opened;
     BenchGen g(42);
-    constexpr int kLooks = 64;
+    // 4096 places, each seen under random conditions. Road scenes vary
+    // along few factors (light, sky, road width, curvature, clutter, ...), so
+    // a place's descriptor is a smooth function of 6 latent factors, with
+    // per-visit jitter and sensor noise on top.
+    constexpr int kPlaces = 4096, kLatent = 6;
     const int image_dim = memory::ImageDescriptorDim();
-    std::vector<std::vector<float>> looks(kLooks, std::vector<float>(image_dim));
-    for (auto& l : looks) {
-      for (float& x : l) x = static_cast<float>(g.Gauss());
+    std::vector<std::vector<double>> mix(image_dim, std::vector<double>(kLatent));
+    for (auto& row : mix) {
+      for (double& x : row) x = g.Gauss();
+    }
+    std::vector<std::vector<double>> places(kPlaces, std::vector<double>(kLatent));
+    for (auto& p : places) {
+      for (double& x : p) x = 2 * g.Uniform() - 1;
     }
     auto make = [&](SceneObservation* obs, std::vector<float>* desc) {
-      int look = static_cast<int>(g.Uniform() * kLooks);
-      obs->telemetry.edge = "e" + std::to_string(look * 50 + static_cast<int>(g.Uniform() * 50));
+      int place = static_cast<int>(g.Uniform() * kPlaces);
+      obs->telemetry.edge = "e" + std::to_string(place);
       obs->telemetry.pos_m = g.Uniform() * 500;
       obs->facts.road_type = g.Uniform() < 0.5 ? RoadType::kHighway : RoadType::kUrban;
       obs->facts.weather = static_cast<Weather>(1 + static_cast<int>(g.Uniform() * 3));
       obs->facts.light = g.Uniform() < 0.7 ? Light::kDay : Light::kNight;
       obs->facts.traffic = static_cast<Traffic>(1 + static_cast<int>(g.Uniform() * 3));
       obs->facts.visibility_m = 30 + g.Uniform() * 1500;
+      double z[kLatent];
+      for (int k = 0; k < kLatent; ++k) z[k] = places[place][k] + 0.05 * g.Gauss();
       desc->resize(image_dim);
-      for (int i = 0; i < image_dim; ++i)
-        (*desc)[i] = looks[look][i] + static_cast<float>(0.6 * g.Gauss());
+      for (int i = 0; i < image_dim; ++i) {
+        double v = 0;
+        for (int k = 0; k < kLatent; ++k) v += mix[i][k] * z[k];
+        (*desc)[i] = static_cast<float>(std::tanh(v) + 0.05 * g.Gauss());
+      }
     };
     SceneObservation obs;
     std::vector<float> desc;
     // Rows go in as the agent writes them (one transaction each) up to
     // 20k; past that, in transactions of 10k (a fleet import) so a 1M run
-    // finishes on a small machine.
+    // finishes on a small machine. The index catches up afterwards, in one
+    // batch (index_build_s), as it would on the next Open() or Recall().
+    m.DeferIndexAdds(true);
     auto t0 = std::chrono::steady_clock::now();
     const long long batch = o.rows > 20'000 ? 10'000 : 1;
     for (long long i = 0; i < o.rows; ++i) {
@@ -875,6 +933,7 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     }
     auto t1 = std::chrono::steady_clock::now();
     // Rows past the HNSW threshold make Flush rebuild the index as HNSW.
+    m.DeferIndexAdds(false);
     if (Status s = m.Flush(); !s.ok()) return s;
     auto t2 = std::chrono::steady_clock::now();
     r.rows = o.rows;
@@ -941,8 +1000,10 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     r.p99_ms = pct(ms, 0.99);
     r.p99_cpu_ms = pct(cpu_ms, 0.99);
   }
-  for (const char* suffix : {"", "-wal", "-shm", ".faiss", ".faiss.json"})
+  if (o.keep) return r;
+  for (const char* suffix : {"", "-wal", "-shm", ".faiss", ".faiss.json"}) {
     fs::remove(path + suffix, ec);
+  }
   if (o.dir.empty()) fs::remove(dir, ec);
   return r;
 }

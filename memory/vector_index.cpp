@@ -5,29 +5,72 @@
 #include <faiss/IndexIDMap.h>
 #include <faiss/impl/FaissException.h>
 #include <faiss/index_io.h>
+#include <malloc.h>
 #include <omp.h>
 
+#include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <system_error>
 
 namespace scadas::memory {
 namespace {
 
-// HNSW: 32 links a node, efConstruction 40 (faiss's default), efSearch 128.
-// At 1M rows of this embedding that gives recall@10 above 0.95 with queries
-// well under a millisecond (see `scadas memory bench`).
-constexpr int kHnswM = 32;
+// HNSW: 16 links a node, efConstruction 40 (faiss's default), efSearch 64.
+// On the bench's scenes (README table) that keeps recall@10 near 1 with
+// queries under a millisecond of CPU; M 32 / efSearch 128 cost twice the
+// time for no measurable recall.
+constexpr int kHnswM = 16;
 constexpr int kHnswEfConstruction = 40;
-constexpr int kHnswEfSearch = 128;
+constexpr int kHnswEfSearch = 64;
+constexpr int kMaxAddThreads = 2;
+
+// faiss's HNSW search allocates a visited table of one byte per row on
+// every query (1 MB at 1M rows). Left to glibc, that memory is mmapped and
+// unmapped each time, and the page faults cost milliseconds on a VM; kept in
+// the heap, a query pays a memset. Process-wide, set once.
+void KeepQueryBuffersInTheHeap() {
+  static const bool once = [] {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    return true;
+  }();
+  (void)once;
+}
 
 faiss::Index* MakeInner(int dim, VectorIndex::Kind kind) {
   if (kind == VectorIndex::Kind::kFlat) return new faiss::IndexFlatIP(dim);
+  KeepQueryBuffersInTheHeap();
   auto* h = new faiss::IndexHNSWFlat(dim, kHnswM, faiss::METRIC_INNER_PRODUCT);
   h->hnsw.efConstruction = kHnswEfConstruction;
   h->hnsw.efSearch = kHnswEfSearch;
   return h;
+}
+
+// FNV-1a over the file, 8 bytes a step: a torn or scribbled index is caught
+// before faiss parses it (faiss trusts the sizes it reads).
+std::optional<std::string> FileChecksum(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return std::nullopt;
+  uint64_t h = 1469598103934665603ULL;
+  std::vector<char> buf(1 << 20);
+  while (in) {
+    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
+    std::streamsize n = in.gcount();
+    std::streamsize i = 0;
+    for (; i + 8 <= n; i += 8) {
+      uint64_t w;
+      std::memcpy(&w, buf.data() + i, 8);
+      h = (h ^ w) * 1099511628211ULL;
+    }
+    for (; i < n; ++i) h = (h ^ static_cast<unsigned char>(buf[i])) * 1099511628211ULL;
+  }
+  char out[17];
+  std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+  return std::string(out);
 }
 
 }  // namespace
@@ -47,11 +90,17 @@ long long VectorIndex::size() const { return index_->ntotal; }
 
 Status VectorIndex::Add(long long n, const float* vectors, const int64_t* ids) {
   if (n <= 0) return Status::Ok();
+  // At most 2 threads: this runs on small, shared machines, where more
+  // OpenMP threads than cores spin and slow everyone down.
+  const int threads = omp_get_max_threads();
+  omp_set_num_threads(std::min(threads, kMaxAddThreads));
   try {
     index_->add_with_ids(n, vectors, ids);
   } catch (const std::exception& e) {
+    omp_set_num_threads(threads);
     return Status::Internal(std::string("faiss add failed: ") + e.what());
   }
+  omp_set_num_threads(threads);
   for (long long i = 0; i < n; ++i) max_id_ = std::max<long long>(max_id_, ids[i]);
   return Status::Ok();
 }
@@ -92,7 +141,10 @@ Status VectorIndex::Save(const std::string& path, int embedding_version) const {
     std::filesystem::remove(tmp, ec);
     return Status::IOError("could not write the index " + path + ": " + e.what());
   }
+  std::optional<std::string> checksum = FileChecksum(tmp);
+  if (!checksum) return Status::IOError("could not read back the index " + tmp);
   nlohmann::json meta = {{"rows", size()},
+                         {"checksum", *checksum},
                          {"max_id", max_id_},
                          {"embedding_version", embedding_version},
                          {"dim", dim_},
@@ -128,6 +180,9 @@ Result<std::unique_ptr<VectorIndex>> VectorIndex::Load(const std::string& path, 
     meta->embedding_version = j.at("embedding_version").get<int>();
     meta->dim = j.at("dim").get<int>();
     meta->kind = j.at("kind").get<std::string>();
+    if (FileChecksum(path) != j.at("checksum").get<std::string>()) {
+      return Status::InvalidArgument("index " + path + " does not match its checksum");
+    }
   } catch (const std::exception& e) {
     return Status::InvalidArgument("unreadable index metadata " + path + ".json: " + e.what());
   }
@@ -144,6 +199,7 @@ Result<std::unique_ptr<VectorIndex>> VectorIndex::Load(const std::string& path, 
   Kind kind = Kind::kFlat;
   if (auto* h = dynamic_cast<faiss::IndexHNSWFlat*>(map->index)) {
     kind = Kind::kHnsw;
+    KeepQueryBuffersInTheHeap();
     h->hnsw.efSearch = kHnswEfSearch;
   } else if (dynamic_cast<faiss::IndexFlatIP*>(map->index) == nullptr) {
     return Status::InvalidArgument("index " + path + " is of an unexpected kind");

@@ -1,10 +1,9 @@
 #include "scadas/agent.hpp"
 
-#include <spdlog/spdlog.h>
-
 #include <chrono>
 #include <future>
 #include <cmath>
+#include <spdlog/spdlog.h>
 
 #include "scadas/scene_memory.hpp"
 

@@ -46,8 +46,9 @@ inline constexpr int kImageDescriptorVersion = 1;
 // older version, from 1 on, inside one transaction.
 inline constexpr int kSceneMemorySchemaVersion = 2;
 
-// Below this many rows the index is exact (faiss IndexFlatIP); at or above it,
-// approximate (HNSW), which keeps queries well under a millisecond at 1M rows.
+// Below this many rows the index is exact (faiss IndexFlatIP, whose scan grows
+// with the rows); at or above it, approximate (HNSW), whose queries grow with
+// log(rows) (README: recall@10 0.998 at 1M rows).
 inline constexpr long long kHnswRowThreshold = 50'000;
 
 // The revisit rule's similarity bar (cosine of the embeddings). Scenes of the
@@ -126,6 +127,9 @@ struct SceneMemoryOptions {
   long long hnsw_threshold = kHnswRowThreshold;
   // Test seam for a full disk: caps the database at this many pages (0: no cap).
   long long max_page_count = 0;
+  // Stamped on scenes whose observation names no session (the CLI passes
+  // e.g. "replay revisit.jsonl 2026-12-12T10:00:00Z").
+  std::string session;
   // Test seam for the clock: ISO-8601 UTC time to stamp rows with ("" = now).
   std::string fixed_time;
 };
@@ -212,7 +216,8 @@ inline bool SameConditions(const SceneFacts& a, const SceneFacts& b) {
 struct MemoryBenchOptions {
   long long rows = 10'000;
   int queries = 1000;
-  std::string dir;  // a scratch directory; the database is deleted afterwards
+  std::string dir;    // a scratch directory; the database is deleted afterwards
+  bool keep = false;  // keep dir/bench.db (e.g. to time `memory rebuild-index` on it)
 };
 struct MemoryBenchResult {
   long long rows = 0;

@@ -68,7 +68,7 @@ int RunChatOnSim(const GlobalOptions& g, const ChatOptions& o, ReasoningBackend 
                 "); start `scadas sim` first, or use `scadas chat --no-sim`");
   }
   for (int i = 0; i < 40 && !(*v)->LatestSceneTruth(); ++i) usleep(50000);  // a first frame
-  Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g);
+  Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "chat");
   if (!memory.ok()) return Fail(memory.status().message());
   AgentOptions options;
   options.units = g.ParsedUnits();
@@ -109,7 +109,7 @@ int RunChat(const GlobalOptions& g, const ChatOptions& o) {
     frame = std::move(*bytes);
   }
 
-  Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g);
+  Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "chat");
   if (!memory.ok()) return Fail(memory.status().message());
   VirtualVehicle vehicle(*start);
   AgentOptions options;
