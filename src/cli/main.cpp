@@ -82,6 +82,12 @@ int main(int argc, char** argv) {
   RegisterChat(app, g, &chat);
   runners.emplace_back(app.get_subcommand("chat"), chat);
   RegisterMemory(app, g, &runners);
+  Runner sim;
+  RegisterSim(app, g, &sim);
+  runners.emplace_back(app.get_subcommand("sim"), sim);
+  Runner demo;
+  RegisterDemo(app, g, &demo);
+  runners.emplace_back(app.get_subcommand("demo"), demo);
   RegisterPlaceholders(app, &runners);
 
   try {
