@@ -24,6 +24,7 @@ find_package(spdlog REQUIRED)
 add_subdirectory(src)          # scadas_core: pipeline, local backend
 add_subdirectory(memory)       # scadas_memory: SQLite + faiss scene memory
 add_subdirectory(sim)          # scadas_sim: SUMO bridge, camera renderer
+add_subdirectory(src/server)   # scadas_server: HTTP + WebSocket, the page (web/)
 add_subdirectory(src/cli)      # the scadas executable, at build/scadas
 
 if(SCADAS_BUILD_TESTS)

@@ -14,7 +14,11 @@ PACKAGES=(
   libcurl4-openssl-dev libboost-dev
   libsqlite3-dev libfaiss-dev libblas-dev liblapack-dev libopencv-dev
   sumo sumo-tools libzmq3-dev cppzmq-dev
+  chromium fonts-dejavu-core
 )
+# The browser test runs node (>= 20 for playwright-core); Debian's nodejs only
+# when the machine has no node at all.
+command -v node >/dev/null 2>&1 || PACKAGES+=(nodejs npm)
 
 missing=()
 for p in "${PACKAGES[@]}"; do

@@ -56,3 +56,33 @@ scadas_test(sim_bridge_test sim_bridge_test.cpp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
 target_link_libraries(sim_bridge_test PRIVATE scadas_sim PkgConfig::ZMQ)
+
+# scadas serve over real sockets (Beast client side in the test).
+scadas_test(server_test server_test.cpp)
+target_link_libraries(server_test PRIVATE scadas_server scadas_memory Boost::headers Threads::Threads)
+
+# The browser test: headless Debian chromium driven by playwright-core (npm,
+# no browser download) against `scadas serve`. npm installs into
+# tests/browser/node_modules (git-ignored) in a CTest fixture.
+find_program(SCADAS_NODE node)
+find_program(SCADAS_NPM npm)
+if(SCADAS_NODE AND SCADAS_NPM)
+  add_test(NAME browser_npm_install
+           COMMAND ${SCADAS_NPM} ci --no-audit --no-fund --loglevel=error
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/browser)
+  set_tests_properties(browser_npm_install PROPERTIES
+    FIXTURES_SETUP browser_deps
+    ENVIRONMENT "PLAYWRIGHT_SKIP_BROWSER_DOWNLOAD=1"
+    TIMEOUT 300)
+  add_test(NAME browser_serve_test
+           COMMAND ${SCADAS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/serve_test.mjs
+                   --scadas $<TARGET_FILE:scadas>
+                   --artifacts ${PROJECT_BINARY_DIR}/artifacts)
+  set_tests_properties(browser_serve_test PROPERTIES
+    FIXTURES_REQUIRED browser_deps
+    SKIP_RETURN_CODE 77
+    TIMEOUT 240
+    ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data-browser")
+else()
+  message(WARNING "node/npm not found: the browser test is not registered")
+endif()

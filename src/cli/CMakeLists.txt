@@ -6,8 +6,9 @@ add_executable(scadas
   cmd_memory.cpp
   cmd_sim.cpp
   cmd_demo.cpp
+  cmd_serve.cpp
   cmd_placeholders.cpp
 )
-target_link_libraries(scadas PRIVATE scadas_core scadas_memory scadas_sim CLI11::CLI11 spdlog::spdlog scadas_warnings)
+target_link_libraries(scadas PRIVATE scadas_core scadas_memory scadas_sim scadas_server CLI11::CLI11 spdlog::spdlog scadas_warnings)
 # The README's commands call build/scadas.
 set_target_properties(scadas PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -54,6 +54,7 @@ Result<std::unique_ptr<SceneMemory>> OpenMemoryForAgent(const GlobalOptions& g);
 
 void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterDemo(CLI::App& app, const GlobalOptions& g, Runner* run);
+void RegisterServe(CLI::App& app, const GlobalOptions& g, Runner* run);
 // Subcommands a later issue builds; they say so and exit 2.
 void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>* runners);
 

@@ -12,14 +12,14 @@ void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner
     const char* what;
   };
   static const Planned kPlanned[] = {
-      {"serve", "Serve the driver's browser page over HTTP and WebSocket"},
       {"vision", "Describe road photos as SceneFacts"},
-      {"memory", "Audit the driver's history and check the scene memory"},
       {"eval", "Reproduce the paper's evaluation with plots"},
   };
   for (const Planned& p : kPlanned) {
     CLI::App* sub = app.add_subcommand(p.name, std::string(p.what) + " (not built yet)");
+    sub->prefix_command();  // accept any arguments until the real command lands
     sub->allow_extras();
+    sub->fallthrough(false);
     std::string name = p.name;
     runners->emplace_back(sub, [name] {
       std::cerr << "scadas " << name << ": not built yet\n";

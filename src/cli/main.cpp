@@ -88,6 +88,9 @@ int main(int argc, char** argv) {
   Runner demo;
   RegisterDemo(app, g, &demo);
   runners.emplace_back(app.get_subcommand("demo"), demo);
+  Runner serve;
+  RegisterServe(app, g, &serve);
+  runners.emplace_back(app.get_subcommand("serve"), serve);
   RegisterPlaceholders(app, &runners);
 
   try {

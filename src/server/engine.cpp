@@ -1,0 +1,205 @@
+#include "engine.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include "scadas/turn_trace.hpp"
+
+namespace scadas::server {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::shared_ptr<const std::string> Shared(const nlohmann::json& j) {
+  return std::make_shared<const std::string>(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+}
+
+std::string Trim(const std::string& s) {
+  const char* ws = " \t\r\n";
+  size_t b = s.find_first_not_of(ws);
+  if (b == std::string::npos) return "";
+  size_t e = s.find_last_not_of(ws);
+  return s.substr(b, e - b + 1);
+}
+
+}  // namespace
+
+Engine::Engine(DriveSession session, const ServerOptions& options, Broadcast broadcast)
+    : s_(std::move(session)), o_(options), broadcast_(std::move(broadcast)) {}
+
+Engine::~Engine() { Stop(); }
+
+void Engine::Start() { thread_ = std::thread([this] { Loop(); }); }
+
+void Engine::Stop() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    stopping_ = true;
+  }
+  cv_.notify_all();
+  if (thread_.joinable()) thread_.join();
+}
+
+bool Engine::Post(std::function<void()> task) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    if (stopping_ || static_cast<int>(tasks_.size()) >= o_.max_queued_tasks) return false;
+    tasks_.push_back(std::move(task));
+  }
+  cv_.notify_one();
+  return true;
+}
+
+void Engine::Loop() {
+  const auto period = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(std::min(o_.telemetry_period_s, o_.frame_period_s)));
+  auto next_tick = Clock::now();
+  while (true) {
+    std::function<void()> task;
+    {
+      std::unique_lock<std::mutex> lock(mu_);
+      cv_.wait_until(lock, next_tick, [this] { return stopping_ || !tasks_.empty(); });
+      if (stopping_) return;
+      if (!tasks_.empty()) {
+        task = std::move(tasks_.front());
+        tasks_.pop_front();
+      }
+    }
+    try {
+      if (task) task();
+      if (Clock::now() >= next_tick) {
+        Tick(false);
+        next_tick = Clock::now() + period;
+      }
+    } catch (const std::exception& e) {
+      spdlog::error("server engine: a task failed: {}", e.what());
+    } catch (...) {
+      spdlog::error("server engine: a task failed");
+    }
+  }
+}
+
+nlohmann::json Engine::PendingJson() const {
+  const PendingProposal* p = s_.agent->pending();
+  if (p == nullptr) return nullptr;
+  return {{"name", p->call.name}, {"arguments", p->call.arguments}, {"turn", pending_turn_},
+          {"reason", p->reason}};
+}
+
+nlohmann::json Engine::TelemetryMessage() {
+  nlohmann::json m = {{"type", "telemetry"}};
+  Result<Telemetry> t = s_.vehicle->ReadTelemetry();
+  if (t.ok()) {
+    m["telemetry"] = *t;
+    m["valid"] = t->valid;
+  } else {
+    m["telemetry"] = nullptr;
+    m["valid"] = false;
+    m["error"] = {{"message", t.status().message()}, {"type", "unavailable_error"}};
+  }
+  m["pending"] = PendingJson();
+  return m;
+}
+
+void Engine::Tick(bool force) {
+  const auto now = Clock::now();
+  nlohmann::json m = TelemetryMessage();
+  // Unchanged telemetry goes out once a second, so a page can tell the link is alive.
+  if (force || m != last_telemetry_ || now - last_telemetry_sent_ > std::chrono::seconds(1)) {
+    last_telemetry_ = m;
+    last_telemetry_sent_ = now;
+    broadcast_(Shared(m), false);
+  }
+  if (now - last_frame_check_ >= std::chrono::duration<double>(o_.frame_period_s) || force) {
+    last_frame_check_ = now;
+    std::optional<std::string> frame = s_.vehicle->LatestFrameJpeg();
+    if (frame && !frame->empty() && (!last_frame_ || *last_frame_ != *frame)) {
+      last_frame_ = std::make_shared<const std::string>(std::move(*frame));
+      ++frames_sent_;
+      broadcast_(last_frame_, true);
+    }
+  }
+}
+
+Result<nlohmann::json> Engine::Turn(TurnKind kind, const std::string& text, std::optional<int> expected_turn,
+                                    const nlohmann::json& request_id, int client) {
+  std::string utterance;
+  if (kind == TurnKind::kUtterance) {
+    utterance = Trim(text);
+    if (utterance.empty()) return Status::InvalidArgument("the utterance is empty");
+    if (utterance.size() > o_.max_utterance_chars) {
+      return Status::InvalidArgument("the utterance is longer than " + std::to_string(o_.max_utterance_chars) +
+                                     " characters");
+    }
+  } else {
+    if (s_.agent->pending() == nullptr) {
+      return Status::FailedPrecondition(std::string("nothing is waiting for ") +
+                                        (kind == TurnKind::kConfirm ? "confirmation" : "cancelling"));
+    }
+    if (expected_turn && *expected_turn != pending_turn_) {
+      return Status::FailedPrecondition("that proposal is no longer pending (the one from turn " +
+                                        std::to_string(pending_turn_) + " is)");
+    }
+    // The agent hears the button as the driver's words.
+    utterance = kind == TurnKind::kConfirm ? "yes" : "no";
+  }
+  TurnInput in;
+  if (s_.make_input) {
+    in = s_.make_input(utterance);
+  } else {
+    in.utterance = utterance;
+  }
+  const auto start = Clock::now();
+  TurnTrace trace = s_.agent->RunTurn(in);
+  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
+  ++turns_;
+  if (s_.agent->pending() == nullptr) {
+    pending_turn_ = 0;
+  } else if (trace.proposal) {
+    pending_turn_ = trace.turn;
+  }
+  nlohmann::json j = trace;
+  history_.push_back(j);
+  while (static_cast<int>(history_.size()) > o_.history_turns) history_.pop_front();
+  nlohmann::json m = {{"type", "turn"},     {"trace", j},           {"pending", PendingJson()},
+                      {"id", request_id},   {"client", client},     {"server_ms", ms},
+                      {"input", kind == TurnKind::kConfirm  ? "confirm"
+                                : kind == TurnKind::kCancel ? "cancel"
+                                                            : "utterance"}};
+  broadcast_(Shared(m), false);
+  Tick(true);  // the command's effect, at once
+  return j;
+}
+
+nlohmann::json Engine::State(int clients) const {
+  nlohmann::json j = {{"type", "state"}, {"info", s_.info}, {"turns", turns_}, {"clients", clients},
+                      {"memory", s_.memory != nullptr}, {"frames", frames_sent_}};
+  Result<Telemetry> t = s_.vehicle->ReadTelemetry();
+  j["telemetry"] = t.ok() ? nlohmann::json(*t) : nlohmann::json();
+  j["valid"] = t.ok() && t->valid;
+  if (!t.ok()) j["telemetry_error"] = t.status().message();
+  j["pending"] = PendingJson();
+  j["history"] = nlohmann::json::array();
+  for (const auto& h : history_) j["history"].push_back(h);
+  return j;
+}
+
+Result<nlohmann::json> Engine::Audit(const AuditFilter& filter) {
+  if (s_.memory == nullptr) return Status::Unavailable("the scene memory is off (started with --no-memory)");
+  Result<std::vector<AuditEntry>> rows = s_.memory->Audit(filter);
+  if (!rows.ok()) return rows.status();
+  nlohmann::json entries = nlohmann::json::array();
+  for (const AuditEntry& e : *rows) {
+    nlohmann::json r = {{"scene_id", e.scene_id}, {"recommendation_id", e.recommendation_id},
+                        {"when", e.when},         {"edge", e.edge},
+                        {"lane", e.lane},         {"pos_m", e.pos_m},
+                        {"scene", e.facts},       {"decision", e.decision},
+                        {"executed", e.executed}};
+    r["recommended_mph"] = e.recommended_mph ? nlohmann::json(*e.recommended_mph) : nlohmann::json();
+    r["final_mph"] = e.final_mph ? nlohmann::json(*e.final_mph) : nlohmann::json();
+    entries.push_back(std::move(r));
+  }
+  return nlohmann::json{{"entries", entries}, {"count", entries.size()}};
+}
+
+}  // namespace scadas::server

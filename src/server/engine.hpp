@@ -1,0 +1,78 @@
+// The server's engine: one thread that owns every agent, vehicle and memory
+// call. Network code posts tasks; results go out through the Broadcast hook.
+// Private to src/server.
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <thread>
+
+#include "scadas/scene_memory.hpp"
+#include "scadas/server.hpp"
+
+namespace scadas::server {
+
+// A message for every connected page: text (JSON) or binary (JPEG).
+using Broadcast = std::function<void(std::shared_ptr<const std::string> data, bool binary)>;
+
+enum class TurnKind { kUtterance, kConfirm, kCancel };
+
+class Engine {
+ public:
+  Engine(DriveSession session, const ServerOptions& options, Broadcast broadcast);
+  ~Engine();  // Stop()
+  Engine(const Engine&) = delete;
+  Engine& operator=(const Engine&) = delete;
+
+  void Start();
+  void Stop();
+  // Queues a task for the engine thread; false when the queue is full or the
+  // engine stopped (the caller answers "busy"). Tasks never throw out: an
+  // exception is logged and dropped.
+  bool Post(std::function<void()> task);
+
+  // --- engine thread only ---
+  // Runs one turn. kInvalidArgument for empty or too long words,
+  // kFailedPrecondition for confirm/cancel with nothing (or another
+  // proposal) pending. Broadcasts the turn and fresh telemetry.
+  Result<nlohmann::json> Turn(TurnKind kind, const std::string& text, std::optional<int> expected_turn,
+                              const nlohmann::json& request_id, int client);
+  nlohmann::json State(int clients) const;
+  Result<nlohmann::json> Audit(const AuditFilter& filter);
+  std::shared_ptr<const std::string> LatestFrame() const { return last_frame_; }
+
+ private:
+  void Loop();
+  void Tick(bool force);
+  nlohmann::json PendingJson() const;
+  nlohmann::json TelemetryMessage();
+
+  DriveSession s_;
+  ServerOptions o_;
+  Broadcast broadcast_;
+
+  std::mutex mu_;
+  std::condition_variable cv_;
+  std::deque<std::function<void()>> tasks_;
+  bool stopping_ = false;
+  std::thread thread_;
+
+  // Engine-thread state.
+  int pending_turn_ = 0;  // the turn whose proposal is pending (0: none)
+  std::deque<nlohmann::json> history_;
+  nlohmann::json last_telemetry_;
+  std::chrono::steady_clock::time_point last_telemetry_sent_{};
+  std::chrono::steady_clock::time_point last_frame_check_{};
+  std::shared_ptr<const std::string> last_frame_;
+  long frames_sent_ = 0;
+  int turns_ = 0;
+};
+
+}  // namespace scadas::server

@@ -1,0 +1,134 @@
+// Browser test: headless Debian chromium (playwright-core, no browser download)
+// against `scadas serve`. Types a recommendation request, sees the pending
+// proposal, presses Confirm and sees the set speed change; checks the
+// voice-unavailable notice; saves a screenshot.
+//   node serve_test.mjs --scadas build/scadas --artifacts build/artifacts [--no-sim]
+// Exit 77 (CTest: skipped) only when no chromium is installed.
+import { spawn } from 'node:child_process';
+import fs from 'node:fs';
+import os from 'node:os';
+import path from 'node:path';
+
+const args = process.argv.slice(2);
+const opt = (name, def) => { const i = args.indexOf(name); return i >= 0 ? args[i + 1] : def; };
+const scadas = opt('--scadas', 'build/scadas');
+const artifacts = opt('--artifacts', 'build/artifacts');
+const noSim = args.includes('--no-sim') || process.env.SCADAS_BROWSER_NO_SIM === '1';
+const chromiumPath = process.env.SCADAS_CHROMIUM || '/usr/bin/chromium';
+const started = Date.now();
+const log = (...a) => console.log(`[${((Date.now() - started) / 1000).toFixed(1)}s]`, ...a);
+
+if (!fs.existsSync(chromiumPath)) {
+  console.log(`SKIP: no chromium at ${chromiumPath} (scripts/setup.sh installs Debian's chromium)`);
+  process.exit(77);
+}
+const { chromium } = await import('playwright-core');
+
+fs.mkdirSync(artifacts, { recursive: true });
+const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'scadas-browser-'));
+const serveArgs = ['serve', '--port', '0', '--memory', path.join(tmp, 'memory.db'), '--scenario', 'downtown'];
+if (noSim) serveArgs.push('--no-sim');
+else serveArgs.push('--weather', 'fog');
+log('starting', scadas, serveArgs.join(' '));
+const server = spawn(scadas, serveArgs, { stdio: ['ignore', 'pipe', 'pipe'] });
+let serverLog = '';
+server.stderr.on('data', (d) => { serverLog += d; });
+let browser = null;
+let failed = false;
+
+function fail(message) { throw new Error(message); }
+
+try {
+  const url = await new Promise((resolve, reject) => {
+    let out = '';
+    const timer = setTimeout(() => reject(new Error('scadas serve printed no URL within 90 s')), 90000);
+    server.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/listening on (http:\/\/\S+)/);
+      if (m) { clearTimeout(timer); resolve(m[1]); }
+    });
+    server.on('exit', (code) => { clearTimeout(timer); reject(new Error(`scadas serve exited early (${code}): ${serverLog}`)); });
+  });
+  log('server at', url);
+
+  browser = await chromium.launch({
+    executablePath: chromiumPath,
+    headless: true,
+    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
+      '--disable-background-networking', '--disable-component-update', '--disable-sync',
+      `--user-data-dir=${path.join(tmp, 'profile')}`],
+  });
+  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } }); // tablet, landscape
+  const page = await context.newPage();
+  const hadSpeech = await page.evaluate(() => 'webkitSpeechRecognition' in window || 'SpeechRecognition' in window)
+    .catch(() => false);
+  // This is the browser without the Web Speech API the issue names: whatever
+  // this chromium build exposes, recognition is removed before the page runs.
+  await context.addInitScript(() => { delete window.SpeechRecognition; delete window.webkitSpeechRecognition; });
+  page.on('console', (m) => { if (m.type() === 'error') log('page console error:', m.text()); });
+  page.on('pageerror', (e) => { failed = true; log('page error:', e.message); });
+  await page.goto(url);
+  await page.waitForFunction(() => document.getElementById('link').textContent === 'connected', null, { timeout: 15000 });
+  log('page connected (chromium had speech recognition:', hadSpeech, ')');
+
+  const voice = await page.textContent('#voice');
+  if (!/voice input is unavailable/i.test(voice)) fail(`voice notice missing, got "${voice}"`);
+  if (!(await page.isDisabled('#mic'))) fail('the mic button should be disabled without the Web Speech API');
+  log('voice notice:', voice);
+
+  if (!noSim) {
+    // The camera frame arrives over the WebSocket as JPEG.
+    await page.waitForFunction(() => {
+      const img = document.getElementById('frame');
+      return img.getAttribute('src') && img.naturalWidth > 0;
+    }, null, { timeout: 30000 });
+    log('camera frame shown');
+  }
+  const before = (await page.textContent('#setspeed')).trim();
+  const turnsBefore = await page.locator('.msg.car').count();
+  await page.fill('#text', 'what speed do you recommend for this road');
+  await page.press('#text', 'Enter');
+  await page.waitForFunction((n) => document.querySelectorAll('.msg.car').length > n, turnsBefore, { timeout: 20000 });
+  const reply = await page.locator('.msg.car .bubble').last().textContent();
+  log('reply:', reply);
+  if (!/recommend/i.test(reply)) fail(`the reply is not a recommendation: ${reply}`);
+  await page.waitForSelector('#proposal:not([hidden])', { timeout: 10000 });
+  const proposalText = await page.textContent('#proposal-text');
+  const m = proposalText.match(/Set speed to (\d+)/);
+  if (!m) fail(`no set_speed proposal shown: "${proposalText}"`);
+  const proposed = m[1];
+  log('proposal:', proposalText, '(set speed before:', before + ')');
+  const t0 = Date.now();
+  await page.click('#confirm');
+  await page.waitForFunction((v) => document.getElementById('setspeed').textContent.trim() === v, proposed, { timeout: 20000 });
+  log(`set speed on the page is now ${proposed} (${Date.now() - t0} ms after Confirm)`);
+  await page.waitForSelector('#proposal[hidden]', { state: 'attached', timeout: 10000 });
+  const command = await page.locator('.trace').last().textContent();
+  if (!/command: set_speed .* applied/.test(command)) fail(`no applied command in the trace: ${command}`);
+
+  // A second page sees the same vehicle and the dialogue so far.
+  const second = await context.newPage();
+  await second.goto(url);
+  await second.waitForFunction((v) => document.getElementById('setspeed').textContent.trim() === v, proposed, { timeout: 15000 });
+  const secondTurns = await second.locator('.msg.car').count();
+  if (secondTurns < 2) fail(`the second page shows ${secondTurns} turns, expected the dialogue so far`);
+  await second.close();
+  log('a second page shows the same set speed and', secondTurns, 'turns');
+
+  if (!noSim) await page.waitForTimeout(600);  // one more camera frame, for the screenshot
+  const shot = path.join(artifacts, 'serve.png');
+  await page.screenshot({ path: shot });
+  log('screenshot:', shot);
+  if (failed) fail('the page threw an error (see above)');
+  console.log(`PASS browser_serve_test (${noSim ? 'virtual vehicle' : 'SUMO downtown'}) in ${((Date.now() - started) / 1000).toFixed(1)} s`);
+} catch (e) {
+  failed = true;
+  console.error('FAIL:', e.message);
+  console.error('server log:\n' + serverLog.slice(-4000));
+} finally {
+  if (browser) await browser.close().catch(() => {});
+  server.kill('SIGTERM');
+  await new Promise((r) => { const t = setTimeout(() => { server.kill('SIGKILL'); r(); }, 10000); server.on('exit', () => { clearTimeout(t); r(); }); if (server.exitCode !== null) r(); });
+  fs.rmSync(tmp, { recursive: true, force: true });
+}
+process.exit(failed ? 1 : 0);

@@ -1,0 +1,452 @@
+// scadas serve over real loopback sockets: the HTTP API, WebSocket messages,
+// bad input, size limits, two clients seeing one vehicle, Origin and token.
+#include <gtest/gtest.h>
+
+#include <boost/asio.hpp>
+#include <boost/beast.hpp>
+#include <boost/beast/websocket.hpp>
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "scadas/agent.hpp"
+#include "scadas/scene_memory.hpp"
+#include "scadas/server.hpp"
+
+namespace {
+
+namespace beast = boost::beast;
+namespace http = beast::http;
+namespace websocket = beast::websocket;
+namespace asio = boost::asio;
+using tcp = asio::ip::tcp;
+using nlohmann::json;
+using namespace scadas;
+
+constexpr const char* kAsk = "what speed do you recommend for this road";
+
+struct HttpResult {
+  int status = 0;
+  std::string content_type;
+  std::string body;
+  json Json() const { return json::parse(body, nullptr, false); }
+};
+
+HttpResult Http(int port, http::verb method, const std::string& target, const std::string& body = "",
+                std::vector<std::pair<std::string, std::string>> headers = {}) {
+  asio::io_context ioc;
+  beast::tcp_stream stream(ioc);
+  stream.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
+  http::request<http::string_body> req{method, target, 11};
+  req.set(http::field::host, "127.0.0.1:" + std::to_string(port));
+  for (const auto& [k, v] : headers) req.set(k, v);
+  if (!body.empty() || method == http::verb::post) {
+    req.set(http::field::content_type, "application/json");
+    req.body() = body;
+    req.prepare_payload();
+  }
+  http::write(stream, req);
+  beast::flat_buffer buffer;
+  http::response_parser<http::string_body> parser;
+  parser.body_limit(64 * 1024 * 1024);
+  beast::error_code ec;
+  http::read(stream, buffer, parser, ec);
+  HttpResult r;
+  if (ec) return r;
+  r.status = static_cast<int>(parser.get().result_int());
+  r.content_type = std::string(parser.get()[http::field::content_type]);
+  r.body = parser.get().body();
+  return r;
+}
+
+void ExpectErrorShape(const HttpResult& r, int status, const std::string& type) {
+  EXPECT_EQ(r.status, status) << r.body;
+  json j = r.Json();
+  ASSERT_TRUE(j.is_object()) << r.body;
+  ASSERT_TRUE(j.contains("error")) << r.body;
+  EXPECT_TRUE(j["error"]["message"].is_string());
+  EXPECT_FALSE(j["error"]["message"].get<std::string>().empty());
+  EXPECT_EQ(j["error"]["type"], type) << r.body;
+}
+
+// A blocking WebSocket client with a read timeout.
+class WsClient {
+ public:
+  explicit WsClient(int port, const std::string& target = "/ws", const std::string& origin = "")
+      : ws_(ioc_) {
+    beast::get_lowest_layer(ws_).connect(
+        tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
+    ws_.set_option(websocket::stream_base::decorator([origin](websocket::request_type& req) {
+      if (!origin.empty()) req.set(http::field::origin, origin);
+    }));
+    ws_.read_message_max(64 * 1024 * 1024);
+    ws_.handshake("127.0.0.1:" + std::to_string(port), target, ec_);
+  }
+  bool ok() const { return !ec_; }
+  void SendText(const std::string& s) {
+    ws_.text(true);
+    ws_.write(asio::buffer(s), ec_);
+  }
+  void SendJson(const json& j) { SendText(j.dump()); }
+  void SendBinary(const std::string& s) {
+    ws_.binary(true);
+    ws_.write(asio::buffer(s), ec_);
+  }
+  // The next text message (binary frames are counted and skipped); null on
+  // timeout or a closed connection.
+  json Next(double timeout_s = 10) {
+    while (true) {
+      beast::flat_buffer buf;
+      beast::get_lowest_layer(ws_).expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+          std::chrono::duration<double>(timeout_s)));
+      ws_.read(buf, ec_);
+      if (ec_) return nullptr;
+      if (!ws_.got_text()) {
+        ++binary_frames;
+        continue;
+      }
+      return json::parse(beast::buffers_to_string(buf.data()), nullptr, false);
+    }
+  }
+  // The next message of `type`, skipping others.
+  json NextOf(const std::string& type, double timeout_s = 10) {
+    auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+    while (std::chrono::steady_clock::now() < deadline) {
+      json m = Next(timeout_s);
+      if (m.is_null()) return nullptr;
+      if (m.value("type", "") == type) return m;
+    }
+    return nullptr;
+  }
+  beast::error_code error() const { return ec_; }
+  int binary_frames = 0;
+
+ private:
+  asio::io_context ioc_;
+  websocket::stream<beast::tcp_stream> ws_;
+  beast::error_code ec_;
+};
+
+// A server on a free port driving a virtual downtown car (35 mph limit).
+class ServerTest : public ::testing::Test {
+ protected:
+  void StartServer(ServerOptions o = {}, SceneMemory* memory = nullptr) {
+    Result<Telemetry> start = PresetTelemetry("downtown");
+    ASSERT_TRUE(start.ok());
+    vehicle_ = std::make_unique<VirtualVehicle>(*start);
+    AgentOptions ao;
+    ao.memory = memory;
+    agent_ = std::make_unique<Agent>(MakeLocalModules(), vehicle_.get(), nullptr, ao);
+    SceneFacts scene;
+    scene.road_type = RoadType::kUrban;
+    scene.weather = Weather::kClear;
+    scene.light = Light::kDay;
+    scene.traffic = Traffic::kModerate;
+    scene.visibility_m = 1000;
+    DriveSession s;
+    s.agent = agent_.get();
+    s.vehicle = vehicle_.get();
+    s.memory = memory;
+    s.make_input = [scene](const std::string& u) { return TurnInput{u, scene, std::nullopt}; };
+    s.info = {{"mode", "virtual"}, {"scenario", "downtown"}};
+    o.port = 0;
+    Result<std::unique_ptr<Server>> server = Server::Start(std::move(s), o);
+    ASSERT_TRUE(server.ok()) << server.status().ToString();
+    server_ = std::move(*server);
+    port_ = server_->port();
+  }
+  void TearDown() override {
+    server_.reset();
+    agent_.reset();
+  }
+  HttpResult Post(const std::string& target, const std::string& body) {
+    return Http(port_, http::verb::post, target, body);
+  }
+  HttpResult Get(const std::string& target) { return Http(port_, http::verb::get, target); }
+
+  std::unique_ptr<VirtualVehicle> vehicle_;
+  std::unique_ptr<Agent> agent_;
+  std::unique_ptr<Server> server_;
+  int port_ = 0;
+};
+
+TEST_F(ServerTest, PortZeroBindsAFreePortAndTheUrlNamesIt) {
+  StartServer();
+  EXPECT_GT(port_, 0);
+  EXPECT_EQ(server_->url(), "http://127.0.0.1:" + std::to_string(port_) + "/");
+}
+
+TEST_F(ServerTest, ServesTheEmbeddedPage) {
+  StartServer();
+  HttpResult page = Get("/");
+  EXPECT_EQ(page.status, 200);
+  EXPECT_NE(page.content_type.find("text/html"), std::string::npos);
+  EXPECT_NE(page.body.find("app.js"), std::string::npos);
+  HttpResult js = Get("/app.js");
+  EXPECT_EQ(js.status, 200);
+  EXPECT_NE(js.content_type.find("javascript"), std::string::npos);
+  EXPECT_NE(js.body.find("WebSocket"), std::string::npos);
+  EXPECT_EQ(Get("/style.css").status, 200);
+  ExpectErrorShape(Get("/no/such/file"), 404, "not_found_error");
+  ExpectErrorShape(Get("/api/nothing"), 404, "not_found_error");
+}
+
+TEST_F(ServerTest, TurnOverHttpProposesThenConfirmAppliesTheSetSpeed) {
+  StartServer();
+  HttpResult r = Post("/api/turn", json{{"utterance", kAsk}}.dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  json t = r.Json();
+  EXPECT_EQ(t["turn"], 1);
+  EXPECT_EQ(t["metadata"]["intent"], "recommend_speed");
+  ASSERT_TRUE(t["proposal"].is_object()) << r.body;
+  EXPECT_EQ(t["proposal"]["name"], "set_speed");
+  const double proposed = t["proposal"]["arguments"]["speed"].get<double>();
+  EXPECT_TRUE(t["modules"].contains("refiner"));
+  EXPECT_TRUE(t["command"].is_null());
+
+  json state = Get("/api/state").Json();
+  ASSERT_TRUE(state["pending"].is_object()) << state.dump();
+  EXPECT_EQ(state["pending"]["turn"], 1);
+  EXPECT_EQ(state["history"].size(), 1u);
+  EXPECT_EQ(state["info"]["mode"], "virtual");
+
+  HttpResult c = Post("/api/confirm", json{{"turn", 1}}.dump());
+  ASSERT_EQ(c.status, 200) << c.body;
+  json ct = c.Json();
+  ASSERT_TRUE(ct["command"].is_object()) << c.body;
+  EXPECT_TRUE(ct["command"]["ok"].get<bool>());
+  state = Get("/api/state").Json();
+  EXPECT_TRUE(state["pending"].is_null());
+  EXPECT_DOUBLE_EQ(state["telemetry"]["set_speed_mph"].get<double>(), proposed);
+}
+
+TEST_F(ServerTest, BadHttpInputGetsOneErrorShapeAndTheSessionKeepsWorking) {
+  StartServer();
+  ExpectErrorShape(Post("/api/turn", "this is not json"), 400, "invalid_request_error");
+  ExpectErrorShape(Post("/api/turn", "[1,2,3]"), 400, "invalid_request_error");
+  ExpectErrorShape(Post("/api/turn", R"({"utterance": 42})"), 400, "invalid_request_error");
+  ExpectErrorShape(Post("/api/turn", R"({"utterance": "   "})"), 400, "invalid_request_error");
+  ExpectErrorShape(Post("/api/turn", json{{"utterance", std::string(5000, 'a')}}.dump()), 400,
+                   "invalid_request_error");
+  ExpectErrorShape(Post("/api/turn", json{{"utterance", std::string(200 * 1024, 'a')}}.dump()), 413,
+                   "payload_too_large");
+  ExpectErrorShape(Get("/api/turn"), 405, "invalid_request_error");
+  ExpectErrorShape(Post("/api/confirm", ""), 409, "conflict_error");
+  ExpectErrorShape(Post("/api/cancel", "{}"), 409, "conflict_error");
+  ExpectErrorShape(Get("/api/memory/audit"), 503, "unavailable_error");
+  ExpectErrorShape(Get("/api/frame.jpg"), 404, "not_found_error");
+  // Invalid UTF-8 in the words: an answer, not a crash.
+  HttpResult odd = Post("/api/turn", "{\"utterance\": \"speed \xff\xfe please\"}");
+  EXPECT_TRUE(odd.status == 200 || odd.status == 400) << odd.status;
+  HttpResult ok = Post("/api/turn", json{{"utterance", kAsk}}.dump());
+  EXPECT_EQ(ok.status, 200) << ok.body;
+}
+
+TEST_F(ServerTest, ConfirmingAProposalThatIsNoLongerPendingIsRefused) {
+  StartServer();
+  ASSERT_EQ(Post("/api/turn", json{{"utterance", kAsk}}.dump()).status, 200);
+  ASSERT_EQ(Post("/api/turn", json{{"utterance", kAsk}}.dump()).status, 200);  // turn 2 proposes again
+  json state = Get("/api/state").Json();
+  ASSERT_TRUE(state["pending"].is_object());
+  EXPECT_EQ(state["pending"]["turn"], 2);
+  ExpectErrorShape(Post("/api/confirm", json{{"turn", 1}}.dump()), 409, "conflict_error");
+  EXPECT_TRUE(Get("/api/state").Json()["pending"].is_object());  // still waiting
+  HttpResult c = Post("/api/cancel", json{{"turn", 2}}.dump());
+  ASSERT_EQ(c.status, 200) << c.body;
+  EXPECT_EQ(c.Json()["metadata"]["intent"], "reject");
+  EXPECT_TRUE(Get("/api/state").Json()["pending"].is_null());
+}
+
+TEST_F(ServerTest, WebSocketTurnIsBroadcastAndTwoClientsSeeTheSameSetSpeed) {
+  StartServer();
+  WsClient a(port_), b(port_);
+  ASSERT_TRUE(a.ok()) << a.error().message();
+  ASSERT_TRUE(b.ok()) << b.error().message();
+  json ha = a.NextOf("hello"), hb = b.NextOf("hello");
+  ASSERT_FALSE(ha.is_null());
+  ASSERT_FALSE(hb.is_null());
+  EXPECT_NE(ha["client"], hb["client"]);
+  EXPECT_DOUBLE_EQ(ha["telemetry"]["set_speed_mph"].get<double>(), 30);
+
+  auto t0 = std::chrono::steady_clock::now();
+  a.SendJson({{"type", "utterance"}, {"text", kAsk}, {"id", "q1"}});
+  json ta = a.NextOf("turn");
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  json tb = b.NextOf("turn");
+  ASSERT_FALSE(ta.is_null());
+  ASSERT_FALSE(tb.is_null());
+  EXPECT_EQ(ta["id"], "q1");
+  EXPECT_EQ(ta["trace"], tb["trace"]);
+  ASSERT_TRUE(ta["pending"].is_object());
+  EXPECT_EQ(ta["pending"], tb["pending"]);
+  const double proposed = ta["pending"]["arguments"]["speed"].get<double>();
+  RecordProperty("ws_turn_ms", std::to_string(ms));
+  std::printf("WebSocket recommendation turn, send to reply: %.2f ms\n", ms);
+
+  // B presses Confirm for A's proposal: both see the new set speed.
+  b.SendJson({{"type", "confirm"}, {"turn", ta["pending"]["turn"]}});
+  json cb = b.NextOf("turn");
+  ASSERT_FALSE(cb.is_null());
+  ASSERT_TRUE(cb["trace"]["command"].is_object()) << cb.dump();
+  EXPECT_TRUE(cb["trace"]["command"]["ok"].get<bool>());
+  EXPECT_TRUE(cb["pending"].is_null());
+  for (WsClient* c : {&a, &b}) {
+    json tel;
+    for (int i = 0; i < 20; ++i) {
+      tel = c->NextOf("telemetry");
+      ASSERT_FALSE(tel.is_null());
+      if (tel["telemetry"]["set_speed_mph"] == proposed) break;
+    }
+    EXPECT_DOUBLE_EQ(tel["telemetry"]["set_speed_mph"].get<double>(), proposed);
+    EXPECT_TRUE(tel["pending"].is_null());
+  }
+  // A page connecting later is shown the dialogue so far.
+  WsClient late(port_);
+  json hl = late.NextOf("hello");
+  ASSERT_EQ(hl["history"].size(), 2u);
+  EXPECT_EQ(hl["clients"], 3);
+}
+
+TEST_F(ServerTest, BadWebSocketMessagesGetErrorsAndTheConnectionKeepsWorking) {
+  StartServer();
+  WsClient c(port_);
+  ASSERT_TRUE(c.ok());
+  ASSERT_FALSE(c.NextOf("hello").is_null());
+  auto expect_error = [&](const std::string& what, const std::string& type) {
+    json e = c.NextOf("error");
+    ASSERT_FALSE(e.is_null()) << what;
+    EXPECT_EQ(e["error"]["type"], type) << what << ": " << e.dump();
+    EXPECT_FALSE(e["error"]["message"].get<std::string>().empty());
+  };
+  c.SendText("not json at all {");
+  expect_error("non-JSON", "invalid_request_error");
+  c.SendText("[1,2]");
+  expect_error("array", "invalid_request_error");
+  c.SendJson({{"text", "no type"}});
+  expect_error("no type", "invalid_request_error");
+  c.SendJson({{"type", "launch_missiles"}});
+  expect_error("unknown type", "invalid_request_error");
+  c.SendJson({{"type", "utterance"}, {"text", 5}});
+  expect_error("wrong text type", "invalid_request_error");
+  c.SendJson({{"type", "utterance"}, {"text", ""}});
+  expect_error("empty", "invalid_request_error");
+  c.SendJson({{"type", "confirm"}});
+  expect_error("nothing pending", "conflict_error");
+  c.SendJson({{"type", "confirm"}, {"turn", "one"}});
+  expect_error("turn not an integer", "invalid_request_error");
+  c.SendBinary(std::string(100, '\x01'));
+  expect_error("binary", "invalid_request_error");
+  c.SendText(std::string(200 * 1024, ' '));  // over the 64 KiB message limit
+  expect_error("huge", "payload_too_large");
+  c.SendJson({{"type", "ping"}, {"id", 7}});
+  json pong = c.NextOf("pong");
+  EXPECT_EQ(pong["id"], 7);
+  c.SendJson({{"type", "utterance"}, {"text", kAsk}});
+  json t = c.NextOf("turn");
+  ASSERT_FALSE(t.is_null());
+  EXPECT_TRUE(t["pending"].is_object());
+}
+
+TEST_F(ServerTest, AMessageOverTheHardLimitClosesOnlyThatConnection) {
+  StartServer();
+  WsClient c(port_);
+  ASSERT_FALSE(c.NextOf("hello").is_null());
+  c.SendText(std::string(2 * 1024 * 1024, 'x'));
+  EXPECT_TRUE(c.Next(5).is_null());  // closed (1009)
+  WsClient again(port_);
+  ASSERT_FALSE(again.NextOf("hello").is_null());
+  again.SendJson({{"type", "utterance"}, {"text", kAsk}});
+  EXPECT_FALSE(again.NextOf("turn").is_null());
+}
+
+TEST_F(ServerTest, WebSocketFromAnotherSiteIsRefusedSameOriginIsAccepted) {
+  StartServer();
+  WsClient evil(port_, "/ws", "http://evil.example");
+  EXPECT_FALSE(evil.ok());
+  WsClient same(port_, "/ws", "http://127.0.0.1:" + std::to_string(port_));
+  EXPECT_TRUE(same.ok()) << same.error().message();
+  HttpResult post = Http(port_, http::verb::post, "/api/turn", json{{"utterance", kAsk}}.dump(),
+                         {{"Origin", "http://evil.example"}});
+  ExpectErrorShape(post, 403, "permission_error");
+  WsClient wrong_path(port_, "/elsewhere");
+  EXPECT_FALSE(wrong_path.ok());
+}
+
+TEST_F(ServerTest, TokenIsRequiredOnTheApiAndWebSocketWhenSet) {
+  ServerOptions o;
+  o.token = "s3cret";
+  StartServer(o);
+  ExpectErrorShape(Get("/api/state"), 401, "authentication_error");
+  EXPECT_EQ(Http(port_, http::verb::get, "/api/state", "", {{"Authorization", "Bearer s3cret"}}).status, 200);
+  EXPECT_EQ(Get("/api/state?token=s3cret").status, 200);
+  ExpectErrorShape(Get("/api/state?token=wrong"), 401, "authentication_error");
+  EXPECT_EQ(Get("/").status, 200);  // the page itself is public; it passes ?token= on
+  WsClient none(port_);
+  EXPECT_FALSE(none.ok());
+  WsClient with(port_, "/ws?token=s3cret");
+  EXPECT_TRUE(with.ok());
+}
+
+TEST(ServerStart, BindingBeyondLoopbackNeedsAToken) {
+  Result<Telemetry> start = PresetTelemetry("downtown");
+  VirtualVehicle v(*start);
+  Agent agent(MakeLocalModules(), &v, nullptr);
+  DriveSession s;
+  s.agent = &agent;
+  s.vehicle = &v;
+  ServerOptions o;
+  o.host = "0.0.0.0";
+  o.port = 0;
+  Result<std::unique_ptr<Server>> r = Server::Start(s, o);
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), Status::Code::kInvalidArgument);
+  EXPECT_NE(r.status().message().find("token"), std::string::npos);
+  DriveSession empty;
+  EXPECT_FALSE(Server::Start(empty, ServerOptions{}).ok());
+}
+
+TEST(ServerStart, APortInUseIsAnIoError) {
+  Result<Telemetry> start = PresetTelemetry("downtown");
+  VirtualVehicle v(*start);
+  Agent agent(MakeLocalModules(), &v, nullptr);
+  DriveSession s;
+  s.agent = &agent;
+  s.vehicle = &v;
+  ServerOptions o;
+  o.port = 0;
+  Result<std::unique_ptr<Server>> first = Server::Start(s, o);
+  ASSERT_TRUE(first.ok());
+  o.port = (*first)->port();
+  Result<std::unique_ptr<Server>> second = Server::Start(s, o);
+  ASSERT_FALSE(second.ok());
+  EXPECT_EQ(second.status().code(), Status::Code::kIOError);
+}
+
+TEST_F(ServerTest, MemoryAuditListsTheDriversDecisions) {
+  std::filesystem::path dir = std::filesystem::temp_directory_path() /
+                              ("scadas_server_test_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  SceneMemoryOptions mo;
+  Result<std::unique_ptr<SceneMemory>> memory = SceneMemory::Open(mo, (dir / "memory.db").string());
+  ASSERT_TRUE(memory.ok()) << memory.status().ToString();
+  StartServer({}, memory->get());
+  ASSERT_EQ(Post("/api/turn", json{{"utterance", kAsk}}.dump()).status, 200);
+  ASSERT_EQ(Post("/api/confirm", "").status, 200);
+  HttpResult a = Get("/api/memory/audit?weather=clear&decided=1");
+  ASSERT_EQ(a.status, 200) << a.body;
+  json j = a.Json();
+  ASSERT_EQ(j["count"], 1) << a.body;
+  EXPECT_EQ(j["entries"][0]["decision"], "accepted");
+  EXPECT_TRUE(j["entries"][0]["executed"].get<bool>());
+  ExpectErrorShape(Get("/api/memory/audit?weather=snow"), 400, "invalid_request_error");
+  ExpectErrorShape(Get("/api/memory/audit?limit=abc"), 400, "invalid_request_error");
+  EXPECT_EQ(Get("/api/memory/audit?weather=fog").Json()["count"], 0);
+  server_.reset();
+  agent_.reset();
+  memory->reset();
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace

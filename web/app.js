@@ -1,0 +1,227 @@
+// scadas driver page: one WebSocket to the server; no framework, nothing fetched from elsewhere.
+(function () {
+  'use strict';
+  const $ = (id) => document.getElementById(id);
+  const params = new URLSearchParams(location.search);
+  const token = params.get('token');
+  let ws = null;
+  let pending = null;        // {name, arguments, turn}
+  let muted = localStorage.getItem('scadas.muted') === '1';
+  let frameUrl = null;
+  let retry = 500;
+  const seenTurns = new Set();
+  const units = { speed: 'mph' };
+
+  // ------------------------------------------------------------ connection
+  function connect() {
+    const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
+    const url = proto + '//' + location.host + '/ws' + (token ? '?token=' + encodeURIComponent(token) : '');
+    ws = new WebSocket(url);
+    ws.binaryType = 'blob';
+    ws.onopen = () => { retry = 500; setLink(true); };
+    ws.onclose = () => { setLink(false); setTimeout(connect, retry); retry = Math.min(retry * 2, 5000); };
+    ws.onmessage = (ev) => {
+      if (typeof ev.data !== 'string') return showFrame(ev.data);
+      let m;
+      try { m = JSON.parse(ev.data); } catch (e) { return; }
+      handle(m);
+    };
+  }
+  function send(obj) {
+    if (!ws || ws.readyState !== WebSocket.OPEN) { addError('Not connected to the car yet.'); return false; }
+    ws.send(JSON.stringify(obj));
+    return true;
+  }
+  function setLink(on) {
+    const l = $('link');
+    l.textContent = on ? 'connected' : 'disconnected';
+    l.className = 'link ' + (on ? 'on' : 'off');
+  }
+
+  // ------------------------------------------------------------ messages
+  function handle(m) {
+    switch (m.type) {
+      case 'hello':
+      case 'state':
+        if (m.info) {
+          $('mode').textContent = (m.info.mode === 'sim' ? 'SUMO ' : 'virtual vehicle, ') + (m.info.scenario || '') +
+            (m.info.backend ? ' · ' + m.info.backend + ' backend' : '') + (m.memory ? ' · memory on' : '');
+          if (m.info.units === 'metric') units.speed = 'km/h';
+          $('unit1').textContent = $('unit2').textContent = units.speed;
+          $('noframe').textContent = m.info.camera ? 'Waiting for the camera…' : 'No camera (virtual vehicle)';
+        }
+        if (m.type === 'hello') (m.history || []).forEach((t) => addTurn(t, false));
+        showTelemetry(m.telemetry, m.valid);
+        setPending(m.pending);
+        break;
+      case 'telemetry':
+        showTelemetry(m.telemetry, m.valid, m.error);
+        setPending(m.pending);
+        break;
+      case 'turn':
+        addTurn(m.trace, true);
+        setPending(m.pending);
+        break;
+      case 'error':
+        addError((m.error && m.error.message) || 'error');
+        break;
+      default:
+        break;
+    }
+  }
+
+  function fmtSpeed(mph) {
+    if (mph === null || mph === undefined) return '–';
+    return String(Math.round(units.speed === 'km/h' ? mph * 1.609344 : mph));
+  }
+  function showTelemetry(t, valid, err) {
+    if (!t) {
+      $('where').textContent = err ? 'Vehicle: ' + err.message : 'No telemetry';
+      return;
+    }
+    $('speed').textContent = fmtSpeed(t.speed_mph);
+    const set = t.set_speed_mph;
+    $('setspeed').textContent = fmtSpeed(set);
+    $('limit').textContent = t.speed_limit_mph === null || t.speed_limit_mph === undefined ? '–' : fmtSpeed(t.speed_limit_mph);
+    flag($('acc'), set !== null && set !== undefined);
+    flag($('lk'), !!t.lane_keeping);
+    $('gap').textContent = t.gap !== undefined ? t.gap + ' / 4' : '–';
+    $('where').textContent = (t.road_type || '') + (t.edge ? ' · ' + t.edge + ' @ ' + Math.round(t.pos_m || 0) + ' m' : '') +
+      (valid === false ? ' · telemetry not valid' : '');
+  }
+  function flag(el, on) { el.textContent = on ? 'ON' : 'OFF'; el.className = 'value flag ' + (on ? 'on' : 'off'); }
+
+  function showFrame(blob) {
+    const url = URL.createObjectURL(blob);
+    const img = $('frame');
+    img.onload = () => { if (frameUrl && frameUrl !== url) URL.revokeObjectURL(frameUrl); frameUrl = url; };
+    img.src = url;
+    $('noframe').hidden = true;
+  }
+
+  function describeCall(p) {
+    const a = p.arguments || {};
+    if (p.name === 'set_speed') return 'Set speed to ' + fmtSpeed(a.speed) + ' ' + units.speed + '?';
+    if (p.name === 'set_following_distance') return 'Set the following distance to ' + a.gap + ' of 4?';
+    if (p.name === 'set_lane_keeping') return (a.enabled ? 'Turn lane keeping on' : 'Turn lane keeping off') + '?';
+    return p.name + ' ' + JSON.stringify(a) + '?';
+  }
+  function setPending(p) {
+    pending = p || null;
+    $('proposal').hidden = !pending;
+    if (pending) $('proposal-text').textContent = describeCall(pending);
+  }
+
+  // ------------------------------------------------------------ dialogue
+  function bubble(cls, text) {
+    const d = document.createElement('div');
+    d.className = 'msg ' + cls;
+    const b = document.createElement('div');
+    b.className = 'bubble';
+    b.textContent = text;
+    d.appendChild(b);
+    $('dialogue').appendChild(d);
+    return d;
+  }
+  function scroll() { const d = $('dialogue'); d.scrollTop = d.scrollHeight; }
+  function addError(text) { bubble('err', text); scroll(); }
+
+  function addTurn(t, live) {
+    if (!t || seenTurns.has(t.turn)) return;
+    seenTurns.add(t.turn);
+    bubble('you', t.utterance);
+    const car = bubble('car', t.response);
+    car.dataset.turn = t.turn;
+    const tr = document.createElement('div');
+    tr.className = 'trace';
+    const mods = Object.entries(t.modules || {}).map(([name, m]) =>
+      name + ' ' + (m.ms < 10 ? m.ms.toFixed(1) : Math.round(m.ms)) + ' ms' +
+      (m.tokens_in || m.tokens_out ? ' ' + m.tokens_in + '→' + m.tokens_out + ' tok' : ''));
+    tr.textContent = '#' + t.turn + ' ' + (t.service || '') + ' · ' + mods.join(' · ');
+    if (t.command) {
+      const c = document.createElement('div');
+      c.textContent = 'command: ' + t.command.name + ' ' + JSON.stringify(t.command.arguments) + (t.command.ok ? ' applied' : ' failed: ' + t.command.error);
+      tr.appendChild(c);
+    }
+    const mem = (t.context && t.context.memory) || [];
+    const hit = mem.find((h) => h.same_place && h.same_conditions && h.decision) || mem[0];
+    if (hit) {
+      const m = document.createElement('div');
+      m.className = 'mem';
+      m.textContent = 'memory: scene ' + hit.scene_id + ' (similarity ' + hit.similarity + ', ' + hit.weather +
+        (hit.decision ? ', you ' + hit.decision + (hit.confirmed_speed_mph != null ? ' ' + fmtSpeed(hit.confirmed_speed_mph) + ' ' + units.speed : '') : '') +
+        (hit.when ? ', ' + hit.when : '') + ')';
+      tr.appendChild(m);
+    }
+    car.appendChild(tr);
+    scroll();
+    if (live) speak(t.response);
+  }
+
+  // ------------------------------------------------------------ voice
+  function speak(text) {
+    if (muted || !('speechSynthesis' in window) || !text) return;
+    try {
+      window.speechSynthesis.cancel();
+      window.speechSynthesis.speak(new SpeechSynthesisUtterance(text));
+    } catch (e) { /* no voice: the text is on screen */ }
+  }
+  function showMute() {
+    $('mute').textContent = muted ? 'Voice off' : 'Voice on';
+    $('mute').setAttribute('aria-pressed', muted ? 'true' : 'false');
+  }
+  $('mute').onclick = () => {
+    muted = !muted;
+    localStorage.setItem('scadas.muted', muted ? '1' : '0');
+    if (muted && 'speechSynthesis' in window) window.speechSynthesis.cancel();
+    showMute();
+  };
+  showMute();
+
+  const Recognition = window.SpeechRecognition || window.webkitSpeechRecognition;
+  const mic = $('mic');
+  if (!Recognition) {
+    mic.disabled = true;
+    $('voice').textContent = 'Voice input is unavailable in this browser — type instead.';
+    $('voice').dataset.state = 'unavailable';
+  } else {
+    let rec = null;
+    const start = (ev) => {
+      ev.preventDefault();
+      if (rec) return;
+      rec = new Recognition();
+      rec.lang = navigator.language || 'en-US';
+      rec.interimResults = true;
+      rec.onresult = (e) => {
+        let text = '';
+        for (let i = 0; i < e.results.length; i++) text += e.results[i][0].transcript;
+        $('text').value = text;
+        if (e.results[e.results.length - 1].isFinal) submit();
+      };
+      rec.onerror = (e) => { $('voice').textContent = 'Voice: ' + e.error; };
+      rec.onend = () => { mic.classList.remove('listening'); rec = null; };
+      mic.classList.add('listening');
+      $('voice').textContent = 'Listening…';
+      rec.start();
+    };
+    const stop = () => { if (rec) rec.stop(); };
+    mic.addEventListener('pointerdown', start);
+    mic.addEventListener('pointerup', stop);
+    mic.addEventListener('pointerleave', stop);
+    $('voice').textContent = 'Hold the microphone to talk.';
+    $('voice').dataset.state = 'available';
+  }
+
+  // ------------------------------------------------------------ input
+  let nextId = 1;
+  function submit() {
+    const text = $('text').value.trim();
+    if (!text) return;
+    if (send({ type: 'utterance', text: text, id: nextId++ })) $('text').value = '';
+  }
+  $('ask').addEventListener('submit', (e) => { e.preventDefault(); submit(); });
+  $('confirm').onclick = () => { if (pending) send({ type: 'confirm', turn: pending.turn, id: nextId++ }); };
+  $('cancel').onclick = () => { if (pending) send({ type: 'cancel', turn: pending.turn, id: nextId++ }); };
+
+  connect();
+})();
