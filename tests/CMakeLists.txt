@@ -60,6 +60,7 @@ target_link_libraries(sim_bridge_test PRIVATE scadas_sim PkgConfig::ZMQ)
 # scadas serve over real sockets (Beast client side in the test).
 scadas_test(server_test server_test.cpp)
 target_link_libraries(server_test PRIVATE scadas_server scadas_memory Boost::headers Threads::Threads)
+add_dependencies(server_test scadas)
 
 # The browser test: headless Debian chromium driven by playwright-core (npm,
 # no browser download) against `scadas serve`. npm installs into

@@ -10,6 +10,10 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "scadas/agent.hpp"
 #include "scadas/scene_memory.hpp"
 #include "scadas/server.hpp"
@@ -447,6 +451,64 @@ TEST_F(ServerTest, MemoryAuditListsTheDriversDecisions) {
   agent_.reset();
   memory->reset();
   std::filesystem::remove_all(dir);
+}
+
+// The real command: `scadas serve --no-sim --port 0` prints its URL, answers,
+// and stops cleanly on SIGTERM.
+struct Child {
+  pid_t pid = -1;
+  FILE* out = nullptr;
+};
+
+Child Spawn(const std::vector<std::string>& args) {
+  int fds[2];
+  if (pipe(fds) != 0) return {};
+  pid_t pid = fork();
+  if (pid == 0) {
+    dup2(fds[1], STDOUT_FILENO);
+    close(fds[0]);
+    close(fds[1]);
+    std::vector<char*> argv;
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(argv[0], argv.data());
+    _exit(127);
+  }
+  close(fds[1]);
+  return {pid, fdopen(fds[0], "r")};
+}
+
+int WaitExit(pid_t pid) {
+  int status = 0;
+  waitpid(pid, &status, 0);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+}
+
+TEST(ServeCommand, PrintsItsUrlAnswersAndStopsOnSigterm) {
+  Child c = Spawn({SCADAS_BINARY, "serve", "--no-sim", "--no-memory", "--port", "0"});
+  ASSERT_GT(c.pid, 0);
+  char line[512] = {0};
+  ASSERT_NE(fgets(line, sizeof line, c.out), nullptr);
+  std::string s(line);
+  const std::string prefix = "scadas serve: listening on http://127.0.0.1:";
+  ASSERT_EQ(s.rfind(prefix, 0), 0u) << s;
+  int port = std::stoi(s.substr(prefix.size()));
+  HttpResult state = Http(port, http::verb::get, "/api/state");
+  EXPECT_EQ(state.status, 200) << state.body;
+  EXPECT_EQ(state.Json()["info"]["mode"], "virtual");
+  HttpResult turn = Http(port, http::verb::post, "/api/turn", json{{"utterance", kAsk}}.dump());
+  EXPECT_EQ(turn.status, 200);
+  EXPECT_TRUE(turn.Json()["proposal"].is_object()) << turn.body;
+  kill(c.pid, SIGTERM);
+  EXPECT_EQ(WaitExit(c.pid), 0);
+  fclose(c.out);
+}
+
+TEST(ServeCommand, RefusesAPublicAddressWithoutAToken) {
+  Child c = Spawn({SCADAS_BINARY, "serve", "--no-sim", "--no-memory", "--port", "0", "--host", "0.0.0.0"});
+  ASSERT_GT(c.pid, 0);
+  EXPECT_EQ(WaitExit(c.pid), 2);
+  fclose(c.out);
 }
 
 }  // namespace

@@ -41,6 +41,11 @@ double TypicalVisibility(Weather w) {
 }
 
 int RunServe(const GlobalOptions& g, const ServeOptions& o) {
+  // Refused before anything starts (Server::Start checks it too).
+  const bool loopback = o.host == "127.0.0.1" || o.host == "localhost" || o.host == "::1";
+  if (!loopback && o.token.empty()) {
+    return Fail("binding " + o.host + " (beyond this machine) needs a token: pass --token or set SCADAS_TOKEN");
+  }
   Result<ReasoningBackend> backend = MakeReasoningBackend(g);
   if (!backend.ok()) return Fail(backend.status().message());
   Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g);

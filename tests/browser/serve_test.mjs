@@ -51,14 +51,15 @@ try {
   });
   log('server at', url);
 
-  browser = await chromium.launch({
+  // A fresh profile each run (playwright passes it as --user-data-dir).
+  const context = await chromium.launchPersistentContext(path.join(tmp, 'profile'), {
     executablePath: chromiumPath,
     headless: true,
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync',
-      `--user-data-dir=${path.join(tmp, 'profile')}`],
+      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+    viewport: { width: 1280, height: 800 },  // a tablet in landscape
   });
-  const context = await browser.newContext({ viewport: { width: 1280, height: 800 } }); // tablet, landscape
+  browser = context;
   const page = await context.newPage();
   const hadSpeech = await page.evaluate(() => 'webkitSpeechRecognition' in window || 'SpeechRecognition' in window)
     .catch(() => false);
