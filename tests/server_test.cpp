@@ -357,7 +357,9 @@ TEST_F(ServerTest, AMessageOverTheHardLimitClosesOnlyThatConnection) {
   WsClient c(port_);
   ASSERT_FALSE(c.NextOf("hello").is_null());
   c.SendText(std::string(2 * 1024 * 1024, 'x'));
-  EXPECT_TRUE(c.Next(5).is_null());  // closed (1009)
+  bool closed = false;  // telemetry may still arrive first; then the close (1009)
+  for (int i = 0; i < 50 && !closed; ++i) closed = c.Next(5).is_null();
+  EXPECT_TRUE(closed);
   WsClient again(port_);
   ASSERT_FALSE(again.NextOf("hello").is_null());
   again.SendJson({{"type", "utterance"}, {"text", kAsk}});

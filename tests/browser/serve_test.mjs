@@ -88,8 +88,10 @@ try {
   const before = (await page.textContent('#setspeed')).trim();
   const turnsBefore = await page.locator('.msg.car').count();
   await page.fill('#text', 'what speed do you recommend for this road');
+  const asked = Date.now();
   await page.press('#text', 'Enter');
   await page.waitForFunction((n) => document.querySelectorAll('.msg.car').length > n, turnsBefore, { timeout: 20000 });
+  log(`reply on the page ${Date.now() - asked} ms after Enter`);
   const reply = await page.locator('.msg.car .bubble').last().textContent();
   log('reply:', reply);
   if (!/recommend/i.test(reply)) fail(`the reply is not a recommendation: ${reply}`);
