@@ -51,7 +51,7 @@ std::vector<Place> PlacesFor(const std::string& scenario) {
         {"$confirm", "turn off lane keeping", "$confirm"},
         {"$confirm", "turn on lane keeping", "$confirm"}}},
       {"main_st_1", 40,
-       {{"make it 20 instead", "what do you see ahead"},
+       {{"make it 25 instead", "what do you see ahead"},
         {"$confirm", "what is my current speed"}}},
   };
 }
@@ -267,6 +267,7 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
   if (!failed.ok()) {
     // Let the driver hear it from the agent, then stop.
     driver.Say("what is my current speed");
+    driver.Say("set the speed to 50");
     s.error = failed.message();
   }
   (*bridge)->RequestStop();

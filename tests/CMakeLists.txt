@@ -45,7 +45,6 @@ scadas_test(memory_cli_test memory_cli_test.cpp)
 add_dependencies(memory_cli_test scadas)
 
 # Simulator suites (sim/): they link scadas_sim and OpenCV.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 scadas_test(camera_renderer_test camera_renderer_test.cpp)
 target_link_libraries(camera_renderer_test PRIVATE scadas_sim ${OpenCV_LIBS})
 target_include_directories(camera_renderer_test PRIVATE ${OpenCV_INCLUDE_DIRS})
@@ -56,6 +55,12 @@ scadas_test(sim_bridge_test sim_bridge_test.cpp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
 target_link_libraries(sim_bridge_test PRIVATE scadas_sim PkgConfig::ZMQ)
+scadas_test(demo_test demo_test.cpp)
+target_link_libraries(demo_test PRIVATE scadas_sim)
+add_dependencies(demo_test scadas)
+scadas_test(sim_cli_test sim_cli_test.cpp)
+target_link_libraries(sim_cli_test PRIVATE scadas_sim)
+add_dependencies(sim_cli_test scadas)
 
 # scadas serve over real sockets (Beast client side in the test).
 scadas_test(server_test server_test.cpp)
