@@ -1,6 +1,11 @@
 // scadas serve over real loopback sockets: the HTTP API, WebSocket messages,
 // bad input, size limits, two clients seeing one vehicle, Origin and token.
+#include "scadas/server.hpp"
+
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <boost/asio.hpp>
 #include <boost/beast.hpp>
@@ -10,13 +15,8 @@
 #include <nlohmann/json.hpp>
 #include <thread>
 
-#include <signal.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include "scadas/agent.hpp"
 #include "scadas/scene_memory.hpp"
-#include "scadas/server.hpp"
 
 namespace {
 
@@ -37,11 +37,13 @@ struct HttpResult {
   json Json() const { return json::parse(body, nullptr, false); }
 };
 
-HttpResult Http(int port, http::verb method, const std::string& target, const std::string& body = "",
+HttpResult Http(int port, http::verb method, const std::string& target,
+                const std::string& body = "",
                 std::vector<std::pair<std::string, std::string>> headers = {}) {
   asio::io_context ioc;
   beast::tcp_stream stream(ioc);
-  stream.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
+  stream.connect(
+      tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
   http::request<http::string_body> req{method, target, 11};
   req.set(http::field::host, "127.0.0.1:" + std::to_string(port));
   for (const auto& [k, v] : headers) req.set(k, v);
@@ -102,8 +104,9 @@ class WsClient {
   json Next(double timeout_s = 10) {
     while (true) {
       beast::flat_buffer buf;
-      beast::get_lowest_layer(ws_).expires_after(std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-          std::chrono::duration<double>(timeout_s)));
+      beast::get_lowest_layer(ws_).expires_after(
+          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+              std::chrono::duration<double>(timeout_s)));
       ws_.read(buf, ec_);
       if (ec_) return nullptr;
       if (!ws_.got_text()) {
@@ -250,7 +253,8 @@ TEST_F(ServerTest, BadHttpInputGetsOneErrorShapeAndTheSessionKeepsWorking) {
 TEST_F(ServerTest, ConfirmingAProposalThatIsNoLongerPendingIsRefused) {
   StartServer();
   ASSERT_EQ(Post("/api/turn", json{{"utterance", kAsk}}.dump()).status, 200);
-  ASSERT_EQ(Post("/api/turn", json{{"utterance", kAsk}}.dump()).status, 200);  // turn 2 proposes again
+  ASSERT_EQ(Post("/api/turn", json{{"utterance", kAsk}}.dump()).status,
+            200);  // turn 2 proposes again
   json state = Get("/api/state").Json();
   ASSERT_TRUE(state["pending"].is_object());
   EXPECT_EQ(state["pending"]["turn"], 2);
@@ -276,7 +280,8 @@ TEST_F(ServerTest, WebSocketTurnIsBroadcastAndTwoClientsSeeTheSameSetSpeed) {
   auto t0 = std::chrono::steady_clock::now();
   a.SendJson({{"type", "utterance"}, {"text", kAsk}, {"id", "q1"}});
   json ta = a.NextOf("turn");
-  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  const double ms =
+      std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   json tb = b.NextOf("turn");
   ASSERT_FALSE(ta.is_null());
   ASSERT_FALSE(tb.is_null());
@@ -384,7 +389,9 @@ TEST_F(ServerTest, TokenIsRequiredOnTheApiAndWebSocketWhenSet) {
   o.token = "s3cret";
   StartServer(o);
   ExpectErrorShape(Get("/api/state"), 401, "authentication_error");
-  EXPECT_EQ(Http(port_, http::verb::get, "/api/state", "", {{"Authorization", "Bearer s3cret"}}).status, 200);
+  EXPECT_EQ(
+      Http(port_, http::verb::get, "/api/state", "", {{"Authorization", "Bearer s3cret"}}).status,
+      200);
   EXPECT_EQ(Get("/api/state?token=s3cret").status, 200);
   ExpectErrorShape(Get("/api/state?token=wrong"), 401, "authentication_error");
   EXPECT_EQ(Get("/").status, 200);  // the page itself is public; it passes ?token= on
@@ -430,8 +437,8 @@ TEST(ServerStart, APortInUseIsAnIoError) {
 }
 
 TEST_F(ServerTest, MemoryAuditListsTheDriversDecisions) {
-  std::filesystem::path dir = std::filesystem::temp_directory_path() /
-                              ("scadas_server_test_" + std::to_string(::getpid()));
+  std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("scadas_server_test_" + std::to_string(::getpid()));
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   SceneMemoryOptions mo;
@@ -507,7 +514,8 @@ TEST(ServeCommand, PrintsItsUrlAnswersAndStopsOnSigterm) {
 }
 
 TEST(ServeCommand, RefusesAPublicAddressWithoutAToken) {
-  Child c = Spawn({SCADAS_BINARY, "serve", "--no-sim", "--no-memory", "--port", "0", "--host", "0.0.0.0"});
+  Child c = Spawn(
+      {SCADAS_BINARY, "serve", "--no-sim", "--no-memory", "--port", "0", "--host", "0.0.0.0"});
   ASSERT_GT(c.pid, 0);
   EXPECT_EQ(WaitExit(c.pid), 2);
   fclose(c.out);

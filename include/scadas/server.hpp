@@ -48,9 +48,9 @@ struct ServerOptions {
   // Origins (e.g. "http://tablet.local:8080") a WebSocket or POST may come
   // from besides the server's own; requests without Origin (scripts) pass.
   std::vector<std::string> allowed_origins;
-  std::size_t max_body_bytes = 64 * 1024;       // HTTP request body: 413 above
-  std::size_t max_message_bytes = 64 * 1024;    // WebSocket: error reply above
-  std::size_t hard_message_bytes = 1024 * 1024; // WebSocket: connection closed (1009) above
+  std::size_t max_body_bytes = 64 * 1024;        // HTTP request body: 413 above
+  std::size_t max_message_bytes = 64 * 1024;     // WebSocket: error reply above
+  std::size_t hard_message_bytes = 1024 * 1024;  // WebSocket: connection closed (1009) above
   std::size_t max_utterance_chars = 1000;
   int max_queued_tasks = 32;        // engine queue; 503 "busy" above
   double telemetry_period_s = 0.2;  // telemetry pushed this often (when it changed)
@@ -60,8 +60,8 @@ struct ServerOptions {
 
 // What the server drives. Everything here is used on the engine thread only.
 struct DriveSession {
-  Agent* agent = nullptr;       // borrowed, must outlive the server
-  Vehicle* vehicle = nullptr;   // the agent's vehicle (telemetry, frames)
+  Agent* agent = nullptr;         // borrowed, must outlive the server
+  Vehicle* vehicle = nullptr;     // the agent's vehicle (telemetry, frames)
   SceneMemory* memory = nullptr;  // may be null: audit answers 503
   // Builds a turn's input from the words (e.g. adds the scene facts the
   // simulator's renderer drew); null: the utterance alone.

@@ -34,9 +34,12 @@ extern "C" void StopServe(int) { g_stop = true; }
 
 double TypicalVisibility(Weather w) {
   switch (w) {
-    case Weather::kFog: return 60;
-    case Weather::kRain: return 300;
-    default: return 1000;
+    case Weather::kFog:
+      return 60;
+    case Weather::kRain:
+      return 300;
+    default:
+      return 1000;
   }
 }
 
@@ -44,7 +47,8 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
   // Refused before anything starts (Server::Start checks it too).
   const bool loopback = o.host == "127.0.0.1" || o.host == "localhost" || o.host == "::1";
   if (!loopback && o.token.empty()) {
-    return Fail("binding " + o.host + " (beyond this machine) needs a token: pass --token or set SCADAS_TOKEN");
+    return Fail("binding " + o.host +
+                " (beyond this machine) needs a token: pass --token or set SCADAS_TOKEN");
   }
   Result<ReasoningBackend> backend = MakeReasoningBackend(g);
   if (!backend.ok()) return Fail(backend.status().message());
@@ -83,7 +87,9 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
     scene.traffic = Traffic::kModerate;
     scene.visibility_m = TypicalVisibility(scene.weather);
     vehicle = std::make_unique<VirtualVehicle>(*start);
-    session.make_input = [scene](const std::string& u) { return TurnInput{u, scene, std::nullopt}; };
+    session.make_input = [scene](const std::string& u) {
+      return TurnInput{u, scene, std::nullopt};
+    };
     session.info = {{"mode", "virtual"}, {"scenario", o.scenario}, {"camera", false}};
   } else {
     Result<int> pub_port = FreeLocalPort();
@@ -115,7 +121,8 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
     sumo = connected->get();
     vehicle = std::move(*connected);
     // The page is useful only once the ego drives.
-    Result<Telemetry> first = sumo->WaitFor([](const Telemetry& t) { return t.valid && !t.edge.empty(); }, 60);
+    Result<Telemetry> first =
+        sumo->WaitFor([](const Telemetry& t) { return t.valid && !t.edge.empty(); }, 60);
     if (!first.ok()) {
       stop_bridge();
       return Fail("the simulator sent no telemetry: " + first.status().message());
@@ -150,13 +157,15 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
     return Fail(server.status().message());
   }
   std::cout << "scadas serve: listening on " << (*server)->url() << " ("
-            << (o.no_sim ? "virtual vehicle" : "SUMO " + o.scenario) << "); Ctrl-C to stop" << std::endl;
+            << (o.no_sim ? "virtual vehicle" : "SUMO " + o.scenario) << "); Ctrl-C to stop"
+            << std::endl;
   while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
   std::cerr << "scadas serve: stopping\n";
   (*server)->Stop();
   server->reset();
   stop_bridge();
-  if (!bridge_result.ok()) std::cerr << "scadas serve: the simulator ended: " << bridge_result.message() << "\n";
+  if (!bridge_result.ok())
+    std::cerr << "scadas serve: the simulator ended: " << bridge_result.message() << "\n";
   return kExitOk;
 }
 
@@ -164,20 +173,28 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
 
 void RegisterServe(CLI::App& app, const GlobalOptions& g, Runner* run) {
   auto o = std::make_shared<ServeOptions>();
-  CLI::App* sub = app.add_subcommand("serve", "Serve the driver's browser page (voice, camera, dialogue) over HTTP + WebSocket");
-  sub->add_option("--host", o->host, "Address to bind (beyond 127.0.0.1 a --token is required)")->capture_default_str();
+  CLI::App* sub = app.add_subcommand(
+      "serve", "Serve the driver's browser page (voice, camera, dialogue) over HTTP + WebSocket");
+  sub->add_option("--host", o->host, "Address to bind (beyond 127.0.0.1 a --token is required)")
+      ->capture_default_str();
   sub->add_option("--port", o->port, "Port (0: any free port; the URL is printed)")
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
   sub->add_flag("--no-sim", o->no_sim, "Drive a virtual vehicle instead of the SUMO simulator");
-  sub->add_option("--scenario", o->scenario, "Road: highway or downtown (SUMO scenario, or the virtual preset)")
+  sub->add_option("--scenario", o->scenario,
+                  "Road: highway or downtown (SUMO scenario, or the virtual preset)")
       ->check(CLI::IsMember({"highway", "downtown"}))
       ->capture_default_str();
-  sub->add_option("--weather", o->weather, "Weather for the whole run (sim default: the scenario's schedule)")
+  sub->add_option("--weather", o->weather,
+                  "Weather for the whole run (sim default: the scenario's schedule)")
       ->check(CLI::IsMember({"clear", "rain", "fog"}));
-  sub->add_option("--pace", o->pace, "Simulated seconds per wall second")->check(CLI::Range(0.1, 100.0))->capture_default_str();
-  sub->add_option("--token", o->token, "Require this token on the API and WebSocket")->envname("SCADAS_TOKEN");
-  sub->add_option("--allow-origin", o->allow_origins, "Another origin allowed to connect (repeatable)");
+  sub->add_option("--pace", o->pace, "Simulated seconds per wall second")
+      ->check(CLI::Range(0.1, 100.0))
+      ->capture_default_str();
+  sub->add_option("--token", o->token, "Require this token on the API and WebSocket")
+      ->envname("SCADAS_TOKEN");
+  sub->add_option("--allow-origin", o->allow_origins,
+                  "Another origin allowed to connect (repeatable)");
   *run = [&g, o] { return RunServe(g, *o); };
 }
 

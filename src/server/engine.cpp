@@ -11,7 +11,8 @@ namespace {
 using Clock = std::chrono::steady_clock;
 
 std::shared_ptr<const std::string> Shared(const nlohmann::json& j) {
-  return std::make_shared<const std::string>(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  return std::make_shared<const std::string>(
+      j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
 std::string Trim(const std::string& s) {
@@ -29,7 +30,9 @@ Engine::Engine(DriveSession session, const ServerOptions& options, Broadcast bro
 
 Engine::~Engine() { Stop(); }
 
-void Engine::Start() { thread_ = std::thread([this] { Loop(); }); }
+void Engine::Start() {
+  thread_ = std::thread([this] { Loop(); });
+}
 
 void Engine::Stop() {
   {
@@ -82,7 +85,9 @@ void Engine::Loop() {
 nlohmann::json Engine::PendingJson() const {
   const PendingProposal* p = s_.agent->pending();
   if (p == nullptr) return nullptr;
-  return {{"name", p->call.name}, {"arguments", p->call.arguments}, {"turn", pending_turn_},
+  return {{"name", p->call.name},
+          {"arguments", p->call.arguments},
+          {"turn", pending_turn_},
           {"reason", p->reason}};
 }
 
@@ -121,20 +126,22 @@ void Engine::Tick(bool force) {
   }
 }
 
-Result<nlohmann::json> Engine::Turn(TurnKind kind, const std::string& text, std::optional<int> expected_turn,
+Result<nlohmann::json> Engine::Turn(TurnKind kind, const std::string& text,
+                                    std::optional<int> expected_turn,
                                     const nlohmann::json& request_id, int client) {
   std::string utterance;
   if (kind == TurnKind::kUtterance) {
     utterance = Trim(text);
     if (utterance.empty()) return Status::InvalidArgument("the utterance is empty");
     if (utterance.size() > o_.max_utterance_chars) {
-      return Status::InvalidArgument("the utterance is longer than " + std::to_string(o_.max_utterance_chars) +
-                                     " characters");
+      return Status::InvalidArgument("the utterance is longer than " +
+                                     std::to_string(o_.max_utterance_chars) + " characters");
     }
   } else {
     if (s_.agent->pending() == nullptr) {
-      return Status::FailedPrecondition(std::string("nothing is waiting for ") +
-                                        (kind == TurnKind::kConfirm ? "confirmation" : "cancelling"));
+      return Status::FailedPrecondition(
+          std::string("nothing is waiting for ") +
+          (kind == TurnKind::kConfirm ? "confirmation" : "cancelling"));
     }
     if (expected_turn && *expected_turn != pending_turn_) {
       return Status::FailedPrecondition("that proposal is no longer pending (the one from turn " +
@@ -161,8 +168,12 @@ Result<nlohmann::json> Engine::Turn(TurnKind kind, const std::string& text, std:
   nlohmann::json j = trace;
   history_.push_back(j);
   while (static_cast<int>(history_.size()) > o_.history_turns) history_.pop_front();
-  nlohmann::json m = {{"type", "turn"},     {"trace", j},           {"pending", PendingJson()},
-                      {"id", request_id},   {"client", client},     {"server_ms", ms},
+  nlohmann::json m = {{"type", "turn"},
+                      {"trace", j},
+                      {"pending", PendingJson()},
+                      {"id", request_id},
+                      {"client", client},
+                      {"server_ms", ms},
                       {"input", kind == TurnKind::kConfirm  ? "confirm"
                                 : kind == TurnKind::kCancel ? "cancel"
                                                             : "utterance"}};
@@ -172,8 +183,12 @@ Result<nlohmann::json> Engine::Turn(TurnKind kind, const std::string& text, std:
 }
 
 nlohmann::json Engine::State(int clients) const {
-  nlohmann::json j = {{"type", "state"}, {"info", s_.info}, {"turns", turns_}, {"clients", clients},
-                      {"memory", s_.memory != nullptr}, {"frames", frames_sent_}};
+  nlohmann::json j = {{"type", "state"},
+                      {"info", s_.info},
+                      {"turns", turns_},
+                      {"clients", clients},
+                      {"memory", s_.memory != nullptr},
+                      {"frames", frames_sent_}};
   Result<Telemetry> t = s_.vehicle->ReadTelemetry();
   j["telemetry"] = t.ok() ? nlohmann::json(*t) : nlohmann::json();
   j["valid"] = t.ok() && t->valid;
@@ -185,7 +200,8 @@ nlohmann::json Engine::State(int clients) const {
 }
 
 Result<nlohmann::json> Engine::Audit(const AuditFilter& filter) {
-  if (s_.memory == nullptr) return Status::Unavailable("the scene memory is off (started with --no-memory)");
+  if (s_.memory == nullptr)
+    return Status::Unavailable("the scene memory is off (started with --no-memory)");
   Result<std::vector<AuditEntry>> rows = s_.memory->Audit(filter);
   if (!rows.ok()) return rows.status();
   nlohmann::json entries = nlohmann::json::array();
@@ -195,7 +211,8 @@ Result<nlohmann::json> Engine::Audit(const AuditFilter& filter) {
                         {"lane", e.lane},         {"pos_m", e.pos_m},
                         {"scene", e.facts},       {"decision", e.decision},
                         {"executed", e.executed}};
-    r["recommended_mph"] = e.recommended_mph ? nlohmann::json(*e.recommended_mph) : nlohmann::json();
+    r["recommended_mph"] =
+        e.recommended_mph ? nlohmann::json(*e.recommended_mph) : nlohmann::json();
     r["final_mph"] = e.final_mph ? nlohmann::json(*e.final_mph) : nlohmann::json();
     entries.push_back(std::move(r));
   }

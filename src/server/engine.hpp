@@ -42,8 +42,9 @@ class Engine {
   // Runs one turn. kInvalidArgument for empty or too long words,
   // kFailedPrecondition for confirm/cancel with nothing (or another
   // proposal) pending. Broadcasts the turn and fresh telemetry.
-  Result<nlohmann::json> Turn(TurnKind kind, const std::string& text, std::optional<int> expected_turn,
-                              const nlohmann::json& request_id, int client);
+  Result<nlohmann::json> Turn(TurnKind kind, const std::string& text,
+                              std::optional<int> expected_turn, const nlohmann::json& request_id,
+                              int client);
   nlohmann::json State(int clients) const;
   Result<nlohmann::json> Audit(const AuditFilter& filter);
   std::shared_ptr<const std::string> LatestFrame() const { return last_frame_; }

@@ -45,7 +45,8 @@ nlohmann::json ErrorJson(const std::string& message, const std::string& type) {
 }
 
 Reply JsonReply(int status, const nlohmann::json& j) {
-  return {status, "application/json", j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), false};
+  return {status, "application/json",
+          j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace), false};
 }
 
 Reply ErrorReply(int status, const std::string& message, const std::string& type) {
@@ -56,12 +57,18 @@ Reply ErrorReply(int status, const std::string& message, const std::string& type
 std::pair<int, std::string> HttpOf(const Status& s) {
   switch (s.code()) {
     case Status::Code::kInvalidArgument:
-    case Status::Code::kOutOfRange: return {400, "invalid_request_error"};
-    case Status::Code::kNotFound: return {404, "not_found_error"};
-    case Status::Code::kFailedPrecondition: return {409, "conflict_error"};
-    case Status::Code::kUnavailable: return {503, "unavailable_error"};
-    case Status::Code::kUnimplemented: return {501, "not_implemented_error"};
-    default: return {500, "internal_error"};
+    case Status::Code::kOutOfRange:
+      return {400, "invalid_request_error"};
+    case Status::Code::kNotFound:
+      return {404, "not_found_error"};
+    case Status::Code::kFailedPrecondition:
+      return {409, "conflict_error"};
+    case Status::Code::kUnavailable:
+      return {503, "unavailable_error"};
+    case Status::Code::kUnimplemented:
+      return {501, "not_implemented_error"};
+    default:
+      return {500, "internal_error"};
   }
 }
 
@@ -94,7 +101,8 @@ std::string UrlDecode(std::string_view s) {
   for (size_t i = 0; i < s.size(); ++i) {
     if (s[i] == '+') {
       out += ' ';
-    } else if (s[i] == '%' && i + 2 < s.size() && HexValue(s[i + 1]) >= 0 && HexValue(s[i + 2]) >= 0) {
+    } else if (s[i] == '%' && i + 2 < s.size() && HexValue(s[i + 1]) >= 0 &&
+               HexValue(s[i + 2]) >= 0) {
       out += static_cast<char>(HexValue(s[i + 1]) * 16 + HexValue(s[i + 2]));
       i += 2;
     } else {
@@ -104,7 +112,8 @@ std::string UrlDecode(std::string_view s) {
   return out;
 }
 
-void SplitTarget(std::string_view target, std::string* path, std::map<std::string, std::string>* query) {
+void SplitTarget(std::string_view target, std::string* path,
+                 std::map<std::string, std::string>* query) {
   size_t q = target.find('?');
   *path = UrlDecode(target.substr(0, q));
   if (q == std::string_view::npos) return;
@@ -156,7 +165,9 @@ class Core {
   Core(DriveSession session, ServerOptions options)
       : options_(std::move(options)),
         engine_(std::move(session), options_,
-                [this](std::shared_ptr<const std::string> data, bool binary) { Broadcast(std::move(data), binary); }) {}
+                [this](std::shared_ptr<const std::string> data, bool binary) {
+                  Broadcast(std::move(data), binary);
+                }) {}
 
   asio::io_context ioc;
   tcp::acceptor acceptor{ioc};
@@ -179,7 +190,8 @@ class Core {
       if (it != r.query.end()) given = it->second;
       if (r.authorization.rfind("Bearer ", 0) == 0) given = r.authorization.substr(7);
       if (!TokenEquals(given, options_.token)) {
-        return ErrorReply(401, "a valid token is required (Authorization: Bearer <token> or ?token=)",
+        return ErrorReply(401,
+                          "a valid token is required (Authorization: Bearer <token> or ?token=)",
                           "authentication_error");
       }
     }
@@ -220,7 +232,8 @@ class Core {
 
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
-  WsSession(tcp::socket socket, Core* core) : ws_(std::move(socket)), core_(core), id_(core->NextClientId()) {}
+  WsSession(tcp::socket socket, Core* core)
+      : ws_(std::move(socket)), core_(core), id_(core->NextClientId()) {}
   int id() const { return id_; }
 
   void Accept(http::request<http::string_body> req) {
@@ -252,7 +265,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void Close() {
     if (closed_) return;
     closed_ = true;
-    ws_.async_close(websocket::close_code::going_away, [self = shared_from_this()](beast::error_code) {});
+    ws_.async_close(websocket::close_code::going_away,
+                    [self = shared_from_this()](beast::error_code) {});
   }
 
  private:
@@ -262,7 +276,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   };
 
   void Read() {
-    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t n) { self->OnRead(ec, n); });
+    ws_.async_read(buffer_, [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+      self->OnRead(ec, n);
+    });
   }
 
   void OnRead(beast::error_code ec, std::size_t n) {
@@ -273,15 +289,19 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     std::string text = beast::buffers_to_string(buffer_.data());
     buffer_.consume(buffer_.size());
     if (!ws_.got_text()) {
-      core_->SendTo(weak_from_this(), {{"type", "error"},
-                                       {"error", {{"message", "binary messages are not accepted; send JSON text"},
-                                                  {"type", "invalid_request_error"}}}});
-    } else if (n > core_->options().max_message_bytes) {
       core_->SendTo(weak_from_this(),
                     {{"type", "error"},
-                     {"error", {{"message", "message of " + std::to_string(n) + " bytes is over the limit of " +
-                                                std::to_string(core_->options().max_message_bytes)},
-                                {"type", "payload_too_large"}}}});
+                     {"error",
+                      {{"message", "binary messages are not accepted; send JSON text"},
+                       {"type", "invalid_request_error"}}}});
+    } else if (n > core_->options().max_message_bytes) {
+      core_->SendTo(
+          weak_from_this(),
+          {{"type", "error"},
+           {"error",
+            {{"message", "message of " + std::to_string(n) + " bytes is over the limit of " +
+                             std::to_string(core_->options().max_message_bytes)},
+             {"type", "payload_too_large"}}}});
     } else {
       core_->OnWsMessage(shared_from_this(), text);
     }
@@ -290,14 +310,15 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   void Write() {
     ws_.binary(queue_.front().binary);
-    ws_.async_write(asio::buffer(*queue_.front().data), [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      self->queue_.pop_front();
-      if (ec) {
-        self->queue_.clear();
-        return;
-      }
-      if (!self->queue_.empty() && !self->closed_) self->Write();
-    });
+    ws_.async_write(asio::buffer(*queue_.front().data),
+                    [self = shared_from_this()](beast::error_code ec, std::size_t) {
+                      self->queue_.pop_front();
+                      if (ec) {
+                        self->queue_.clear();
+                        return;
+                      }
+                      if (!self->queue_.empty() && !self->closed_) self->Write();
+                    });
   }
 
   websocket::stream<beast::tcp_stream> ws_;
@@ -329,7 +350,8 @@ void Core::CloseAll() {
 }
 
 void Core::SendTo(const std::weak_ptr<WsSession>& w, const nlohmann::json& j) {
-  auto data = std::make_shared<const std::string>(j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  auto data = std::make_shared<const std::string>(
+      j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   asio::post(ioc, [w, data] {
     if (auto s = w.lock()) s->Send(data, false);
   });
@@ -354,7 +376,8 @@ void Core::SendHello(const std::shared_ptr<WsSession>& s) {
 
 void Core::OnWsMessage(const std::shared_ptr<WsSession>& s, const std::string& text) {
   std::weak_ptr<WsSession> w = s;
-  auto error = [this, w](const std::string& message, const std::string& type, const nlohmann::json& id) {
+  auto error = [this, w](const std::string& message, const std::string& type,
+                         const nlohmann::json& id) {
     nlohmann::json j = ErrorJson(message, type);
     j["type"] = "error";
     if (!id.is_null()) j["id"] = id;
@@ -362,7 +385,8 @@ void Core::OnWsMessage(const std::shared_ptr<WsSession>& s, const std::string& t
   };
   nlohmann::json m = nlohmann::json::parse(text, nullptr, false);
   if (m.is_discarded()) return error("the message is not JSON", "invalid_request_error", nullptr);
-  if (!m.is_object()) return error("the message must be a JSON object", "invalid_request_error", nullptr);
+  if (!m.is_object())
+    return error("the message must be a JSON object", "invalid_request_error", nullptr);
   nlohmann::json id = m.contains("id") ? m["id"] : nlohmann::json();
   if (!m.contains("type") || !m["type"].is_string()) {
     return error("the message needs a string \"type\"", "invalid_request_error", id);
@@ -387,12 +411,14 @@ void Core::OnWsMessage(const std::shared_ptr<WsSession>& s, const std::string& t
   } else if (type == "confirm" || type == "cancel") {
     kind = type == "confirm" ? TurnKind::kConfirm : TurnKind::kCancel;
     if (m.contains("turn") && !m["turn"].is_null()) {
-      if (!m["turn"].is_number_integer()) return error("\"turn\" must be an integer", "invalid_request_error", id);
+      if (!m["turn"].is_number_integer())
+        return error("\"turn\" must be an integer", "invalid_request_error", id);
       expected = m["turn"].get<int>();
     }
   } else {
-    return error("unknown message type '" + type + "' (expected utterance, confirm, cancel, state or ping)",
-                 "invalid_request_error", id);
+    return error(
+        "unknown message type '" + type + "' (expected utterance, confirm, cancel, state or ping)",
+        "invalid_request_error", id);
   }
   int client = s->id();
   bool queued = engine_.Post([this, kind, words, expected, id, client, error] {
@@ -410,15 +436,18 @@ void Core::EngineTurn(TurnKind kind, const Request& r, std::function<void(Reply)
   nlohmann::json id;
   if (kind == TurnKind::kUtterance || !r.body.empty()) {
     nlohmann::json j = nlohmann::json::parse(r.body, nullptr, false);
-    if (j.is_discarded() || !j.is_object()) return done(ErrorReply(400, "the body must be a JSON object", "invalid_request_error"));
+    if (j.is_discarded() || !j.is_object())
+      return done(ErrorReply(400, "the body must be a JSON object", "invalid_request_error"));
     if (kind == TurnKind::kUtterance) {
       if (!j.contains("utterance") || !j["utterance"].is_string()) {
-        return done(ErrorReply(400, "the body needs a string \"utterance\"", "invalid_request_error"));
+        return done(
+            ErrorReply(400, "the body needs a string \"utterance\"", "invalid_request_error"));
       }
       words = j["utterance"].get<std::string>();
     }
     if (j.contains("turn") && !j["turn"].is_null()) {
-      if (!j["turn"].is_number_integer()) return done(ErrorReply(400, "\"turn\" must be an integer", "invalid_request_error"));
+      if (!j["turn"].is_number_integer())
+        return done(ErrorReply(400, "\"turn\" must be an integer", "invalid_request_error"));
       expected = j["turn"].get<int>();
     }
     if (j.contains("id")) id = j["id"];
@@ -428,7 +457,8 @@ void Core::EngineTurn(TurnKind kind, const Request& r, std::function<void(Reply)
     Result<nlohmann::json> t = engine_.Turn(kind, words, expected, id, 0);
     (*shared_done)(t.ok() ? JsonReply(200, *t) : StatusReply(t.status()));
   });
-  if (!queued) (*shared_done)(ErrorReply(503, "the server is busy; try again", "unavailable_error"));
+  if (!queued)
+    (*shared_done)(ErrorReply(503, "the server is busy; try again", "unavailable_error"));
 }
 
 const std::vector<Core::Route>& Core::Routes() {
@@ -445,47 +475,65 @@ const std::vector<Core::Route>& Core::Routes() {
          on_engine([this] { return JsonReply(200, engine_.State(clients())); }, std::move(done));
        }},
       {"POST", "/api/turn",
-       [this](const Request& r, std::function<void(Reply)> done) { EngineTurn(TurnKind::kUtterance, r, std::move(done)); }},
+       [this](const Request& r, std::function<void(Reply)> done) {
+         EngineTurn(TurnKind::kUtterance, r, std::move(done));
+       }},
       {"POST", "/api/confirm",
-       [this](const Request& r, std::function<void(Reply)> done) { EngineTurn(TurnKind::kConfirm, r, std::move(done)); }},
+       [this](const Request& r, std::function<void(Reply)> done) {
+         EngineTurn(TurnKind::kConfirm, r, std::move(done));
+       }},
       {"POST", "/api/cancel",
-       [this](const Request& r, std::function<void(Reply)> done) { EngineTurn(TurnKind::kCancel, r, std::move(done)); }},
+       [this](const Request& r, std::function<void(Reply)> done) {
+         EngineTurn(TurnKind::kCancel, r, std::move(done));
+       }},
       {"GET", "/api/memory/audit",
        [this, on_engine](const Request& r, std::function<void(Reply)> done) {
          AuditFilter f;
          f.limit = 100;
          if (auto it = r.query.find("weather"); it != r.query.end()) {
            Weather w;
-           if (!ParseWeather(it->second, &w)) return done(ErrorReply(400, "unknown weather '" + it->second + "'", "invalid_request_error"));
+           if (!ParseWeather(it->second, &w))
+             return done(
+                 ErrorReply(400, "unknown weather '" + it->second + "'", "invalid_request_error"));
            f.weather = w;
          }
          if (auto it = r.query.find("road"); it != r.query.end()) {
            RoadType t;
-           if (!ParseRoadType(it->second, &t)) return done(ErrorReply(400, "unknown road '" + it->second + "'", "invalid_request_error"));
+           if (!ParseRoadType(it->second, &t))
+             return done(
+                 ErrorReply(400, "unknown road '" + it->second + "'", "invalid_request_error"));
            f.road = t;
          }
          if (auto it = r.query.find("since"); it != r.query.end()) f.since = it->second;
-         if (auto it = r.query.find("decided"); it != r.query.end()) f.decided_only = it->second != "0" && it->second != "false";
+         if (auto it = r.query.find("decided"); it != r.query.end())
+           f.decided_only = it->second != "0" && it->second != "false";
          if (auto it = r.query.find("limit"); it != r.query.end()) {
            char* end = nullptr;
            long v = std::strtol(it->second.c_str(), &end, 10);
            if (it->second.empty() || *end != '\0' || v < 1 || v > 10000) {
-             return done(ErrorReply(400, "limit must be an integer 1..10000", "invalid_request_error"));
+             return done(
+                 ErrorReply(400, "limit must be an integer 1..10000", "invalid_request_error"));
            }
            f.limit = static_cast<int>(v);
          }
-         on_engine([this, f] {
-           Result<nlohmann::json> a = engine_.Audit(f);
-           return a.ok() ? JsonReply(200, *a) : StatusReply(a.status());
-         }, std::move(done));
+         on_engine(
+             [this, f] {
+               Result<nlohmann::json> a = engine_.Audit(f);
+               return a.ok() ? JsonReply(200, *a) : StatusReply(a.status());
+             },
+             std::move(done));
        }},
       {"GET", "/api/frame.jpg",
        [this, on_engine](const Request&, std::function<void(Reply)> done) {
-         on_engine([this] {
-           auto f = engine_.LatestFrame();
-           if (!f) return ErrorReply(404, "no camera frame yet (the virtual vehicle has no camera)", "not_found_error");
-           return Reply{200, "image/jpeg", *f, false};
-         }, std::move(done));
+         on_engine(
+             [this] {
+               auto f = engine_.LatestFrame();
+               if (!f)
+                 return ErrorReply(404, "no camera frame yet (the virtual vehicle has no camera)",
+                                   "not_found_error");
+               return Reply{200, "image/jpeg", *f, false};
+             },
+             std::move(done));
        }},
   };
   return routes_;
@@ -501,10 +549,13 @@ void Core::Dispatch(const Request& r, std::function<void(Reply)> done) {
       path_known = true;
       if (r.method == route.method) return route.handler(r, done);
     }
-    if (path_known) return done(ErrorReply(405, "method " + r.method + " is not allowed on " + r.path, "invalid_request_error"));
+    if (path_known)
+      return done(ErrorReply(405, "method " + r.method + " is not allowed on " + r.path,
+                             "invalid_request_error"));
     if (!api && (r.method == "GET" || r.method == "HEAD")) {
       std::string name = r.path == "/" ? "index.html" : r.path.substr(1);
-      if (const WebAsset* a = FindWebAsset(name)) return done(Reply{200, a->content_type, std::string(a->data), false});
+      if (const WebAsset* a = FindWebAsset(name))
+        return done(Reply{200, a->content_type, std::string(a->data), false});
     }
     done(ErrorReply(404, "no such resource: " + r.path, "not_found_error"));
   } catch (const std::exception& e) {
@@ -526,38 +577,49 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     parser_->body_limit(core_->options().max_body_bytes);
     parser_->header_limit(16 * 1024);
     stream_.expires_after(std::chrono::seconds(60));
-    http::async_read(stream_, buffer_, *parser_,
-                     [self = shared_from_this()](beast::error_code ec, std::size_t) { self->OnRead(ec); });
+    http::async_read(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, std::size_t) { self->OnRead(ec); });
   }
 
  private:
   void OnRead(beast::error_code ec) {
-    if (ec == http::error::end_of_stream || ec == beast::error::timeout || ec == asio::error::operation_aborted) {
+    if (ec == http::error::end_of_stream || ec == beast::error::timeout ||
+        ec == asio::error::operation_aborted) {
       beast::error_code ignored;
       stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
       return;
     }
     if (ec == http::error::body_limit) {
-      return Write(ErrorReply(413, "request body over the limit of " + std::to_string(core_->options().max_body_bytes) + " bytes",
-                              "payload_too_large"), 11, false);
+      return Write(ErrorReply(413,
+                              "request body over the limit of " +
+                                  std::to_string(core_->options().max_body_bytes) + " bytes",
+                              "payload_too_large"),
+                   11, false);
     }
     if (ec == http::error::header_limit) {
-      return Write(ErrorReply(431, "request headers too large", "invalid_request_error"), 11, false);
+      return Write(ErrorReply(431, "request headers too large", "invalid_request_error"), 11,
+                   false);
     }
     if (ec) {
       if (ec.category() == http::make_error_code(http::error::bad_target).category()) {
-        return Write(ErrorReply(400, "malformed HTTP request: " + ec.message(), "invalid_request_error"), 11, false);
+        return Write(
+            ErrorReply(400, "malformed HTTP request: " + ec.message(), "invalid_request_error"), 11,
+            false);
       }
       return;  // the peer went away
     }
     http::request<http::string_body> req = parser_->release();
     if (websocket::is_upgrade(req)) {
       Request r = MakeRequest(req);
-      if (r.path != "/ws") return Write(ErrorReply(404, "WebSocket lives at /ws", "not_found_error"), req.version(), false);
+      if (r.path != "/ws")
+        return Write(ErrorReply(404, "WebSocket lives at /ws", "not_found_error"), req.version(),
+                     false);
       // WebSocket clients from other sites are refused even without a token.
       Request check = r;
       check.method = "WS";
-      if (std::optional<Reply> refused = core_->Admit(check, true)) return Write(std::move(*refused), req.version(), false);
+      if (std::optional<Reply> refused = core_->Admit(check, true))
+        return Write(std::move(*refused), req.version(), false);
       stream_.expires_never();
       std::make_shared<WsSession>(stream_.release_socket(), core_)->Accept(std::move(req));
       return;
@@ -568,15 +630,17 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     Request r = MakeRequest(req);
     auto self = shared_from_this();
     core_->Dispatch(r, [self, version, keep_alive, head](Reply reply) {
-      asio::post(self->stream_.get_executor(), [self, reply = std::move(reply), version, keep_alive, head]() mutable {
-        if (head) reply.body.clear();
-        self->Write(std::move(reply), version, keep_alive);
-      });
+      asio::post(self->stream_.get_executor(),
+                 [self, reply = std::move(reply), version, keep_alive, head]() mutable {
+                   if (head) reply.body.clear();
+                   self->Write(std::move(reply), version, keep_alive);
+                 });
     });
   }
 
   void Write(Reply reply, unsigned version, bool keep_alive) {
-    auto res = std::make_shared<http::response<http::string_body>>(static_cast<http::status>(reply.status), version);
+    auto res = std::make_shared<http::response<http::string_body>>(
+        static_cast<http::status>(reply.status), version);
     res->set(http::field::server, "scadas");
     res->set(http::field::content_type, reply.content_type);
     res->set(http::field::cache_control, "no-store");
@@ -584,15 +648,16 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     res->body() = std::move(reply.body);
     res->keep_alive(keep_alive && !reply.close);
     res->prepare_payload();
-    http::async_write(stream_, *res, [self = shared_from_this(), res](beast::error_code ec, std::size_t) {
-      if (ec) return;
-      if (!res->keep_alive()) {
-        beast::error_code ignored;
-        self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
-        return;
-      }
-      self->Read();
-    });
+    http::async_write(stream_, *res,
+                      [self = shared_from_this(), res](beast::error_code ec, std::size_t) {
+                        if (ec) return;
+                        if (!res->keep_alive()) {
+                          beast::error_code ignored;
+                          self->stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+                          return;
+                        }
+                        self->Read();
+                      });
   }
 
   beast::tcp_stream stream_;
@@ -602,15 +667,16 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 };
 
 void Accept(Core* core) {
-  core->acceptor.async_accept(asio::make_strand(core->ioc), [core](beast::error_code ec, tcp::socket socket) {
-    if (ec) {
-      if (ec == asio::error::operation_aborted) return;
-      spdlog::warn("serve: accept failed: {}", ec.message());
-    } else {
-      std::make_shared<HttpSession>(std::move(socket), core)->Read();
-    }
-    Accept(core);
-  });
+  core->acceptor.async_accept(asio::make_strand(core->ioc),
+                              [core](beast::error_code ec, tcp::socket socket) {
+                                if (ec) {
+                                  if (ec == asio::error::operation_aborted) return;
+                                  spdlog::warn("serve: accept failed: {}", ec.message());
+                                } else {
+                                  std::make_shared<HttpSession>(std::move(socket), core)->Read();
+                                }
+                                Accept(core);
+                              });
 }
 
 }  // namespace server
@@ -635,10 +701,12 @@ Result<std::unique_ptr<Server>> Server::Start(DriveSession session, ServerOption
   if (session.agent == nullptr || session.vehicle == nullptr) {
     return Status::InvalidArgument("the server needs an agent and a vehicle");
   }
-  if (options.port < 0 || options.port > 65535) return Status::InvalidArgument("port must be 0..65535");
+  if (options.port < 0 || options.port > 65535)
+    return Status::InvalidArgument("port must be 0..65535");
   if (!server::IsLoopbackHost(options.host) && options.token.empty()) {
-    return Status::InvalidArgument("binding " + options.host +
-                                   " (beyond this machine) needs a token: pass --token or set SCADAS_TOKEN");
+    return Status::InvalidArgument(
+        "binding " + options.host +
+        " (beyond this machine) needs a token: pass --token or set SCADAS_TOKEN");
   }
   auto impl = std::make_unique<Impl>();
   impl->host = options.host;
@@ -654,8 +722,8 @@ Result<std::unique_ptr<Server>> Server::Start(DriveSession session, ServerOption
   if (!ec) core->acceptor.bind(ep, ec);
   if (!ec) core->acceptor.listen(asio::socket_base::max_listen_connections, ec);
   if (ec) {
-    return Status::IOError("cannot listen on " + host + ":" + std::to_string(core->options().port) + ": " +
-                           ec.message());
+    return Status::IOError("cannot listen on " + host + ":" + std::to_string(core->options().port) +
+                           ": " + ec.message());
   }
   impl->port = core->acceptor.local_endpoint().port();
   server::Accept(core);
