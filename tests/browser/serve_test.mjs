@@ -101,6 +101,7 @@ try {
   if (!m) fail(`no set_speed proposal shown: "${proposalText}"`);
   const proposed = m[1];
   log('proposal:', proposalText, '(set speed before:', before + ')');
+  await page.screenshot({ path: path.join(artifacts, 'serve-proposal.png') });  // Confirm / Cancel showing
   const t0 = Date.now();
   await page.click('#confirm');
   await page.waitForFunction((v) => document.getElementById('setspeed').textContent.trim() === v, proposed, { timeout: 20000 });
