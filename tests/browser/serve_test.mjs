@@ -85,17 +85,32 @@ try {
     }, null, { timeout: 30000 });
     log('camera frame shown');
   }
-  const before = (await page.textContent('#setspeed')).trim();
-  const turnsBefore = await page.locator('.msg.car').count();
-  await page.fill('#text', 'what speed do you recommend for this road');
-  const asked = Date.now();
-  await page.press('#text', 'Enter');
-  await page.waitForFunction((n) => document.querySelectorAll('.msg.car').length > n, turnsBefore, { timeout: 20000 });
-  log(`reply on the page ${Date.now() - asked} ms after Enter`);
-  const reply = await page.locator('.msg.car .bubble').last().textContent();
+  async function say(words) {
+    const n = await page.locator('.msg.car').count();
+    const asked = Date.now();
+    await page.fill('#text', words);
+    await page.press('#text', 'Enter');
+    await page.waitForFunction((k) => document.querySelectorAll('.msg.car').length > k, n, { timeout: 20000 });
+    log(`reply on the page ${Date.now() - asked} ms after Enter`);
+    return page.locator('.msg.car .bubble').last().textContent();
+  }
+  const proposalShown = () => page.waitForSelector('#proposal:not([hidden])', { timeout: 3000 }).then(() => true, () => false);
+  let reply = await say('what speed do you recommend for this road');
   log('reply:', reply);
-  if (!/recommend/i.test(reply)) fail(`the reply is not a recommendation: ${reply}`);
-  await page.waitForSelector('#proposal:not([hidden])', { timeout: 10000 });
+  if (!/recommend|already/i.test(reply)) fail(`the reply is not a recommendation: ${reply}`);
+  if (!(await proposalShown())) {
+    // The set speed already matched the recommendation: move it away, then ask again.
+    log('no proposal (the set speed already fits); setting 20 first');
+    await say('set the speed to 20');
+    if (!(await proposalShown())) fail('no proposal for "set the speed to 20"');
+    await page.click('#confirm');
+    await page.waitForFunction(() => document.getElementById('setspeed').textContent.trim() === '20', null, { timeout: 20000 });
+    reply = await say('what speed do you recommend for this road');
+    log('reply:', reply);
+    if (!/recommend/i.test(reply)) fail(`the reply is not a recommendation: ${reply}`);
+    if (!(await proposalShown())) fail(`no pending proposal after the recommendation: ${reply}`);
+  }
+  const before = (await page.textContent('#setspeed')).trim();
   const proposalText = await page.textContent('#proposal-text');
   const m = proposalText.match(/Set speed to (\d+)/);
   if (!m) fail(`no set_speed proposal shown: "${proposalText}"`);
