@@ -12,7 +12,6 @@ void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner
     const char* what;
   };
   static const Planned kPlanned[] = {
-      {"serve", "Serve the driver's browser page over HTTP and WebSocket"},
       {"eval", "Reproduce the paper's evaluation with plots"},
   };
   for (const Planned& p : kPlanned) {
