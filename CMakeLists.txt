@@ -25,6 +25,7 @@ add_subdirectory(src)          # scadas_core: pipeline, local backend
 add_subdirectory(memory)       # scadas_memory: SQLite + faiss scene memory
 add_subdirectory(sim)          # scadas_sim: SUMO bridge, camera renderer
 add_subdirectory(vision)       # scadas_vision: the local scene analyser (OpenCV)
+add_subdirectory(eval)         # scadas_eval: `scadas eval`, and the fake model server
 add_subdirectory(src/cli)      # the scadas executable, at build/scadas
 
 if(SCADAS_BUILD_TESTS)

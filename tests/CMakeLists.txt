@@ -13,13 +13,7 @@ function(scadas_test name)
     PROPERTIES ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data")
 endfunction()
 
-# The Chat Completions test server (Boost.Beast on loopback).
-find_package(Boost 1.74 REQUIRED)
-find_package(Threads REQUIRED)
-add_library(scadas_test_support STATIC support/chat_test_server.cpp)
-target_include_directories(scadas_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(scadas_test_support PUBLIC Boost::headers Threads::Threads nlohmann_json::nlohmann_json
-                      PRIVATE scadas_warnings)
+# The Chat Completions test server (scadas_test_support) is built in eval/.
 
 scadas_test(refiner_test refiner_test.cpp)
 scadas_test(speed_policy_test speed_policy_test.cpp)
@@ -67,3 +61,8 @@ scadas_test(vision_test vision_test.cpp)
 target_link_libraries(vision_test PRIVATE scadas_vision scadas_sim ${OpenCV_LIBS})
 target_include_directories(vision_test PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(vision_test scadas)
+
+# scadas eval (eval/): the quick report and the consistency regression check.
+scadas_test(eval_test eval_test.cpp)
+target_link_libraries(eval_test PRIVATE scadas_eval)
+add_dependencies(eval_test scadas)

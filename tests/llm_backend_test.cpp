@@ -11,6 +11,7 @@
 
 #include "scadas/agent.hpp"
 #include "support/chat_test_server.hpp"
+#include "support/scripted_chat_model.hpp"
 
 namespace scadas {
 namespace {
@@ -22,86 +23,8 @@ using testing::TextReply;
 using testing::ToolCallReply;
 using Clock = std::chrono::steady_clock;
 
-std::string ModuleOf(const nlohmann::json& body) {
-  std::string system = body["messages"][0]["content"].get<std::string>();
-  if (system.find("request refiner") != std::string::npos) return "refiner";
-  if (system.find("scene analyser") != std::string::npos) return "vision";
-  if (system.find("actuator") != std::string::npos) return "actuator";
-  return "responder";
-}
-
-nlohmann::json DataOf(const nlohmann::json& body) {
-  std::string system = body["messages"][0]["content"].get<std::string>();
-  size_t a = system.find("<data>\n"), b = system.find("\n</data>");
-  return nlohmann::json::parse(system.substr(a + 7, b - a - 7));
-}
-
-std::string LastUser(const nlohmann::json& body) {
-  const auto& m = body["messages"].back()["content"];
-  return m.is_string() ? m.get<std::string>() : "";
-}
-
-// A well-behaved model: refines like the local grammar, recommends the policy's
-// value, calls the pending function on "yes". Tests override pieces of it.
-struct ScriptedModel {
-  std::function<std::optional<CannedReply>(const std::string& module, const nlohmann::json& body)>
-      override_reply;
-  TokenCounter counter;
-
-  CannedReply operator()(const ReceivedRequest& req) {
-    nlohmann::json body = req.Json();
-    std::string module = ModuleOf(body);
-    int prompt_tokens = counter.CountMessages(body["messages"]) +
-                        counter.CountTools(body.value("tools", nlohmann::json()));
-    if (override_reply) {
-      if (auto r = override_reply(module, body)) return *r;
-    }
-    if (module == "refiner") {
-      auto refiner = MakeLocalRefiner();
-      std::string pending;
-      std::string system = body["messages"][0]["content"].get<std::string>();
-      size_t p = system.find("proposal awaiting the driver's decision: ");
-      if (p != std::string::npos) pending = system.substr(p + 41);
-      while (!pending.empty() && std::isspace(static_cast<unsigned char>(pending.back())))
-        pending.pop_back();
-      RefinerContext ctx;
-      if (!pending.empty() && pending != "none") ctx.pending_function = pending;
-      RefinedQuery q = *refiner->Refine(LastUser(body), ctx);
-      nlohmann::json j = q.metadata;
-      j["refined"] = q.refined;
-      return TextReply(j.dump(), prompt_tokens, 40);
-    }
-    if (module == "vision") {
-      return TextReply(
-          R"({"road_type":"highway","weather":"fog","visibility_m":60,"traffic":"light","light":"day","confidence":0.9,"description":"foggy highway"})",
-          prompt_tokens, 50);
-    }
-    nlohmann::json data = DataOf(body);
-    if (module == "actuator") {
-      std::string intent = data["intent"];
-      if ((intent == "confirm" || intent == "modify") && !data["pending_proposal"].is_null()) {
-        nlohmann::json args = data["pending_proposal"]["arguments"];
-        if (intent == "modify" && data["slots"].contains("speed"))
-          args["speed"] = data["slots"]["speed"];
-        return ToolCallReply(data["pending_proposal"]["name"], args);
-      }
-      return TextReply("Nothing to do.", prompt_tokens, 5);
-    }
-    nlohmann::json reply = {{"reply", "OK."}, {"proposal", nullptr}};
-    if (data["intent"] == "recommend_speed") {
-      int v = data["safe_speed_policy"]["max_recommendation_mph"].get<int>();
-      reply["reply"] =
-          "I recommend " + std::to_string(v) + " MPH. Would you like to apply this setting?";
-      reply["proposal"] = {{"name", "set_speed"}, {"arguments", {{"speed", v}}}};
-    } else if (data.contains("action_result")) {
-      reply["reply"] =
-          "Speed has been set to " + data["action_result"]["arguments"]["speed"].dump() + " MPH.";
-    } else if (data["intent"] == "query_status") {
-      reply["reply"] = "Your set speed is " + data["telemetry"]["set_speed_mph"].dump() + " MPH.";
-    }
-    return TextReply(reply.dump(), prompt_tokens, 30);
-  }
-};
+using ScriptedModel = testing::ScriptedChatModel;
+using testing::ModuleOf;
 
 Telemetry Urban() {
   Telemetry t;

@@ -55,6 +55,8 @@ Result<std::unique_ptr<SceneMemory>> OpenMemoryForAgent(const GlobalOptions& g);
 void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterDemo(CLI::App& app, const GlobalOptions& g, Runner* run);
+// `scadas eval` and `scadas eval consistency`.
+void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run);
 // Subcommands a later issue builds; they say so and exit 2.
 void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>* runners);
 

@@ -13,7 +13,6 @@ void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner
   };
   static const Planned kPlanned[] = {
       {"serve", "Serve the driver's browser page over HTTP and WebSocket"},
-      {"eval", "Reproduce the paper's evaluation with plots"},
   };
   for (const Planned& p : kPlanned) {
     CLI::App* sub = app.add_subcommand(p.name, std::string(p.what) + " (not built yet)");

@@ -92,6 +92,9 @@ int main(int argc, char** argv) {
   Runner demo;
   RegisterDemo(app, g, &demo);
   runners.emplace_back(app.get_subcommand("demo"), demo);
+  Runner eval;
+  RegisterEval(app, g, &eval);
+  runners.emplace_back(app.get_subcommand("eval"), eval);
   RegisterPlaceholders(app, &runners);
 
   try {

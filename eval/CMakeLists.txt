@@ -1,0 +1,28 @@
+# The evaluation (`scadas eval`) and the fake model server it shares with the tests.
+find_package(Boost 1.74 REQUIRED)
+find_package(Threads REQUIRED)
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
+
+# Test doubles for the one network edge we cannot reach, the LLM provider: a
+# Chat Completions server on a real loopback socket (Boost.Beast) and a
+# scripted model to answer behind it. Used by the tests and by `scadas eval`.
+add_library(scadas_test_support STATIC
+  support/chat_test_server.cpp
+  support/scripted_chat_model.cpp
+)
+target_include_directories(scadas_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scadas_test_support
+  PUBLIC scadas_core Boost::headers Threads::Threads nlohmann_json::nlohmann_json
+  PRIVATE scadas_warnings)
+
+add_library(scadas_eval STATIC
+  eval.cpp
+  consistency.cpp
+  plot.cpp
+)
+target_include_directories(scadas_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(scadas_eval
+  PUBLIC scadas_core
+  PRIVATE scadas_vision scadas_sim scadas_memory scadas_test_support scadas_warnings)
+# Where data/sessions and ../shared/realdata are found by default.
+target_compile_definitions(scadas_eval PRIVATE SCADAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,77 @@
+// The evaluation: the SC-ADAS paper's experiments reproduced beside this
+// project's answers (`scadas eval`), and the consistency regression check
+// (`scadas eval consistency`).
+//
+// RunEval measures everything it reports in the run itself: frames are
+// rendered, analysed and fed to the policy; sessions run through the agent;
+// latency and tokens are taken from the turns' traces. Model latency is
+// measured against a fake Chat Completions server on loopback with fixed
+// delays (a test double, said so in the report), never a real provider.
+// Output: DIR/report.md, DIR/*.csv, DIR/*.png (gnuplot; a missing gnuplot is
+// noted in the report and the plots are skipped).
+//
+// Not thread-safe; one run at a time per output directory.
+#pragma once
+
+#include <iosfwd>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "scadas/speed_policy.hpp"
+#include "scadas/status.hpp"
+
+namespace scadas {
+
+struct EvalOptions {
+  std::string out_dir = "eval-out";
+  std::string backend = "local";  // "openai": the model sections run on recorded sessions
+  std::vector<std::string> scenarios = {"highway", "downtown"};
+  // Fewer frames and turns, and model delays scaled down 20x: for tests.
+  bool quick = false;
+  std::string source_dir;    // the repository (data/sessions); "" = SCADAS_SOURCE_DIR
+  std::string realdata_dir;  // photos with LABELS.csv; "" = ../shared/realdata/images if present
+  double text_delay_s = 1.5;    // fake model: every text call
+  double vision_delay_s = 8.0;  // fake model: every call with an image
+};
+
+struct EvalSummary {
+  std::string report_path;
+  std::vector<std::string> files;     // everything written, report included
+  std::vector<std::string> sections;  // titles of the sections written
+  std::vector<std::string> notes;     // what was skipped and why
+  double wall_s = 0;
+};
+
+// Runs every section, drawing a progress bar on `progress`. A section that
+// fails is reported as such in report.md and in summary.notes; a non-ok
+// Status only when the output directory cannot be written.
+Result<EvalSummary> RunEval(const EvalOptions& options, std::ostream& progress);
+
+// --- Consistency regression ------------------------------------------------
+
+struct ConsistencyOptions {
+  // Replay files (DESIGN.md format); each runs on a fresh agent with the local
+  // backend, a fresh temporary scene memory and a virtual vehicle.
+  std::vector<std::string> sessions;
+  // The policy under test (a changed constant is what the check must catch).
+  SpeedPolicyParams policy;
+  // Session names in the result are paths relative to this directory.
+  std::string base_dir;
+};
+
+// {"version": 1, "sessions": [{"session", "turns": [{"turn", "line",
+//  "utterance", "intent", "proposal", "command"}]}]}: what each turn
+// recommended (the proposal) and commanded, in order.
+Result<nlohmann::json> RunConsistencySessions(const ConsistencyOptions& options);
+
+// Readable differences, one line each, naming the session and turn, e.g.
+//   fog_revisits.jsonl turn 5 (line 8 "yes"): proposal set_speed{"speed":30} -> set_speed{"speed":25}
+// Empty when `now` matches `baseline`.
+std::vector<std::string> DiffConsistency(const nlohmann::json& baseline, const nlohmann::json& now);
+
+// The session set the committed baseline covers: data/sessions/*.jsonl under
+// `source_dir`, sorted.
+std::vector<std::string> DefaultConsistencySessions(const std::string& source_dir);
+
+}  // namespace scadas
