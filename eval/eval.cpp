@@ -410,7 +410,6 @@ void LocalLatency(Ctx& c) {
   std::ofstream csv = c.Csv("latency_local.csv");
   std::ofstream dat(c.out / "latency_local.dat");
   csv << "service,turns,refiner_ms,vision_ms,actuator_ms,responder_ms,total_ms\n";
-  dat << "service refiner vision actuator responder\n";
   c.md << "| service | turns | refiner | vision | actuator | responder | total |\n"
        << "|---|---|---|---|---|---|---|\n";
   for (const char* service : {"conversational", "conversational_adas", "scene_aware"}) {

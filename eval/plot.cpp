@@ -39,7 +39,7 @@ Status Plot(const std::string& dir, const std::string& name, const std::string& 
   {
     std::ofstream out(gp);
     out << "set terminal " << Terminal() << " size " << width << "," << height
-        << " font 'sans,11'\n"
+        << " font 'sans,11' noenhanced\n"
         << "set output '" << name << ".png'\n"
         << script << "\n";
     if (!out) return Status::IOError("cannot write " + gp.string());
