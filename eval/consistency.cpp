@@ -115,11 +115,12 @@ Result<nlohmann::json> RunConsistencySessions(const ConsistencyOptions& options)
 
 std::vector<std::string> DiffConsistency(const nlohmann::json& baseline, const nlohmann::json& now) {
   std::vector<std::string> diffs;
+  static const nlohmann::json kNone = nlohmann::json::array();
+  const nlohmann::json& now_sessions = now.contains("sessions") ? now["sessions"] : kNone;
+  const nlohmann::json& base_sessions = baseline.contains("sessions") ? baseline["sessions"] : kNone;
   std::map<std::string, const nlohmann::json*> current;
-  for (const auto& s : now.value("sessions", nlohmann::json::array())) {
-    current[s.value("session", "")] = &s;
-  }
-  for (const auto& b : baseline.value("sessions", nlohmann::json::array())) {
+  for (const auto& s : now_sessions) current[s.value("session", "")] = &s;
+  for (const auto& b : base_sessions) {
     std::string name = b.value("session", "");
     auto it = current.find(name);
     if (it == current.end()) {

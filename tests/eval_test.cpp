@@ -34,15 +34,15 @@ std::string Slurp(const fs::path& p) {
   return ss.str();
 }
 
-struct Run {
+struct ProcessRun {
   int code = -1;
   std::string out;
 };
 
-Run Scadas(const std::string& args) {
+ProcessRun Scadas(const std::string& args) {
   std::string cmd = std::string(SCADAS_BINARY) + " " + args + " 2>" +
                     (TempDir() / "stderr.txt").string();
-  Run r;
+  ProcessRun r;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[4096];
   size_t n;
@@ -54,7 +54,7 @@ Run Scadas(const std::string& args) {
 
 TEST(Eval, QuickRunWritesEveryReportSectionCsvAndPlot) {
   fs::path out = TempDir() / "quick";
-  Run r = Scadas("eval --quick --out " + out.string());
+  ProcessRun r = Scadas("eval --quick --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out << Slurp(TempDir() / "stderr.txt");
   std::string report = Slurp(out / "report.md");
   for (const char* heading :
@@ -76,7 +76,7 @@ TEST(Eval, QuickRunWritesEveryReportSectionCsvAndPlot) {
 }
 
 TEST(EvalConsistency, UnchangedTreeMatchesTheCommittedBaseline) {
-  Run r = Scadas("eval consistency --baseline " + kBaseline);
+  ProcessRun r = Scadas("eval consistency --baseline " + kBaseline);
   EXPECT_EQ(r.code, 0) << r.out << Slurp(TempDir() / "stderr.txt");
   EXPECT_NE(r.out.find("consistent:"), std::string::npos) << r.out;
 }
@@ -114,7 +114,7 @@ TEST(EvalConsistency, CommandLineExitsOneAndPrintsTheDiffWhenABaselineDiffers) {
   ASSERT_TRUE(changed);
   fs::path edited = TempDir() / "edited_baseline.json";
   std::ofstream(edited) << baseline.dump(1);
-  Run r = Scadas("eval consistency --baseline " + edited.string());
+  ProcessRun r = Scadas("eval consistency --baseline " + edited.string());
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("INCONSISTENT: 1 difference"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(" turn "), std::string::npos) << r.out;
