@@ -200,7 +200,7 @@ void SpeedTable(Ctx& c) {
           "sight distance in the estimated visibility and the wet-road deceleration, not from a "
           "lookup table.\n\n";
   c.PlotOrNote("speed_table",
-               "set title 'Recommended speed by road and weather'\n"
+               "set title 'Recommended speed by road and weather'\nset bmargin 4\n"
                "set ylabel 'mph'\nset yrange [0:*]\nset style data histograms\n"
                "set style histogram clustered gap 1\nset style fill solid 0.8 border -1\n"
                "set key top right\nset grid ytics\n"
