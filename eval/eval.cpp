@@ -195,8 +195,9 @@ void SpeedTable(Ctx& c) {
     }
   }
   dat.close();
-  c.md << "\nOur downtown scenario is posted at 35 mph where the paper's Town3 drove at 45, so "
-          "downtown clear tops out at the posted limit. Rain and fog come from the stopping "
+  c.md << "\nOur downtown streets are posted at 25-35 mph (the posted-limit column is the median "
+          "over the frames) where the paper's Town3 drove at 45, so downtown clear tops out "
+          "lower. Rain and fog come from the stopping "
           "sight distance in the estimated visibility and the wet-road deceleration, not from a "
           "lookup table.\n\n";
   c.PlotOrNote("speed_table",
