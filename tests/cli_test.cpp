@@ -156,7 +156,7 @@ TEST(Cli, HelpWorksEverywhere) {
 }
 
 TEST(Cli, PlaceholdersSayNotBuiltYetAndExitTwo) {
-  ProcessResult r = Scadas("eval --out /tmp/x");
+  ProcessResult r = Scadas("serve --port 8080");
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("not built yet"), std::string::npos);
 }
