@@ -15,6 +15,7 @@ PACKAGES=(
   libsqlite3-dev libfaiss-dev libblas-dev liblapack-dev libopencv-dev
   sumo sumo-tools libzmq3-dev cppzmq-dev
   chromium fonts-dejavu-core
+  gnuplot-nox
 )
 # The browser test runs node (>= 20 for playwright-core); Debian's nodejs only
 # when the machine has no node at all.

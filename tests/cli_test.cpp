@@ -155,10 +155,11 @@ TEST(Cli, HelpWorksEverywhere) {
   }
 }
 
-TEST(Cli, PlaceholdersSayNotBuiltYetAndExitTwo) {
-  ProcessResult r = Scadas("eval --out /tmp/x");
+TEST(Cli, UnknownSubcommandIsOneLineAndExitTwo) {
+  ProcessResult r = Scadas("fly --to mars");
   EXPECT_EQ(r.code, 2);
-  EXPECT_NE(r.err.find("not built yet"), std::string::npos);
+  EXPECT_EQ(Lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find("fly"), std::string::npos) << r.err;
 }
 
 TEST(Cli, NoSubcommandIsAnError) {

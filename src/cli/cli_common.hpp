@@ -59,8 +59,8 @@ void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterDemo(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterServe(CLI::App& app, const GlobalOptions& g, Runner* run);
-// Subcommands a later issue builds; they say so and exit 2.
-void RegisterPlaceholders(CLI::App& app, std::vector<std::pair<CLI::App*, Runner>>* runners);
+// `scadas eval` and `scadas eval consistency`.
+void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run);
 
 // The reasoning modules and the scene analyser the --backend flag selects.
 struct ReasoningBackend {

@@ -95,12 +95,24 @@ int main(int argc, char** argv) {
   Runner serve;
   RegisterServe(app, g, &serve);
   runners.emplace_back(app.get_subcommand("serve"), serve);
-  RegisterPlaceholders(app, &runners);
+  Runner eval;
+  RegisterEval(app, g, &eval);
+  runners.emplace_back(app.get_subcommand("eval"), eval);
 
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help
+    // "scadas fly": CLI11 only says a subcommand is required; name the word.
+    bool no_subcommand = std::string(e.what()).find("subcommand is required") != std::string::npos;
+    for (int i = 1; no_subcommand && i < argc; ++i) {
+      std::string word = argv[i];
+      if (word.empty() || word[0] == '-') continue;
+      bool known = false;
+      for (auto& [sub, run] : runners) known |= sub->get_name() == word;
+      if (!known) return Fail("unknown subcommand '" + word + "' (see --help)");
+      break;
+    }
     return Fail(e.what());
   }
 
