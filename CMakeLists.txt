@@ -11,6 +11,9 @@ endif()
 
 option(SCADAS_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(SCADAS_BUILD_TESTS "Build the GoogleTest suites" ON)
+# libFuzzer targets over scadas_core only (clang; scripts/fuzz.sh). The rest
+# of the project is not configured in such a build.
+option(SCADAS_FUZZ "Build only scadas_core and the libFuzzer targets (clang)" OFF)
 
 # Warnings for every project target, through one interface library.
 add_library(scadas_warnings INTERFACE)
@@ -22,6 +25,14 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 
 add_subdirectory(src)          # scadas_core: pipeline, local backend
+if(SCADAS_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "SCADAS_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  enable_testing()
+  add_subdirectory(tests/fuzz)
+  return()
+endif()
 add_subdirectory(memory)       # scadas_memory: SQLite + faiss scene memory
 add_subdirectory(sim)          # scadas_sim: SUMO bridge, camera renderer
 add_subdirectory(vision)       # scadas_vision: the local scene analyser (OpenCV)

@@ -17,6 +17,7 @@
 #include <zmq.hpp>
 
 #include "scadas/adas_function.hpp"
+#include "scadas/bridge_messages.hpp"
 #include "scadas/camera_renderer.hpp"
 #include "traci_client.hpp"
 #include "traci_constants.hpp"
@@ -330,15 +331,9 @@ struct SimBridge::Impl {
 
   // Applies one request; a TraCI failure is returned so the loop can stop.
   nlohmann::json Handle(const std::string& body, Status* traci) {
-    nlohmann::json req = nlohmann::json::parse(body, nullptr, false);
     nlohmann::json out{{"id", nullptr}, {"ok", false}, {"mono_time_s", MonoNow()},
                        {"sim_time_s", last.time_s}};
-    if (req.is_discarded() || !req.is_object()) {
-      out["error"] = "the request is not a JSON object";
-      return out;
-    }
-    if (req.contains("id")) out["id"] = req["id"];
-    Result<FunctionCall> call = FunctionCallFromJson(req);
+    Result<FunctionCall> call = DecodeCommandRequest(body, &out["id"]);
     if (!call.ok()) {
       out["error"] = call.status().message();
       return out;

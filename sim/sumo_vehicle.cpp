@@ -10,6 +10,8 @@
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
+#include "scadas/bridge_messages.hpp"
+
 namespace scadas {
 
 namespace {
@@ -49,20 +51,18 @@ struct SumoVehicle::Impl {
         break;  // context terminated
       }
       if (!r || parts.empty()) continue;
-      std::string topic = parts[0].to_string();
-      if (topic == "telemetry" && parts.size() == 2) {
-        nlohmann::json j = nlohmann::json::parse(parts[1].to_string(), nullptr, false);
-        if (j.is_discarded()) continue;
-        std::lock_guard<std::mutex> l(mu);
-        telemetry = std::move(j);
+      std::vector<std::string> bytes;
+      for (const zmq::message_t& part : parts) bytes.push_back(part.to_string());
+      Result<BridgeMessage> msg = DecodeBridgeMessage(bytes);
+      if (!msg.ok()) continue;  // garbage is dropped; silence then makes us unavailable
+      std::lock_guard<std::mutex> l(mu);
+      if (msg->kind == BridgeMessage::Kind::kTelemetry) {
+        telemetry = std::move(msg->header);
         telemetry_at = MonoNow();
         cv.notify_all();
-      } else if (topic == "frame" && parts.size() == 3) {
-        nlohmann::json h = nlohmann::json::parse(parts[1].to_string(), nullptr, false);
-        if (h.is_discarded()) continue;
-        std::lock_guard<std::mutex> l(mu);
-        frame_header = std::move(h);
-        frame = parts[2].to_string();
+      } else {
+        frame_header = std::move(msg->header);
+        frame = std::move(msg->jpeg);
       }
     }
   }
@@ -87,12 +87,9 @@ struct SumoVehicle::Impl {
                                  std::to_string(static_cast<int>(age * 10) / 10.0).substr(0, 4) +
                                  " s ago)");
     }
-    if (!telemetry.value("valid", false)) {
-      return Status::Unavailable(telemetry.value("error", std::string("the simulator marked its state invalid")));
-    }
-    Telemetry t;
-    if (Status s = TelemetryFromJson(telemetry, &t); !s.ok()) {
-      return Status::Internal("bad telemetry from the bridge: " + s.message());
+    Result<Telemetry> t = DecodeTelemetry(telemetry);
+    if (!t.ok() && t.status().code() == Status::Code::kInvalidArgument) {
+      return Status::Internal(t.status().message());
     }
     return t;
   }
@@ -150,13 +147,13 @@ CommandResult SumoVehicle::Apply(const FunctionCall& call) {
                 std::to_string(static_cast<int>(impl_->o.command_timeout_s)) + " s";
       return r;
     }
-    nlohmann::json rep = nlohmann::json::parse(m.to_string(), nullptr, false);
-    if (rep.is_discarded() || !rep.is_object() || rep.value("id", -1L) != id) {
+    Result<CommandAck> ack = DecodeCommandAck(m.to_string(), id);
+    if (!ack.ok()) {
       r.error = "the simulator sent a malformed acknowledgement";
       return r;
     }
-    r.ok = rep.value("ok", false);
-    if (!r.ok) r.error = rep.value("error", std::string("the simulator refused the command"));
+    r.ok = ack->ok;
+    if (!r.ok) r.error = ack->error;
   } catch (const zmq::error_t& e) {
     impl_->NewReq();
     r.error = std::string("the vehicle is not reachable: ") + e.what();
@@ -197,7 +194,7 @@ Result<Telemetry> SumoVehicle::WaitFor(const std::function<bool(const Telemetry&
       }
       t = impl_->Current();
       const bool heard = impl_->telemetry_at >= 0;
-      fatal = heard && impl_->telemetry.value("fatal", false);
+      fatal = heard && impl_->telemetry.value("fatal", nlohmann::json(false)) == true;
       stale = heard && MonoNow() - impl_->telemetry_at > impl_->o.stale_after_s;
       fresh = impl_->telemetry_at != seen_at;
       seen_at = impl_->telemetry_at;

@@ -30,6 +30,7 @@ add_library(scadas_core STATIC
   virtual_vehicle.cpp
   turn_trace.cpp
   replay.cpp
+  bridge_messages.cpp
   agent.cpp
   local/utterance_normalizer.cpp
   local/local_refiner.cpp

@@ -67,3 +67,8 @@ scadas_test(vision_test vision_test.cpp)
 target_link_libraries(vision_test PRIVATE scadas_vision scadas_sim ${OpenCV_LIBS})
 target_include_directories(vision_test PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(vision_test scadas)
+
+# Reliability and safety (issue 9): the adversarial dialogue corpus.
+scadas_test(adversarial_test adversarial_test.cpp)
+# Fuzz targets' corpora and kept crash inputs, replayed by a plain driver.
+add_subdirectory(fuzz)
