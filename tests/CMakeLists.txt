@@ -72,3 +72,8 @@ add_dependencies(vision_test scadas)
 scadas_test(adversarial_test adversarial_test.cpp)
 # Fuzz targets' corpora and kept crash inputs, replayed by a plain driver.
 add_subdirectory(fuzz)
+
+# Faults at the edges: garbage from the simulator peer, a failing LLM
+# endpoint, a full or read-only scene memory.
+scadas_test(fault_test fault_test.cpp)
+target_link_libraries(fault_test PRIVATE scadas_sim scadas_memory scadas_test_support PkgConfig::ZMQ)

@@ -1,0 +1,426 @@
+// Faults at the agent's edges, one test each: a simulator peer sending garbage
+// (telemetry and acknowledgements), an LLM endpoint that rate-limits, errors,
+// times out, hangs up or sends truncated JSON, and a scene memory on a full
+// disk or opened read-only. Each must give a clear message, a safe state (no
+// actuation the driver did not confirm; the conversation goes on) and lose
+// nothing already stored.
+//
+// Covered elsewhere, not repeated here: SUMO killed (sim_bridge_test
+// DeadSumoMakesTheVehicleUnavailableAndActuatesNothing, demo_test
+// KilledSumoEndsTheDemoWithAClearErrorAndNoActuation), a silent bridge
+// (sim_bridge_test SilentBridgeIsUnavailable), a refused LLM connection
+// (llm_backend_test UnreachableServerAnswersOnBoardWithoutWaitingEveryTurn),
+// SIGKILL durability (memory_test SigkillDuringWritesLosesNoAcknowledgedDecision).
+#include <gtest/gtest.h>
+#include <stdlib.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+#include <zmq.hpp>
+#include <zmq_addon.hpp>
+
+#include "scadas/agent.hpp"
+#include "scadas/llm_backend.hpp"
+#include "scadas/scene_memory.hpp"
+#include "scadas/sumo_vehicle.hpp"
+#include "support/chat_test_server.hpp"
+
+namespace scadas {
+namespace {
+
+namespace fs = std::filesystem;
+using namespace std::chrono_literals;
+
+SceneFacts Rain() {
+  SceneFacts s;
+  s.road_type = RoadType::kUrban;
+  s.weather = Weather::kRain;
+  s.visibility_m = 250;
+  s.traffic = Traffic::kModerate;
+  s.light = Light::kDay;
+  return s;
+}
+
+Telemetry Urban() {
+  Telemetry t;
+  t.speed_mph = 42;
+  t.set_speed_mph = 42;
+  t.speed_limit_mph = 45;
+  t.road_type = RoadType::kUrban;
+  t.edge = "e12";
+  return t;
+}
+
+bool Contains(const std::string& s, const std::string& part) {
+  return s.find(part) != std::string::npos;
+}
+
+std::string Notes(const TurnTrace& t) {
+  std::string all;
+  for (const std::string& n : t.notes) all += n + "\n";
+  return all;
+}
+
+// ---- a simulator peer that sends garbage --------------------------------
+
+// PUB + REP on loopback, like the bridge, publishing whatever the test sets
+// and answering every command with whatever the test sets.
+class FakeBridge {
+ public:
+  FakeBridge()
+      : pub_endpoint_("tcp://127.0.0.1:" + std::to_string(*FreeLocalPort())),
+        rep_endpoint_("tcp://127.0.0.1:" + std::to_string(*FreeLocalPort())),
+        thread_([this] { Run(); }) {}
+  ~FakeBridge() {
+    stop_ = true;
+    thread_.join();
+  }
+  void Publish(std::vector<std::string> parts) {
+    std::lock_guard<std::mutex> l(mu_);
+    parts_ = std::move(parts);
+  }
+  void Answer(std::string ack) {
+    std::lock_guard<std::mutex> l(mu_);
+    ack_ = std::move(ack);
+  }
+  int commands() const { return commands_; }
+  SumoVehicleOptions VehicleOptions() const {
+    SumoVehicleOptions o;
+    o.telemetry_endpoint = pub_endpoint_;
+    o.command_endpoint = rep_endpoint_;
+    o.command_timeout_s = 0.5;
+    o.stale_after_s = 0.5;
+    return o;
+  }
+
+ private:
+  void Run() {
+    zmq::context_t ctx(1);
+    zmq::socket_t pub(ctx, zmq::socket_type::pub);
+    zmq::socket_t rep(ctx, zmq::socket_type::rep);
+    pub.set(zmq::sockopt::linger, 0);
+    rep.set(zmq::sockopt::linger, 0);
+    pub.bind(pub_endpoint_);
+    rep.bind(rep_endpoint_);
+    while (!stop_) {
+      std::vector<std::string> parts;
+      std::string ack;
+      {
+        std::lock_guard<std::mutex> l(mu_);
+        parts = parts_;
+        ack = ack_;
+      }
+      for (size_t i = 0; i < parts.size(); ++i) {
+        pub.send(zmq::buffer(parts[i]),
+                 i + 1 < parts.size() ? zmq::send_flags::sndmore : zmq::send_flags::dontwait);
+      }
+      zmq::message_t m;
+      if (rep.recv(m, zmq::recv_flags::dontwait)) {
+        ++commands_;
+        rep.send(zmq::buffer(ack), zmq::send_flags::none);
+      }
+      std::this_thread::sleep_for(10ms);
+    }
+  }
+
+  std::string pub_endpoint_, rep_endpoint_;
+  std::mutex mu_;
+  std::vector<std::string> parts_;
+  std::string ack_ = "{}";
+  std::atomic<bool> stop_{false};
+  std::atomic<int> commands_{0};
+  std::thread thread_;
+};
+
+const char* const kGoodTelemetry =
+    R"({"mono_time_s":1,"sim_time_s":1,"valid":true,"speed_mph":42,"set_speed_mph":42,)"
+    R"("speed_limit_mph":45,"road_type":"urban","edge":"e12","lane":0,"pos_m":10,"gap":2,)"
+    R"("lane_keeping":true,"time_s":1})";
+
+TEST(Faults, BridgeSendingGarbageTelemetryIsRefusedAndNothingActuates) {
+  FakeBridge bridge;
+  auto vehicle = SumoVehicle::Connect(bridge.VehicleOptions()).value();
+  Agent agent(MakeLocalModules(), vehicle.get(), nullptr);
+  const std::vector<std::vector<std::string>> garbage = {
+      {"telemetry", "not json at all {"},
+      {"telemetry", "[1,2,3]"},
+      {"telemetry", R"({"valid":"yes","speed_mph":42})"},
+      {"telemetry", R"({"valid":true,"speed_mph":"fast"})"},
+      {"telemetry", R"({"valid":true,"gap":17})"},
+      {"telemetry", R"({"valid":false,"error":12,"fatal":"very"})"},
+      {"telemetry", std::string("\xff\xfe\x00\x01", 4)},
+      {"telemetry"},
+      {"telemetry", "{}", "{}", "{}"},
+      {"weather", R"({"valid":true})"},
+      {"frame", "{not json", "\xff\xd8"},
+  };
+  bool first = true;
+  for (const auto& parts : garbage) {
+    bridge.Publish(parts);
+    std::this_thread::sleep_for(150ms);
+    Result<Telemetry> t = vehicle->ReadTelemetry();
+    ASSERT_FALSE(t.ok()) << parts[0] << " " << (parts.size() > 1 ? parts[1] : "");
+    EXPECT_FALSE(t.status().message().empty());
+    // The driver asks for a change and confirms it: the agent refuses to act on
+    // state it cannot trust, and says so.
+    TurnTrace ask = agent.RunTurn({"set speed to 30", Rain(), std::nullopt});
+    TurnTrace yes = agent.RunTurn({"yes", std::nullopt, std::nullopt});
+    EXPECT_FALSE(yes.command.has_value()) << yes.response;
+    EXPECT_FALSE(yes.response.empty());
+    if (first) {
+      EXPECT_TRUE(Contains(yes.response, "can't reach the car") ||
+                  Contains(yes.response, "nothing waiting"))
+          << yes.response;
+      first = false;
+    }
+  }
+  EXPECT_EQ(bridge.commands(), 0);  // no command ever reached the "vehicle"
+  // The same link recovers as soon as the peer talks sense again.
+  bridge.Publish({"telemetry", kGoodTelemetry});
+  std::this_thread::sleep_for(150ms);
+  Result<Telemetry> t = vehicle->ReadTelemetry();
+  ASSERT_TRUE(t.ok()) << t.status().ToString();
+  EXPECT_EQ(t->speed_limit_mph, 45);
+}
+
+TEST(Faults, GarbageAcknowledgementIsAFailedCommandNeverASuccess) {
+  FakeBridge bridge;
+  bridge.Publish({"telemetry", kGoodTelemetry});
+  auto vehicle = SumoVehicle::Connect(bridge.VehicleOptions()).value();
+  ASSERT_TRUE(vehicle->WaitFor([](const Telemetry&) { return true; }, 5).ok());
+  Agent agent(MakeLocalModules(), vehicle.get(), nullptr);
+  // Request ids count up from 1, one per command sent.
+  const std::vector<std::string> acks = {
+      "not json",
+      "[]",
+      R"({"id":"1","ok":true})",
+      R"({"id":2,"ok":"true"})",
+      R"({"id":999,"ok":true})",
+      R"({"ok":true})",
+      R"({"id":7,"ok":1})",
+      R"({"id":8,"ok":false,"error":{"nested":"object"}})",
+  };
+  for (size_t i = 0; i < acks.size(); ++i) {
+    bridge.Answer(acks[i]);
+    TurnTrace ask = agent.RunTurn({"set speed to 30", Rain(), std::nullopt});
+    ASSERT_TRUE(ask.proposal.has_value()) << ask.response;
+    TurnTrace yes = agent.RunTurn({"yes", std::nullopt, std::nullopt});
+    ASSERT_TRUE(yes.command.has_value()) << acks[i] << ": " << yes.response;
+    EXPECT_FALSE(yes.command->ok) << acks[i];
+    EXPECT_FALSE(yes.command->error.empty()) << acks[i];
+    EXPECT_TRUE(Contains(yes.response, "couldn't apply it")) << acks[i] << ": " << yes.response;
+    EXPECT_FALSE(Contains(yes.response, "has been set")) << yes.response;
+  }
+  EXPECT_EQ(bridge.commands(), static_cast<int>(acks.size()));
+  // The conversation goes on.
+  TurnTrace status = agent.RunTurn({"what is my set speed", std::nullopt, std::nullopt});
+  EXPECT_TRUE(Contains(status.response, "42")) << status.response;
+}
+
+// ---- an LLM endpoint that fails ------------------------------------------
+
+enum class LlmFault { k429, k500, kTimeout, kTruncated, kHangUp };
+
+std::string Name(LlmFault f) {
+  switch (f) {
+    case LlmFault::k429: return "RateLimited429";
+    case LlmFault::k500: return "ServerError500";
+    case LlmFault::kTimeout: return "Timeout";
+    case LlmFault::kTruncated: return "TruncatedJson";
+    case LlmFault::kHangUp: return "HangUp";
+  }
+  return "?";
+}
+
+class LlmFaults : public ::testing::TestWithParam<LlmFault> {};
+
+TEST_P(LlmFaults, TurnsAreAnsweredOnBoardAndOnlyTheConfirmedProposalActs) {
+  const LlmFault fault = GetParam();
+  testing::ChatTestServer server([fault](const testing::ReceivedRequest&) {
+    testing::CannedReply r;
+    switch (fault) {
+      case LlmFault::k429:
+        r = testing::ErrorReply(429, "Rate limit reached for gpt-4o", "requests");
+        r.headers.push_back({"Retry-After", "0"});
+        break;
+      case LlmFault::k500: r = testing::ErrorReply(500, "The server had an error", "server_error"); break;
+      case LlmFault::kTimeout:
+        r = testing::TextReply("late");
+        r.delay_s = 1.0;
+        break;
+      case LlmFault::kTruncated:
+        r.status = 200;
+        r.body = R"({"id":"chatcmpl-1","choices":[{"index":0,"message":{"role":"assistant","content":"{\"rep)";
+        break;
+      case LlmFault::kHangUp: r.hang_up = true; break;
+    }
+    return r;
+  });
+  OpenAiBackendOptions o;
+  o.config.base_url = server.base_url();
+  o.config.api_key = "test";
+  o.config.sleep = [](double) {};
+  o.config.max_retries = 1;
+  o.config.timeout_ms = 300;
+  auto backend = MakeOpenAiBackend(o);
+  ASSERT_TRUE(backend.ok()) << backend.status().ToString();
+  VirtualVehicle vehicle(Urban());
+  Agent agent(std::move(backend->modules), &vehicle, nullptr);
+
+  TurnTrace rec = agent.RunTurn({"recommend a safe speed", Rain(), std::nullopt});
+  EXPECT_TRUE(rec.fell_back);
+  EXPECT_TRUE(Contains(rec.response, "I can't reach the model right now") ||
+              Contains(rec.response, "The model's answer couldn't be used"))
+      << rec.response;
+  EXPECT_FALSE(Notes(rec).empty());
+  EXPECT_FALSE(rec.command.has_value());
+  ASSERT_TRUE(rec.proposal.has_value()) << rec.response;
+  EXPECT_EQ(vehicle.ReadTelemetry()->set_speed_mph, 42);  // nothing acted yet
+
+  TurnTrace other = agent.RunTurn({"what is the speed limit", std::nullopt, std::nullopt});
+  EXPECT_FALSE(other.command.has_value());
+  EXPECT_TRUE(Contains(other.response, "45")) << other.response;
+
+  TurnTrace yes = agent.RunTurn({"yes", std::nullopt, std::nullopt});
+  ASSERT_TRUE(yes.command.has_value()) << yes.response;
+  EXPECT_TRUE(yes.command->ok);
+  EXPECT_EQ(yes.command->call, *rec.proposal);
+  EXPECT_EQ(vehicle.ReadTelemetry()->set_speed_mph,
+            rec.proposal->arguments["speed"].get<double>());
+}
+
+INSTANTIATE_TEST_SUITE_P(Faults, LlmFaults,
+                         ::testing::Values(LlmFault::k429, LlmFault::k500, LlmFault::kTimeout,
+                                           LlmFault::kTruncated, LlmFault::kHangUp),
+                         [](const auto& info) { return Name(info.param); });
+
+// ---- a scene memory that cannot write -----------------------------------
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = (fs::temp_directory_path() / "scadas-fault-XXXXXX").string();
+    path_ = mkdtemp(tmpl.data());
+  }
+  ~TempDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  std::string file(const std::string& name) const { return (fs::path(path_) / name).string(); }
+
+ private:
+  std::string path_;
+};
+
+std::unique_ptr<SceneMemory> OpenMemory(const std::string& db, SceneMemoryOptions o = {}) {
+  Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open(o, db);
+  EXPECT_TRUE(m.ok()) << m.status().ToString();
+  return m.ok() ? std::move(*m) : nullptr;
+}
+
+// One recommendation and its confirmation at a new place; returns the turns.
+std::pair<TurnTrace, TurnTrace> RecommendAndConfirm(Agent& agent, VirtualVehicle& v, int place) {
+  EXPECT_TRUE(v.Override({{"edge", "e" + std::to_string(place)}, {"pos_m", 10}}).ok());
+  TurnTrace rec = agent.RunTurn({"recommend a safe speed", Rain(), std::nullopt});
+  TurnTrace yes = agent.RunTurn({"yes", std::nullopt, std::nullopt});
+  return {rec, yes};
+}
+
+TEST(Faults, FullDiskKeepsTheConversationGoingAndLosesNoStoredRow) {
+  TempDir dir;
+  const std::string db = dir.file("memory.db");
+  SceneMemoryOptions full;
+  full.max_page_count = 24;  // a ~96 KiB disk
+  MemoryStats last_ok;
+  int full_turns = 0, confirmed_while_full = 0;
+  {
+    auto memory = OpenMemory(db, full);
+    ASSERT_TRUE(memory);
+    VirtualVehicle v(Urban());
+    AgentOptions o;
+    o.memory = memory.get();
+    Agent agent(MakeLocalModules(), &v, nullptr, o);
+    for (int place = 0; place < 400 && full_turns < 6; ++place) {
+      auto [rec, yes] = RecommendAndConfirm(agent, v, place);
+      std::string notes = Notes(rec) + Notes(yes);
+      if (Contains(notes, "memory:")) {
+        ++full_turns;
+        EXPECT_TRUE(Contains(notes, "disk is full")) << notes;
+      } else {
+        last_ok = *memory->Stats();
+      }
+      // Whatever the disk does, the driver is answered and a confirmation acts.
+      ASSERT_TRUE(rec.proposal.has_value()) << rec.response;
+      ASSERT_TRUE(yes.command.has_value()) << yes.response;
+      EXPECT_TRUE(yes.command->ok);
+      EXPECT_EQ(yes.command->call, *rec.proposal);
+      if (full_turns > 0) ++confirmed_while_full;
+    }
+    ASSERT_GT(full_turns, 0) << "the capped database never filled up";
+    EXPECT_GT(confirmed_while_full, 0);
+    EXPECT_GT(last_ok.confirmations, 3);
+  }
+  // Everything written before the disk filled is still there, intact.
+  auto memory = OpenMemory(db);
+  ASSERT_TRUE(memory);
+  MemoryStats after = *memory->Stats();
+  EXPECT_GE(after.scenes, last_ok.scenes);
+  EXPECT_GE(after.recommendations, last_ok.recommendations);
+  EXPECT_GE(after.confirmations, last_ok.confirmations);
+  EXPECT_GE(after.commands, last_ok.commands);
+  AuditFilter f;
+  f.decided_only = true;
+  Result<std::vector<AuditEntry>> rows = memory->Audit(f);
+  ASSERT_TRUE(rows.ok());
+  EXPECT_GE(static_cast<long long>(rows->size()), last_ok.confirmations);
+}
+
+TEST(Faults, ReadOnlyMemoryStillRecallsTheDriversValueAndChangesNothing) {
+  TempDir dir;
+  const std::string db = dir.file("memory.db");
+  TurnTrace first_yes;
+  {
+    auto memory = OpenMemory(db);
+    ASSERT_TRUE(memory);
+    VirtualVehicle v(Urban());
+    AgentOptions o;
+    o.memory = memory.get();
+    Agent agent(MakeLocalModules(), &v, nullptr, o);
+    ASSERT_TRUE(v.Override({{"edge", "e7"}, {"pos_m", 10}}).ok());
+    agent.RunTurn({"recommend a safe speed", Rain(), std::nullopt});
+    first_yes = agent.RunTurn({"make it 25 instead", std::nullopt, std::nullopt});
+    ASSERT_TRUE(first_yes.command.has_value());
+  }
+  MemoryStats before = *OpenMemory(db)->Stats();
+  {
+    SceneMemoryOptions ro;
+    ro.read_only = true;
+    auto memory = OpenMemory(db, ro);
+    ASSERT_TRUE(memory);
+    VirtualVehicle v(Urban());
+    AgentOptions o;
+    o.memory = memory.get();
+    Agent agent(MakeLocalModules(), &v, nullptr, o);
+    ASSERT_TRUE(v.Override({{"edge", "e7"}, {"pos_m", 10}}).ok());
+    TurnTrace rec = agent.RunTurn({"recommend a safe speed", Rain(), std::nullopt});
+    // Recall works: the revisit rule offers the driver's own 25.
+    ASSERT_TRUE(rec.proposal.has_value()) << rec.response;
+    EXPECT_EQ(rec.proposal->arguments["speed"], 25) << rec.response;
+    EXPECT_TRUE(Contains(Notes(rec), "read-only")) << Notes(rec);
+    TurnTrace yes = agent.RunTurn({"yes", std::nullopt, std::nullopt});
+    ASSERT_TRUE(yes.command.has_value());
+    EXPECT_TRUE(yes.command->ok);
+    EXPECT_EQ(v.ReadTelemetry()->set_speed_mph, 25);
+  }
+  MemoryStats after = *OpenMemory(db)->Stats();
+  EXPECT_EQ(after.scenes, before.scenes);
+  EXPECT_EQ(after.recommendations, before.recommendations);
+  EXPECT_EQ(after.confirmations, before.confirmations);
+  EXPECT_EQ(after.commands, before.commands);
+}
+
+}  // namespace
+}  // namespace scadas
