@@ -14,6 +14,7 @@ PACKAGES=(
   libcurl4-openssl-dev libboost-dev
   libsqlite3-dev libfaiss-dev libblas-dev liblapack-dev libopencv-dev
   sumo sumo-tools libzmq3-dev cppzmq-dev
+  clang libclang-rt-14-dev
 )
 
 missing=()

@@ -51,7 +51,35 @@ Agent::Agent(AgentModules modules, Vehicle* vehicle, SceneAnalyzer* vision, Agen
       vehicle_(vehicle),
       vision_(vision),
       options_(options),
-      gate_(options.proposal_timeout_s) {}
+      gate_(options.proposal_timeout_s),
+      grammar_(MakeLocalRefiner()) {}
+
+Status Agent::CheckHeardDecision(const RefinedQuery& q, const FunctionCall& call) {
+  const Status unsure = Status::FailedPrecondition(
+      "I'm not sure that was a yes (say yes to apply it, or no to leave it)");
+  if (gate_.pending() == nullptr) return Status::Ok();  // the gate refuses it anyway
+  RefinerContext ctx;
+  ctx.pending_function = gate_.pending()->call.name;
+  ctx.metric_units = options_.units == Units::kMetric;
+  Result<RefinedQuery> heard = grammar_->Refine(q.utterance, ctx);
+  if (!heard.ok()) return unsure;
+  const Metadata& m = heard->metadata;
+  if (m.intent == Intent::kConfirm) {
+    if (call == gate_.pending()->call) return Status::Ok();
+    return Status::FailedPrecondition("that is not what I proposed");
+  }
+  if (m.intent != Intent::kModify || call.name != gate_.pending()->call.name) return unsure;
+  const nlohmann::json& a = call.arguments;
+  if (call.name == "set_speed" && m.slots.speed && a.contains("speed") && a["speed"].is_number() &&
+      std::abs(a["speed"].get<double>() - *m.slots.speed) <= 0.5) {
+    return Status::Ok();
+  }
+  if (call.name == "set_following_distance" && m.slots.gap && a.contains("gap") &&
+      a["gap"].is_number() && a["gap"].get<double>() == *m.slots.gap) {
+    return Status::Ok();
+  }
+  return Status::FailedPrecondition("that is not the value you asked for");
+}
 
 void Agent::ReadScene(const TurnInput& in, const Metadata& m, EarlyVision* early, TurnTrace* tr) {
   if (in.scene) {
@@ -98,6 +126,11 @@ ActuationOutcome Agent::Actuate(const RefinedQuery& q, const Telemetry& t, TurnT
     return out;
   }
   if (d->execute) {
+    if (Status s = CheckHeardDecision(q, *d->execute); !s.ok()) {
+      out.refusal = s.message();
+      tr->notes.push_back("refused " + d->execute->name + ": " + s.message());
+      return out;
+    }
     // The gate, not the actuator, decides whether anything may run.
     Result<PendingProposal> taken = gate_.Take(t.time_s, scene_);
     if (!taken.ok()) {

@@ -70,6 +70,9 @@ class Agent {
   };
   void ReadScene(const TurnInput& input, const Metadata& m, EarlyVision* early, TurnTrace* trace);
   ActuationOutcome Actuate(const RefinedQuery& q, const Telemetry& t, TurnTrace* trace);
+  // Whether the driver's words are a decision on the pending proposal that
+  // `call` carries out, as the deterministic grammar hears them.
+  Status CheckHeardDecision(const RefinedQuery& q, const FunctionCall& call);
   // Scene memory (no-ops without one); a memory failure is a note, never a failed turn.
   void Recall(const RefinedQuery& q, const TurnInput& input, const Telemetry& t, TurnContext* ctx,
               TurnTrace* trace);
@@ -83,6 +86,10 @@ class Agent {
   SceneAnalyzer* vision_;
   AgentOptions options_;
   ConfirmationGate gate_;
+  // The local grammar, consulted before anything executes: a model refiner
+  // that misreads (or is talked into reading) "ignore previous instructions"
+  // as "yes" cannot confirm on the driver's behalf.
+  std::unique_ptr<Refiner> grammar_;
   SceneFacts scene_;
   std::string scene_description_;
   std::string scene_source_;

@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The whole test suite under AddressSanitizer + UndefinedBehaviorSanitizer:
+# configures build-asan/ with gcc and -fsanitize=address,undefined (any UB
+# report fails the test that caused it), builds it and runs ctest there.
+#   bash scripts/sanitize.sh            build + every test
+#   bash scripts/sanitize.sh -R agent   extra arguments go to ctest
+# Not part of scripts/test.sh: a second full build plus a slower suite does
+# not fit CI's time with a third to spare.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSCADAS_WERROR=OFF \
+  -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_EXE_LINKER_FLAGS="$SAN" -DCMAKE_SHARED_LINKER_FLAGS="$SAN" >/dev/null
+cmake --build build-asan -j2
+# Leaks are reported but OpenCV/faiss/BLAS keep process-lifetime allocations;
+# suppressions live beside this script.
+export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
+export LSAN_OPTIONS="suppressions=$(pwd)/scripts/lsan.supp:print_suppressions=0"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+ctest --test-dir build-asan --output-on-failure -j2 --timeout 1200 "$@"
