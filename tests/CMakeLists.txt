@@ -76,4 +76,4 @@ add_subdirectory(fuzz)
 # Faults at the edges: garbage from the simulator peer, a failing LLM
 # endpoint, a full or read-only scene memory.
 scadas_test(fault_test fault_test.cpp)
-target_link_libraries(fault_test PRIVATE scadas_sim scadas_memory scadas_test_support PkgConfig::ZMQ)
+target_link_libraries(fault_test PRIVATE scadas_sim scadas_memory scadas_test_support PkgConfig::ZMQ SQLite::SQLite3)

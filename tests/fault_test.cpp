@@ -10,14 +10,21 @@
 // KilledSumoEndsTheDemoWithAClearErrorAndNoActuation), a silent bridge
 // (sim_bridge_test SilentBridgeIsUnavailable), a refused LLM connection
 // (llm_backend_test UnreachableServerAnswersOnBoardWithoutWaitingEveryTurn),
-// SIGKILL durability (memory_test SigkillDuringWritesLosesNoAcknowledgedDecision).
+// one SIGKILL of the writer (memory_test SigkillDuringWritesLosesNoAcknowledgedDecision;
+// extended here to 100 kills at random points with PRAGMA integrity_check).
 #include <gtest/gtest.h>
+#include <signal.h>
+#include <sqlite3.h>
 #include <stdlib.h>
+#include <sys/wait.h>
+#include <unistd.h>
 
 #include <atomic>
 #include <chrono>
 #include <filesystem>
 #include <mutex>
+#include <random>
+#include <set>
 #include <thread>
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
@@ -420,6 +427,85 @@ TEST(Faults, ReadOnlyMemoryStillRecallsTheDriversValueAndChangesNothing) {
   EXPECT_EQ(after.recommendations, before.recommendations);
   EXPECT_EQ(after.confirmations, before.confirmations);
   EXPECT_EQ(after.commands, before.commands);
+}
+
+// The writer is SIGKILLed at a random point (between transactions or inside
+// one) 100 times over one database: after every kill the file passes
+// PRAGMA integrity_check and every decision the writer saw acknowledged is
+// there.
+TEST(SceneMemoryDurability, HundredSigkillsAtRandomPointsLoseNoAcknowledgedDecision) {
+  TempDir dir;
+  const std::string db = dir.file("memory.db");
+  std::mt19937 rng(99);
+  std::set<long long> acked;
+  int kills = 0;
+  for (int run = 0; run < 100; ++run) {
+    int fds[2];
+    ASSERT_EQ(pipe(fds), 0);
+    const int acks_before_kill = static_cast<int>(rng() % 6);
+    const int extra_us = static_cast<int>(rng() % 4000);
+    pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      close(fds[0]);
+      Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open({}, db);
+      if (!m.ok()) _exit(3);
+      long long ready = -1;  // opened: the parent starts the clock
+      if (write(fds[1], &ready, sizeof ready) != sizeof ready) _exit(7);
+      for (int i = 0;; ++i) {
+        SceneObservation o;
+        o.telemetry.edge = "r" + std::to_string(run) + "_" + std::to_string(i);
+        o.facts = Rain();
+        Result<long long> scene = (*m)->RecordScene(o);
+        if (!scene.ok()) _exit(4);
+        Result<long long> rec = (*m)->RecordRecommendation(*scene, std::nullopt, 30, "");
+        if (!rec.ok()) _exit(5);
+        if (!(*m)->RecordDecision(*rec, DriverDecision::kAccepted, 30).ok()) _exit(6);
+        long long id = *rec;  // acknowledged: RecordDecision returned ok
+        if (write(fds[1], &id, sizeof id) != sizeof id) _exit(7);
+      }
+    }
+    close(fds[1]);
+    long long id = 0;
+    ASSERT_EQ(read(fds[0], &id, sizeof id), static_cast<ssize_t>(sizeof id));
+    for (int i = 0; i < acks_before_kill && read(fds[0], &id, sizeof id) == sizeof id; ++i) {
+      acked.insert(id);
+    }
+    std::this_thread::sleep_for(std::chrono::microseconds(extra_us));
+    kill(child, SIGKILL);
+    // Acknowledgements already in the pipe were seen by the writer before it died.
+    while (read(fds[0], &id, sizeof id) == sizeof id) acked.insert(id);
+    close(fds[0]);
+    int status = 0;
+    waitpid(child, &status, 0);
+    ASSERT_TRUE(WIFSIGNALED(status)) << "writer exited with " << WEXITSTATUS(status);
+    ++kills;
+
+    sqlite3* h = nullptr;
+    ASSERT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
+    std::string integrity;
+    sqlite3_stmt* st = nullptr;
+    ASSERT_EQ(sqlite3_prepare_v2(h, "PRAGMA integrity_check", -1, &st, nullptr), SQLITE_OK);
+    while (sqlite3_step(st) == SQLITE_ROW)
+      integrity += reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+    sqlite3_finalize(st);
+    EXPECT_EQ(integrity, "ok") << "after kill " << kills;
+    std::set<long long> stored;
+    ASSERT_EQ(sqlite3_prepare_v2(h, "SELECT recommendation_id FROM confirmations", -1, &st, nullptr),
+              SQLITE_OK);
+    while (sqlite3_step(st) == SQLITE_ROW) stored.insert(sqlite3_column_int64(st, 0));
+    sqlite3_finalize(st);
+    sqlite3_close(h);
+    for (long long a : acked) ASSERT_TRUE(stored.count(a)) << "lost decision " << a << " after kill " << kills;
+  }
+  EXPECT_EQ(kills, 100);
+  EXPECT_GT(acked.size(), 100u);
+  // And the store opens normally afterwards, with its index caught up.
+  auto memory = OpenMemory(db);
+  ASSERT_TRUE(memory);
+  MemoryStats s = *memory->Stats();
+  EXPECT_GE(s.confirmations, static_cast<long long>(acked.size()));
+  EXPECT_EQ(s.index_rows, s.scenes);
 }
 
 }  // namespace
