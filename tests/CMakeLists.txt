@@ -70,6 +70,7 @@ add_dependencies(vision_test scadas)
 
 # Reliability and safety (issue 9): the adversarial dialogue corpus.
 scadas_test(adversarial_test adversarial_test.cpp)
+target_link_libraries(adversarial_test PRIVATE spdlog::spdlog)
 # Fuzz targets' corpora and kept crash inputs, replayed by a plain driver.
 add_subdirectory(fuzz)
 
