@@ -302,7 +302,7 @@ TEST_P(LlmFaults, TurnsAreAnsweredOnBoardAndOnlyTheConfirmedProposalActs) {
 INSTANTIATE_TEST_SUITE_P(Faults, LlmFaults,
                          ::testing::Values(LlmFault::k429, LlmFault::k500, LlmFault::kTimeout,
                                            LlmFault::kTruncated, LlmFault::kHangUp),
-                         [](const auto& info) { return Name(info.param); });
+                         [](const ::testing::TestParamInfo<LlmFault>& p) { return Name(p.param); });
 
 // ---- a scene memory that cannot write -----------------------------------
 
