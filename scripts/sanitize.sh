@@ -4,6 +4,8 @@
 # report fails the test that caused it), builds it and runs ctest there.
 #   bash scripts/sanitize.sh            build + every test
 #   bash scripts/sanitize.sh -R agent   extra arguments go to ctest
+#   SCADAS_SANITIZE_TARGETS="agent_test fault_test" bash scripts/sanitize.sh -R "Agent|Faults"
+#                                       build only those targets (a quick look)
 # Not part of scripts/test.sh: a second full build plus a slower suite does
 # not fit CI's time with a third to spare.
 set -euo pipefail
@@ -11,9 +13,14 @@ cd "$(dirname "$0")/.."
 SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSCADAS_WERROR=OFF \
   -DCMAKE_CXX_FLAGS="$SAN" -DCMAKE_EXE_LINKER_FLAGS="$SAN" -DCMAKE_SHARED_LINKER_FLAGS="$SAN" >/dev/null
-cmake --build build-asan -j2
-# Leaks are reported but OpenCV/faiss/BLAS keep process-lifetime allocations;
-# suppressions live beside this script.
+if [ -n "${SCADAS_SANITIZE_TARGETS:-}" ]; then
+  # shellcheck disable=SC2086
+  cmake --build build-asan -j2 --target ${SCADAS_SANITIZE_TARGETS}
+else
+  cmake --build build-asan -j2
+fi
+# Leak reports from system libraries' process-lifetime allocations are
+# suppressed in scripts/lsan.supp (none of scadas' own code is listed there).
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export LSAN_OPTIONS="suppressions=$(pwd)/scripts/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
