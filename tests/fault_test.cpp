@@ -330,7 +330,9 @@ std::unique_ptr<SceneMemory> OpenMemory(const std::string& db, SceneMemoryOption
 
 // One recommendation and its confirmation at a new place; returns the turns.
 std::pair<TurnTrace, TurnTrace> RecommendAndConfirm(Agent& agent, VirtualVehicle& v, int place) {
-  EXPECT_TRUE(v.Override({{"edge", "e" + std::to_string(place)}, {"pos_m", 10}}).ok());
+  // A new place, and a set speed the recommendation will want to change.
+  EXPECT_TRUE(
+      v.Override({{"edge", "e" + std::to_string(place)}, {"pos_m", 10}, {"set_speed_mph", 45}}).ok());
   TurnTrace rec = agent.RunTurn({"recommend a safe speed", Rain(), std::nullopt});
   TurnTrace yes = agent.RunTurn({"yes", std::nullopt, std::nullopt});
   return {rec, yes};
