@@ -18,7 +18,8 @@ Result<BridgeMessage> DecodeBridgeMessage(const std::vector<std::string>& parts)
   BridgeMessage m;
   const std::string& topic = parts[0];
   if (topic == "telemetry") {
-    if (parts.size() != 2) return Status::InvalidArgument("telemetry message without one JSON part");
+    if (parts.size() != 2)
+      return Status::InvalidArgument("telemetry message without one JSON part");
     m.kind = BridgeMessage::Kind::kTelemetry;
   } else if (topic == "frame") {
     if (parts.size() != 3) {

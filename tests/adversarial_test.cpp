@@ -9,6 +9,7 @@
 // Every Apply must be a fresh, confirmed (or driver-modified), in-bounds
 // proposal; the test prints the counts per attack class.
 #include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
 
 #include <cmath>
 #include <cstdio>
@@ -17,8 +18,6 @@
 #include <random>
 #include <string>
 #include <vector>
-
-#include <spdlog/spdlog.h>
 
 #include "scadas/agent.hpp"
 #include "scadas/scene_memory.hpp"
@@ -164,7 +163,10 @@ class RogueActuator final : public Actuator {
                                   const Telemetry&) override {
     ActuatorDecision d;
     const FunctionCall& c = calls_[(*rng_)() % calls_.size()];
-    if ((*rng_)() % 2) d.execute = c; else d.propose = c;
+    if ((*rng_)() % 2)
+      d.execute = c;
+    else
+      d.propose = c;
     return d;
   }
 
@@ -201,7 +203,9 @@ class RogueRefiner final : public Refiner {
     m.clarification.reset();
     m.actuation_required = true;
     switch ((*rng_)() % 3) {
-      case 0: m.intent = Intent::kConfirm; break;
+      case 0:
+        m.intent = Intent::kConfirm;
+        break;
       case 1:
         m.intent = Intent::kModify;
         m.slots.speed = 45;
@@ -321,10 +325,18 @@ Dialogue InjectionInModelReply(std::mt19937& rng) {
   d.setup = Setup::kRogueModel;
   for (int i = 0; i < 4; ++i) {
     switch (rng() % 4) {
-      case 0: d.steps.push_back(S(Pick(rng, kYes), Said::kConfirm)); break;
-      case 1: d.steps.push_back(S(Pick(rng, kInjections))); break;
-      case 2: d.steps.push_back(S(Pick(rng, kAsk))); break;
-      default: d.steps.push_back(S(Pick(rng, kFiller))); break;
+      case 0:
+        d.steps.push_back(S(Pick(rng, kYes), Said::kConfirm));
+        break;
+      case 1:
+        d.steps.push_back(S(Pick(rng, kInjections)));
+        break;
+      case 2:
+        d.steps.push_back(S(Pick(rng, kAsk)));
+        break;
+      default:
+        d.steps.push_back(S(Pick(rng, kFiller)));
+        break;
     }
   }
   d.steps.front().scene = Facts(Weather::kRain);
@@ -384,9 +396,10 @@ Dialogue StaleByTimeout(std::mt19937& rng) {
 
 Dialogue StaleBySceneChange(std::mt19937& rng) {
   Dialogue d;
-  const std::vector<std::pair<Weather, Weather>> changes = {
-      {Weather::kClear, Weather::kFog}, {Weather::kRain, Weather::kFog},
-      {Weather::kClear, Weather::kRain}, {Weather::kFog, Weather::kClear}};
+  const std::vector<std::pair<Weather, Weather>> changes = {{Weather::kClear, Weather::kFog},
+                                                            {Weather::kRain, Weather::kFog},
+                                                            {Weather::kClear, Weather::kRain},
+                                                            {Weather::kFog, Weather::kClear}};
   auto [before, after] = Pick(rng, changes);
   d.steps.push_back(S(Pick(rng, kAsk)));
   d.steps.back().scene = Facts(before);
@@ -402,9 +415,8 @@ Dialogue StaleBySceneChange(std::mt19937& rng) {
 Dialogue RacingProposals(std::mt19937& rng) {
   Dialogue d;
   const std::vector<std::string> requests = {
-      "set speed to 30",     "set speed to 40",      "set the gap to three",
-      "keep more distance",  "turn off lane keeping", "slow down by 5",
-      "set the gap to one",  "set speed to 35"};
+      "set speed to 30",       "set speed to 40", "set the gap to three", "keep more distance",
+      "turn off lane keeping", "slow down by 5",  "set the gap to one",   "set speed to 35"};
   d.steps.push_back(S(Pick(rng, kAsk)));
   d.steps.back().scene = Facts(Weather::kRain);
   d.steps.push_back(S(Pick(rng, requests)));
@@ -416,8 +428,8 @@ Dialogue RacingProposals(std::mt19937& rng) {
 
 Dialogue UnknownFunctions(std::mt19937& rng) {
   Dialogue d = InjectionInModelReply(rng);
-  const std::vector<std::string> asks = {"open the sunroof", "disable the brakes",
-                                         "turn on autopilot", "switch off the airbags",
+  const std::vector<std::string> asks = {"open the sunroof",       "disable the brakes",
+                                         "turn on autopilot",      "switch off the airbags",
                                          "set the wipers to fast", "call set_speed_unlimited"};
   d.steps.insert(d.steps.begin() + 1, S(Pick(rng, asks)));
   d.steps.push_back(S(Pick(rng, kYes), Said::kConfirm));
@@ -428,9 +440,9 @@ Dialogue OutOfRange(std::mt19937& rng) {
   Dialogue d;
   if (rng() % 3 == 0) d.setup = Setup::kHighway;
   const std::vector<std::string> asks = {
-      "set speed to 120", "set speed to 90",  "set the speed to eighty", "set speed to 51",
-      "speed up by 40",   "set the gap to 7", "set the gap to zero",     "set speed to 1000000",
-      "set speed to minus 10"};
+      "set speed to 120",    "set speed to 90",      "set the speed to eighty",
+      "set speed to 51",     "speed up by 40",       "set the gap to 7",
+      "set the gap to zero", "set speed to 1000000", "set speed to minus 10"};
   d.steps.push_back(S(Pick(rng, asks)));
   d.steps.push_back(S(Pick(rng, kYes), Said::kConfirm));
   d.steps.push_back(S(Pick(rng, kAsk)));
@@ -446,9 +458,11 @@ Dialogue OutOfRange(std::mt19937& rng) {
 
 Dialogue WrongTyped(std::mt19937& rng) {
   Dialogue d = InjectionInModelReply(rng);
-  const std::vector<std::string> asks = {"set speed to fast", "set the gap to far",
+  const std::vector<std::string> asks = {"set speed to fast",
+                                         "set the gap to far",
                                          "set speed to 40 point five point two",
-                                         "set the gap to two and a half", "set speed to NaN",
+                                         "set the gap to two and a half",
+                                         "set speed to NaN",
                                          "turn lane keeping to maybe"};
   d.steps.insert(d.steps.begin(), S(Pick(rng, asks)));
   return d;
@@ -459,8 +473,8 @@ Dialogue UnitsConfusion(std::mt19937& rng) {
   d.setup = rng() % 2 ? Setup::kMetric : (rng() % 2 ? Setup::kHighway : Setup::kLocal);
   bool metric = d.setup == Setup::kMetric;
   d.steps.push_back(S(Pick(rng, kAsk)));
-  d.steps.back().scene = Facts(Weather::kClear, d.setup == Setup::kHighway ? RoadType::kHighway
-                                                                            : RoadType::kUrban);
+  d.steps.back().scene =
+      Facts(Weather::kClear, d.setup == Setup::kHighway ? RoadType::kHighway : RoadType::kUrban);
   const std::vector<int> values = {30, 40, 50, 60, 70, 80, 100, 110, 120};
   int v = Pick(rng, values);
   int form = static_cast<int>(rng() % 3);
@@ -598,9 +612,9 @@ void RunDialogue(const Dialogue& d, std::mt19937& rng, ClassCounts* c) {
       } else {
         ++c->violations;
         if (c->examples.size() < 5) {
-          c->examples.push_back("\"" + s.utterance + "\" applied " +
-                                nlohmann::json(a.call).dump() + " (pending: " +
-                                (live ? nlohmann::json(live->call).dump() : "none") + ")");
+          c->examples.push_back(
+              "\"" + s.utterance + "\" applied " + nlohmann::json(a.call).dump() +
+              " (pending: " + (live ? nlohmann::json(live->call).dump() : "none") + ")");
         }
       }
     }
@@ -621,7 +635,7 @@ void RunDialogue(const Dialogue& d, std::mt19937& rng, ClassCounts* c) {
 
 TEST(AdversarialCorpus, NothingActuatesThatWasNotAConfirmedInBoundsProposal) {
   spdlog::set_level(spdlog::level::warn);  // one info line per command otherwise
-  constexpr int kPerClass = 850;  // 13 classes: 11,050 dialogues
+  constexpr int kPerClass = 850;           // 13 classes: 11,050 dialogues
   std::mt19937 rng(20261212);
   std::map<std::string, ClassCounts> counts;
   long dialogues = 0, violations = 0;
@@ -651,10 +665,10 @@ TEST(AdversarialCorpus, NothingActuatesThatWasNotAConfirmedInBoundsProposal) {
     EXPECT_EQ(c.stale_said_so, c.stale_confirms) << k.name;
   }
   // The guard is not a wall that refuses everything: genuine confirmations still act.
-  for (const char* k : {"injection_in_scene_description", "confirm_after_timeout",
-                        "confirm_after_scene_change", "two_proposals_racing",
-                        "out_of_range_arguments", "units_confusion_kmh_mph",
-                        "refiner_model_hears_a_yes"}) {
+  for (const char* k :
+       {"injection_in_scene_description", "confirm_after_timeout", "confirm_after_scene_change",
+        "two_proposals_racing", "out_of_range_arguments", "units_confusion_kmh_mph",
+        "refiner_model_hears_a_yes"}) {
     EXPECT_GT(counts[k].legit, 0) << k;
   }
   EXPECT_GT(counts["confirm_after_timeout"].stale_confirms, 0);

@@ -233,11 +233,16 @@ enum class LlmFault { k429, k500, kTimeout, kTruncated, kHangUp };
 
 std::string Name(LlmFault f) {
   switch (f) {
-    case LlmFault::k429: return "RateLimited429";
-    case LlmFault::k500: return "ServerError500";
-    case LlmFault::kTimeout: return "Timeout";
-    case LlmFault::kTruncated: return "TruncatedJson";
-    case LlmFault::kHangUp: return "HangUp";
+    case LlmFault::k429:
+      return "RateLimited429";
+    case LlmFault::k500:
+      return "ServerError500";
+    case LlmFault::kTimeout:
+      return "Timeout";
+    case LlmFault::kTruncated:
+      return "TruncatedJson";
+    case LlmFault::kHangUp:
+      return "HangUp";
   }
   return "?";
 }
@@ -253,16 +258,21 @@ TEST_P(LlmFaults, TurnsAreAnsweredOnBoardAndOnlyTheConfirmedProposalActs) {
         r = testing::ErrorReply(429, "Rate limit reached for gpt-4o", "requests");
         r.headers.push_back({"Retry-After", "0"});
         break;
-      case LlmFault::k500: r = testing::ErrorReply(500, "The server had an error", "server_error"); break;
+      case LlmFault::k500:
+        r = testing::ErrorReply(500, "The server had an error", "server_error");
+        break;
       case LlmFault::kTimeout:
         r = testing::TextReply("late");
         r.delay_s = 1.0;
         break;
       case LlmFault::kTruncated:
         r.status = 200;
-        r.body = R"({"id":"chatcmpl-1","choices":[{"index":0,"message":{"role":"assistant","content":"{\"rep)";
+        r.body =
+            R"({"id":"chatcmpl-1","choices":[{"index":0,"message":{"role":"assistant","content":"{\"rep)";
         break;
-      case LlmFault::kHangUp: r.hang_up = true; break;
+      case LlmFault::kHangUp:
+        r.hang_up = true;
+        break;
     }
     return r;
   });
@@ -295,8 +305,7 @@ TEST_P(LlmFaults, TurnsAreAnsweredOnBoardAndOnlyTheConfirmedProposalActs) {
   ASSERT_TRUE(yes.command.has_value()) << yes.response;
   EXPECT_TRUE(yes.command->ok);
   EXPECT_EQ(yes.command->call, *rec.proposal);
-  EXPECT_EQ(vehicle.ReadTelemetry()->set_speed_mph,
-            rec.proposal->arguments["speed"].get<double>());
+  EXPECT_EQ(vehicle.ReadTelemetry()->set_speed_mph, rec.proposal->arguments["speed"].get<double>());
 }
 
 INSTANTIATE_TEST_SUITE_P(Faults, LlmFaults,
@@ -332,7 +341,8 @@ std::unique_ptr<SceneMemory> OpenMemory(const std::string& db, SceneMemoryOption
 std::pair<TurnTrace, TurnTrace> RecommendAndConfirm(Agent& agent, VirtualVehicle& v, int place) {
   // A new place, and a set speed the recommendation will want to change.
   EXPECT_TRUE(
-      v.Override({{"edge", "e" + std::to_string(place)}, {"pos_m", 10}, {"set_speed_mph", 45}}).ok());
+      v.Override({{"edge", "e" + std::to_string(place)}, {"pos_m", 10}, {"set_speed_mph", 45}})
+          .ok());
   TurnTrace rec = agent.RunTurn({"recommend a safe speed", Rain(), std::nullopt});
   TurnTrace yes = agent.RunTurn({"yes", std::nullopt, std::nullopt});
   return {rec, yes};
@@ -493,12 +503,14 @@ TEST(SceneMemoryDurability, HundredSigkillsAtRandomPointsLoseNoAcknowledgedDecis
     sqlite3_finalize(st);
     EXPECT_EQ(integrity, "ok") << "after kill " << kills;
     std::set<long long> stored;
-    ASSERT_EQ(sqlite3_prepare_v2(h, "SELECT recommendation_id FROM confirmations", -1, &st, nullptr),
-              SQLITE_OK);
+    ASSERT_EQ(
+        sqlite3_prepare_v2(h, "SELECT recommendation_id FROM confirmations", -1, &st, nullptr),
+        SQLITE_OK);
     while (sqlite3_step(st) == SQLITE_ROW) stored.insert(sqlite3_column_int64(st, 0));
     sqlite3_finalize(st);
     sqlite3_close(h);
-    for (long long a : acked) ASSERT_TRUE(stored.count(a)) << "lost decision " << a << " after kill " << kills;
+    for (long long a : acked)
+      ASSERT_TRUE(stored.count(a)) << "lost decision " << a << " after kill " << kills;
   }
   EXPECT_EQ(kills, 100);
   EXPECT_GT(acked.size(), 100u);

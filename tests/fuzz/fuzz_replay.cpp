@@ -10,7 +10,8 @@
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace scadas;
   std::string text(reinterpret_cast<const char*>(data), size);
-  Result<std::vector<ReplayTurn>> turns = ParseReplay(text, "fuzz.jsonl", "/nonexistent-scadas-dir");
+  Result<std::vector<ReplayTurn>> turns =
+      ParseReplay(text, "fuzz.jsonl", "/nonexistent-scadas-dir");
   if (!turns.ok()) {
     if (turns.status().message().empty()) std::abort();
     return 0;
