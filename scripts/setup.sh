@@ -16,6 +16,7 @@ PACKAGES=(
   sumo sumo-tools libzmq3-dev cppzmq-dev
   chromium fonts-dejavu-core
   gnuplot-nox
+  clang libclang-rt-14-dev
 )
 # The browser test runs node (>= 20 for playwright-core); Debian's nodejs only
 # when the machine has no node at all.

@@ -98,3 +98,14 @@ endif()
 scadas_test(eval_test eval_test.cpp)
 target_link_libraries(eval_test PRIVATE scadas_eval)
 add_dependencies(eval_test scadas)
+
+# Reliability and safety (issue 9): the adversarial dialogue corpus.
+scadas_test(adversarial_test adversarial_test.cpp)
+target_link_libraries(adversarial_test PRIVATE spdlog::spdlog)
+# Fuzz targets' corpora and kept crash inputs, replayed by a plain driver.
+add_subdirectory(fuzz)
+
+# Faults at the edges: garbage from the simulator peer, a failing LLM
+# endpoint, a full or read-only scene memory.
+scadas_test(fault_test fault_test.cpp)
+target_link_libraries(fault_test PRIVATE scadas_sim scadas_memory scadas_test_support PkgConfig::ZMQ SQLite::SQLite3)
