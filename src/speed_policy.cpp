@@ -86,6 +86,12 @@ std::string SpeedReason(const SpeedRecommendation& r, const SceneFacts& scene, U
     case SpeedLimiter::kNoScene:
       return "I can't see the road right now, so I'm going by the posted limit of " + limit;
     case SpeedLimiter::kPostedLimit:
+      // In fog on a slow street the limit can bind before visibility does:
+      // say so without calling the conditions good.
+      if (scene.weather == Weather::kFog && r.visibility_m) {
+        return "even in this fog you can see about " + VisibilityWords(*r.visibility_m).substr(6) +
+               ", enough to stop from the posted limit of " + limit;
+      }
       return "conditions look good" +
              (r.visibility_m ? " with visibility " + VisibilityWords(*r.visibility_m) : "") +
              ", so the posted limit of " + limit + " is safe";
