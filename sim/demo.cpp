@@ -248,6 +248,7 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
   }
   AgentOptions ao;
   ao.units = o.units;
+  ao.memory = o.memory;
   Agent agent(MakeLocalModules(), vehicle->get(), nullptr, ao);
   Driver driver(o, vehicle->get(), &agent, dialogue, progress, &s);
   const std::vector<Place> places = PlacesFor(o.scenario);

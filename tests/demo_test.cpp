@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "scadas/agent.hpp"
+#include "scadas/scene_memory.hpp"
 #include "scadas/sim_bridge.hpp"
 #include "scadas/sumo_vehicle.hpp"
 
@@ -118,6 +119,35 @@ TEST(Demo, OneHighwayLapAcknowledgesEveryCommandAndReachesTheSetSpeeds) {
   EXPECT_TRUE(j["commands"][0].contains("reached_mph"));
   EXPECT_TRUE(j["commands"][0].contains("leader_limited"));
   EXPECT_NE(dialogue.str().find("you>"), std::string::npos);
+}
+
+TEST(Demo, WithMemoryTheDriversLapOneChoiceIsWhatLaterLapsPropose) {
+  std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("scadas_demo_mem_" + std::to_string(::getpid()));
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  auto memory = SceneMemory::Open(SceneMemoryOptions{}, (dir / "m.db").string());
+  ASSERT_TRUE(memory.ok()) << memory.status().ToString();
+  DemoOptions o;
+  o.scenario = "highway";
+  o.laps = 2;
+  o.pace = 60;
+  o.memory = memory->get();
+  std::ostringstream dialogue, progress;
+  Result<DemoSummary> s = RunDemo(o, dialogue, progress);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_TRUE(s->error.empty()) << s->error << "\n" << progress.str();
+  // In fog the driver changed lap 1's proposal ("make it 30 instead"): lap 2
+  // proposes the driver's value and says why.
+  ASSERT_EQ(s->revisits.size(), 2u);
+  const DemoRevisit& fog = s->revisits[1];
+  ASSERT_EQ(fog.recommended_mph.size(), 2u);
+  EXPECT_NE(fog.recommended_mph[0], 30);
+  EXPECT_EQ(fog.recommended_mph[1], 30);
+  EXPECT_NE(dialogue.str().find("Last time here in fog you chose 30 MPH"), std::string::npos);
+  EXPECT_EQ(s->max_revisit_spread_mph, 0);
+  memory->reset();
+  std::filesystem::remove_all(dir);
 }
 
 // Runs `scadas demo`, kills its sumo once the drive is under way.

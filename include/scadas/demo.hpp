@@ -25,6 +25,8 @@
 
 namespace scadas {
 
+class SceneMemory;
+
 struct DemoOptions {
   std::string scenario = "highway";  // highway or downtown
   int laps = 3;
@@ -34,6 +36,9 @@ struct DemoOptions {
   double settle_s = 30;            // simulated seconds to watch a set_speed settle
   Units units = Units::kImperial;
   std::string sumo_binary = "sumo";
+  // The scene memory the agent recalls and records in (borrowed; null: none).
+  // With it the driver's lap-1 decision at a place comes back on later laps.
+  SceneMemory* memory = nullptr;
 };
 
 struct DemoCommand {

@@ -1,10 +1,12 @@
 // scadas demo: SUMO, the bridge and the agent with a scripted driver.
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
 #include "scadas/demo.hpp"
+#include "scadas/scene_memory.hpp"
 
 namespace scadas::cli {
 namespace {
@@ -30,9 +32,29 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
     if (!ParseWeather(c.weather, &w)) return Fail("unknown weather '" + c.weather + "'");
     o.weather = w;
   }
+  // The scene memory: --memory PATH as given, none with --no-memory, and by
+  // default a fresh one for this run, so every demo tells the same story:
+  // the driver's lap-1 choice at a place is what later laps propose.
+  std::unique_ptr<SceneMemory> memory;
+  std::string scratch;
+  if (!g.no_memory) {
+    std::string path = g.memory_path;
+    if (path.empty()) {
+      char dir[] = "/tmp/scadas-demo-XXXXXX";
+      if (mkdtemp(dir) == nullptr) return Fail("cannot create a scratch folder for the demo's memory");
+      scratch = dir;
+      path = scratch + "/memory.db";
+    }
+    Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open(SceneMemoryOptions{}, path);
+    if (!m.ok()) return Fail(m.status().message());
+    memory = std::move(*m);
+    o.memory = memory.get();
+  }
   // With --json the dialogue goes to stderr so stdout holds the one object.
   std::ostream& dialogue = g.json ? std::cerr : std::cout;
   Result<DemoSummary> s = RunDemo(o, dialogue, std::cerr);
+  memory.reset();
+  if (!scratch.empty()) std::filesystem::remove_all(scratch);
   if (!s.ok()) return Fail(s.status().message());
   if (g.json) {
     std::cout << nlohmann::json(*s).dump() << "\n";
