@@ -306,7 +306,9 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
   }
   (*bridge)->RequestStop();
   loop.join();
-  if (s.error.empty() && !bridge_result.ok()) s.error = bridge_result.message();
+  // The bridge's own failure is the root cause ("SUMO is not reachable ...");
+  // the agent side may only have seen its symptom (telemetry went silent).
+  if (!bridge_result.ok()) s.error = bridge_result.message();
   for (const DemoRevisit& r : s.revisits) {
     if (r.recommended_mph.size() < 2) continue;  // the first visit precedes the decision
     auto [lo, hi] = std::minmax_element(r.recommended_mph.begin() + 1, r.recommended_mph.end());
