@@ -308,7 +308,10 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
   loop.join();
   // The bridge's own failure is the root cause ("SUMO is not reachable ...");
   // the agent side may only have seen its symptom (telemetry went silent).
-  if (!bridge_result.ok()) s.error = bridge_result.message();
+  if (!bridge_result.ok()) {
+    const std::string& why = bridge_result.message();
+    s.error = why.rfind("SUMO is not reachable", 0) == 0 ? why : "SUMO is not reachable: " + why;
+  }
   for (const DemoRevisit& r : s.revisits) {
     if (r.recommended_mph.size() < 2) continue;  // the first visit precedes the decision
     auto [lo, hi] = std::minmax_element(r.recommended_mph.begin() + 1, r.recommended_mph.end());
