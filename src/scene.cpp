@@ -144,6 +144,11 @@ bool ParseWeather(std::string_view s, Weather* out) { return ParseWord(kWeatherW
 bool ParseLight(std::string_view s, Light* out) { return ParseWord(kLightWords, s, out); }
 bool ParseTraffic(std::string_view s, Traffic* out) { return ParseWord(kTrafficWords, s, out); }
 
+std::string VisibilityWords(double m) {
+  double step = m < 100 ? 10 : m < 1000 ? 50 : 100;
+  return "about " + std::to_string(std::lround(m / step) * static_cast<long>(step)) + " m";
+}
+
 std::string Describe(const SceneFacts& f) {
   std::string out;
   auto add = [&out](std::string_view part) {
@@ -177,11 +182,7 @@ std::string Describe(const SceneFacts& f) {
   }
   if (f.light == Light::kNight) add("at night");
   if (f.visibility_m) {
-    // Coarse rounding so that small estimate jitter does not change the words.
-    double v = *f.visibility_m;
-    double step = v < 100 ? 10 : v < 1000 ? 50 : 100;
-    long rounded = std::lround(v / step) * static_cast<long>(step);
-    add("visibility about " + std::to_string(rounded) + " m");
+    add("visibility " + VisibilityWords(*f.visibility_m));
   }
   if (f.pedestrians && *f.pedestrians > 0) {
     add(*f.pedestrians == 1 ? "a pedestrian in view"

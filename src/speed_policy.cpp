@@ -12,12 +12,6 @@ int FloorToStep(double v, double step) {
   return static_cast<int>(std::floor(v / step + 1e-9) * step);
 }
 
-std::string Round(double v) { return std::to_string(std::lround(v)); }
-
-std::string VisibilityWords(double m) {
-  double step = m < 100 ? 10 : m < 1000 ? 50 : 100;
-  return "about " + Round(std::round(m / step) * step) + " m";
-}
 
 }  // namespace
 

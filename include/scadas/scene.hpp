@@ -55,6 +55,10 @@ struct SceneFacts {
 // e.g. "urban road, moderate traffic, light rain, visibility about 150 m".
 std::string Describe(const SceneFacts& facts);
 
+// "about 60 m": visibility rounded coarsely (10 m below 100 m, 50 m below
+// 1 km, else 100 m) so small estimate jitter does not change what is said.
+std::string VisibilityWords(double metres);
+
 struct Telemetry {
   double speed_mph = 0;                   // current speed
   std::optional<double> set_speed_mph;    // ACC set speed, when ACC is engaged

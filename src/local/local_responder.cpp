@@ -45,11 +45,6 @@ std::string Done(const FunctionCall& c, Units u) {
   return "Done.";
 }
 
-std::string Visibility(double m) {
-  double step = m < 100 ? 10 : m < 1000 ? 50 : 100;
-  return "about " + std::to_string(std::lround(std::round(m / step) * step)) + " m";
-}
-
 // " in rain", " in fog", " in clear weather" (and " at night"), or "".
 std::string InWeather(const SceneFacts& f) {
   std::string w;
@@ -87,8 +82,8 @@ std::string WhatChanged(const SceneFacts& then, const SceneFacts& now) {
       (!then.visibility_m || std::abs(*now.visibility_m - *then.visibility_m) >
                                  0.3 * std::max(*now.visibility_m, *then.visibility_m))) {
     parts.push_back(
-        "visibility is " + Visibility(*now.visibility_m) +
-        (then.visibility_m ? " instead of " + Visibility(*then.visibility_m) : std::string()));
+        "visibility is " + VisibilityWords(*now.visibility_m) +
+        (then.visibility_m ? " instead of " + VisibilityWords(*then.visibility_m) : std::string()));
   }
   if (then.road_type != now.road_type && now.road_type != RoadType::kUnknown) {
     parts.push_back("the road reads as " + std::string(ToString(now.road_type)));
@@ -255,12 +250,12 @@ class LocalResponder final : public Responder {
         case Weather::kClear: return "It's clear" + std::string(s.light == Light::kNight ? ", at night." : ".");
         case Weather::kRain: return "It's raining and the road is wet.";
         case Weather::kFog:
-          return "It's foggy" + (s.visibility_m ? ", with visibility " + Visibility(*s.visibility_m) : std::string()) + ".";
+          return "It's foggy" + (s.visibility_m ? ", with visibility " + VisibilityWords(*s.visibility_m) : std::string()) + ".";
         default: return "I can't tell the weather from here.";
       }
     }
     if (topic == "visibility") {
-      return s.visibility_m ? "Visibility is " + Visibility(*s.visibility_m) + "."
+      return s.visibility_m ? "Visibility is " + VisibilityWords(*s.visibility_m) + "."
                             : "I can't estimate the visibility right now.";
     }
     if (topic == "traffic") {
