@@ -121,6 +121,12 @@ const std::vector<Case>& Corpus() {
       {"um uh slow it down", A, nullptr, {}, -5},
       {"can you speed it up a touch", A, nullptr, {}, 5},
       {"i think we should go slower", A, nullptr, {}, -5},
+      // a number then the direction is a change, not a target
+      {"make it five less", A, nullptr, {}, -5},
+      {"make it ten more", A, nullptr, {}, 10},
+      {"go five mph slower", A, nullptr, {}, -5},
+      {"can we do 5 faster", A, nullptr, {}, 5},
+      {"set it ten lower", A, nullptr, {}, -10},
       // set_following_distance
       {"keep more distance", G, nullptr, {}, {}, {}, +1},
       {"give me more room", G, nullptr, {}, {}, {}, +1},

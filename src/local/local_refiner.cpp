@@ -307,12 +307,20 @@ bool RecommendSpeed(const Text& t, Rule* r) {
 }
 
 bool AdjustSpeed(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) {
-  bool down = t.HasAny({"slow down", "slower", "slow it down", "reduce", "lower", "decrease",
+  // "make it five less", "go 5 mph faster": the number is the step. Without
+  // this, "make it five less" read as "make it five", a set speed of 5.
+  static const std::regex kStep(
+      R"( \d+(?:\.\d+)? (?:mph |kmh |km/h |km h |miles per hour |kilometers per hour |miles |clicks )?(less|lower|slower|more|higher|faster) )");
+  std::smatch step_word;
+  const bool has_step = std::regex_search(t.padded(), step_word, kStep);
+  const bool step_down = has_step && (step_word[1] == "less" || step_word[1] == "lower" ||
+                                      step_word[1] == "slower");
+  bool down = step_down || t.HasAny({"slow down", "slower", "slow it down", "reduce", "lower", "decrease",
                         "drop", "decelerate", "ease off", "bring it down", "take it down",
                         "knock it down", "turn it down", "less speed", "brake", "dial it back",
                         "back it down", "go down"}) ||
               t.StartsWith("slow");
-  bool up = t.HasAny({"speed up", "speed it up", "faster", "increase", "raise", "bump",
+  bool up = (has_step && !step_down) || t.HasAny({"speed up", "speed it up", "faster", "increase", "raise", "bump",
                       "accelerate", "pick up the pace", "quicker", "bring it up", "up it",
                       "turn it up", "more speed", "go up", "crank it up", "step it up", "push it"});
   if (down == up) return false;
