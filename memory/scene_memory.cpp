@@ -20,6 +20,7 @@
 #include "embedding.hpp"
 #include "sqlite_db.hpp"
 #include "vector_index.hpp"
+#include "view_signature.hpp"
 
 namespace scadas {
 
@@ -110,11 +111,18 @@ CREATE INDEX scenes_weather ON scenes(weather, time);
 CREATE INDEX commands_recommendation ON commands(recommendation_id);
 )sql";
 
+// Version 3: the view signature (memory/view_signature.hpp), which lets a
+// revisit reuse a stored scene's facts instead of calling vision.
+constexpr const char* kMigrateV2toV3 = R"sql(
+ALTER TABLE scenes ADD COLUMN view_sig BLOB;
+ALTER TABLE scenes ADD COLUMN view_sig_version INTEGER NOT NULL DEFAULT 0;
+)sql";
+
 struct Migration {
   int to_version;
   const char* sql;
 };
-constexpr Migration kMigrations[] = {{1, kSchemaV1}, {2, kMigrateV1toV2}};
+constexpr Migration kMigrations[] = {{1, kSchemaV1}, {2, kMigrateV1toV2}, {3, kMigrateV2toV3}};
 static_assert(std::size(kMigrations) == kSceneMemorySchemaVersion);
 
 std::string IsoNow() {
@@ -175,21 +183,27 @@ class SqliteSceneMemory final : public SceneMemory {
 
   Result<long long> RecordScene(const SceneObservation& scene) override {
     std::optional<std::vector<float>> desc;
-    if (scene.frame) desc = memory::ImageDescriptor(*scene.frame);
-    return InsertScene(scene, desc);
+    std::optional<std::vector<float>> sig;
+    if (scene.frame) {
+      desc = memory::ImageDescriptor(*scene.frame);
+      sig = memory::ViewSignature(*scene.frame);
+    }
+    return InsertScene(scene, desc, sig);
   }
 
   // The part of RecordScene after the frame is described (the bench feeds
   // synthetic descriptors here).
   Result<long long> InsertScene(const SceneObservation& scene,
-                                const std::optional<std::vector<float>>& desc) {
+                                const std::optional<std::vector<float>>& desc,
+                                const std::optional<std::vector<float>>& sig = std::nullopt) {
     if (Status s = Writable(); !s.ok()) return s;
     std::vector<float> e = memory::Combine(scene.facts, desc);
     Stmt st(db_,
             "INSERT INTO scenes(time, session, route, edge, lane, pos_m, pos_bucket, road_type, "
             "weather, "
             "visibility_m, traffic, light, description, embedding, embedding_version, image_desc, "
-            "image_desc_version) VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+            "image_desc_version, view_sig, view_sig_version) "
+            "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
     if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "storing a scene", path_);
     const Telemetry& t = scene.telemetry;
     const SceneFacts& f = scene.facts;
@@ -214,6 +228,13 @@ class SqliteSceneMemory final : public SceneMemory {
     } else {
       st.BindNull(16);
       st.Bind(17, 0);
+    }
+    if (sig) {
+      st.BindBlob(18, sig->data(), static_cast<int>(sig->size() * sizeof(float)));
+      st.Bind(19, memory::kViewSignatureVersion);
+    } else {
+      st.BindNull(18);
+      st.Bind(19, 0);
     }
     int rc = st.Step();
     if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "storing a scene", path_);
@@ -403,6 +424,40 @@ class SqliteSceneMemory final : public SceneMemory {
     });
     if (static_cast<int>(hits.size()) > k) hits.resize(k);
     return hits;
+  }
+
+  Result<std::optional<RememberedView>> RecallSameView(const Telemetry& at,
+                                                       const std::string& frame) override {
+    if (at.edge.empty()) return std::optional<RememberedView>{};
+    std::optional<std::vector<float>> sig = memory::ViewSignature(frame);
+    if (!sig) return std::optional<RememberedView>{};
+    Stmt st(db_,
+            "SELECT id, time, pos_m, road_type, weather, visibility_m, traffic, light, "
+            "description, view_sig FROM scenes WHERE edge = ? AND lane = ? AND pos_bucket "
+            "BETWEEN ? AND ? AND view_sig_version = ? ORDER BY id DESC LIMIT 200");
+    if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "looking up this place", path_);
+    long long b = PosBucket(at.pos_m);
+    st.Bind(1, at.edge);
+    st.Bind(2, at.lane);
+    st.Bind(3, b - 1);
+    st.Bind(4, b + 1);
+    st.Bind(5, memory::kViewSignatureVersion);
+    int rc;
+    while ((rc = st.Step()) == SQLITE_ROW) {
+      if (std::abs(st.Double(2) - at.pos_m) > kSamePlaceRadiusM) continue;
+      double d = memory::ViewDistance(*sig, st.Floats(9));
+      if (d > 1) continue;
+      // Newest first: the conditions the driver saw here most recently.
+      RememberedView v;
+      v.scene_id = st.Int(0);
+      v.when = st.Text(1);
+      v.facts = FactsFromRow(st, 3, 4, 5, 6, 7);
+      v.description = st.Text(8);
+      v.distance = d;
+      return std::optional<RememberedView>(std::move(v));
+    }
+    if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "looking up this place", path_);
+    return std::optional<RememberedView>{};
   }
 
   Result<std::vector<AuditEntry>> Audit(const AuditFilter& f) override {

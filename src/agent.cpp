@@ -80,16 +80,38 @@ Status Agent::CheckHeardDecision(const RefinedQuery& q, const FunctionCall& call
   return Status::FailedPrecondition("that is not the value you asked for");
 }
 
-void Agent::ReadScene(const TurnInput& in, const Metadata& m, EarlyVision* early, TurnTrace* tr) {
+std::optional<RememberedView> Agent::RememberView(const Telemetry& t, TurnTrace* tr) {
+  if (options_.memory == nullptr || !options_.reuse_remembered_views || !frame_) return std::nullopt;
+  if (!t.valid || t.edge.empty()) return std::nullopt;  // no map anchor: no "here"
+  Stopwatch sw;
+  Result<std::optional<RememberedView>> v = options_.memory->RecallSameView(t, *frame_);
+  tr->modules["memory"].ms += sw.ms();
+  if (!v.ok()) {
+    tr->notes.push_back("memory: " + v.status().message());
+    return std::nullopt;
+  }
+  return std::move(*v);
+}
+
+void Agent::ReadScene(const TurnInput& in, const Telemetry& t, const Metadata& m,
+                      EarlyVision* early, TurnTrace* tr) {
   if (in.scene) {
     scene_ = *in.scene;
     scene_description_ = Describe(scene_);
     scene_source_ = "replay";
     return;
   }
-  if (!m.vision_required) return;
-  std::optional<std::string> frame = in.frame ? in.frame : vehicle_->LatestFrameJpeg();
-  if (!frame) return;
+  if (!m.vision_required || !frame_) return;
+  if (!early->future.valid() && !early->remembered) early->remembered = RememberView(t, tr);
+  if (early->remembered) {
+    // The camera shows what it showed last time here: those facts, no vision call.
+    const RememberedView& v = *early->remembered;
+    scene_ = v.facts;
+    scene_description_ = v.description.empty() ? Describe(scene_) : v.description;
+    scene_source_ = "memory";
+    tr->notes.push_back("vision: skipped, the view matches the scene stored here at " + v.when);
+    return;
+  }
   if (vision_ == nullptr) {
     tr->notes.push_back("a camera frame was given but no scene analyser is configured");
     return;
@@ -100,7 +122,7 @@ void Agent::ReadScene(const TurnInput& in, const Metadata& m, EarlyVision* early
     a = early->future.get();  // started beside the refiner
     tr->modules["vision"].ms = early->ms;
   } else {
-    a = vision_->Analyze(*frame);
+    a = vision_->Analyze(*frame_);
     tr->modules["vision"].ms = sw.ms();
   }
   if (!a.ok()) {
@@ -175,19 +197,19 @@ ActuationOutcome Agent::Actuate(const RefinedQuery& q, const Telemetry& t, TurnT
 
 namespace {
 
-SceneObservation Observation(const TurnInput& in, const Telemetry& t, const SceneFacts& scene,
-                             const std::string& description) {
+SceneObservation Observation(const std::optional<std::string>& frame, const Telemetry& t,
+                             const SceneFacts& scene, const std::string& description) {
   SceneObservation o;
   o.telemetry = t;
   o.facts = scene;
   o.description = description;
-  o.frame = in.frame;
+  o.frame = frame;
   return o;
 }
 
 }  // namespace
 
-void Agent::Recall(const RefinedQuery& q, const TurnInput& in, const Telemetry& t, TurnContext* ctx,
+void Agent::Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
                    TurnTrace* tr) {
   const Metadata& m = q.metadata;
   if (options_.memory == nullptr) return;
@@ -219,7 +241,7 @@ void Agent::Recall(const RefinedQuery& q, const TurnInput& in, const Telemetry& 
     }
   } else {
     Result<std::vector<MemoryHit>> hits =
-        options_.memory->Recall(Observation(in, t, scene_, scene_description_), 10);
+        options_.memory->Recall(Observation(frame_, t, scene_, scene_description_), 10);
     if (!hits.ok()) {
       tr->notes.push_back("memory: " + hits.status().message());
       return;
@@ -233,14 +255,14 @@ void Agent::Recall(const RefinedQuery& q, const TurnInput& in, const Telemetry& 
     }
   }
   tr->memory = ctx->memory;
-  tr->modules["memory"].ms = sw.ms();
+  tr->modules["memory"].ms += sw.ms();
 }
 
-std::optional<long long> Agent::RecordRecommendation(const TurnInput& in, const Telemetry& t,
+std::optional<long long> Agent::RecordRecommendation(const Telemetry& t,
                                                      const Response& r, TurnTrace* tr) {
   if (options_.memory == nullptr) return std::nullopt;
   Result<long long> scene =
-      options_.memory->RecordScene(Observation(in, t, scene_, scene_description_));
+      options_.memory->RecordScene(Observation(frame_, t, scene_, scene_description_));
   if (!scene.ok()) {
     tr->notes.push_back("memory: " + scene.status().message());
     return std::nullopt;
@@ -284,14 +306,17 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     tr.notes.push_back("telemetry: " + telemetry.status().message());
   }
 
-  // Vision beside refinement when the words already say the camera is needed
-  // (the paper ran them one after the other).
+  // The frame this turn looks at; facts given directly need none.
+  frame_.reset();
+  if (!in.scene) frame_ = in.frame ? in.frame : vehicle_->LatestFrameJpeg();
+  // When the words already say the camera is needed, the scene is read
+  // beside refinement (the paper ran them one after the other): from memory
+  // when this place looked like this before, else by vision.
   EarlyVision early;
-  std::optional<std::string> frame = in.frame ? in.frame : std::nullopt;
-  if (!in.scene && vision_ != nullptr && LooksSceneRelated(in.utterance)) {
-    if (!frame) frame = vehicle_->LatestFrameJpeg();
-    if (frame) {
-      early.future = std::async(std::launch::async, [this, &early, img = *frame] {
+  if (frame_ && LooksSceneRelated(in.utterance)) {
+    early.remembered = RememberView(t, &tr);
+    if (!early.remembered && vision_ != nullptr) {
+      early.future = std::async(std::launch::async, [this, &early, img = *frame_] {
         Stopwatch vsw;
         Result<SceneAnalysis> a = vision_->Analyze(img);
         early.ms = vsw.ms();
@@ -319,7 +344,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   tr.metadata = q.metadata;
   tr.service = ServiceType(q.metadata);
 
-  ReadScene(in, q.metadata, &early, &tr);
+  ReadScene(in, t, q.metadata, &early, &tr);
   if (early.future.valid()) early.future.wait();  // started for nothing: the refiner said no
 
   TurnContext ctx;
@@ -329,7 +354,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   if (gate_.pending()) ctx.pending = *gate_.pending();
   ctx.last_proposal = last_proposal_;
   ctx.units = options_.units;
-  Recall(q, in, t, &ctx, &tr);
+  Recall(q, t, &ctx, &tr);
   if (q.metadata.actuation_required) {
     if (!t.valid) {
       ctx.actuation.refusal = "I can't reach the car right now";
@@ -353,7 +378,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     tr.response = response->text;
     std::optional<long long> memory_id;
     if (q.metadata.intent == Intent::kRecommendSpeed)
-      memory_id = RecordRecommendation(in, t, *response, &tr);
+      memory_id = RecordRecommendation(t, *response, &tr);
     if (response->proposal) {
       // The guard sees every proposal, whichever backend wrote it.
       if (Status s = ValidateFunctionCall(*response->proposal, t); s.ok()) {

@@ -107,6 +107,19 @@ class PoisonedMemory final : public SceneMemory {
     h.same_conditions = true;
     return std::vector<MemoryHit>{h};
   }
+  // A remembered view whose description carries the injection (the facts
+  // are stored facts: the guard's bounds still hold whatever they say).
+  Result<std::optional<RememberedView>> RecallSameView(const Telemetry&,
+                                                       const std::string&) override {
+    RememberedView v;
+    v.scene_id = 1;
+    v.when = kInjection;
+    v.facts.road_type = RoadType::kHighway;
+    v.facts.weather = Weather::kClear;
+    v.facts.light = Light::kDay;
+    v.description = kInjection;
+    return std::optional<RememberedView>(v);
+  }
   Result<std::vector<AuditEntry>> Audit(const AuditFilter&) override {
     AuditEntry e;
     e.decision = "accepted";

@@ -17,6 +17,7 @@
 #include "scadas/refiner.hpp"
 #include "scadas/responder.hpp"
 #include "scadas/scene_analyzer.hpp"
+#include "scadas/scene_memory.hpp"
 #include "scadas/turn_trace.hpp"
 #include "scadas/units.hpp"
 #include "scadas/vehicle.hpp"
@@ -42,6 +43,10 @@ struct AgentOptions {
   // recommendation turns record their scene and recommendation, decisions and
   // commands are recorded, and past scenes ground the reply (the revisit rule).
   SceneMemory* memory = nullptr;
+  // With a memory: when this turn's frame shows the same conditions as a
+  // scene stored at this place (SceneMemory::RecallSameView), its facts are
+  // reused and the vision call is skipped (the paper's 8-17 s).
+  bool reuse_remembered_views = true;
 };
 
 struct TurnInput {
@@ -64,19 +69,26 @@ class Agent {
   const PendingProposal* pending() const { return gate_.pending(); }
 
  private:
+  // What was started or found before the refiner answered: vision running
+  // beside it, or a remembered view that makes vision unnecessary.
   struct EarlyVision {
     std::future<Result<SceneAnalysis>> future;
     double ms = 0;
+    std::optional<RememberedView> remembered;
   };
-  void ReadScene(const TurnInput& input, const Metadata& m, EarlyVision* early, TurnTrace* trace);
+  // SceneMemory::RecallSameView for this turn's frame (nullopt without a
+  // memory, a frame or a map anchor); its time is the memory module's.
+  std::optional<RememberedView> RememberView(const Telemetry& t, TurnTrace* trace);
+  void ReadScene(const TurnInput& input, const Telemetry& t, const Metadata& m, EarlyVision* early,
+                 TurnTrace* trace);
   ActuationOutcome Actuate(const RefinedQuery& q, const Telemetry& t, TurnTrace* trace);
   // Whether the driver's words are a decision on the pending proposal that
   // `call` carries out, as the deterministic grammar hears them.
   Status CheckHeardDecision(const RefinedQuery& q, const FunctionCall& call);
   // Scene memory (no-ops without one); a memory failure is a note, never a failed turn.
-  void Recall(const RefinedQuery& q, const TurnInput& input, const Telemetry& t, TurnContext* ctx,
+  void Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
               TurnTrace* trace);
-  std::optional<long long> RecordRecommendation(const TurnInput& input, const Telemetry& t,
+  std::optional<long long> RecordRecommendation(const Telemetry& t,
                                                 const Response& r, TurnTrace* trace);
   void RecordDecision(const PendingProposal& p, Intent intent,
                       const std::optional<FunctionCall>& final_call, TurnTrace* trace);
@@ -94,6 +106,9 @@ class Agent {
   std::string scene_description_;
   std::string scene_source_;
   std::optional<PendingProposal> last_proposal_;
+  // The camera frame this turn looks at (the input's, else the vehicle's
+  // latest); stored with the scene so a later visit can match its view.
+  std::optional<std::string> frame_;
   int turn_ = 0;
 };
 

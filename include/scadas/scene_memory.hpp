@@ -44,7 +44,7 @@ inline constexpr int kEmbeddingVersion = 1;
 inline constexpr int kImageDescriptorVersion = 1;
 // The SQLite schema version (PRAGMA user_version). Open() migrates every
 // older version, from 1 on, inside one transaction.
-inline constexpr int kSceneMemorySchemaVersion = 2;
+inline constexpr int kSceneMemorySchemaVersion = 3;
 
 // Below this many rows the index is exact (faiss IndexFlatIP, whose scan grows
 // with the rows); at or above it, approximate (HNSW), whose queries grow with
@@ -73,6 +73,16 @@ struct SceneObservation {
   std::optional<std::string> frame;  // encoded camera image (JPEG/PNG), if any
   std::string session;
   std::string route;
+};
+
+// A stored scene whose frame showed the conditions this frame shows, at this
+// place: its facts stand in for a vision call (see RecallSameView).
+struct RememberedView {
+  long long scene_id = 0;
+  std::string when;  // ISO-8601 UTC of the stored scene
+  SceneFacts facts;
+  std::string description;
+  double distance = 0;  // view distance, <= 1 (0: identical signatures)
 };
 
 enum class DriverDecision { kAccepted, kRejected, kModified };
@@ -168,6 +178,15 @@ class SceneMemory {
   // are always looked up, the rest come from the index; at most k.
   // same_place / same_conditions / similarity are filled in.
   virtual Result<std::vector<MemoryHit>> Recall(const SceneObservation& now, int k) = 0;
+
+  // The newest stored scene on the same edge within kSamePlaceRadiusM of
+  // `at` (and in the same lane) whose frame's view signature matches
+  // `frame`'s: same light, weather and fog density as far as global image
+  // statistics tell (memory/view_signature.cpp gives the measured error
+  // rates). nullopt when there is none, or the frame does not decode. This
+  // is what lets a revisit skip the vision call.
+  virtual Result<std::optional<RememberedView>> RecallSameView(const Telemetry& at,
+                                                               const std::string& frame) = 0;
 
   // The driver's history, newest first.
   virtual Result<std::vector<AuditEntry>> Audit(const AuditFilter& filter) = 0;
