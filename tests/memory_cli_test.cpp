@@ -128,6 +128,42 @@ TEST_F(MemoryCli, TenFogRevisitsGiveOneValueWithMemoryAndWanderWithout) {
   EXPECT_EQ(spread(b), 5);
 }
 
+// data/sessions/fog_revisit_frames.jsonl: one foggy place on three laps with
+// rendered camera frames, then the fog lifts there.
+TEST_F(MemoryCli, ARevisitThatLooksTheSameSkipsVisionAndAChangedViewIsReadAgain) {
+  Outcome r = Scadas("--memory " + db_ + " replay data/sessions/fog_revisit_frames.jsonl --json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  std::vector<nlohmann::json> t = r.lines();
+  ASSERT_EQ(t.size(), 7u);
+  auto source = [](const nlohmann::json& turn) {
+    return turn["context"].value("scene_source", std::string());
+  };
+  EXPECT_EQ(source(t[0]), "vision");
+  EXPECT_TRUE(t[0]["modules"].contains("vision"));
+  for (int lap : {3, 5}) {
+    EXPECT_EQ(source(t[lap]), "memory") << t[lap].dump();
+    EXPECT_FALSE(t[lap]["modules"].contains("vision")) << "vision ran on a remembered view";
+    EXPECT_EQ(t[lap]["context"]["scene"]["weather"], "fog");
+    EXPECT_NE(t[lap]["response"].get<std::string>().find("you chose 30 MPH"), std::string::npos);
+  }
+  // The fog has lifted at the same place: the camera is read again.
+  EXPECT_EQ(source(t[6]), "vision");
+  EXPECT_EQ(t[6]["context"]["scene"]["weather"], "clear");
+  EXPECT_NE(t[6]["response"].get<std::string>().find("worked it out again"), std::string::npos);
+
+  // --always-look: vision every time, same answers.
+  Outcome look = Scadas("--always-look --memory " + db_ + ".look" +
+                        " replay data/sessions/fog_revisit_frames.jsonl --json");
+  ASSERT_EQ(look.code, 0) << look.err;
+  std::vector<nlohmann::json> l = look.lines();
+  ASSERT_EQ(l.size(), 7u);
+  for (int lap : {3, 5}) EXPECT_EQ(source(l[lap]), "vision");
+  // Text mode says when the scene came from memory.
+  Outcome text =
+      Scadas("--memory " + db_ + ".text replay data/sessions/fog_revisit_frames.jsonl");
+  EXPECT_NE(text.out.find("[scene from memory"), std::string::npos) << text.out;
+}
+
 TEST_F(MemoryCli, AuditStatsAndRebuildIndex) {
   ASSERT_EQ(Scadas("--memory " + db_ + " replay data/sessions/revisit.jsonl").code, 0);
   Outcome audit = Scadas("--memory " + db_ + " memory audit --weather rain --json");

@@ -20,6 +20,7 @@ struct GlobalOptions {
   std::string backend = "local";
   std::string memory_path;  // "" = DefaultMemoryPath()
   bool no_memory = false;
+  bool always_look = false;  // never reuse a remembered view instead of vision
   std::string units = "imperial";
   std::string log_level = "warn";
   std::string record_dir;      // openai: save every model call here
@@ -27,6 +28,14 @@ struct GlobalOptions {
   std::string history = "bounded";
   std::string prompts_dir;
   Units ParsedUnits() const { return units == "metric" ? Units::kMetric : Units::kImperial; }
+  // The agent's options these flags ask for, with `memory` (may be null).
+  AgentOptions AgentOptionsWith(SceneMemory* memory) const {
+    AgentOptions a;
+    a.units = ParsedUnits();
+    a.memory = memory;
+    a.reuse_remembered_views = !always_look;
+    return a;
+  }
 };
 
 // Exit codes: 0 ok, 1 the job ran and found a problem (e.g. a regression), 2 bad input.

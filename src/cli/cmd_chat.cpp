@@ -70,9 +70,7 @@ int RunChatOnSim(const GlobalOptions& g, const ChatOptions& o, ReasoningBackend 
   for (int i = 0; i < 40 && !(*v)->LatestSceneTruth(); ++i) usleep(50000);  // a first frame
   Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "chat");
   if (!memory.ok()) return Fail(memory.status().message());
-  AgentOptions options;
-  options.units = g.ParsedUnits();
-  options.memory = memory->get();
+  AgentOptions options = g.AgentOptionsWith(memory->get());
   Agent agent(std::move(backend.modules), v->get(), backend.vision.get(), options);
   SumoVehicle* sumo = v->get();
   return ChatLoop(g, &agent, "attached to the simulator on " + o.pub, [&](const std::string& line) {
@@ -112,9 +110,7 @@ int RunChat(const GlobalOptions& g, const ChatOptions& o) {
   Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "chat");
   if (!memory.ok()) return Fail(memory.status().message());
   VirtualVehicle vehicle(*start);
-  AgentOptions options;
-  options.units = g.ParsedUnits();
-  options.memory = memory->get();
+  AgentOptions options = g.AgentOptionsWith(memory->get());
   Agent agent(std::move(backend->modules), &vehicle, backend->vision.get(), options);
   bool first = true;
   return ChatLoop(g, &agent, o.scenario + ", " + o.weather + ", no simulator",

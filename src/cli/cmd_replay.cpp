@@ -40,9 +40,7 @@ int RunReplay(const GlobalOptions& g, const ReplayOptions& o) {
   Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "replay " + o.file);
   if (!memory.ok()) return Fail(memory.status().message());
   VirtualVehicle vehicle(start);
-  AgentOptions options;
-  options.units = g.ParsedUnits();
-  options.memory = memory->get();
+  AgentOptions options = g.AgentOptionsWith(memory->get());
   Agent agent(std::move(backend->modules), &vehicle, backend->vision.get(), options);
   for (const ReplayTurn& t : *turns) {
     if (t.telemetry) {

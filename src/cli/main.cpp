@@ -61,6 +61,9 @@ int main(int argc, char** argv) {
                  "~/.local/share/scadas/memory.db, created on first use)");
   app.add_flag("--no-memory", g.no_memory,
                "Run the agent without scene memory (nothing recalled or recorded)");
+  app.add_flag("--always-look", g.always_look,
+               "Call vision on every scene question, even when the scene memory holds this very "
+               "view (by default a matching view's stored facts are reused and vision is skipped)");
   app.add_option("--units", g.units, "Units spoken and shown")
       ->check(CLI::IsMember({"imperial", "metric"}))
       ->capture_default_str();
