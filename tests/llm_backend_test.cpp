@@ -112,6 +112,35 @@ TEST(OpenAiBackend, MalformedModelReplyFallsBackToLocalAndSaysSo) {
   EXPECT_NE(t.notes[0].find("refiner"), std::string::npos);
 }
 
+TEST(OpenAiBackend, ATurnAnsweredOnBoardStaysInTheConversationTheModelSees) {
+  ScriptedModel model;
+  std::atomic<int> responder_calls{0};
+  model.override_reply = [&](const std::string& module,
+                             const nlohmann::json&) -> std::optional<CannedReply> {
+    if (module == "responder" && responder_calls++ == 0) return TextReply("{not json");
+    return std::nullopt;
+  };
+  ChatTestServer server(std::ref(model));
+  Harness h(server);
+  TurnTrace first = h.Say("recommend a safe speed", Rain());
+  ASSERT_TRUE(first.fell_back);
+  ASSERT_TRUE(first.proposal.has_value());
+  TurnTrace second = h.Say("what is my set speed");
+  EXPECT_FALSE(second.fell_back) << second.response;
+  // The model's prompt for the second reply carries the first turn as the
+  // driver heard it (the local responder's words), not a gap.
+  std::string last_responder_prompt;
+  for (const auto& req : server.requests()) {
+    nlohmann::json body = req.Json();
+    if (ModuleOf(body) == "responder") last_responder_prompt = body["messages"].dump();
+  }
+  EXPECT_NE(last_responder_prompt.find("recommend a safe speed"), std::string::npos);
+  std::string local_reply = first.response.substr(first.response.find("board. ") + 7);
+  EXPECT_NE(last_responder_prompt.find(nlohmann::json(local_reply).dump().substr(1, 40)),
+            std::string::npos)
+      << local_reply;
+}
+
 TEST(OpenAiBackend, RecommendationAboveTheSpeedPolicyIsRefused) {
   ScriptedModel model;
   model.override_reply = [](const std::string& module,

@@ -149,6 +149,19 @@ nlohmann::json MemoryJson(const std::vector<MemoryHit>& hits) {
   return a;
 }
 
+// The conversation the prompts carry: every turn, whoever answered it (a
+// turn the local backend answered after a model failure is history too, or
+// the model's next prompt would miss what the driver was told).
+void RememberTurn(LlmSession* s, const RefinedQuery& q, const ActuationOutcome& a,
+                  const Response& out) {
+  std::lock_guard<std::mutex> lock(s->mu);
+  std::string action = a.command ? CallText(a.command->call) + (a.command->ok ? " ok" : " failed")
+                       : out.proposal ? "proposed " + CallText(*out.proposal)
+                       : q.metadata.intent == Intent::kReject ? "rejected the proposal"
+                                                              : "";
+  s->history.push_back({q.utterance, out.text, action});
+}
+
 class LlmResponder final : public Responder {
  public:
   LlmResponder(std::shared_ptr<LlmSession> s, SpeedPolicyParams p) : s_(std::move(s)), policy_(p) {}
@@ -215,12 +228,7 @@ class LlmResponder final : public Responder {
       out.reason = SpeedReason(safe, c.scene, c.units);
       out.recommendation = safe;
     }
-    std::lock_guard<std::mutex> lock(s_->mu);
-    std::string action = a.command ? CallText(a.command->call) + (a.command->ok ? " ok" : " failed")
-                         : out.proposal ? "proposed " + CallText(*out.proposal)
-                         : q.metadata.intent == Intent::kReject ? "rejected the proposal"
-                                                                : "";
-    s_->history.push_back({q.utterance, out.text, action});
+    RememberTurn(s_.get(), q, a, out);
     return out;
   }
 
@@ -333,20 +341,28 @@ std::string FallbackWhy(const Status& s) {
   return "the model's answer could not be used (" + s.message() + ")";
 }
 
+// Runs `primary`; when it fails, `local` answers and its usage says why
+// (one call was made, and fell back).
+template <typename T, typename Primary, typename Local>
+Result<T> WithFallback(const char* module, Primary primary, Local local) {
+  Result<T> r = primary();
+  if (r.ok()) return r;
+  spdlog::warn("{} fell back to local: {}", module, r.status().message());
+  Result<T> l = local();
+  if (l.ok()) {
+    l->usage.calls = 1;
+    l->usage.fallback = FallbackWhy(r.status());
+  }
+  return l;
+}
+
 class FallbackRefiner final : public Refiner {
  public:
   FallbackRefiner(std::unique_ptr<Refiner> p, std::unique_ptr<Refiner> f)
       : p_(std::move(p)), f_(std::move(f)) {}
   Result<RefinedQuery> Refine(std::string_view u, const RefinerContext& c) override {
-    Result<RefinedQuery> r = p_->Refine(u, c);
-    if (r.ok()) return r;
-    spdlog::warn("refiner fell back to local: {}", r.status().message());
-    Result<RefinedQuery> local = f_->Refine(u, c);
-    if (local.ok()) {
-      local->usage.calls = 1;
-      local->usage.fallback = FallbackWhy(r.status());
-    }
-    return local;
+    return WithFallback<RefinedQuery>(
+        "refiner", [&] { return p_->Refine(u, c); }, [&] { return f_->Refine(u, c); });
   }
 
  private:
@@ -355,21 +371,23 @@ class FallbackRefiner final : public Refiner {
 
 class FallbackResponder final : public Responder {
  public:
-  FallbackResponder(std::unique_ptr<Responder> p, std::unique_ptr<Responder> f)
-      : p_(std::move(p)), f_(std::move(f)) {}
+  FallbackResponder(std::shared_ptr<LlmSession> s, std::unique_ptr<Responder> p,
+                    std::unique_ptr<Responder> f)
+      : s_(std::move(s)), p_(std::move(p)), f_(std::move(f)) {}
   Result<Response> Respond(const RefinedQuery& q, const TurnContext& c) override {
-    Result<Response> r = p_->Respond(q, c);
-    if (r.ok()) return r;
-    spdlog::warn("responder fell back to local: {}", r.status().message());
-    Result<Response> local = f_->Respond(q, c);
-    if (local.ok()) {
-      local->usage.calls = 1;
-      local->usage.fallback = FallbackWhy(r.status());
-    }
-    return local;
+    bool fell_back = false;
+    Result<Response> r = WithFallback<Response>(
+        "responder", [&] { return p_->Respond(q, c); },
+        [&] {
+          fell_back = true;
+          return f_->Respond(q, c);
+        });
+    if (fell_back && r.ok()) RememberTurn(s_.get(), q, c.actuation, *r);
+    return r;
   }
 
  private:
+  std::shared_ptr<LlmSession> s_;
   std::unique_ptr<Responder> p_, f_;
 };
 
@@ -379,15 +397,9 @@ class FallbackActuator final : public Actuator {
       : p_(std::move(p)), f_(std::move(f)) {}
   Result<ActuatorDecision> Decide(const RefinedQuery& q, const PendingProposal* pending,
                                   const Telemetry& t) override {
-    Result<ActuatorDecision> r = p_->Decide(q, pending, t);
-    if (r.ok()) return r;
-    spdlog::warn("actuator fell back to local: {}", r.status().message());
-    Result<ActuatorDecision> local = f_->Decide(q, pending, t);
-    if (local.ok()) {
-      local->usage.calls = 1;
-      local->usage.fallback = FallbackWhy(r.status());
-    }
-    return local;
+    return WithFallback<ActuatorDecision>(
+        "actuator", [&] { return p_->Decide(q, pending, t); },
+        [&] { return f_->Decide(q, pending, t); });
   }
 
  private:
@@ -454,7 +466,7 @@ Result<OpenAiBackend> MakeOpenAiBackend(const OpenAiBackendOptions& o,
   b.modules.refiner =
       std::make_unique<FallbackRefiner>(std::make_unique<LlmRefiner>(session), MakeLocalRefiner());
   b.modules.responder = std::make_unique<FallbackResponder>(
-      std::make_unique<LlmResponder>(session, SpeedPolicyParams{}), MakeLocalResponder());
+      session, std::make_unique<LlmResponder>(session, SpeedPolicyParams{}), MakeLocalResponder());
   b.modules.actuator = std::make_unique<FallbackActuator>(std::make_unique<LlmActuator>(session),
                                                           MakeLocalActuator());
   b.modules.backend = "openai";
