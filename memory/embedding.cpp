@@ -6,6 +6,8 @@
 // facts hold 60 % of the squared norm and the image 40 %.
 #include "embedding.hpp"
 
+#include "frame_decode.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -47,18 +49,11 @@ int FactsDim() { return kFactsDim; }
 int ImageDescriptorDim() { return kImageDim; }
 
 std::optional<std::vector<float>> ImageDescriptor(const std::string& encoded) {
-  if (encoded.empty()) return std::nullopt;
-  cv::Mat img;
-  try {
-    cv::Mat buf(1, static_cast<int>(encoded.size()), CV_8U, const_cast<char*>(encoded.data()));
-    img = cv::imdecode(buf, cv::IMREAD_COLOR);
-  } catch (const cv::Exception&) {
-    return std::nullopt;
-  }
-  if (img.empty() || img.cols < 8 || img.rows < 4) return std::nullopt;
+  std::optional<cv::Mat> img = DecodeFrame(encoded, 8, 4);
+  if (!img) return std::nullopt;
   // Work on a small copy: area averaging removes most sensor noise.
   cv::Mat small;
-  cv::resize(img, small, cv::Size(160, 120), 0, 0, cv::INTER_AREA);
+  cv::resize(*img, small, cv::Size(160, 120), 0, 0, cv::INTER_AREA);
   std::vector<float> d(kImageDim, 0.0f);
 
   cv::Mat thumb;

@@ -11,6 +11,8 @@
 // another fog's facts, so the tolerances err tight.
 #include "view_signature.hpp"
 
+#include "frame_decode.hpp"
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -30,19 +32,12 @@ constexpr std::array<double, 11> kTolerance = {0.012, 0.025, 0.025, 0.05, 0.03, 
 }  // namespace
 
 std::optional<std::vector<float>> ViewSignature(const std::string& encoded) {
-  if (encoded.empty()) return std::nullopt;
-  cv::Mat img;
-  try {
-    cv::Mat buf(1, static_cast<int>(encoded.size()), CV_8U, const_cast<char*>(encoded.data()));
-    img = cv::imdecode(buf, cv::IMREAD_COLOR);
-  } catch (const cv::Exception&) {
-    return std::nullopt;
-  }
-  if (img.empty() || img.cols < 16 || img.rows < 9) return std::nullopt;
+  std::optional<cv::Mat> img = DecodeFrame(encoded, 16, 9);
+  if (!img) return std::nullopt;
   // 160x90 whatever the camera: bands are fractions of the height, and area
   // averaging removes most sensor noise.
   cv::Mat s, gray, hsv;
-  cv::resize(img, s, cv::Size(160, 90), 0, 0, cv::INTER_AREA);
+  cv::resize(*img, s, cv::Size(160, 90), 0, 0, cv::INTER_AREA);
   cv::cvtColor(s, gray, cv::COLOR_BGR2GRAY);
   cv::cvtColor(s, hsv, cv::COLOR_BGR2HSV);
   const cv::Rect sky(0, 0, 160, 30), horizon(0, 30, 160, 15), road(0, 45, 160, 45);
