@@ -81,11 +81,14 @@ class Driver {
   TurnTrace Say(const std::string& utterance) {
     TurnInput in;
     in.utterance = utterance;
-    in.scene = vehicle_->LatestSceneTruth();
+    if (o_.vision == nullptr) in.scene = vehicle_->LatestSceneTruth();  // else the camera frame
     TurnTrace t = agent_->RunTurn(in);
     ++s_->turns;
+    if (t.scene_read) ++s_->scene_sources[t.scene_source == "replay" ? "truth" : t.scene_source];
     out_ << "you>    " << utterance << "\n"
          << "scadas> " << t.response << "\n";
+    if (t.scene_read && t.scene_source == "memory")
+      out_ << "        [scene from memory: this view was seen here before, vision skipped]\n";
     if (t.proposal)
       out_ << "        [pending: " << t.proposal->name << " " << t.proposal->arguments.dump()
            << "]\n";
@@ -207,7 +210,8 @@ void to_json(nlohmann::json& j, const DemoSummary& s) {
   j = {{"scenario", s.scenario}, {"laps", s.laps},
        {"turns", s.turns},       {"commands", commands},
        {"revisits", revisits},   {"max_revisit_spread_mph", s.max_revisit_spread_mph},
-       {"wall_s", s.wall_s},     {"bridge", s.bridge}};
+       {"wall_s", s.wall_s},     {"bridge", s.bridge},
+       {"scene_sources", s.scene_sources}};
   if (!s.error.empty()) j["error"] = s.error;
 }
 
@@ -249,7 +253,8 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
   AgentOptions ao;
   ao.units = o.units;
   ao.memory = o.memory;
-  Agent agent(MakeLocalModules(), vehicle->get(), nullptr, ao);
+  ao.reuse_remembered_views = o.reuse_remembered_views;
+  Agent agent(MakeLocalModules(), vehicle->get(), o.vision, ao);
   Driver driver(o, vehicle->get(), &agent, dialogue, progress, &s);
   const std::vector<Place> places = PlacesFor(o.scenario);
   std::map<std::string, size_t> revisit_index;

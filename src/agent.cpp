@@ -99,6 +99,7 @@ void Agent::ReadScene(const TurnInput& in, const Telemetry& t, const Metadata& m
     scene_ = *in.scene;
     scene_description_ = Describe(scene_);
     scene_source_ = "replay";
+    tr->scene_read = true;
     return;
   }
   if (!m.vision_required || !frame_) return;
@@ -109,6 +110,7 @@ void Agent::ReadScene(const TurnInput& in, const Telemetry& t, const Metadata& m
     scene_ = v.facts;
     scene_description_ = v.description.empty() ? Describe(scene_) : v.description;
     scene_source_ = "memory";
+    tr->scene_read = true;
     tr->notes.push_back("vision: skipped, the view matches the scene stored here at " + v.when);
     return;
   }
@@ -133,6 +135,7 @@ void Agent::ReadScene(const TurnInput& in, const Telemetry& t, const Metadata& m
   scene_ = a->facts;
   scene_description_ = a->description.empty() ? Describe(scene_) : a->description;
   scene_source_ = "vision";
+  tr->scene_read = true;
 }
 
 ActuationOutcome Agent::Actuate(const RefinedQuery& q, const Telemetry& t, TurnTrace* tr) {

@@ -42,6 +42,7 @@ void to_json(nlohmann::json& j, const TurnTrace& t) {
   context["scene"] = t.scene ? nlohmann::json(*t.scene) : nlohmann::json();
   if (!t.scene_description.empty()) context["description"] = t.scene_description;
   if (!t.scene_source.empty()) context["scene_source"] = t.scene_source;
+  context["scene_read"] = t.scene_read;
   j = nlohmann::json{{"turn", t.turn},
                      {"utterance", t.utterance},
                      {"refined", t.refined},

@@ -1,5 +1,6 @@
 // The agent driving real SUMO through the bridge, and the demo end to end.
 #include "scadas/demo.hpp"
+#include "scadas/local_scene_analyzer.hpp"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -119,6 +120,28 @@ TEST(Demo, OneHighwayLapAcknowledgesEveryCommandAndReachesTheSetSpeeds) {
   EXPECT_TRUE(j["commands"][0].contains("reached_mph"));
   EXPECT_TRUE(j["commands"][0].contains("leader_limited"));
   EXPECT_NE(dialogue.str().find("you>"), std::string::npos);
+}
+
+TEST(Demo, WithVisionTheAgentReadsTheRenderedFramesAndStillActsOnlyOnConfirmation) {
+  std::unique_ptr<SceneAnalyzer> vision = MakeLocalSceneAnalyzer();
+  DemoOptions o;
+  o.scenario = "highway";
+  o.laps = 1;
+  o.pace = 60;
+  o.vision = vision.get();
+  std::ostringstream dialogue, progress;
+  Result<DemoSummary> s = RunDemo(o, dialogue, progress);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_TRUE(s->error.empty()) << s->error << "\n" << progress.str();
+  EXPECT_GE(s->scene_sources["vision"], 2) << dialogue.str();
+  EXPECT_EQ(s->scene_sources.count("truth"), 0u);
+  ASSERT_FALSE(s->commands.empty());
+  for (const DemoCommand& c : s->commands) EXPECT_TRUE(c.ok) << c.error;
+  // Vision saw the schedule's fog bank as fog.
+  ASSERT_EQ(s->revisits.size(), 2u);
+  EXPECT_EQ(s->revisits[1].weather, "fog") << dialogue.str();
+  nlohmann::json j = *s;
+  EXPECT_TRUE(j["scene_sources"].contains("vision"));
 }
 
 TEST(Demo, WithMemoryTheDriversLapOneChoiceIsWhatLaterLapsPropose) {

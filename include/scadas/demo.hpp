@@ -12,6 +12,7 @@
 #pragma once
 
 #include <iosfwd>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -19,6 +20,7 @@
 
 #include "scadas/adas_function.hpp"
 #include "scadas/scene.hpp"
+#include "scadas/scene_analyzer.hpp"
 #include "scadas/sim_bridge.hpp"
 #include "scadas/status.hpp"
 #include "scadas/units.hpp"
@@ -39,6 +41,10 @@ struct DemoOptions {
   // The scene memory the agent recalls and records in (borrowed; null: none).
   // With it the driver's lap-1 decision at a place comes back on later laps.
   SceneMemory* memory = nullptr;
+  // Reads each turn's camera frame (borrowed; must outlive the run). Null:
+  // the renderer's ground truth is the scene (no vision in the loop).
+  SceneAnalyzer* vision = nullptr;
+  bool reuse_remembered_views = true;  // AgentOptions::reuse_remembered_views
 };
 
 struct DemoCommand {
@@ -62,6 +68,9 @@ struct DemoSummary {
   std::vector<DemoCommand> commands;
   std::vector<DemoRevisit> revisits;
   double max_revisit_spread_mph = 0;
+  // Where the scenes of the turns came from: "vision", "memory" (a view seen
+  // here before, vision skipped) or "truth" (no vision configured).
+  std::map<std::string, int> scene_sources;
   BridgeStats bridge;
   double wall_s = 0;
   std::string error;  // set when the run ended early (e.g. SUMO died)

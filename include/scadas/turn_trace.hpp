@@ -30,6 +30,7 @@ struct TurnTrace {
   std::optional<SceneFacts> scene;    // null when nothing about the road is known
   std::string scene_description;
   std::string scene_source;           // "replay", "vision", "memory" or ""
+  bool scene_read = false;  // this turn read the scene; false: an earlier turn's carried over
   std::vector<MemoryHit> memory;
   std::string response;
   std::optional<FunctionCall> proposal;

@@ -6,6 +6,7 @@
 
 #include "cli_common.hpp"
 #include "scadas/demo.hpp"
+#include "scadas/local_scene_analyzer.hpp"
 #include "scadas/scene_memory.hpp"
 
 namespace scadas::cli {
@@ -17,6 +18,7 @@ struct DemoCli {
   std::string weather;
   double pace = 30;
   double timeout_s = 110;
+  bool vision = false;
 };
 
 int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
@@ -27,6 +29,16 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
   o.pace = c.pace;
   o.timeout_s = c.timeout_s;
   o.units = g.ParsedUnits();
+  o.reuse_remembered_views = !g.always_look;
+  // By default the agent is handed what the renderer drew, so the demo tells
+  // the same story every run; --vision has it read the camera frames as
+  // `scadas chat` does (vision's fog estimates wander, and with them, now
+  // and then, the revisit rule's "same conditions").
+  std::unique_ptr<SceneAnalyzer> vision;
+  if (c.vision) {
+    vision = MakeLocalSceneAnalyzer();
+    o.vision = vision.get();
+  }
   if (!c.weather.empty()) {
     Weather w;
     if (!ParseWeather(c.weather, &w)) return Fail("unknown weather '" + c.weather + "'");
@@ -110,6 +122,9 @@ void RegisterDemo(CLI::App& app, const GlobalOptions& g, Runner* run) {
   sub->add_option("--timeout", c->timeout_s, "Give up after this many wall seconds")
       ->check(CLI::Range(5.0, 3600.0))
       ->capture_default_str();
+  sub->add_flag("--vision", c->vision,
+                "Read the scene from the camera frames with the vision module instead of taking "
+                "the renderer's ground truth");
   *run = [&g, c] { return RunDemoCli(g, *c); };
 }
 

@@ -14,7 +14,8 @@ void PrintTurn(const TurnTrace& t, bool json, std::ostream& out) {
   out << "scadas> " << t.response << "\n";
   // Reusing stored facts instead of looking is worth seeing: it is what a
   // driver would question if the weather had changed.
-  if (t.scene_source == "memory") out << "        [scene from memory: this view was seen here before, vision skipped]\n";
+  if (t.scene_read && t.scene_source == "memory")
+    out << "        [scene from memory: this view was seen here before, vision skipped]\n";
   if (t.proposal) {
     out << "        [pending: " << t.proposal->name << " " << t.proposal->arguments.dump() << "]\n";
   }
