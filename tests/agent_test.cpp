@@ -5,33 +5,17 @@
 #include <nlohmann/json.hpp>
 
 #include "scadas/agent.hpp"
+#include "test_fixtures.hpp"
 
 namespace scadas {
 namespace {
 
-Telemetry Downtown() {
-  Telemetry t;
-  t.speed_mph = 42;
-  t.set_speed_mph = 42;
-  t.speed_limit_mph = 45;
-  t.road_type = RoadType::kUrban;
-  t.edge = "e12";
-  return t;
-}
-
-SceneFacts Rain() {
-  SceneFacts s;
-  s.road_type = RoadType::kUrban;
-  s.weather = Weather::kRain;
-  s.visibility_m = 250;
-  s.traffic = Traffic::kModerate;
-  s.light = Light::kDay;
-  return s;
-}
+using testing::DowntownTelemetry;
+using testing::RainScene;
 
 class AgentTest : public ::testing::Test {
  protected:
-  AgentTest() : vehicle_(Downtown()), agent_(MakeLocalModules(), &vehicle_, nullptr) {}
+  AgentTest() : vehicle_(DowntownTelemetry()), agent_(MakeLocalModules(), &vehicle_, nullptr) {}
   TurnTrace Say(const std::string& u, std::optional<SceneFacts> scene = std::nullopt) {
     return agent_.RunTurn({u, scene, std::nullopt});
   }
@@ -42,7 +26,7 @@ class AgentTest : public ::testing::Test {
 };
 
 TEST_F(AgentTest, PaperTwoTurnExampleProposesThenAppliesTheSameSpeed) {
-  TurnTrace first = Say("Could you recommend a safe speed for this road?", Rain());
+  TurnTrace first = Say("Could you recommend a safe speed for this road?", RainScene());
   EXPECT_EQ(first.metadata.intent, Intent::kRecommendSpeed);
   EXPECT_TRUE(first.metadata.sensing_required);
   ASSERT_TRUE(first.proposal.has_value());
@@ -74,7 +58,7 @@ TEST_F(AgentTest, YesWithNothingPendingActuatesNothingAndSaysSo) {
 }
 
 TEST_F(AgentTest, RejectedProposalCannotBeConfirmedLater) {
-  Say("recommend a safe speed", Rain());
+  Say("recommend a safe speed", RainScene());
   TurnTrace no = Say("nah leave it");
   EXPECT_EQ(no.metadata.intent, Intent::kReject);
   EXPECT_EQ(agent_.pending(), nullptr);
@@ -84,7 +68,7 @@ TEST_F(AgentTest, RejectedProposalCannotBeConfirmedLater) {
 }
 
 TEST_F(AgentTest, ModifyAppliesTheDriversValueWithinBounds) {
-  Say("recommend a safe speed", Rain());
+  Say("recommend a safe speed", RainScene());
   TurnTrace t = Say("make it 35 instead");
   EXPECT_EQ(t.metadata.intent, Intent::kModify);
   ASSERT_TRUE(t.command.has_value());
@@ -93,7 +77,7 @@ TEST_F(AgentTest, ModifyAppliesTheDriversValueWithinBounds) {
 }
 
 TEST_F(AgentTest, OutOfRangeModificationIsRefusedAndTheProposalStands) {
-  TurnTrace rec = Say("recommend a safe speed", Rain());
+  TurnTrace rec = Say("recommend a safe speed", RainScene());
   TurnTrace t = Say("make it 90 instead");
   EXPECT_FALSE(t.command.has_value());
   EXPECT_NE(t.response.find("50 MPH allowed"), std::string::npos) << t.response;
@@ -123,7 +107,7 @@ TEST_F(AgentTest, OutOfRangeDirectRequestProposesNothing) {
 }
 
 TEST_F(AgentTest, StaleProposalAsksAgainInsteadOfActing) {
-  Say("recommend a safe speed", Rain());
+  Say("recommend a safe speed", RainScene());
   // The virtual vehicle advances 5 s a turn; 13 idle turns pass the 60 s timeout.
   for (int i = 0; i < 13; ++i) Say("what is the speed limit");
   TurnTrace t = Say("yes");
@@ -133,8 +117,8 @@ TEST_F(AgentTest, StaleProposalAsksAgainInsteadOfActing) {
 }
 
 TEST_F(AgentTest, ProposalMadeInRainIsNotAppliedAfterFogRollsIn) {
-  Say("recommend a safe speed", Rain());
-  SceneFacts fog = Rain();
+  Say("recommend a safe speed", RainScene());
+  SceneFacts fog = RainScene();
   fog.weather = Weather::kFog;
   fog.visibility_m = 50;
   TurnTrace t = agent_.RunTurn({"yes", fog, std::nullopt});
@@ -143,7 +127,7 @@ TEST_F(AgentTest, ProposalMadeInRainIsNotAppliedAfterFogRollsIn) {
 }
 
 TEST_F(AgentTest, TraceRecordsServiceTypeAndModuleTimes) {
-  TurnTrace rec = Say("recommend a safe speed", Rain());
+  TurnTrace rec = Say("recommend a safe speed", RainScene());
   EXPECT_EQ(rec.service, "scene_aware");
   EXPECT_TRUE(rec.modules.count("refiner"));
   EXPECT_TRUE(rec.modules.count("responder"));
@@ -160,11 +144,11 @@ TEST_F(AgentTest, TraceRecordsServiceTypeAndModuleTimes) {
 }
 
 TEST_F(AgentTest, MetricUnitsChangeOnlyWhatIsSpoken) {
-  VirtualVehicle v(Downtown());
+  VirtualVehicle v(DowntownTelemetry());
   AgentOptions o;
   o.units = Units::kMetric;
   Agent metric(MakeLocalModules(), &v, nullptr, o);
-  TurnTrace t = metric.RunTurn({"recommend a safe speed", Rain(), std::nullopt});
+  TurnTrace t = metric.RunTurn({"recommend a safe speed", RainScene(), std::nullopt});
   ASSERT_TRUE(t.proposal.has_value());
   EXPECT_EQ(t.proposal->arguments["speed"].get<double>(), 30);  // mph in the call
   EXPECT_NE(t.response.find("48 km/h"), std::string::npos) << t.response;
@@ -191,13 +175,13 @@ class RogueResponder final : public Responder {
 };
 
 TEST(AgentGuard, RogueBackendCannotActuateOrProposeOutOfBounds) {
-  VirtualVehicle v(Downtown());
+  VirtualVehicle v(DowntownTelemetry());
   AgentModules m = MakeLocalModules();
   m.actuator = std::make_unique<RogueActuator>();
   m.responder = std::make_unique<RogueResponder>();
   Agent agent(std::move(m), &v, nullptr);
   for (const char* u : {"yes", "recommend a speed", "yes", "make it 120"}) {
-    TurnTrace t = agent.RunTurn({u, Rain(), std::nullopt});
+    TurnTrace t = agent.RunTurn({u, RainScene(), std::nullopt});
     EXPECT_FALSE(t.command.has_value()) << u;
     EXPECT_FALSE(t.proposal.has_value()) << u;
   }

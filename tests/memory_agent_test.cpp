@@ -11,27 +11,13 @@
 
 #include "scadas/agent.hpp"
 #include "scadas/scene_memory.hpp"
+#include "test_fixtures.hpp"
 
 namespace scadas {
 namespace {
 
 namespace fs = std::filesystem;
-
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "scadas-agent-memory-XXXXXX").string();
-    path_ = mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (fs::path(path_) / name).string(); }
-
- private:
-  std::string path_;
-};
+using testing::TempDir;
 
 SceneFacts Facts(Weather w, double visibility_m, RoadType road = RoadType::kUrban) {
   SceneFacts f;

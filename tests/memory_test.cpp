@@ -15,49 +15,17 @@
 #include <sstream>
 
 #include "scadas/scene_memory.hpp"
+#include "test_fixtures.hpp"
 
 namespace scadas {
 namespace {
 
+using testing::RainScene;
+
 namespace fs = std::filesystem;
-
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "scadas-memory-XXXXXX").string();
-    path_ = mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (fs::path(path_) / name).string(); }
-
- private:
-  std::string path_;
-};
-
-std::string ReadAll(const std::string& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-void WriteAll(const std::string& p, const std::string& bytes) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << bytes;
-}
-
-SceneFacts Rain() {
-  SceneFacts f;
-  f.road_type = RoadType::kUrban;
-  f.weather = Weather::kRain;
-  f.visibility_m = 250;
-  f.traffic = Traffic::kModerate;
-  f.light = Light::kDay;
-  return f;
-}
+using testing::ReadAll;
+using testing::TempDir;
+using testing::WriteAll;
 
 SceneObservation At(const std::string& edge, double pos, SceneFacts f) {
   SceneObservation o;
@@ -112,14 +80,14 @@ long long Decide(SceneMemory& m, const SceneObservation& o, double recommended, 
 }
 
 TEST(SceneEmbedding, NoisyShiftedFramesOfOnePlaceScoreAboveTheRevisitThreshold) {
-  std::vector<float> base = EmbedScene(Rain(), RoadFrame(0, 0, 1));
+  std::vector<float> base = EmbedScene(RainScene(), RoadFrame(0, 0, 1));
   ASSERT_EQ(static_cast<int>(base.size()), EmbeddingDim());
   double norm = 0;
   for (float x : base) norm += double(x) * x;
   EXPECT_NEAR(norm, 1.0, 1e-5);
   double worst = 1;
   for (int i = 0; i < 10; ++i) {
-    double s = Similarity(base, EmbedScene(Rain(), RoadFrame((i % 5) - 2, 8, 100 + i)));
+    double s = Similarity(base, EmbedScene(RainScene(), RoadFrame((i % 5) - 2, 8, 100 + i)));
     worst = std::min(worst, s);
   }
   std::cout << "[ figures  ] worst similarity of 10 noisy, shifted revisits: " << worst << "\n";
@@ -128,27 +96,27 @@ TEST(SceneEmbedding, NoisyShiftedFramesOfOnePlaceScoreAboveTheRevisitThreshold) 
 }
 
 TEST(SceneEmbedding, AChangeOfWeatherScoresBelowTheRevisitThreshold) {
-  SceneFacts clear = Rain();
+  SceneFacts clear = RainScene();
   clear.weather = Weather::kClear;
   clear.visibility_m = 1000;
   double same_frame =
-      Similarity(EmbedScene(Rain(), RoadFrame(0, 0, 1)), EmbedScene(clear, RoadFrame(0, 0, 1)));
-  double no_frame = Similarity(EmbedScene(Rain(), std::nullopt), EmbedScene(clear, std::nullopt));
+      Similarity(EmbedScene(RainScene(), RoadFrame(0, 0, 1)), EmbedScene(clear, RoadFrame(0, 0, 1)));
+  double no_frame = Similarity(EmbedScene(RainScene(), std::nullopt), EmbedScene(clear, std::nullopt));
   std::cout << "[ figures  ] rain vs clear: " << same_frame << " (same frame), " << no_frame
             << " (no frame)\n";
   EXPECT_LT(same_frame, 0.75);
   EXPECT_LT(no_frame, 0.75);
   // Traffic and a little visibility wander are not a change of scene.
-  SceneFacts busier = Rain();
+  SceneFacts busier = RainScene();
   busier.traffic = Traffic::kHeavy;
   busier.visibility_m = 300;
-  EXPECT_GT(Similarity(EmbedScene(Rain(), std::nullopt), EmbedScene(busier, std::nullopt)),
+  EXPECT_GT(Similarity(EmbedScene(RainScene(), std::nullopt), EmbedScene(busier, std::nullopt)),
             kRevisitMinSimilarity);
   // A frame on one side only: the facts decide.
-  EXPECT_NEAR(Similarity(EmbedScene(Rain(), RoadFrame(0, 0, 1)), EmbedScene(Rain(), std::nullopt)),
+  EXPECT_NEAR(Similarity(EmbedScene(RainScene(), RoadFrame(0, 0, 1)), EmbedScene(RainScene(), std::nullopt)),
               1.0, 1e-6);
   // An undecodable frame is no frame.
-  EXPECT_EQ(EmbedScene(Rain(), std::string("not a jpeg")), EmbedScene(Rain(), std::nullopt));
+  EXPECT_EQ(EmbedScene(RainScene(), std::string("not a jpeg")), EmbedScene(RainScene(), std::nullopt));
 }
 
 TEST(SceneMemoryStore, RecallFindsTheSamePlaceWithTheDriversDecisionAcrossReopen) {
@@ -157,14 +125,14 @@ TEST(SceneMemoryStore, RecallFindsTheSamePlaceWithTheDriversDecisionAcrossReopen
   {
     auto m = MustOpen(db);
     ASSERT_TRUE(m);
-    Decide(*m, At("e12", 130, Rain()), 30, DriverDecision::kModified, 35);
-    SceneFacts clear = Rain();
+    Decide(*m, At("e12", 130, RainScene()), 30, DriverDecision::kModified, 35);
+    SceneFacts clear = RainScene();
     clear.weather = Weather::kClear;
     Decide(*m, At("e40", 60, clear), 45, DriverDecision::kAccepted, 45);
   }
   auto m = MustOpen(db);
   ASSERT_TRUE(m);
-  Result<std::vector<MemoryHit>> hits = m->Recall(At("e12", 140, Rain()), 5);
+  Result<std::vector<MemoryHit>> hits = m->Recall(At("e12", 140, RainScene()), 5);
   ASSERT_TRUE(hits.ok()) << hits.status().ToString();
   ASSERT_EQ(hits->size(), 2u);
   const MemoryHit& h = hits->front();
@@ -176,7 +144,7 @@ TEST(SceneMemoryStore, RecallFindsTheSamePlaceWithTheDriversDecisionAcrossReopen
   EXPECT_GT(h.similarity, 0.99);
   EXPECT_FALSE((*hits)[1].same_place);
   // 30 m further on is another place.
-  hits = m->Recall(At("e12", 170, Rain()), 5);
+  hits = m->Recall(At("e12", 170, RainScene()), 5);
   ASSERT_TRUE(hits.ok());
   EXPECT_FALSE(hits->front().same_place);
 }
@@ -185,8 +153,8 @@ TEST(SceneMemoryStore, RejectionIsStoredWithoutAFinalValue) {
   TempDir dir;
   auto m = MustOpen(dir.file("m.db"));
   ASSERT_TRUE(m);
-  Decide(*m, At("e1", 10, Rain()), 30, DriverDecision::kRejected, 30);
-  auto hits = m->Recall(At("e1", 10, Rain()), 3);
+  Decide(*m, At("e1", 10, RainScene()), 30, DriverDecision::kRejected, 30);
+  auto hits = m->Recall(At("e1", 10, RainScene()), 3);
   ASSERT_TRUE(hits.ok());
   ASSERT_EQ(hits->size(), 1u);
   EXPECT_EQ(hits->front().decision, "rejected");
@@ -209,7 +177,7 @@ TEST_P(IndexRebuild, DamagedIndexIsRebuiltFromSqliteNotAnError) {
     auto m = MustOpen(db);
     ASSERT_TRUE(m);
     for (int i = 0; i < 20; ++i)
-      Decide(*m, At("e" + std::to_string(i), 10, Rain()), 30, DriverDecision::kAccepted, 30);
+      Decide(*m, At("e" + std::to_string(i), 10, RainScene()), 30, DriverDecision::kAccepted, 30);
   }
   ASSERT_TRUE(fs::exists(IndexPathFor(db)));
   GetParam().damage(IndexPathFor(db));
@@ -222,7 +190,7 @@ TEST_P(IndexRebuild, DamagedIndexIsRebuiltFromSqliteNotAnError) {
   EXPECT_EQ(s->scenes, 20);
   std::cout << "[ figures  ] rebuild (" << GetParam().name << ", 20 rows): " << s->last_rebuild_ms
             << " ms\n";
-  auto hits = m->Recall(At("e7", 10, Rain()), 3);
+  auto hits = m->Recall(At("e7", 10, RainScene()), 3);
   ASSERT_TRUE(hits.ok());
   ASSERT_FALSE(hits->empty());
   EXPECT_TRUE(hits->front().same_place);
@@ -274,13 +242,13 @@ TEST(SceneMemoryStore, AnIndexThatLagsBehindCatchesUpWithoutARebuild) {
   {
     auto m = MustOpen(db);
     ASSERT_TRUE(m);
-    Decide(*m, At("a", 0, Rain()), 30, DriverDecision::kAccepted, 30);
+    Decide(*m, At("a", 0, RainScene()), 30, DriverDecision::kAccepted, 30);
   }
   std::string idx = ReadAll(IndexPathFor(db)), meta = ReadAll(IndexPathFor(db) + ".json");
   {
     auto m = MustOpen(db);
     ASSERT_TRUE(m);
-    Decide(*m, At("b", 0, Rain()), 25, DriverDecision::kAccepted, 25);
+    Decide(*m, At("b", 0, RainScene()), 25, DriverDecision::kAccepted, 25);
   }
   // As if the second writer had been killed before saving its index.
   WriteAll(IndexPathFor(db), idx);
@@ -302,7 +270,7 @@ TEST(SceneMemoryStore, IndexTurnsHnswPastTheThresholdAndStillFindsThePlace) {
     auto m = MustOpen(db, o);
     ASSERT_TRUE(m);
     for (int i = 0; i < 150; ++i) {
-      SceneFacts f = Rain();
+      SceneFacts f = RainScene();
       f.weather = static_cast<Weather>(1 + i % 3);
       f.visibility_m = 50 + 10 * i;
       ASSERT_TRUE(m->RecordScene(At("e" + std::to_string(i), 5, f)).ok());
@@ -316,7 +284,7 @@ TEST(SceneMemoryStore, IndexTurnsHnswPastTheThresholdAndStillFindsThePlace) {
   ASSERT_TRUE(m);
   auto s = m->Stats();
   EXPECT_EQ(s->index_kind, "hnsw");
-  auto hits = m->Recall(At("e77", 5, Rain()), 5);
+  auto hits = m->Recall(At("e77", 5, RainScene()), 5);
   ASSERT_TRUE(hits.ok());
   ASSERT_FALSE(hits->empty());
   EXPECT_EQ(hits->front().scene_id, 78);
@@ -329,7 +297,7 @@ TEST(SceneMemoryStore, AuditFiltersByWeatherRoadAndTimeAndStatsCountRows) {
   SceneMemoryOptions early, late;
   early.fixed_time = "2026-01-01T08:00:00.000Z";
   late.fixed_time = "2026-06-01T08:00:00.000Z";
-  SceneFacts fog = Rain();
+  SceneFacts fog = RainScene();
   fog.weather = Weather::kFog;
   fog.visibility_m = 60;
   SceneFacts highway_fog = fog;
@@ -337,7 +305,7 @@ TEST(SceneMemoryStore, AuditFiltersByWeatherRoadAndTimeAndStatsCountRows) {
   {
     auto m = MustOpen(db, early);
     ASSERT_TRUE(m);
-    Decide(*m, At("a", 0, Rain()), 30, DriverDecision::kAccepted, 30);
+    Decide(*m, At("a", 0, RainScene()), 30, DriverDecision::kAccepted, 30);
     Decide(*m, At("b", 0, fog), 25, DriverDecision::kModified, 20);
   }
   {
@@ -422,16 +390,16 @@ TEST(SceneMemoryErrors, ReadOnlyOpenRecallsButRefusesWrites) {
   {
     auto m = MustOpen(db);
     ASSERT_TRUE(m);
-    Decide(*m, At("e", 0, Rain()), 30, DriverDecision::kAccepted, 30);
+    Decide(*m, At("e", 0, RainScene()), 30, DriverDecision::kAccepted, 30);
   }
   SceneMemoryOptions ro;
   ro.read_only = true;
   auto m = MustOpen(db, ro);
   ASSERT_TRUE(m);
-  auto hits = m->Recall(At("e", 0, Rain()), 3);
+  auto hits = m->Recall(At("e", 0, RainScene()), 3);
   ASSERT_TRUE(hits.ok());
   EXPECT_EQ(hits->size(), 1u);
-  Result<long long> w = m->RecordScene(At("e", 0, Rain()));
+  Result<long long> w = m->RecordScene(At("e", 0, RainScene()));
   ASSERT_FALSE(w.ok());
   EXPECT_EQ(w.status().code(), Status::Code::kFailedPrecondition);
   EXPECT_NE(w.status().message().find("read-only"), std::string::npos);
@@ -449,7 +417,7 @@ TEST(SceneMemoryErrors, AFullDiskFailsTheWriteWithAClearMessageAndLosesNothing) 
     auto m = MustOpen(db, full);
     ASSERT_TRUE(m);
     for (int i = 0; i < 1000 && failure.ok(); ++i) {
-      Result<long long> id = m->RecordScene(At("e" + std::to_string(i), 0, Rain()));
+      Result<long long> id = m->RecordScene(At("e" + std::to_string(i), 0, RainScene()));
       if (id.ok()) {
         stored = *id;
       } else {
@@ -502,7 +470,7 @@ PRAGMA user_version=1;
   auto s = m->Stats();
   EXPECT_EQ(s->schema_version, kSceneMemorySchemaVersion);
   EXPECT_EQ(s->last_rebuild_reason, "embedding version changed");
-  auto hits = m->Recall(At("old_edge", 110, Rain()), 3);
+  auto hits = m->Recall(At("old_edge", 110, RainScene()), 3);
   ASSERT_TRUE(hits.ok());
   ASSERT_EQ(hits->size(), 1u);
   EXPECT_TRUE(hits->front().same_place);  // pos_bucket filled in by the migration
@@ -522,7 +490,7 @@ TEST(SceneMemoryDurability, SigkillDuringWritesLosesNoAcknowledgedDecision) {
     Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open({}, db);
     if (!m.ok()) _exit(3);
     for (int i = 0;; ++i) {
-      Result<long long> scene = (*m)->RecordScene(At("e" + std::to_string(i), 0, Rain()));
+      Result<long long> scene = (*m)->RecordScene(At("e" + std::to_string(i), 0, RainScene()));
       if (!scene.ok()) _exit(4);
       Result<long long> rec = (*m)->RecordRecommendation(*scene, std::nullopt, 30, "");
       if (!rec.ok()) _exit(5);

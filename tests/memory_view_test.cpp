@@ -7,6 +7,7 @@
 
 #include "scadas/camera_renderer.hpp"
 #include "scadas/scene_memory.hpp"
+#include "test_fixtures.hpp"
 #include "view_signature.hpp"
 
 namespace scadas {
@@ -105,22 +106,6 @@ TEST(ViewSignature, UndecodableFramesHaveNone) {
   EXPECT_FALSE(memory::ViewSignature("not a jpeg").has_value());
 }
 
-class TempDb {
- public:
-  TempDb() {
-    std::string tmpl = (fs::temp_directory_path() / "scadas-view-XXXXXX").string();
-    dir_ = mkdtemp(tmpl.data());
-  }
-  ~TempDb() {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-  std::string path() const { return (fs::path(dir_) / "memory.db").string(); }
-
- private:
-  std::string dir_;
-};
-
 std::unique_ptr<SceneMemory> Open(const std::string& path) {
   Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open(SceneMemoryOptions{}, path);
   EXPECT_TRUE(m.ok()) << m.status().ToString();
@@ -128,14 +113,15 @@ std::unique_ptr<SceneMemory> Open(const std::string& path) {
 }
 
 TEST(RecallSameView, ARevisitLikeTheLastVisitGetsItsFactsBackAndNothingElseDoes) {
-  TempDb db;
+  testing::TempDir dir("scadas-view");
+  const std::string db_path = dir.file("memory.db");
   const Condition fog = kConditions[4];  // 70 m
   RenderedFrame first = Render("highway", fog, 0);
   Result<SyntheticFrame> where = SyntheticScenarioFrame("highway", fog.weather, false, 0);
   ASSERT_TRUE(where.ok());
   Telemetry here = where->ego;
   {
-    std::unique_ptr<SceneMemory> m = Open(db.path());
+    std::unique_ptr<SceneMemory> m = Open(db_path);
     ASSERT_NE(m, nullptr);
     SceneObservation o;
     o.telemetry = here;
@@ -147,7 +133,7 @@ TEST(RecallSameView, ARevisitLikeTheLastVisitGetsItsFactsBackAndNothingElseDoes)
   }
   // A later visit: the same view redrawn (new random streaks and colours),
   // 10 m further on, after reopening the database.
-  std::unique_ptr<SceneMemory> m = Open(db.path());
+  std::unique_ptr<SceneMemory> m = Open(db_path);
   ASSERT_NE(m, nullptr);
   CameraView again = where->view;
   again.fog_beta = 3.912 / fog.visibility_m;
