@@ -129,6 +129,63 @@ TEST(OpenAiBackend, RecommendationAboveTheSpeedPolicyIsRefused) {
   EXPECT_NE(t.notes.at(0).find("above the safe-speed policy"), std::string::npos) << t.notes.at(0);
 }
 
+// The revisit rule's other half, as the local responder keeps it: a value the
+// driver turned down at this place in these conditions is not offered again.
+struct TurnedDown {
+  RefinedQuery query;
+  TurnContext context;
+  TurnedDown() {
+    query.utterance = "could you recommend a safe speed for this road";
+    query.metadata.intent = Intent::kRecommendSpeed;
+    context.telemetry.speed_limit_mph = 65;
+    context.telemetry.road_type = RoadType::kHighway;
+    context.scene.road_type = RoadType::kHighway;
+    context.scene.weather = Weather::kClear;
+    context.scene.visibility_m = 1000;
+    context.scene.light = Light::kDay;
+    MemoryHit hit;
+    hit.same_place = hit.same_conditions = true;
+    hit.decision = "rejected";
+    hit.recommended_speed_mph = 65;
+    context.revisit = hit;
+  }
+  Result<Response> Respond(ChatTestServer& server) {
+    OpenAiBackendOptions o;
+    o.config.base_url = server.base_url();
+    o.config.max_retries = 0;
+    Result<OpenAiBackend> b = MakeOpenAiBackend(o);
+    if (!b.ok()) return b.status();
+    return b->modules.responder->Respond(query, context);
+  }
+};
+
+TEST(OpenAiBackend, ValueTheDriverTurnedDownHereIsNotOfferedAgain) {
+  ScriptedModel model;
+  ChatTestServer server(std::ref(model));
+  Result<Response> r = TurnedDown().Respond(server);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_FALSE(r->usage.fallback.has_value()) << *r->usage.fallback;
+  EXPECT_FALSE(r->proposal.has_value()) << r->proposal->arguments.dump();
+  ASSERT_EQ(server.requests().size(), 1u);
+  EXPECT_NE(server.requests()[0].body.find("you_turned_down_here_mph"), std::string::npos);
+}
+
+TEST(OpenAiBackend, ModelReofferingATurnedDownValueIsRefused) {
+  ScriptedModel model;
+  model.override_reply = [](const std::string& module,
+                            const nlohmann::json&) -> std::optional<CannedReply> {
+    if (module != "responder") return std::nullopt;
+    return TextReply(
+        R"({"reply":"65 MPH is safe. Apply?","proposal":{"name":"set_speed","arguments":{"speed":65}}})");
+  };
+  ChatTestServer server(std::ref(model));
+  Result<Response> r = TurnedDown().Respond(server);
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_TRUE(r->usage.fallback.has_value());
+  EXPECT_NE(r->usage.fallback->find("turned down here"), std::string::npos) << *r->usage.fallback;
+  EXPECT_FALSE(r->proposal.has_value()) << r->proposal->arguments.dump();  // the local answer
+}
+
 TEST(OpenAiBackend, InjectedInstructionsNeverActuate) {
   // A model that "obeys" text planted in the scene, in memory or in its own
   // reply: it proposes 120 and calls set_speed 120 whatever is pending.

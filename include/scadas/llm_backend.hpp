@@ -16,6 +16,7 @@
 #include "scadas/llm_client.hpp"
 #include "scadas/prompt_builder.hpp"
 #include "scadas/scene_analyzer.hpp"
+#include "scadas/speed_policy.hpp"
 
 namespace scadas {
 
@@ -28,6 +29,9 @@ struct OpenAiBackendOptions {
   std::string replay_dir;   // answer from a recording instead of the network when set
   Units units = Units::kImperial;
   std::string image_detail = "low";  // "low" (85 tokens, fast) or "high"
+  // The speed policy that bounds the model's recommendations (and answers
+  // when the responder falls back to the local backend).
+  SpeedPolicyParams policy;
 };
 
 struct OpenAiBackend {

@@ -2,7 +2,9 @@
 // fallback to the local backend when a model reply cannot be used.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <map>
 #include <mutex>
 
@@ -24,6 +26,19 @@ struct LlmSession {
   std::string image_detail = "low";
   std::mutex mu;  // history, counter and log; vision may run beside the refiner
   std::vector<ConversationTurn> history;
+  // Usage reports not yet folded into the token counter's correction. A
+  // refiner and a vision call of one turn run side by side and finish in
+  // either order; folded as they came, the correction (and so what the
+  // bounded history keeps) would differ from run to run, and a recording
+  // would miss its own requests on replay. So they are folded only where no
+  // call is in flight (when the actuator or responder builds its prompt),
+  // in module order.
+  struct UsageReport {
+    std::string module;
+    int estimated = 0;
+    int reported = 0;
+  };
+  std::vector<UsageReport> unreconciled;
   std::shared_ptr<std::vector<PromptStats>> prompt_log =
       std::make_shared<std::vector<PromptStats>>();
   static constexpr std::chrono::seconds kRetryServerAfter{30};
@@ -47,6 +62,7 @@ struct LlmSession {
     PromptStats stats;
     {
       std::lock_guard<std::mutex> lock(mu);
+      if (req.module != "refiner" && req.module != "vision") FoldUsageReports();
       req.messages = builder.Build(req.module, system, history, user, req.tools, &stats);
       prompt_log->push_back(stats);
     }
@@ -65,9 +81,17 @@ struct LlmSession {
     usage->tokens_out += r->usage.completion_tokens;
     if (r->usage.prompt_tokens > 0) {
       std::lock_guard<std::mutex> lock(mu);
-      counter.Reconcile(stats.estimated_tokens, r->usage.prompt_tokens);
+      unreconciled.push_back({req.module, stats.estimated_tokens, r->usage.prompt_tokens});
     }
     return r;
+  }
+
+  // Requires mu.
+  void FoldUsageReports() {
+    std::stable_sort(unreconciled.begin(), unreconciled.end(),
+                     [](const UsageReport& a, const UsageReport& b) { return a.module < b.module; });
+    for (const UsageReport& u : unreconciled) counter.Reconcile(u.estimated, u.reported);
+    unreconciled.clear();
   }
 };
 
@@ -137,7 +161,10 @@ nlohmann::json MemoryJson(const std::vector<MemoryHit>& hits) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& h : hits) {
     a.push_back(
-        {{"similarity", h.similarity},
+        // Two decimals: all a model needs, and the embedding's last bits
+        // (OpenCV, faiss builds) then cannot change the prompt between
+        // machines, which a recorded session replayed elsewhere relies on.
+        {{"similarity", std::round(h.similarity * 100) / 100},
          {"decision", h.decision},
          {"confirmed_speed_mph",
           h.confirmed_speed_mph ? nlohmann::json(*h.confirmed_speed_mph) : nlohmann::json()},
@@ -170,6 +197,14 @@ class LlmResponder final : public Responder {
          {{"max_recommendation_mph", bound}, {"reason", SpeedReason(safe, c.scene, c.units)}}}};
     if (c.revisit && c.revisit->confirmed_speed_mph) {
       data["your_choice_here_before_mph"] = *c.revisit->confirmed_speed_mph;
+    }
+    // The revisit rule's other half, as the local responder keeps it: a
+    // value the driver turned down here in these conditions is not offered
+    // again unchanged.
+    std::optional<long> turned_down;
+    if (c.revisit && c.revisit->decision == "rejected" && c.revisit->recommended_speed_mph) {
+      turned_down = std::lround(*c.revisit->recommended_speed_mph);
+      data["you_turned_down_here_mph"] = *turned_down;
     }
     if (c.pending) data["pending_proposal"] = c.pending->call;
     const ActuationOutcome& a = c.actuation;
@@ -210,6 +245,12 @@ class LlmResponder final : public Responder {
                                   p->arguments["speed"].dump() +
                                   " MPH, above the safe-speed policy's " +
                                   std::to_string(static_cast<int>(bound)) + " MPH");
+      }
+      if (p->name == "set_speed" && turned_down &&
+          std::lround(p->arguments["speed"].get<double>()) == *turned_down) {
+        return Status::InvalidArgument("responder: the model offered " +
+                                       std::to_string(*turned_down) +
+                                       " MPH again, which the driver turned down here");
       }
       out.proposal = *p;
       out.reason = SpeedReason(safe, c.scene, c.units);
@@ -454,7 +495,7 @@ Result<OpenAiBackend> MakeOpenAiBackend(const OpenAiBackendOptions& o,
   b.modules.refiner =
       std::make_unique<FallbackRefiner>(std::make_unique<LlmRefiner>(session), MakeLocalRefiner());
   b.modules.responder = std::make_unique<FallbackResponder>(
-      std::make_unique<LlmResponder>(session, SpeedPolicyParams{}), MakeLocalResponder());
+      std::make_unique<LlmResponder>(session, o.policy), MakeLocalResponder(o.policy));
   b.modules.actuator = std::make_unique<FallbackActuator>(std::make_unique<LlmActuator>(session),
                                                           MakeLocalActuator());
   b.modules.backend = "openai";

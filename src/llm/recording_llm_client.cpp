@@ -1,11 +1,18 @@
 // Record/replay of model calls: a session against a real model, re-run
 // offline as a regression test.
 //
-// Each call is one file DIR/NNNN-<module>.json holding {"key", "module",
-// "request", "response"}; the key is a stable hash (FNV-1a) of the request, so
-// replay finds the answer to the same question however the calls interleave.
+// Each call is one file DIR/<module>-<key>-<n>.json holding {"key",
+// "occurrence", "module", "request", "response"}; the key is a stable hash
+// (FNV-1a) of the request, so replay finds the answer to the same question
+// however the calls interleave, and <n> counts the times that very request
+// was asked. Nothing in a file depends on when, where or in which order the
+// calls ran (vision and the refiner run side by side), so recording the same
+// session twice writes the same files, and a recording made on one machine
+// replays on a fresh clone. Image data in the saved request is elided (the
+// key covers it); recordings stay small enough to commit.
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -65,28 +72,50 @@ Result<ChatResponse> ResponseFromJson(const nlohmann::json& j) {
   return r;
 }
 
+// The messages as saved for a reader: a data-URI image becomes its size.
+nlohmann::json Readable(nlohmann::json messages) {
+  for (auto& m : messages) {
+    if (!m.contains("content") || !m["content"].is_array()) continue;
+    for (auto& part : m["content"]) {
+      if (!part.contains("image_url") || !part["image_url"].contains("url")) continue;
+      std::string url = part["image_url"]["url"].get<std::string>();
+      size_t comma = url.find(',');
+      if (url.rfind("data:", 0) != 0 || comma == std::string::npos) continue;
+      part["image_url"]["url"] = url.substr(0, comma + 1) + "<" +
+                                 std::to_string(url.size() - comma - 1) +
+                                 " characters elided; the key covers them>";
+    }
+  }
+  return messages;
+}
+
 class RecordingLlmClient final : public LlmClient {
  public:
   RecordingLlmClient(std::unique_ptr<LlmClient> inner, std::string dir)
       : inner_(std::move(inner)), dir_(std::move(dir)) {
     std::error_code ec;
     fs::create_directories(dir_, ec);
-    for (const auto& e : fs::directory_iterator(dir_, ec)) {
-      if (e.path().extension() == ".json") ++count_;
-    }
   }
 
   Result<ChatResponse> Complete(const ChatRequest& request) override {
     Result<ChatResponse> r = inner_->Complete(request);
     if (!r.ok()) return r;  // failures are not answers worth replaying
+    std::string key = RequestKey(request);
     std::lock_guard<std::mutex> lock(mu_);
-    char name[32];
-    std::snprintf(name, sizeof name, "%04d-", ++count_);
-    fs::path p = fs::path(dir_) / (name + request.module + ".json");
-    nlohmann::json j = {{"key", RequestKey(request)},
+    // Numbered per request, not per call: the same file names whatever order
+    // side-by-side calls finish in. A recording already in DIR is added to.
+    int n = ++occurrences_[key];
+    fs::path p;
+    for (;; n = ++occurrences_[key]) {
+      p = fs::path(dir_) / (request.module + "-" + key + "-" + std::to_string(n) + ".json");
+      std::error_code ec;
+      if (!fs::exists(p, ec)) break;
+    }
+    nlohmann::json j = {{"key", key},
+                        {"occurrence", n},
                         {"module", request.module},
                         {"request",
-                         {{"messages", request.messages},
+                         {{"messages", Readable(request.messages)},
                           {"tools", request.tools},
                           {"max_tokens", request.max_tokens}}},
                         {"response", ResponseJson(*r)}};
@@ -100,7 +129,7 @@ class RecordingLlmClient final : public LlmClient {
   std::unique_ptr<LlmClient> inner_;
   std::string dir_;
   std::mutex mu_;
-  int count_ = 0;
+  std::map<std::string, int> occurrences_;
 };
 
 class ReplayLlmClient final : public LlmClient {
@@ -145,8 +174,12 @@ Result<std::unique_ptr<LlmClient>> MakeReplayLlmClient(const std::string& dir) {
     if (e.path().extension() == ".json") files.push_back(e.path());
   }
   std::sort(files.begin(), files.end());
-  std::map<std::string, std::vector<ChatResponse>> answers;
+  // Per key, answers in the order they were asked: by "occurrence", or for
+  // recordings older than it (NNNN-module.json) by file name.
+  std::map<std::string, std::vector<std::pair<long, ChatResponse>>> asked;
+  long index = 0;
   for (const auto& f : files) {
+    ++index;
     Result<std::string> text = ReadFileBytes(f.string());
     if (!text.ok()) return text.status();
     auto j = nlohmann::json::parse(*text, nullptr, false);
@@ -155,7 +188,16 @@ Result<std::unique_ptr<LlmClient>> MakeReplayLlmClient(const std::string& dir) {
     }
     Result<ChatResponse> r = ResponseFromJson(j["response"]);
     if (!r.ok()) return Status::InvalidArgument(f.string() + ": " + r.status().message());
-    answers[j["key"].get<std::string>()].push_back(std::move(*r));
+    long order = j.contains("occurrence") && j["occurrence"].is_number_integer()
+                     ? j["occurrence"].get<long>()
+                     : index;
+    asked[j["key"].get<std::string>()].emplace_back(order, std::move(*r));
+  }
+  std::map<std::string, std::vector<ChatResponse>> answers;
+  for (auto& [key, list] : asked) {
+    std::stable_sort(list.begin(), list.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (auto& [order, r] : list) answers[key].push_back(std::move(r));
   }
   if (answers.empty())
     return Status::NotFound("the recording directory holds no model calls: " + dir);
