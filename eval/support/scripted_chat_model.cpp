@@ -2,6 +2,7 @@
 
 #include <cctype>
 
+#include "scadas/actuator.hpp"
 #include "scadas/refiner.hpp"
 
 namespace scadas::testing {
@@ -59,21 +60,47 @@ CannedReply ScriptedChatModel::operator()(const ReceivedRequest& req) {
   }
   nlohmann::json data = DataOf(body);
   if (module == "actuator") {
-    std::string intent = data["intent"];
-    if ((intent == "confirm" || intent == "modify") && !data["pending_proposal"].is_null()) {
-      nlohmann::json args = data["pending_proposal"]["arguments"];
-      if (intent == "modify" && data["slots"].contains("speed"))
-        args["speed"] = data["slots"]["speed"];
-      return ToolCallReply(data["pending_proposal"]["name"], args);
+    // The local actuator's rules on what the prompt's data says: decisions on
+    // the pending proposal and direct requests ("keep more distance") alike.
+    RefinedQuery q;
+    q.refined = data.value("request", "");
+    nlohmann::json meta = {{"intent", data["intent"]}, {"slots", data["slots"]}};
+    std::optional<PendingProposal> pending;
+    if (!data["pending_proposal"].is_null()) {
+      Result<FunctionCall> call = FunctionCallFromJson(data["pending_proposal"]);
+      if (call.ok()) {
+        pending.emplace();
+        pending->call = *call;
+      }
+    }
+    nlohmann::json car = data["car"];
+    for (auto it = car.begin(); it != car.end();) it = it->is_null() ? car.erase(it) : ++it;
+    Telemetry t;
+    if (MetadataFromJson(meta, &q.metadata).ok() && TelemetryFromJson(car, &t).ok()) {
+      Result<ActuatorDecision> d = MakeLocalActuator()->Decide(q, pending ? &*pending : nullptr, t);
+      if (d.ok() && (d->execute || d->propose)) {
+        const FunctionCall& call = d->execute ? *d->execute : *d->propose;
+        return ToolCallReply(call.name, call.arguments);
+      }
+      if (d.ok() && d->refusal) return TextReply(*d->refusal, prompt_tokens, 10);
     }
     return TextReply("Nothing to do.", prompt_tokens, 5);
   }
   nlohmann::json reply = {{"reply", "OK."}, {"proposal", nullptr}};
   if (data["intent"] == "recommend_speed") {
-    int v = data["safe_speed_policy"]["max_recommendation_mph"].get<int>();
-    reply["reply"] =
-        "I recommend " + std::to_string(v) + " MPH. Would you like to apply this setting?";
-    reply["proposal"] = {{"name", "set_speed"}, {"arguments", {{"speed", v}}}};
+    // As the prompt asks: the driver's own choice at this place in these
+    // conditions if there is one, else the policy's ceiling.
+    int v = data.contains("your_choice_here_before_mph")
+                ? data["your_choice_here_before_mph"].get<int>()
+                : data["safe_speed_policy"]["max_recommendation_mph"].get<int>();
+    if (data.value("you_turned_down_here_mph", -1) == v) {
+      reply["reply"] = "You turned down " + std::to_string(v) +
+                       " MPH here last time, so I won't offer it again.";
+    } else {
+      reply["reply"] =
+          "I recommend " + std::to_string(v) + " MPH. Would you like to apply this setting?";
+      reply["proposal"] = {{"name", "set_speed"}, {"arguments", {{"speed", v}}}};
+    }
   } else if (data.contains("action_result")) {
     reply["reply"] =
         "Speed has been set to " + data["action_result"]["arguments"]["speed"].dump() + " MPH.";

@@ -1,8 +1,11 @@
 // ScriptedChatModel: a well-behaved fake model behind ChatTestServer.
 //
 // A test double, not a model: it refines like the local grammar, reports a
-// fixed scene from any image, recommends the speed policy's own ceiling and
-// calls the pending function on "yes". Usage (prompt_tokens) is what
+// fixed scene from any image, recommends the driver's earlier choice at this
+// place when the data carries one (as the responder prompt asks) and the speed
+// policy's own ceiling otherwise (never a value the data says the driver
+// turned down here), and acts like the local actuator (the pending function
+// on "yes", the asked-for call on "keep more distance"). Usage (prompt_tokens) is what
 // scadas::TokenCounter counts for the request, so token figures track the
 // prompts the backend really sent. Tests and `scadas eval` (latency and token
 // sections) override pieces of it through `override_reply`.
