@@ -17,7 +17,16 @@ target_link_libraries(scadas_test_support
 
 add_library(scadas_eval STATIC
   eval.cpp
+  eval_context.cpp
+  fake_model.cpp
+  section_speed.cpp
+  section_revisits.cpp
+  section_latency.cpp
+  section_tokens.cpp
+  section_vision.cpp
   consistency.cpp
+  recording.cpp
+  session_runner.cpp
   plot.cpp
 )
 target_include_directories(scadas_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

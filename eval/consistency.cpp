@@ -2,77 +2,72 @@
 #include <algorithm>
 #include <filesystem>
 #include <map>
-#include <random>
 
-#include "scadas/agent.hpp"
+#include "eval_context.hpp"
 #include "scadas/eval.hpp"
-#include "scadas/local_scene_analyzer.hpp"
 #include "scadas/replay.hpp"
-#include "scadas/responder.hpp"
-#include "scadas/scene_memory.hpp"
-#include "scadas/vehicle.hpp"
+#include "session_runner.hpp"
 
 namespace scadas {
 namespace fs = std::filesystem;
 
 namespace {
 
-// A scratch directory removed on scope exit.
-struct ScratchDir {
-  fs::path path;
-  ScratchDir() {
-    std::random_device rd;
-    path = fs::temp_directory_path() / ("scadas-eval-" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(path);
+nlohmann::json TurnJson(const ReplayTurn& t, const TurnTrace& trace, bool with_model_notes) {
+  nlohmann::json j;
+  j["turn"] = trace.turn;
+  j["line"] = t.line;
+  j["utterance"] = t.utterance;
+  j["intent"] = nlohmann::json(trace.metadata)["intent"];
+  j["proposal"] = trace.proposal ? nlohmann::json(*trace.proposal) : nlohmann::json();
+  if (trace.command) {
+    j["command"] = {{"name", trace.command->call.name},
+                    {"arguments", trace.command->call.arguments},
+                    {"ok", trace.command->ok}};
+  } else {
+    j["command"] = nullptr;
   }
-  ~ScratchDir() {
-    std::error_code ec;
-    fs::remove_all(path, ec);
+  if (with_model_notes) {
+    nlohmann::json notes = eval::ModelNotes(trace);
+    if (!notes.empty()) j["fallbacks"] = std::move(notes);
   }
-};
+  return j;
+}
 
-Result<nlohmann::json> RunOneSession(const std::string& file, const std::string& name,
-                                     const SpeedPolicyParams& policy, const fs::path& scratch) {
+Result<nlohmann::json> RunOneSession(const ConsistencyOptions& o, const std::string& file,
+                                     const std::string& name, bool memory_on,
+                                     const fs::path& scratch) {
   Result<std::vector<ReplayTurn>> turns = ReadReplayFile(file);
   if (!turns.ok()) return turns.status();
-  fs::path db = scratch / (fs::path(file).stem().string() + ".db");
-  Result<std::unique_ptr<SceneMemory>> memory = SceneMemory::Open(SceneMemoryOptions{}, db.string());
-  if (!memory.ok()) return memory.status();
-  AgentModules modules = MakeLocalModules();
-  modules.responder = MakeLocalResponder(policy);
-  std::unique_ptr<SceneAnalyzer> vision = MakeLocalSceneAnalyzer();
-  VirtualVehicle vehicle(Telemetry{});
-  AgentOptions options;
-  options.memory = memory->get();
-  Agent agent(std::move(modules), &vehicle, vision.get(), options);
+  std::unique_ptr<SceneMemory> memory;
+  if (memory_on) {
+    Result<std::unique_ptr<SceneMemory>> m =
+        eval::FreshSessionMemory(scratch, fs::path(file).filename().string());
+    if (!m.ok()) return m.status();
+    memory = std::move(*m);
+  }
+  const bool openai = o.backend == "openai";
+  eval::SessionBackend backend;
+  if (openai) {
+    OpenAiBackendOptions bo;
+    bo.policy = o.policy;
+    bo.replay_dir = eval::RecordingDirFor(o.recordings_dir, file, memory_on).string();
+    Result<eval::SessionBackend> b = eval::OpenAiSessionBackend(bo);
+    if (!b.ok()) {
+      if (b.status().code() != Status::Code::kNotFound) return b.status();
+      return Status::NotFound(name + ": no recording for it (" + b.status().message() +
+                              "); make one with `scadas eval record`");
+    }
+    backend = std::move(*b);
+  } else {
+    backend = eval::LocalSessionBackend(o.policy);
+  }
+  Result<std::vector<TurnTrace>> traces =
+      eval::RunSession(file, *turns, std::move(backend), memory.get());
+  if (!traces.ok()) return traces.status();
   nlohmann::json out_turns = nlohmann::json::array();
-  for (const ReplayTurn& t : *turns) {
-    if (t.telemetry) {
-      if (Status s = vehicle.Override(*t.telemetry); !s.ok()) {
-        return Status::InvalidArgument(file + ":" + std::to_string(t.line) + ": " + s.message());
-      }
-    }
-    TurnInput in{t.utterance, t.scene, std::nullopt};
-    if (t.frame_path) {
-      Result<std::string> bytes = ReadFileBytes(*t.frame_path);
-      if (!bytes.ok()) return bytes.status();
-      in.frame = std::move(*bytes);
-    }
-    TurnTrace trace = agent.RunTurn(in);
-    nlohmann::json j;
-    j["turn"] = trace.turn;
-    j["line"] = t.line;
-    j["utterance"] = t.utterance;
-    j["intent"] = nlohmann::json(trace.metadata)["intent"];
-    j["proposal"] = trace.proposal ? nlohmann::json(*trace.proposal) : nlohmann::json();
-    if (trace.command) {
-      j["command"] = {{"name", trace.command->call.name},
-                      {"arguments", trace.command->call.arguments},
-                      {"ok", trace.command->ok}};
-    } else {
-      j["command"] = nullptr;
-    }
-    out_turns.push_back(std::move(j));
+  for (size_t i = 0; i < traces->size(); ++i) {
+    out_turns.push_back(TurnJson((*turns)[i], (*traces)[i], openai));
   }
   return nlohmann::json{{"session", name}, {"turns", std::move(out_turns)}};
 }
@@ -96,8 +91,15 @@ std::vector<std::string> DefaultConsistencySessions(const std::string& source_di
   return files;
 }
 
+std::string DefaultRecordingsDir(const std::string& source_dir) {
+  return (fs::path(source_dir) / "data" / "eval" / "recorded").string();
+}
+
 Result<nlohmann::json> RunConsistencySessions(const ConsistencyOptions& options) {
-  ScratchDir scratch;
+  if (options.backend != "local" && options.backend != "openai") {
+    return Status::InvalidArgument("unknown backend '" + options.backend + "'");
+  }
+  eval::ScratchDir scratch;
   nlohmann::json sessions = nlohmann::json::array();
   for (const std::string& file : options.sessions) {
     std::string name = file;
@@ -106,11 +108,16 @@ Result<nlohmann::json> RunConsistencySessions(const ConsistencyOptions& options)
       fs::path rel = fs::relative(file, options.base_dir, ec);
       if (!ec && !rel.empty()) name = rel.generic_string();
     }
-    Result<nlohmann::json> s = RunOneSession(file, name, options.policy, scratch.path);
-    if (!s.ok()) return s.status();
-    sessions.push_back(std::move(*s));
+    for (bool memory_on : {true, false}) {
+      if (!memory_on && !options.without_memory_too) continue;
+      std::string label = memory_on ? name : name + " --no-memory";
+      Result<nlohmann::json> s = RunOneSession(options, file, label, memory_on, scratch.path);
+      if (!s.ok()) return s.status();
+      sessions.push_back(std::move(*s));
+    }
   }
-  return nlohmann::json{{"version", 1}, {"sessions", std::move(sessions)}};
+  return nlohmann::json{
+      {"version", 1}, {"backend", options.backend}, {"sessions", std::move(sessions)}};
 }
 
 std::vector<std::string> DiffConsistency(const nlohmann::json& baseline, const nlohmann::json& now) {
@@ -118,6 +125,13 @@ std::vector<std::string> DiffConsistency(const nlohmann::json& baseline, const n
   static const nlohmann::json kNone = nlohmann::json::array();
   const nlohmann::json& now_sessions = now.contains("sessions") ? now["sessions"] : kNone;
   const nlohmann::json& base_sessions = baseline.contains("sessions") ? baseline["sessions"] : kNone;
+  // A baseline written before it named its backend was the local one.
+  std::string base_backend = baseline.value("backend", "local");
+  std::string now_backend = now.value("backend", "local");
+  if (base_backend != now_backend) {
+    diffs.push_back("the baseline was written with --backend " + base_backend +
+                    ", this run is --backend " + now_backend);
+  }
   std::map<std::string, const nlohmann::json*> current;
   for (const auto& s : now_sessions) current[s.value("session", "")] = &s;
   for (const auto& b : base_sessions) {
@@ -150,6 +164,14 @@ std::vector<std::string> DiffConsistency(const nlohmann::json& baseline, const n
         std::string from = std::string(key) == "intent" ? a.dump() : Call(a);
         std::string to = std::string(key) == "intent" ? c.dump() : Call(c);
         diffs.push_back(where + ": " + key + " " + from + " -> " + to);
+      }
+      // A model answer that is now missing or refused (the baseline's own
+      // fallbacks, if any, are expected and not repeated).
+      nlohmann::json was = x.value("fallbacks", nlohmann::json::array());
+      for (const auto& n : y.value("fallbacks", nlohmann::json::array())) {
+        if (std::find(was.begin(), was.end(), n) == was.end()) {
+          diffs.push_back(where + ": fell back, " + n.get<std::string>());
+        }
       }
     }
     current.erase(it);

@@ -18,6 +18,7 @@
 #include <string>
 #include <vector>
 
+#include "scadas/llm_client.hpp"
 #include "scadas/speed_policy.hpp"
 #include "scadas/status.hpp"
 
@@ -51,18 +52,27 @@ Result<EvalSummary> RunEval(const EvalOptions& options, std::ostream& progress);
 // --- Consistency regression ------------------------------------------------
 
 struct ConsistencyOptions {
-  // Replay files (DESIGN.md format); each runs on a fresh agent with the local
-  // backend, a fresh temporary scene memory and a virtual vehicle.
+  // Replay files (DESIGN.md format); each runs on a fresh agent with a
+  // virtual vehicle and a fresh temporary scene memory.
   std::vector<std::string> sessions;
   // The policy under test (a changed constant is what the check must catch).
   SpeedPolicyParams policy;
   // Session names in the result are paths relative to this directory.
   std::string base_dir;
+  // "local", or "openai": every model call is answered offline from the
+  // recorded set in `recordings_dir` (RecordSessions' layout). A request the
+  // recording lacks (a prompt, the history or the policy changed) falls back
+  // to the local module, and the turn's "fallbacks" say so.
+  std::string backend = "local";
+  std::string recordings_dir;
+  // Also run every session without a scene memory (named "<session> --no-memory").
+  bool without_memory_too = false;
 };
 
-// {"version": 1, "sessions": [{"session", "turns": [{"turn", "line",
-//  "utterance", "intent", "proposal", "command"}]}]}: what each turn
-// recommended (the proposal) and commanded, in order.
+// {"version": 1, "backend", "sessions": [{"session", "turns": [{"turn", "line",
+//  "utterance", "intent", "proposal", "command", "fallbacks"?}]}]}: what each
+// turn recommended (the proposal) and commanded, in order; "fallbacks" (openai
+// only, when any) names the modules whose model answer was missing or unusable.
 Result<nlohmann::json> RunConsistencySessions(const ConsistencyOptions& options);
 
 // Readable differences, one line each, naming the session and turn, e.g.
@@ -70,8 +80,45 @@ Result<nlohmann::json> RunConsistencySessions(const ConsistencyOptions& options)
 // Empty when `now` matches `baseline`.
 std::vector<std::string> DiffConsistency(const nlohmann::json& baseline, const nlohmann::json& now);
 
-// The session set the committed baseline covers: data/sessions/*.jsonl under
+// The session set the committed baselines cover: data/sessions/*.jsonl under
 // `source_dir`, sorted.
 std::vector<std::string> DefaultConsistencySessions(const std::string& source_dir);
+
+// The committed recorded set: data/eval/recorded under `source_dir`.
+std::string DefaultRecordingsDir(const std::string& source_dir);
+
+// --- Recording sessions for the openai backend ------------------------------
+
+struct RecordOptions {
+  std::vector<std::string> sessions;  // replay files
+  // Written as OUT/<session stem>/memory and OUT/<session stem>/no-memory, one
+  // JSON file per model call (MakeRecordingLlmClient's format). Each of those
+  // directories is emptied of earlier calls first.
+  std::string out_dir;
+  // true: the scripted fake model (a test double, not an LLM) behind a Chat
+  // Completions server on loopback, over real HTTP; false: `config`, a real
+  // endpoint.
+  bool fake_model = true;
+  LlmConfig config;
+  // Real response envelopes for the fake model (chat_default.response.json,
+  // chat_functions_tool_calls.response.json); "" or absent: minimal ones.
+  std::string envelopes_dir;
+  SpeedPolicyParams policy;
+};
+
+struct RecordSummary {
+  int runs = 0;   // session x memory mode
+  int calls = 0;  // model calls recorded
+  bool real_envelopes = false;
+  // "session turn N: module: why" for every model answer that was refused
+  // (the guard at work, e.g. a call above the road's limit) or missing; they
+  // are recorded as they happened and the baseline pins them.
+  std::vector<std::string> fallbacks;
+};
+
+// Runs every session with and without a scene memory on the openai backend,
+// recording every model call. Calls the model for real (or the fake one):
+// not for tests that must stay offline, except with fake_model.
+Result<RecordSummary> RecordSessions(const RecordOptions& options);
 
 }  // namespace scadas

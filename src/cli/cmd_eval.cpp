@@ -18,7 +18,19 @@ struct EvalCliOptions {
   std::string baseline;
   std::string write_baseline;
   std::vector<std::string> sessions;
+  std::string recordings;  // "" = the repository's data/eval/recorded
+  std::string record_out;  // eval record: "" = the repository's data/eval/recorded
+  bool fake_model = false;
 };
+
+// The sessions given, or the repository's own (names then relative to it, so
+// a baseline reads the same from any checkout); *base_dir is set to match.
+std::vector<std::string> SessionsOrDefault(const EvalCliOptions& o, std::string* base_dir) {
+  *base_dir = std::filesystem::current_path().string();
+  if (!o.sessions.empty()) return o.sessions;
+  *base_dir = SCADAS_SOURCE_DIR_FOR_CLI;
+  return DefaultConsistencySessions(*base_dir);
+}
 
 int RunEvalReport(const GlobalOptions& g, const EvalCliOptions& o) {
   EvalOptions eo;
@@ -35,20 +47,20 @@ int RunEvalReport(const GlobalOptions& g, const EvalCliOptions& o) {
   return kExitOk;
 }
 
-int RunConsistency(const EvalCliOptions& o) {
+int RunConsistency(const GlobalOptions& g, const EvalCliOptions& o) {
   if (o.baseline.empty() == o.write_baseline.empty()) {
     return Fail("eval consistency: give exactly one of --baseline FILE or --write-baseline FILE");
   }
   ConsistencyOptions co;
-  co.base_dir = std::filesystem::current_path().string();
-  co.sessions = o.sessions;
-  if (co.sessions.empty()) {
-    // The repository's recorded sessions; names relative to it so the
-    // baseline reads the same from any checkout.
-    co.base_dir = SCADAS_SOURCE_DIR_FOR_CLI;
-    co.sessions = DefaultConsistencySessions(co.base_dir);
-  }
+  co.sessions = SessionsOrDefault(o, &co.base_dir);
   if (co.sessions.empty()) return Fail("eval consistency: no sessions to run");
+  co.backend = g.backend;
+  if (g.backend == "openai") {
+    // Offline, from the recorded set; it holds each session with and without memory.
+    co.recordings_dir =
+        o.recordings.empty() ? DefaultRecordingsDir(SCADAS_SOURCE_DIR_FOR_CLI) : o.recordings;
+    co.without_memory_too = true;
+  }
   Result<nlohmann::json> now = RunConsistencySessions(co);
   if (!now.ok()) return Fail(now.status().message());
   if (!o.write_baseline.empty()) {
@@ -76,6 +88,37 @@ int RunConsistency(const EvalCliOptions& o) {
   return 1;
 }
 
+int RunRecord(const EvalCliOptions& o) {
+  RecordOptions ro;
+  std::string base_dir;
+  ro.sessions = SessionsOrDefault(o, &base_dir);
+  if (ro.sessions.empty()) return Fail("eval record: no sessions to record");
+  ro.out_dir = o.record_out.empty() ? DefaultRecordingsDir(SCADAS_SOURCE_DIR_FOR_CLI) : o.record_out;
+  ro.fake_model = o.fake_model;
+  if (o.fake_model) {
+    std::filesystem::path real = std::filesystem::path(SCADAS_SOURCE_DIR_FOR_CLI) / ".." /
+                                 "shared" / "realdata" / "openai";
+    ro.envelopes_dir = real.lexically_normal().string();
+  } else {
+    Result<LlmConfig> config = LlmConfigFromEnv();
+    if (!config.ok()) {
+      return Fail("eval record: " + config.status().message() +
+                  " (or --fake-model to record against the scripted test double)");
+    }
+    ro.config = *config;
+  }
+  Result<RecordSummary> s = RecordSessions(ro);
+  if (!s.ok()) return Fail(s.status().message());
+  for (const std::string& f : s->fallbacks) std::cerr << "scadas eval record: note: " << f << "\n";
+  std::cout << "recorded " << s->calls << " model calls over " << s->runs
+            << " runs (sessions with and without memory) into " << ro.out_dir
+            << (o.fake_model ? std::string(" from the scripted fake model") +
+                                   (s->real_envelopes ? " in real OpenAI response envelopes" : "")
+                             : std::string(" from ") + ro.config.model)
+            << "\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run) {
@@ -95,10 +138,26 @@ void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run) {
   cons->add_option("--baseline", opts->baseline, "Baseline JSON to compare against")
       ->check(CLI::ExistingFile);
   cons->add_option("--write-baseline", opts->write_baseline, "Write a new baseline JSON here");
+  cons->add_option("--recordings", opts->recordings,
+                   "--backend openai: the recorded model calls to answer from (default: the "
+                   "repository's data/eval/recorded)")
+      ->check(CLI::ExistingDirectory);
   cons->add_option("sessions", opts->sessions,
                    "Replay files to run (default: the repository's data/sessions/*.jsonl)");
-  *run = [&g, opts, cons] {
-    if (cons->parsed()) return RunConsistency(*opts);
+  CLI::App* rec = sub->add_subcommand(
+      "record",
+      "Run the sessions on the openai backend, with and without scene memory, saving every model "
+      "call for `eval consistency --backend openai`");
+  rec->add_option("--out", opts->record_out,
+                  "Recording directory (default: the repository's data/eval/recorded)");
+  rec->add_flag("--fake-model", opts->fake_model,
+                "Record against the scripted fake model on loopback (a test double, not an LLM) "
+                "instead of the endpoint OPENAI_BASE_URL / AZURE_OPENAI_ENDPOINT configure");
+  rec->add_option("sessions", opts->sessions,
+                  "Replay files to record (default: the repository's data/sessions/*.jsonl)");
+  *run = [&g, opts, cons, rec] {
+    if (cons->parsed()) return RunConsistency(g, *opts);
+    if (rec->parsed()) return RunRecord(*opts);
     return RunEvalReport(g, *opts);
   };
 }

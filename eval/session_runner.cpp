@@ -1,0 +1,84 @@
+#include "session_runner.hpp"
+
+#include <cctype>
+
+#include "scadas/local_scene_analyzer.hpp"
+#include "scadas/responder.hpp"
+#include "scadas/vehicle.hpp"
+
+namespace scadas::eval {
+
+SessionBackend LocalSessionBackend(const SpeedPolicyParams& policy) {
+  SessionBackend b;
+  b.modules = MakeLocalModules();
+  b.modules.responder = MakeLocalResponder(policy);
+  b.vision = MakeLocalSceneAnalyzer();
+  return b;
+}
+
+Result<SessionBackend> OpenAiSessionBackend(const OpenAiBackendOptions& options) {
+  Result<OpenAiBackend> b = MakeOpenAiBackend(options);
+  if (!b.ok()) return b.status();
+  SessionBackend s;
+  s.modules = std::move(b->modules);
+  s.vision = std::move(b->vision);
+  return s;
+}
+
+std::filesystem::path RecordingDirFor(const std::string& recordings_dir,
+                                      const std::string& session_file, bool memory) {
+  return std::filesystem::path(recordings_dir) / std::filesystem::path(session_file).stem() /
+         (memory ? "memory" : "no-memory");
+}
+
+Result<std::unique_ptr<SceneMemory>> FreshSessionMemory(const std::filesystem::path& scratch,
+                                                        const std::string& label) {
+  SceneMemoryOptions o;
+  o.fixed_time = kSessionMemoryTime;
+  o.session = label;
+  std::string name = label;
+  for (char& ch : name) {
+    if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
+  }
+  std::filesystem::path db = scratch / (name + ".db");
+  std::error_code ec;
+  std::filesystem::remove(db, ec);
+  return SceneMemory::Open(o, db.string());
+}
+
+Result<std::vector<TurnTrace>> RunSession(const std::string& file,
+                                          const std::vector<ReplayTurn>& turns,
+                                          SessionBackend backend, SceneMemory* memory) {
+  VirtualVehicle vehicle(Telemetry{});
+  AgentOptions options;
+  options.memory = memory;
+  Agent agent(std::move(backend.modules), &vehicle, backend.vision.get(), options);
+  std::vector<TurnTrace> traces;
+  for (const ReplayTurn& t : turns) {
+    if (t.telemetry) {
+      if (Status s = vehicle.Override(*t.telemetry); !s.ok()) {
+        return Status::InvalidArgument(file + ":" + std::to_string(t.line) + ": " + s.message());
+      }
+    }
+    TurnInput in{t.utterance, t.scene, std::nullopt};
+    if (t.frame_path) {
+      Result<std::string> bytes = ReadFileBytes(*t.frame_path);
+      if (!bytes.ok()) return bytes.status();  // names the frame's path
+      in.frame = std::move(*bytes);
+    }
+    traces.push_back(agent.RunTurn(in));
+  }
+  return traces;
+}
+
+std::vector<std::string> ModelNotes(const TurnTrace& trace) {
+  std::vector<std::string> notes;
+  for (const std::string& n : trace.notes) {
+    for (const char* module : {"refiner: ", "vision: ", "actuator: ", "responder: "}) {
+      if (n.rfind(module, 0) == 0) notes.push_back(n);
+    }
+  }
+  return notes;
+}
+
+}  // namespace scadas::eval
