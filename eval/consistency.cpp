@@ -147,6 +147,8 @@ std::vector<std::string> DiffConsistency(const nlohmann::json& baseline, const n
       diffs.push_back(name + ": " + std::to_string(bt.size()) + " turns in the baseline, " +
                       std::to_string(nt.size()) + " now");
     }
+    int first_fallback_turn = 0;
+    std::string later_fallbacks;  // turn numbers
     for (size_t i = 0; i < std::min(bt.size(), nt.size()); ++i) {
       const nlohmann::json& x = bt[i];
       const nlohmann::json& y = nt[i];
@@ -166,13 +168,30 @@ std::vector<std::string> DiffConsistency(const nlohmann::json& baseline, const n
         diffs.push_back(where + ": " + key + " " + from + " -> " + to);
       }
       // A model answer that is now missing or refused (the baseline's own
-      // fallbacks, if any, are expected and not repeated).
+      // fallbacks, if any, are expected and not repeated). Only the first
+      // such turn is spelled out: every later prompt carries the history that
+      // changed there, so later turns miss the recording too.
       nlohmann::json was = x.value("fallbacks", nlohmann::json::array());
+      bool new_fallback = false;
       for (const auto& n : y.value("fallbacks", nlohmann::json::array())) {
-        if (std::find(was.begin(), was.end(), n) == was.end()) {
+        if (std::find(was.begin(), was.end(), n) != was.end()) continue;
+        new_fallback = true;
+        if (first_fallback_turn == 0) {
           diffs.push_back(where + ": fell back, " + n.get<std::string>());
         }
       }
+      if (new_fallback) {
+        if (first_fallback_turn == 0) {
+          first_fallback_turn = x.value("turn", 0);
+        } else if (first_fallback_turn != x.value("turn", 0)) {
+          later_fallbacks += (later_fallbacks.empty() ? "" : ", ") + std::to_string(x.value("turn", 0));
+        }
+      }
+    }
+    if (!later_fallbacks.empty()) {
+      diffs.push_back(name + ": later turns fell back too (" + later_fallbacks +
+                      "): their prompts carry the history that changed at turn " +
+                      std::to_string(first_fallback_turn));
     }
     current.erase(it);
   }

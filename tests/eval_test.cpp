@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 namespace scadas {
@@ -118,6 +119,160 @@ TEST(EvalConsistency, CommandLineExitsOneAndPrintsTheDiffWhenABaselineDiffers) {
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("INCONSISTENT: 1 difference"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find(" turn "), std::string::npos) << r.out;
+}
+
+// --- the openai backend on the recorded session set -------------------------
+
+const std::string kOpenAiBaseline =
+    std::string(SCADAS_SOURCE_DIR) + "/data/eval/consistency_baseline_openai.json";
+
+nlohmann::json ReadJson(const std::string& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+ConsistencyOptions OpenAiOptions(const std::string& root) {
+  ConsistencyOptions o;
+  o.base_dir = root;
+  o.sessions = DefaultConsistencySessions(root);
+  o.backend = "openai";
+  o.recordings_dir = DefaultRecordingsDir(root);
+  o.without_memory_too = true;
+  return o;
+}
+
+std::string Lines(const std::vector<std::string>& v) {
+  std::string all;
+  for (const auto& d : v) all += d + "\n";
+  return all;
+}
+
+TEST(EvalConsistencyOpenAi, RecordedSetReplaysOfflineAndMatchesItsBaseline) {
+  ProcessRun r = Scadas("--backend openai eval consistency --baseline " + kOpenAiBaseline);
+  EXPECT_EQ(r.code, 0) << r.out << Slurp(TempDir() / "stderr.txt");
+  EXPECT_NE(r.out.find("consistent: 12 sessions"), std::string::npos) << r.out;
+  // Replayed, not recomputed: every turn but the one the guard refuses on
+  // purpose (a driver asking for 90 on a 40 road) took the model's answer.
+  nlohmann::json baseline = ReadJson(kOpenAiBaseline);
+  int fallbacks = 0, turns = 0;
+  for (const auto& session : baseline["sessions"]) {
+    for (const auto& t : session["turns"]) {
+      ++turns;
+      fallbacks += t.contains("fallbacks");
+    }
+  }
+  EXPECT_EQ(turns, 144);
+  EXPECT_EQ(fallbacks, 2) << "demo.jsonl turn 13, with and without memory";
+}
+
+TEST(EvalConsistencyOpenAi, ChangedPolicyConstantFailsWithADiffNamingTheTurn) {
+  ConsistencyOptions o = OpenAiOptions(SCADAS_SOURCE_DIR);
+  o.policy.reaction_s = 3.5;  // a slower driver: shorter safe speeds in fog
+  Result<nlohmann::json> now = RunConsistencySessions(o);
+  ASSERT_TRUE(now.ok()) << now.status().ToString();
+  std::string all = Lines(DiffConsistency(ReadJson(kOpenAiBaseline), *now));
+  // The responder's prompt carries the policy's ceiling, so the recording has
+  // no answer for it: the turn says so, and the on-board answer moved.
+  EXPECT_NE(all.find("fog_revisits.jsonl turn 1 (line 4 "), std::string::npos) << all;
+  EXPECT_NE(all.find("proposal set_speed{\"speed\":30} -> set_speed{\"speed\":25}"),
+            std::string::npos)
+      << all;
+  EXPECT_NE(all.find("fell back, responder: "), std::string::npos) << all;
+  EXPECT_NE(all.find("the recording has no answer to this responder request"), std::string::npos)
+      << all;
+}
+
+fs::path CopyOfRecordings() {
+  fs::path copy = TempDir() / "recorded_copy";
+  fs::remove_all(copy);
+  fs::copy(DefaultRecordingsDir(SCADAS_SOURCE_DIR), copy, fs::copy_options::recursive);
+  return copy;
+}
+
+TEST(EvalConsistencyOpenAi, ChangedRecordingFailsOnTheCommandLineNamingTheTurn) {
+  fs::path copy = CopyOfRecordings();
+  // The model's first recommendation in paper_example (30 MPH) now says 25.
+  int edited = 0;
+  for (const auto& e : fs::directory_iterator(copy / "paper_example" / "memory")) {
+    if (e.path().filename().string().rfind("responder-", 0) != 0) continue;
+    nlohmann::json j = ReadJson(e.path().string());
+    std::string content = j["response"]["content"];
+    size_t at = content.find("\"speed\":30}");
+    if (at == std::string::npos) continue;
+    j["response"]["content"] = content.replace(at, 11, "\"speed\":25}");
+    std::ofstream(e.path()) << j.dump(1);
+    ++edited;
+  }
+  ASSERT_EQ(edited, 1);
+  ProcessRun r = Scadas("--backend openai eval consistency --recordings " + copy.string() +
+                        " --baseline " + kOpenAiBaseline);
+  EXPECT_EQ(r.code, 1) << r.out << Slurp(TempDir() / "stderr.txt");
+  EXPECT_NE(r.out.find("INCONSISTENT"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("data/sessions/paper_example.jsonl turn 1 (line 1 \"Could you recommend a "
+                       "safe speed for this road?\"): proposal set_speed{\"speed\":30} -> "
+                       "set_speed{\"speed\":25}"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("paper_example.jsonl turn 2 (line 2 \"Yes, go ahead.\"): command "
+                       "set_speed{\"speed\":30} ok -> set_speed{\"speed\":25} ok"),
+            std::string::npos)
+      << r.out;
+  // Only the memory run read the edited file.
+  EXPECT_EQ(r.out.find("paper_example.jsonl --no-memory turn"), std::string::npos) << r.out;
+}
+
+std::map<std::string, std::string> FilesUnder(const fs::path& dir) {
+  std::map<std::string, std::string> files;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file() && e.path().extension() == ".json")
+      files[fs::relative(e.path(), dir).generic_string()] = Slurp(e.path());
+  }
+  return files;
+}
+
+TEST(EvalConsistencyOpenAi, RecordingTheSetAgainWritesTheCommittedFilesByteForByte) {
+  // Nothing recorded may depend on the time, the machine, the checkout's path
+  // or the order side-by-side calls finished in: recording again (twice, to
+  // shake out thread timing) must give exactly the committed files. If a
+  // prompt or the policy changed on purpose, re-record: see
+  // data/eval/recorded/README.md.
+  std::map<std::string, std::string> committed = FilesUnder(DefaultRecordingsDir(SCADAS_SOURCE_DIR));
+  ASSERT_GT(committed.size(), 200u);
+  for (int round = 0; round < 2; ++round) {
+    fs::path out = TempDir() / ("rerecorded" + std::to_string(round));
+    fs::remove_all(out);
+    RecordOptions o;
+    o.sessions = DefaultConsistencySessions(SCADAS_SOURCE_DIR);
+    o.out_dir = out.string();
+    o.fake_model = true;
+    Result<RecordSummary> s = RecordSessions(o);
+    ASSERT_TRUE(s.ok()) << s.status().ToString();
+    EXPECT_EQ(s->runs, 12);
+    std::map<std::string, std::string> again = FilesUnder(out);
+    EXPECT_EQ(again.size(), committed.size());
+    for (const auto& [name, text] : committed) {
+      auto it = again.find(name);
+      if (it == again.end()) {
+        ADD_FAILURE() << name << " was not recorded again";
+      } else if (it->second != text) {
+        ADD_FAILURE() << name << " differs when recorded again";
+      }
+    }
+  }
+}
+
+TEST(EvalConsistencyOpenAi, ACopyOfTheTreeElsewhereReplaysTheSame) {
+  // A fresh clone: sessions, frames and recordings at another absolute path.
+  fs::path root = TempDir() / "elsewhere" / "checkout";
+  fs::remove_all(root.parent_path());
+  for (const char* dir : {"data/sessions", "data/frames", "data/eval/recorded"}) {
+    fs::create_directories(root / dir);
+    fs::copy(fs::path(SCADAS_SOURCE_DIR) / dir, root / dir, fs::copy_options::recursive);
+  }
+  Result<nlohmann::json> now = RunConsistencySessions(OpenAiOptions(root.string()));
+  ASSERT_TRUE(now.ok()) << now.status().ToString();
+  std::vector<std::string> diffs = DiffConsistency(ReadJson(kOpenAiBaseline), *now);
+  EXPECT_TRUE(diffs.empty()) << Lines(diffs);
 }
 
 }  // namespace
