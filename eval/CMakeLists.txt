@@ -21,6 +21,7 @@ add_library(scadas_eval STATIC
   fake_model.cpp
   section_speed.cpp
   section_revisits.cpp
+  section_laps.cpp
   section_latency.cpp
   section_tokens.cpp
   section_vision.cpp

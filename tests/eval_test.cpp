@@ -28,6 +28,17 @@ fs::path TempDir() {
   return dir;
 }
 
+// This process's scratch files (reports, copies of the recorded set) go at exit.
+class RemoveTempDir : public ::testing::Environment {
+ public:
+  void TearDown() override {
+    std::error_code ec;
+    fs::remove_all(TempDir(), ec);
+  }
+};
+const ::testing::Environment* const kRemoveTempDir =
+    ::testing::AddGlobalTestEnvironment(new RemoveTempDir);
+
 std::string Slurp(const fs::path& p) {
   std::ifstream in(p);
   std::stringstream ss;
@@ -74,6 +85,49 @@ TEST(Eval, QuickRunWritesEveryReportSectionCsvAndPlot) {
     EXPECT_GT(fs::file_size(out / file, ec), 0u) << file;
     EXPECT_FALSE(ec) << file << ": " << ec.message();
   }
+}
+
+// Section 2's rows, from the quick run's revisits.csv.
+struct RevisitRows {
+  std::map<std::string, int> visits;  // "session|backend|place|memory" -> visits
+  static RevisitRows Read(const fs::path& csv) {
+    RevisitRows r;
+    std::ifstream in(csv);
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) {
+      std::vector<std::string> f;
+      std::stringstream ss(line);
+      for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+      if (f.size() >= 5) ++r.visits[f[0] + "|" + f[1] + "|" + f[2] + "|" + f[4]];
+    }
+    return r;
+  }
+};
+
+TEST(Eval, RevisitSectionHasTheOpenAiRecordingsAndEveryLapOfEveryPlace) {
+  fs::path out = TempDir() / "quick_revisits";
+  ProcessRun r = Scadas("eval --quick --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out << Slurp(TempDir() / "stderr.txt");
+  RevisitRows rows = RevisitRows::Read(out / "revisits.csv");
+  // The openai backend on its recorded calls, memory on and off.
+  EXPECT_EQ(rows.visits["fog_revisits.jsonl|openai|hw_north@500|on"], 11);
+  EXPECT_EQ(rows.visits["fog_revisits.jsonl|openai|hw_north@500|off"], 11);
+  // Every lap counts at every place, with memory and without: a visit whose
+  // recommendation matched the set speed left by the last place used to make
+  // no proposal and drop out (downtown lost two of its four places).
+  int places = 0;
+  for (const auto& [key, n] : rows.visits) {
+    if (key.find("-laps|local|") == std::string::npos) continue;
+    ++places;
+    EXPECT_EQ(n, 3) << key;  // --quick drives 3 laps
+  }
+  EXPECT_EQ(places, 2 * 4 * 2) << "two scenarios, four places, memory on and off";
+  std::string report = Slurp(out / "report.md");
+  EXPECT_NE(report.find("| revisit.jsonl | openai | e12@125 | rain | 2 | 30, 35 | 0 |"),
+            std::string::npos)
+      << report;
+  EXPECT_EQ(report.find("fell back to the local backend"), std::string::npos) << report;
 }
 
 TEST(EvalConsistency, UnchangedTreeMatchesTheCommittedBaseline) {
