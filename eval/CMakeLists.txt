@@ -23,6 +23,7 @@ add_library(scadas_eval STATIC
   section_revisits.cpp
   section_laps.cpp
   section_latency.cpp
+  section_model_latency.cpp
   section_tokens.cpp
   section_vision.cpp
   consistency.cpp

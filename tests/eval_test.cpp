@@ -78,9 +78,10 @@ TEST(Eval, QuickRunWritesEveryReportSectionCsvAndPlot) {
   EXPECT_EQ(report.find("failed:"), std::string::npos) << report;
   // The paper's figures sit beside ours.
   EXPECT_NE(report.find("| highway | fog |"), std::string::npos) << report;
-  for (const char* file : {"speed_table.png", "latency_local.png", "tokens_input.png",
-                           "tokens_output.png", "speed_table.csv", "revisits.csv",
-                           "latency_local.csv", "latency_model.csv", "tokens.csv"}) {
+  for (const char* file : {"speed_table.png", "latency_local.png", "latency_model.png",
+                           "tokens_input.png", "tokens_output.png", "speed_table.csv",
+                           "revisits.csv", "latency_local.csv", "latency_model.csv",
+                           "tokens.csv"}) {
     std::error_code ec;
     EXPECT_GT(fs::file_size(out / file, ec), 0u) << file;
     EXPECT_FALSE(ec) << file << ": " << ec.message();
@@ -128,6 +129,41 @@ TEST(Eval, RevisitSectionHasTheOpenAiRecordingsAndEveryLapOfEveryPlace) {
             std::string::npos)
       << report;
   EXPECT_EQ(report.find("fell back to the local backend"), std::string::npos) << report;
+}
+
+TEST(Eval, LatencyPlotHasTheChainThePipelineAndASlotForTheMemoryRevisit) {
+  fs::path out = TempDir() / "quick_latency";
+  ProcessRun r = Scadas("eval --quick --out " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out << Slurp(TempDir() / "stderr.txt");
+  std::vector<std::string> bars;
+  std::ifstream dat(out / "latency_model.dat");
+  for (std::string line; std::getline(dat, line);) {
+    if (!line.empty() && line[0] != '#') bars.push_back(line);
+  }
+  ASSERT_EQ(bars.size(), 3u) << Slurp(out / "latency_model.dat");
+  EXPECT_EQ(bars[0].rfind("\"paper-style sequential chain", 0), 0u) << bars[0];
+  EXPECT_EQ(bars[1].rfind("\"this pipeline", 0), 0u) << bars[1];
+  EXPECT_EQ(bars[2].rfind("\"revisit with memory hit", 0), 0u) << bars[2];
+  // The chain waits for vision after the refiner; the pipeline runs them together.
+  auto seconds = [](const std::string& bar) {
+    std::string rest = bar.substr(bar.rfind('"') + 2);
+    return rest.substr(0, rest.find(' '));
+  };
+  EXPECT_GT(std::stod(seconds(bars[0])), std::stod(seconds(bars[1])));
+  // The third bar is measured exactly when the same-place turn made no vision
+  // call (the vision skip on memory revisits); until then its slot is empty.
+  std::string csv = Slurp(out / "latency_model.csv");
+  const std::string label = "\"scene-aware, same place again\",";  // quoted: it holds a comma
+  size_t row = csv.find(label);
+  ASSERT_NE(row, std::string::npos) << csv;
+  row += label.size();
+  std::stringstream fields(csv.substr(row, csv.find('\n', row) - row));
+  std::vector<std::string> f;  // service, model_calls, vision_calls, ...
+  for (std::string cell; std::getline(fields, cell, ',');) f.push_back(cell);
+  ASSERT_GT(f.size(), 3u);
+  ASSERT_EQ(f[0], "scene_aware");
+  bool skipped_vision = f[2] == "0";
+  EXPECT_EQ(seconds(bars[2]) != "?", skipped_vision) << bars[2] << "\n" << csv;
 }
 
 TEST(EvalConsistency, UnchangedTreeMatchesTheCommittedBaseline) {
