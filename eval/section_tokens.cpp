@@ -1,5 +1,6 @@
 // Section 4 of the report: input and output tokens per module over a
 // 23-invocation session, bounded against unbounded history.
+#include <algorithm>
 #include <map>
 
 #include "eval_context.hpp"
@@ -10,6 +11,37 @@
 #include "scadas/vehicle.hpp"
 
 namespace scadas::eval {
+namespace {
+
+// Two panels side by side, bounded and unbounded history, each a stacked bar
+// a invocation with one segment a module (like the paper's token figure), on
+// one y scale. `first_column` is tokens.dat's column of the bounded refiner.
+void PlotPerModule(Ctx& c, const std::string& name, const std::string& title, int first_column,
+                   long tallest) {
+  auto panel = [&](const std::string& heading, int col) {
+    std::string plot = "set title '" + heading + "'\nplot 'tokens.dat' using " +
+                       std::to_string(col) +
+                       ":xtic(int($1) % 5 == 0 || $1 == 1 ? stringcolumn(1) : '') title "
+                       "'refiner'";
+    const char* others[] = {"vision", "actuator", "responder"};
+    for (int k = 0; k < 3; ++k) {
+      plot += ", '' using " + std::to_string(col + 1 + k) + " title '" + others[k] + "'";
+    }
+    return plot + "\n";
+  };
+  c.PlotOrNote(name,
+               "set multiplot layout 1,2 title '" + title + "'\n"
+               "set style data histograms\nset style histogram rowstacked\n"
+               "set style fill solid 0.85 border -1\nset boxwidth 0.8\n"
+               "set xlabel 'invocation'\nset ylabel 'tokens'\nset grid ytics\n"
+               "set key top left\nset yrange [0:" + std::to_string(tallest * 115 / 100 + 1) + "]\n" +
+                   panel("bounded history (this project)", first_column) +
+                   panel("unbounded history (as the paper sent it)", first_column + 4) +
+                   "unset multiplot",
+               1200, 540);
+}
+
+}  // namespace
 
 void Tokens(Ctx& c) {
   const int kInvocations = 23;
@@ -59,10 +91,28 @@ void Tokens(Ctx& c) {
   std::ofstream csv = c.Csv("tokens.csv");
   std::ofstream dat(c.out / "tokens.dat");
   csv << "history,invocation,module,tokens_in,tokens_out\n";
-  dat << "# invocation bounded_in unbounded_in bounded_out unbounded_out responder_b responder_u\n";
+  // Columns 2-5 input bounded, 6-9 input unbounded, 10-13 output bounded,
+  // 14-17 output unbounded; modules in the order of `modules`.
+  dat << "# invocation, then input (bounded, unbounded) and output (bounded, unbounded) per "
+         "module: refiner vision actuator responder\n";
   std::map<std::string, std::map<std::string, std::pair<long, long>>> totals;
+  long max_in = 0, max_out = 0;  // the tallest stack, so both panels share a scale
   for (int i = 0; i < kInvocations; ++i) {
-    long in_b = 0, in_u = 0, out_b = 0, out_u = 0;
+    dat << i + 1;
+    for (bool input : {true, false}) {
+      for (const char* name : {"bounded", "unbounded"}) {
+        long stack = 0;
+        for (const char* m : modules) {
+          auto it = runs[name][i].find(m);
+          long v = 0;
+          if (it != runs[name][i].end()) v = input ? it->second.tokens_in : it->second.tokens_out;
+          dat << " " << v;
+          stack += v;
+        }
+        (input ? max_in : max_out) = std::max(input ? max_in : max_out, stack);
+      }
+    }
+    dat << "\n";
     for (const auto& [name, turns] : runs) {
       for (const char* m : modules) {
         auto it = turns[i].find(m);
@@ -71,16 +121,8 @@ void Tokens(Ctx& c) {
             << it->second.tokens_out << "\n";
         totals[name][m].first += it->second.tokens_in;
         totals[name][m].second += it->second.tokens_out;
-        (name == "bounded" ? in_b : in_u) += it->second.tokens_in;
-        (name == "bounded" ? out_b : out_u) += it->second.tokens_out;
       }
     }
-    auto resp = [&](const std::string& name) {
-      auto it = runs[name][i].find("responder");
-      return it == runs[name][i].end() ? 0 : it->second.tokens_in;
-    };
-    dat << i + 1 << " " << in_b << " " << in_u << " " << out_b << " " << out_u << " "
-        << resp("bounded") << " " << resp("unbounded") << "\n";
   }
   dat.close();
   c.md << "| module | input, bounded | input, unbounded | output, bounded | output, unbounded |\n"
@@ -105,20 +147,8 @@ void Tokens(Ctx& c) {
          << last_in("unbounded", 0) << " -> " << last_in("unbounded", kInvocations - 1)
          << ".\n\n";
   }
-  c.PlotOrNote("tokens_input",
-               "set title 'Input tokens per invocation (all modules)'\n"
-               "set xlabel 'invocation'\nset ylabel 'tokens'\nset key top left\nset grid\n"
-               "set yrange [0:*]\n"
-               "plot 'tokens.dat' using 1:2 with linespoints lw 2 title 'bounded history', "
-               "'' using 1:3 with linespoints lw 2 title 'unbounded history', "
-               "'' using 1:6 with lines dt 2 title 'responder, bounded', "
-               "'' using 1:7 with lines dt 2 title 'responder, unbounded'");
-  c.PlotOrNote("tokens_output",
-               "set title 'Output tokens per invocation (all modules)'\n"
-               "set xlabel 'invocation'\nset ylabel 'tokens'\nset key top left\nset grid\n"
-               "set yrange [0:*]\n"
-               "plot 'tokens.dat' using 1:4 with linespoints lw 2 title 'bounded history', "
-               "'' using 1:5 with linespoints lw 2 title 'unbounded history'");
+  PlotPerModule(c, "tokens_input", "Input tokens per invocation, by module", 2, max_in);
+  PlotPerModule(c, "tokens_output", "Output tokens per invocation, by module", 10, max_out);
 }
 
 }  // namespace scadas::eval
