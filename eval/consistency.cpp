@@ -120,11 +120,13 @@ Result<nlohmann::json> RunConsistencySessions(const ConsistencyOptions& options)
       {"version", 1}, {"backend", options.backend}, {"sessions", std::move(sessions)}};
 }
 
-std::vector<std::string> DiffConsistency(const nlohmann::json& baseline, const nlohmann::json& now) {
+std::vector<std::string> DiffConsistency(const nlohmann::json& baseline,
+                                         const nlohmann::json& now) {
   std::vector<std::string> diffs;
   static const nlohmann::json kNone = nlohmann::json::array();
   const nlohmann::json& now_sessions = now.contains("sessions") ? now["sessions"] : kNone;
-  const nlohmann::json& base_sessions = baseline.contains("sessions") ? baseline["sessions"] : kNone;
+  const nlohmann::json& base_sessions =
+      baseline.contains("sessions") ? baseline["sessions"] : kNone;
   // A baseline written before it named its backend was the local one.
   std::string base_backend = baseline.value("backend", "local");
   std::string now_backend = now.value("backend", "local");
@@ -153,8 +155,8 @@ std::vector<std::string> DiffConsistency(const nlohmann::json& baseline, const n
       const nlohmann::json& x = bt[i];
       const nlohmann::json& y = nt[i];
       std::string where = name + " turn " + std::to_string(x.value("turn", 0)) + " (line " +
-                          std::to_string(x.value("line", 0)) + " \"" +
-                          x.value("utterance", "") + "\")";
+                          std::to_string(x.value("line", 0)) + " \"" + x.value("utterance", "") +
+                          "\")";
       if (x.value("utterance", "") != y.value("utterance", "")) {
         diffs.push_back(where + ": the session changed, now \"" + y.value("utterance", "") + "\"");
         continue;
@@ -184,7 +186,8 @@ std::vector<std::string> DiffConsistency(const nlohmann::json& baseline, const n
         if (first_fallback_turn == 0) {
           first_fallback_turn = x.value("turn", 0);
         } else if (first_fallback_turn != x.value("turn", 0)) {
-          later_fallbacks += (later_fallbacks.empty() ? "" : ", ") + std::to_string(x.value("turn", 0));
+          later_fallbacks +=
+              (later_fallbacks.empty() ? "" : ", ") + std::to_string(x.value("turn", 0));
         }
       }
     }

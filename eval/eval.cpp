@@ -21,9 +21,12 @@ Result<EvalSummary> RunEval(const EvalOptions& options, std::ostream& progress) 
   Ctx c(options, &bar, &summary);
   using Section = void (*)(Ctx&);
   const std::pair<const char*, Section> sections[] = {
-      {"speed table", SpeedTable}, {"revisit consistency", Revisits},
-      {"latency (local)", LocalLatency}, {"latency (fake model)", ModelLatency},
-      {"tokens", Tokens}, {"vision accuracy", VisionAccuracy},
+      {"speed table", SpeedTable},
+      {"revisit consistency", Revisits},
+      {"latency (local)", LocalLatency},
+      {"latency (fake model)", ModelLatency},
+      {"tokens", Tokens},
+      {"vision accuracy", VisionAccuracy},
   };
   for (const auto& [title, run] : sections) {
     // A section that throws is reported and the others still run.

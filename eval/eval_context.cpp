@@ -52,8 +52,8 @@ void Progress::Draw(const std::string& what) {
   constexpr int kWidth = 30;
   int filled = std::min(kWidth, done_ * kWidth / total_);
   out_ << "\r[" << std::string(filled, '#') << std::string(kWidth - filled, '.') << "] "
-       << std::setw(3) << std::min(100, done_ * 100 / total_) << "%  " << std::left
-       << std::setw(48) << what.substr(0, 48) << std::right << std::flush;
+       << std::setw(3) << std::min(100, done_ * 100 / total_) << "%  " << std::left << std::setw(48)
+       << what.substr(0, 48) << std::right << std::flush;
 }
 
 ScratchDir::ScratchDir() {

@@ -55,8 +55,7 @@ nlohmann::json ReadJson(const std::filesystem::path& p) {
   if (!in) return nullptr;
   nlohmann::json j = nlohmann::json::parse(in, nullptr, false);
   bool usable = j.is_object() && j.contains("choices") && j["choices"].is_array() &&
-                !j["choices"].empty() && j["choices"][0].contains("message") &&
-                j.contains("usage");
+                !j["choices"].empty() && j["choices"][0].contains("message") && j.contains("usage");
   return usable ? j : nlohmann::json();
 }
 
@@ -116,9 +115,8 @@ testing::CannedReply FakeModel::operator()(const testing::ReceivedRequest& req) 
   // Usage as a server would count it, tool calls included (the double's
   // canned tool-call reply says 150 prompt tokens whatever it was asked).
   const nlohmann::json& msg = j["choices"][0]["message"];
-  std::string out = msg.value("content", nlohmann::json()).is_string()
-                        ? msg["content"].get<std::string>()
-                        : "";
+  std::string out =
+      msg.value("content", nlohmann::json()).is_string() ? msg["content"].get<std::string>() : "";
   if (msg.contains("tool_calls")) out += msg["tool_calls"].dump();
   int prompt = counter_.CountMessages(body["messages"]) +
                counter_.CountTools(body.value("tools", nlohmann::json()));

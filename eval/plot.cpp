@@ -34,7 +34,8 @@ bool GnuplotAvailable() {
 
 Status Plot(const std::string& dir, const std::string& name, const std::string& script, int width,
             int height) {
-  if (!GnuplotAvailable()) return Status::NotFound("gnuplot not found (apt-get install gnuplot-nox)");
+  if (!GnuplotAvailable())
+    return Status::NotFound("gnuplot not found (apt-get install gnuplot-nox)");
   fs::path gp = fs::path(dir) / (name + ".gp");
   {
     std::ofstream out(gp);
@@ -44,8 +45,8 @@ Status Plot(const std::string& dir, const std::string& name, const std::string& 
         << script << "\n";
     if (!out) return Status::IOError("cannot write " + gp.string());
   }
-  std::string cmd = "cd " + Quote(dir) + " && gnuplot " + Quote(name + ".gp") + " 2>" +
-                    Quote(name + ".gp.log");
+  std::string cmd =
+      "cd " + Quote(dir) + " && gnuplot " + Quote(name + ".gp") + " 2>" + Quote(name + ".gp.log");
   if (std::system(cmd.c_str()) != 0) {
     return Status::Internal("gnuplot failed on " + gp.string() + " (see " + name + ".gp.log)");
   }

@@ -32,7 +32,7 @@ constexpr int kPlaces[] = {2, 8, 14, 20};
 constexpr double kFogWander[] = {1.0, 0.88, 1.12, 0.94, 1.06, 0.9, 1.1, 0.97};
 
 struct LapVisits {
-  PlaceVisits on, off, truth;                           // proposed mph; policy on true facts
+  PlaceVisits on, off, truth;  // proposed mph; policy on true facts
   std::map<PlaceKey, std::vector<double>> true_vis_m, seen_vis_m;  // memory-off run
 };
 
@@ -55,8 +55,8 @@ Result<LapVisits> DriveLaps(Ctx& c, const std::string& scenario, int laps, bool 
   for (bool with_memory : {true, false}) {
     std::unique_ptr<SceneMemory> memory;
     if (with_memory) {
-      Result<std::unique_ptr<SceneMemory>> m = FreshSessionMemory(
-          c.scratch.path, scenario + (standing_fog ? "-laps" : "-laps-redrawn"));
+      Result<std::unique_ptr<SceneMemory>> m =
+          FreshSessionMemory(c.scratch.path, scenario + (standing_fog ? "-laps" : "-laps-redrawn"));
       if (!m.ok()) return m.status();
       memory = std::move(*m);
     }
@@ -80,8 +80,8 @@ Result<LapVisits> DriveLaps(Ctx& c, const std::string& scenario, int laps, bool 
             {"could you recommend a safe speed for this road", std::nullopt, frame->jpeg});
         AddRecommendation(t, with_memory ? &out.on : &out.off);
         if (!with_memory && t.proposal) {
-          PlaceKey key{PlaceOf(t.telemetry), t.scene ? std::string(ToString(t.scene->weather))
-                                                     : "unknown"};
+          PlaceKey key{PlaceOf(t.telemetry),
+                       t.scene ? std::string(ToString(t.scene->weather)) : "unknown"};
           out.truth[key].push_back(RecommendSpeed(frame->facts, ego).speed_mph);
           out.true_vis_m[key].push_back(frame->facts.visibility_m.value_or(0));
           out.seen_vis_m[key].push_back(t.scene ? t.scene->visibility_m.value_or(0) : 0);
@@ -144,12 +144,12 @@ void LapRevisits(Ctx& c, std::ofstream& csv, WorstSpreads* worst) {
                              ", so the frames fell below the similarity bar.") +
                "\n";
       }
-      worst->Add("policy on the true facts (no memory either way), laps", Spread(standing->truth[key]),
-                 Spread(standing->truth[key]));
+      worst->Add("policy on the true facts (no memory either way), laps",
+                 Spread(standing->truth[key]), Spread(standing->truth[key]));
       c.md << "| " << scenario << " | " << key.first << " | " << v_off.size() << " | "
-           << Range(standing->true_vis_m[key]) << " | " << Range(standing->seen_vis_m[key])
-           << " | " << ListMph(standing->truth[key]) << " | " << ListMph(v_on) << " | "
-           << Fixed(s_on, 0) << " | " << ListMph(v_off) << " | " << Fixed(s_off, 0) << " |\n";
+           << Range(standing->true_vis_m[key]) << " | " << Range(standing->seen_vis_m[key]) << " | "
+           << ListMph(standing->truth[key]) << " | " << ListMph(v_on) << " | " << Fixed(s_on, 0)
+           << " | " << ListMph(v_off) << " | " << Fixed(s_off, 0) << " |\n";
       for (bool m : {true, false}) {
         const std::vector<double>& v = m ? v_on : v_off;
         for (size_t i = 0; i < v.size(); ++i) {

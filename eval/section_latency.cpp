@@ -19,8 +19,8 @@ void LocalLatency(Ctx& c) {
   std::map<std::string, std::map<std::string, std::vector<double>>> ms;  // service -> module
   std::map<std::string, int> turns_of;
   for (int r = 0; r < reps; ++r) {
-    Result<SyntheticFrame> f = SyntheticScenarioFrame(r % 2 ? "downtown" : "highway",
-                                                      Weather::kUnknown, false, r);
+    Result<SyntheticFrame> f =
+        SyntheticScenarioFrame(r % 2 ? "downtown" : "highway", Weather::kUnknown, false, r);
     if (!f.ok()) continue;
     Result<RenderedFrame> frame = RenderCameraFrame(f->view);
     if (!frame.ok()) continue;

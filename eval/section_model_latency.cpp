@@ -65,8 +65,8 @@ void PlotBars(Ctx& c, const std::vector<LatencyBar>& bars, double td, double vd)
     if (!b.seconds) {
       // An empty dashed box where the bar will stand, and why it is empty.
       std::string x0 = Fixed(i - 0.3, 1), x1 = Fixed(i + 0.3, 1);
-      labels += "set object " + std::to_string(i + 1) + " rect from " + x0 + ", graph 0 to " +
-                x1 + ", graph 0.3 fillstyle empty border lc rgb " + std::to_string(b.rgb) +
+      labels += "set object " + std::to_string(i + 1) + " rect from " + x0 + ", graph 0 to " + x1 +
+                ", graph 0.3 fillstyle empty border lc rgb " + std::to_string(b.rgb) +
                 " dashtype 2 lw 2\n" + "set label " + std::to_string(i + 1) + " \"" + b.pending +
                 "\" at " + std::to_string(i) + ", graph 0.42 center front\n";
     }
@@ -77,7 +77,9 @@ void PlotBars(Ctx& c, const std::vector<LatencyBar>& bars, double td, double vd)
                    " s and images in " + Fixed(vd, 2) +
                    " s'\nset ylabel 'seconds (wall time of the turn)'\nset bmargin 4\n"
                    "set style fill solid 0.85 border -1\nset boxwidth 0.6\n"
-                   "set xrange [-0.6:" + std::to_string(bars.size()) + "-0.4]\n"
+                   "set xrange [-0.6:" +
+                   std::to_string(bars.size()) +
+                   "-0.4]\n"
                    "set yrange [0:*]\nset grid ytics\nset key off\nset datafile missing '?'\n" +
                    labels +
                    "plot 'latency_model.dat' using 0:2:(0.6):3:xtic(1) with boxes lc rgb variable, "
@@ -91,8 +93,8 @@ void ModelLatency(Ctx& c) {
   double td = c.o.text_delay_s * scale, vd = c.o.vision_delay_s * scale;
   c.md << "### Against a model with fixed delays: paper's sequential chain vs this pipeline\n\n"
        << "A fake Chat Completions server on loopback (the test double of tests/, a scripted "
-          "model, not an LLM) answers every text call after " << Fixed(td, 2)
-       << " s and every image call after " << Fixed(vd, 2)
+          "model, not an LLM) answers every text call after "
+       << Fixed(td, 2) << " s and every image call after " << Fixed(vd, 2)
        << " s. \"Pipeline\" is the agent's measured wall time for the turn (refiner and vision "
           "in flight together, refinements cached, scene memory on). \"Sequential chain\" "
           "sends the very requests that turn made one after another, as the paper's chain did, "
@@ -103,13 +105,15 @@ void ModelLatency(Ctx& c) {
   fo.vision_delay_s = vd;
   FakeModel fake(fo);
   testing::ChatTestServer server(std::ref(fake));
-  Result<OpenAiBackend> b = MakeOpenAiBackend(FakeBackendOptions(server, HistoryMode::kBounded, vd));
+  Result<OpenAiBackend> b =
+      MakeOpenAiBackend(FakeBackendOptions(server, HistoryMode::kBounded, vd));
   if (!b.ok()) {
     c.Note("openai backend against the fake server: " + b.status().message());
     return;
   }
   Result<SyntheticFrame> f = SyntheticScenarioFrame("highway", Weather::kFog, false, 0);
-  Result<RenderedFrame> frame = f.ok() ? RenderCameraFrame(f->view) : Result<RenderedFrame>(f.status());
+  Result<RenderedFrame> frame =
+      f.ok() ? RenderCameraFrame(f->view) : Result<RenderedFrame>(f.status());
   if (!frame.ok()) {
     c.Note("render: " + frame.status().message());
     return;
@@ -195,15 +199,13 @@ void ModelLatency(Ctx& c) {
   PlotBars(c, bars, td, vd);
   c.md << "The plot: the scene-aware turn on a first visit, the paper's way and ours, and a "
           "revisit answered from scene memory"
-       << (bars[2].seconds ? " (" + Fixed(*bars[2].seconds, 2) +
-                                 " s: the same-place turn made no vision call)."
-                           : ", a slot left empty: this build still calls vision on a memory "
-                             "revisit (the vision skip is being built on another branch; the "
-                             "bar fills in once the same-place turn makes no vision call).")
-       << " The paper measured GPT-4o's vision at 8-17 s a call; the fake model's "
-       << Fixed(vd, 2) << " s is " << (c.o.quick ? "that low end scaled down" : "its low end")
-       << ".\n\n";
+       << (bars[2].seconds
+               ? " (" + Fixed(*bars[2].seconds, 2) + " s: the same-place turn made no vision call)."
+               : ", a slot left empty: this build still calls vision on a memory "
+                 "revisit (the vision skip is being built on another branch; the "
+                 "bar fills in once the same-place turn makes no vision call).")
+       << " The paper measured GPT-4o's vision at 8-17 s a call; the fake model's " << Fixed(vd, 2)
+       << " s is " << (c.o.quick ? "that low end scaled down" : "its low end") << ".\n\n";
 }
-
 
 }  // namespace scadas::eval

@@ -13,10 +13,14 @@ namespace {
 int PaperSpeed(const std::string& scenario, Weather w) {
   bool hw = scenario == "highway";
   switch (w) {
-    case Weather::kClear: return hw ? 65 : 45;
-    case Weather::kRain: return hw ? 40 : 20;
-    case Weather::kFog: return hw ? 30 : 20;
-    default: return 0;
+    case Weather::kClear:
+      return hw ? 65 : 45;
+    case Weather::kRain:
+      return hw ? 40 : 20;
+    case Weather::kFog:
+      return hw ? 30 : 20;
+    default:
+      return 0;
   }
 }
 
@@ -72,8 +76,8 @@ void SpeedTable(Ctx& c) {
       int paper = PaperSpeed(scenario, w);
       csv << scenario << "," << ToString(w) << "," << by_truth.size() << "," << lim << "," << vmed
           << "," << vmin << "," << vmax << "," << tmed << "," << paper << "\n";
-      dat << '"' << scenario << "\\n" << ToString(w) << "\" " << vmed << " " << tmed << " "
-          << paper << "\n";
+      dat << '"' << scenario << "\\n"
+          << ToString(w) << "\" " << vmed << " " << tmed << " " << paper << "\n";
       c.md << "| " << scenario << " | " << ToString(w) << " | " << Fixed(lim, 0) << " | "
            << Fixed(vmed, 0) << " [" << Fixed(vmin, 0) << "-" << Fixed(vmax, 0) << "] | "
            << Fixed(tmed, 0) << " | " << paper << " |\n";

@@ -30,11 +30,13 @@ void PlotPerModule(Ctx& c, const std::string& name, const std::string& title, in
     return plot + "\n";
   };
   c.PlotOrNote(name,
-               "set multiplot layout 1,2 title '" + title + "'\n"
-               "set style data histograms\nset style histogram rowstacked\n"
-               "set style fill solid 0.85 border -1\nset boxwidth 0.8\n"
-               "set xlabel 'invocation'\nset ylabel 'tokens'\nset grid ytics\n"
-               "set key top left\nset yrange [0:" + std::to_string(tallest * 115 / 100 + 1) + "]\n" +
+               "set multiplot layout 1,2 title '" + title +
+                   "'\n"
+                   "set style data histograms\nset style histogram rowstacked\n"
+                   "set style fill solid 0.85 border -1\nset boxwidth 0.8\n"
+                   "set xlabel 'invocation'\nset ylabel 'tokens'\nset grid ytics\n"
+                   "set key top left\nset yrange [0:" +
+                   std::to_string(tallest * 115 / 100 + 1) + "]\n" +
                    panel("bounded history (this project)", first_column) +
                    panel("unbounded history (as the paper sent it)", first_column + 4) +
                    "unset multiplot",
@@ -48,11 +50,13 @@ void Tokens(Ctx& c) {
   c.md << "## 4. Tokens per module over a " << kInvocations << "-invocation session\n\n"
        << "The openai backend against the fake model server (no delay), which reports usage "
           "counted with scadas::TokenCounter on the requests it received (prompt) and the "
-          "replies it sent (completion). The same scripted " << kInvocations
+          "replies it sent (completion). The same scripted "
+       << kInvocations
        << "-turn drive with bounded history (the prompt builder's budget) and unbounded "
           "history (every earlier turn verbatim, the paper's way).\n\n";
   Result<SyntheticFrame> f = SyntheticScenarioFrame("highway", Weather::kRain, false, 0);
-  Result<RenderedFrame> frame = f.ok() ? RenderCameraFrame(f->view) : Result<RenderedFrame>(f.status());
+  Result<RenderedFrame> frame =
+      f.ok() ? RenderCameraFrame(f->view) : Result<RenderedFrame>(f.status());
   if (!frame.ok()) {
     c.Note("render: " + frame.status().message());
     return;
@@ -144,8 +148,7 @@ void Tokens(Ctx& c) {
   if (!runs["bounded"].empty()) {
     c.md << "Input tokens of the first and last invocation: bounded " << last_in("bounded", 0)
          << " -> " << last_in("bounded", kInvocations - 1) << ", unbounded "
-         << last_in("unbounded", 0) << " -> " << last_in("unbounded", kInvocations - 1)
-         << ".\n\n";
+         << last_in("unbounded", 0) << " -> " << last_in("unbounded", kInvocations - 1) << ".\n\n";
   }
   PlotPerModule(c, "tokens_input", "Input tokens per invocation, by module", 2, max_in);
   PlotPerModule(c, "tokens_output", "Output tokens per invocation, by module", 10, max_out);

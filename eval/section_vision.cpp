@@ -40,5 +40,4 @@ void VisionAccuracy(Ctx& c) {
   c.progress->Step("vision: real photos");
 }
 
-
 }  // namespace scadas::eval

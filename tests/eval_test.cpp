@@ -17,7 +17,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-const std::string kBaseline = std::string(SCADAS_SOURCE_DIR) + "/data/eval/consistency_baseline.json";
+const std::string kBaseline =
+    std::string(SCADAS_SOURCE_DIR) + "/data/eval/consistency_baseline.json";
 
 fs::path TempDir() {
   static fs::path dir = [] {
@@ -52,8 +53,8 @@ struct ProcessRun {
 };
 
 ProcessRun Scadas(const std::string& args) {
-  std::string cmd = std::string(SCADAS_BINARY) + " " + args + " 2>" +
-                    (TempDir() / "stderr.txt").string();
+  std::string cmd =
+      std::string(SCADAS_BINARY) + " " + args + " 2>" + (TempDir() / "stderr.txt").string();
   ProcessRun r;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[4096];
@@ -69,19 +70,18 @@ TEST(Eval, QuickRunWritesEveryReportSectionCsvAndPlot) {
   ProcessRun r = Scadas("eval --quick --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out << Slurp(TempDir() / "stderr.txt");
   std::string report = Slurp(out / "report.md");
-  for (const char* heading :
-       {"## 1. Speed recommendations", "## 2. Revisit consistency", "## 3. Latency per module",
-        "### Against a model with fixed delays", "## 4. Tokens per module",
-        "## 5. Vision accuracy"}) {
+  for (const char* heading : {"## 1. Speed recommendations", "## 2. Revisit consistency",
+                              "## 3. Latency per module", "### Against a model with fixed delays",
+                              "## 4. Tokens per module", "## 5. Vision accuracy"}) {
     EXPECT_NE(report.find(heading), std::string::npos) << heading << "\n" << report;
   }
   EXPECT_EQ(report.find("failed:"), std::string::npos) << report;
   // The paper's figures sit beside ours.
   EXPECT_NE(report.find("| highway | fog |"), std::string::npos) << report;
-  for (const char* file : {"speed_table.png", "latency_local.png", "latency_model.png",
-                           "tokens_input.png", "tokens_output.png", "speed_table.csv",
-                           "revisits.csv", "latency_local.csv", "latency_model.csv",
-                           "tokens.csv"}) {
+  for (const char* file :
+       {"speed_table.png", "latency_local.png", "latency_model.png", "tokens_input.png",
+        "tokens_output.png", "speed_table.csv", "revisits.csv", "latency_local.csv",
+        "latency_model.csv", "tokens.csv"}) {
     std::error_code ec;
     EXPECT_GT(fs::file_size(out / file, ec), 0u) << file;
     EXPECT_FALSE(ec) << file << ": " << ec.message();
@@ -326,7 +326,8 @@ TEST(EvalConsistencyOpenAi, RecordingTheSetAgainWritesTheCommittedFilesByteForBy
   // shake out thread timing) must give exactly the committed files. If a
   // prompt or the policy changed on purpose, re-record: see
   // data/eval/recorded/README.md.
-  std::map<std::string, std::string> committed = FilesUnder(DefaultRecordingsDir(SCADAS_SOURCE_DIR));
+  std::map<std::string, std::string> committed =
+      FilesUnder(DefaultRecordingsDir(SCADAS_SOURCE_DIR));
   ASSERT_GT(committed.size(), 200u);
   for (int round = 0; round < 2; ++round) {
     fs::path out = TempDir() / ("rerecorded" + std::to_string(round));

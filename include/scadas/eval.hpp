@@ -30,8 +30,8 @@ struct EvalOptions {
   std::vector<std::string> scenarios = {"highway", "downtown"};
   // Fewer frames and turns, and model delays scaled down 20x: for tests.
   bool quick = false;
-  std::string source_dir;    // the repository (data/sessions); "" = SCADAS_SOURCE_DIR
-  std::string realdata_dir;  // photos with LABELS.csv; "" = ../shared/realdata/images if present
+  std::string source_dir;       // the repository (data/sessions); "" = SCADAS_SOURCE_DIR
+  std::string realdata_dir;     // photos with LABELS.csv; "" = ../shared/realdata/images if present
   double text_delay_s = 1.5;    // fake model: every text call
   double vision_delay_s = 8.0;  // fake model: every call with an image
 };
@@ -76,7 +76,8 @@ struct ConsistencyOptions {
 Result<nlohmann::json> RunConsistencySessions(const ConsistencyOptions& options);
 
 // Readable differences, one line each, naming the session and turn, e.g.
-//   fog_revisits.jsonl turn 5 (line 8 "yes"): proposal set_speed{"speed":30} -> set_speed{"speed":25}
+//   fog_revisits.jsonl turn 5 (line 8 "yes"): proposal set_speed{"speed":30} ->
+//   set_speed{"speed":25}
 // Empty when `now` matches `baseline`.
 std::vector<std::string> DiffConsistency(const nlohmann::json& baseline, const nlohmann::json& now);
 

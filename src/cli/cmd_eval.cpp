@@ -93,11 +93,12 @@ int RunRecord(const EvalCliOptions& o) {
   std::string base_dir;
   ro.sessions = SessionsOrDefault(o, &base_dir);
   if (ro.sessions.empty()) return Fail("eval record: no sessions to record");
-  ro.out_dir = o.record_out.empty() ? DefaultRecordingsDir(SCADAS_SOURCE_DIR_FOR_CLI) : o.record_out;
+  ro.out_dir =
+      o.record_out.empty() ? DefaultRecordingsDir(SCADAS_SOURCE_DIR_FOR_CLI) : o.record_out;
   ro.fake_model = o.fake_model;
   if (o.fake_model) {
-    std::filesystem::path real = std::filesystem::path(SCADAS_SOURCE_DIR_FOR_CLI) / ".." /
-                                 "shared" / "realdata" / "openai";
+    std::filesystem::path real =
+        std::filesystem::path(SCADAS_SOURCE_DIR_FOR_CLI) / ".." / "shared" / "realdata" / "openai";
     ro.envelopes_dir = real.lexically_normal().string();
   } else {
     Result<LlmConfig> config = LlmConfigFromEnv();
