@@ -44,7 +44,9 @@ Result<EvalSummary> RunEval(const EvalOptions& options, std::ostream& progress) 
   out << "# scadas eval\n\n"
       << "The SC-ADAS paper's evaluation reproduced on this machine"
       << (options.quick ? " (--quick: fewer frames and turns, model delays scaled down)" : "")
-      << ". Backend: " << options.backend << ". Every figure below was measured by this run, "
+      << ". Each section says which backend it ran: the local one, or the openai one against "
+         "the fake model on loopback or answered from the recorded sessions (so --backend "
+      << options.backend << " changes nothing here). Every figure below was measured by this run, "
       << "in " << Fixed(summary.wall_s, 1) << " s wall time. CSV files and plots sit beside this "
       << "report.\n\n"
       << c.md.str();

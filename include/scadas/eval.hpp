@@ -26,7 +26,9 @@ namespace scadas {
 
 struct EvalOptions {
   std::string out_dir = "eval-out";
-  std::string backend = "local";  // "openai": the model sections run on recorded sessions
+  // Named in the report only: every section runs the backend it measures
+  // (section 2 both the local one and the openai one on the recorded sessions).
+  std::string backend = "local";
   std::vector<std::string> scenarios = {"highway", "downtown"};
   // Fewer frames and turns, and model delays scaled down 20x: for tests.
   bool quick = false;
