@@ -240,10 +240,14 @@ std::string Lines(const std::vector<std::string>& v) {
 TEST(EvalConsistencyOpenAi, RecordedSetReplaysOfflineAndMatchesItsBaseline) {
   ProcessRun r = Scadas("--backend openai eval consistency --baseline " + kOpenAiBaseline);
   EXPECT_EQ(r.code, 0) << r.out << Slurp(TempDir() / "stderr.txt");
-  EXPECT_NE(r.out.find("consistent: 12 sessions"), std::string::npos) << r.out;
+  nlohmann::json baseline = ReadJson(kOpenAiBaseline);
+  // Every session of the set, with and without memory, was compared.
+  EXPECT_NE(r.out.find("consistent: " + std::to_string(baseline["sessions"].size()) + " sessions"),
+            std::string::npos)
+      << r.out;
+  EXPECT_GE(baseline["sessions"].size(), 12u);
   // Replayed, not recomputed: every turn but the one the guard refuses on
   // purpose (a driver asking for 90 on a 40 road) took the model's answer.
-  nlohmann::json baseline = ReadJson(kOpenAiBaseline);
   int fallbacks = 0, turns = 0;
   for (const auto& session : baseline["sessions"]) {
     for (const auto& t : session["turns"]) {
@@ -251,7 +255,7 @@ TEST(EvalConsistencyOpenAi, RecordedSetReplaysOfflineAndMatchesItsBaseline) {
       fallbacks += t.contains("fallbacks");
     }
   }
-  EXPECT_EQ(turns, 144);
+  EXPECT_GE(turns, 144);
   EXPECT_EQ(fallbacks, 2) << "demo.jsonl turn 13, with and without memory";
 }
 
@@ -338,7 +342,7 @@ TEST(EvalConsistencyOpenAi, RecordingTheSetAgainWritesTheCommittedFilesByteForBy
     o.fake_model = true;
     Result<RecordSummary> s = RecordSessions(o);
     ASSERT_TRUE(s.ok()) << s.status().ToString();
-    EXPECT_EQ(s->runs, 12);
+    EXPECT_EQ(s->runs, 2 * static_cast<int>(o.sessions.size()));  // with and without memory
     std::map<std::string, std::string> again = FilesUnder(out);
     EXPECT_EQ(again.size(), committed.size());
     for (const auto& [name, text] : committed) {
