@@ -111,7 +111,8 @@ void Agent::ReadScene(const TurnInput& in, const Telemetry& t, const Metadata& m
     scene_description_ = v.description.empty() ? Describe(scene_) : v.description;
     scene_source_ = "memory";
     tr->scene_read = true;
-    tr->notes.push_back("vision: skipped, the view matches the scene stored here at " + v.when);
+    tr->notes.push_back("scene from memory: the view matches the scene stored here at " + v.when +
+                        "; vision skipped");
     return;
   }
   if (vision_ == nullptr) {
