@@ -38,16 +38,15 @@ struct LatencyBar {
 };
 
 // The plot's bars. The third is the scene-aware revisit answered from scene
-// memory without a vision call (the agent's vision skip on memory revisits,
-// being built on another branch): it fills in by itself once the same-place
-// turn makes no vision call; until then its slot says so.
+// memory without a vision call (the agent's remembered views); when the
+// same-place turn did call vision (the view did not match) its slot says so.
 std::vector<LatencyBar> Bars(const std::vector<StepTiming>& t) {
   std::vector<LatencyBar> bars = {
       {"paper-style sequential chain\\n(scene-aware, first visit)", t[kFirstVisit].sequential_s,
        0xcc6677, ""},
       {"this pipeline\\n(scene-aware, first visit)", t[kFirstVisit].pipeline_s, 0x4477aa, ""},
       {"revisit with memory hit\\n(scene-aware, same place again)", std::nullopt, 0x228833,
-       "not measured yet:\\nthis build still calls\\nvision on a memory revisit"},
+       "no memory hit:\\nthe revisit's view did not\\nmatch, vision was called"},
   };
   const StepTiming& again = t[kSamePlaceAgain];
   if (again.frame && again.vision_calls == 0) bars[2].seconds = again.pipeline_s;
@@ -118,6 +117,14 @@ void ModelLatency(Ctx& c) {
     c.Note("render: " + frame.status().message());
     return;
   }
+  // The same view on a later lap: the renderer's random parts redrawn.
+  CameraView later_view = f->view;
+  later_view.seed = 777;
+  Result<RenderedFrame> later = RenderCameraFrame(later_view);
+  if (!later.ok()) {
+    c.Note("render: " + later.status().message());
+    return;
+  }
   Result<std::unique_ptr<SceneMemory>> mem = FreshSessionMemory(c.scratch.path, "latency");
   VirtualVehicle vehicle(f->ego);
   AgentOptions ao;
@@ -152,6 +159,12 @@ void ModelLatency(Ctx& c) {
     size_t before = server.requests().size();
     TurnInput in{s.utterance, std::nullopt, std::nullopt};
     if (s.frame) in.frame = frame->jpeg;
+    if (&s == &script[kSamePlaceAgain]) {
+      // Around the loop and back to the first visit's spot, seeing it again.
+      (void)vehicle.Override(
+          {{"edge", f->ego.edge}, {"lane", f->ego.lane}, {"pos_m", f->ego.pos_m}});
+      in.frame = later->jpeg;
+    }
     auto t0 = Clock::now();
     TurnTrace t = agent.RunTurn(in);
     double pipe = SecondsSince(t0);
@@ -182,11 +195,11 @@ void ModelLatency(Ctx& c) {
     csv << "\"" << s.label << "\"," << t.service << "," << calls << "," << vision_calls << ","
         << Fixed(pipe, 3) << "," << Fixed(seq, 3) << "," << Fixed(mod("refiner"), 1) << ","
         << Fixed(mod("vision"), 1) << "," << Fixed(mod("actuator"), 1) << ","
-        << Fixed(mod("responder"), 1) << "," << t.scene_source << "\n";
+        << Fixed(mod("responder"), 1) << "," << (t.scene_read ? t.scene_source : "") << "\n";
     c.md << "| " << s.label << " | " << t.service << " | " << calls << " | " << Fixed(pipe, 2)
          << " | " << Fixed(seq, 2) << " | "
          << (seq > 0 ? Fixed(100 * (1 - pipe / seq), 0) + " %" : "-") << " | "
-         << (t.scene_source.empty() ? "-" : t.scene_source) << " |\n";
+         << (t.scene_read ? t.scene_source : "-") << " |\n";
     c.progress->Step(std::string("latency vs fake model: ") + s.label);
   }
   c.md << "| **all** | | | **" << Fixed(sum_pipe, 2) << "** | **" << Fixed(sum_seq, 2) << "** | "
@@ -201,9 +214,12 @@ void ModelLatency(Ctx& c) {
           "revisit answered from scene memory"
        << (bars[2].seconds
                ? " (" + Fixed(*bars[2].seconds, 2) + " s: the same-place turn made no vision call)."
-               : ", a slot left empty: this build still calls vision on a memory "
-                 "revisit (the vision skip is being built on another branch; the "
-                 "bar fills in once the same-place turn makes no vision call).")
+               : ", a slot left empty: the revisit's frame did not match the stored view, so "
+                 "vision was called.")
+       << (bars[2].seconds && bars[0].seconds && *bars[0].seconds > 0
+               ? " The revisit takes " + Fixed(*bars[2].seconds / *bars[0].seconds, 2) +
+                     " of the paper-style chain's time for the same question."
+               : std::string())
        << " The paper measured GPT-4o's vision at 8-17 s a call; the fake model's " << Fixed(vd, 2)
        << " s is " << (c.o.quick ? "that low end scaled down" : "its low end") << ".\n\n";
 }

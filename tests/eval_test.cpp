@@ -131,7 +131,7 @@ TEST(Eval, RevisitSectionHasTheOpenAiRecordingsAndEveryLapOfEveryPlace) {
   EXPECT_EQ(report.find("fell back to the local backend"), std::string::npos) << report;
 }
 
-TEST(Eval, LatencyPlotHasTheChainThePipelineAndASlotForTheMemoryRevisit) {
+TEST(Eval, LatencyPlotHasTheChainThePipelineAndTheMemoryRevisit) {
   fs::path out = TempDir() / "quick_latency";
   ProcessRun r = Scadas("eval --quick --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out << Slurp(TempDir() / "stderr.txt");
@@ -151,7 +151,7 @@ TEST(Eval, LatencyPlotHasTheChainThePipelineAndASlotForTheMemoryRevisit) {
   };
   EXPECT_GT(std::stod(seconds(bars[0])), std::stod(seconds(bars[1])));
   // The third bar is measured exactly when the same-place turn made no vision
-  // call (the vision skip on memory revisits); until then its slot is empty.
+  // call (the remembered view); here it must, and it is the shortest.
   std::string csv = Slurp(out / "latency_model.csv");
   const std::string label = "\"scene-aware, same place again\",";  // quoted: it holds a comma
   size_t row = csv.find(label);
@@ -164,6 +164,10 @@ TEST(Eval, LatencyPlotHasTheChainThePipelineAndASlotForTheMemoryRevisit) {
   ASSERT_EQ(f[0], "scene_aware");
   bool skipped_vision = f[2] == "0";
   EXPECT_EQ(seconds(bars[2]) != "?", skipped_vision) << bars[2] << "\n" << csv;
+  EXPECT_TRUE(skipped_vision) << "the same place, seen again, still called vision\n" << csv;
+  if (skipped_vision) {
+    EXPECT_LT(std::stod(seconds(bars[2])), std::stod(seconds(bars[1])));
+  }
 }
 
 TEST(EvalConsistency, UnchangedTreeMatchesTheCommittedBaseline) {
