@@ -2,15 +2,24 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One suite per module; each links the library it pins.
+#   scadas_test(name sources... [LABELS label...] [TIMEOUT seconds])
 function(scadas_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT" "LABELS" ${ARGN})
+  add_executable(${name} ${T_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE scadas_core GTest::gtest GTest::gtest_main scadas_warnings)
   target_compile_definitions(${name} PRIVATE
     SCADAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SCADAS_BINARY="$<TARGET_FILE:scadas>")
+  set(extra)
+  if(T_LABELS)
+    list(APPEND extra LABELS "${T_LABELS}")
+  endif()
+  if(T_TIMEOUT)
+    list(APPEND extra TIMEOUT ${T_TIMEOUT})
+  endif()
   # Tests never touch the user's own scene memory.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data")
+    PROPERTIES ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data" ${extra})
 endfunction()
 
 # The Chat Completions test server (scadas_test_support) is built in eval/.
@@ -67,6 +76,11 @@ find_package(Threads REQUIRED)
 scadas_test(server_test server_test.cpp)
 target_link_libraries(server_test PRIVATE scadas_server scadas_memory Boost::headers Threads::Threads)
 add_dependencies(server_test scadas)
+# 50 WebSocket pages sending turns for 30 s (issue 9); `ctest -L load` runs it alone.
+# The timeout bounds it even when the machine is slow (30 s of load, plus setup).
+scadas_test(server_load_test server_load_test.cpp LABELS load TIMEOUT 180)
+target_link_libraries(server_load_test PRIVATE scadas_server scadas_memory Boost::headers Threads::Threads
+                      spdlog::spdlog)
 
 # The browser test: headless Debian chromium driven by playwright-core (npm,
 # no browser download) against `scadas serve`. npm installs into

@@ -7,176 +7,16 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <boost/asio.hpp>
-#include <boost/beast.hpp>
-#include <boost/beast/websocket.hpp>
 #include <chrono>
 #include <filesystem>
-#include <nlohmann/json.hpp>
 #include <thread>
 
-#include "scadas/agent.hpp"
-#include "scadas/scene_memory.hpp"
+#include "server_fixture.hpp"
 
 namespace {
 
-namespace beast = boost::beast;
-namespace http = beast::http;
-namespace websocket = beast::websocket;
-namespace asio = boost::asio;
-using tcp = asio::ip::tcp;
-using nlohmann::json;
 using namespace scadas;
-
-constexpr const char* kAsk = "what speed do you recommend for this road";
-
-struct HttpResult {
-  int status = 0;
-  std::string content_type;
-  std::string body;
-  json Json() const { return json::parse(body, nullptr, false); }
-};
-
-HttpResult Http(int port, http::verb method, const std::string& target,
-                const std::string& body = "",
-                std::vector<std::pair<std::string, std::string>> headers = {}) {
-  asio::io_context ioc;
-  beast::tcp_stream stream(ioc);
-  stream.connect(
-      tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
-  http::request<http::string_body> req{method, target, 11};
-  req.set(http::field::host, "127.0.0.1:" + std::to_string(port));
-  for (const auto& [k, v] : headers) req.set(k, v);
-  if (!body.empty() || method == http::verb::post) {
-    req.set(http::field::content_type, "application/json");
-    req.body() = body;
-    req.prepare_payload();
-  }
-  http::write(stream, req);
-  beast::flat_buffer buffer;
-  http::response_parser<http::string_body> parser;
-  parser.body_limit(64 * 1024 * 1024);
-  beast::error_code ec;
-  http::read(stream, buffer, parser, ec);
-  HttpResult r;
-  if (ec) return r;
-  r.status = static_cast<int>(parser.get().result_int());
-  r.content_type = std::string(parser.get()[http::field::content_type]);
-  r.body = parser.get().body();
-  return r;
-}
-
-void ExpectErrorShape(const HttpResult& r, int status, const std::string& type) {
-  EXPECT_EQ(r.status, status) << r.body;
-  json j = r.Json();
-  ASSERT_TRUE(j.is_object()) << r.body;
-  ASSERT_TRUE(j.contains("error")) << r.body;
-  EXPECT_TRUE(j["error"]["message"].is_string());
-  EXPECT_FALSE(j["error"]["message"].get<std::string>().empty());
-  EXPECT_EQ(j["error"]["type"], type) << r.body;
-}
-
-// A blocking WebSocket client with a read timeout.
-class WsClient {
- public:
-  explicit WsClient(int port, const std::string& target = "/ws", const std::string& origin = "")
-      : ws_(ioc_) {
-    beast::get_lowest_layer(ws_).connect(
-        tcp::endpoint(asio::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
-    ws_.set_option(websocket::stream_base::decorator([origin](websocket::request_type& req) {
-      if (!origin.empty()) req.set(http::field::origin, origin);
-    }));
-    ws_.read_message_max(64 * 1024 * 1024);
-    ws_.handshake("127.0.0.1:" + std::to_string(port), target, ec_);
-  }
-  bool ok() const { return !ec_; }
-  void SendText(const std::string& s) {
-    ws_.text(true);
-    ws_.write(asio::buffer(s), ec_);
-  }
-  void SendJson(const json& j) { SendText(j.dump()); }
-  void SendBinary(const std::string& s) {
-    ws_.binary(true);
-    ws_.write(asio::buffer(s), ec_);
-  }
-  // The next text message (binary frames are counted and skipped); null on
-  // timeout or a closed connection.
-  json Next(double timeout_s = 10) {
-    while (true) {
-      beast::flat_buffer buf;
-      beast::get_lowest_layer(ws_).expires_after(
-          std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-              std::chrono::duration<double>(timeout_s)));
-      ws_.read(buf, ec_);
-      if (ec_) return nullptr;
-      if (!ws_.got_text()) {
-        ++binary_frames;
-        continue;
-      }
-      return json::parse(beast::buffers_to_string(buf.data()), nullptr, false);
-    }
-  }
-  // The next message of `type`, skipping others.
-  json NextOf(const std::string& type, double timeout_s = 10) {
-    auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-    while (std::chrono::steady_clock::now() < deadline) {
-      json m = Next(timeout_s);
-      if (m.is_null()) return nullptr;
-      if (m.value("type", "") == type) return m;
-    }
-    return nullptr;
-  }
-  beast::error_code error() const { return ec_; }
-  int binary_frames = 0;
-
- private:
-  asio::io_context ioc_;
-  websocket::stream<beast::tcp_stream> ws_;
-  beast::error_code ec_;
-};
-
-// A server on a free port driving a virtual downtown car (35 mph limit).
-class ServerTest : public ::testing::Test {
- protected:
-  void StartServer(ServerOptions o = {}, SceneMemory* memory = nullptr) {
-    Result<Telemetry> start = PresetTelemetry("downtown");
-    ASSERT_TRUE(start.ok());
-    vehicle_ = std::make_unique<VirtualVehicle>(*start);
-    AgentOptions ao;
-    ao.memory = memory;
-    agent_ = std::make_unique<Agent>(MakeLocalModules(), vehicle_.get(), nullptr, ao);
-    SceneFacts scene;
-    scene.road_type = RoadType::kUrban;
-    scene.weather = Weather::kClear;
-    scene.light = Light::kDay;
-    scene.traffic = Traffic::kModerate;
-    scene.visibility_m = 1000;
-    DriveSession s;
-    s.agent = agent_.get();
-    s.vehicle = vehicle_.get();
-    s.memory = memory;
-    s.make_input = [scene](const std::string& u) { return TurnInput{u, scene, std::nullopt}; };
-    s.info = {{"mode", "virtual"}, {"scenario", "downtown"}};
-    o.port = 0;
-    Result<std::unique_ptr<Server>> server = Server::Start(std::move(s), o);
-    ASSERT_TRUE(server.ok()) << server.status().ToString();
-    server_ = std::move(*server);
-    port_ = server_->port();
-  }
-  void TearDown() override {
-    server_.reset();
-    agent_.reset();
-  }
-  HttpResult Post(const std::string& target, const std::string& body) {
-    return Http(port_, http::verb::post, target, body);
-  }
-  HttpResult Get(const std::string& target) { return Http(port_, http::verb::get, target); }
-
-  std::unique_ptr<VirtualVehicle> vehicle_;
-  std::unique_ptr<Agent> agent_;
-  std::unique_ptr<Server> server_;
-  int port_ = 0;
-};
+using namespace scadas::test;
 
 TEST_F(ServerTest, PortZeroBindsAFreePortAndTheUrlNamesIt) {
   StartServer();
@@ -355,6 +195,34 @@ TEST_F(ServerTest, BadWebSocketMessagesGetErrorsAndTheConnectionKeepsWorking) {
   json t = c.NextOf("turn");
   ASSERT_FALSE(t.is_null());
   EXPECT_TRUE(t["pending"].is_object());
+}
+
+// The engine queue is shared out per page: one page flooding turns hears
+// "busy" for its own surplus, and another page's turn still goes through.
+TEST_F(ServerTest, AFloodingPageIsToldBusyAndAnotherPageStillGetsItsTurn) {
+  StartServer();
+  WsClient flood(port_), other(port_);
+  ASSERT_FALSE(flood.NextOf("hello").is_null());
+  ASSERT_FALSE(other.NextOf("hello").is_null());
+  for (int i = 0; i < 200; ++i) flood.SendJson({{"type", "utterance"}, {"text", kAsk}, {"id", i}});
+  other.SendJson({{"type", "utterance"}, {"text", kAsk}, {"id", "mine"}});
+  json mine;
+  for (int i = 0; i < 500 && mine.is_null(); ++i) {
+    json m = other.Next();
+    ASSERT_FALSE(m.is_null()) << "connection lost";
+    if (m.value("id", json()) == "mine") mine = m;
+  }
+  EXPECT_EQ(mine["type"], "turn") << mine.dump().substr(0, 300);
+  int busy = 0;
+  for (int i = 0; i < 1000 && busy == 0; ++i) {
+    json m = flood.Next();
+    ASSERT_FALSE(m.is_null()) << "connection lost";
+    if (m["type"] == "error") {
+      EXPECT_EQ(m["error"]["type"], "unavailable_error") << m.dump();
+      ++busy;
+    }
+  }
+  EXPECT_GT(busy, 0);
 }
 
 TEST_F(ServerTest, AMessageOverTheHardLimitClosesOnlyThatConnection) {

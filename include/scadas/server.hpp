@@ -6,6 +6,12 @@
 // serialised (the agent is not thread-safe) and one proposal is pending at a
 // time. The HTTP library (Boost.Beast) is hidden behind the pimpl.
 //
+// A turn is a turn of that one conversation, whichever page sent it: the
+// pages are several views of one car with one driver (a phone and the
+// dashboard), not separate sessions. So a "yes" from any page answers the
+// proposal that is pending, whoever asked. Every turn is broadcast to every
+// page; the sender finds its own reply by the "id" it sent (and "client").
+//
 // HTTP:  GET /            the page (embedded at build time: web/)
 //        GET /api/state   telemetry, pending proposal, recent turns
 //        POST /api/turn   {"utterance"} -> TurnTrace JSON (DESIGN.md)
@@ -52,7 +58,13 @@ struct ServerOptions {
   std::size_t max_message_bytes = 64 * 1024;     // WebSocket: error reply above
   std::size_t hard_message_bytes = 1024 * 1024;  // WebSocket: connection closed (1009) above
   std::size_t max_utterance_chars = 1000;
-  int max_queued_tasks = 32;        // engine queue; 503 "busy" above
+  // Engine queue: one WebSocket page may have this many messages waiting
+  // (turns, state; more get "busy"), so a page that floods waits behind
+  // itself and cannot lock the others out; all clients together at most
+  // max_queued_tasks (503 "busy" above). 50 pages each waiting for a reply
+  // must all fit (server_load_test).
+  int max_queued_per_client = 4;
+  int max_queued_tasks = 1024;
   double telemetry_period_s = 0.2;  // telemetry pushed this often (when it changed)
   double frame_period_s = 0.25;     // camera checked this often (new frames only)
   int history_turns = 50;           // turns a newly connected page is shown
@@ -91,5 +103,38 @@ class Server {
   explicit Server(std::unique_ptr<Impl> impl);
   std::unique_ptr<Impl> impl_;
 };
+
+// `scadas serve bench` and server_load_test: `clients` WebSocket pages on
+// 127.0.0.1:port (loopback only, by design), each sending one utterance at a
+// time (the next when the reply came) until `seconds` passed or it sent
+// `max_turns_per_client`. As all pages share one conversation (above), a
+// reply counts only when it is the one to that page's own message: its id,
+// its client number and its words in the trace.
+struct ServerLoadOptions {
+  int port = 0;
+  std::string token;  // sent as ?token= when set
+  int clients = 50;
+  double seconds = 30;
+  long max_turns_per_client = 1'000'000;
+  double reply_timeout_s = 10;  // no reply by then: dropped (and that page stops)
+  // Cycled through, starting at a different one per page; empty: a mix of
+  // recommendation requests, questions, "yes" and "no".
+  std::vector<std::string> utterances;
+};
+struct ServerLoadResult {
+  int clients = 0;     // pages that connected and got their "hello"
+  long turns = 0;      // replies matched to their own message
+  long errors = 0;     // failed connections, error replies, someone else's reply, lost connections
+  long dropped = 0;    // messages with no reply within reply_timeout_s
+  double seconds = 0;  // from the first message sent to the last reply
+  double turns_per_s = 0;
+  double p50_ms = 0, p99_ms = 0, max_ms = 0;    // send -> own reply, at the page
+  double server_p50_ms = 0, server_p99_ms = 0;  // the agent's own time for the turn
+  std::vector<std::string> first_errors;        // up to 10, with the page that saw them
+};
+// kInvalidArgument for bad options; a run with errors is still ok() (the
+// counts say what went wrong).
+Result<ServerLoadResult> RunServerLoad(const ServerLoadOptions& options);
+nlohmann::json ToJson(const ServerLoadResult& r);
 
 }  // namespace scadas

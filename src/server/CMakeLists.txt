@@ -1,4 +1,5 @@
-# scadas_server: `scadas serve` (Boost.Beast HTTP + WebSocket, header-only),
+# scadas_server: `scadas serve` (Boost.Beast HTTP + WebSocket, header-only)
+# and its load generator (`scadas serve bench`),
 # with the page from web/ embedded at build time.
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
@@ -15,6 +16,7 @@ add_custom_command(
 add_library(scadas_server STATIC
   server.cpp
   engine.cpp
+  load.cpp
   ${SCADAS_EMBEDDED_WEB}
 )
 target_include_directories(scadas_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -209,6 +209,8 @@ class Core {
   void OnWsMessage(const std::shared_ptr<WsSession>& s, const std::string& text);
   void SendTo(const std::weak_ptr<WsSession>& s, const nlohmann::json& j);
   void SendHello(const std::shared_ptr<WsSession>& s);
+  // Engine::Post within the page's own share of the queue; false: "busy".
+  bool PostFor(const std::shared_ptr<WsSession>& s, std::function<void()> task);
 
  private:
   using Handler = std::function<void(const Request&, std::function<void(Reply)>)>;
@@ -235,6 +237,9 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   WsSession(tcp::socket socket, Core* core)
       : ws_(std::move(socket)), core_(core), id_(core->NextClientId()) {}
   int id() const { return id_; }
+  // This page's messages waiting on the engine (ServerOptions::max_queued_per_client).
+  // Shared with the queued tasks, which may outlive the session.
+  const std::shared_ptr<std::atomic<int>>& queued() const { return queued_; }
 
   void Accept(http::request<http::string_body> req) {
     ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
@@ -327,6 +332,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   int id_;
   std::deque<Out> queue_;
   bool closed_ = false;
+  std::shared_ptr<std::atomic<int>> queued_ = std::make_shared<std::atomic<int>>(0);
 };
 
 void Core::Register(const std::shared_ptr<WsSession>& s) {
@@ -371,7 +377,23 @@ void Core::SendHello(const std::shared_ptr<WsSession>& s) {
       });
     }
   });
-  if (!queued) SendTo(w, ErrorJson("the server is busy; try again", "unavailable_error"));
+  if (!queued) {
+    nlohmann::json busy = ErrorJson("the server is busy; try again", "unavailable_error");
+    busy["type"] = "error";
+    SendTo(w, busy);
+  }
+}
+
+bool Core::PostFor(const std::shared_ptr<WsSession>& s, std::function<void()> task) {
+  std::shared_ptr<std::atomic<int>> queued = s->queued();
+  if (queued->fetch_add(1) >= options_.max_queued_per_client) {
+    --*queued;
+    return false;
+  }
+  // Released when the task has run, or is dropped unrun (the engine stopped).
+  auto release = std::shared_ptr<void>(nullptr, [queued](void*) { --*queued; });
+  if (engine_.Post([task = std::move(task), release] { task(); })) return true;
+  return false;
 }
 
 void Core::OnWsMessage(const std::shared_ptr<WsSession>& s, const std::string& text) {
@@ -394,7 +416,7 @@ void Core::OnWsMessage(const std::shared_ptr<WsSession>& s, const std::string& t
   const std::string type = m["type"].get<std::string>();
   if (type == "ping") return SendTo(w, {{"type", "pong"}, {"id", id}});
   if (type == "state") {
-    if (!engine_.Post([this, w] { SendTo(w, engine_.State(clients())); })) {
+    if (!PostFor(s, [this, w] { SendTo(w, engine_.State(clients())); })) {
       error("the server is busy; try again", "unavailable_error", id);
     }
     return;
@@ -421,7 +443,7 @@ void Core::OnWsMessage(const std::shared_ptr<WsSession>& s, const std::string& t
         "invalid_request_error", id);
   }
   int client = s->id();
-  bool queued = engine_.Post([this, kind, words, expected, id, client, error] {
+  bool queued = PostFor(s, [this, kind, words, expected, id, client, error] {
     Result<nlohmann::json> r = engine_.Turn(kind, words, expected, id, client);
     if (!r.ok()) error(r.status().message(), HttpOf(r.status()).second, id);
   });
@@ -673,6 +695,11 @@ void Accept(Core* core) {
                                   if (ec == asio::error::operation_aborted) return;
                                   spdlog::warn("serve: accept failed: {}", ec.message());
                                 } else {
+                                  // A turn's reply follows the telemetry sent just
+                                  // before it: with Nagle it would wait for the
+                                  // page's delayed ACK (40 ms a turn).
+                                  beast::error_code ignored;
+                                  socket.set_option(tcp::no_delay(true), ignored);
                                   std::make_shared<HttpSession>(std::move(socket), core)->Read();
                                 }
                                 Accept(core);
