@@ -381,6 +381,25 @@ TEST(ServeCommand, PrintsItsUrlAnswersAndStopsOnSigterm) {
   fclose(c.out);
 }
 
+// The load test a user can rerun: one JSON line with the figures, exit 0
+// when every reply came back.
+TEST(ServeCommand, BenchPrintsTheLoadFiguresAsJson) {
+  Child c = Spawn({SCADAS_BINARY, "serve", "bench", "--clients", "3", "--seconds", "1", "--json"});
+  ASSERT_GT(c.pid, 0);
+  char line[4096] = {0};
+  ASSERT_NE(fgets(line, sizeof line, c.out), nullptr);
+  json j = json::parse(line, nullptr, false);
+  ASSERT_TRUE(j.is_object()) << line;
+  EXPECT_EQ(j["clients"], 3);
+  EXPECT_GT(j["turns"].get<long>(), 3);
+  EXPECT_EQ(j["errors"], 0) << line;
+  EXPECT_EQ(j["dropped"], 0);
+  EXPECT_GT(j["p99_ms"].get<double>(), 0);
+  EXPECT_TRUE(j["memory"].get<bool>());  // a scratch one, never the user's
+  EXPECT_EQ(WaitExit(c.pid), 0);
+  fclose(c.out);
+}
+
 TEST(ServeCommand, RefusesAPublicAddressWithoutAToken) {
   Child c = Spawn(
       {SCADAS_BINARY, "serve", "--no-sim", "--no-memory", "--port", "0", "--host", "0.0.0.0"});

@@ -58,7 +58,9 @@ Result<std::unique_ptr<SceneMemory>> OpenMemoryForAgent(const GlobalOptions& g,
 void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterDemo(CLI::App& app, const GlobalOptions& g, Runner* run);
-void RegisterServe(CLI::App& app, const GlobalOptions& g, Runner* run);
+// `scadas serve` and `scadas serve bench`.
+void RegisterServe(CLI::App& app, const GlobalOptions& g,
+                   std::vector<std::pair<CLI::App*, Runner>>* runners);
 // `scadas eval` and `scadas eval consistency`.
 void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run);
 

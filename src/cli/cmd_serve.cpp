@@ -1,10 +1,13 @@
 // scadas serve: the driver's browser page over HTTP + WebSocket, with the
-// agent driving SUMO (--scenario) or a virtual vehicle (--no-sim).
+// agent driving SUMO (--scenario) or a virtual vehicle (--no-sim); and
+// `scadas serve bench`, the load test of it on loopback.
 #include <signal.h>
+#include <stdlib.h>
 
 #include <atomic>
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <thread>
@@ -29,6 +32,13 @@ struct ServeOptions {
   std::vector<std::string> allow_origins;
 };
 
+struct BenchOptions {
+  int clients = 50;
+  double seconds = 30;
+  long turns = 1'000'000;  // per client
+  std::string scenario = "downtown";
+};
+
 std::atomic<bool> g_stop{false};
 extern "C" void StopServe(int) { g_stop = true; }
 
@@ -41,6 +51,28 @@ double TypicalVisibility(Weather w) {
     default:
       return 1000;
   }
+}
+
+// The car `serve --no-sim` and `serve bench` drive: the scenario's preset
+// telemetry, and scene facts for the weather instead of a camera.
+struct VirtualCar {
+  std::unique_ptr<Vehicle> vehicle;
+  std::function<TurnInput(const std::string&)> make_input;
+};
+
+Result<VirtualCar> MakeVirtualCar(const std::string& scenario, std::optional<Weather> weather) {
+  Result<Telemetry> start = PresetTelemetry(scenario == "highway" ? "highway" : "downtown");
+  if (!start.ok()) return start.status();
+  SceneFacts scene;
+  scene.weather = weather.value_or(Weather::kClear);
+  scene.road_type = start->road_type;
+  scene.light = Light::kDay;
+  scene.traffic = Traffic::kModerate;
+  scene.visibility_m = TypicalVisibility(scene.weather);
+  VirtualCar car;
+  car.vehicle = std::make_unique<VirtualVehicle>(*start);
+  car.make_input = [scene](const std::string& u) { return TurnInput{u, scene, std::nullopt}; };
+  return car;
 }
 
 int RunServe(const GlobalOptions& g, const ServeOptions& o) {
@@ -78,18 +110,10 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
   };
 
   if (o.no_sim) {
-    Result<Telemetry> start = PresetTelemetry(o.scenario == "highway" ? "highway" : "downtown");
-    if (!start.ok()) return Fail(start.status().message());
-    SceneFacts scene;
-    scene.weather = weather.value_or(Weather::kClear);
-    scene.road_type = start->road_type;
-    scene.light = Light::kDay;
-    scene.traffic = Traffic::kModerate;
-    scene.visibility_m = TypicalVisibility(scene.weather);
-    vehicle = std::make_unique<VirtualVehicle>(*start);
-    session.make_input = [scene](const std::string& u) {
-      return TurnInput{u, scene, std::nullopt};
-    };
+    Result<VirtualCar> car = MakeVirtualCar(o.scenario, weather);
+    if (!car.ok()) return Fail(car.status().message());
+    vehicle = std::move(car->vehicle);
+    session.make_input = std::move(car->make_input);
     session.info = {{"mode", "virtual"}, {"scenario", o.scenario}, {"camera", false}};
   } else {
     Result<int> pub_port = FreeLocalPort();
@@ -169,9 +193,64 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
   return kExitOk;
 }
 
+// An in-process server on 127.0.0.1 (any free port) with the virtual car and
+// a scratch scene memory (removed afterwards; --no-memory: none), loaded by
+// RunServerLoad. Exit 1 when any reply was an error or missing.
+int RunBench(const GlobalOptions& g, const BenchOptions& o) {
+  Result<ReasoningBackend> backend = MakeReasoningBackend(g);
+  if (!backend.ok()) return Fail(backend.status().message());
+  std::string dir = (std::filesystem::temp_directory_path() / "scadas-serve-bench-XXXXXX").string();
+  if (mkdtemp(dir.data()) == nullptr) return Fail("cannot create a scratch directory in /tmp");
+  struct RemoveAfter {
+    std::string dir;
+    ~RemoveAfter() {
+      std::error_code ignored;
+      std::filesystem::remove_all(dir, ignored);
+    }
+  } remove_after{dir};
+  std::unique_ptr<SceneMemory> memory;
+  if (!g.no_memory) {
+    SceneMemoryOptions mo;
+    mo.session = "serve bench";
+    Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open(mo, dir + "/memory.db");
+    if (!m.ok()) return Fail(m.status().message());
+    memory = std::move(*m);
+  }
+  Result<VirtualCar> car = MakeVirtualCar(o.scenario, std::nullopt);
+  if (!car.ok()) return Fail(car.status().message());
+  AgentOptions ao;
+  ao.units = g.ParsedUnits();
+  ao.memory = memory.get();
+  Agent agent(std::move(backend->modules), car->vehicle.get(), backend->vision.get(), ao);
+  DriveSession session;
+  session.agent = &agent;
+  session.vehicle = car->vehicle.get();
+  session.memory = memory.get();
+  session.make_input = std::move(car->make_input);
+  session.info = {{"mode", "bench"}, {"scenario", o.scenario}};
+  ServerOptions so;
+  so.port = 0;
+  Result<std::unique_ptr<Server>> server = Server::Start(std::move(session), so);
+  if (!server.ok()) return Fail(server.status().message());
+  ServerLoadOptions lo;
+  lo.port = (*server)->port();
+  lo.clients = o.clients;
+  lo.seconds = o.seconds;
+  lo.max_turns_per_client = o.turns;
+  Result<ServerLoadResult> r = RunServerLoad(lo);
+  (*server)->Stop();
+  if (!r.ok()) return Fail(r.status().message());
+  nlohmann::json j = ToJson(*r);
+  j["memory"] = memory != nullptr;
+  j["backend"] = g.backend;
+  std::cout << (g.json ? j.dump() : j.dump(2)) << "\n";
+  return r->errors == 0 && r->dropped == 0 ? kExitOk : 1;
+}
+
 }  // namespace
 
-void RegisterServe(CLI::App& app, const GlobalOptions& g, Runner* run) {
+void RegisterServe(CLI::App& app, const GlobalOptions& g,
+                   std::vector<std::pair<CLI::App*, Runner>>* runners) {
   auto o = std::make_shared<ServeOptions>();
   CLI::App* sub = app.add_subcommand(
       "serve", "Serve the driver's browser page (voice, camera, dialogue) over HTTP + WebSocket");
@@ -195,7 +274,27 @@ void RegisterServe(CLI::App& app, const GlobalOptions& g, Runner* run) {
       ->envname("SCADAS_TOKEN");
   sub->add_option("--allow-origin", o->allow_origins,
                   "Another origin allowed to connect (repeatable)");
-  *run = [&g, o] { return RunServe(g, *o); };
+
+  auto bench = std::make_shared<BenchOptions>();
+  CLI::App* b = sub->add_subcommand(
+      "bench",
+      "Load test on loopback: N WebSocket pages sending turns to an in-process server "
+      "(virtual car, scratch memory)");
+  b->add_option("--clients", bench->clients, "WebSocket pages at once")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
+  b->add_option("--seconds", bench->seconds, "How long they send turns")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
+  b->add_option("--turns", bench->turns, "At most this many turns per page")
+      ->check(CLI::Range(1L, 1'000'000L))
+      ->capture_default_str();
+  b->add_option("--scenario", bench->scenario, "Virtual car preset: highway or downtown")
+      ->check(CLI::IsMember({"highway", "downtown"}))
+      ->capture_default_str();
+  // `serve bench` parses `serve` too: its runner has to be found first.
+  runners->emplace_back(b, [&g, bench] { return RunBench(g, *bench); });
+  runners->emplace_back(sub, [&g, o] { return RunServe(g, *o); });
 }
 
 }  // namespace scadas::cli

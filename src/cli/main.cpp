@@ -92,9 +92,7 @@ int main(int argc, char** argv) {
   Runner demo;
   RegisterDemo(app, g, &demo);
   runners.emplace_back(app.get_subcommand("demo"), demo);
-  Runner serve;
-  RegisterServe(app, g, &serve);
-  runners.emplace_back(app.get_subcommand("serve"), serve);
+  RegisterServe(app, g, &runners);
   Runner eval;
   RegisterEval(app, g, &eval);
   runners.emplace_back(app.get_subcommand("eval"), eval);
