@@ -160,9 +160,7 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
     session.info = {{"mode", "sim"}, {"scenario", o.scenario}, {"camera", true}, {"pace", o.pace}};
   }
 
-  AgentOptions ao;
-  ao.units = g.ParsedUnits();
-  ao.memory = memory->get();
+  AgentOptions ao = g.AgentOptionsWith(memory->get());
   Agent agent(std::move(backend->modules), vehicle.get(), backend->vision.get(), ao);
   session.agent = &agent;
   session.vehicle = vehicle.get();
@@ -218,9 +216,7 @@ int RunBench(const GlobalOptions& g, const BenchOptions& o) {
   }
   Result<VirtualCar> car = MakeVirtualCar(o.scenario, std::nullopt);
   if (!car.ok()) return Fail(car.status().message());
-  AgentOptions ao;
-  ao.units = g.ParsedUnits();
-  ao.memory = memory.get();
+  AgentOptions ao = g.AgentOptionsWith(memory.get());
   Agent agent(std::move(backend->modules), car->vehicle.get(), backend->vision.get(), ao);
   DriveSession session;
   session.agent = &agent;
