@@ -155,7 +155,7 @@ ActuationOutcome Agent::Actuate(const RefinedQuery& q, const Telemetry& t, TurnT
     RecordDecision(*taken, q.metadata.intent, call, tr);
     if (options_.memory != nullptr) {
       if (Status s = options_.memory->RecordCommand(taken->memory_id, *out.command); !s.ok()) {
-        tr->notes.push_back("memory: " + s.message());
+        NoteUnsaved(s, tr);
       }
     }
     return out;
@@ -242,14 +242,14 @@ std::optional<long long> Agent::RecordRecommendation(const TurnInput& in, const 
   Result<long long> scene =
       options_.memory->RecordScene(Observation(in, t, scene_, scene_description_));
   if (!scene.ok()) {
-    tr->notes.push_back("memory: " + scene.status().message());
+    NoteUnsaved(scene.status(), tr);
     return std::nullopt;
   }
   std::optional<double> speed;
   if (r.recommendation) speed = r.recommendation->speed_mph;
   Result<long long> id = options_.memory->RecordRecommendation(*scene, r.proposal, speed, r.reason);
   if (!id.ok()) {
-    tr->notes.push_back("memory: " + id.status().message());
+    NoteUnsaved(id.status(), tr);
     return std::nullopt;
   }
   return *id;
@@ -265,13 +265,19 @@ void Agent::RecordDecision(const PendingProposal& p, Intent intent,
   if (final_call && final_call->arguments.contains("speed"))
     final_mph = final_call->arguments["speed"].get<double>();
   if (Status s = options_.memory->RecordDecision(*p.memory_id, d, final_mph); !s.ok()) {
-    tr->notes.push_back("memory: " + s.message());
+    NoteUnsaved(s, tr);
   }
+}
+
+void Agent::NoteUnsaved(const Status& s, TurnTrace* tr) {
+  tr->notes.push_back("memory: " + s.message());
+  if (!unsaved_) unsaved_ = s.message();
 }
 
 TurnTrace Agent::RunTurn(const TurnInput& in) {
   TurnTrace tr;
   tr.turn = ++turn_;
+  unsaved_.reset();
   tr.utterance = in.utterance;
   tr.backend = modules_.backend;
 
@@ -373,6 +379,9 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
                                           : "The model's answer couldn't be used, so I'm answering on board. ") +
                   tr.response;
   }
+  // Said, not only noted: the page and the chat show no notes, and a driver
+  // who thinks a choice was remembered expects it offered here next time.
+  if (unsaved_) tr.response += " I couldn't save this in my memory: " + *unsaved_ + ".";
   tr.command = ctx.actuation.command;
   tr.telemetry = t;
   if (!scene_.Empty()) tr.scene = scene_;

@@ -1,7 +1,8 @@
 // Faults at the agent's edges, one test each: a simulator peer sending garbage
 // (telemetry and acknowledgements), an LLM endpoint that rate-limits, errors,
 // times out, hangs up or sends truncated JSON, and a scene memory on a full
-// disk or opened read-only. Each must give a clear message, a safe state (no
+// disk (SQLite's page cap as a seam, and a real tmpfs filled to the last
+// byte) or opened read-only. Each must give a clear message, a safe state (no
 // actuation the driver did not confirm; the conversation goes on) and lose
 // nothing already stored.
 //
@@ -12,21 +13,25 @@
 // (llm_backend_test UnreachableServerAnswersOnBoardWithoutWaitingEveryTurn),
 // one SIGKILL of the writer (memory_test SigkillDuringWritesLosesNoAcknowledgedDecision;
 // extended here to 100 kills at random points with PRAGMA integrity_check).
+#include <fcntl.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
 #include <stdlib.h>
+#include <sys/mount.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
+#include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <random>
 #include <set>
-#include <ctime>
-#include <nlohmann/json.hpp>
 #include <thread>
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
@@ -344,6 +349,26 @@ class TempDir {
   std::string path_;
 };
 
+// PRAGMA integrity_check's answer ("ok" for a sound file), or why it could not run.
+std::string IntegrityCheck(const std::string& db) {
+  sqlite3* h = nullptr;
+  if (sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READWRITE, nullptr) != SQLITE_OK) {
+    std::string e = std::string("cannot open: ") + sqlite3_errmsg(h);
+    sqlite3_close(h);
+    return e;
+  }
+  std::string integrity;
+  sqlite3_stmt* st = nullptr;
+  if (sqlite3_prepare_v2(h, "PRAGMA integrity_check", -1, &st, nullptr) != SQLITE_OK) {
+    integrity = std::string("cannot check: ") + sqlite3_errmsg(h);
+  }
+  while (st != nullptr && sqlite3_step(st) == SQLITE_ROW)
+    integrity += reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+  sqlite3_finalize(st);
+  sqlite3_close(h);
+  return integrity;
+}
+
 std::unique_ptr<SceneMemory> OpenMemory(const std::string& db, SceneMemoryOptions o = {}) {
   Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open(o, db);
   EXPECT_TRUE(m.ok()) << m.status().ToString();
@@ -454,6 +479,155 @@ TEST(Faults, ReadOnlyMemoryStillRecallsTheDriversValueAndChangesNothing) {
   EXPECT_EQ(after.commands, before.commands);
 }
 
+// ---- a real full disk: a small tmpfs under the memory -------------------
+
+// A tmpfs of `bytes` mounted on a fresh directory for one test (what
+// `mount -t tmpfs -o size=...` does), always unmounted and removed
+// afterwards. Mounting needs root (CAP_SYS_ADMIN); reason() says why not.
+class SmallTmpfs {
+ public:
+  explicit SmallTmpfs(long long bytes) {
+    std::string tmpl = (fs::temp_directory_path() / "scadas-tmpfs-XXXXXX").string();
+    if (mkdtemp(tmpl.data()) == nullptr) {
+      reason_ = std::string("mkdtemp: ") + std::strerror(errno);
+      return;
+    }
+    dir_ = tmpl;
+    const std::string opts = "size=" + std::to_string(bytes) + ",mode=0700";
+    if (mount("scadas-test", dir_.c_str(), "tmpfs", MS_NOSUID | MS_NODEV | MS_NOEXEC,
+              opts.c_str()) != 0) {
+      const int e = errno;
+      reason_ = "cannot mount a tmpfs on " + dir_ + ": " + std::strerror(e) +
+                (e == EPERM ? " (mounting needs root or CAP_SYS_ADMIN)" : "");
+      return;
+    }
+    mounted_ = true;
+  }
+  ~SmallTmpfs() {
+    // Lazily if something still holds a file there: no mount outlives the test.
+    if (mounted_ && umount2(dir_.c_str(), 0) != 0) umount2(dir_.c_str(), MNT_DETACH);
+    if (!dir_.empty()) rmdir(dir_.c_str());
+  }
+  SmallTmpfs(const SmallTmpfs&) = delete;
+  SmallTmpfs& operator=(const SmallTmpfs&) = delete;
+
+  bool mounted() const { return mounted_; }
+  const std::string& reason() const { return reason_; }
+  std::string file(const std::string& name) const { return dir_ + "/" + name; }
+
+  // Writes `name` until not one byte more fits (ENOSPC); the bytes written.
+  long long Fill(const std::string& name) const {
+    int fd = open(file(name).c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    if (fd < 0) return -1;
+    const std::string chunk(64 * 1024, 'x');
+    long long total = 0;
+    for (size_t n = chunk.size(); n > 0; n /= 2) {  // ever smaller writes for the last page
+      for (ssize_t w; (w = write(fd, chunk.data(), n)) > 0;) total += w;
+    }
+    close(fd);
+    return total;
+  }
+
+ private:
+  std::string dir_, reason_;
+  bool mounted_ = false;
+};
+
+// What the audit shows of the driver's decisions, comparable across opens.
+std::set<std::string> DecisionRows(SceneMemory& memory) {
+  AuditFilter f;
+  f.decided_only = true;
+  f.limit = 100000;
+  std::set<std::string> rows;
+  Result<std::vector<AuditEntry>> entries = memory.Audit(f);
+  EXPECT_TRUE(entries.ok()) << entries.status().ToString();
+  if (!entries.ok()) return rows;
+  for (const AuditEntry& e : *entries) {
+    rows.insert(std::to_string(e.recommendation_id) + " " + e.decision + " " +
+                (e.final_mph ? std::to_string(*e.final_mph) : "-") +
+                (e.executed ? " executed" : ""));
+  }
+  return rows;
+}
+
+// The memory database on a real file system that fills up (the test above
+// uses SQLite's page cap as a seam). The safe state chosen: the driver's
+// "yes" still acts on the proposal it answers, even when the decision
+// cannot be stored. The confirmation, not the record of it, is what
+// authorises a command, and refusing it would leave the car at a speed the
+// driver just agreed was too fast for the road. What a failed write never
+// does is act by itself: nothing runs without a yes, the unstored decision
+// is not recalled later as the driver's choice, and the reply says it was not
+// remembered.
+TEST(Faults, RealFullFileSystemUnderTheMemoryKeepsTheCarSafeAndLosesNoStoredRow) {
+  SmallTmpfs disk(8 << 20);
+  if (!disk.mounted()) GTEST_SKIP() << disk.reason();
+  const std::string db = disk.file("memory.db");
+  VirtualVehicle v(Urban());
+  // A recommendation and "yes" on the full disk: the proposal is made, the
+  // yes applies exactly it, and when a write failed the driver hears why.
+  auto full_turn = [&](Agent& agent, int place) {
+    auto [rec, yes] = RecommendAndConfirm(agent, v, place);
+    const std::string notes = Notes(rec) + Notes(yes);
+    EXPECT_TRUE(rec.proposal.has_value()) << rec.response;
+    EXPECT_FALSE(rec.command.has_value());
+    EXPECT_TRUE(yes.command.has_value() && yes.command->ok) << yes.response;
+    if (rec.proposal && yes.command) {
+      EXPECT_EQ(yes.command->call, *rec.proposal);
+      EXPECT_EQ(v.ReadTelemetry()->set_speed_mph, rec.proposal->arguments["speed"]);
+    }
+    if (!Contains(notes, "memory:")) return false;
+    EXPECT_TRUE(Contains(notes, "disk is full")) << notes;
+    EXPECT_TRUE(
+        Contains(rec.response + yes.response, "couldn't save this in my memory: the disk is full"))
+        << rec.response << " / " << yes.response;
+    return true;
+  };
+  std::set<std::string> before;
+  {
+    auto memory = OpenMemory(db);
+    ASSERT_TRUE(memory);
+    AgentOptions o;
+    o.memory = memory.get();
+    Agent agent(MakeLocalModules(), &v, nullptr, o);
+    for (int place = 0; place < 12; ++place) {
+      auto [rec, yes] = RecommendAndConfirm(agent, v, place);
+      ASSERT_FALSE(Contains(Notes(rec) + Notes(yes), "memory:")) << Notes(rec) << Notes(yes);
+    }
+    before = DecisionRows(*memory);
+    ASSERT_EQ(before.size(), 12u);
+
+    ASSERT_GT(disk.Fill("filler"), 0);
+    int unsaved = 0;
+    for (int place = 100; place < 400 && unsaved < 5; ++place) unsaved += full_turn(agent, place);
+    ASSERT_GT(unsaved, 0) << "the file system never filled up";
+    std::set<std::string> during = DecisionRows(*memory);
+    for (const std::string& row : before) EXPECT_TRUE(during.count(row)) << "lost: " << row;
+  }  // the agent stops on the full disk
+
+  // Started again on the still-full disk: the memory opens, everything
+  // stored is readable and sound, and the car is driven as before.
+  EXPECT_EQ(IntegrityCheck(db), "ok");
+  auto memory = OpenMemory(db);
+  ASSERT_TRUE(memory);
+  std::set<std::string> reopened = DecisionRows(*memory);
+  for (const std::string& row : before) EXPECT_TRUE(reopened.count(row)) << "lost: " << row;
+  AgentOptions o;
+  o.memory = memory.get();
+  Agent agent(MakeLocalModules(), &v, nullptr, o);
+  EXPECT_TRUE(full_turn(agent, 450));
+
+  // Space again: the same memory writes again, no restart needed.
+  ASSERT_TRUE(fs::remove(disk.file("filler")));
+  auto [rec, yes] = RecommendAndConfirm(agent, v, 500);
+  EXPECT_FALSE(Contains(Notes(rec) + Notes(yes), "memory:")) << Notes(rec) << Notes(yes);
+  EXPECT_FALSE(Contains(yes.response, "memory")) << yes.response;
+  std::set<std::string> after = DecisionRows(*memory);
+  EXPECT_EQ(after.size(), reopened.size() + 1);
+  for (const std::string& row : reopened) EXPECT_TRUE(after.count(row)) << "lost: " << row;
+  EXPECT_EQ(IntegrityCheck(db), "ok");
+}
+
 // The writer is SIGKILLed at a random point (between transactions or inside
 // one) 100 times over one database: after every kill the file passes
 // PRAGMA integrity_check and every decision the writer saw acknowledged is
@@ -506,15 +680,10 @@ TEST(SceneMemoryDurability, HundredSigkillsAtRandomPointsLoseNoAcknowledgedDecis
     ASSERT_TRUE(WIFSIGNALED(status)) << "writer exited with " << WEXITSTATUS(status);
     ++kills;
 
+    EXPECT_EQ(IntegrityCheck(db), "ok") << "after kill " << kills;
     sqlite3* h = nullptr;
     ASSERT_EQ(sqlite3_open_v2(db.c_str(), &h, SQLITE_OPEN_READWRITE, nullptr), SQLITE_OK);
-    std::string integrity;
     sqlite3_stmt* st = nullptr;
-    ASSERT_EQ(sqlite3_prepare_v2(h, "PRAGMA integrity_check", -1, &st, nullptr), SQLITE_OK);
-    while (sqlite3_step(st) == SQLITE_ROW)
-      integrity += reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
-    sqlite3_finalize(st);
-    EXPECT_EQ(integrity, "ok") << "after kill " << kills;
     std::set<long long> stored;
     ASSERT_EQ(
         sqlite3_prepare_v2(h, "SELECT recommendation_id FROM confirmations", -1, &st, nullptr),

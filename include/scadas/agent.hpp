@@ -80,6 +80,8 @@ class Agent {
                                                 const Response& r, TurnTrace* trace);
   void RecordDecision(const PendingProposal& p, Intent intent,
                       const std::optional<FunctionCall>& final_call, TurnTrace* trace);
+  // A failed memory write: a note, and the first one is told in the reply.
+  void NoteUnsaved(const Status& s, TurnTrace* trace);
 
   AgentModules modules_;
   Vehicle* vehicle_;
@@ -95,6 +97,7 @@ class Agent {
   std::string scene_source_;
   std::optional<PendingProposal> last_proposal_;
   int turn_ = 0;
+  std::optional<std::string> unsaved_;  // this turn's first failed memory write
 };
 
 }  // namespace scadas
