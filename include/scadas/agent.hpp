@@ -92,6 +92,8 @@ class Agent {
                                                 const Response& r, TurnTrace* trace);
   void RecordDecision(const PendingProposal& p, Intent intent,
                       const std::optional<FunctionCall>& final_call, TurnTrace* trace);
+  // A failed memory write: a note, and the first one is told in the reply.
+  void NoteUnsaved(const Status& s, TurnTrace* trace);
 
   AgentModules modules_;
   Vehicle* vehicle_;
@@ -110,6 +112,7 @@ class Agent {
   // latest); stored with the scene so a later visit can match its view.
   std::optional<std::string> frame_;
   int turn_ = 0;
+  std::optional<std::string> unsaved_;  // this turn's first failed memory write
 };
 
 }  // namespace scadas
