@@ -3,52 +3,74 @@
 #include <faiss/IndexFlat.h>
 #include <faiss/IndexHNSW.h>
 #include <faiss/IndexIDMap.h>
+#include <faiss/impl/AuxIndexStructures.h>
+#include <faiss/impl/DistanceComputer.h>
 #include <faiss/impl/FaissException.h>
 #include <faiss/index_io.h>
-#include <malloc.h>
+#include <faiss/utils/Heap.h>
 #include <omp.h>
 
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <system_error>
 
 namespace scadas::memory {
+
+// Debian's faiss 1.7.3 is built for baseline x86-64 and computes distances
+// with its scalar reference loop (fvec_inner_product_ref); this one is
+// compiled for AVX-512, AVX2 and the baseline, the best picked at load time.
+__attribute__((target_clones("avx512f", "avx2", "default"))) float InnerProduct(const float* a,
+                                                                                const float* b,
+                                                                                size_t dim) {
+  float s = 0;
+#pragma omp simd reduction(+ : s)
+  for (size_t i = 0; i < dim; ++i) s += a[i] * b[i];
+  return s;
+}
+
 namespace {
 
 // HNSW: 16 links a node, efConstruction 40 (faiss's default), efSearch 64.
-// On the bench's scenes (README table) that keeps recall@10 near 1 with
-// queries under a millisecond of CPU; M 32 / efSearch 128 cost twice the
-// time for no measurable recall.
+// On the bench's scenes (README table) that keeps recall@10 at 0.99 at 1M
+// rows with the search itself near 0.1 ms; a query asks for 40 hits, so
+// efSearch below 40 changes nothing, and 96 buys 0.005 of recall for 50 %
+// more time.
 constexpr int kHnswM = 16;
 constexpr int kHnswEfConstruction = 40;
 constexpr int kHnswEfSearch = 64;
 constexpr int kMaxAddThreads = 2;
 
-// faiss's HNSW search allocates a visited table of one byte per row on
-// every query (1 MB at 1M rows). Left to glibc, that memory is mmapped and
-// unmapped each time, and the page faults cost milliseconds on a VM; kept in
-// the heap, a query pays a memset. Process-wide, set once.
-void KeepQueryBuffersInTheHeap() {
-  static const bool once = [] {
-    mallopt(M_MMAP_THRESHOLD, 64 << 20);
-    mallopt(M_TRIM_THRESHOLD, 256 << 20);
-    return true;
-  }();
-  (void)once;
-}
-
 faiss::Index* MakeInner(int dim, VectorIndex::Kind kind) {
   if (kind == VectorIndex::Kind::kFlat) return new faiss::IndexFlatIP(dim);
-  KeepQueryBuffersInTheHeap();
   auto* h = new faiss::IndexHNSWFlat(dim, kHnswM, faiss::METRIC_INNER_PRODUCT);
   h->hnsw.efConstruction = kHnswEfConstruction;
   h->hnsw.efSearch = kHnswEfSearch;
   return h;
 }
+
+// HNSW minimises a distance: the negated inner product, computed with
+// InnerProduct below rather than faiss's scalar loop.
+class NegativeInnerProduct final : public faiss::DistanceComputer {
+ public:
+  NegativeInnerProduct(const float* xb, size_t dim) : xb_(xb), dim_(dim) {}
+  void set_query(const float* x) override { q_ = x; }
+  float operator()(idx_t i) override {
+    return -InnerProduct(q_, xb_ + static_cast<size_t>(i) * dim_, dim_);
+  }
+  float symmetric_dis(idx_t i, idx_t j) override {
+    return -InnerProduct(xb_ + static_cast<size_t>(i) * dim_, xb_ + static_cast<size_t>(j) * dim_,
+                         dim_);
+  }
+
+ private:
+  const float* xb_;
+  size_t dim_;
+  const float* q_ = nullptr;
+};
 
 // FNV-1a over the file, 8 bytes a step: a torn or scribbled index is caught
 // before faiss parses it (faiss trusts the sizes it reads).
@@ -106,27 +128,59 @@ Status VectorIndex::Add(long long n, const float* vectors, const int64_t* ids) {
 }
 
 Status VectorIndex::Search(const float* query, int k, std::vector<int64_t>* ids,
-                           std::vector<float>* scores) const {
+                           std::vector<float>* scores, std::vector<float>* vectors) const {
   ids->clear();
   scores->clear();
-  if (k <= 0 || index_->ntotal == 0) return Status::Ok();
-  std::vector<faiss::Index::idx_t> labels(k);
-  std::vector<float> dist(k);
-  // One query gains nothing from OpenMP, and on a busy machine its threads'
-  // spin-waits cost milliseconds: search on this thread alone.
-  const int threads = omp_get_max_threads();
-  omp_set_num_threads(1);
-  try {
-    index_->search(1, query, k, dist.data(), labels.data());
-  } catch (const std::exception& e) {
-    omp_set_num_threads(threads);
-    return Status::Internal(std::string("faiss search failed: ") + e.what());
+  if (vectors != nullptr) vectors->clear();
+  const long long n = index_->ntotal;
+  if (k <= 0 || n == 0) return Status::Ok();
+  // The whole query runs here, on this thread: faiss's own search opens an
+  // OpenMP region even for one query, and on a busy 2-core machine its
+  // threads' spin-waits cost milliseconds.
+  auto* map = static_cast<faiss::IndexIDMap*>(index_.get());
+  std::vector<faiss::Index::idx_t> pos(static_cast<size_t>(k));
+  std::vector<float> score(static_cast<size_t>(k));
+  const float* xb = nullptr;
+  if (kind_ == Kind::kHnsw) {
+    auto* h = dynamic_cast<faiss::IndexHNSWFlat*>(map->index);
+    auto* storage = h != nullptr ? dynamic_cast<const faiss::IndexFlat*>(h->storage) : nullptr;
+    if (storage == nullptr) return Status::Internal("the HNSW index has no flat storage");
+    xb = storage->get_xb();
+    if (!visited_ || visited_->visited.size() != static_cast<size_t>(n)) {
+      visited_ = std::make_unique<faiss::VisitedTable>(static_cast<int>(n));
+    }
+    NegativeInnerProduct dis(xb, static_cast<size_t>(dim_));
+    dis.set_query(query);
+    faiss::maxheap_heapify(static_cast<size_t>(k), score.data(), pos.data());
+    try {
+      h->hnsw.search(dis, k, pos.data(), score.data(), *visited_);
+    } catch (const std::exception& e) {
+      visited_.reset();
+      return Status::Internal(std::string("faiss search failed: ") + e.what());
+    }
+    faiss::maxheap_reorder(static_cast<size_t>(k), score.data(), pos.data());
+    visited_->advance();
+    for (float& s : score) s = -s;
+  } else {
+    // Exact: one pass over the rows, best k in a heap.
+    xb = static_cast<const faiss::IndexFlat*>(map->index)->get_xb();
+    faiss::minheap_heapify(static_cast<size_t>(k), score.data(), pos.data());
+    const size_t d = static_cast<size_t>(dim_);
+    for (long long i = 0; i < n; ++i) {
+      float s = InnerProduct(query, xb + static_cast<size_t>(i) * d, d);
+      if (s > score[0])
+        faiss::minheap_replace_top(static_cast<size_t>(k), score.data(), pos.data(), s, i);
+    }
+    faiss::minheap_reorder(static_cast<size_t>(k), score.data(), pos.data());
   }
-  omp_set_num_threads(threads);
   for (int i = 0; i < k; ++i) {
-    if (labels[i] < 0) continue;
-    ids->push_back(labels[i]);
-    scores->push_back(dist[i]);
+    if (pos[i] < 0 || pos[i] >= n) continue;
+    ids->push_back(map->id_map[static_cast<size_t>(pos[i])]);
+    scores->push_back(score[i]);
+    if (vectors != nullptr) {
+      const float* v = xb + static_cast<size_t>(pos[i]) * static_cast<size_t>(dim_);
+      vectors->insert(vectors->end(), v, v + dim_);
+    }
   }
   return Status::Ok();
 }
@@ -199,7 +253,6 @@ Result<std::unique_ptr<VectorIndex>> VectorIndex::Load(const std::string& path, 
   Kind kind = Kind::kFlat;
   if (auto* h = dynamic_cast<faiss::IndexHNSWFlat*>(map->index)) {
     kind = Kind::kHnsw;
-    KeepQueryBuffersInTheHeap();
     h->hnsw.efSearch = kHnswEfSearch;
   } else if (dynamic_cast<faiss::IndexFlatIP*>(map->index) == nullptr) {
     return Status::InvalidArgument("index " + path + " is of an unexpected kind");

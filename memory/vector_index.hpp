@@ -2,6 +2,7 @@
 // index keyed by scene id, exact (flat) or approximate (HNSW), and its file.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -11,9 +12,13 @@
 
 namespace faiss {
 struct Index;
+struct VisitedTable;
 }
 
 namespace scadas::memory {
+
+// a . b over dim floats, vectorised for the machine it runs on.
+float InnerProduct(const float* a, const float* b, size_t dim);
 
 // What the saved index claims to hold; Open() compares it with SQLite.
 struct IndexMeta {
@@ -40,9 +45,13 @@ class VectorIndex {
 
   // n vectors of dim() floats, row-major, with their scene ids.
   Status Add(long long n, const float* vectors, const int64_t* ids);
-  // Best k by inner product; ids of -1 (not enough rows) are dropped.
-  Status Search(const float* query, int k, std::vector<int64_t>* ids,
-                std::vector<float>* scores) const;
+  // Best k by inner product, best first; ids of -1 (not enough rows) are
+  // dropped. With `vectors`, also the stored vectors of the hits (row-major,
+  // dim() floats each), so a caller can score them without reading SQLite.
+  // Runs on the calling thread alone (no OpenMP), without allocating per row:
+  // not thread-safe, like the SceneMemory that owns it.
+  Status Search(const float* query, int k, std::vector<int64_t>* ids, std::vector<float>* scores,
+                std::vector<float>* vectors = nullptr) const;
 
   // Writes the index and a meta sidecar ("<path>.json") atomically (temp +
   // rename), so a crash leaves either the old pair or the new one.
@@ -56,6 +65,9 @@ class VectorIndex {
   Kind kind_;
   std::unique_ptr<faiss::Index> index_;
   long long max_id_ = 0;
+  // HNSW's visited flags, one byte a row, kept between queries (faiss's own
+  // search allocates and clears them on every call: 1 MB at 1M rows).
+  mutable std::unique_ptr<faiss::VisitedTable> visited_;
 };
 
 }  // namespace scadas::memory
