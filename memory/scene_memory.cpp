@@ -14,6 +14,9 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <system_error>
 #include <unordered_set>
 
@@ -110,11 +113,18 @@ CREATE INDEX scenes_weather ON scenes(weather, time);
 CREATE INDEX commands_recommendation ON commands(recommendation_id);
 )sql";
 
+// Version 3: the anchor index also holds pos_m, so the same-place lookup is
+// answered from the index alone (at 1M rows it read ~70 rows a query).
+constexpr const char* kMigrateV2toV3 = R"sql(
+DROP INDEX scenes_anchor;
+CREATE INDEX scenes_anchor ON scenes(edge, pos_bucket, pos_m);
+)sql";
+
 struct Migration {
   int to_version;
   const char* sql;
 };
-constexpr Migration kMigrations[] = {{1, kSchemaV1}, {2, kMigrateV1toV2}};
+constexpr Migration kMigrations[] = {{1, kSchemaV1}, {2, kMigrateV1toV2}, {3, kMigrateV2toV3}};
 static_assert(std::size(kMigrations) == kSceneMemorySchemaVersion);
 
 std::string IsoNow() {
@@ -164,6 +174,7 @@ class SqliteSceneMemory final : public SceneMemory {
     // next Open() catches them up from SQLite. A flat index is cheap to save.
     bool small = index_ && index_->kind() == VectorIndex::Kind::kFlat;
     if (dirty_ || (small && !pending_ids_.empty())) SaveIndex();
+    anchor_.reset();
     recall_row_.reset();
     sqlite3_close(db_);
   }
@@ -295,19 +306,35 @@ class SqliteSceneMemory final : public SceneMemory {
   }
 
   Result<std::vector<MemoryHit>> Recall(const SceneObservation& now, int k) override {
+    std::optional<std::vector<float>> desc;
+    if (now.frame) desc = memory::ImageDescriptor(*now.frame);
+    return RecallDescribed(now, desc, k);
+  }
+
+  // The part of Recall after the frame is described (the bench feeds
+  // synthetic descriptors here, after describing a real frame for its cost).
+  Result<std::vector<MemoryHit>> RecallDescribed(const SceneObservation& now,
+                                                 const std::optional<std::vector<float>>& desc,
+                                                 int k) {
     if (k <= 0) return std::vector<MemoryHit>{};
     ReadTransaction txn(db_);  // one snapshot and one lock for all the reads below
     if (Status s = CatchUp(); !s.ok()) return s;
-    std::vector<float> q = EmbedScene(now.facts, now.frame);
+    std::vector<float> q = memory::Combine(now.facts, desc);
     std::map<long long, MemoryHit> found;
     std::map<long long, double> place_distance;
 
-    // The map anchor first: the same place is a lookup, not a guess.
+    // The map anchor first: the same place is a lookup, not a guess. The
+    // index (edge, pos_bucket, pos_m) answers it without reading the rows.
     if (!now.telemetry.edge.empty()) {
-      Stmt st(db_,
-              "SELECT id, pos_m FROM scenes WHERE edge = ? AND pos_bucket BETWEEN ? AND ? "
-              "ORDER BY id DESC LIMIT 200");
+      if (!anchor_) {
+        anchor_ = std::make_unique<Stmt>(
+            db_,
+            "SELECT id, pos_m FROM scenes WHERE edge = ? AND pos_bucket BETWEEN ? AND ? "
+            "ORDER BY id DESC LIMIT 200");
+      }
+      Stmt& st = *anchor_;
       if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "looking up this place", path_);
+      st.Reset();
       long long b = PosBucket(now.telemetry.pos_m);
       st.Bind(1, now.telemetry.edge);
       st.Bind(2, b - 1);
@@ -319,33 +346,40 @@ class SqliteSceneMemory final : public SceneMemory {
       }
       if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "looking up this place", path_);
     }
-    std::vector<long long> ids;
-    for (const auto& [id, d] : place_distance) ids.push_back(id);
+    // Then likeness: the index's best, and rows not in faiss yet (fewer than
+    // kAddBatch, scored exactly), each scored from its vector in memory.
+    const size_t dim = static_cast<size_t>(EmbeddingDim());
+    const int want = std::max(k * 4, 40);
+    std::vector<std::pair<double, long long>> others;  // (similarity, id), not at this place
+    auto consider = [&](long long id, const float* v) {
+      if (place_distance.count(id)) return;
+      others.emplace_back(Similarity(q, std::vector<float>(v, v + dim)), id);
+    };
     if (index_) {
       std::vector<int64_t> nn;
-      std::vector<float> scores;
-      if (Status s = index_->Search(q.data(), std::max(k * 4, 40), &nn, &scores); !s.ok()) return s;
-      for (int64_t id : nn) {
-        if (!place_distance.count(id)) ids.push_back(id);
-      }
+      std::vector<float> scores, vectors;
+      if (Status s = index_->Search(q.data(), want, &nn, &scores, &vectors); !s.ok()) return s;
+      for (size_t i = 0; i < nn.size(); ++i) consider(nn[i], vectors.data() + i * dim);
     }
-    // Rows not in faiss yet (fewer than kAddBatch) are scored exactly.
     if (!pending_ids_.empty()) {
-      const size_t dim = static_cast<size_t>(EmbeddingDim());
-      std::vector<std::pair<float, long long>> scored;
+      std::vector<std::pair<float, size_t>> scored;
       for (size_t i = 0; i < pending_ids_.size(); ++i) {
-        const float* v = pending_.data() + i * dim;
-        float dot = 0;
-        for (size_t j = 0; j < dim; ++j) dot += q[j] * v[j];
-        scored.emplace_back(dot, pending_ids_[i]);
+        scored.emplace_back(memory::InnerProduct(q.data(), pending_.data() + i * dim, dim), i);
       }
-      size_t keep = std::min(scored.size(), static_cast<size_t>(std::max(k * 4, 40)));
+      size_t keep = std::min(scored.size(), static_cast<size_t>(want));
       std::partial_sort(scored.begin(), scored.begin() + static_cast<long>(keep), scored.end(),
                         [](const auto& a, const auto& b) { return a.first > b.first; });
       for (size_t i = 0; i < keep; ++i) {
-        if (!place_distance.count(scored[i].second)) ids.push_back(scored[i].second);
+        consider(pending_ids_[scored[i].second], pending_.data() + scored[i].second * dim);
       }
     }
+    // Every hit at this place ranks above every other (the sort at the end),
+    // so of the others only the best k - (hits here) can make the answer:
+    // rows are read for the place and for those alone.
+    std::sort(others.begin(), others.end(), [](const auto& a, const auto& b) {
+      if (a.first != b.first) return a.first > b.first;
+      return a.second > b.second;
+    });
 
     if (!recall_row_) {
       recall_row_ = std::make_unique<Stmt>(
@@ -363,7 +397,17 @@ class SqliteSceneMemory final : public SceneMemory {
     }
     Stmt& row = *recall_row_;
     if (!row.ok()) return SqliteStatus(row.prepare_rc(), db_, "reading past scenes", path_);
-    for (long long id : ids) {
+    std::vector<long long> ids;
+    for (const auto& [id, d] : place_distance) ids.push_back(id);
+    size_t next_other = 0;
+    for (size_t i = 0;; ++i) {
+      if (i == ids.size()) {
+        // The place's rows are in; then the others, best first, while the
+        // answer is short (a row may have gone: read the next).
+        if (next_other == others.size() || static_cast<int>(found.size()) >= k) break;
+        ids.push_back(others[next_other++].second);
+      }
+      long long id = ids[i];
       row.Reset();
       row.Bind(1, id);
       int rc = row.Step();
@@ -764,7 +808,8 @@ class SqliteSceneMemory final : public SceneMemory {
   std::string index_path_;
   sqlite3* db_;
   std::unique_ptr<VectorIndex> index_;
-  std::unique_ptr<Stmt> recall_row_;    // prepared once: Recall runs every recommendation turn
+  std::unique_ptr<Stmt> anchor_;  // prepared once: Recall runs every recommendation turn
+  std::unique_ptr<Stmt> recall_row_;
   std::vector<long long> pending_ids_;  // rows in SQLite, not yet in faiss
   std::unordered_set<long long> pending_set_;
   long long caught_up_to_ = 0;  // every row up to this id is in faiss or pending
@@ -834,6 +879,31 @@ struct BenchGen {
     return std::sqrt(-2 * std::log(u)) * std::cos(2 * std::numbers::pi * v);
   }
 };
+
+// Camera-like frames for the bench: sky, road, lane marks, sensor noise;
+// 640x360 JPEG at the renderer's quality (85).
+std::vector<std::string> BenchFrames(int n) {
+  std::vector<std::string> out;
+  cv::RNG rng(7);
+  for (int i = 0; i < n; ++i) {
+    cv::Mat img(360, 640, CV_8UC3);
+    for (int y = 0; y < img.rows; ++y) {
+      const bool sky = y < 150 + 10 * i;
+      img.row(y).setTo(sky ? cv::Scalar(200 - y / 2, 170 - y / 3, 140 + 10 * i)
+                           : cv::Scalar(70 + i * 5, 75, 80));
+    }
+    std::vector<cv::Point> road = {{250, 160 + 10 * i}, {390, 160 + 10 * i}, {640, 360}, {0, 360}};
+    cv::fillConvexPoly(img, road, cv::Scalar(60, 60, 60));
+    cv::line(img, {320, 170 + 10 * i}, {320, 360}, cv::Scalar(230, 230, 230), 4);
+    cv::Mat noise(img.size(), CV_8UC3);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 8);
+    img += noise;
+    std::vector<unsigned char> buf;
+    cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, 85});
+    out.emplace_back(buf.begin(), buf.end());
+  }
+  return out;
+}
 
 }  // namespace
 
@@ -913,10 +983,11 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     };
     SceneObservation obs;
     std::vector<float> desc;
-    // Rows go in as the agent writes them (one transaction each) up to
-    // 20k; past that, in transactions of 10k (a fleet import) so a 1M run
-    // finishes on a small machine. The index catches up afterwards, in one
-    // batch (index_build_s), as it would on the next Open() or Recall().
+    // Rows go in as the agent writes them (a scene and its recommendation,
+    // and for every third a decision; one transaction each) up to 20k; past
+    // that, in transactions of 10k (a fleet import) so a 1M run finishes on a
+    // small machine. The index catches up afterwards, in one batch
+    // (index_build_s), as it would on the next Open() or Recall().
     m.DeferIndexAdds(true);
     auto t0 = std::chrono::steady_clock::now();
     const long long batch = o.rows > 20'000 ? 10'000 : 1;
@@ -927,6 +998,16 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
       make(&obs, &desc);
       Result<long long> id = m.InsertScene(obs, desc);
       if (!id.ok()) return id.status();
+      const double speed = 25 + 5 * static_cast<int>(g.Uniform() * 9);
+      Result<long long> rec = m.RecordRecommendation(*id, std::nullopt, speed, "");
+      if (!rec.ok()) return rec.status();
+      if (i % 3 == 0) {
+        const bool modified = g.Uniform() < 0.3;
+        Status s =
+            m.RecordDecision(*rec, modified ? DriverDecision::kModified : DriverDecision::kAccepted,
+                             modified ? speed - 5 : speed);
+        if (!s.ok()) return s;
+      }
       if (batch > 1 && (i % batch == batch - 1 || i == o.rows - 1)) {
         if (Status s = m.Exec("COMMIT", "bench"); !s.ok()) return s;
       }
@@ -941,20 +1022,32 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     r.index_build_s = std::chrono::duration<double>(t2 - t1).count();
     r.index = m.index()->kind_name();
 
-    std::vector<double> ms, cpu_ms;
+    // A query is what a recommendation turn waits for: describing the camera
+    // frame (a 640x360 JPEG, as the renderer sends) and Recall() with it
+    // (anchor lookup, index search, rows). The descriptor searched with is
+    // the synthetic one, so queries look like the rows; the frame's is
+    // computed for its cost. One query in four is at a place never seen
+    // (no anchor rows: the answer comes from the index alone).
+    std::vector<std::string> frames = BenchFrames(8);
+    std::vector<double> ms, cpu_ms, frame_ms;
     std::vector<std::vector<float>> recall_queries;
     for (int qi = 0; qi < o.queries; ++qi) {
       make(&obs, &desc);
+      if (qi % 4 == 3) obs.telemetry.edge = "unseen" + std::to_string(qi);
       if (qi < 200) recall_queries.push_back(memory::Combine(obs.facts, desc));
-      // Query latency is what a turn pays: Recall with its anchor lookup and rows.
+      const std::string& frame = frames[static_cast<size_t>(qi) % frames.size()];
       timespec c0{}, c1{};
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
       auto q0 = std::chrono::steady_clock::now();
-      Result<std::vector<MemoryHit>> hits = m.Recall(obs, 10);
+      std::optional<std::vector<float>> seen = memory::ImageDescriptor(frame);
+      auto qf = std::chrono::steady_clock::now();
+      Result<std::vector<MemoryHit>> hits = m.RecallDescribed(obs, desc, 10);
       auto q1 = std::chrono::steady_clock::now();
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+      if (!seen) return Status::Internal("the bench frame did not decode");
       if (!hits.ok()) return hits.status();
       ms.push_back(std::chrono::duration<double, std::milli>(q1 - q0).count());
+      frame_ms.push_back(std::chrono::duration<double, std::milli>(qf - q0).count());
       cpu_ms.push_back((c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) / 1e6);
     }
     r.rss_mb = RssMb();  // before the exact index below doubles the vectors
@@ -999,6 +1092,7 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     r.p50_ms = pct(ms, 0.5);
     r.p99_ms = pct(ms, 0.99);
     r.p99_cpu_ms = pct(cpu_ms, 0.99);
+    r.frame_ms = pct(frame_ms, 0.5);
   }
   if (o.keep) return r;
   for (const char* suffix : {"", "-wal", "-shm", ".faiss", ".faiss.json"}) {

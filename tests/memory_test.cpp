@@ -500,7 +500,7 @@ PRAGMA user_version=1;
   auto m = MustOpen(db);
   ASSERT_TRUE(m);
   auto s = m->Stats();
-  EXPECT_EQ(s->schema_version, 2);
+  EXPECT_EQ(s->schema_version, kSceneMemorySchemaVersion);
   EXPECT_EQ(s->last_rebuild_reason, "embedding version changed");
   auto hits = m->Recall(At("old_edge", 110, Rain()), 3);
   ASSERT_TRUE(hits.ok());

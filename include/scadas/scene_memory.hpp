@@ -44,7 +44,7 @@ inline constexpr int kEmbeddingVersion = 1;
 inline constexpr int kImageDescriptorVersion = 1;
 // The SQLite schema version (PRAGMA user_version). Open() migrates every
 // older version, from 1 on, inside one transaction.
-inline constexpr int kSceneMemorySchemaVersion = 2;
+inline constexpr int kSceneMemorySchemaVersion = 3;
 
 // Below this many rows the index is exact (faiss IndexFlatIP, whose scan grows
 // with the rows); at or above it, approximate (HNSW), whose queries grow with
@@ -224,8 +224,9 @@ struct MemoryBenchResult {
   double insert_per_s = 0;
   double index_build_s = 0;
   double p50_ms = 0;
-  double p99_ms = 0;        // wall time of Recall(), what a turn waits
-  double p99_cpu_ms = 0;    // CPU time of Recall(): the same without other processes' share
+  double p99_ms = 0;        // wall time of a query (frame described + Recall()), what a turn waits
+  double p99_cpu_ms = 0;    // CPU time of a query: the same without other processes' share
+  double frame_ms = 0;      // median time of describing the frame, part of the above
   double recall_at_10 = 0;  // index top-10 against exact search
   double rss_mb = 0;
   std::string index;

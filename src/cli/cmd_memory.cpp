@@ -194,6 +194,7 @@ int RunBench(const GlobalOptions& g, const BenchOptions& o) {
                       {"p50_ms", round(r->p50_ms, 1000)},
                       {"p99_ms", round(r->p99_ms, 1000)},
                       {"p99_cpu_ms", round(r->p99_cpu_ms, 1000)},
+                      {"frame_ms", round(r->frame_ms, 1000)},
                       {"recall_at_10", round(r->recall_at_10, 1000)},
                       {"rss_mb", round(r->rss_mb, 10)},
                       {"index", r->index},
