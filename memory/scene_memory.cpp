@@ -1,6 +1,7 @@
 // SceneMemory on SQLite (the truth) and faiss (a cache of the embeddings).
 #include "scadas/scene_memory.hpp"
 
+#include <malloc.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
@@ -821,9 +822,24 @@ class SqliteSceneMemory final : public SceneMemory {
   std::string last_rebuild_reason_;
 };
 
+// A turn decodes a camera frame (700 kB at 640x360) to describe it. Left to
+// glibc, a buffer that size is mapped from the kernel and handed back on
+// every call (or the heap top trimmed), and on this VM those page faults cost
+// more than the decoding: 2 ms instead of 0.5 (README: memory bench). Kept in
+// the heap, it is reused. Process-wide, set once by the first Open().
+void KeepFrameBuffersInTheHeap() {
+  static const bool once = [] {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    return true;
+  }();
+  (void)once;
+}
+
 Result<std::unique_ptr<SqliteSceneMemory>> OpenImpl(const SceneMemoryOptions& options,
                                                     const std::string& path) {
   if (path.empty()) return Status::InvalidArgument("no memory database path given");
+  KeepFrameBuffersInTheHeap();
   namespace fs = std::filesystem;
   std::error_code ec;
   bool exists = fs::exists(path, ec);
