@@ -19,6 +19,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <system_error>
+#include <thread>
 #include <unordered_set>
 
 #include "embedding.hpp"
@@ -177,6 +178,7 @@ class SqliteSceneMemory final : public SceneMemory {
     if (dirty_ || (small && !pending_ids_.empty())) SaveIndex();
     anchor_.reset();
     recall_row_.reset();
+    decision_row_.reset();
     sqlite3_close(db_);
   }
 
@@ -385,16 +387,16 @@ class SqliteSceneMemory final : public SceneMemory {
     if (!recall_row_) {
       recall_row_ = std::make_unique<Stmt>(
           db_,
-          "SELECT s.time, s.edge, s.lane, s.pos_m, s.road_type, s.weather, s.visibility_m, "
-          "s.traffic, "
-          "s.light, s.embedding, s.embedding_version, "
-          "(SELECT r.speed_mph FROM recommendations r WHERE r.scene_id = s.id ORDER BY r.id DESC "
-          "LIMIT 1), "
+          "SELECT time, edge, lane, pos_m, road_type, weather, visibility_m, traffic, light, "
+          "embedding, embedding_version FROM scenes WHERE id = ?");
+      decision_row_ = std::make_unique<Stmt>(
+          db_,
+          "SELECT (SELECT r.speed_mph FROM recommendations r WHERE r.scene_id = ?1 "
+          "ORDER BY r.id DESC LIMIT 1), "
           "(SELECT c.decision || '|' || IFNULL(c.final_speed_mph, '') || '|' || "
           "IFNULL(r.speed_mph, '') "
           " FROM recommendations r JOIN confirmations c ON c.recommendation_id = r.id "
-          " WHERE r.scene_id = s.id ORDER BY c.id DESC LIMIT 1) "
-          "FROM scenes s WHERE s.id = ?");
+          " WHERE r.scene_id = ?1 ORDER BY c.id DESC LIMIT 1)");
     }
     Stmt& row = *recall_row_;
     if (!row.ok()) return SqliteStatus(row.prepare_rc(), db_, "reading past scenes", path_);
@@ -423,16 +425,6 @@ class SqliteSceneMemory final : public SceneMemory {
       h.similarity = Similarity(q, e);
       h.same_place = place_distance.count(id) > 0;
       h.same_conditions = SameConditions(h.facts, now.facts);
-      h.recommended_speed_mph = row.OptDouble(11);
-      if (!row.IsNull(12)) {
-        // "decision|final|recommended" of the latest decision on this scene.
-        std::string d = row.Text(12);
-        size_t a = d.find('|'), b = d.find('|', a + 1);
-        h.decision = d.substr(0, a);
-        std::string fin = d.substr(a + 1, b - a - 1), rec = d.substr(b + 1);
-        if (!fin.empty()) h.confirmed_speed_mph = std::atof(fin.c_str());
-        if (!rec.empty()) h.recommended_speed_mph = std::atof(rec.c_str());
-      }
       found[id] = std::move(h);
     }
     std::vector<MemoryHit> hits;
@@ -447,6 +439,26 @@ class SqliteSceneMemory final : public SceneMemory {
       return a.scene_id > b.scene_id;
     });
     if (static_cast<int>(hits.size()) > k) hits.resize(k);
+    // What was recommended and decided, for the answer's rows only (the
+    // ranking above does not depend on it; at 1M rows each costs page reads).
+    Stmt& dec = *decision_row_;
+    if (!dec.ok()) return SqliteStatus(dec.prepare_rc(), db_, "reading past decisions", path_);
+    for (MemoryHit& h : hits) {
+      dec.Reset();
+      dec.Bind(1, h.scene_id);
+      int rc = dec.Step();
+      if (rc != SQLITE_ROW) return SqliteStatus(rc, db_, "reading past decisions", path_);
+      h.recommended_speed_mph = dec.OptDouble(0);
+      if (!dec.IsNull(1)) {
+        // "decision|final|recommended" of the latest decision on this scene.
+        std::string d = dec.Text(1);
+        size_t a = d.find('|'), b = d.find('|', a + 1);
+        h.decision = d.substr(0, a);
+        std::string fin = d.substr(a + 1, b - a - 1), rec = d.substr(b + 1);
+        if (!fin.empty()) h.confirmed_speed_mph = std::atof(fin.c_str());
+        if (!rec.empty()) h.recommended_speed_mph = std::atof(rec.c_str());
+      }
+    }
     return hits;
   }
 
@@ -628,7 +640,12 @@ class SqliteSceneMemory final : public SceneMemory {
       Stmt wal(db_, "PRAGMA journal_mode=WAL");
       int rc = wal.ok() ? wal.Step() : wal.prepare_rc();
       if (rc != SQLITE_ROW) return SqliteStatus(rc, db_, "switching to WAL", path_);
-      if (Status s = Exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON; PRAGMA cache_size=-16384", "configuring");
+      // Reads through a memory map (up to SQLite's 2 GB cap) rather than a
+      // pread and a copy per page: a lookup at 1M rows reads ~50 pages
+      // scattered over the file, and on this VM each syscall is dear.
+      if (Status s = Exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON; "
+                          "PRAGMA cache_size=-16384; PRAGMA mmap_size=2147418112",
+                          "configuring");
           !s.ok()) {
         return s;
       }
@@ -811,6 +828,7 @@ class SqliteSceneMemory final : public SceneMemory {
   std::unique_ptr<VectorIndex> index_;
   std::unique_ptr<Stmt> anchor_;  // prepared once: Recall runs every recommendation turn
   std::unique_ptr<Stmt> recall_row_;
+  std::unique_ptr<Stmt> decision_row_;
   std::vector<long long> pending_ids_;  // rows in SQLite, not yet in faiss
   std::unordered_set<long long> pending_set_;
   long long caught_up_to_ = 0;  // every row up to this id is in faiss or pending
@@ -1052,6 +1070,10 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
       if (qi % 4 == 3) obs.telemetry.edge = "unseen" + std::to_string(qi);
       if (qi < 200) recall_queries.push_back(memory::Combine(obs.facts, desc));
       const std::string& frame = frames[static_cast<size_t>(qi) % frames.size()];
+      // A turn's lookup comes after other work (the model, the camera), not
+      // right after the last lookup: queries are 10 ms apart, so each meets
+      // the caches as a turn does (back to back they are ~0.3 ms faster).
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
       timespec c0{}, c1{};
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
       auto q0 = std::chrono::steady_clock::now();
