@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <map>
@@ -949,13 +950,18 @@ Result<std::unique_ptr<SceneMemory>> SceneMemory::Open(const SceneMemoryOptions&
 }
 
 namespace {
-double RssMb() {
+// VmRSS, or another "Name:" line of /proc/self/status, in MB.
+double StatusMb(const char* name) {
   FILE* f = std::fopen("/proc/self/status", "r");
   if (f == nullptr) return 0;
   char line[256];
+  const size_t n = std::strlen(name);
   double kb = 0;
   while (std::fgets(line, sizeof line, f) != nullptr) {
-    if (std::sscanf(line, "VmRSS: %lf kB", &kb) == 1) break;
+    if (std::strncmp(line, name, n) == 0 && line[n] == ':') {
+      kb = std::atof(line + n + 1);
+      break;
+    }
   }
   std::fclose(f);
   return kb / 1024;
@@ -1088,7 +1094,8 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
       frame_ms.push_back(std::chrono::duration<double, std::milli>(qf - q0).count());
       cpu_ms.push_back((c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) / 1e6);
     }
-    r.rss_mb = RssMb();  // before the exact index below doubles the vectors
+    r.rss_mb = StatusMb("VmRSS");  // before the exact index below doubles the vectors
+    r.rss_file_mb = StatusMb("RssFile");
 
     // The exact answer: a flat index over the same rows.
     VectorIndex exact(EmbeddingDim(), VectorIndex::Kind::kFlat);

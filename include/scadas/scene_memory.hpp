@@ -48,7 +48,7 @@ inline constexpr int kSceneMemorySchemaVersion = 3;
 
 // Below this many rows the index is exact (faiss IndexFlatIP, whose scan grows
 // with the rows); at or above it, approximate (HNSW), whose queries grow with
-// log(rows) (README: recall@10 0.998 at 1M rows).
+// log(rows) (README: recall@10 0.98 at 1M rows on the bench's scenes).
 inline constexpr long long kHnswRowThreshold = 50'000;
 
 // The revisit rule's similarity bar (cosine of the embeddings). Scenes of the
@@ -229,6 +229,7 @@ struct MemoryBenchResult {
   double frame_ms = 0;      // median time of describing the frame, part of the above
   double recall_at_10 = 0;  // index top-10 against exact search
   double rss_mb = 0;
+  double rss_file_mb = 0;  // of rss_mb, the memory-mapped database (page cache, shared)
   std::string index;
 };
 Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& options);

@@ -197,6 +197,7 @@ int RunBench(const GlobalOptions& g, const BenchOptions& o) {
                       {"frame_ms", round(r->frame_ms, 1000)},
                       {"recall_at_10", round(r->recall_at_10, 1000)},
                       {"rss_mb", round(r->rss_mb, 10)},
+                      {"rss_file_mb", round(r->rss_file_mb, 10)},
                       {"index", r->index},
                       {"index_build_s", round(r->index_build_s, 100)}};
   if (g.json) {
