@@ -49,7 +49,9 @@ int FactsDim() { return kFactsDim; }
 int ImageDescriptorDim() { return kImageDim; }
 
 std::optional<std::vector<float>> ImageDescriptor(const std::string& encoded) {
-  std::optional<cv::Mat> img = DecodeFrame(encoded, 8, 4);
+  // Half size when large enough: the area averaging below makes it the same
+  // descriptor (see DecodeFrame) at half the decoding time.
+  std::optional<cv::Mat> img = DecodeFrame(encoded, 8, 4, /*half_size_from=*/cv::Size(160, 120));
   if (!img) return std::nullopt;
   // Work on a small copy: area averaging removes most sensor noise.
   cv::Mat small;

@@ -1,6 +1,7 @@
 // SceneMemory on SQLite (the truth) and faiss (a cache of the embeddings).
 #include "scadas/scene_memory.hpp"
 
+#include <malloc.h>
 #include <sqlite3.h>
 #include <unistd.h>
 
@@ -9,12 +10,17 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <numbers>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <system_error>
+#include <thread>
 #include <unordered_set>
 
 #include "embedding.hpp"
@@ -118,11 +124,19 @@ ALTER TABLE scenes ADD COLUMN view_sig BLOB;
 ALTER TABLE scenes ADD COLUMN view_sig_version INTEGER NOT NULL DEFAULT 0;
 )sql";
 
+// Version 4: the anchor index also holds pos_m, so the same-place lookup is
+// answered from the index alone (at 1M rows it read ~70 rows a query).
+constexpr const char* kMigrateV3toV4 = R"sql(
+DROP INDEX scenes_anchor;
+CREATE INDEX scenes_anchor ON scenes(edge, pos_bucket, pos_m);
+)sql";
+
 struct Migration {
   int to_version;
   const char* sql;
 };
-constexpr Migration kMigrations[] = {{1, kSchemaV1}, {2, kMigrateV1toV2}, {3, kMigrateV2toV3}};
+constexpr Migration kMigrations[] = {
+    {1, kSchemaV1}, {2, kMigrateV1toV2}, {3, kMigrateV2toV3}, {4, kMigrateV3toV4}};
 static_assert(std::size(kMigrations) == kSceneMemorySchemaVersion);
 
 std::string IsoNow() {
@@ -172,7 +186,9 @@ class SqliteSceneMemory final : public SceneMemory {
     // next Open() catches them up from SQLite. A flat index is cheap to save.
     bool small = index_ && index_->kind() == VectorIndex::Kind::kFlat;
     if (dirty_ || (small && !pending_ids_.empty())) SaveIndex();
+    anchor_.reset();
     recall_row_.reset();
+    decision_row_.reset();
     sqlite3_close(db_);
   }
 
@@ -316,19 +332,35 @@ class SqliteSceneMemory final : public SceneMemory {
   }
 
   Result<std::vector<MemoryHit>> Recall(const SceneObservation& now, int k) override {
+    std::optional<std::vector<float>> desc;
+    if (now.frame) desc = memory::ImageDescriptor(*now.frame);
+    return RecallDescribed(now, desc, k);
+  }
+
+  // The part of Recall after the frame is described (the bench feeds
+  // synthetic descriptors here, after describing a real frame for its cost).
+  Result<std::vector<MemoryHit>> RecallDescribed(const SceneObservation& now,
+                                                 const std::optional<std::vector<float>>& desc,
+                                                 int k) {
     if (k <= 0) return std::vector<MemoryHit>{};
     ReadTransaction txn(db_);  // one snapshot and one lock for all the reads below
     if (Status s = CatchUp(); !s.ok()) return s;
-    std::vector<float> q = EmbedScene(now.facts, now.frame);
+    std::vector<float> q = memory::Combine(now.facts, desc);
     std::map<long long, MemoryHit> found;
     std::map<long long, double> place_distance;
 
-    // The map anchor first: the same place is a lookup, not a guess.
+    // The map anchor first: the same place is a lookup, not a guess. The
+    // index (edge, pos_bucket, pos_m) answers it without reading the rows.
     if (!now.telemetry.edge.empty()) {
-      Stmt st(db_,
-              "SELECT id, pos_m FROM scenes WHERE edge = ? AND pos_bucket BETWEEN ? AND ? "
-              "ORDER BY id DESC LIMIT 200");
+      if (!anchor_) {
+        anchor_ = std::make_unique<Stmt>(
+            db_,
+            "SELECT id, pos_m FROM scenes WHERE edge = ? AND pos_bucket BETWEEN ? AND ? "
+            "ORDER BY id DESC LIMIT 200");
+      }
+      Stmt& st = *anchor_;
       if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "looking up this place", path_);
+      st.Reset();
       long long b = PosBucket(now.telemetry.pos_m);
       st.Bind(1, now.telemetry.edge);
       st.Bind(2, b - 1);
@@ -340,51 +372,68 @@ class SqliteSceneMemory final : public SceneMemory {
       }
       if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "looking up this place", path_);
     }
-    std::vector<long long> ids;
-    for (const auto& [id, d] : place_distance) ids.push_back(id);
+    // Then likeness: the index's best, and rows not in faiss yet (fewer than
+    // kAddBatch, scored exactly), each scored from its vector in memory.
+    const size_t dim = static_cast<size_t>(EmbeddingDim());
+    const int want = std::max(k * 4, 40);
+    std::vector<std::pair<double, long long>> others;  // (similarity, id), not at this place
+    auto consider = [&](long long id, const float* v) {
+      if (place_distance.count(id)) return;
+      others.emplace_back(Similarity(q, std::vector<float>(v, v + dim)), id);
+    };
     if (index_) {
       std::vector<int64_t> nn;
-      std::vector<float> scores;
-      if (Status s = index_->Search(q.data(), std::max(k * 4, 40), &nn, &scores); !s.ok()) return s;
-      for (int64_t id : nn) {
-        if (!place_distance.count(id)) ids.push_back(id);
-      }
+      std::vector<float> scores, vectors;
+      if (Status s = index_->Search(q.data(), want, &nn, &scores, &vectors); !s.ok()) return s;
+      for (size_t i = 0; i < nn.size(); ++i) consider(nn[i], vectors.data() + i * dim);
     }
-    // Rows not in faiss yet (fewer than kAddBatch) are scored exactly.
     if (!pending_ids_.empty()) {
-      const size_t dim = static_cast<size_t>(EmbeddingDim());
-      std::vector<std::pair<float, long long>> scored;
+      std::vector<std::pair<float, size_t>> scored;
       for (size_t i = 0; i < pending_ids_.size(); ++i) {
-        const float* v = pending_.data() + i * dim;
-        float dot = 0;
-        for (size_t j = 0; j < dim; ++j) dot += q[j] * v[j];
-        scored.emplace_back(dot, pending_ids_[i]);
+        scored.emplace_back(memory::InnerProduct(q.data(), pending_.data() + i * dim, dim), i);
       }
-      size_t keep = std::min(scored.size(), static_cast<size_t>(std::max(k * 4, 40)));
+      size_t keep = std::min(scored.size(), static_cast<size_t>(want));
       std::partial_sort(scored.begin(), scored.begin() + static_cast<long>(keep), scored.end(),
                         [](const auto& a, const auto& b) { return a.first > b.first; });
       for (size_t i = 0; i < keep; ++i) {
-        if (!place_distance.count(scored[i].second)) ids.push_back(scored[i].second);
+        consider(pending_ids_[scored[i].second], pending_.data() + scored[i].second * dim);
       }
     }
+    // Every hit at this place ranks above every other (the sort at the end),
+    // so of the others only the best k - (hits here) can make the answer:
+    // rows are read for the place and for those alone.
+    std::sort(others.begin(), others.end(), [](const auto& a, const auto& b) {
+      if (a.first != b.first) return a.first > b.first;
+      return a.second > b.second;
+    });
 
     if (!recall_row_) {
       recall_row_ = std::make_unique<Stmt>(
           db_,
-          "SELECT s.time, s.edge, s.lane, s.pos_m, s.road_type, s.weather, s.visibility_m, "
-          "s.traffic, "
-          "s.light, s.embedding, s.embedding_version, "
-          "(SELECT r.speed_mph FROM recommendations r WHERE r.scene_id = s.id ORDER BY r.id DESC "
-          "LIMIT 1), "
+          "SELECT time, edge, lane, pos_m, road_type, weather, visibility_m, traffic, light, "
+          "embedding, embedding_version FROM scenes WHERE id = ?");
+      decision_row_ = std::make_unique<Stmt>(
+          db_,
+          "SELECT (SELECT r.speed_mph FROM recommendations r WHERE r.scene_id = ?1 "
+          "ORDER BY r.id DESC LIMIT 1), "
           "(SELECT c.decision || '|' || IFNULL(c.final_speed_mph, '') || '|' || "
           "IFNULL(r.speed_mph, '') "
           " FROM recommendations r JOIN confirmations c ON c.recommendation_id = r.id "
-          " WHERE r.scene_id = s.id ORDER BY c.id DESC LIMIT 1) "
-          "FROM scenes s WHERE s.id = ?");
+          " WHERE r.scene_id = ?1 ORDER BY c.id DESC LIMIT 1)");
     }
     Stmt& row = *recall_row_;
     if (!row.ok()) return SqliteStatus(row.prepare_rc(), db_, "reading past scenes", path_);
-    for (long long id : ids) {
+    std::vector<long long> ids;
+    for (const auto& [id, d] : place_distance) ids.push_back(id);
+    size_t next_other = 0;
+    for (size_t i = 0;; ++i) {
+      if (i == ids.size()) {
+        // The place's rows are in; then the others, best first, while the
+        // answer is short (a row may have gone: read the next).
+        if (next_other == others.size() || static_cast<int>(found.size()) >= k) break;
+        ids.push_back(others[next_other++].second);
+      }
+      long long id = ids[i];
       row.Reset();
       row.Bind(1, id);
       int rc = row.Step();
@@ -399,16 +448,6 @@ class SqliteSceneMemory final : public SceneMemory {
       h.similarity = Similarity(q, e);
       h.same_place = place_distance.count(id) > 0;
       h.same_conditions = SameConditions(h.facts, now.facts);
-      h.recommended_speed_mph = row.OptDouble(11);
-      if (!row.IsNull(12)) {
-        // "decision|final|recommended" of the latest decision on this scene.
-        std::string d = row.Text(12);
-        size_t a = d.find('|'), b = d.find('|', a + 1);
-        h.decision = d.substr(0, a);
-        std::string fin = d.substr(a + 1, b - a - 1), rec = d.substr(b + 1);
-        if (!fin.empty()) h.confirmed_speed_mph = std::atof(fin.c_str());
-        if (!rec.empty()) h.recommended_speed_mph = std::atof(rec.c_str());
-      }
       found[id] = std::move(h);
     }
     std::vector<MemoryHit> hits;
@@ -423,6 +462,26 @@ class SqliteSceneMemory final : public SceneMemory {
       return a.scene_id > b.scene_id;
     });
     if (static_cast<int>(hits.size()) > k) hits.resize(k);
+    // What was recommended and decided, for the answer's rows only (the
+    // ranking above does not depend on it; at 1M rows each costs page reads).
+    Stmt& dec = *decision_row_;
+    if (!dec.ok()) return SqliteStatus(dec.prepare_rc(), db_, "reading past decisions", path_);
+    for (MemoryHit& h : hits) {
+      dec.Reset();
+      dec.Bind(1, h.scene_id);
+      int rc = dec.Step();
+      if (rc != SQLITE_ROW) return SqliteStatus(rc, db_, "reading past decisions", path_);
+      h.recommended_speed_mph = dec.OptDouble(0);
+      if (!dec.IsNull(1)) {
+        // "decision|final|recommended" of the latest decision on this scene.
+        std::string d = dec.Text(1);
+        size_t a = d.find('|'), b = d.find('|', a + 1);
+        h.decision = d.substr(0, a);
+        std::string fin = d.substr(a + 1, b - a - 1), rec = d.substr(b + 1);
+        if (!fin.empty()) h.confirmed_speed_mph = std::atof(fin.c_str());
+        if (!rec.empty()) h.recommended_speed_mph = std::atof(rec.c_str());
+      }
+    }
     return hits;
   }
 
@@ -638,7 +697,12 @@ class SqliteSceneMemory final : public SceneMemory {
       Stmt wal(db_, "PRAGMA journal_mode=WAL");
       int rc = wal.ok() ? wal.Step() : wal.prepare_rc();
       if (rc != SQLITE_ROW) return SqliteStatus(rc, db_, "switching to WAL", path_);
-      if (Status s = Exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON; PRAGMA cache_size=-16384", "configuring");
+      // Reads through a memory map (up to SQLite's 2 GB cap) rather than a
+      // pread and a copy per page: a lookup at 1M rows reads ~50 pages
+      // scattered over the file, and on this VM each syscall is dear.
+      if (Status s = Exec("PRAGMA synchronous=NORMAL; PRAGMA foreign_keys=ON; "
+                          "PRAGMA cache_size=-16384; PRAGMA mmap_size=2147418112",
+                          "configuring");
           !s.ok()) {
         return s;
       }
@@ -819,7 +883,9 @@ class SqliteSceneMemory final : public SceneMemory {
   std::string index_path_;
   sqlite3* db_;
   std::unique_ptr<VectorIndex> index_;
-  std::unique_ptr<Stmt> recall_row_;    // prepared once: Recall runs every recommendation turn
+  std::unique_ptr<Stmt> anchor_;  // prepared once: Recall runs every recommendation turn
+  std::unique_ptr<Stmt> recall_row_;
+  std::unique_ptr<Stmt> decision_row_;
   std::vector<long long> pending_ids_;  // rows in SQLite, not yet in faiss
   std::unordered_set<long long> pending_set_;
   long long caught_up_to_ = 0;  // every row up to this id is in faiss or pending
@@ -831,9 +897,24 @@ class SqliteSceneMemory final : public SceneMemory {
   std::string last_rebuild_reason_;
 };
 
+// A turn decodes a camera frame (700 kB at 640x360) to describe it. Left to
+// glibc, a buffer that size is mapped from the kernel and handed back on
+// every call (or the heap top trimmed), and on this VM those page faults cost
+// more than the decoding: 2 ms instead of 0.5 (README: memory bench). Kept in
+// the heap, it is reused. Process-wide, set once by the first Open().
+void KeepFrameBuffersInTheHeap() {
+  static const bool once = [] {
+    mallopt(M_MMAP_THRESHOLD, 64 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    return true;
+  }();
+  (void)once;
+}
+
 Result<std::unique_ptr<SqliteSceneMemory>> OpenImpl(const SceneMemoryOptions& options,
                                                     const std::string& path) {
   if (path.empty()) return Status::InvalidArgument("no memory database path given");
+  KeepFrameBuffersInTheHeap();
   namespace fs = std::filesystem;
   std::error_code ec;
   bool exists = fs::exists(path, ec);
@@ -890,6 +971,31 @@ struct BenchGen {
   }
 };
 
+// Camera-like frames for the bench: sky, road, lane marks, sensor noise;
+// 640x360 JPEG at the renderer's quality (85).
+std::vector<std::string> BenchFrames(int n) {
+  std::vector<std::string> out;
+  cv::RNG rng(7);
+  for (int i = 0; i < n; ++i) {
+    cv::Mat img(360, 640, CV_8UC3);
+    for (int y = 0; y < img.rows; ++y) {
+      const bool sky = y < 150 + 10 * i;
+      img.row(y).setTo(sky ? cv::Scalar(200 - y / 2, 170 - y / 3, 140 + 10 * i)
+                           : cv::Scalar(70 + i * 5, 75, 80));
+    }
+    std::vector<cv::Point> road = {{250, 160 + 10 * i}, {390, 160 + 10 * i}, {640, 360}, {0, 360}};
+    cv::fillConvexPoly(img, road, cv::Scalar(60, 60, 60));
+    cv::line(img, {320, 170 + 10 * i}, {320, 360}, cv::Scalar(230, 230, 230), 4);
+    cv::Mat noise(img.size(), CV_8UC3);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 8);
+    img += noise;
+    std::vector<unsigned char> buf;
+    cv::imencode(".jpg", img, buf, {cv::IMWRITE_JPEG_QUALITY, 85});
+    out.emplace_back(buf.begin(), buf.end());
+  }
+  return out;
+}
+
 }  // namespace
 
 Result<std::unique_ptr<SceneMemory>> SceneMemory::Open(const SceneMemoryOptions& options,
@@ -900,13 +1006,18 @@ Result<std::unique_ptr<SceneMemory>> SceneMemory::Open(const SceneMemoryOptions&
 }
 
 namespace {
-double RssMb() {
+// VmRSS, or another "Name:" line of /proc/self/status, in MB.
+double StatusMb(const char* name) {
   FILE* f = std::fopen("/proc/self/status", "r");
   if (f == nullptr) return 0;
   char line[256];
+  const size_t n = std::strlen(name);
   double kb = 0;
   while (std::fgets(line, sizeof line, f) != nullptr) {
-    if (std::sscanf(line, "VmRSS: %lf kB", &kb) == 1) break;
+    if (std::strncmp(line, name, n) == 0 && line[n] == ':') {
+      kb = std::atof(line + n + 1);
+      break;
+    }
   }
   std::fclose(f);
   return kb / 1024;
@@ -968,10 +1079,11 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     };
     SceneObservation obs;
     std::vector<float> desc;
-    // Rows go in as the agent writes them (one transaction each) up to
-    // 20k; past that, in transactions of 10k (a fleet import) so a 1M run
-    // finishes on a small machine. The index catches up afterwards, in one
-    // batch (index_build_s), as it would on the next Open() or Recall().
+    // Rows go in as the agent writes them (a scene and its recommendation,
+    // and for every third a decision; one transaction each) up to 20k; past
+    // that, in transactions of 10k (a fleet import) so a 1M run finishes on a
+    // small machine. The index catches up afterwards, in one batch
+    // (index_build_s), as it would on the next Open() or Recall().
     m.DeferIndexAdds(true);
     auto t0 = std::chrono::steady_clock::now();
     const long long batch = o.rows > 20'000 ? 10'000 : 1;
@@ -982,6 +1094,16 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
       make(&obs, &desc);
       Result<long long> id = m.InsertScene(obs, desc);
       if (!id.ok()) return id.status();
+      const double speed = 25 + 5 * static_cast<int>(g.Uniform() * 9);
+      Result<long long> rec = m.RecordRecommendation(*id, std::nullopt, speed, "");
+      if (!rec.ok()) return rec.status();
+      if (i % 3 == 0) {
+        const bool modified = g.Uniform() < 0.3;
+        Status s =
+            m.RecordDecision(*rec, modified ? DriverDecision::kModified : DriverDecision::kAccepted,
+                             modified ? speed - 5 : speed);
+        if (!s.ok()) return s;
+      }
       if (batch > 1 && (i % batch == batch - 1 || i == o.rows - 1)) {
         if (Status s = m.Exec("COMMIT", "bench"); !s.ok()) return s;
       }
@@ -996,23 +1118,40 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     r.index_build_s = std::chrono::duration<double>(t2 - t1).count();
     r.index = m.index()->kind_name();
 
-    std::vector<double> ms, cpu_ms;
+    // A query is what a recommendation turn waits for: describing the camera
+    // frame (a 640x360 JPEG, as the renderer sends) and Recall() with it
+    // (anchor lookup, index search, rows). The descriptor searched with is
+    // the synthetic one, so queries look like the rows; the frame's is
+    // computed for its cost. One query in four is at a place never seen
+    // (no anchor rows: the answer comes from the index alone).
+    std::vector<std::string> frames = BenchFrames(8);
+    std::vector<double> ms, cpu_ms, frame_ms;
     std::vector<std::vector<float>> recall_queries;
     for (int qi = 0; qi < o.queries; ++qi) {
       make(&obs, &desc);
+      if (qi % 4 == 3) obs.telemetry.edge = "unseen" + std::to_string(qi);
       if (qi < 200) recall_queries.push_back(memory::Combine(obs.facts, desc));
-      // Query latency is what a turn pays: Recall with its anchor lookup and rows.
+      const std::string& frame = frames[static_cast<size_t>(qi) % frames.size()];
+      // A turn's lookup comes after other work (the model, the camera), not
+      // right after the last lookup: queries are 10 ms apart, so each meets
+      // the caches as a turn does (back to back they are ~0.3 ms faster).
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
       timespec c0{}, c1{};
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
       auto q0 = std::chrono::steady_clock::now();
-      Result<std::vector<MemoryHit>> hits = m.Recall(obs, 10);
+      std::optional<std::vector<float>> seen = memory::ImageDescriptor(frame);
+      auto qf = std::chrono::steady_clock::now();
+      Result<std::vector<MemoryHit>> hits = m.RecallDescribed(obs, desc, 10);
       auto q1 = std::chrono::steady_clock::now();
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
+      if (!seen) return Status::Internal("the bench frame did not decode");
       if (!hits.ok()) return hits.status();
       ms.push_back(std::chrono::duration<double, std::milli>(q1 - q0).count());
+      frame_ms.push_back(std::chrono::duration<double, std::milli>(qf - q0).count());
       cpu_ms.push_back((c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) / 1e6);
     }
-    r.rss_mb = RssMb();  // before the exact index below doubles the vectors
+    r.rss_mb = StatusMb("VmRSS");  // before the exact index below doubles the vectors
+    r.rss_file_mb = StatusMb("RssFile");
 
     // The exact answer: a flat index over the same rows.
     VectorIndex exact(EmbeddingDim(), VectorIndex::Kind::kFlat);
@@ -1054,6 +1193,7 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     r.p50_ms = pct(ms, 0.5);
     r.p99_ms = pct(ms, 0.99);
     r.p99_cpu_ms = pct(cpu_ms, 0.99);
+    r.frame_ms = pct(frame_ms, 0.5);
   }
   if (o.keep) return r;
   for (const char* suffix : {"", "-wal", "-shm", ".faiss", ".faiss.json"}) {
