@@ -392,8 +392,7 @@ bool Core::PostFor(const std::shared_ptr<WsSession>& s, std::function<void()> ta
   }
   // Released when the task has run, or is dropped unrun (the engine stopped).
   auto release = std::shared_ptr<void>(nullptr, [queued](void*) { --*queued; });
-  if (engine_.Post([task = std::move(task), release] { task(); })) return true;
-  return false;
+  return engine_.Post([task = std::move(task), release] { task(); });
 }
 
 void Core::OnWsMessage(const std::shared_ptr<WsSession>& s, const std::string& text) {
