@@ -33,6 +33,48 @@ constexpr int kImageDim = kThumbDim + kHistDim + kEdgeBins;
 // Shares of the image part's squared norm.
 constexpr double kThumbShare = 0.5, kHistShare = 0.3, kEdgeShare = 0.2;
 
+// The orientation (not direction) bin of a gradient, as the first version
+// computed it: min(7, int((atan2f(ey, ex) mod pi) / pi * 8)), but by slopes,
+// without atan2 (a sixth of the descriptor's time). ex and ey are Sobel sums
+// of 8-bit pixels, whole numbers within +-1020; on every such pair, -0 too,
+// this gives the same bin as atan2f, including its rounding on the exact
+// edges (ey = 0, +-ex; ex = 0), which bins a downward gradient differently
+// from an upward one.
+int OrientationBin(float fx, float fy) {
+  static_assert(kEdgeBins == 8);
+  constexpr double kTan1 = 0.41421356237309503;  // tan(pi / 8)
+  constexpr double kTan3 = 2.4142135623730949;   // tan(3 pi / 8)
+  double ex = fx, ey = fy;
+  if (std::signbit(ey)) {
+    if (ey == 0) return 0;
+    ex = -ex;  // the opposite direction, same orientation
+    ey = -ey;
+    if (ex > 0) {
+      if (ey < kTan1 * ex) return 0;
+      if (ey <= ex) return 1;
+      if (ey < kTan3 * ex) return 2;
+      return 3;
+    }
+    const double nx = -ex;
+    if (nx == 0) return 3;
+    if (ey > kTan3 * nx) return 4;
+    if (ey >= nx) return 5;
+    if (ey > kTan1 * nx) return 6;
+    return 7;
+  }
+  if (ex > 0) {
+    if (ey < kTan1 * ex) return 0;
+    if (ey < ex) return 1;
+    if (ey < kTan3 * ex) return 2;
+    return 3;
+  }
+  const double nx = -ex;
+  if (ey > kTan3 * nx) return 4;
+  if (ey > nx) return 5;
+  if (ey > kTan1 * nx) return 6;
+  return 7;
+}
+
 void Normalize(float* v, int n, double target_norm) {
   double s = 0;
   for (int i = 0; i < n; ++i) s += double(v[i]) * v[i];
@@ -101,12 +143,10 @@ std::optional<std::vector<float>> ImageDescriptor(const std::string& encoded) {
   for (int y = 0; y < gx.rows; ++y) {
     for (int x = 0; x < gx.cols; ++x) {
       float ex = gx.at<float>(y, x), ey = gy.at<float>(y, x);
-      float mag = std::sqrt(ex * ex + ey * ey);
-      if (mag < 20) continue;  // below that it is noise, not structure
-      double a = std::atan2(ey, ex);
-      if (a < 0) a += std::numbers::pi;  // orientation, not direction
-      int b = std::min(kEdgeBins - 1, static_cast<int>(a / std::numbers::pi * kEdgeBins));
-      edges[b] += mag;
+      // Below a magnitude of 20 it is noise, not structure (ex and ey are
+      // whole numbers: the squared test is the same and skips the root).
+      if (ex * ex + ey * ey < 400) continue;
+      edges[OrientationBin(ex, ey)] += std::sqrt(ex * ex + ey * ey);
     }
   }
   Normalize(d.data(), kThumbDim, std::sqrt(kThumbShare));
