@@ -107,7 +107,11 @@ class WsClient {
       beast::get_lowest_layer(ws_).expires_after(
           std::chrono::duration_cast<std::chrono::steady_clock::duration>(
               std::chrono::duration<double>(timeout_s)));
-      ws_.read(buf, ec_);
+      // Asynchronous, because the stream's timer applies only to asynchronous
+      // reads: a blocking read would wait forever for a server that is silent.
+      ws_.async_read(buf, [this](beast::error_code ec, std::size_t) { ec_ = ec; });
+      ioc_.restart();
+      ioc_.run();
       if (ec_) return nullptr;
       if (!ws_.got_text()) {
         ++binary_frames;
