@@ -6,8 +6,9 @@
 #   bash scripts/sanitize.sh -R agent   extra arguments go to ctest
 #   SCADAS_SANITIZE_TARGETS="agent_test fault_test" bash scripts/sanitize.sh -R "Agent|Faults"
 #                                       build only those targets (a quick look)
-# Not part of scripts/test.sh: a second full build plus a slower suite does
-# not fit CI's time with a third to spare.
+# scripts/test.sh (and so CI) runs it after the normal suite unless
+# SCADAS_SANITIZE=0. Measured from a fresh clone: the build is about 2.7 times
+# the CPU of the normal one (2,270 s against 830 s), the suite about 3.5 min.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
