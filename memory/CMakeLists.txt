@@ -7,6 +7,7 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 add_library(scadas_memory STATIC
   embedding.cpp
   frame_decode.cpp
+  frame_features.cpp
   view_signature.cpp
   sqlite_db.cpp
   vector_index.cpp

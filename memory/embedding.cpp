@@ -91,13 +91,15 @@ int FactsDim() { return kFactsDim; }
 int ImageDescriptorDim() { return kImageDim; }
 
 std::optional<std::vector<float>> ImageDescriptor(const std::string& encoded) {
-  // Half size when large enough: the area averaging below makes it the same
-  // descriptor (see DecodeFrame) at half the decoding time.
-  std::optional<cv::Mat> img = DecodeFrame(encoded, 8, 4, /*half_size_from=*/cv::Size(160, 120));
-  if (!img) return std::nullopt;
+  std::optional<cv::Mat> img = DecodeForFeatures(encoded);
+  if (!img || img->cols < 8 || img->rows < 4) return std::nullopt;
+  return ImageDescriptorOf(*img);
+}
+
+std::vector<float> ImageDescriptorOf(const cv::Mat& img) {
   // Work on a small copy: area averaging removes most sensor noise.
   cv::Mat small;
-  cv::resize(*img, small, cv::Size(160, 120), 0, 0, cv::INTER_AREA);
+  cv::resize(img, small, cv::Size(160, 120), 0, 0, cv::INTER_AREA);
   std::vector<float> d(kImageDim, 0.0f);
 
   cv::Mat thumb;

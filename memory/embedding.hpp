@@ -2,6 +2,7 @@
 // on its own so a new embedding version can be computed without the frame.
 #pragma once
 
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -11,8 +12,11 @@
 namespace scadas::memory {
 
 // Colour thumbnail + colour histogram + edge orientation histogram of an
-// encoded image; nullopt when it does not decode.
+// encoded image (decoded by DecodeForFeatures); nullopt when it does not
+// decode or is smaller than 8x4.
 std::optional<std::vector<float>> ImageDescriptor(const std::string& encoded);
+// The same of a decoded BGR image of at least 8x4 pixels.
+std::vector<float> ImageDescriptorOf(const cv::Mat& bgr);
 int ImageDescriptorDim();
 
 // The embedding of facts and an optional descriptor (kEmbeddingVersion).

@@ -24,6 +24,7 @@
 #include <unordered_set>
 
 #include "embedding.hpp"
+#include "frame_features.hpp"
 #include "sqlite_db.hpp"
 #include "vector_index.hpp"
 #include "view_signature.hpp"
@@ -201,8 +202,9 @@ class SqliteSceneMemory final : public SceneMemory {
     std::optional<std::vector<float>> desc;
     std::optional<std::vector<float>> sig;
     if (scene.frame) {
-      desc = memory::ImageDescriptor(*scene.frame);
-      sig = memory::ViewSignature(*scene.frame);
+      const memory::FrameFeatureSet& f = frame_features_.Of(*scene.frame);
+      desc = f.descriptor;
+      sig = f.signature;
     }
     return InsertScene(scene, desc, sig);
   }
@@ -333,7 +335,7 @@ class SqliteSceneMemory final : public SceneMemory {
 
   Result<std::vector<MemoryHit>> Recall(const SceneObservation& now, int k) override {
     std::optional<std::vector<float>> desc;
-    if (now.frame) desc = memory::ImageDescriptor(*now.frame);
+    if (now.frame) desc = frame_features_.Of(*now.frame).descriptor;
     return RecallDescribed(now, desc, k);
   }
 
@@ -488,7 +490,7 @@ class SqliteSceneMemory final : public SceneMemory {
   Result<std::optional<RememberedView>> RecallSameView(const Telemetry& at,
                                                        const std::string& frame) override {
     if (at.edge.empty()) return std::optional<RememberedView>{};
-    std::optional<std::vector<float>> sig = memory::ViewSignature(frame);
+    const std::optional<std::vector<float>>& sig = frame_features_.Of(frame).signature;
     if (!sig) return std::optional<RememberedView>{};
     Stmt st(db_,
             "SELECT id, time, pos_m, road_type, weather, visibility_m, traffic, light, "
@@ -883,6 +885,7 @@ class SqliteSceneMemory final : public SceneMemory {
   std::string index_path_;
   sqlite3* db_;
   std::unique_ptr<VectorIndex> index_;
+  memory::FrameFeatures frame_features_;  // this turn's frame, described once
   std::unique_ptr<Stmt> anchor_;  // prepared once: Recall runs every recommendation turn
   std::unique_ptr<Stmt> recall_row_;
   std::unique_ptr<Stmt> decision_row_;
@@ -1118,15 +1121,22 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     r.index_build_s = std::chrono::duration<double>(t2 - t1).count();
     r.index = m.index()->kind_name();
 
-    // A query is what a recommendation turn waits for: describing the camera
-    // frame (a 640x360 JPEG, as the renderer sends) and Recall() with it
-    // (anchor lookup, index search, rows). The descriptor searched with is
-    // the synthetic one, so queries look like the rows; the frame's is
-    // computed for its cost. One query in four is at a place never seen
-    // (no anchor rows: the answer comes from the index alone).
+    // A query is Recall() in a recommendation turn: anchor lookup, index
+    // search, the answer's rows and decisions, for a turn whose camera frame
+    // is described (a 640x360 JPEG, as the renderer sends). The turn
+    // describes its frame once, in its first memory call, for all of them
+    // (memory/frame_features.hpp): that is timed on its own (frame_ms) and
+    // with the query (turn_p99_ms). The descriptor searched with is the
+    // synthetic one, so queries look like the rows. One query in four is at
+    // a place never seen (no anchor rows: the answer comes from the index).
     std::vector<std::string> frames = BenchFrames(8);
-    std::vector<double> ms, cpu_ms, frame_ms;
+    std::vector<double> ms, cpu_ms, frame_ms, turn_ms;
     std::vector<std::vector<float>> recall_queries;
+    auto cpu_now = [] {
+      timespec c{};
+      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c);
+      return c.tv_sec * 1e3 + c.tv_nsec / 1e6;
+    };
     for (int qi = 0; qi < o.queries; ++qi) {
       make(&obs, &desc);
       if (qi % 4 == 3) obs.telemetry.edge = "unseen" + std::to_string(qi);
@@ -1136,19 +1146,21 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
       // right after the last lookup: queries are 10 ms apart, so each meets
       // the caches as a turn does (back to back they are ~0.3 ms faster).
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
-      timespec c0{}, c1{};
-      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c0);
+      auto f0 = std::chrono::steady_clock::now();
+      memory::FrameFeatureSet seen = memory::DescribeFrame(frame);
       auto q0 = std::chrono::steady_clock::now();
-      std::optional<std::vector<float>> seen = memory::ImageDescriptor(frame);
-      auto qf = std::chrono::steady_clock::now();
+      const double c0 = cpu_now();
       Result<std::vector<MemoryHit>> hits = m.RecallDescribed(obs, desc, 10);
+      const double c1 = cpu_now();
       auto q1 = std::chrono::steady_clock::now();
-      clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c1);
-      if (!seen) return Status::Internal("the bench frame did not decode");
+      if (!seen.descriptor || !seen.signature) {
+        return Status::Internal("the bench frame did not decode");
+      }
       if (!hits.ok()) return hits.status();
       ms.push_back(std::chrono::duration<double, std::milli>(q1 - q0).count());
-      frame_ms.push_back(std::chrono::duration<double, std::milli>(qf - q0).count());
-      cpu_ms.push_back((c1.tv_sec - c0.tv_sec) * 1e3 + (c1.tv_nsec - c0.tv_nsec) / 1e6);
+      frame_ms.push_back(std::chrono::duration<double, std::milli>(q0 - f0).count());
+      turn_ms.push_back(std::chrono::duration<double, std::milli>(q1 - f0).count());
+      cpu_ms.push_back(c1 - c0);
     }
     r.rss_mb = StatusMb("VmRSS");  // before the exact index below doubles the vectors
     r.rss_file_mb = StatusMb("RssFile");
@@ -1194,6 +1206,7 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     r.p99_ms = pct(ms, 0.99);
     r.p99_cpu_ms = pct(cpu_ms, 0.99);
     r.frame_ms = pct(frame_ms, 0.5);
+    r.turn_p99_ms = pct(turn_ms, 0.99);
   }
   if (o.keep) return r;
   for (const char* suffix : {"", "-wal", "-shm", ".faiss", ".faiss.json"}) {

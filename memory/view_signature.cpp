@@ -32,12 +32,16 @@ constexpr std::array<double, 11> kTolerance = {0.012, 0.025, 0.025, 0.05, 0.03, 
 }  // namespace
 
 std::optional<std::vector<float>> ViewSignature(const std::string& encoded) {
-  std::optional<cv::Mat> img = DecodeFrame(encoded, 16, 9);
-  if (!img) return std::nullopt;
+  std::optional<cv::Mat> img = DecodeForFeatures(encoded);
+  if (!img || img->cols < 16 || img->rows < 9) return std::nullopt;
+  return ViewSignatureOf(*img);
+}
+
+std::vector<float> ViewSignatureOf(const cv::Mat& img) {
   // 160x90 whatever the camera: bands are fractions of the height, and area
   // averaging removes most sensor noise.
   cv::Mat s, gray, hsv;
-  cv::resize(*img, s, cv::Size(160, 90), 0, 0, cv::INTER_AREA);
+  cv::resize(img, s, cv::Size(160, 90), 0, 0, cv::INTER_AREA);
   cv::cvtColor(s, gray, cv::COLOR_BGR2GRAY);
   cv::cvtColor(s, hsv, cv::COLOR_BGR2HSV);
   const cv::Rect sky(0, 0, 160, 30), horizon(0, 30, 160, 15), road(0, 45, 160, 45);

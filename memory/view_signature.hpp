@@ -11,6 +11,7 @@
 // channel that fog lifts, edge density, sky colour).
 #pragma once
 
+#include <opencv2/core.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -19,10 +20,16 @@ namespace scadas::memory {
 
 // Bumped whenever the signature's features change; stored signatures of
 // another version are not compared (the scene is read by vision again).
+// Not bumped when the signature moved to the descriptor's half-size decode:
+// that moves it by at most 0.16 of a tolerance (memory_view_test), and a bump
+// would make every stored place look with vision once more.
 inline constexpr int kViewSignatureVersion = 1;
 
-// Nullopt when the frame does not decode (or is too small to say anything).
+// Nullopt when the frame does not decode (DecodeForFeatures) or is smaller
+// than 16x9 (too small to say anything).
 std::optional<std::vector<float>> ViewSignature(const std::string& encoded);
+// The same of a decoded BGR image of at least 16x9 pixels.
+std::vector<float> ViewSignatureOf(const cv::Mat& bgr);
 
 // The largest per-feature difference in units of that feature's tolerance:
 // <= 1 means "the same conditions as far as the camera can tell".

@@ -45,8 +45,9 @@ target_link_libraries(memory_test PRIVATE scadas_memory SQLite::SQLite3 ${OpenCV
 target_include_directories(memory_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # White-box: pins the view signature's tolerances on rendered frames.
 scadas_test(memory_view_test memory_view_test.cpp)
-target_link_libraries(memory_view_test PRIVATE scadas_memory scadas_sim)
+target_link_libraries(memory_view_test PRIVATE scadas_memory scadas_sim ${OpenCV_LIBS})
 target_include_directories(memory_view_test PRIVATE ${PROJECT_SOURCE_DIR}/memory)
+target_include_directories(memory_view_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 scadas_test(memory_agent_test memory_agent_test.cpp)
 target_link_libraries(memory_agent_test PRIVATE scadas_memory ${OpenCV_LIBS})
 target_include_directories(memory_agent_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

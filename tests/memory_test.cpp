@@ -533,11 +533,14 @@ TEST(SceneMemoryBench, SmallRunPrintsFigures) {
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   std::cout << "[ figures  ] bench rows=" << r->rows << " insert_per_s=" << r->insert_per_s
             << " p50_ms=" << r->p50_ms << " p99_ms=" << r->p99_ms
+            << " frame_ms=" << r->frame_ms << " turn_p99_ms=" << r->turn_p99_ms
             << " recall_at_10=" << r->recall_at_10 << " rss_mb=" << r->rss_mb
             << " index=" << r->index << "\n";
   EXPECT_EQ(r->rows, 3000);
   EXPECT_EQ(r->index, "flat");
   EXPECT_DOUBLE_EQ(r->recall_at_10, 1.0);  // flat is exact
+  EXPECT_GT(r->frame_ms, 0);                // the turn's frame was described
+  EXPECT_GE(r->turn_p99_ms, r->p99_ms);     // and that is on top of the query
   EXPECT_FALSE(fs::exists(o.dir + "/bench.db"));
 }
 

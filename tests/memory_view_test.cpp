@@ -4,9 +4,12 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <opencv2/imgcodecs.hpp>
 
 #include "scadas/camera_renderer.hpp"
 #include "scadas/scene_memory.hpp"
+#include "embedding.hpp"
+#include "frame_features.hpp"
 #include "test_fixtures.hpp"
 #include "view_signature.hpp"
 
@@ -104,6 +107,45 @@ INSTANTIATE_TEST_SUITE_P(Scenarios, ViewSignaturePairs, ::testing::Values("highw
 TEST(ViewSignature, UndecodableFramesHaveNone) {
   EXPECT_FALSE(memory::ViewSignature("").has_value());
   EXPECT_FALSE(memory::ViewSignature("not a jpeg").has_value());
+}
+
+// A turn describes its frame once (memory/frame_features.hpp): the view
+// signature comes from the half-size decode the descriptor uses. It must be
+// the signature the tolerances were set on (a full decode) within a small
+// part of a tolerance, on every condition and both scenarios.
+TEST(ViewSignature, OneHalfSizeDecodeGivesTheFullDecodesSignature) {
+  double worst = 0;
+  for (const char* scenario : {"highway", "downtown"}) {
+    for (const Condition& c : kConditions) {
+      for (int index : {0, 7, 30}) {
+        RenderedFrame r = Render(scenario, c, index);
+        std::vector<unsigned char> bytes(r.jpeg.begin(), r.jpeg.end());
+        cv::Mat full = cv::imdecode(bytes, cv::IMREAD_COLOR);
+        ASSERT_FALSE(full.empty());
+        memory::FrameFeatureSet once = memory::DescribeFrame(r.jpeg);
+        ASSERT_TRUE(once.signature && once.descriptor);
+        // The shared decode is the one each feature would make on its own.
+        EXPECT_EQ(*once.signature, *memory::ViewSignature(r.jpeg));
+        EXPECT_EQ(*once.descriptor, *memory::ImageDescriptor(r.jpeg));
+        worst = std::max(worst, memory::ViewDistance(*once.signature, memory::ViewSignatureOf(full)));
+      }
+    }
+  }
+  std::cout << "[ figures  ] half-size against full decode: view distance at most " << worst
+            << "\n";
+  EXPECT_LT(worst, 0.25) << "the half-size decode moves the signature by a quarter tolerance";
+}
+
+TEST(FrameFeatures, KeepsOneFramesFeaturesUntilAnotherFrameComes) {
+  RenderedFrame fog = Render("highway", kConditions[4], 0);
+  RenderedFrame clear = Render("highway", kConditions[0], 0);
+  memory::FrameFeatures features;
+  const std::vector<float> fog_sig = *features.Of(fog.jpeg).signature;
+  EXPECT_EQ(*features.Of(fog.jpeg).signature, fog_sig);
+  const std::vector<float> clear_sig = *features.Of(clear.jpeg).signature;
+  EXPECT_GT(memory::ViewDistance(fog_sig, clear_sig), 1);  // a new frame is described anew
+  EXPECT_FALSE(features.Of("not a jpeg").signature.has_value());
+  EXPECT_EQ(*features.Of(fog.jpeg).signature, fog_sig);
 }
 
 std::unique_ptr<SceneMemory> Open(const std::string& path) {

@@ -242,10 +242,11 @@ struct MemoryBenchResult {
   long long rows = 0;
   double insert_per_s = 0;
   double index_build_s = 0;
-  double p50_ms = 0;
-  double p99_ms = 0;        // wall time of a query (frame described + Recall()), what a turn waits
+  double p50_ms = 0;        // wall time of a query: Recall() for a turn whose frame is described
+  double p99_ms = 0;
   double p99_cpu_ms = 0;    // CPU time of a query: the same without other processes' share
-  double frame_ms = 0;      // median time of describing the frame, part of the above
+  double frame_ms = 0;      // median time of describing the turn's frame (once a turn)
+  double turn_p99_ms = 0;   // wall time of both: describing the frame, then the query
   double recall_at_10 = 0;  // index top-10 against exact search
   double rss_mb = 0;
   double rss_file_mb = 0;  // of rss_mb, the memory-mapped database (page cache, shared)

@@ -195,6 +195,7 @@ int RunBench(const GlobalOptions& g, const BenchOptions& o) {
                       {"p99_ms", round(r->p99_ms, 1000)},
                       {"p99_cpu_ms", round(r->p99_cpu_ms, 1000)},
                       {"frame_ms", round(r->frame_ms, 1000)},
+                      {"turn_p99_ms", round(r->turn_p99_ms, 1000)},
                       {"recall_at_10", round(r->recall_at_10, 1000)},
                       {"rss_mb", round(r->rss_mb, 10)},
                       {"rss_file_mb", round(r->rss_file_mb, 10)},
