@@ -41,6 +41,7 @@
 #include "scadas/scene_memory.hpp"
 #include "scadas/sumo_vehicle.hpp"
 #include "support/chat_test_server.hpp"
+#include "test_fixtures.hpp"
 
 namespace scadas {
 namespace {
@@ -333,22 +334,6 @@ INSTANTIATE_TEST_SUITE_P(Faults, LlmFaults,
 
 // ---- a scene memory that cannot write -----------------------------------
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = (fs::temp_directory_path() / "scadas-fault-XXXXXX").string();
-    path_ = mkdtemp(tmpl.data());
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  std::string file(const std::string& name) const { return (fs::path(path_) / name).string(); }
-
- private:
-  std::string path_;
-};
-
 // PRAGMA integrity_check's answer ("ok" for a sound file), or why it could not run.
 std::string IntegrityCheck(const std::string& db) {
   sqlite3* h = nullptr;
@@ -387,7 +372,7 @@ std::pair<TurnTrace, TurnTrace> RecommendAndConfirm(Agent& agent, VirtualVehicle
 }
 
 TEST(Faults, FullDiskKeepsTheConversationGoingAndLosesNoStoredRow) {
-  TempDir dir;
+  testing::TempDir dir("scadas-fault");
   const std::string db = dir.file("memory.db");
   SceneMemoryOptions full;
   full.max_page_count = 24;  // a ~96 KiB disk
@@ -436,7 +421,7 @@ TEST(Faults, FullDiskKeepsTheConversationGoingAndLosesNoStoredRow) {
 }
 
 TEST(Faults, ReadOnlyMemoryStillRecallsTheDriversValueAndChangesNothing) {
-  TempDir dir;
+  testing::TempDir dir("scadas-fault");
   const std::string db = dir.file("memory.db");
   TurnTrace first_yes;
   {
@@ -633,7 +618,7 @@ TEST(Faults, RealFullFileSystemUnderTheMemoryKeepsTheCarSafeAndLosesNoStoredRow)
 // PRAGMA integrity_check and every decision the writer saw acknowledged is
 // there.
 TEST(SceneMemoryDurability, HundredSigkillsAtRandomPointsLoseNoAcknowledgedDecision) {
-  TempDir dir;
+  testing::TempDir dir("scadas-fault");
   const std::string db = dir.file("memory.db");
   std::mt19937 rng(99);
   std::set<long long> acked;
