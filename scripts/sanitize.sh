@@ -7,8 +7,8 @@
 #   SCADAS_SANITIZE_TARGETS="agent_test fault_test" bash scripts/sanitize.sh -R "Agent|Faults"
 #                                       build only those targets (a quick look)
 # scripts/test.sh (and so CI) runs it after the normal suite unless
-# SCADAS_SANITIZE=0. Measured from a fresh clone: the build is about 2.7 times
-# the CPU of the normal one (2,270 s against 830 s), the suite about 3.5 min.
+# SCADAS_SANITIZE=0. Measured from a fresh build-asan/: 1,754 s of CPU for
+# build and suite (2,522 s at -O2 -g), the suite about 4 min (README).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"
