@@ -138,6 +138,14 @@
       name + ' ' + (m.ms < 10 ? m.ms.toFixed(1) : Math.round(m.ms)) + ' ms' +
       (m.tokens_in || m.tokens_out ? ' ' + m.tokens_in + '→' + m.tokens_out + ' tok' : ''));
     tr.textContent = '#' + t.turn + ' ' + (t.service || '') + ' · ' + mods.join(' · ');
+    const ctx = t.context || {};
+    if (ctx.scene_read && ctx.scene_source) {
+      // Where this turn's view of the road came from.
+      const s = document.createElement('div');
+      s.className = 'scene';
+      s.textContent = 'scene: ' + ({ vision: 'read from the camera', memory: 'from memory (vision skipped)' }[ctx.scene_source] || 'given by the vehicle');
+      tr.appendChild(s);
+    }
     if (t.command) {
       const c = document.createElement('div');
       c.textContent = 'command: ' + t.command.name + ' ' + JSON.stringify(t.command.arguments) + (t.command.ok ? ' applied' : ' failed: ' + t.command.error);

@@ -30,6 +30,7 @@ struct ServeOptions {
   double pace = 1;
   std::string token;
   std::vector<std::string> allow_origins;
+  bool truth = false;  // sim: the renderer's ground truth instead of the vision module
 };
 
 struct BenchOptions {
@@ -151,13 +152,19 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
       stop_bridge();
       return Fail("the simulator sent no telemetry: " + first.status().message());
     }
-    session.make_input = [sumo](const std::string& u) {
+    // As `scadas chat` on the simulator: the agent reads the camera frame the
+    // page shows with the vision module (the memory may stand in for it on a
+    // revisit); --truth hands it what the renderer drew instead.
+    const bool truth = o.truth;
+    session.make_input = [sumo, truth](const std::string& u) {
       TurnInput in;
       in.utterance = u;
-      in.scene = sumo->LatestSceneTruth();  // what the renderer drew (no vision module needed)
+      if (truth) in.scene = sumo->LatestSceneTruth();
       return in;
     };
-    session.info = {{"mode", "sim"}, {"scenario", o.scenario}, {"camera", true}, {"pace", o.pace}};
+    session.info = {{"mode", "sim"},   {"scenario", o.scenario},
+                    {"camera", true},  {"pace", o.pace},
+                    {"scene", o.truth ? "truth" : "vision"}};
   }
 
   AgentOptions ao = g.AgentOptionsWith(memory->get());
@@ -256,6 +263,9 @@ void RegisterServe(CLI::App& app, const GlobalOptions& g,
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
   sub->add_flag("--no-sim", o->no_sim, "Drive a virtual vehicle instead of the SUMO simulator");
+  sub->add_flag("--truth", o->truth,
+                "On the simulator: use the renderer's ground-truth scene instead of the vision "
+                "module");
   sub->add_option("--scenario", o->scenario,
                   "Road: highway or downtown (SUMO scenario, or the virtual preset)")
       ->check(CLI::IsMember({"highway", "downtown"}))

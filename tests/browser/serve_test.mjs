@@ -110,6 +110,12 @@ try {
     if (!/recommend/i.test(reply)) fail(`the reply is not a recommendation: ${reply}`);
     if (!(await proposalShown())) fail(`no pending proposal after the recommendation: ${reply}`);
   }
+  if (!noSim) {
+    // serve reads the camera frame with the vision module, as chat does.
+    const scene = await page.locator('.msg.car .trace .scene').first().textContent().catch(() => '');
+    if (!/read from the camera/.test(scene)) fail(`the recommendation's scene was not read from the camera: "${scene}"`);
+    log(scene);
+  }
   const before = (await page.textContent('#setspeed')).trim();
   const proposalText = await page.textContent('#proposal-text');
   const m = proposalText.match(/Set speed to (\d+)/);
