@@ -1087,10 +1087,15 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     // that, in transactions of 10k (a fleet import) so a 1M run finishes on a
     // small machine. The index catches up afterwards, in one batch
     // (index_build_s), as it would on the next Open() or Recall().
+    auto tell = [&](const std::string& phase, long long done, long long total) {
+      if (o.progress) o.progress(phase, done, total);
+    };
     m.DeferIndexAdds(true);
     auto t0 = std::chrono::steady_clock::now();
     const long long batch = o.rows > 20'000 ? 10'000 : 1;
+    const long long rows_step = std::max(1LL, o.rows / 100);
     for (long long i = 0; i < o.rows; ++i) {
+      if (i % rows_step == 0) tell("inserting rows", i, o.rows);
       if (batch > 1 && i % batch == 0) {
         if (Status s = m.Exec("BEGIN", "bench"); !s.ok()) return s;
       }
@@ -1111,7 +1116,9 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
         if (Status s = m.Exec("COMMIT", "bench"); !s.ok()) return s;
       }
     }
+    tell("inserting rows", o.rows, o.rows);
     auto t1 = std::chrono::steady_clock::now();
+    tell("building the index", 0, 0);
     // Rows past the HNSW threshold make Flush rebuild the index as HNSW.
     m.DeferIndexAdds(false);
     if (Status s = m.Flush(); !s.ok()) return s;
@@ -1137,7 +1144,9 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
       clock_gettime(CLOCK_THREAD_CPUTIME_ID, &c);
       return c.tv_sec * 1e3 + c.tv_nsec / 1e6;
     };
+    const int query_step = std::max(1, o.queries / 20);
     for (int qi = 0; qi < o.queries; ++qi) {
+      if (qi % query_step == 0) tell("querying", qi, o.queries);
       make(&obs, &desc);
       if (qi % 4 == 3) obs.telemetry.edge = "unseen" + std::to_string(qi);
       if (qi < 200) recall_queries.push_back(memory::Combine(obs.facts, desc));
@@ -1165,6 +1174,8 @@ Result<MemoryBenchResult> RunMemoryBench(const MemoryBenchOptions& o) {
     r.rss_mb = StatusMb("VmRSS");  // before the exact index below doubles the vectors
     r.rss_file_mb = StatusMb("RssFile");
 
+    tell("querying", o.queries, o.queries);
+    tell("checking recall", 0, 0);
     // The exact answer: a flat index over the same rows.
     VectorIndex exact(EmbeddingDim(), VectorIndex::Kind::kFlat);
     {

@@ -237,6 +237,12 @@ TEST_F(MemoryCli, BenchPrintsTheDesignFields) {
   }
   EXPECT_EQ(b["rows"], 2000);
   EXPECT_EQ(b["index"], "flat");
+  // A long run shows where it is, on stderr (stdout is the JSON alone).
+  EXPECT_EQ(r.lines().size(), 1u) << r.out;
+  for (const char* phase : {"inserting rows 50% (1000 / 2000)", "building the index",
+                            "querying 100% (200 / 200)", "checking recall"}) {
+    EXPECT_NE(r.err.find(phase), std::string::npos) << phase << " missing from: " << r.err;
+  }
 }
 
 }  // namespace

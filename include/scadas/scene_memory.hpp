@@ -23,6 +23,7 @@
 // Open().
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -237,6 +238,10 @@ struct MemoryBenchOptions {
   int queries = 1000;
   std::string dir;    // a scratch directory; the database is deleted afterwards
   bool keep = false;  // keep dir/bench.db (e.g. to time `memory rebuild-index` on it)
+  // Told what the bench is doing, for a progress line (a 1M run takes
+  // minutes): `phase` is "inserting rows", "building the index", "querying"
+  // or "checking recall"; done / total count its units (total 0: none).
+  std::function<void(const std::string& phase, long long done, long long total)> progress;
 };
 struct MemoryBenchResult {
   long long rows = 0;

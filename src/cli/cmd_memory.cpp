@@ -186,7 +186,22 @@ int RunBench(const GlobalOptions& g, const BenchOptions& o) {
   b.queries = o.queries;
   b.dir = o.dir;
   b.keep = o.keep;
+  // One line on stderr, redrawn (stdout keeps only the result).
+  std::string last;
+  b.progress = [&last](const std::string& phase, long long done, long long total) {
+    std::string line = "scadas memory bench: " + phase;
+    if (total > 0) {
+      line += " " + std::to_string(done * 100 / total) + "% (" + std::to_string(done) + " / " +
+              std::to_string(total) + ")";
+    } else {
+      line += "...";
+    }
+    const size_t width = std::max(line.size(), last.size());
+    std::cerr << "\r" << line << std::string(width - line.size(), ' ') << std::flush;
+    last = line;
+  };
   Result<MemoryBenchResult> r = RunMemoryBench(b);
+  if (!last.empty()) std::cerr << "\n";
   if (!r.ok()) return Fail(r.status().message());
   auto round = [](double v, double f) { return std::round(v * f) / f; };
   nlohmann::json j = {{"rows", r->rows},
