@@ -185,15 +185,22 @@ std::vector<float> EmbedScene(const SceneFacts& facts, const std::optional<std::
 }
 
 double Similarity(const std::vector<float>& a, const std::vector<float>& b) {
-  const int fd = memory::FactsDim();
   if (a.size() != b.size() || static_cast<int>(a.size()) != EmbeddingDim()) return 0;
+  return memory::SimilarityOf(a.data(), b.data());
+}
+
+namespace memory {
+
+double SimilarityOf(const float* a, const float* b) {
+  const int fd = FactsDim();
+  const int n = EmbeddingDim();
   double ff = 0, fa = 0, fb = 0, ii = 0, ia = 0, ib = 0;
   for (int i = 0; i < fd; ++i) {
     ff += double(a[i]) * b[i];
     fa += double(a[i]) * a[i];
     fb += double(b[i]) * b[i];
   }
-  for (size_t i = fd; i < a.size(); ++i) {
+  for (int i = fd; i < n; ++i) {
     ii += double(a[i]) * b[i];
     ia += double(a[i]) * a[i];
     ib += double(b[i]) * b[i];
@@ -204,4 +211,5 @@ double Similarity(const std::vector<float>& a, const std::vector<float>& b) {
   return ff / std::sqrt(fa * fb);
 }
 
+}  // namespace memory
 }  // namespace scadas

@@ -25,4 +25,8 @@ std::vector<float> Combine(const SceneFacts& facts, const std::optional<std::vec
 // Number of leading embedding entries that hold the facts.
 int FactsDim();
 
+// Similarity() of two embeddings of EmbeddingDim() floats each, read in
+// place (Recall scores index results without copying their vectors).
+double SimilarityOf(const float* a, const float* b);
+
 }  // namespace scadas::memory

@@ -188,6 +188,7 @@ class SqliteSceneMemory final : public SceneMemory {
     bool small = index_ && index_->kind() == VectorIndex::Kind::kFlat;
     if (dirty_ || (small && !pending_ids_.empty())) SaveIndex();
     anchor_.reset();
+    same_view_.reset();
     recall_row_.reset();
     decision_row_.reset();
     sqlite3_close(db_);
@@ -199,14 +200,9 @@ class SqliteSceneMemory final : public SceneMemory {
   }
 
   Result<long long> RecordScene(const SceneObservation& scene) override {
-    std::optional<std::vector<float>> desc;
-    std::optional<std::vector<float>> sig;
-    if (scene.frame) {
-      const memory::FrameFeatureSet& f = frame_features_.Of(*scene.frame);
-      desc = f.descriptor;
-      sig = f.signature;
-    }
-    return InsertScene(scene, desc, sig);
+    if (!scene.frame) return InsertScene(scene, std::nullopt);
+    const memory::FrameFeatureSet& f = frame_features_.Of(*scene.frame);
+    return InsertScene(scene, f.descriptor, f.signature);
   }
 
   // The part of RecordScene after the frame is described (the bench feeds
@@ -334,9 +330,8 @@ class SqliteSceneMemory final : public SceneMemory {
   }
 
   Result<std::vector<MemoryHit>> Recall(const SceneObservation& now, int k) override {
-    std::optional<std::vector<float>> desc;
-    if (now.frame) desc = frame_features_.Of(*now.frame).descriptor;
-    return RecallDescribed(now, desc, k);
+    if (!now.frame) return RecallDescribed(now, std::nullopt, k);
+    return RecallDescribed(now, frame_features_.Of(*now.frame).descriptor, k);
   }
 
   // The part of Recall after the frame is described (the bench feeds
@@ -381,7 +376,7 @@ class SqliteSceneMemory final : public SceneMemory {
     std::vector<std::pair<double, long long>> others;  // (similarity, id), not at this place
     auto consider = [&](long long id, const float* v) {
       if (place_distance.count(id)) return;
-      others.emplace_back(Similarity(q, std::vector<float>(v, v + dim)), id);
+      others.emplace_back(memory::SimilarityOf(q.data(), v), id);
     };
     if (index_) {
       std::vector<int64_t> nn;
@@ -492,11 +487,16 @@ class SqliteSceneMemory final : public SceneMemory {
     if (at.edge.empty()) return std::optional<RememberedView>{};
     const std::optional<std::vector<float>>& sig = frame_features_.Of(frame).signature;
     if (!sig) return std::optional<RememberedView>{};
-    Stmt st(db_,
-            "SELECT id, time, pos_m, road_type, weather, visibility_m, traffic, light, "
-            "description, view_sig FROM scenes WHERE edge = ? AND lane = ? AND pos_bucket "
-            "BETWEEN ? AND ? AND view_sig_version = ? ORDER BY id DESC LIMIT 200");
+    if (!same_view_) {
+      same_view_ = std::make_unique<Stmt>(
+          db_,
+          "SELECT id, time, pos_m, road_type, weather, visibility_m, traffic, light, "
+          "description, view_sig FROM scenes WHERE edge = ? AND lane = ? AND pos_bucket "
+          "BETWEEN ? AND ? AND view_sig_version = ? ORDER BY id DESC LIMIT 200");
+    }
+    Stmt& st = *same_view_;
     if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "looking up this place", path_);
+    st.Reset();
     long long b = PosBucket(at.pos_m);
     st.Bind(1, at.edge);
     st.Bind(2, at.lane);
@@ -515,6 +515,7 @@ class SqliteSceneMemory final : public SceneMemory {
       v.facts = FactsFromRow(st, 3, 4, 5, 6, 7);
       v.description = st.Text(8);
       v.distance = d;
+      st.Reset();  // ends the read: a kept statement left mid-step would hold its snapshot
       return std::optional<RememberedView>(std::move(v));
     }
     if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "looking up this place", path_);
@@ -886,7 +887,9 @@ class SqliteSceneMemory final : public SceneMemory {
   sqlite3* db_;
   std::unique_ptr<VectorIndex> index_;
   memory::FrameFeatures frame_features_;  // this turn's frame, described once
-  std::unique_ptr<Stmt> anchor_;  // prepared once: Recall runs every recommendation turn
+  // Prepared once: RecallSameView and Recall run every recommendation turn.
+  std::unique_ptr<Stmt> anchor_;
+  std::unique_ptr<Stmt> same_view_;
   std::unique_ptr<Stmt> recall_row_;
   std::unique_ptr<Stmt> decision_row_;
   std::vector<long long> pending_ids_;  // rows in SQLite, not yet in faiss
