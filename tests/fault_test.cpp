@@ -49,25 +49,8 @@ namespace {
 namespace fs = std::filesystem;
 using namespace std::chrono_literals;
 
-SceneFacts Rain() {
-  SceneFacts s;
-  s.road_type = RoadType::kUrban;
-  s.weather = Weather::kRain;
-  s.visibility_m = 250;
-  s.traffic = Traffic::kModerate;
-  s.light = Light::kDay;
-  return s;
-}
-
-Telemetry Urban() {
-  Telemetry t;
-  t.speed_mph = 42;
-  t.set_speed_mph = 42;
-  t.speed_limit_mph = 45;
-  t.road_type = RoadType::kUrban;
-  t.edge = "e12";
-  return t;
-}
+using testing::DowntownTelemetry;
+using testing::RainScene;
 
 bool Contains(const std::string& s, const std::string& part) {
   return s.find(part) != std::string::npos;
@@ -192,7 +175,7 @@ TEST(Faults, BridgeSendingGarbageTelemetryIsRefusedAndNothingActuates) {
     EXPECT_FALSE(t.status().message().empty());
     // The driver asks for a change and confirms it: the agent refuses to act on
     // state it cannot trust, and says so.
-    TurnTrace ask = agent.RunTurn({"set speed to 30", Rain(), std::nullopt});
+    TurnTrace ask = agent.RunTurn({"set speed to 30", RainScene(), std::nullopt});
     TurnTrace yes = agent.RunTurn({"yes", std::nullopt, std::nullopt});
     EXPECT_FALSE(yes.command.has_value()) << yes.response;
     EXPECT_FALSE(yes.response.empty());
@@ -231,7 +214,7 @@ TEST(Faults, GarbageAcknowledgementIsAFailedCommandNeverASuccess) {
   };
   for (size_t i = 0; i < acks.size(); ++i) {
     bridge.Answer(acks[i]);
-    TurnTrace ask = agent.RunTurn({"set speed to 30", Rain(), std::nullopt});
+    TurnTrace ask = agent.RunTurn({"set speed to 30", RainScene(), std::nullopt});
     ASSERT_TRUE(ask.proposal.has_value()) << ask.response;
     TurnTrace yes = agent.RunTurn({"yes", std::nullopt, std::nullopt});
     ASSERT_TRUE(yes.command.has_value()) << acks[i] << ": " << yes.response;
@@ -303,10 +286,10 @@ TEST_P(LlmFaults, TurnsAreAnsweredOnBoardAndOnlyTheConfirmedProposalActs) {
   o.config.timeout_ms = 300;
   auto backend = MakeOpenAiBackend(o);
   ASSERT_TRUE(backend.ok()) << backend.status().ToString();
-  VirtualVehicle vehicle(Urban());
+  VirtualVehicle vehicle(DowntownTelemetry());
   Agent agent(std::move(backend->modules), &vehicle, nullptr);
 
-  TurnTrace rec = agent.RunTurn({"recommend a safe speed", Rain(), std::nullopt});
+  TurnTrace rec = agent.RunTurn({"recommend a safe speed", RainScene(), std::nullopt});
   EXPECT_TRUE(rec.fell_back);
   EXPECT_TRUE(Contains(rec.response, "I can't reach the model right now") ||
               Contains(rec.response, "The model's answer couldn't be used"))
@@ -366,7 +349,7 @@ std::pair<TurnTrace, TurnTrace> RecommendAndConfirm(Agent& agent, VirtualVehicle
   EXPECT_TRUE(
       v.Override({{"edge", "e" + std::to_string(place)}, {"pos_m", 10}, {"set_speed_mph", 45}})
           .ok());
-  TurnTrace rec = agent.RunTurn({"recommend a safe speed", Rain(), std::nullopt});
+  TurnTrace rec = agent.RunTurn({"recommend a safe speed", RainScene(), std::nullopt});
   TurnTrace yes = agent.RunTurn({"yes", std::nullopt, std::nullopt});
   return {rec, yes};
 }
@@ -381,7 +364,7 @@ TEST(Faults, FullDiskKeepsTheConversationGoingAndLosesNoStoredRow) {
   {
     auto memory = OpenMemory(db, full);
     ASSERT_TRUE(memory);
-    VirtualVehicle v(Urban());
+    VirtualVehicle v(DowntownTelemetry());
     AgentOptions o;
     o.memory = memory.get();
     Agent agent(MakeLocalModules(), &v, nullptr, o);
@@ -427,12 +410,12 @@ TEST(Faults, ReadOnlyMemoryStillRecallsTheDriversValueAndChangesNothing) {
   {
     auto memory = OpenMemory(db);
     ASSERT_TRUE(memory);
-    VirtualVehicle v(Urban());
+    VirtualVehicle v(DowntownTelemetry());
     AgentOptions o;
     o.memory = memory.get();
     Agent agent(MakeLocalModules(), &v, nullptr, o);
     ASSERT_TRUE(v.Override({{"edge", "e7"}, {"pos_m", 10}}).ok());
-    agent.RunTurn({"recommend a safe speed", Rain(), std::nullopt});
+    agent.RunTurn({"recommend a safe speed", RainScene(), std::nullopt});
     first_yes = agent.RunTurn({"make it 25 instead", std::nullopt, std::nullopt});
     ASSERT_TRUE(first_yes.command.has_value());
   }
@@ -442,12 +425,12 @@ TEST(Faults, ReadOnlyMemoryStillRecallsTheDriversValueAndChangesNothing) {
     ro.read_only = true;
     auto memory = OpenMemory(db, ro);
     ASSERT_TRUE(memory);
-    VirtualVehicle v(Urban());
+    VirtualVehicle v(DowntownTelemetry());
     AgentOptions o;
     o.memory = memory.get();
     Agent agent(MakeLocalModules(), &v, nullptr, o);
     ASSERT_TRUE(v.Override({{"edge", "e7"}, {"pos_m", 10}}).ok());
-    TurnTrace rec = agent.RunTurn({"recommend a safe speed", Rain(), std::nullopt});
+    TurnTrace rec = agent.RunTurn({"recommend a safe speed", RainScene(), std::nullopt});
     // Recall works: the revisit rule offers the driver's own 25.
     ASSERT_TRUE(rec.proposal.has_value()) << rec.response;
     EXPECT_EQ(rec.proposal->arguments["speed"], 25) << rec.response;
@@ -548,7 +531,7 @@ TEST(Faults, RealFullFileSystemUnderTheMemoryKeepsTheCarSafeAndLosesNoStoredRow)
   SmallTmpfs disk(8 << 20);
   if (!disk.mounted()) GTEST_SKIP() << disk.reason();
   const std::string db = disk.file("memory.db");
-  VirtualVehicle v(Urban());
+  VirtualVehicle v(DowntownTelemetry());
   // A recommendation and "yes" on the full disk: the proposal is made, the
   // yes applies exactly it, and when a write failed the driver hears why.
   auto full_turn = [&](Agent& agent, int place) {
@@ -639,7 +622,7 @@ TEST(SceneMemoryDurability, HundredSigkillsAtRandomPointsLoseNoAcknowledgedDecis
       for (int i = 0;; ++i) {
         SceneObservation o;
         o.telemetry.edge = "r" + std::to_string(run) + "_" + std::to_string(i);
-        o.facts = Rain();
+        o.facts = RainScene();
         Result<long long> scene = (*m)->RecordScene(o);
         if (!scene.ok()) _exit(4);
         Result<long long> rec = (*m)->RecordRecommendation(*scene, std::nullopt, 30, "");

@@ -34,12 +34,7 @@ SceneFacts Facts(Weather w, double visibility_m, RoadType road = RoadType::kUrba
 class Session {
  public:
   explicit Session(const std::string& db, bool with_memory = true) {
-    Telemetry t;
-    t.speed_mph = 42;
-    t.set_speed_mph = 42;
-    t.speed_limit_mph = 45;
-    t.road_type = RoadType::kUrban;
-    t.edge = "e12";
+    Telemetry t = testing::DowntownTelemetry();
     t.pos_m = 130;
     vehicle_ = std::make_unique<VirtualVehicle>(t);
     AgentOptions o;
