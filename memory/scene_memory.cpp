@@ -447,6 +447,7 @@ class SqliteSceneMemory final : public SceneMemory {
       h.same_conditions = SameConditions(h.facts, now.facts);
       found[id] = std::move(h);
     }
+    row.Reset();  // kept statements are reset once read, so none holds the snapshot
     std::vector<MemoryHit> hits;
     for (auto& [id, h] : found) hits.push_back(std::move(h));
     // Same place and conditions first, then same place, then likeness; the
@@ -479,6 +480,7 @@ class SqliteSceneMemory final : public SceneMemory {
         if (!rec.empty()) h.recommended_speed_mph = std::atof(rec.c_str());
       }
     }
+    dec.Reset();
     return hits;
   }
 
