@@ -351,6 +351,18 @@ TEST(NormalizeUtterance, SpokenNumbersFillersAndContractions) {
   EXPECT_EQ(NormalizeUtterance("five five"), "5 5");
   EXPECT_EQ(NormalizeUtterance("35mph"), "35 mph");
   EXPECT_EQ(NormalizeUtterance("I\xE2\x80\x99m fine"), "i am fine");
+  EXPECT_EQ(NormalizeUtterance("twenty five hundred"), "2500");
+}
+
+// Found by fuzz_utterance: a run of "a hundred" multiplied one number by 100
+// each time until the int overflowed. One "hundred" per number now.
+TEST(NormalizeUtterance, RepeatedHundredsAreSeparateNumbers) {
+  EXPECT_EQ(NormalizeUtterance("one hundred one hundred"), "101 hundred");
+  std::string run;
+  for (int i = 0; i < 12; ++i) run += "a hundred ";
+  std::string folded = NormalizeUtterance(run);
+  EXPECT_EQ(folded.find("10100"), std::string::npos) << folded;
+  EXPECT_EQ(folded.rfind("101 hundred 101 hundred", 0), 0u) << folded;
 }
 
 TEST(MetadataJson, RoundTripsAndRejectsUnknownIntents) {

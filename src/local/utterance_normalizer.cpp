@@ -107,6 +107,8 @@ std::vector<std::string> Split(const std::string& s) {
 
 // Folds runs of number words into digits: "one hundred and ten" -> "110",
 // "forty five" -> "45", "thirty-five" (after hyphen split) -> "35".
+// A number takes "hundred" once: "one hundred one hundred" is 101 then the
+// word "hundred", not 10100 (a run of them would overflow an int).
 std::vector<std::string> FoldNumbers(const std::vector<std::string>& words) {
   enum class Last { kNone, kUnit, kTeen, kTens, kHundred, kAnd };
   auto is_number_word = [](const std::string& w) {
@@ -117,6 +119,7 @@ std::vector<std::string> FoldNumbers(const std::vector<std::string>& words) {
   while (i < words.size()) {
     int current = 0;
     Last last = Last::kNone;
+    bool has_hundred = false;
     size_t j = i;
     for (; j < words.size(); ++j) {
       const std::string& w = words[j];
@@ -132,8 +135,9 @@ std::vector<std::string> FoldNumbers(const std::vector<std::string>& words) {
         if (!open) break;
         current += t->second;
         last = Last::kTens;
-      } else if (w == "hundred" && last == Last::kUnit) {
+      } else if (w == "hundred" && last == Last::kUnit && !has_hundred) {
         current *= 100;
+        has_hundred = true;
         last = Last::kHundred;
       } else if (w == "and" && last == Last::kHundred && j + 1 < words.size() &&
                  is_number_word(words[j + 1])) {
