@@ -1,3 +1,4 @@
+#include <cmath>
 #include <nlohmann/json.hpp>
 
 #include "scadas/refiner.hpp"
@@ -99,12 +100,24 @@ Status MetadataFromJson(const nlohmann::json& j, Metadata* out) {
     auto delta = number("delta");
     if (!delta.ok()) return delta.status();
     m.slots.delta = *delta;
-    auto gap = number("gap");
+    // Gap slots are whole numbers; a model's 1e300 must be refused here, as
+    // converting it to int would be undefined. The guard judges the range.
+    auto whole = [&number](const char* key) -> Result<std::optional<int>> {
+      auto v = number(key);
+      if (!v.ok()) return v.status();
+      if (!*v) return std::optional<int>();
+      if (!(std::fabs(**v) <= 1000.0)) {
+        return Status::InvalidArgument(std::string("slot '") + key +
+                                       "' must be between -1000 and 1000");
+      }
+      return std::optional<int>(static_cast<int>(std::lround(**v)));
+    };
+    auto gap = whole("gap");
     if (!gap.ok()) return gap.status();
-    if (*gap) m.slots.gap = static_cast<int>(**gap);
-    auto gap_delta = number("gap_delta");
+    m.slots.gap = *gap;
+    auto gap_delta = whole("gap_delta");
     if (!gap_delta.ok()) return gap_delta.status();
-    if (*gap_delta) m.slots.gap_delta = static_cast<int>(**gap_delta);
+    m.slots.gap_delta = *gap_delta;
     if (s.contains("enabled") && !s["enabled"].is_null()) {
       if (!s["enabled"].is_boolean()) {
         return Status::InvalidArgument("slot 'enabled' must be true or false");

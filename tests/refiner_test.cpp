@@ -375,6 +375,11 @@ TEST(MetadataJson, RoundTripsAndRejectsUnknownIntents) {
   EXPECT_FALSE(MetadataFromJson({{"intent", "launch_rockets"}}, &back).ok());
   EXPECT_FALSE(
       MetadataFromJson({{"intent", "set_speed"}, {"slots", {{"speed", "fast"}}}}, &back).ok());
+  // A model's absurd gap is refused with the slot named, not cast to int.
+  Status huge = MetadataFromJson(
+      {{"intent", "set_following_distance"}, {"slots", {{"gap", 1e300}}}}, &back);
+  EXPECT_FALSE(huge.ok());
+  EXPECT_NE(huge.message().find("gap"), std::string::npos) << huge.message();
 }
 
 }  // namespace
