@@ -93,4 +93,16 @@ void Ctx::PlotOrNote(const std::string& name, const std::string& script, int w, 
   }
 }
 
+std::optional<RenderedScenario> RenderScenario(Ctx& c, const std::string& scenario,
+                                               Weather weather) {
+  Result<SyntheticFrame> scene = SyntheticScenarioFrame(scenario, weather, false, 0);
+  Result<RenderedFrame> frame =
+      scene.ok() ? RenderCameraFrame(scene->view) : Result<RenderedFrame>(scene.status());
+  if (!frame.ok()) {
+    c.Note("render: " + frame.status().message());
+    return std::nullopt;
+  }
+  return RenderedScenario{*scene, std::move(*frame)};
+}
+
 }  // namespace scadas::eval

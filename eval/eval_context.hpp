@@ -7,10 +7,12 @@
 #include <filesystem>
 #include <fstream>
 #include <iosfwd>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
 
+#include "scadas/camera_renderer.hpp"
 #include "scadas/eval.hpp"
 #include "scadas/vision_eval.hpp"
 
@@ -71,6 +73,15 @@ struct Ctx {
   // Draws DIR/name.png and links it from the report, or notes why not.
   void PlotOrNote(const std::string& name, const std::string& script, int w = 900, int h = 540);
 };
+
+// A scenario's first synthetic frame (day), rendered. On failure the report
+// notes why and the section skips what needed the frame.
+struct RenderedScenario {
+  SyntheticFrame scene;
+  RenderedFrame frame;
+};
+std::optional<RenderedScenario> RenderScenario(Ctx& c, const std::string& scenario,
+                                               Weather weather);
 
 // The report's sections, in order. Each writes its Markdown into c.md, its
 // CSV and plots into c.out, and steps the progress bar kSectionSteps times.

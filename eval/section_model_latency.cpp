@@ -110,13 +110,10 @@ void ModelLatency(Ctx& c) {
     c.Note("openai backend against the fake server: " + b.status().message());
     return;
   }
-  Result<SyntheticFrame> f = SyntheticScenarioFrame("highway", Weather::kFog, false, 0);
-  Result<RenderedFrame> frame =
-      f.ok() ? RenderCameraFrame(f->view) : Result<RenderedFrame>(f.status());
-  if (!frame.ok()) {
-    c.Note("render: " + frame.status().message());
-    return;
-  }
+  std::optional<RenderedScenario> shot = RenderScenario(c, "highway", Weather::kFog);
+  if (!shot) return;
+  const SyntheticFrame* f = &shot->scene;
+  const RenderedFrame* frame = &shot->frame;
   // The same view on a later lap: the renderer's random parts redrawn.
   CameraView later_view = f->view;
   later_view.seed = 777;

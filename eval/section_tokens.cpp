@@ -54,13 +54,10 @@ void Tokens(Ctx& c) {
        << kInvocations
        << "-turn drive with bounded history (the prompt builder's budget) and unbounded "
           "history (every earlier turn verbatim, the paper's way).\n\n";
-  Result<SyntheticFrame> f = SyntheticScenarioFrame("highway", Weather::kRain, false, 0);
-  Result<RenderedFrame> frame =
-      f.ok() ? RenderCameraFrame(f->view) : Result<RenderedFrame>(f.status());
-  if (!frame.ok()) {
-    c.Note("render: " + frame.status().message());
-    return;
-  }
+  std::optional<RenderedScenario> shot = RenderScenario(c, "highway", Weather::kRain);
+  if (!shot) return;
+  const SyntheticFrame* f = &shot->scene;
+  const RenderedFrame* frame = &shot->frame;
   const std::pair<const char*, bool> script[] = {
       {"could you recommend a safe speed for this road", true},
       {"yes", false},
