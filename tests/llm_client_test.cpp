@@ -189,6 +189,17 @@ TEST(LlmClient, GarbageTruncatedAndHungUpRepliesAreErrorsNotCrashes) {
        {},
        0,
        false},
+      // Found by fuzz_function_call: a count past int was converted to int.
+      {200,
+       R"({"choices":[{"message":{"content":"x"}}],"usage":{"prompt_tokens":1.11111e+84}})",
+       {},
+       0,
+       false},
+      {200,
+       R"({"choices":[{"message":{"content":"x"}}],"usage":{"completion_tokens":-5}})",
+       {},
+       0,
+       false},
       {200, "", {}, 0, true},
   };
   for (const CannedReply& reply : replies) {

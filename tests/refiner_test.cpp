@@ -335,6 +335,21 @@ TEST(LocalRefiner, MetricUnitsReadBareNumbersAsKmh) {
   EXPECT_NEAR(*mph.slots.speed, 40, 0.01);
 }
 
+// Found by fuzz_utterance: 400 digits threw std::out_of_range out of the
+// refiner (a crash of the chat). Such a run is not read as a number: the
+// refiner asks for the value; leading zeros still read as the number.
+TEST(LocalRefiner, AbsurdlyLongNumbersAreNotReadAsAValue) {
+  auto refiner = MakeLocalRefiner();
+  auto q = refiner->Refine("set speed to " + std::string(400, '9'), {});
+  ASSERT_TRUE(q.ok());
+  EXPECT_FALSE(q->metadata.slots.speed.has_value());
+  EXPECT_TRUE(q->metadata.clarification.has_value()) << q->refined;
+  auto padded = refiner->Refine("set speed to 0000045", {});
+  ASSERT_TRUE(padded.ok());
+  ASSERT_TRUE(padded->metadata.slots.speed.has_value());
+  EXPECT_NEAR(*padded->metadata.slots.speed, 45, 0.01);
+}
+
 TEST(LocalRefiner, RefinedQueryIsCanonicalEnglish) {
   auto refiner = MakeLocalRefiner();
   auto q = refiner->Refine("um set cruise to forty five", {});

@@ -92,5 +92,9 @@ std::string ChatCompletionsUrl(const LlmConfig& config);
 std::vector<std::string> RequestHeaders(const LlmConfig& config);
 nlohmann::json BuildRequestBody(const LlmConfig& config, const ChatRequest& request);
 Result<ChatResponse> ParseChatResponse(const std::string& body);
+// A reply's "usage" object: missing counts are 0; a count that is not a
+// whole number from 0 to 2^31-1 is refused by name (a server's 1e84 must not
+// reach an int conversion, which would be undefined).
+Result<ChatUsage> ChatUsageFromJson(const nlohmann::json& usage);
 
 }  // namespace scadas

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <mutex>
 #include <thread>
@@ -285,13 +286,39 @@ Result<ChatResponse> ParseChatResponse(const std::string& body) try {
     }
   }
   if (j.contains("usage") && j["usage"].is_object()) {
-    out.usage.prompt_tokens = j["usage"].value("prompt_tokens", 0);
-    out.usage.completion_tokens = j["usage"].value("completion_tokens", 0);
+    Result<ChatUsage> usage = ChatUsageFromJson(j["usage"]);
+    if (!usage.ok()) {
+      return Status::InvalidArgument("the model server's reply is malformed: " +
+                                     usage.status().message());
+    }
+    out.usage = *usage;
   }
   return out;
 } catch (const nlohmann::json::exception& e) {
   // Wrong types inside an otherwise valid reply (e.g. "usage": {"prompt_tokens": null}).
   return Status::InvalidArgument(std::string("the model server's reply is malformed: ") + e.what());
+}
+
+Result<ChatUsage> ChatUsageFromJson(const nlohmann::json& usage) {
+  auto count = [&usage](const char* key, int* out) -> Status {
+    if (!usage.contains(key)) return Status::Ok();
+    const nlohmann::json& v = usage[key];
+    if (v.is_number_unsigned() && v.get<std::uint64_t>() <= INT32_MAX) {
+      *out = static_cast<int>(v.get<std::uint64_t>());
+      return Status::Ok();
+    }
+    if (v.is_number_integer() && v.get<std::int64_t>() >= 0 &&
+        v.get<std::int64_t>() <= INT32_MAX) {
+      *out = static_cast<int>(v.get<std::int64_t>());
+      return Status::Ok();
+    }
+    return Status::InvalidArgument(std::string("usage.") + key + " is " + v.dump() +
+                                   ", not a token count");
+  };
+  ChatUsage u;
+  if (Status s = count("prompt_tokens", &u.prompt_tokens); !s.ok()) return s;
+  if (Status s = count("completion_tokens", &u.completion_tokens); !s.ok()) return s;
+  return u;
 }
 
 std::unique_ptr<LlmClient> MakeHttpLlmClient(LlmConfig config) {

@@ -66,9 +66,9 @@ Result<ChatResponse> ResponseFromJson(const nlohmann::json& j) {
     if (!call.ok()) return call.status();
     r.tool_calls.push_back(*call);
   }
-  const auto usage = j.value("usage", nlohmann::json::object());
-  r.usage.prompt_tokens = usage.value("prompt_tokens", 0);
-  r.usage.completion_tokens = usage.value("completion_tokens", 0);
+  Result<ChatUsage> usage = ChatUsageFromJson(j.value("usage", nlohmann::json::object()));
+  if (!usage.ok()) return Status::InvalidArgument("recorded response: " + usage.status().message());
+  r.usage = *usage;
   return r;
 }
 

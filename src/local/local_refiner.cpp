@@ -3,7 +3,9 @@
 // Rules are ordered from the most specific to the most general; the first
 // that matches decides the intent. Word tests work on " " + text + " " so a
 // phrase matches whole words only.
+#include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <regex>
 #include <string>
 #include <vector>
@@ -54,6 +56,11 @@ struct SpokenNumber {
   double mph() const { return unit == "km/h" ? value * kMphPerKmh : value; }
 };
 
+// No speed, gap or change anyone means has more digits than this; a longer
+// run of digits (a recogniser's garble, or 400 nines) is not read as a
+// number, so the refiner asks for the value instead of guessing one.
+constexpr size_t kMaxNumberDigits = 6;
+
 // All numbers in the text with the unit said right after them.
 std::vector<SpokenNumber> Numbers(const Text& t) {
   static const std::regex kNum(
@@ -61,8 +68,12 @@ std::vector<SpokenNumber> Numbers(const Text& t) {
   std::vector<SpokenNumber> out;
   for (auto it = std::sregex_iterator(t.padded().begin(), t.padded().end(), kNum);
        it != std::sregex_iterator(); ++it) {
+    const std::string digits = (*it)[1].str();
+    const size_t whole_end = std::min(digits.find('.'), digits.size());
+    const size_t first_significant = std::min(digits.find_first_not_of('0'), whole_end);
+    if (whole_end - first_significant > kMaxNumberDigits) continue;
     SpokenNumber n;
-    n.value = std::stod((*it)[1].str());
+    n.value = std::strtod(digits.c_str(), nullptr);
     std::string u = (*it)[2].matched ? (*it)[2].str() : "";
     if (u == "kmh" || u == "km" || u == "kilometers" || u == "kilometres")
       n.unit = "km/h";
