@@ -10,12 +10,15 @@
 #include <faiss/utils/Heap.h>
 #include <omp.h>
 
+#include <algorithm>
+#include <climits>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <system_error>
 
 namespace scadas::memory {
@@ -197,12 +200,9 @@ Status VectorIndex::Save(const std::string& path, int embedding_version) const {
   }
   std::optional<std::string> checksum = FileChecksum(tmp);
   if (!checksum) return Status::IOError("could not read back the index " + tmp);
-  nlohmann::json meta = {{"rows", size()},
-                         {"checksum", *checksum},
-                         {"max_id", max_id_},
-                         {"embedding_version", embedding_version},
-                         {"dim", dim_},
-                         {"kind", kind_name()}};
+  nlohmann::json meta = {{"rows", size()},    {"checksum", *checksum},
+                         {"max_id", max_id_}, {"embedding_version", embedding_version},
+                         {"dim", dim_},       {"kind", kind_name()}};
   {
     std::ofstream out(meta_tmp, std::ios::trunc);
     out << meta.dump() << "\n";
@@ -229,10 +229,19 @@ Result<std::unique_ptr<VectorIndex>> VectorIndex::Load(const std::string& path, 
   try {
     std::ifstream in(path + ".json");
     nlohmann::json j = nlohmann::json::parse(in);
-    meta->rows = j.at("rows").get<long long>();
-    meta->max_id = j.at("max_id").get<long long>();
-    meta->embedding_version = j.at("embedding_version").get<int>();
-    meta->dim = j.at("dim").get<int>();
+    // A corrupted file's 1e300 must not reach an int conversion (undefined):
+    // a count that is not a whole number makes the file unreadable.
+    auto whole = [&j](const char* key) {
+      const nlohmann::json& v = j.at(key);
+      if (!v.is_number_integer())
+        throw std::invalid_argument(std::string("'") + key + "' is not a whole number");
+      return v.get<long long>();
+    };
+    meta->rows = whole("rows");
+    meta->max_id = whole("max_id");
+    meta->embedding_version =
+        static_cast<int>(std::clamp<long long>(whole("embedding_version"), -1, INT_MAX));
+    meta->dim = static_cast<int>(std::clamp<long long>(whole("dim"), -1, INT_MAX));
     meta->kind = j.at("kind").get<std::string>();
     if (FileChecksum(path) != j.at("checksum").get<std::string>()) {
       return Status::InvalidArgument("index " + path + " does not match its checksum");

@@ -229,7 +229,16 @@ INSTANTIATE_TEST_SUITE_P(
                     j.replace(j.find("\"max_id\":20"), 11, "\"max_id\":99");
                     WriteAll(p + ".json", j);
                   },
-                  "index stale"}),
+                  "index stale"},
+        // A dimension no int holds (converting it was undefined behaviour).
+        IndexCase{"dimension out of range",
+                  [](const std::string& p) {
+                    std::string j = ReadAll(p + ".json");
+                    size_t at = j.find("\"dim\":");
+                    j.replace(at, j.find_first_of(",}", at) - at, "\"dim\":1e300");
+                    WriteAll(p + ".json", j);
+                  },
+                  "index unreadable"}),
     [](const auto& param_info) {
       std::string n = param_info.param.name;
       for (char& c : n) c = std::isalnum(static_cast<unsigned char>(c)) ? c : '_';

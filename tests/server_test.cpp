@@ -99,6 +99,9 @@ TEST_F(ServerTest, ConfirmingAProposalThatIsNoLongerPendingIsRefused) {
   ASSERT_TRUE(state["pending"].is_object());
   EXPECT_EQ(state["pending"]["turn"], 2);
   ExpectErrorShape(Post("/api/confirm", json{{"turn", 1}}.dump()), 409, "conflict_error");
+  // 2^32 + 2 is not turn 2 (narrowed to int it would be).
+  ExpectErrorShape(Post("/api/confirm", R"({"turn": 4294967298})"), 400, "invalid_request_error");
+  ExpectErrorShape(Post("/api/confirm", R"({"turn": 2.5})"), 400, "invalid_request_error");
   EXPECT_TRUE(Get("/api/state").Json()["pending"].is_object());  // still waiting
   HttpResult c = Post("/api/cancel", json{{"turn", 2}}.dump());
   ASSERT_EQ(c.status, 200) << c.body;

@@ -10,7 +10,9 @@
 #include <boost/asio.hpp>
 #include <boost/beast.hpp>
 #include <boost/beast/websocket.hpp>
+#include <climits>
 #include <condition_variable>
+#include <cstdint>
 #include <deque>
 #include <map>
 #include <mutex>
@@ -152,6 +154,24 @@ bool TokenEquals(const std::string& a, const std::string& b) {
   unsigned char diff = 0;
   for (size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
   return diff == 0;
+}
+
+// A message's "turn" (which proposal a confirm or cancel means). Only a whole
+// number within int is one: narrowing 4294967298 would wrap it onto turn 2
+// and confirm a proposal the client did not name. Absent or null: none.
+bool ReadTurnNumber(const nlohmann::json& m, std::optional<int>* out) {
+  if (!m.contains("turn") || m["turn"].is_null()) return true;
+  const nlohmann::json& v = m["turn"];
+  if (v.is_number_unsigned()) {
+    if (v.get<std::uint64_t>() > static_cast<std::uint64_t>(INT_MAX)) return false;
+    *out = static_cast<int>(v.get<std::uint64_t>());
+    return true;
+  }
+  if (!v.is_number_integer()) return false;
+  const std::int64_t n = v.get<std::int64_t>();
+  if (n < INT_MIN || n > INT_MAX) return false;
+  *out = static_cast<int>(n);
+  return true;
 }
 
 }  // namespace
@@ -431,11 +451,8 @@ void Core::OnWsMessage(const std::shared_ptr<WsSession>& s, const std::string& t
     words = m["text"].get<std::string>();
   } else if (type == "confirm" || type == "cancel") {
     kind = type == "confirm" ? TurnKind::kConfirm : TurnKind::kCancel;
-    if (m.contains("turn") && !m["turn"].is_null()) {
-      if (!m["turn"].is_number_integer())
-        return error("\"turn\" must be an integer", "invalid_request_error", id);
-      expected = m["turn"].get<int>();
-    }
+    if (!ReadTurnNumber(m, &expected))
+      return error("\"turn\" must be a turn number", "invalid_request_error", id);
   } else {
     return error(
         "unknown message type '" + type + "' (expected utterance, confirm, cancel, state or ping)",
@@ -466,11 +483,8 @@ void Core::EngineTurn(TurnKind kind, const Request& r, std::function<void(Reply)
       }
       words = j["utterance"].get<std::string>();
     }
-    if (j.contains("turn") && !j["turn"].is_null()) {
-      if (!j["turn"].is_number_integer())
-        return done(ErrorReply(400, "\"turn\" must be an integer", "invalid_request_error"));
-      expected = j["turn"].get<int>();
-    }
+    if (!ReadTurnNumber(j, &expected))
+      return done(ErrorReply(400, "\"turn\" must be a turn number", "invalid_request_error"));
     if (j.contains("id")) id = j["id"];
   }
   auto shared_done = std::make_shared<std::function<void(Reply)>>(std::move(done));
