@@ -7,9 +7,16 @@
 #   bash scripts/fuzz.sh                 build + run every target
 #   bash scripts/fuzz.sh fuzz_replay     one target
 #   SCADAS_FUZZ_SECONDS=10 bash scripts/fuzz.sh
+#   SCADAS_FUZZ_SEED=0 bash scripts/fuzz.sh   a random seed (exploration)
+# The seed is fixed (1) by default so that the CI run is reproducible: from
+# the committed corpora a clean clone explores the same inputs in the same
+# order, and a crash CI reports is found again by the same command. Longer
+# exploratory runs use SCADAS_FUZZ_SEED=0 and feed their finds back
+# (merged into tests/fuzz/corpus/, crashes into tests/fuzz/regressions/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_EACH="${SCADAS_FUZZ_SECONDS:-60}"
+SEED="${SCADAS_FUZZ_SEED:-1}"
 TARGETS=(fuzz_utterance fuzz_function_call fuzz_scene_facts fuzz_bridge_message fuzz_replay)
 [ $# -gt 0 ] && TARGETS=("$@")
 
@@ -28,9 +35,9 @@ for t in "${TARGETS[@]}"; do
   crashes="build-fuzz/crashes/$t"
   mkdir -p "$work" "$crashes"
   log="build-fuzz/$t.log"
-  echo "fuzz: $t for ${SECONDS_EACH}s"
+  echo "fuzz: $t for ${SECONDS_EACH}s (seed $SEED)"
   if ./build-fuzz/tests/fuzz/"$t" "$work" "tests/fuzz/corpus/$t" \
-       -max_total_time="$SECONDS_EACH" -max_len=4096 -timeout=10 -rss_limit_mb=2048 \
+       -max_total_time="$SECONDS_EACH" -seed="$SEED" -max_len=4096 -timeout=10 -rss_limit_mb=2048 \
        -artifact_prefix="$crashes/" -print_final_stats=1 >"$log" 2>&1; then
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo 0)
     cov=$(grep -o 'cov: [0-9]*' "$log" | tail -1 | grep -o '[0-9]*' || echo 0)

@@ -113,6 +113,20 @@ TEST(Cli, BadFlagIsOneLineAndExitTwo) {
   EXPECT_NE(r.err.find("--bogus"), std::string::npos) << r.err;
 }
 
+// Without a subcommand CLI11 only says one is required; the error names what
+// it could not place instead.
+TEST(Cli, ABadWordOrFlagBeforeTheSubcommandIsNamed) {
+  ProcessResult flag = Scadas("--bogus");
+  EXPECT_EQ(flag.code, 2);
+  EXPECT_NE(flag.err.find("unknown option '--bogus'"), std::string::npos) << flag.err;
+  ProcessResult word = Scadas("--memory /tmp/x.db fly");
+  EXPECT_EQ(word.code, 2);
+  EXPECT_NE(word.err.find("unknown subcommand 'fly'"), std::string::npos) << word.err;
+  ProcessResult none = Scadas("--memory /tmp/x.db");
+  EXPECT_EQ(none.code, 2);
+  EXPECT_NE(none.err.find("subcommand is required"), std::string::npos) << none.err;
+}
+
 TEST(Cli, BadUnitsValueIsRefused) {
   ProcessResult r = Scadas("--units furlongs replay " + kPaper);
   EXPECT_EQ(r.code, 2);

@@ -104,11 +104,18 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     if (e.get_exit_code() == 0) return app.exit(e);  // --help
-    // "scadas fly": CLI11 only says a subcommand is required; name the word.
+    // "scadas fly" or "scadas --bogus": CLI11 only says a subcommand is
+    // required; name the word or the flag it could not place.
     bool no_subcommand = std::string(e.what()).find("subcommand is required") != std::string::npos;
     for (int i = 1; no_subcommand && i < argc; ++i) {
       std::string word = argv[i];
-      if (word.empty() || word[0] == '-') continue;
+      if (word.size() > 1 && word[0] == '-') {
+        const CLI::Option* opt = app.get_option_no_throw(word.substr(0, word.find('=')));
+        if (!opt) return Fail("unknown option '" + word + "' (see --help)");
+        // A global option's value ("--memory x.db") is not a subcommand.
+        if (word.find('=') == std::string::npos && opt->get_expected_min() > 0) ++i;
+        continue;
+      }
       bool known = false;
       for (auto& [sub, run] : runners) known |= sub->get_name() == word;
       if (!known) return Fail("unknown subcommand '" + word + "' (see --help)");
