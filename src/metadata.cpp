@@ -101,14 +101,17 @@ Status MetadataFromJson(const nlohmann::json& j, Metadata* out) {
     if (!delta.ok()) return delta.status();
     m.slots.delta = *delta;
     // Gap slots are whole numbers; a model's 1e300 must be refused here, as
-    // converting it to int would be undefined. The guard judges the range.
+    // converting it to int would be undefined. The bound is wide (the local
+    // refiner reads numbers of up to six digits and its metadata must round-
+    // trip); the guard judges the real range.
+    constexpr double kMaxGapSlot = 1e6;
     auto whole = [&number](const char* key) -> Result<std::optional<int>> {
       auto v = number(key);
       if (!v.ok()) return v.status();
       if (!*v) return std::optional<int>();
-      if (!(std::fabs(**v) <= 1000.0)) {
+      if (!(std::fabs(**v) <= kMaxGapSlot)) {
         return Status::InvalidArgument(std::string("slot '") + key +
-                                       "' must be between -1000 and 1000");
+                                       "' must be between -1000000 and 1000000");
       }
       return std::optional<int>(static_cast<int>(std::lround(**v)));
     };
