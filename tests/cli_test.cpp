@@ -49,8 +49,11 @@ ProcessResult Scadas(const std::string& args, const std::string& input = "") {
   fs::path data = TempDir() / "xdg";
   fs::remove_all(data);
   setenv("XDG_DATA_HOME", data.c_str(), 1);
+  // Nor a config file of the machine's user (~/.config/scadas/config.toml).
+  setenv("XDG_CONFIG_HOME", (TempDir() / "xdg-config").c_str(), 1);
   std::ofstream(in) << input;
-  std::string cmd = std::string(SCADAS_BINARY) + " " + args + " < " + in.string() + " 2> " + err.string();
+  std::string cmd =
+      std::string(SCADAS_BINARY) + " " + args + " < " + in.string() + " 2> " + err.string();
   ProcessResult r;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[4096];
@@ -95,7 +98,8 @@ TEST(Cli, ReplayOfThePaperExamplePrintsThreeTraces) {
   EXPECT_EQ(second["command"]["name"], "set_speed");
   EXPECT_EQ(second["command"]["ok"], true);
   EXPECT_EQ(second["command"]["arguments"]["speed"].get<int>(), speed);
-  EXPECT_NE(lines[2]["response"].get<std::string>().find("set speed is " + said), std::string::npos);
+  EXPECT_NE(lines[2]["response"].get<std::string>().find("set speed is " + said),
+            std::string::npos);
   EXPECT_EQ(lines[2]["context"]["telemetry"]["set_speed_mph"].get<int>(), speed);
 }
 
@@ -127,6 +131,54 @@ TEST(Cli, ABadWordOrFlagBeforeTheSubcommandIsNamed) {
   EXPECT_NE(none.err.find("subcommand is required"), std::string::npos) << none.err;
 }
 
+// The config file is the lowest layer: flags, then environment, then file.
+TEST(Cli, ConfigFileSetsOptionsBelowFlagsAndEnvironment) {
+  std::string set40 = Write("set40.jsonl", "{\"utterance\": \"set speed to 40\"}\n");
+  std::string metric = Write("metric.toml", "# mine\nunits = \"metric\"\n");
+  ProcessResult from_file = Scadas("--config " + metric + " replay " + set40);
+  ASSERT_EQ(from_file.code, 0) << from_file.err;
+  EXPECT_NE(from_file.out.find("40 km/h"), std::string::npos) << from_file.out;
+  ProcessResult flag_wins = Scadas("--config " + metric + " --units imperial replay " + set40);
+  EXPECT_NE(flag_wins.out.find("40 MPH"), std::string::npos) << flag_wins.out;
+
+  // The default file under $XDG_CONFIG_HOME is read when it exists.
+  fs::create_directories(TempDir() / "xdg-config" / "scadas");
+  fs::copy_file(metric, TempDir() / "xdg-config" / "scadas" / "config.toml",
+                fs::copy_options::overwrite_existing);
+  ProcessResult by_default = Scadas("replay " + set40);
+  fs::remove(TempDir() / "xdg-config" / "scadas" / "config.toml");
+  EXPECT_NE(by_default.out.find("40 km/h"), std::string::npos) << by_default.out;
+
+  // The environment beats the file: SCADAS_BACKEND=local over backend = "openai"
+  // (which, with no key or server configured, would fail).
+  for (const char* v : {"OPENAI_API_KEY", "OPENAI_BASE_URL", "AZURE_OPENAI_ENDPOINT"}) unsetenv(v);
+  std::string openai = Write("openai.toml", "backend = \"openai\"\n");
+  ProcessResult file_only = Scadas("--config " + openai + " replay " + set40);
+  EXPECT_EQ(file_only.code, 2);
+  EXPECT_NE(file_only.err.find("OPENAI_API_KEY"), std::string::npos) << file_only.err;
+  setenv("SCADAS_BACKEND", "local", 1);
+  ProcessResult env_wins = Scadas("--config " + openai + " replay " + set40);
+  unsetenv("SCADAS_BACKEND");
+  EXPECT_EQ(env_wins.code, 0) << env_wins.err;
+}
+
+TEST(Cli, ABadConfigFileIsNamedAndRunsNothing) {
+  std::string set40 = Write("set40.jsonl", "{\"utterance\": \"set speed to 40\"}\n");
+  ProcessResult typo =
+      Scadas("--config " + Write("typo.toml", "unitz = \"metric\"\n") + " replay " + set40);
+  EXPECT_EQ(typo.code, 2);
+  EXPECT_TRUE(typo.out.empty()) << typo.out;
+  EXPECT_NE(typo.err.find("unitz"), std::string::npos) << typo.err;
+  ProcessResult missing = Scadas("--config /nonexistent/scadas.toml replay " + set40);
+  EXPECT_EQ(missing.code, 2);
+  EXPECT_NE(missing.err.find("/nonexistent/scadas.toml"), std::string::npos) << missing.err;
+  setenv("SCADAS_CONFIG", "/nonexistent/env.toml", 1);
+  ProcessResult env_missing = Scadas("replay " + set40);
+  unsetenv("SCADAS_CONFIG");
+  EXPECT_EQ(env_missing.code, 2);
+  EXPECT_NE(env_missing.err.find("/nonexistent/env.toml"), std::string::npos) << env_missing.err;
+}
+
 TEST(Cli, BadUnitsValueIsRefused) {
   ProcessResult r = Scadas("--units furlongs replay " + kPaper);
   EXPECT_EQ(r.code, 2);
@@ -147,14 +199,16 @@ TEST(Cli, MalformedReplayNamesTheLineAndRunsNothing) {
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(r.out.empty()) << r.out;
   EXPECT_NE(r.err.find("bad.jsonl:2"), std::string::npos) << r.err;
-  std::string g = Write("badscene.jsonl", "{\"utterance\": \"hi\", \"scene\": {\"weather\": \"sleet\"}}\n");
+  std::string g =
+      Write("badscene.jsonl", "{\"utterance\": \"hi\", \"scene\": {\"weather\": \"sleet\"}}\n");
   ProcessResult s = Scadas("replay " + g);
   EXPECT_EQ(s.code, 2);
   EXPECT_NE(s.err.find("sleet"), std::string::npos) << s.err;
 }
 
 TEST(Cli, MissingFrameFileIsNamedBeforeAnyTurnRuns) {
-  std::string f = Write("frame.jsonl", "{\"utterance\": \"what do you see\", \"frame\": \"/nope/f.jpg\"}\n");
+  std::string f =
+      Write("frame.jsonl", "{\"utterance\": \"what do you see\", \"frame\": \"/nope/f.jpg\"}\n");
   ProcessResult r = Scadas("replay " + f);
   EXPECT_EQ(r.code, 2);
   EXPECT_TRUE(r.out.empty());
@@ -183,9 +237,10 @@ TEST(Cli, NoSubcommandIsAnError) {
 }
 
 TEST(Cli, ChatHoldsATypedMultiTurnConversation) {
-  ProcessResult r = Scadas("chat --no-sim --scenario highway --weather fog --visibility 60 --json",
-                 "how fast should i go in this weather\nmake it 35 instead\nwhat is my set speed\n"
-                 "turn off lane assist\nyes\nis lane keeping on\n");
+  ProcessResult r =
+      Scadas("chat --no-sim --scenario highway --weather fog --visibility 60 --json",
+             "how fast should i go in this weather\nmake it 35 instead\nwhat is my set speed\n"
+             "turn off lane assist\nyes\nis lane keeping on\n");
   ASSERT_EQ(r.code, 0) << r.err;
   auto lines = r.JsonLines();
   ASSERT_EQ(lines.size(), 6u);

@@ -250,8 +250,20 @@ TEST(LlmConfig, EnvironmentSelectsOpenAiOrAzure) {
   auto local = LlmConfigFromEnv();
   ASSERT_TRUE(local.ok()) << "a local server needs no key";
   EXPECT_EQ(ChatCompletionsUrl(*local), "http://127.0.0.1:8081/v1/chat/completions");
+  // --model / --base-url (or the config file) win over the environment.
+  setenv("SCADAS_MODEL", "from-env", 1);
+  auto given = LlmConfigFromEnv({"llama-3.1-8b", "http://127.0.0.1:9090/v1"});
+  ASSERT_TRUE(given.ok()) << given.status().message();
+  EXPECT_EQ(given->model, "llama-3.1-8b");
+  EXPECT_EQ(ChatCompletionsUrl(*given), "http://127.0.0.1:9090/v1/chat/completions");
+  auto from_env = LlmConfigFromEnv();
+  ASSERT_TRUE(from_env.ok());
+  EXPECT_EQ(from_env->model, "from-env");
+  unsetenv("SCADAS_MODEL");
   unsetenv("OPENAI_BASE_URL");
   EXPECT_FALSE(LlmConfigFromEnv().ok()) << "the public API needs a key";
+  EXPECT_TRUE(LlmConfigFromEnv({"", "http://127.0.0.1:9090/v1"}).ok())
+      << "a --base-url to a local server needs no key either";
   setenv("AZURE_OPENAI_ENDPOINT", "https://x.openai.azure.com/", 1);
   setenv("AZURE_OPENAI_API_KEY", "k", 1);
   EXPECT_FALSE(LlmConfigFromEnv().ok()) << "no deployment";

@@ -62,11 +62,19 @@ struct LlmConfig {
   std::function<void(double seconds)> sleep;
 };
 
+// What the command line (or its config file) says about the model server;
+// a non-empty field wins over the environment variable of the same meaning.
+struct LlmSettings {
+  std::string model;     // SCADAS_MODEL
+  std::string base_url;  // OPENAI_BASE_URL
+};
+
 // Reads SCADAS_MODEL, OPENAI_BASE_URL, OPENAI_API_KEY, AZURE_OPENAI_ENDPOINT,
 // AZURE_OPENAI_API_KEY, AZURE_OPENAI_DEPLOYMENT, AZURE_OPENAI_API_VERSION
-// (Azure is used when its endpoint is set). kInvalidArgument when a required
-// value is missing (an API key for api.openai.com, a deployment for Azure).
-Result<LlmConfig> LlmConfigFromEnv();
+// (Azure is used when its endpoint is set), `given` on top. kInvalidArgument
+// when a required value is missing (an API key for api.openai.com, a
+// deployment for Azure). Keys come from the environment only.
+Result<LlmConfig> LlmConfigFromEnv(const LlmSettings& given = {});
 
 class LlmClient {
  public:

@@ -1,5 +1,6 @@
 add_executable(scadas
   main.cpp
+  config_file.cpp
   session_printer.cpp
   cmd_replay.cpp
   cmd_chat.cpp

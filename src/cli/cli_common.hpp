@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "scadas/agent.hpp"
+#include "scadas/llm_client.hpp"
 #include "scadas/scene_analyzer.hpp"
 #include "scadas/scene_memory.hpp"
 #include "scadas/units.hpp"
@@ -27,6 +28,7 @@ struct GlobalOptions {
   std::string replay_llm_dir;  // openai: answer from a recording
   std::string history = "bounded";
   std::string prompts_dir;
+  LlmSettings llm;  // --model, --base-url (or their environment variables)
   Units ParsedUnits() const { return units == "metric" ? Units::kMetric : Units::kImperial; }
   // The agent's options these flags ask for, with `memory` (may be null).
   AgentOptions AgentOptionsWith(SceneMemory* memory) const {
@@ -72,6 +74,12 @@ void RegisterServe(CLI::App& app, const GlobalOptions& g,
                    std::vector<std::pair<CLI::App*, Runner>>* runners);
 // `scadas eval` and `scadas eval consistency`.
 void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run);
+
+// Adds --config to `app`: a TOML file of option values, the lowest layer
+// (flags, then environment, then the file). Default $SCADAS_CONFIG, else
+// DefaultConfigPath() if it exists. Fails when SCADAS_CONFIG names no file.
+Status UseConfigFile(CLI::App& app);
+std::string DefaultConfigPath();  // $XDG_CONFIG_HOME/scadas/config.toml or ~/.config/...
 
 // The reasoning modules and the scene analyser the --backend flag selects.
 struct ReasoningBackend {

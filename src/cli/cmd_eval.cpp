@@ -88,7 +88,7 @@ int RunConsistency(const GlobalOptions& g, const EvalCliOptions& o) {
   return 1;
 }
 
-int RunRecord(const EvalCliOptions& o) {
+int RunRecord(const GlobalOptions& g, const EvalCliOptions& o) {
   RecordOptions ro;
   std::string base_dir;
   ro.sessions = SessionsOrDefault(o, &base_dir);
@@ -101,7 +101,7 @@ int RunRecord(const EvalCliOptions& o) {
         std::filesystem::path(SCADAS_SOURCE_DIR_FOR_CLI) / ".." / "shared" / "realdata" / "openai";
     ro.envelopes_dir = real.lexically_normal().string();
   } else {
-    Result<LlmConfig> config = LlmConfigFromEnv();
+    Result<LlmConfig> config = LlmConfigFromEnv(g.llm);
     if (!config.ok()) {
       return Fail("eval record: " + config.status().message() +
                   " (or --fake-model to record against the scripted test double)");
@@ -158,7 +158,7 @@ void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run) {
                   "Replay files to record (default: the repository's data/sessions/*.jsonl)");
   *run = [&g, opts, cons, rec] {
     if (cons->parsed()) return RunConsistency(g, *opts);
-    if (rec->parsed()) return RunRecord(*opts);
+    if (rec->parsed()) return RunRecord(g, *opts);
     return RunEvalReport(g, *opts);
   };
 }

@@ -24,7 +24,7 @@ Result<ReasoningBackend> MakeReasoningBackend(const GlobalOptions& g) {
   }
   OpenAiBackendOptions o;
   if (g.replay_llm_dir.empty()) {
-    Result<LlmConfig> config = LlmConfigFromEnv();
+    Result<LlmConfig> config = LlmConfigFromEnv(g.llm);
     if (!config.ok()) return config.status();
     o.config = *config;
   }
@@ -67,15 +67,25 @@ int main(int argc, char** argv) {
   app.add_option("--units", g.units, "Units spoken and shown")
       ->check(CLI::IsMember({"imperial", "metric"}))
       ->capture_default_str();
-  app.add_option("--record", g.record_dir, "openai backend: save every model request/response in DIR");
+  app.add_option("--record", g.record_dir,
+                 "openai backend: save every model request/response in DIR");
   app.add_option("--replay-llm", g.replay_llm_dir,
                  "openai backend: answer model calls from a recording made with --record")
       ->check(CLI::ExistingDirectory);
-  app.add_option("--history", g.history, "openai backend: prompt history kept inside a token budget, or all of it (the paper's way)")
+  app.add_option("--history", g.history,
+                 "openai backend: prompt history kept inside a token budget, or all of it (the "
+                 "paper's way)")
       ->check(CLI::IsMember({"bounded", "unbounded"}))
       ->capture_default_str();
-  app.add_option("--prompts", g.prompts_dir, "openai backend: a directory of prompt files overriding the built-in prompts/")
+  app.add_option("--prompts", g.prompts_dir,
+                 "openai backend: a directory of prompt files overriding the built-in prompts/")
       ->check(CLI::ExistingDirectory);
+  app.add_option("--model", g.llm.model, "openai backend: the model name (default gpt-4o)")
+      ->envname("SCADAS_MODEL");
+  app.add_option("--base-url", g.llm.base_url,
+                 "openai backend: the Chat Completions server, /v1 included (default the public "
+                 "OpenAI API; API keys are read from the environment only)")
+      ->envname("OPENAI_BASE_URL");
   app.add_option("--log-level", g.log_level, "Log level on stderr")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))
       ->capture_default_str();
@@ -100,6 +110,7 @@ int main(int argc, char** argv) {
   RegisterEval(app, g, &eval);
   runners.emplace_back(app.get_subcommand("eval"), eval);
 
+  if (scadas::Status s = UseConfigFile(app); !s.ok()) return Fail(s.message());
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

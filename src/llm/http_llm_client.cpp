@@ -190,9 +190,10 @@ class HttpLlmClient final : public LlmClient {
 
 }  // namespace
 
-Result<LlmConfig> LlmConfigFromEnv() {
+Result<LlmConfig> LlmConfigFromEnv(const LlmSettings& given) {
   LlmConfig c;
-  if (std::string m = Env("SCADAS_MODEL"); !m.empty()) c.model = m;
+  if (std::string m = given.model.empty() ? Env("SCADAS_MODEL") : given.model; !m.empty())
+    c.model = m;
   if (std::string endpoint = Env("AZURE_OPENAI_ENDPOINT"); !endpoint.empty()) {
     c.kind = LlmConfig::Kind::kAzure;
     c.azure_endpoint = TrimSlash(endpoint);
@@ -209,7 +210,9 @@ Result<LlmConfig> LlmConfigFromEnv() {
     }
     return c;
   }
-  if (std::string base = Env("OPENAI_BASE_URL"); !base.empty()) c.base_url = TrimSlash(base);
+  if (std::string base = given.base_url.empty() ? Env("OPENAI_BASE_URL") : given.base_url;
+      !base.empty())
+    c.base_url = TrimSlash(base);
   c.api_key = Env("OPENAI_API_KEY");
   // Local servers (llama.cpp, Ollama, vLLM) take no key; the public API does.
   if (c.api_key.empty() && c.base_url.find("api.openai.com") != std::string::npos) {
@@ -307,8 +310,7 @@ Result<ChatUsage> ChatUsageFromJson(const nlohmann::json& usage) {
       *out = static_cast<int>(v.get<std::uint64_t>());
       return Status::Ok();
     }
-    if (v.is_number_integer() && v.get<std::int64_t>() >= 0 &&
-        v.get<std::int64_t>() <= INT32_MAX) {
+    if (v.is_number_integer() && v.get<std::int64_t>() >= 0 && v.get<std::int64_t>() <= INT32_MAX) {
       *out = static_cast<int>(v.get<std::int64_t>());
       return Status::Ok();
     }
