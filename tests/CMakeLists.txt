@@ -17,9 +17,13 @@ function(scadas_test name)
   if(T_TIMEOUT)
     list(APPEND extra TIMEOUT ${T_TIMEOUT})
   endif()
-  # Tests never touch the user's own scene memory.
+  # Tests never touch the user's own scene memory, nor read their config file
+  # (~/.config/scadas/config.toml; ENVIRONMENT_MODIFICATION, as a second
+  # ENVIRONMENT entry would be a list gtest_discover_tests splits).
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data" ${extra})
+    PROPERTIES ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data"
+               ENVIRONMENT_MODIFICATION "XDG_CONFIG_HOME=set:${CMAKE_CURRENT_BINARY_DIR}/xdg-config"
+               ${extra})
 endfunction()
 
 # The Chat Completions test server (scadas_test_support) is built in eval/.
@@ -110,7 +114,8 @@ if(SCADAS_NODE AND SCADAS_NPM)
     FIXTURES_REQUIRED browser_deps
     SKIP_RETURN_CODE 77
     TIMEOUT 240
-    ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data-browser")
+    ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data-browser"
+    ENVIRONMENT_MODIFICATION "XDG_CONFIG_HOME=set:${CMAKE_CURRENT_BINARY_DIR}/xdg-config")
 else()
   message(WARNING "node/npm not found: the browser test is not registered")
 endif()
