@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <filesystem>
 #include <thread>
 
@@ -135,6 +136,13 @@ TEST_F(ServerTest, WebSocketTurnIsBroadcastAndTwoClientsSeeTheSameSetSpeed) {
   const double proposed = ta["pending"]["arguments"]["speed"].get<double>();
   RecordProperty("ws_turn_ms", std::to_string(ms));
   std::printf("WebSocket recommendation turn, send to reply: %.2f ms\n", ms);
+
+  // A turn number past int is not that turn wrapped around: refused, nothing acts.
+  b.SendJson({{"type", "confirm"},
+              {"turn", ta["pending"]["turn"].get<std::int64_t>() + (std::int64_t{1} << 32)}});
+  json wrapped = b.NextOf("error");
+  ASSERT_FALSE(wrapped.is_null());
+  EXPECT_EQ(wrapped["error"]["type"], "invalid_request_error") << wrapped.dump();
 
   // B presses Confirm for A's proposal: both see the new set speed.
   b.SendJson({{"type", "confirm"}, {"turn", ta["pending"]["turn"]}});
