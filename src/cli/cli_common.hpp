@@ -77,9 +77,9 @@ void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run);
 
 // Adds --config to `app`: a TOML file of option values, the lowest layer
 // (flags, then environment, then the file). Default $SCADAS_CONFIG, else
-// DefaultConfigPath() if it exists. Fails when SCADAS_CONFIG names no file.
+// $XDG_CONFIG_HOME/scadas/config.toml (~/.config/...) if it exists. Fails
+// when SCADAS_CONFIG names no file.
 Status UseConfigFile(CLI::App& app);
-std::string DefaultConfigPath();  // $XDG_CONFIG_HOME/scadas/config.toml or ~/.config/...
 
 // The reasoning modules and the scene analyser the --backend flag selects.
 struct ReasoningBackend {

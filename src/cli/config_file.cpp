@@ -44,8 +44,7 @@ class EnvironmentFirstConfig : public CLI::ConfigTOML {
   const CLI::App* app_;
 };
 
-}  // namespace
-
+// $XDG_CONFIG_HOME/scadas/config.toml, else ~/.config/scadas/config.toml.
 std::string DefaultConfigPath() {
   namespace fs = std::filesystem;
   if (const char* x = std::getenv("XDG_CONFIG_HOME"); x && *x)
@@ -54,6 +53,8 @@ std::string DefaultConfigPath() {
     return (fs::path(home) / ".config" / "scadas" / "config.toml").string();
   return "";
 }
+
+}  // namespace
 
 Status UseConfigFile(CLI::App& app) {
   std::string path = DefaultConfigPath();
