@@ -761,6 +761,7 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   SceneAnalysis out;
   out.facts = f;
   out.confidence = std::round(confidence * 100) / 100;
+  out.weather_p = WeatherProbabilities::FromCall(f.weather, out.confidence);
   out.description = Describe(f);
   s->ms = Now() - t0;
   return out;

@@ -364,6 +364,7 @@ class LlmSceneAnalyzer final : public SceneAnalyzer {
     a.confidence = (*j).contains("confidence") && (*j)["confidence"].is_number()
                        ? (*j)["confidence"].get<double>()
                        : 0.5;
+    a.weather_p = WeatherProbabilities::FromCall(a.facts.weather, a.confidence);
     // Fixed wording from the facts: the model's own sentence varies run to
     // run, and varying words moved the paper's recommendations.
     a.description = Describe(a.facts);
