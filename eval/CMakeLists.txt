@@ -35,5 +35,5 @@ target_include_directories(scadas_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scadas_eval
   PUBLIC scadas_core
   PRIVATE scadas_vision scadas_sim scadas_memory scadas_test_support scadas_warnings)
-# Where data/sessions and ../shared/realdata are found by default.
+# Where data/sessions is found by default.
 target_compile_definitions(scadas_eval PRIVATE SCADAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -11,7 +11,7 @@
 //  - optionally, vision answered with what the local scene analyser reads in
 //    the frame (the bare double reports one fixed foggy highway for any
 //    image, which would make recorded sessions say fog in a rainy street);
-//  - optionally, real response envelopes (../shared/realdata/openai: the
+//  - optionally, real response envelopes ($SCADAS_REALDATA/openai: the
 //    OpenAI reference examples, with their refusal, annotations, usage
 //    details and service tier) around its answers, so the recorded sessions
 //    went through the HTTP client's parser on real shapes.

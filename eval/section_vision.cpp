@@ -1,5 +1,6 @@
 // Section 5 of the report: vision accuracy on rendered frames and photos.
 #include "eval_context.hpp"
+#include "scadas/realdata.hpp"
 #include "scadas/local_scene_analyzer.hpp"
 #include "scadas/vision_eval.hpp"
 
@@ -17,8 +18,8 @@ void VisionAccuracy(Ctx& c) {
   c.progress->Step("vision: rendered frames");
   std::string real = c.o.realdata_dir;
   if (real.empty()) {
-    std::string src = SourceDir(c.o.source_dir);
-    real = (fs::path(src) / ".." / "shared" / "realdata" / "images").lexically_normal().string();
+    std::optional<fs::path> dir = RealDataDir();
+    real = dir ? (*dir / "images").string() : std::string("(") + kNoRealData + ")";
   }
   fs::path labels = fs::path(real) / "LABELS.csv";
   c.md << "### Real photos (" << labels.string() << ")\n\n";

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "scadas/realdata.hpp"
 #include "scadas/adas_function.hpp"
 
 namespace scadas {
@@ -83,9 +84,10 @@ TEST(Guard, RefusesSchemaViolations) {
 
 TEST(FunctionCallJson, ReadsOpenAiToolCallsWithStringArguments) {
   // A real Chat Completions tool_calls reply: arguments arrive as a JSON string.
-  std::ifstream in(std::string(SCADAS_SOURCE_DIR) +
-                   "/../shared/realdata/openai/chat_functions_tool_calls.response.json");
-  if (!in) GTEST_SKIP() << "shared/realdata not present";
+  std::optional<std::filesystem::path> dir = RealDataDir();
+  if (!dir) GTEST_SKIP() << kNoRealData;
+  std::ifstream in(*dir / "openai" / "chat_functions_tool_calls.response.json");
+  if (!in) GTEST_SKIP() << "no chat_functions_tool_calls.response.json in " << dir->string();
   nlohmann::json reply = nlohmann::json::parse(in);
   auto call = FunctionCallFromJson(reply["choices"][0]["message"]["tool_calls"][0]["function"]);
   ASSERT_TRUE(call.ok());

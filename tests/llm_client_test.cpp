@@ -1,5 +1,6 @@
 // The libcurl Chat Completions client against a real HTTP test server.
 #include "scadas/llm_client.hpp"
+#include "scadas/realdata.hpp"
 
 #include <gtest/gtest.h>
 
@@ -20,7 +21,9 @@ using testing::TextReply;
 using testing::ToolCallReply;
 
 std::string RealData(const std::string& rel) {
-  std::ifstream in(std::string(SCADAS_SOURCE_DIR) + "/../shared/realdata/openai/" + rel);
+  std::optional<std::filesystem::path> dir = RealDataDir();
+  if (!dir) return "";
+  std::ifstream in(*dir / "openai" / rel);
   std::stringstream ss;
   ss << in.rdbuf();
   return ss.str();
@@ -110,7 +113,7 @@ TEST(LlmClient, ErrorBodiesAreQuotedAndNotRetried) {
 
 TEST(LlmClient, RealErrorBodiesFromTheApiAreQuoted) {
   std::string body = RealData("errors/400_context_length_exceeded.json");
-  if (body.empty()) GTEST_SKIP() << "shared/realdata not present";
+  if (body.empty()) GTEST_SKIP() << kNoRealData;
   ChatTestServer server([&](const ReceivedRequest&) {
     return CannedReply{400, body, {}, 0, false};
   });
@@ -232,7 +235,7 @@ TEST(LlmClient, FallsBackToPlainJsonWhenStructuredOutputIsRefused) {
 
 TEST(LlmClient, ParsesTheReferenceResponsesOfTheOpenApiSpec) {
   std::string text = RealData("chat_default.response.json");
-  if (text.empty()) GTEST_SKIP() << "shared/realdata not present";
+  if (text.empty()) GTEST_SKIP() << kNoRealData;
   auto plain = ParseChatResponse(text);
   ASSERT_TRUE(plain.ok());
   EXPECT_FALSE(plain->content.empty());

@@ -7,12 +7,15 @@
 #include <sstream>
 
 #include "scadas/prompt_library.hpp"
+#include "scadas/realdata.hpp"
 
 namespace scadas {
 namespace {
 
 nlohmann::json RealData(const std::string& rel) {
-  std::ifstream in(std::string(SCADAS_SOURCE_DIR) + "/../shared/realdata/openai/" + rel);
+  std::optional<std::filesystem::path> dir = RealDataDir();
+  if (!dir) return nullptr;
+  std::ifstream in(*dir / "openai" / rel);
   if (!in) return nullptr;
   return nlohmann::json::parse(in);
 }
@@ -23,7 +26,7 @@ TEST(TokenCounter, MatchesTheApiUsageOfTheReferenceExamples) {
   for (const char* name : {"chat_default", "chat_logprobs", "chat_functions_tool_calls"}) {
     nlohmann::json req = RealData(std::string(name) + ".request.json");
     nlohmann::json res = RealData(std::string(name) + ".response.json");
-    if (req.is_null() || res.is_null()) GTEST_SKIP() << "shared/realdata not present";
+    if (req.is_null() || res.is_null()) GTEST_SKIP() << kNoRealData;
     int estimate = counter.CountMessages(req["messages"]) +
                    counter.CountTools(req.value("tools", nlohmann::json()));
     int actual = res["usage"]["prompt_tokens"];

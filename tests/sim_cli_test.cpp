@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "scadas/realdata.hpp"
 #include "scadas/sim_bridge.hpp"
 
 namespace scadas {
@@ -45,7 +46,9 @@ TEST(SimCli, RunsEachBuiltInScenarioInSumo) {
 }
 
 TEST(SimCli, DrivesAUsersOwnSumoConfig) {
-  const std::string cfg = "/work/shared/realdata/sumo/circles_official/circles.sumocfg";
+  std::optional<std::filesystem::path> dir = RealDataDir();
+  if (!dir) GTEST_SKIP() << kNoRealData;
+  const std::string cfg = (*dir / "sumo" / "circles_official" / "circles.sumocfg").string();
   if (!std::filesystem::exists(cfg)) GTEST_SKIP() << cfg << " is not on this machine";
   auto [rc, out] =
       RunCommand(std::string(SCADAS_BINARY) + " sim --sumocfg " + cfg +

@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "scadas/realdata.hpp"
 #include "scadas/camera_renderer.hpp"
 #include "scadas/local_scene_analyzer.hpp"
 #include "scadas/vision_eval.hpp"
@@ -248,7 +249,7 @@ TEST(VisionAccuracy, RenderedMatrixHeldOutFramesMeetTheTargets) {
 
 // --- Real photos ---------------------------------------------------------
 
-fs::path RealData() { return fs::path(SCADAS_SOURCE_DIR) / ".." / "shared" / "realdata"; }
+fs::path RealData() { return RealDataDir().value_or(fs::path("/nonexistent-realdata")); }
 
 // Figures measured when this test was written; they may only go up.
 TEST(VisionAccuracy, RealPhotosDoNotGetWorse) {

@@ -33,7 +33,7 @@ struct EvalOptions {
   // Fewer frames and turns, and model delays scaled down 20x: for tests.
   bool quick = false;
   std::string source_dir;       // the repository (data/sessions); "" = SCADAS_SOURCE_DIR
-  std::string realdata_dir;     // photos with LABELS.csv; "" = ../shared/realdata/images if present
+  std::string realdata_dir;     // photos with LABELS.csv; "" = $SCADAS_REALDATA/images if set
   double text_delay_s = 1.5;    // fake model: every text call
   double vision_delay_s = 8.0;  // fake model: every call with an image
 };

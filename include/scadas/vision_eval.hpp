@@ -1,6 +1,6 @@
 // Scoring a SceneAnalyzer against labelled frames: rendered frames with their
 // ground truth (`scadas sim render`'s NNNN.jpg + NNNN.json) or photos listed
-// in a labels CSV (../shared/realdata/images/LABELS.csv).
+// in a labels CSV ($SCADAS_REALDATA/images/LABELS.csv).
 //
 // Used by `scadas vision eval` and by the vision accuracy tests. Not
 // thread-safe (it drives one analyser).

@@ -6,6 +6,7 @@
 #include <memory>
 
 #include "cli_common.hpp"
+#include "scadas/realdata.hpp"
 #include "scadas/eval.hpp"
 
 namespace scadas::cli {
@@ -97,9 +98,9 @@ int RunRecord(const GlobalOptions& g, const EvalCliOptions& o) {
       o.record_out.empty() ? DefaultRecordingsDir(SCADAS_SOURCE_DIR_FOR_CLI) : o.record_out;
   ro.fake_model = o.fake_model;
   if (o.fake_model) {
-    std::filesystem::path real =
-        std::filesystem::path(SCADAS_SOURCE_DIR_FOR_CLI) / ".." / "shared" / "realdata" / "openai";
-    ro.envelopes_dir = real.lexically_normal().string();
+    // The OpenAI reference envelopes, when the real-data folder is here.
+    if (std::optional<std::filesystem::path> real = RealDataDir())
+      ro.envelopes_dir = (*real / "openai").string();
   } else {
     Result<LlmConfig> config = LlmConfigFromEnv(g.llm);
     if (!config.ok()) {
