@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # Installs every Debian package scadas needs (only the missing ones: a second
-# run does no apt work at all), then configures and builds into build/.
-#   bash scripts/setup.sh            install + configure + build
+# run does no apt work at all), then configures and builds build/scadas, the
+# one binary every command (demo, sim, serve, chat) runs. The tests are built
+# by scripts/test.sh, which needs them; the demo does not.
+#   bash scripts/setup.sh            install + configure + build the scadas binary
 #   bash scripts/setup.sh --deps     install only
 # In CI (CI=true) warnings are errors.
 set -euo pipefail
@@ -42,5 +44,5 @@ fi
 WERROR=OFF
 [ "${CI:-}" = "true" ] && WERROR=ON
 cmake -S . -B build -DCMAKE_BUILD_TYPE=RelWithDebInfo -DSCADAS_WERROR="$WERROR" >/dev/null
-cmake --build build -j2
+cmake --build build -j2 --target scadas
 echo "setup: built $(pwd)/build/scadas"

@@ -8,6 +8,9 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+# setup.sh builds only the scadas binary: the test targets, benchmarks and
+# the rest of the tree are built here.
+cmake --build build -j2
 ctest --test-dir build --output-on-failure -j2 --timeout 600
 if [ "${SCADAS_SANITIZE:-1}" != "0" ]; then
   bash scripts/sanitize.sh
