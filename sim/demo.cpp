@@ -103,10 +103,13 @@ class Driver {
   }
 
   // Waits for the ego to reach `p` (simulated time passes at the bridge's pace).
+  bool Stopped() const { return o_.stop != nullptr && o_.stop->load(); }
+
   Status WaitForPlace(const Place& p, double deadline) {
     bool left = false;  // it must arrive, not already be past the spot
     Result<Telemetry> t = vehicle_->WaitFor(
         [&](const Telemetry& x) {
+          if (Stopped()) return true;
           if (x.edge != p.edge || x.pos_m < p.pos_m) left = true;
           return left && x.edge == p.edge && x.pos_m >= p.pos_m;
         },
@@ -213,6 +216,7 @@ void to_json(nlohmann::json& j, const DemoSummary& s) {
        {"wall_s", s.wall_s},     {"bridge", s.bridge},
        {"scene_sources", s.scene_sources}};
   if (!s.error.empty()) j["error"] = s.error;
+  j["stopped"] = s.stopped;
 }
 
 Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::ostream& progress) {
@@ -269,6 +273,7 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
         failed = w;
         break;
       }
+      if (driver.Stopped()) break;
       nlohmann::json tj = (*vehicle)->LatestTelemetryJson();
       progress << "[lap " << lap << "/" << o.laps << "] " << p.edge << " @"
                << static_cast<int>(p.pos_m) << " m, "
@@ -300,6 +305,10 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
         failed = driver.error;
         break;
       }
+    }
+    if (driver.Stopped()) {
+      s.stopped = true;
+      break;
     }
     if (failed.ok()) s.laps = lap;
   }

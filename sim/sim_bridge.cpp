@@ -5,6 +5,7 @@
 #include <time.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
@@ -162,6 +163,8 @@ struct SimBridge::Impl {
   BridgeStats st;
 
   sim::TraciClient& c() { return sumo->client(); }
+
+  bool Stopping() const { return stop.load() || (o.stop != nullptr && o.stop->load()); }
 
   Status Fail(const Status& s) {
     std::string why = s.message();
@@ -460,7 +463,7 @@ Status SimBridge::Run() {
     if (sumo_cpu > 0) m.st.sumo_cpu_s = sumo_cpu - m.sumo_cpu0;
     return s;
   };
-  while (!m.stop.load()) {
+  while (!m.Stopping()) {
     if (Status s = m.c().SimulationStep(0); !s.ok()) return finish(m.Fail(s));
     Result<double> now = m.c().GetTime();
     if (!now.ok()) return finish(m.Fail(now.status()));
@@ -506,10 +509,16 @@ Status SimBridge::Run() {
         pace_sim0 = *now;
       }
       double due = pace_wall0 + (*now - pace_sim0) / m.o.pace;
-      while (wall < due && !m.stop.load()) {
+      while (wall < due && !m.Stopping()) {
         zmq::pollitem_t items[] = {{static_cast<void*>(m.rep), 0, ZMQ_POLLIN, 0}};
-        zmq::poll(items, 1,
-                  std::chrono::milliseconds(std::max(1, static_cast<int>((due - wall) * 1000))));
+        try {
+          zmq::poll(items, 1,
+                    std::chrono::milliseconds(std::max(1, static_cast<int>((due - wall) * 1000))));
+        } catch (const zmq::error_t& e) {
+          // A signal landed on this thread (Ctrl-C): the loop condition reads
+          // the stop flag its handler set. Not an error.
+          if (e.num() != EINTR) return finish(m.Fail(Status::Internal(e.what())));
+        }
         if (Status s = m.ServeCommands(); !s.ok()) return finish(m.Fail(s));
         wall = MonoNow();
       }

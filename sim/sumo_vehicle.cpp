@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -36,6 +37,19 @@ struct SumoVehicle::Impl {
   nlohmann::json frame_header;
   long next_id = 1;
 
+  // send/recv on the REQ socket, again when a signal interrupted the call
+  // (EINTR is not a lost command; the timeouts still bound the wait).
+  template <typename Call>
+  static auto RetryOnEintr(Call call) {
+    while (true) {
+      try {
+        return call();
+      } catch (const zmq::error_t& e) {
+        if (e.num() != EINTR) throw;
+      }
+    }
+  }
+
   void Receive() {
     zmq::socket_t sub(ctx, zmq::socket_type::sub);
     sub.set(zmq::sockopt::linger, 0);
@@ -47,7 +61,10 @@ struct SumoVehicle::Impl {
       zmq::recv_result_t r;
       try {
         r = zmq::recv_multipart(sub, std::back_inserter(parts));
-      } catch (const zmq::error_t&) {
+      } catch (const zmq::error_t& e) {
+        // A signal landed on this thread (Ctrl-C): whoever owns the stop
+        // decides; this loop keeps listening until told to stop.
+        if (e.num() == EINTR) continue;
         break;  // context terminated
       }
       if (!r || parts.empty()) continue;
@@ -142,13 +159,14 @@ CommandResult SumoVehicle::Apply(const FunctionCall& call) {
   nlohmann::json req{{"id", id}, {"name", call.name}, {"arguments", call.arguments}};
   try {
     std::string body = req.dump();
-    if (!impl_->req->send(zmq::buffer(body), zmq::send_flags::none)) {
+    if (!Impl::RetryOnEintr(
+            [&] { return impl_->req->send(zmq::buffer(body), zmq::send_flags::none); })) {
       impl_->NewReq();
       r.error = "the vehicle is not reachable: the command could not be sent";
       return r;
     }
     zmq::message_t m;
-    if (!impl_->req->recv(m, zmq::recv_flags::none)) {
+    if (!Impl::RetryOnEintr([&] { return impl_->req->recv(m, zmq::recv_flags::none); })) {
       impl_->NewReq();  // a REQ socket without its reply is stuck: start over
       r.error = "the vehicle is not reachable: no acknowledgement within " +
                 std::to_string(static_cast<int>(impl_->o.command_timeout_s)) + " s";

@@ -451,8 +451,17 @@ Result<std::unique_ptr<SumoProcess>> SumoProcess::Start(const SumoLaunch& launch
                                    O_WRONLY | O_CREAT | O_TRUNC, 0644);
   posix_spawn_file_actions_adddup2(&fa, STDOUT_FILENO, STDERR_FILENO);
   posix_spawn_file_actions_addopen(&fa, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
+  // sumo gets a process group of its own: Ctrl-C in a terminal signals the
+  // whole foreground group, and sumo dying on it would end the bridge with a
+  // broken TraCI connection instead of a clean stop. The bridge closes sumo
+  // (and the destructor below reaps or kills it) when it stops.
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+  posix_spawnattr_setpgroup(&attr, 0);
   pid_t pid = -1;
-  int rc = ::posix_spawnp(&pid, launch.binary.c_str(), &fa, nullptr, argv.data(), environ);
+  int rc = ::posix_spawnp(&pid, launch.binary.c_str(), &fa, &attr, argv.data(), environ);
+  posix_spawnattr_destroy(&attr);
   posix_spawn_file_actions_destroy(&fa);
   if (rc != 0) {
     if (rc == ENOENT) {
@@ -525,7 +534,8 @@ SumoProcess::~SumoProcess() {
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     if (pid_ > 0) {
       ::kill(pid_, SIGKILL);
-      ::waitpid(pid_, nullptr, 0);
+      while (::waitpid(pid_, nullptr, 0) < 0 && errno == EINTR) {
+      }  // a signal (Ctrl-C) must not leave a zombie behind
     }
   }
   std::error_code ec;

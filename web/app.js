@@ -9,6 +9,10 @@
   let muted = localStorage.getItem('scadas.muted') === '1';
   let frameUrl = null;
   let retry = 500;
+  // Turn numbers are per conversation: a restarted server counts from 1 again
+  // under a new "conversation" id, and the page must not take its turns for
+  // ones it has shown already.
+  let conversation = null;
   const seenTurns = new Set();
   const units = { speed: 'mph' };
 
@@ -39,7 +43,25 @@
   }
 
   // ------------------------------------------------------------ messages
+  // A conversation id the page has not seen: the server behind it restarted
+  // (an ignition cycle, an update). What was said stays on screen, marked as
+  // earlier, and the new dialogue starts below it.
+  function enterConversation(id) {
+    if (!id || id === conversation) return;
+    if (conversation !== null) {
+      document.querySelectorAll('#dialogue > .msg:not(.earlier)').forEach((el) => el.classList.add('earlier'));
+      const d = document.createElement('div');
+      d.className = 'divider';
+      d.textContent = 'The car restarted — new conversation';
+      $('dialogue').appendChild(d);
+      scroll();
+    }
+    conversation = id;
+    seenTurns.clear();
+  }
+
   function handle(m) {
+    if (m.type === 'hello' || m.type === 'turn') enterConversation(m.conversation);
     switch (m.type) {
       case 'hello':
       case 'state':

@@ -11,6 +11,7 @@
 // newest frame (no vision module is involved).
 #pragma once
 
+#include <atomic>
 #include <iosfwd>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -45,6 +46,9 @@ struct DemoOptions {
   // the renderer's ground truth is the scene (no vision in the loop).
   SceneAnalyzer* vision = nullptr;
   bool reuse_remembered_views = true;  // AgentOptions::reuse_remembered_views
+  // Once set (borrowed; e.g. the CLI's SIGINT/SIGTERM flag) the run ends at
+  // the next wait for a place, with the laps so far and `stopped` true.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 struct DemoCommand {
@@ -74,6 +78,7 @@ struct DemoSummary {
   BridgeStats bridge;
   double wall_s = 0;
   std::string error;  // set when the run ended early (e.g. SUMO died)
+  bool stopped = false;  // DemoOptions::stop ended the run (not an error)
 };
 
 // How a set_speed played out, from telemetry samples taken after the ack

@@ -24,6 +24,8 @@
 //   {"type":"cancel","id"?}  {"type":"state"}  {"type":"ping"}
 // server -> client: {"type":"hello"|"state", ...state}, {"type":"telemetry", ...},
 //   {"type":"turn","trace":TurnTrace,"pending","id","client","server_ms"},
+//   hello, state and turn carry "conversation", an id new with each server
+//   run (turn numbers restart at 1 with it);
 //   {"type":"error","error":{"message","type"},"id"?}, {"type":"pong"};
 //   binary messages are JPEG camera frames.
 // Every error, HTTP or WebSocket, is {"error":{"message","type"}} (HTTP with

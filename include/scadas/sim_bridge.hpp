@@ -51,6 +51,9 @@ struct BridgeOptions {
   double pace = 1;
   double max_sim_s = 0;  // stop at this simulated time; 0: run until stopped
   std::string sumo_binary = "sumo";
+  // Run() also ends, as on RequestStop(), once this flag is set (borrowed;
+  // e.g. the CLI's SIGINT/SIGTERM flag, which a signal handler may set).
+  const std::atomic<bool>* stop = nullptr;
 };
 
 // Counted from the moment the ego enters the network (before that SUMO runs

@@ -10,6 +10,7 @@ add_executable(scadas
   cmd_demo.cpp
   cmd_serve.cpp
   cmd_eval.cpp
+  stop_signals.cpp
 )
 target_link_libraries(scadas PRIVATE scadas_core scadas_memory scadas_vision scadas_sim scadas_server scadas_eval CLI11::CLI11 spdlog::spdlog scadas_warnings)
 # The README's commands call build/scadas.

@@ -11,6 +11,7 @@
 #include "scadas/replay.hpp"
 #include "scadas/sumo_vehicle.hpp"
 #include "session_printer.hpp"
+#include "stop_signals.hpp"
 
 namespace scadas::cli {
 namespace {
@@ -36,10 +37,11 @@ int ChatLoop(const GlobalOptions& g, Agent* agent, const std::string& where,
   if (interactive && !g.json) {
     std::cout << "scadas chat (" << where << "). Type to the car; 'quit' to leave.\n";
   }
+  StopAwareLines lines(STDIN_FILENO);
   std::string line;
   while (true) {
     if (interactive && !g.json) std::cout << "you> " << std::flush;
-    if (!std::getline(std::cin, line)) break;
+    if (!lines.Next(&line)) break;
     if (line == "quit" || line == "exit") break;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     TurnTrace t = agent->RunTurn(input(line));
@@ -48,6 +50,11 @@ int ChatLoop(const GlobalOptions& g, Agent* agent, const std::string& where,
     } else {
       PrintTurn(t, g.json, std::cout);
     }
+    std::cout << std::flush;
+  }
+  if (StopRequested()) {
+    if (interactive && !g.json) std::cout << "\n";
+    std::cerr << "scadas chat: stopped by " << StopSignalName() << "\n";
   }
   return kExitOk;
 }
@@ -67,7 +74,9 @@ int RunChatOnSim(const GlobalOptions& g, const ChatOptions& o, ReasoningBackend 
     return Fail("no simulator bridge answering on " + o.pub + " (" + first.status().message() +
                 "); start `scadas sim` first, or use `scadas chat --no-sim`");
   }
-  for (int i = 0; i < 40 && !(*v)->LatestSceneTruth(); ++i) usleep(50000);  // a first frame
+  for (int i = 0; i < 40 && !(*v)->LatestSceneTruth(); ++i) {  // a first frame
+    if (WaitForStop(std::chrono::milliseconds(50))) break;
+  }
   Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "chat");
   if (!memory.ok()) return Fail(memory.status().message());
   AgentOptions options = g.AgentOptionsWith(memory->get());
@@ -87,6 +96,9 @@ double TypicalVisibility(Weather w) {
 }
 
 int RunChat(const GlobalOptions& g, const ChatOptions& o) {
+  // Ctrl-C / SIGTERM end the conversation as EOF does (exit 0), even while
+  // waiting for a line or attached to a bridge.
+  InstallStopSignals();
   Result<ReasoningBackend> backend = MakeReasoningBackend(g);
   if (!backend.ok()) return Fail(backend.status().message());
   if (!o.no_sim) return RunChatOnSim(g, o, std::move(*backend));

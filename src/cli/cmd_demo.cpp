@@ -8,6 +8,7 @@
 #include "scadas/demo.hpp"
 #include "scadas/local_scene_analyzer.hpp"
 #include "scadas/scene_memory.hpp"
+#include "stop_signals.hpp"
 
 namespace scadas::cli {
 namespace {
@@ -30,6 +31,10 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
   o.timeout_s = c.timeout_s;
   o.units = g.ParsedUnits();
   o.reuse_remembered_views = !g.always_look;
+  // Ctrl-C / SIGTERM end the drive at the next place: the summary of the laps
+  // so far is printed, SUMO closed, exit 0.
+  InstallStopSignals();
+  o.stop = &StopFlag();
   // By default the agent is handed what the renderer drew, so the demo tells
   // the same story every run; --vision has it read the camera frames as
   // `scadas chat` does (vision's fog estimates wander, and with them, now
@@ -68,6 +73,7 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
   memory.reset();
   if (!scratch.empty()) std::filesystem::remove_all(scratch);
   if (!s.ok()) return Fail(s.status().message());
+  if (s->stopped) std::cerr << "scadas demo: stopped by " << StopSignalName() << "\n";
   if (g.json) {
     std::cout << nlohmann::json(*s).dump() << "\n";
   } else {

@@ -1,10 +1,8 @@
 // scadas serve: the driver's browser page over HTTP + WebSocket, with the
 // agent driving SUMO (--scenario) or a virtual vehicle (--no-sim); and
 // `scadas serve bench`, the load test of it on loopback.
-#include <signal.h>
 #include <stdlib.h>
 
-#include <atomic>
 #include <chrono>
 #include <cstdlib>
 #include <filesystem>
@@ -17,6 +15,7 @@
 #include "scadas/server.hpp"
 #include "scadas/sim_bridge.hpp"
 #include "scadas/sumo_vehicle.hpp"
+#include "stop_signals.hpp"
 
 namespace scadas::cli {
 namespace {
@@ -39,9 +38,6 @@ struct BenchOptions {
   long turns = 1'000'000;  // per client
   std::string scenario = "downtown";
 };
-
-std::atomic<bool> g_stop{false};
-extern "C" void StopServe(int) { g_stop = true; }
 
 double TypicalVisibility(Weather w) {
   switch (w) {
@@ -88,10 +84,7 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
   Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "serve");
   if (!memory.ok()) return Fail(memory.status().message());
 
-  struct sigaction sa {};
-  sa.sa_handler = StopServe;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
+  InstallStopSignals();  // Ctrl-C / SIGTERM: close the pages and SUMO, exit 0
 
   std::unique_ptr<Vehicle> vehicle;
   SumoVehicle* sumo = nullptr;
@@ -145,9 +138,14 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
     }
     sumo = connected->get();
     vehicle = std::move(*connected);
-    // The page is useful only once the ego drives.
-    Result<Telemetry> first =
-        sumo->WaitFor([](const Telemetry& t) { return t.valid && !t.edge.empty(); }, 60);
+    // The page is useful only once the ego drives (or we are told to stop).
+    Result<Telemetry> first = sumo->WaitFor(
+        [](const Telemetry& t) { return StopRequested() || (t.valid && !t.edge.empty()); }, 60);
+    if (StopRequested()) {
+      stop_bridge();
+      std::cerr << "scadas serve: stopped by " << StopSignalName() << " before serving\n";
+      return kExitOk;
+    }
     if (!first.ok()) {
       stop_bridge();
       return Fail("the simulator sent no telemetry: " + first.status().message());
@@ -188,13 +186,15 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
   std::cout << "scadas serve: listening on " << (*server)->url() << " ("
             << (o.no_sim ? "virtual vehicle" : "SUMO " + o.scenario) << "); Ctrl-C to stop"
             << std::endl;
-  while (!g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  std::cerr << "scadas serve: stopping\n";
+  while (!WaitForStop(std::chrono::seconds(1))) {
+  }
+  std::cerr << "scadas serve: stopping (" << StopSignalName() << ")\n";
   (*server)->Stop();
   server->reset();
   stop_bridge();
   if (!bridge_result.ok())
     std::cerr << "scadas serve: the simulator ended: " << bridge_result.message() << "\n";
+  std::cerr << "scadas serve: stopped\n";
   return kExitOk;
 }
 

@@ -1,8 +1,5 @@
 // scadas sim: run the SUMO bridge alone; scadas sim render: write camera
 // frames with their ground truth.
-#include <signal.h>
-
-#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -14,6 +11,7 @@
 #include "cli_common.hpp"
 #include "scadas/camera_renderer.hpp"
 #include "scadas/sim_bridge.hpp"
+#include "stop_signals.hpp"
 
 namespace scadas::cli {
 namespace {
@@ -85,11 +83,6 @@ struct BridgeCli {
   double duration_s = 0;
 };
 
-std::atomic<SimBridge*> g_bridge{nullptr};
-extern "C" void StopBridge(int) {
-  if (SimBridge* b = g_bridge.load()) b->RequestStop();
-}
-
 int RunBridge(const GlobalOptions& g, const BridgeCli& o) {
   BridgeOptions b;
   b.scenario = o.sumocfg.empty() ? o.scenario : "";
@@ -110,18 +103,16 @@ int RunBridge(const GlobalOptions& g, const BridgeCli& o) {
   b.frame_hz = o.frame_hz;
   b.pace = o.pace;
   b.max_sim_s = o.duration_s;
+  // Ctrl-C or SIGTERM ends the run like --duration does: rates printed, exit 0.
+  InstallStopSignals();
+  b.stop = &StopFlag();
   Result<std::unique_ptr<SimBridge>> bridge = SimBridge::Start(b);
   if (!bridge.ok()) return Fail(bridge.status().message());
   std::cerr << "scadas sim: " << (o.sumocfg.empty() ? o.scenario : o.sumocfg) << ", ego '" << o.ego
             << "', telemetry and frames on " << o.pub << ", commands on " << o.rep
             << " (Ctrl-C stops)\n";
-  g_bridge.store(bridge->get());
-  struct sigaction sa {};
-  sa.sa_handler = StopBridge;
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
   Status s = (*bridge)->Run();
-  g_bridge.store(nullptr);
+  if (StopRequested()) std::cerr << "scadas sim: stopped by " << StopSignalName() << "\n";
   BridgeStats st = (*bridge)->stats();
   nlohmann::json j = st;
   j["ok"] = s.ok();

@@ -2,6 +2,10 @@
 
 #include <spdlog/spdlog.h>
 
+#include <cstdint>
+#include <cstdio>
+#include <random>
+
 #include "scadas/turn_trace.hpp"
 
 namespace scadas::server {
@@ -25,8 +29,22 @@ std::string Trim(const std::string& s) {
 
 }  // namespace
 
+namespace {
+// 64 random bits in hex: unique across restarts without any state on disk.
+std::string NewConversationId() {
+  std::random_device rd;
+  const std::uint64_t v = (static_cast<std::uint64_t>(rd()) << 32) ^ rd();
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(v));
+  return buf;
+}
+}  // namespace
+
 Engine::Engine(DriveSession session, const ServerOptions& options, Broadcast broadcast)
-    : s_(std::move(session)), o_(options), broadcast_(std::move(broadcast)) {}
+    : s_(std::move(session)),
+      o_(options),
+      broadcast_(std::move(broadcast)),
+      conversation_(NewConversationId()) {}
 
 Engine::~Engine() { Stop(); }
 
@@ -169,6 +187,7 @@ Result<nlohmann::json> Engine::Turn(TurnKind kind, const std::string& text,
   history_.push_back(j);
   while (static_cast<int>(history_.size()) > o_.history_turns) history_.pop_front();
   nlohmann::json m = {{"type", "turn"},
+                      {"conversation", conversation_},
                       {"trace", j},
                       {"pending", PendingJson()},
                       {"id", request_id},
@@ -183,11 +202,9 @@ Result<nlohmann::json> Engine::Turn(TurnKind kind, const std::string& text,
 }
 
 nlohmann::json Engine::State(int clients) const {
-  nlohmann::json j = {{"type", "state"},
-                      {"info", s_.info},
-                      {"turns", turns_},
-                      {"clients", clients},
-                      {"memory", s_.memory != nullptr},
+  nlohmann::json j = {{"type", "state"},       {"conversation", conversation_},
+                      {"info", s_.info},       {"turns", turns_},
+                      {"clients", clients},    {"memory", s_.memory != nullptr},
                       {"frames", frames_sent_}};
   Result<Telemetry> t = s_.vehicle->ReadTelemetry();
   j["telemetry"] = t.ok() ? nlohmann::json(*t) : nlohmann::json();

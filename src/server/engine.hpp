@@ -74,6 +74,10 @@ class Engine {
   std::shared_ptr<const std::string> last_frame_;
   long frames_sent_ = 0;
   int turns_ = 0;
+  // Names this run's dialogue in "hello", "state" and "turn": turn numbers
+  // start at 1 again after a restart, and a page that outlived the server
+  // (a car's tablet across an ignition cycle) tells the two apart by it.
+  const std::string conversation_;
 };
 
 }  // namespace scadas::server

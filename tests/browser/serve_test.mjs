@@ -1,7 +1,10 @@
 // Browser test: headless Debian chromium (playwright-core, no browser download)
 // against `scadas serve`. Types a recommendation request, sees the pending
 // proposal, presses Confirm and sees the set speed change; checks the
-// voice-unavailable notice; saves a screenshot.
+// voice-unavailable notice; then restarts the server under the open page
+// (SIGINT, same port: a car's ignition cycle) and checks the page shows and
+// speaks the new conversation's turns, the old dialogue marked as earlier;
+// saves a screenshot.
 //   node serve_test.mjs --scadas build/scadas --artifacts build/artifacts [--no-sim]
 // Exit 77 (CTest: skipped) only when no chromium is installed.
 import { spawn } from 'node:child_process';
@@ -29,26 +32,35 @@ const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'scadas-browser-'));
 const serveArgs = ['serve', '--port', '0', '--memory', path.join(tmp, 'memory.db'), '--scenario', 'downtown'];
 if (noSim) serveArgs.push('--no-sim');
 else serveArgs.push('--weather', 'fog');
-log('starting', scadas, serveArgs.join(' '));
-const server = spawn(scadas, serveArgs, { stdio: ['ignore', 'pipe', 'pipe'] });
 let serverLog = '';
-server.stderr.on('data', (d) => { serverLog += d; });
+// Starts `scadas serve` on `port` (0: any); resolves to its URL.
+function startServer(port) {
+  const a = serveArgs.slice();
+  a[a.indexOf('--port') + 1] = String(port);
+  log('starting', scadas, a.join(' '));
+  const proc = spawn(scadas, a, { stdio: ['ignore', 'pipe', 'pipe'] });
+  proc.stderr.on('data', (d) => { serverLog += d; });
+  const url = new Promise((resolve, reject) => {
+    let out = '';
+    const timer = setTimeout(() => reject(new Error('scadas serve printed no URL within 90 s')), 90000);
+    proc.stdout.on('data', (d) => {
+      out += d;
+      const m = out.match(/listening on (http:\/\/\S+)/);
+      if (m) { clearTimeout(timer); resolve(m[1]); }
+    });
+    proc.on('exit', (code) => { clearTimeout(timer); reject(new Error(`scadas serve exited early (${code}): ${serverLog}`)); });
+  });
+  return { proc, url };
+}
+const exitOf = (proc) => new Promise((r) => { if (proc.exitCode !== null) r(proc.exitCode); else proc.on('exit', (code, sig) => r(code ?? sig)); });
+let server = startServer(0);
 let browser = null;
 let failed = false;
 
 function fail(message) { throw new Error(message); }
 
 try {
-  const url = await new Promise((resolve, reject) => {
-    let out = '';
-    const timer = setTimeout(() => reject(new Error('scadas serve printed no URL within 90 s')), 90000);
-    server.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/listening on (http:\/\/\S+)/);
-      if (m) { clearTimeout(timer); resolve(m[1]); }
-    });
-    server.on('exit', (code) => { clearTimeout(timer); reject(new Error(`scadas serve exited early (${code}): ${serverLog}`)); });
-  });
+  const url = await server.url;
   log('server at', url);
 
   // A fresh profile each run (playwright passes it as --user-data-dir).
@@ -66,6 +78,18 @@ try {
   // This is the browser without the Web Speech API the issue names: whatever
   // this chromium build exposes, recognition is removed before the page runs.
   await context.addInitScript(() => { delete window.SpeechRecognition; delete window.webkitSpeechRecognition; });
+  // What the page speaks, recorded instead of played (headless has no audio).
+  await context.addInitScript(() => {
+    window.__spoken = [];
+    const record = (u) => { window.__spoken.push(u.text); };
+    if (window.speechSynthesis) {
+      window.speechSynthesis.speak = record;
+      window.speechSynthesis.cancel = () => {};
+    } else {
+      window.speechSynthesis = { speak: record, cancel() {} };
+      if (!window.SpeechSynthesisUtterance) window.SpeechSynthesisUtterance = function (t) { this.text = t; };
+    }
+  });
   page.on('console', (m) => { if (m.type() === 'error') log('page console error:', m.text()); });
   page.on('pageerror', (e) => { failed = true; log('page error:', e.message); });
   await page.goto(url);
@@ -140,6 +164,30 @@ try {
   await second.close();
   log('a second page shows the same set speed and', secondTurns, 'turns');
 
+  // The server restarts under the open page, on the same port: the new one
+  // numbers its turns from 1 again, under a new conversation id.
+  const earlierTurns = await page.locator('.msg.car').count();
+  const port = new URL(url).port;
+  server.proc.kill('SIGINT');
+  const code = await exitOf(server.proc);
+  if (code !== 0) fail(`scadas serve exited with ${code} on SIGINT, expected 0`);
+  if (!/scadas serve: stopped/.test(serverLog)) fail('scadas serve did not say it stopped');
+  await page.waitForFunction(() => document.getElementById('link').textContent === 'disconnected', null, { timeout: 10000 });
+  log('server stopped on SIGINT (exit 0); the page shows disconnected');
+  server = startServer(port);
+  await server.url;
+  await page.waitForFunction(() => document.getElementById('link').textContent === 'connected', null, { timeout: 30000 });
+  log('restarted server on port', port, '; the page reconnected');
+  reply = await say('what is my set speed');
+  log('reply after the restart:', reply);
+  if (!/speed/i.test(reply)) fail(`the first reply after the restart is not about the speed: ${reply}`);
+  const spoken = await page.evaluate(() => window.__spoken[window.__spoken.length - 1]);
+  if (spoken !== reply) fail(`the page spoke "${spoken}", not the new reply "${reply}"`);
+  const earlier = await page.locator('.msg.car.earlier').count();
+  if (earlier !== earlierTurns) fail(`${earlier} replies marked earlier, expected the ${earlierTurns} from before the restart`);
+  if ((await page.locator('.divider').count()) !== 1) fail('no divider between the two conversations');
+  log(`the new turn is shown and spoken; the ${earlier} earlier replies are marked as such`);
+
   if (!noSim) await page.waitForTimeout(600);  // one more camera frame, for the screenshot
   const shot = path.join(artifacts, 'serve.png');
   await page.screenshot({ path: shot });
@@ -152,8 +200,9 @@ try {
   console.error('server log:\n' + serverLog.slice(-4000));
 } finally {
   if (browser) await browser.close().catch(() => {});
-  server.kill('SIGTERM');
-  await new Promise((r) => { const t = setTimeout(() => { server.kill('SIGKILL'); r(); }, 10000); server.on('exit', () => { clearTimeout(t); r(); }); if (server.exitCode !== null) r(); });
+  const last = server.proc;
+  last.kill('SIGTERM');
+  await new Promise((r) => { const t = setTimeout(() => { last.kill('SIGKILL'); r(); }, 10000); last.on('exit', () => { clearTimeout(t); r(); }); if (last.exitCode !== null) r(); });
   fs.rmSync(tmp, { recursive: true, force: true });
 }
 process.exit(failed ? 1 : 0);
