@@ -81,8 +81,10 @@ class Command {
       dup2(in[0], STDIN_FILENO);
       close(in[0]);
       close(in[1]);
-      freopen((dir_ / "out").c_str(), "w", stdout);
-      freopen((dir_ / "err").c_str(), "w", stderr);
+      if (!freopen((dir_ / "out").c_str(), "w", stdout) ||
+          !freopen((dir_ / "err").c_str(), "w", stderr)) {
+        _exit(126);
+      }
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
@@ -205,7 +207,11 @@ TEST(SignalStop, SimBuiltInScenarioStopsOnSigintAndSigterm) {
 }
 
 TEST(SignalStop, SimForeignScenariosStopOnSigint) {
-  const std::string root = "/work/shared/realdata/sumo";
+  // The shared real-data folder: $SCADAS_REALDATA, else ../shared/realdata beside the checkout.
+  const char* env = std::getenv("SCADAS_REALDATA");
+  const std::string root =
+      (env && *env ? std::string(env) : std::string(SCADAS_SOURCE_DIR) + "/../shared/realdata") +
+      "/sumo";
   const std::vector<std::pair<std::string, std::string>> foreign = {
       {root + "/circles_official/circles.sumocfg", "carflow.0"},
       {root + "/quickstart/quickstart.sumocfg", "veh0"}};
