@@ -439,6 +439,8 @@ class SqliteSceneMemory final : public SceneMemory {
       MemoryHit h;
       h.scene_id = id;
       h.when = row.Text(0);
+      h.edge = row.Text(1);
+      h.pos_m = row.Double(3);
       h.facts = FactsFromRow(row, 4, 5, 6, 7, 8);
       std::vector<float> e = row.Floats(9);
       if (row.Int(10) != kEmbeddingVersion) e = memory::Combine(h.facts, std::nullopt);
@@ -533,7 +535,7 @@ class SqliteSceneMemory final : public SceneMemory {
         "LEFT JOIN confirmations c ON c.id = "
         "  (SELECT MAX(c2.id) FROM confirmations c2 WHERE c2.recommendation_id = r.id) "
         "WHERE (?1 IS NULL OR s.weather = ?1) AND (?2 IS NULL OR s.road_type = ?2) "
-        "AND (?3 IS NULL OR s.time >= ?3) ";
+        "AND (?3 IS NULL OR s.time >= ?3) AND (?5 IS NULL OR s.edge = ?5) ";
     if (f.decided_only) sql += "AND c.id IS NOT NULL ";
     sql += "ORDER BY r.id DESC LIMIT ?4";
     Stmt st(db_, sql.c_str());
@@ -542,6 +544,7 @@ class SqliteSceneMemory final : public SceneMemory {
     if (f.road) st.Bind(2, std::string(ToString(*f.road)));
     st.Bind(3, f.since);
     st.Bind(4, static_cast<long long>(f.limit));
+    st.Bind(5, f.edge);
     std::vector<AuditEntry> out;
     int rc;
     while ((rc = st.Step()) == SQLITE_ROW) {

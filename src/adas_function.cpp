@@ -119,6 +119,12 @@ const nlohmann::json& AdasToolSchemas() {
   return kTools;
 }
 
+FunctionCall SetSpeedCall(double mph) {
+  double whole = std::round(mph);
+  if (std::abs(mph - whole) < 1e-9) return {"set_speed", {{"speed", static_cast<long>(whole)}}};
+  return {"set_speed", {{"speed", mph}}};
+}
+
 double MaxAllowedSpeedMph(const Telemetry& t) {
   double limit = t.speed_limit_mph.value_or(kAbsoluteMaxSpeedMph);
   return std::min(limit + kSpeedMarginOverLimitMph, kAbsoluteMaxSpeedMph);

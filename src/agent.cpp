@@ -1,6 +1,8 @@
 #include "scadas/agent.hpp"
 
 #include <chrono>
+#include <cstdio>
+#include <ctime>
 #include <future>
 #include <cmath>
 #include <spdlog/spdlog.h>
@@ -211,6 +213,30 @@ SceneObservation Observation(const std::optional<std::string>& frame, const Tele
   return o;
 }
 
+// Seconds since an ISO-8601 UTC time ("2026-12-14T23:07:24.123Z"), or
+// nullopt when it does not parse.
+std::optional<double> SecondsSince(const std::string& iso) {
+  std::tm tm{};
+  double sec = 0;
+  if (std::sscanf(iso.c_str(), "%d-%d-%dT%d:%d:%lf", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
+                  &tm.tm_hour, &tm.tm_min, &sec) != 6) {
+    return std::nullopt;
+  }
+  tm.tm_year -= 1900;
+  tm.tm_mon -= 1;
+  double then = static_cast<double>(timegm(&tm)) + sec;
+  double now = std::chrono::duration<double>(
+                   std::chrono::system_clock::now().time_since_epoch()).count();
+  return now - then;
+}
+
+// Where and when a recalled scene was, seen from this turn: along this road
+// when it is on the same edge, and how long ago.
+void Locate(const Telemetry& t, MemoryHit* h) {
+  if (!t.edge.empty() && h->edge == t.edge) h->road_offset_m = h->pos_m - t.pos_m;
+  h->age_s = SecondsSince(h->when);
+}
+
 }  // namespace
 
 void Agent::Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
@@ -225,24 +251,7 @@ void Agent::Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
     f.weather = m.slots.weather;
     f.decided_only = true;
     f.limit = 50;
-    Result<std::vector<AuditEntry>> rows = options_.memory->Audit(f);
-    if (!rows.ok()) {
-      tr->notes.push_back("memory: " + rows.status().message());
-      return;
-    }
-    for (const AuditEntry& e : *rows) {
-      MemoryHit h;
-      h.scene_id = e.scene_id;
-      h.when = e.when;
-      h.facts = e.facts;
-      h.decision = e.decision;
-      h.confirmed_speed_mph = e.final_mph;
-      h.recommended_speed_mph = e.recommended_mph;
-      h.same_place =
-          !t.edge.empty() && e.edge == t.edge && std::abs(e.pos_m - t.pos_m) <= kSamePlaceRadiusM;
-      h.same_conditions = SameConditions(e.facts, scene_);
-      ctx->memory.push_back(std::move(h));
-    }
+    if (!AddDecisions(f, t, ctx, tr)) return;
   } else {
     Result<std::vector<MemoryHit>> hits =
         options_.memory->Recall(Observation(frame_, t, scene_, scene_description_), 10);
@@ -257,9 +266,54 @@ void Agent::Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
       if (h.similarity < kRevisitMinSimilarity) continue;
       if (!ctx->revisit || h.scene_id > ctx->revisit->scene_id) ctx->revisit = h;
     }
+    if (m.intent == Intent::kAuditHistory) {
+      // "What did I pick here": a driver means around here on this road and
+      // lately, not within the revisit rule's 25 m. This road's decisions and
+      // the newest anywhere join the recalled scenes for the answer.
+      AuditFilter f;
+      f.weather = m.slots.weather;
+      f.decided_only = true;
+      f.limit = 20;
+      if (!t.edge.empty()) {
+        AuditFilter road = f;
+        road.edge = t.edge;
+        road.limit = 50;
+        AddDecisions(road, t, ctx, tr);  // a failure is a note; the recalled scenes stand
+      }
+      AddDecisions(f, t, ctx, tr);
+    }
   }
+  for (MemoryHit& h : ctx->memory) Locate(t, &h);
   tr->memory = ctx->memory;
   tr->modules["memory"].ms += sw.ms();
+}
+
+bool Agent::AddDecisions(const AuditFilter& f, const Telemetry& t, TurnContext* ctx,
+                         TurnTrace* tr) {
+  Result<std::vector<AuditEntry>> rows = options_.memory->Audit(f);
+  if (!rows.ok()) {
+    tr->notes.push_back("memory: " + rows.status().message());
+    return false;
+  }
+  for (const AuditEntry& e : *rows) {
+    bool known = false;
+    for (const MemoryHit& h : ctx->memory) known |= h.scene_id == e.scene_id;
+    if (known) continue;
+    MemoryHit h;
+    h.scene_id = e.scene_id;
+    h.when = e.when;
+    h.facts = e.facts;
+    h.decision = e.decision;
+    h.confirmed_speed_mph = e.final_mph;
+    h.recommended_speed_mph = e.recommended_mph;
+    h.edge = e.edge;
+    h.pos_m = e.pos_m;
+    h.same_place =
+        !t.edge.empty() && e.edge == t.edge && std::abs(e.pos_m - t.pos_m) <= kSamePlaceRadiusM;
+    h.same_conditions = SameConditions(e.facts, scene_);
+    ctx->memory.push_back(std::move(h));
+  }
+  return true;
 }
 
 std::optional<long long> Agent::RecordRecommendation(const Telemetry& t,

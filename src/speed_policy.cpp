@@ -8,12 +8,9 @@ namespace {
 
 constexpr double kFeetPerMetre = 3.28084;
 
-int FloorToStep(double v, double step) {
-  return static_cast<int>(std::floor(v / step + 1e-9) * step);
-}
-
-
 }  // namespace
+
+bool WetsTheRoad(Weather w) { return w == Weather::kRain || w == Weather::kFog; }
 
 double StoppingSightDistanceFt(double v, double t, double a) {
   return 1.47 * v * t + 1.075 * v * v / a;
@@ -36,8 +33,12 @@ double PostedLimitMph(const Telemetry& t, const SceneFacts& s) {
 SpeedRecommendation RecommendSpeed(const SceneFacts& scene, const Telemetry& telemetry,
                                    const SpeedPolicyParams& p) {
   SpeedRecommendation r;
+  r.units = p.units;
+  r.step = p.step;
   r.posted_limit_mph = PostedLimitMph(telemetry, scene);
-  r.wet = scene.weather == Weather::kRain;
+  // Fog wets the road as rain does: with the same friction and the same cap,
+  // fog at a visibility can never come out faster than rain at a longer one.
+  r.wet = WetsTheRoad(scene.weather);
   r.decel_ftps2 = r.wet ? p.decel_wet_ftps2 : p.decel_dry_ftps2;
 
   double best = r.posted_limit_mph;
@@ -61,53 +62,95 @@ SpeedRecommendation RecommendSpeed(const SceneFacts& scene, const Telemetry& tel
     bind(*r.sight_limit_mph, night_bound ? SpeedLimiter::kNight : SpeedLimiter::kVisibility);
   }
   if (r.wet) bind(r.posted_limit_mph * p.wet_limit_fraction, SpeedLimiter::kWetRoad);
+  r.base_limiter = r.limiter;
+  // The reductions come off whatever bound above (less room, not a new
+  // ceiling), so they keep the ordering the ceilings have.
   if (scene.traffic == Traffic::kHeavy) {
     bind(std::min(best, r.posted_limit_mph) - p.heavy_traffic_reduction_mph,
          SpeedLimiter::kTraffic);
+    r.traffic_reduced = true;
   }
   if (scene.pedestrians && *scene.pedestrians > 0 && scene.road_type == RoadType::kUrban) {
     bind(std::min(best, r.posted_limit_mph) - p.pedestrian_reduction_mph,
          SpeedLimiter::kPedestrians);
+    r.pedestrians_reduced = true;
   }
 
-  r.speed_mph = std::max(FloorToStep(best, p.step_mph), static_cast<int>(p.min_speed_mph));
+  r.speed_mph = std::max(FloorToStep(best, p.step, p.units), FromUnits(p.step, p.units));
   return r;
 }
 
-std::string SpeedReason(const SpeedRecommendation& r, const SceneFacts& scene, Units units) {
-  const std::string limit = FormatSpeed(r.posted_limit_mph, units);
-  switch (r.limiter) {
+namespace {
+
+// ", rounded down to 40 MPH (speeds go in 5 MPH steps)" when rounding alone
+// put the speed below the limit; "" when it is the limit.
+std::string RoundedDown(const SpeedRecommendation& r, Units units) {
+  if (SameSpeed(r.speed_mph, r.posted_limit_mph, units)) return "";
+  char step[16];
+  std::snprintf(step, sizeof step, "%g", r.step);
+  return ", rounded down to " + FormatSpeed(r.speed_mph, units) + " (speeds go in " + step + " " +
+         UnitName(r.units) + " steps)";
+}
+
+// The clause for the constraint the speed came from, before any reduction.
+std::string BaseReason(SpeedLimiter why, const SpeedRecommendation& r, const SceneFacts& scene,
+                       Units units) {
+  const std::string limit = FormatLimit(r.posted_limit_mph, units);
+  const bool fog = scene.weather == Weather::kFog;
+  switch (why) {
     case SpeedLimiter::kNoScene:
-      return "I can't see the road right now, so I'm going by the posted limit of " + limit;
+      return "I can't see the road right now, so I'm going by the posted limit of " + limit +
+             RoundedDown(r, units);
     case SpeedLimiter::kPostedLimit:
-      // In fog on a slow street the limit can bind before visibility does:
-      // say so without calling the conditions good.
-      if (scene.weather == Weather::kFog && r.visibility_m) {
-        return "even in this fog you can see about " + VisibilityWords(*r.visibility_m).substr(6) +
-               ", enough to stop from the posted limit of " + limit;
+      if (r.traffic_reduced || r.pedestrians_reduced) return "";
+      if (!SameSpeed(r.speed_mph, r.posted_limit_mph, units)) {
+        return "conditions look good" +
+               (r.visibility_m ? " with visibility " + VisibilityWords(*r.visibility_m) : "") +
+               ", so I go by the posted limit of " + limit + RoundedDown(r, units);
       }
       return "conditions look good" +
              (r.visibility_m ? " with visibility " + VisibilityWords(*r.visibility_m) : "") +
              ", so the posted limit of " + limit + " is safe";
     case SpeedLimiter::kVisibility:
-      return std::string(scene.weather == Weather::kFog ? "fog limits visibility to "
-                                                        : "visibility is ") +
-             VisibilityWords(*r.visibility_m) + (r.wet ? " on a wet road" : "") +
+      return std::string(fog ? "fog limits visibility to " : "visibility is ") +
+             VisibilityWords(*r.visibility_m) +
+             (fog ? " and wets the road" : r.wet ? " on a wet road" : "") +
              ", and at that speed you can stop within what you can see";
     case SpeedLimiter::kNight:
       return "at night your headlights reach " + VisibilityWords(*r.visibility_m) +
+             (r.wet ? " on a wet road" : "") +
              ", and at that speed you can stop within what they light";
     case SpeedLimiter::kWetRoad:
-      return "the road is wet and braking takes longer, so about a third below the " + limit +
-             " limit is safer";
-    case SpeedLimiter::kTraffic:
-      return "traffic is heavy, so a little below the limit leaves you room to react";
-    case SpeedLimiter::kPedestrians:
-      return "there are pedestrians nearby, so a little slower gives you time to react";
+      return std::string(fog ? "fog wets the road" : "the road is wet") +
+             (fog && r.visibility_m ? " and you can see " + VisibilityWords(*r.visibility_m)
+                                    : std::string()) +
+             ", and braking takes longer, so I keep at least a third below the " + limit +
+             " limit";
     case SpeedLimiter::kDriverPreference:
       return "that is what you chose here before";
+    case SpeedLimiter::kTraffic:
+    case SpeedLimiter::kPedestrians:
+      break;
   }
   return "";
+}
+
+}  // namespace
+
+std::string SpeedReason(const SpeedRecommendation& r, const SceneFacts& scene, Units units) {
+  if (r.limiter == SpeedLimiter::kDriverPreference || r.limiter == SpeedLimiter::kNoScene ||
+      (!r.traffic_reduced && !r.pedestrians_reduced)) {
+    return BaseReason(r.limiter, r, scene, units);
+  }
+  // A reduction: what it came off, then why less.
+  std::string out = BaseReason(r.base_limiter, r, scene, units);
+  std::string below = out.empty() ? " below the limit" : " slower";
+  auto add = [&out](const std::string& clause) { out += (out.empty() ? "" : ", and ") + clause; };
+  if (r.traffic_reduced) add("traffic is heavy, so a little" + below + " leaves you room to react");
+  if (r.pedestrians_reduced) {
+    add("there are pedestrians nearby, so a little slower gives you time to react");
+  }
+  return out;
 }
 
 }  // namespace scadas

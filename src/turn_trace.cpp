@@ -22,6 +22,7 @@ void to_json(nlohmann::json& j, const MemoryHit& h) {
   j["confirmed_speed_mph"] =
       h.confirmed_speed_mph ? nlohmann::json(*h.confirmed_speed_mph) : nlohmann::json();
   if (h.recommended_speed_mph) j["recommended_speed_mph"] = *h.recommended_speed_mph;
+  if (h.road_offset_m) j["road_offset_m"] = std::round(*h.road_offset_m * 10) / 10;
 }
 
 int TurnTrace::llm_calls() const {

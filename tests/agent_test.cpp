@@ -143,15 +143,24 @@ TEST_F(AgentTest, TraceRecordsServiceTypeAndModuleTimes) {
   EXPECT_TRUE(j["command"].is_null());
 }
 
-TEST_F(AgentTest, MetricUnitsChangeOnlyWhatIsSpoken) {
+TEST_F(AgentTest, MetricUnitsProposeWholeKmhStepsAndSetThemExactly) {
   VirtualVehicle v(DowntownTelemetry());
   AgentOptions o;
   o.units = Units::kMetric;
   Agent metric(MakeLocalModules(), &v, nullptr, o);
   TurnTrace t = metric.RunTurn({"recommend a safe speed", RainScene(), std::nullopt});
   ASSERT_TRUE(t.proposal.has_value());
-  EXPECT_EQ(t.proposal->arguments["speed"].get<double>(), 30);  // mph in the call
-  EXPECT_NE(t.response.find("48 km/h"), std::string::npos) << t.response;
+  // mph in the call, exactly 45 km/h (not 30 mph said as "48 km/h").
+  EXPECT_DOUBLE_EQ(t.proposal->arguments["speed"].get<double>(), 45 / kKmhPerMph);
+  EXPECT_NE(t.response.find("I recommend 45 km/h:"), std::string::npos) << t.response;
+  TurnTrace yes = metric.RunTurn({"yes", RainScene(), std::nullopt});
+  EXPECT_EQ(yes.response, "Speed has been set to 45 km/h.");
+  EXPECT_DOUBLE_EQ(InUnits(*v.ReadTelemetry()->set_speed_mph, Units::kMetric), 45);
+  // A number the driver says is km/h too, and is set as said.
+  metric.RunTurn({"set the speed to 60", RainScene(), std::nullopt});
+  TurnTrace sixty = metric.RunTurn({"yes", RainScene(), std::nullopt});
+  EXPECT_EQ(sixty.response, "Speed has been set to 60 km/h.");
+  EXPECT_DOUBLE_EQ(InUnits(*v.ReadTelemetry()->set_speed_mph, Units::kMetric), 60);
 }
 
 // A backend that tries to act on its own: the agent's gate and guard stop it.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <ctime>
 #include <filesystem>
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
@@ -33,13 +34,14 @@ SceneFacts Facts(Weather w, double visibility_m, RoadType road = RoadType::kUrba
 // (opened for this session and closed with it, like one scadas process).
 class Session {
  public:
-  explicit Session(const std::string& db, bool with_memory = true) {
+  explicit Session(const std::string& db, bool with_memory = true,
+                   const SceneMemoryOptions& memory_options = {}) {
     Telemetry t = testing::DowntownTelemetry();
     t.pos_m = 130;
     vehicle_ = std::make_unique<VirtualVehicle>(t);
     AgentOptions o;
     if (with_memory) {
-      Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open({}, db);
+      Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open(memory_options, db);
       EXPECT_TRUE(m.ok()) << m.status().ToString();
       if (m.ok()) memory_ = std::move(*m);
       o.memory = memory_.get();
@@ -104,7 +106,7 @@ TEST(AgentMemory, RevisitProposesTheDriversConfirmedValueAndSaysWhyInThisAndTheN
   // And the audit answers from memory.
   TurnTrace here =
       next.At("e12", 128, Facts(Weather::kRain, 250), "what speed did I pick here last time");
-  EXPECT_EQ(here.response, "Last time here in rain you chose 35 MPH.");
+  EXPECT_EQ(here.response, "Last time here in rain you chose 35 MPH, just now.");
   TurnTrace usual = next.Say("what do I usually set in rain");
   EXPECT_NE(usual.response.find("You usually choose 35 MPH in rain"), std::string::npos)
       << usual.response;
@@ -209,6 +211,47 @@ TEST(AgentMemory, TenRevisitsOfOnePlaceAndConditionsGiveOneValue) {
   EXPECT_EQ(spread(with), 0);
   EXPECT_EQ(with.front(), 30);
   EXPECT_GT(spread(without), 0);  // the policy alone follows the wandering estimate
+}
+
+// ISO-8601 UTC, `seconds` before now (the memory stamps its rows with it).
+std::string IsoSecondsAgo(int seconds) {
+  std::time_t t = std::time(nullptr) - seconds;
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[40];
+  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S.000Z", &tm);
+  return buf;
+}
+
+// Issue 15 item 3: the driver confirmed 40 mph, drove on 150 m and asked
+// "what speed did I pick here last time"; the answer was "I don't have a
+// decision of yours stored for this place yet" while the trace showed it.
+TEST(AgentMemory, WhatDidIPickHereAnswersFromTheNearestDecisionOnThisRoadWithWhereAndWhen) {
+  TempDir dir;
+  SceneMemoryOptions a_minute_ago;
+  a_minute_ago.fixed_time = IsoSecondsAgo(70);
+  Session s(dir.file("memory.db"), true, a_minute_ago);
+  ASSERT_EQ(ProposedMph(s.At("e12", 130, Facts(Weather::kRain, 250), kAsk)), 30);
+  ASSERT_TRUE(s.Say("make it 40 instead").command);
+  TurnTrace on = s.At("e12", 280, Facts(Weather::kRain, 250), "what speed did I pick here last time");
+  EXPECT_EQ(on.response, "You chose 40 MPH in rain about 150 m back on this road, a minute ago.");
+  // The trace shows the decision the answer came from, and where it was.
+  auto hit = std::find_if(on.memory.begin(), on.memory.end(),
+                          [](const MemoryHit& h) { return h.confirmed_speed_mph == 40; });
+  ASSERT_NE(hit, on.memory.end());
+  EXPECT_FALSE(hit->same_place);
+  EXPECT_EQ(hit->road_offset_m, -150);
+  // Back at the very place, it is "here".
+  EXPECT_EQ(s.At("e12", 140, Facts(Weather::kRain, 250), "what speed did I pick here last time")
+                .response,
+            "Last time here in rain you chose 40 MPH, a minute ago.");
+  // On another road, the newest decision, said as being elsewhere.
+  EXPECT_EQ(s.At("e99", 10, Facts(Weather::kRain, 250), "what speed did I pick here last time")
+                .response,
+            "I don't have a decision of yours on this road yet; the most recent was 40 MPH in rain "
+            "on another road, a minute ago.");
+  // The revisit rule keeps to the exact place: 150 m on, the policy's value.
+  EXPECT_EQ(ProposedMph(s.At("e12", 280, Facts(Weather::kRain, 250), kAsk)), 30);
 }
 
 TEST(AgentMemory, WithoutMemoryNothingIsRecalledAndTurnsStillRun) {

@@ -30,6 +30,11 @@ struct CommandResult {
   std::optional<double> reached_mph;  // the vehicle's speed once settled, if known
 };
 
+// set_speed{speed: mph}: a whole mph goes on the wire as an integer (40), a
+// metric step as its exact mph (70 km/h: 43.4959...), so what is said, sent
+// and read back are the same value.
+FunctionCall SetSpeedCall(double mph);
+
 void to_json(nlohmann::json& j, const FunctionCall& c);
 void to_json(nlohmann::json& j, const CommandResult& r);
 

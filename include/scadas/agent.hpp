@@ -88,6 +88,9 @@ class Agent {
   // Scene memory (no-ops without one); a memory failure is a note, never a failed turn.
   void Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
               TurnTrace* trace);
+  // Adds the driver's decisions `f` selects to ctx->memory (scenes already
+  // there are kept as recalled); false, with a note, when memory failed.
+  bool AddDecisions(const AuditFilter& f, const Telemetry& t, TurnContext* ctx, TurnTrace* trace);
   std::optional<long long> RecordRecommendation(const Telemetry& t,
                                                 const Response& r, TurnTrace* trace);
   void RecordDecision(const PendingProposal& p, Intent intent,

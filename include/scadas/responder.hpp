@@ -29,6 +29,12 @@ struct MemoryHit {
   SceneFacts facts;
   bool same_place = false;
   bool same_conditions = false;
+  std::string edge;  // the scene's map anchor (SUMO edge id and position along it)
+  double pos_m = 0;
+  // Where it was from this turn's position: metres along this road (+ ahead,
+  // - behind), set when it is on the same edge; and how long ago, in seconds.
+  std::optional<double> road_offset_m;
+  std::optional<double> age_s;
 };
 
 // What the actuator did with this turn's request.

@@ -109,6 +109,7 @@ struct AuditFilter {
   std::optional<Weather> weather;
   std::optional<RoadType> road;
   std::optional<std::string> since;  // ISO-8601 UTC (a prefix such as "2026-12-01" works)
+  std::optional<std::string> edge;   // only scenes on this map edge (a road)
   bool decided_only = false;         // only rows with a driver decision
   int limit = 1000;
 };

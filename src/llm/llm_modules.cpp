@@ -160,6 +160,8 @@ class LlmRefiner final : public Refiner {
 nlohmann::json MemoryJson(const std::vector<MemoryHit>& hits) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& h : hits) {
+    nlohmann::json road = h.road_offset_m ? nlohmann::json(std::round(*h.road_offset_m))
+                                          : nlohmann::json();
     a.push_back(
         // Two decimals: all a model needs, and the embedding's last bits
         // (OpenCV, faiss builds) then cannot change the prompt between
@@ -171,6 +173,9 @@ nlohmann::json MemoryJson(const std::vector<MemoryHit>& hits) {
          {"weather", ToString(h.facts.weather)},
          {"same_place", h.same_place},
          {"same_conditions", h.same_conditions},
+         // Metres along this road (+ ahead, - behind), null on another road:
+         // "here" to a driver is around here, as the local answer treats it.
+         {"metres_along_this_road", road},
          {"when", h.when}});
   }
   return a;
@@ -194,7 +199,9 @@ class LlmResponder final : public Responder {
   LlmResponder(std::shared_ptr<LlmSession> s, SpeedPolicyParams p) : s_(std::move(s)), policy_(p) {}
 
   Result<Response> Respond(const RefinedQuery& q, const TurnContext& c) override {
-    SpeedRecommendation safe = RecommendSpeed(c.scene, c.telemetry, policy_);
+    SpeedPolicyParams policy = policy_;
+    policy.units = c.units;  // the ceiling in the driver's steps, as the local answer has it
+    SpeedRecommendation safe = RecommendSpeed(c.scene, c.telemetry, policy);
     double bound = safe.speed_mph;
     if (c.revisit && c.revisit->confirmed_speed_mph)
       bound = std::max(bound, *c.revisit->confirmed_speed_mph);

@@ -3,11 +3,17 @@
 #include <cmath>
 
 #include "scadas/actuator.hpp"
+#include "scadas/units.hpp"
 
 namespace scadas {
 namespace {
 
-FunctionCall SetSpeed(double mph) { return {"set_speed", {{"speed", std::lround(mph)}}}; }
+// The speed the driver asked for, whole in the unit they said it in: "60"
+// from a metric driver is 60 km/h exactly on the wire, not 37 mph (59.5 km/h).
+FunctionCall SetSpeed(double mph, const Slots& s) {
+  Units said = s.unit == "km/h" ? Units::kMetric : Units::kImperial;
+  return SetSpeedCall(RoundToWhole(mph, said));
+}
 FunctionCall SetGap(int gap) { return {"set_following_distance", {{"gap", gap}}}; }
 FunctionCall SetLaneKeeping(bool on) { return {"set_lane_keeping", {{"enabled", on}}}; }
 
@@ -28,7 +34,7 @@ class LocalActuator final : public Actuator {
         if (!pending) {
           d.refusal = "there is nothing waiting for confirmation to change";
         } else if (pending->call.name == "set_speed" && s.speed) {
-          d.execute = SetSpeed(*s.speed);
+          d.execute = SetSpeed(*s.speed, s);
         } else if (pending->call.name == "set_following_distance" && s.gap) {
           d.execute = SetGap(*s.gap);
         } else {
@@ -37,14 +43,14 @@ class LocalActuator final : public Actuator {
         break;
       case Intent::kSetSpeed:
         if (s.speed)
-          d.propose = SetSpeed(*s.speed);
+          d.propose = SetSpeed(*s.speed, s);
         else
           d.refusal = "I didn't get the speed you want";
         break;
       case Intent::kAdjustSpeed: {
         double base = t.set_speed_mph.value_or(t.speed_mph);
         double target = std::max(0.0, base + s.delta.value_or(0));
-        d.propose = SetSpeed(target);
+        d.propose = SetSpeed(target, s);
         break;
       }
       case Intent::kSetFollowingDistance: {

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <cstdio>
 #include <map>
+#include <tuple>
 #include <vector>
 
 #include "scadas/responder.hpp"
@@ -130,15 +132,19 @@ class LocalResponder final : public Responder {
 
   Response Recommend(const TurnContext& c) {
     Response r;
-    SpeedRecommendation rec = RecommendSpeed(c.scene, c.telemetry, params_);
+    // Proposed in the unit it is said in: 5 km/h steps for a metric driver.
+    SpeedPolicyParams policy = params_;
+    policy.units = c.units;
+    SpeedRecommendation rec = RecommendSpeed(c.scene, c.telemetry, policy);
     std::string reason = SpeedReason(rec, c.scene, c.units);
-    int speed = rec.speed_mph;
+    double speed = rec.speed_mph;
     std::string lead;
     if (c.revisit && c.revisit->confirmed_speed_mph) {
       // The revisit rule: the driver's own confirmed answer at this place and
-      // in these conditions, kept unless it breaks the guard's hard bound.
-      int mine = static_cast<int>(std::lround(*c.revisit->confirmed_speed_mph));
-      if (mine <= MaxAllowedSpeedMph(c.telemetry)) {
+      // in these conditions, kept unless it breaks the guard's hard bound
+      // (whole in the driver's unit: a choice made in the other one reads whole).
+      double mine = RoundToWhole(*c.revisit->confirmed_speed_mph, c.units);
+      if (mine <= MaxAllowedSpeedMph(c.telemetry) + 1e-9) {
         speed = mine;
         rec.speed_mph = mine;
         rec.limiter = SpeedLimiter::kDriverPreference;
@@ -151,7 +157,7 @@ class LocalResponder final : public Responder {
     bool kept_mine = rec.limiter == SpeedLimiter::kDriverPreference;
     if (!kept_mine && c.revisit && c.revisit->decision == "rejected" &&
         c.revisit->recommended_speed_mph &&
-        std::lround(*c.revisit->recommended_speed_mph) == speed) {
+        SameSpeed(*c.revisit->recommended_speed_mph, speed, c.units)) {
       // A rejected recommendation is not offered again unchanged.
       r.recommendation = rec;
       r.reason = reason;
@@ -175,13 +181,13 @@ class LocalResponder final : public Responder {
     }
     r.recommendation = rec;
     r.reason = reason;
-    double current = c.telemetry.set_speed_mph.value_or(-1);
-    if (std::lround(current) == speed) {
+    const std::optional<double>& current = c.telemetry.set_speed_mph;
+    if (current && SameSpeed(*current, speed, c.units)) {
       r.text = lead + "Your set speed of " + FormatSpeed(speed, c.units) + " already fits: " +
                reason + ".";
       return r;
     }
-    r.proposal = FunctionCall{"set_speed", {{"speed", speed}}};
+    r.proposal = SetSpeedCall(speed);
     r.text = lead + "I recommend " + FormatSpeed(speed, c.units) + ": " + reason + ". " +
              kApplyQuestion;
     return r;
@@ -277,7 +283,6 @@ class LocalResponder final : public Responder {
     for (const MemoryHit& h : c.memory) {
       if (!h.confirmed_speed_mph) continue;
       if (m.slots.weather && h.facts.weather != *m.slots.weather) continue;
-      if (m.slots.here && !h.same_place) continue;
       mine.push_back(&h);
     }
     std::string w = m.slots.weather ? " in " + std::string(ToString(*m.slots.weather)) : "";
@@ -285,12 +290,16 @@ class LocalResponder final : public Responder {
       return m.slots.here ? "I don't have a decision of yours stored for this place" + w + " yet."
                           : "I don't have a decision of yours stored for that yet.";
     }
-    const MemoryHit* last = *std::max_element(
-        mine.begin(), mine.end(),
-        [](const MemoryHit* a, const MemoryHit* b) { return a->scene_id < b->scene_id; });
-    if (m.slots.here || mine.size() == 1) {
+    auto newest = [](const std::vector<const MemoryHit*>& v) {
+      return *std::max_element(v.begin(), v.end(), [](const MemoryHit* a, const MemoryHit* b) {
+        return a->scene_id < b->scene_id;
+      });
+    };
+    if (m.slots.here) return Nearest(mine, w, c.units);
+    const MemoryHit* last = newest(mine);
+    if (mine.size() == 1) {
       return "Last time" + std::string(last->same_place ? " here" : "") + InWeather(last->facts) +
-             " you chose " + FormatSpeed(*last->confirmed_speed_mph, c.units) + ".";
+             " you chose " + FormatSpeed(*last->confirmed_speed_mph, c.units) + When(*last) + ".";
     }
     // "Usually": the value chosen most often (the newest wins a tie).
     std::map<long, std::pair<int, long long>> counts;  // mph -> (times, newest scene)
@@ -304,7 +313,62 @@ class LocalResponder final : public Responder {
     return "You usually choose " + FormatSpeed(static_cast<double>(best->first), c.units) + w +
            " (" + std::to_string(best->second.first) + " of your " + std::to_string(mine.size()) +
            " decisions); last time you chose " + FormatSpeed(*last->confirmed_speed_mph, c.units) +
-           ".";
+           When(*last) + ".";
+  }
+
+  // "Here" as a driver means it: around here on this road, and lately. The
+  // decision at this very place if there is one, else the nearest on this
+  // road, else the newest anywhere, each said with where and when it was.
+  // (The revisit rule, which proposes a past choice, keeps to the exact place.)
+  static std::string Nearest(const std::vector<const MemoryHit*>& mine, const std::string& w,
+                             Units u) {
+    auto rank = [](const MemoryHit* h) {
+      int tier = h->same_place ? 0 : h->road_offset_m ? 1 : 2;
+      double far = h->road_offset_m ? std::abs(*h->road_offset_m) : 0;
+      return std::tuple(tier, tier == 1 ? far : 0.0, -h->scene_id);
+    };
+    const MemoryHit* best = *std::min_element(
+        mine.begin(), mine.end(),
+        [&](const MemoryHit* a, const MemoryHit* b) { return rank(a) < rank(b); });
+    std::string value = FormatSpeed(*best->confirmed_speed_mph, u);
+    if (best->same_place) {
+      return "Last time here" + InWeather(best->facts) + " you chose " + value + When(*best) + ".";
+    }
+    if (best->road_offset_m) {
+      return "You chose " + value + InWeather(best->facts) + " " + AlongRoad(*best->road_offset_m) +
+             When(*best) + ".";
+    }
+    return "I don't have a decision of yours on this road" + w + " yet; the most recent was " +
+           value + InWeather(best->facts) + " on another road" + When(*best) + ".";
+  }
+
+  // "about 150 m back on this road", "about 1.2 km ahead on this road".
+  static std::string AlongRoad(double offset_m) {
+    double d = std::abs(offset_m);
+    std::string far;
+    if (d < 1000) {
+      double step = d < 100 ? 10 : 50;
+      far = std::to_string(static_cast<long>(std::max(step, std::round(d / step) * step))) + " m";
+    } else {
+      char buf[16];
+      std::snprintf(buf, sizeof buf, "%.1f km", d / 1000);
+      far = buf;
+    }
+    return "about " + far + (offset_m < 0 ? " back" : " ahead") + " on this road";
+  }
+
+  // ", a minute ago", ", 5 minutes ago", ...; "" when the time is unknown.
+  static std::string When(const MemoryHit& h) {
+    if (!h.age_s) return "";
+    double s = std::max(0.0, *h.age_s);
+    auto count = [](long n, const char* one, const char* many) {
+      return n == 1 ? std::string(one) : std::to_string(n) + " " + many;
+    };
+    if (s < 45) return ", just now";
+    if (s < 90) return ", a minute ago";
+    if (s < 45 * 60) return ", " + count(std::lround(s / 60), "a minute", "minutes") + " ago";
+    if (s < 22 * 3600) return ", " + count(std::lround(s / 3600), "an hour", "hours") + " ago";
+    return ", " + count(std::lround(s / 86400), "a day", "days") + " ago";
   }
 
   static Response Explain(const TurnContext& c) {
