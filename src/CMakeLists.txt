@@ -11,6 +11,16 @@ add_custom_command(
   DEPENDS ${SCADAS_PROMPT_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_prompts.cmake
   COMMENT "Embedding prompts/")
 
+# The refiner's paraphrase corpus, embedded for the intent classifier.
+set(SCADAS_CORPUS_FILE ${PROJECT_SOURCE_DIR}/data/refiner/paraphrases.tsv)
+set(SCADAS_EMBEDDED_CORPUS ${CMAKE_CURRENT_BINARY_DIR}/embedded_paraphrases.cpp)
+add_custom_command(
+  OUTPUT ${SCADAS_EMBEDDED_CORPUS}
+  COMMAND ${CMAKE_COMMAND} -DIN=${SCADAS_CORPUS_FILE} -DOUT=${SCADAS_EMBEDDED_CORPUS}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/embed_corpus.cmake
+  DEPENDS ${SCADAS_CORPUS_FILE} ${CMAKE_CURRENT_SOURCE_DIR}/embed_corpus.cmake
+  COMMENT "Embedding data/refiner/paraphrases.tsv")
+
 find_package(CURL REQUIRED)
 
 add_library(scadas_core STATIC
@@ -34,6 +44,9 @@ add_library(scadas_core STATIC
   agent.cpp
   local/utterance_normalizer.cpp
   local/local_refiner.cpp
+  ${SCADAS_EMBEDDED_CORPUS}
+  refiner/paraphrase_corpus.cpp
+  refiner/intent_classifier.cpp
   local/local_responder.cpp
   local/local_actuator.cpp
 )

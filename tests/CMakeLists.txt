@@ -135,3 +135,6 @@ add_subdirectory(fuzz)
 # endpoint, a full or read-only scene memory.
 scadas_test(fault_test fault_test.cpp)
 target_link_libraries(fault_test PRIVATE scadas_sim scadas_memory scadas_test_support PkgConfig::ZMQ SQLite::SQLite3)
+
+# The refiner on the paraphrase corpus's held-out fifth (prints the figures of docs/refiner.md).
+scadas_test(refiner_corpus_test refiner_corpus_test.cpp)
