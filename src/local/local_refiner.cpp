@@ -84,6 +84,47 @@ std::vector<SpokenNumber> Numbers(const Text& t) {
   return out;
 }
 
+// Near-homophones a recogniser delivers for the words the grammar keys on
+// ("said speed", "lain keeping", "cruz control"), put back word by word.
+std::string RepairSlips(const std::string& normalized) {
+  static const std::pair<const char*, const char*> kSlips[] = {
+      {" said speed ", " set speed "}, {" sit speed ", " set speed "}, {" sit the ", " set the "},
+      {" sped ", " speed "},           {" lain ", " lane "},           {" cruz ", " cruise "},
+      {" crews ", " cruise "},         {" distant ", " distance "},    {" follow in ", " following "},
+      {" whether ", " weather "},      {" reckon mend ", " recommend "}, {" be for ", " before "},
+      {" fast her ", " faster "},      {" lane keep in ", " lane keeping "},
+  };
+  std::string s = " " + normalized + " ";
+  for (const auto& [from, to] : kSlips) {
+    for (size_t p = s.find(from); p != std::string::npos; p = s.find(from, p)) {
+      s.replace(p, std::string(from).size(), to);
+    }
+  }
+  // "set speed too 50" / "set speed 2 50": "to" heard as a number word.
+  static const std::regex kToBeforeNumber(R"( (too|2) (\d{2,3}) )");
+  s = std::regex_replace(s, kToBeforeNumber, " to $2 ");
+  return s.substr(1, s.size() - 2);
+}
+
+// Openers that carry no request ("okay so", "quick question", "hey car"):
+// dropped so that "okay so how's the weather" is not read as an "okay".
+std::string StripOpeners(std::string s) {
+  static const char* const kOpeners[] = {"okay so ", "ok so ", "alright so ", "so ", "right ",
+                                         "well ",    "car ",   "quick question ", "just wondering ",
+                                         "i was wondering ", "i wonder ", "like ", "just ", "oh "};
+  for (bool again = true; again;) {
+    again = false;
+    for (const char* o : kOpeners) {
+      const std::string opener(o);
+      if (s.size() > opener.size() && s.compare(0, opener.size(), opener) == 0) {
+        s.erase(0, opener.size());
+        again = true;
+      }
+    }
+  }
+  return s;
+}
+
 bool SaysKmh(const Text& t) {
   return t.HasAny({"kmh", "km", "kilometers", "kilometres", "metric"});
 }
@@ -102,7 +143,8 @@ std::string Mph(double v) { return std::to_string(std::lround(v)) + " MPH"; }
 bool IsRejection(const Text& t) {
   if (t.StartsWithAny({"no", "nah", "nope", "cancel", "never mind", "nevermind", "forget it",
                        "leave it", "do not", "not now", "not really", "no thanks", "no thank you",
-                       "negative", "skip it", "hold off", "keep it", "stop"})) {
+                       "negative", "skip it", "hold off", "keep it", "stop", "not right now",
+                       "let us not"})) {
     // "stop tailgating", "keep more distance", "keep lane assist on" are requests.
     if (t.HasAny({"distance", "gap", "tailgating", "lane", "room", "space"})) return false;
     return true;
@@ -110,7 +152,7 @@ bool IsRejection(const Text& t) {
   return t.HasAny({"leave it", "leave it as it is", "leave it as is", "keep it as is",
                    "keep it the same", "i will pass", "pass on that", "do not change",
                    "do not do it", "do not apply", "not necessary", "no need", "rather not",
-                   "do not bother", "dont bother"});
+                   "do not bother", "dont bother", "i am fine", "let us not"});
 }
 
 bool IsConfirmation(const Text& t) {
@@ -157,30 +199,37 @@ bool IsConfirmation(const Text& t) {
                    "please"});
 }
 
+bool AboutLaneKeeping(const Text& t) {
+  return t.HasAny({"lane keeping", "lane keep", "lane assist", "lane keep assist",
+                   "lane centering", "lane centring", "lane departure", "lka", "lane control",
+                   "lane support", "lane following", "steering assist", "autosteer", "lane thing",
+                   "in my lane", "in the lane", "in lane", "in your lane", "hold the lane",
+                   "holding the lane", "between the lines", "centered", "centred",
+                   "steering for me", "steer myself", "let me steer", "quit steering",
+                   "of the steering", "nudging the wheel"});
+}
+
 bool LaneKeeping(const Text& t, Rule* r) {
-  bool about_lane =
-      t.HasAny({"lane keeping", "lane keep", "lane assist", "lane keep assist", "lane centering",
-                "lane centring", "lane departure", "lka", "lane control", "lane support",
-                "lane following", "steering assist", "autosteer"});
-  if (!about_lane) return false;
-  bool off = t.HasAny({"off", "disable", "deactivate", "turn off", "switch off", "shut off", "stop",
-                       "disengage", "no longer", "without"});
-  bool on = t.HasAny(
-      {"on", "enable", "activate", "turn on", "switch on", "engage", "start", "resume", "back on"});
-  bool question = t.StartsWithAny({"is", "are", "what is", "tell me", "check"}) &&
-                  !t.HasAny({"can you", "could you", "would you", "please"});
-  if (question) {
-    r->intent = Intent::kQueryStatus;
-    r->slots.topic = "lane_keeping";
-    r->refined = "Is lane keeping on?";
-    return true;
-  }
-  if (off == on) {
+  if (!AboutLaneKeeping(t)) return false;
+  // "let me steer myself", "stop keeping me in the lane": the driver takes the wheel back.
+  const bool off = t.HasAny({"off", "disable", "deactivate", "turn off", "switch off", "shut off",
+                             "stop", "disengage", "no longer", "without", "no more", "get rid of",
+                             "do not want", "quit", "let go", "steer myself", "let me steer",
+                             "i will steer"});
+  const bool on_explicit = t.HasAny({"turn on", "switch on", "enable", "activate", "engage",
+                                     "back on", "resume"});
+  // "keep me in my lane", "can I have lane assist": asking for the help.
+  const bool on_soft = t.HasAny({"on", "start", "keep me", "keep us", "keep the car", "stay in",
+                                 "help me", "hold the lane", "can i have", "i want",
+                                 "make sure"});
+  // An off word beats a soft on ("stop keeping me in the lane"), not an explicit one.
+  if ((off && on_explicit) || (!off && !on_explicit && !on_soft)) {
     r->intent = Intent::kUnknown;
     r->refined = "Change lane keeping.";
     r->clarification = "Do you want lane keeping turned on or off?";
     return true;
   }
+  const bool on = !off;
   r->intent = Intent::kSetLaneKeeping;
   r->slots.enabled = on;
   r->refined = on ? "Turn lane keeping on." : "Turn lane keeping off.";
@@ -191,7 +240,9 @@ bool FollowingDistance(const Text& t, const std::vector<SpokenNumber>& nums, Rul
   bool about_gap =
       t.HasAny({"distance", "gap", "following", "tailgating", "tailgate", "room", "space",
                 "back off", "car ahead", "car in front", "vehicle ahead", "vehicle in front",
-                "follow closer", "closer", "further back", "farther back", "headway"});
+                "follow closer", "closer", "further back", "farther back", "headway",
+                "drop back", "hang back", "too close", "follow so close", "follow a bit",
+                "follow tighter"});
   if (!about_gap) return false;
   // "how far is the car ahead" / "what is my following distance" are questions.
   if (t.StartsWithAny({"what is", "how far", "how close", "tell me", "what gap", "which gap"}) &&
@@ -210,7 +261,8 @@ bool FollowingDistance(const Text& t, const std::vector<SpokenNumber>& nums, Rul
   } else if (!nums.empty()) {
     r->slots.gap = static_cast<int>(std::lround(nums.front().value));
   } else if (t.HasAny({"less", "closer", "shorter", "smaller", "reduce", "decrease", "tighten",
-                       "tighter", "shrink", "lower"})) {
+                       "tighter", "shrink", "lower", "close the gap", "too big", "too far",
+                       "too much room"})) {
     r->slots.gap_delta = -1;
   } else {
     // "keep more distance", "give me more room", "back off", "stop tailgating".
@@ -225,6 +277,16 @@ bool FollowingDistance(const Text& t, const std::vector<SpokenNumber>& nums, Rul
   return true;
 }
 
+// "have I been here before", "do you recognise this road": the driver asks
+// whether memory knows this place.
+bool BeenHereBefore(const Text& t) {
+  return t.HasAny({"been here", "been on this", "been this way", "i have been", "we have been",
+                   "driven this", "driven here", "come through here", "came through here",
+                   "passed through", "remember this", "recognise this", "recognize this",
+                   "do we know this", "was i here", "were we here", "drive this way",
+                   "drove this way", "past choices", "my past", "what did i do here"});
+}
+
 bool Audit(const Text& t, Rule* r) {
   bool past =
       t.HasAny({"last time", "before", "previously", "usually", "normally", "typically", "history",
@@ -234,12 +296,16 @@ bool Audit(const Text& t, Rule* r) {
                           "select",  "selected",  "use",    "used",    "accept",     "accepted",
                           "go with", "went with", "prefer", "history", "preference", "preferences",
                           "drive",   "drove",     "decide", "decided", "pick here",  "speed"});
+  if (BeenHereBefore(t)) {
+    past = choice = true;
+  }
   if (!past || !choice) return false;
-  if (t.HasAny({"do i usually", "do i normally", "do i typically", "did i", "have i", "what is my",
+  if (BeenHereBefore(t) || t.HasAny({"do i usually", "do i normally", "do i typically", "did i", "have i", "what is my",
                 "show", "tell me", "what", "how", "remind", "history", "my preference"}) ||
       t.StartsWith("what")) {
     r->intent = Intent::kAuditHistory;
-    r->slots.here = t.HasAny({"here", "this place", "this spot", "this road", "this stretch"});
+    r->slots.here = t.HasAny({"here", "this place", "this spot", "this road", "this stretch",
+                              "this way", "somewhere"});
     if (t.HasAny({"fog", "foggy", "mist"}))
       r->slots.weather = Weather::kFog;
     else if (t.HasAny({"rain", "rainy", "raining", "wet"}))
@@ -255,10 +321,10 @@ bool Audit(const Text& t, Rule* r) {
 }
 
 bool Explain(const Text& t, Rule* r) {
-  if (t.StartsWithAny({"why", "explain", "how come"}) ||
+  if (t.StartsWithAny({"why", "explain", "how come", "what makes you"}) ||
       t.HasAny({"how did you come up", "how did you get", "how did you decide",
                 "what is that based on", "what is it based on", "why that", "why is that",
-                "reasoning", "the reason", "explain"})) {
+                "reasoning", "the reason", "explain", "makes you say", "come from"})) {
     r->intent = Intent::kExplain;
     r->refined = "Explain the last recommendation.";
     return true;
@@ -266,9 +332,20 @@ bool Explain(const Text& t, Rule* r) {
   return false;
 }
 
-bool RecommendSpeed(const Text& t, Rule* r) {
+// "can I do 70 here", "would 55 be ok", "is it safe to go 65": a speed said
+// in a question is asked about, not asked for.
+bool AsksAboutASpeed(const Text& t, const std::vector<SpokenNumber>& nums) {
+  if (nums.empty()) return false;
+  if (t.StartsWithAny({"can i get", "can i have", "could i get", "could i have"})) return false;
+  return t.StartsWithAny({"can i", "could i", "should i", "would", "is it", "is", "will"}) &&
+         (t.StartsWithAny({"can i", "could i", "should i"}) ||
+          t.HasAny({"ok", "okay", "safe", "fine", "alright", "too fast", "too slow", "too much",
+                    "allowed", "legal", "good"}));
+}
+
+bool RecommendSpeed(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) {
   static const std::regex kGoodSpeed(
-      R"( (good|safe|right|sensible|reasonable|appropriate|ideal|recommended|best|proper|suitable|safer|comfortable|optimal) speed )");
+      R"( (good|safe|right|sensible|reasonable|appropriate|ideal|recommended|best|proper|suitable|safer|comfortable|optimal|decent|ok|okay) speed )");
   bool asks = t.HasAny({"recommend",
                         "recommendation",
                         "suggest",
@@ -305,10 +382,26 @@ bool RecommendSpeed(const Text& t, Rule* r) {
                         "safe to drive at",
                         "what would you set",
                         "too fast",
-                        "too slow"}) ||
-              t.Matches(kGoodSpeed);
-  bool about_speed = t.HasAny({"speed", "fast", "slow", "quickly", "mph", "kmh", "drive", "go",
-                               "set", "faster", "slower", "this road", "here"});
+                        "too slow",
+                        "how quick should",
+                        "what pace",
+                        "pick a speed",
+                        "what speed i should",
+                        "makes sense",
+                        "any tips",
+                        "tips on",
+                        "i should slow down",
+                        "i should speed up",
+                        "i should go",
+                        "should i be going",
+                        "am i ok at",
+                        "am i okay at",
+                        "am i alright at",
+                        "am i fine at"}) ||
+              t.Matches(kGoodSpeed) || AsksAboutASpeed(t, nums);
+  bool about_speed = t.HasAny({"speed", "fast", "slow", "quickly", "quick", "mph", "kmh", "drive",
+                               "go", "set", "faster", "slower", "this road", "here", "pace"}) ||
+                     !nums.empty();
   if (!asks || !about_speed) return false;
   r->intent = Intent::kRecommendSpeed;
   r->refined = t.HasAny({"weather", "rain", "fog", "conditions", "visibility"})
@@ -317,32 +410,61 @@ bool RecommendSpeed(const Text& t, Rule* r) {
   return true;
 }
 
+// How a number is said decides whether it is a step or a target: "add 10
+// mph", "take 5 off", "10 more", "by 5" are steps; "to 40", "say 30",
+// "around 55" are targets. Without either the number reads as a step
+// ("slow down 10"), as it always has.
+enum class NumberRole { kNone, kStepUp, kStepDown, kStep, kTarget };
+
+NumberRole RoleOfNumber(const Text& t) {
+  static const std::regex kUpBefore(
+      R"( (add|add on|plus|another|extra|up it|up the speed|bump it up|go up|put) \d)");
+  static const std::regex kDownBefore(
+      R"( (minus|subtract|come down|drop|knock off|take off|ease off|take it down|knock it down) \d)");
+  static const std::regex kAfter(
+      R"( \d+(?:\.\d+)? (?:mph |kmh |km |miles |clicks )?(less|lower|slower|more|higher|faster|quicker|off|on) )");
+  static const std::regex kBy(R"( by \d)");
+  static const std::regex kTarget(
+      R"( (to|at|say|like|around|about|maybe|roughly|more like|make it) \d)");
+  std::smatch m;
+  if (std::regex_search(t.padded(), m, kAfter)) {
+    const std::string w = m[1].str();
+    // "60 on the cruise" is a target; "put 5 on" a step.
+    if (w == "on" && !t.StartsWithAny({"put", "add"})) return NumberRole::kNone;
+    return (w == "less" || w == "lower" || w == "slower" || w == "off") ? NumberRole::kStepDown
+                                                                          : NumberRole::kStepUp;
+  }
+  if (std::regex_search(t.padded(), kUpBefore)) return NumberRole::kStepUp;
+  if (std::regex_search(t.padded(), kDownBefore)) return NumberRole::kStepDown;
+  if (std::regex_search(t.padded(), kBy)) return NumberRole::kStep;
+  if (std::regex_search(t.padded(), kTarget)) return NumberRole::kTarget;
+  return NumberRole::kNone;
+}
+
 bool AdjustSpeed(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) {
-  // "make it five less", "go 5 mph faster": the number is the step. Without
-  // this, "make it five less" read as "make it five", a set speed of 5.
-  static const std::regex kStep(
-      R"( \d+(?:\.\d+)? (?:mph |kmh |km/h |km h |miles per hour |kilometers per hour |miles |clicks )?(less|lower|slower|more|higher|faster) )");
-  std::smatch step_word;
-  const bool has_step = std::regex_search(t.padded(), step_word, kStep);
-  const bool step_down = has_step && (step_word[1] == "less" || step_word[1] == "lower" ||
-                                      step_word[1] == "slower");
-  bool down = step_down || t.HasAny({"slow down", "slower", "slow it down", "reduce", "lower", "decrease",
-                        "drop", "decelerate", "ease off", "bring it down", "take it down",
-                        "knock it down", "turn it down", "less speed", "brake", "dial it back",
-                        "back it down", "go down"}) ||
-              t.StartsWith("slow");
-  bool up = (has_step && !step_down) || t.HasAny({"speed up", "speed it up", "faster", "increase", "raise", "bump",
-                      "accelerate", "pick up the pace", "quicker", "bring it up", "up it",
-                      "turn it up", "more speed", "go up", "crank it up", "step it up", "push it"});
-  if (down == up) return false;
   bool speedish = !t.HasAny({"distance", "gap", "following", "volume", "temperature", "fan"});
   if (!speedish) return false;
-  // An absolute target said with the verb: "lower it to 40" is a set_speed.
-  static const std::regex kTo(R"( (to|at) (\d+(?:\.\d+)?) )");
-  std::smatch m;
-  if (std::regex_search(t.padded(), m, kTo) && !t.Has("by")) {
+  const NumberRole role = nums.empty() ? NumberRole::kNone : RoleOfNumber(t);
+  bool down = role == NumberRole::kStepDown ||
+              t.HasAny({"slow down", "slower", "slow it down", "reduce", "lower", "decrease",
+                        "drop", "decelerate", "ease off", "bring it down", "take it down",
+                        "knock it down", "turn it down", "less speed", "brake", "dial it back",
+                        "back it down", "go down", "come down", "back it off"}) ||
+              t.StartsWith("slow");
+  bool up = role == NumberRole::kStepUp ||
+            t.HasAny({"speed up", "speed it up", "faster", "increase", "raise", "bump",
+                      "accelerate", "pick up the pace", "quicker", "bring it up", "up it",
+                      "turn it up", "more speed", "go up", "crank it up", "step it up", "push it",
+                      "up the speed"});
+  if (role == NumberRole::kStepUp) down = false;
+  if (role == NumberRole::kStepDown) up = false;
+  if (down == up) return false;
+  // An absolute target said with the verb: "lower it to 40", "a bit lower,
+  // say 30" is a set_speed, not a change by that value.
+  if (role == NumberRole::kTarget) {
     r->intent = Intent::kSetSpeed;
-    SpokenNumber n{std::stod(m[2].str()), SaysKmh(t) ? "km/h" : ""};
+    SpokenNumber n = nums.front();
+    if (n.unit.empty() && SaysKmh(t)) n.unit = "km/h";
     r->slots.speed = n.mph();
     if (!n.unit.empty()) r->slots.unit = n.unit;
     r->refined = "Set the speed to " + Mph(*r->slots.speed) + ".";
@@ -350,8 +472,10 @@ bool AdjustSpeed(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) 
   }
   double step = kDefaultSpeedStepMph;
   if (!nums.empty()) {
-    step = nums.front().mph();
-    if (!nums.front().unit.empty()) r->slots.unit = nums.front().unit;
+    SpokenNumber n = nums.front();
+    if (n.unit.empty() && SaysKmh(t)) n.unit = "km/h";
+    step = n.mph();
+    if (!n.unit.empty()) r->slots.unit = n.unit;
   } else if (t.HasAny({"a lot", "much", "way", "significantly", "lots"})) {
     step = 2 * kDefaultSpeedStepMph;
   }
@@ -368,7 +492,10 @@ bool SetSpeed(const Text& t, const std::vector<SpokenNumber>& nums, bool pending
   bool speed_word = t.HasAny({"speed", "cruise", "cruise control", "acc", "mph", "kmh", "km",
                               "miles", "limit"}) ||
                     nums.front().unit.size() > 0;
-  if (!verb && !speed_word) return false;
+  // "sixty-five please": a bare number of a speed's size is a target.
+  const bool bare = t.plain() == std::to_string(std::lround(nums.front().value)) &&
+                    nums.front().value >= 10;
+  if (!verb && !speed_word && !bare) return false;
   if (t.HasAny({"speed limit"}) && !t.HasAny({"set", "go", "drive"})) return false;
   double v = nums.front().value;
   // "set it to 3" could be a gap setting or a speed: ask, unless the unit says.
@@ -386,6 +513,54 @@ bool SetSpeed(const Text& t, const std::vector<SpokenNumber>& nums, bool pending
   if (!n.unit.empty()) r->slots.unit = n.unit;
   r->refined = "Set the speed to " + Mph(*r->slots.speed) + ".";
   return true;
+}
+
+// "is lane keeping on", "what is my following distance set to", "is the
+// cruise at 70": a question about a setting is answered, never read as a
+// change to it (the words "set" and "on" in it are not commands).
+bool IsQuestion(const Text& t) {
+  if (t.StartsWithAny({"can you", "could you", "would you", "will you"})) {
+    return t.StartsWithAny({"can you tell", "could you tell", "would you tell", "can you check",
+                            "could you check"});
+  }
+  if (t.StartsWithAny({"how about", "what about"})) return false;
+  return t.StartsWithAny({"what", "which", "how", "is", "are", "am i", "do i", "do we",
+                          "do you", "does", "did you", "was", "tell me", "remind me", "check"});
+}
+
+bool SettingQuestion(const Text& t, Rule* r) {
+  if (!IsQuestion(t)) return false;
+  // "is 60 safe here", "should I slow down": advice, not a reading.
+  if (t.HasAny({"safe", "should", "ok", "okay", "fine", "alright", "too fast", "too slow",
+                "recommend", "suggest", "good", "best", "better", "sensible", "advice",
+                "makes sense", "can i", "could i"})) {
+    return false;
+  }
+  struct Topic {
+    bool asked;
+    const char* topic;
+    const char* refined;
+  };
+  const Topic topics[] = {
+      {AboutLaneKeeping(t), "lane_keeping", "Is lane keeping on?"},
+      {t.HasAny({"following distance", "distance setting", "gap", "following", "how far back",
+                 "set to follow"}),
+       "gap", "What is the following distance setting?"},
+      {t.HasAny({"limit"}), "limit", "What is the speed limit here?"},
+      {t.HasAny({"set speed", "cruise", "speed set", "set the speed", "you set the speed",
+                 "speed have you set"}),
+       "set_speed", "What is my set speed?"},
+      {t.HasAny({"my speed", "how fast am i", "speed am i", "current speed", "how fast are we"}),
+       "speed", "How fast am I going?"},
+  };
+  for (const Topic& topic : topics) {
+    if (!topic.asked) continue;
+    r->intent = Intent::kQueryStatus;
+    r->slots.topic = topic.topic;
+    r->refined = topic.refined;
+    return true;
+  }
+  return false;
 }
 
 bool QueryStatus(const Text& t, Rule* r) {
@@ -444,13 +619,14 @@ bool QueryScene(const Text& t, Rule* r) {
        "weather",
        "What is the weather like?"},
       {{"traffic", "cars ahead", "vehicles ahead", "busy", "congested", "congestion",
+        "cars in front", "cars", "in front",
         "how many cars"},
        "traffic",
        "How is the traffic?"},
-      {{"pedestrian", "pedestrians", "people", "anyone", "walkers", "crossing"},
+      {{"pedestrian", "pedestrians", "people", "anyone", "walkers", "crossing", "walking"},
        "pedestrians",
        "Are there pedestrians?"},
-      {{"what do you see", "what can you see", "describe", "scene", "road ahead", "road conditions",
+      {{"what do you see", "what can you see", "what you see", "describe", "scene", "road ahead", "road conditions",
         "conditions", "what is ahead", "anything ahead", "look like", "what is it like",
         "what kind of road", "the road", "surroundings", "around us", "what is out there",
         "going on", "happening", "ahead"},
@@ -498,10 +674,21 @@ bool Modify(const Text& t, const std::vector<SpokenNumber>& nums,
                                "no",          "nah",
                                "but",         "maybe",
                                "i want",      "i would like",
-                               "better"}) ||
+                               "better",      "say",
+                               "like",        "around",
+                               "about",       "lower",
+                               "higher",      "slower",
+                               "faster",      "bit",
+                               "little",      "touch"}) ||
                      t.plain() == std::to_string(std::lround(nums.front().value)) ||
                      nums.front().unit.size() > 0;
   if (!change_word) return false;
+  // "5 more", "take 10 off" while a speed awaits a decision: a step, not a new value.
+  if (*pending == "set_speed") {
+    const NumberRole role = RoleOfNumber(t);
+    if (role == NumberRole::kStepUp || role == NumberRole::kStepDown || role == NumberRole::kStep)
+      return false;
+  }
   r->intent = Intent::kModify;
   if (*pending == "set_following_distance") {
     r->slots.gap = static_cast<int>(std::lround(nums.front().value));
@@ -568,21 +755,24 @@ Rule Classify(const Text& t, const RefinerContext& ctx) {
     r.refined = "Do not apply the pending proposal.";
     return r;
   }
-  if (LaneKeeping(t, &r)) return r;
+  // Questions before commands: "what is my gap set to" asks, "why slower" asks why.
+  if (Explain(t, &r)) return r;
   if (Audit(t, &r)) return r;
-  if (RecommendSpeed(t, &r)) return r;
+  if (SettingQuestion(t, &r)) return r;
+  if (LaneKeeping(t, &r)) return r;
+  if (RecommendSpeed(t, nums, &r)) return r;
   if (FollowingDistance(t, nums, &r)) return r;
   if (QueryStatus(t, &r)) return r;
   if (AdjustSpeed(t, nums, &r)) return r;
   if (SetSpeed(t, nums, pending, &r)) return r;
   if (QueryScene(t, &r)) return r;
-  if (Explain(t, &r)) return r;
   if (IsRejection(t)) {
     r.intent = Intent::kReject;
     r.refined = "Do not apply the pending proposal.";
     return r;
   }
-  if (IsConfirmation(t)) {
+  // With nothing pending a "yes" must be the whole reply, not an "ok" in passing.
+  if (IsConfirmation(t) && (pending || std::count(t.plain().begin(), t.plain().end(), ' ') < 3)) {
     r.intent = Intent::kConfirm;
     r.refined = "Apply the pending proposal.";
     return r;
@@ -604,7 +794,7 @@ Rule Classify(const Text& t, const RefinerContext& ctx) {
 class LocalRefiner final : public Refiner {
  public:
   Result<RefinedQuery> Refine(std::string_view utterance, const RefinerContext& ctx) override {
-    Text t(NormalizeUtterance(utterance));
+    Text t(StripOpeners(RepairSlips(NormalizeUtterance(utterance))));
     Rule rule = Classify(t, ctx);
     RefinedQuery q;
     q.utterance = std::string(utterance);

@@ -29,7 +29,7 @@ const std::unordered_map<std::string, int>& Tens() {
 
 // Multi-word spellings folded into one token before anything else, so that
 // later rules see a single word ("kmh", "mph").
-constexpr std::array<std::pair<const char*, const char*>, 12> kPhraseFolds = {{
+constexpr std::array<std::pair<const char*, const char*>, 15> kPhraseFolds = {{
     {"kilometers per hour", "kmh"},
     {"kilometres per hour", "kmh"},
     {"kilometers an hour", "kmh"},
@@ -42,6 +42,10 @@ constexpr std::array<std::pair<const char*, const char*>, 12> kPhraseFolds = {{
     {"you know", " "},
     {"i mean", " "},
     {"a hundred", "one hundred"},
+    // Units spelled out letter by letter by the recogniser.
+    {" k m h", " kmh"},
+    {" k p h", " kmh"},
+    {" m p h", " mph"},
 }};
 
 const std::unordered_map<std::string, std::string>& Contractions() {
