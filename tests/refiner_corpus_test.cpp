@@ -6,6 +6,7 @@
 // printed: they are for measuring, not for tuning).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -80,6 +81,42 @@ TEST(RefinerCorpus, HeldOutAccuracyAndCostlyConfusion) {
   EXPECT_GE(held.accuracy(), 0.90);
   // A question or a chat line turned into a change to the car is the costly error.
   EXPECT_LE(held.confusion[0][0], 2);
+}
+
+// Trained on four fifths of the train split, scored on the fifth left: what
+// the thresholds in intent_classifier.cpp were chosen on (never the held-out rows).
+TEST(IntentClassifier, ConfidentGuessesAreRightOnUnseenTrainRows) {
+  auto train = Split(LoadCommitted(), false);
+  int confident = 0, confident_right = 0, right = 0;
+  for (uint32_t fold = 0; fold < 4; ++fold) {
+    std::vector<Paraphrase> fit, check;
+    for (const auto& p : train) ((Fnv1a32(p.utterance) / 5) % 4 == fold ? check : fit).push_back(p);
+    IntentClassifier c = IntentClassifier::Train(fit);
+    for (const auto& p : check) {
+      IntentGuess g = c.Classify(p.utterance, p.pending);
+      right += g.intent == p.intent;
+      if (g.Confident()) {
+        ++confident;
+        confident_right += g.intent == p.intent;
+      }
+    }
+  }
+  std::printf("classifier, 4-fold on train: %.1f%% right, %.1f%% confident, %.1f%% of those right\n",
+              100.0 * right / train.size(), 100.0 * confident / train.size(),
+              100.0 * confident_right / std::max(confident, 1));
+  EXPECT_GE(static_cast<double>(confident_right) / std::max(confident, 1), 0.95);
+  EXPECT_GE(static_cast<double>(confident) / train.size(), 0.5);
+}
+
+TEST(IntentClassifier, HeldOutFifthAlone) {
+  auto held = Split(LoadCommitted(), true);
+  int right = 0;
+  for (const auto& p : held) {
+    right += IntentClassifier::Default().Classify(p.utterance, p.pending).intent == p.intent;
+  }
+  std::printf("classifier alone on the held-out fifth: %d/%zu = %.1f%%\n", right, held.size(),
+              100.0 * right / held.size());
+  EXPECT_GE(static_cast<double>(right) / held.size(), 0.8);
 }
 
 }  // namespace
