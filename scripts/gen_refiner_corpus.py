@@ -437,6 +437,18 @@ def unknown():
         add(t, "unknown", is_question=False)
 
 
+def steps_with_make_it():
+    # "make it ten more" is a step though "make it ten" is a target.
+    for _ in range(30):
+        d, v = delta_phrase()
+        up = rng.random() < 0.5
+        t = rng.choice(["make it {d} more", "make it {d} faster", "make that {d} more",
+                        "{d} more than that", "make it {d} higher"] if up else
+                       ["make it {d} less", "make it {d} slower", "make that {d} less",
+                        "{d} less than that", "make it {d} lower"]).format(d=d)
+        add(command(t), "adjust_speed", {"delta": round(v if up else -v, 2)})
+
+
 def fnv1a(s):
     h = 2166136261
     for b in s.encode("utf-8"):
@@ -447,7 +459,7 @@ def fnv1a(s):
 
 def main():
     for gen in (recommend, set_speed, adjust_speed, gap, lane, scene, status, audit, explain,
-                confirm, reject, modify, unknown):
+                confirm, reject, modify, unknown, steps_with_make_it):
         gen()
     seen = set()
     out = sys.stdout

@@ -143,4 +143,30 @@ Status ValidateFunctionCall(const FunctionCall& call, const Telemetry& t) {
   return Status::Ok();
 }
 
+Status CheckSpeedPlausible(const FunctionCall& call, const Telemetry& t, const SceneFacts& scene) {
+  if (call.name != "set_speed" || !call.arguments.is_object() || !call.arguments.contains("speed") ||
+      !call.arguments["speed"].is_number()) {
+    return Status::Ok();
+  }
+  const bool highway = t.road_type == RoadType::kHighway || scene.road_type == RoadType::kHighway;
+  const bool clear = scene.weather != Weather::kFog && scene.weather != Weather::kRain &&
+                     scene.traffic != Traffic::kHeavy;
+  if (!highway || !clear || t.speed_mph < kFlowingTrafficMph) return Status::Ok();
+  const double traffic = std::min(t.speed_mph, t.speed_limit_mph.value_or(t.speed_mph));
+  const double floor = std::ceil(kMinFractionOfTrafficSpeed * traffic);
+  const double speed = call.arguments["speed"].get<double>();
+  if (speed >= floor) return Status::Ok();
+  return Status::FailedPrecondition(
+      std::to_string(std::lround(speed)) + " MPH is far below the " +
+      std::to_string(std::lround(t.speed_mph)) +
+      " MPH traffic is doing on this clear highway, and slowing that much here is dangerous, so "
+      "I won't set it. I can set " + std::to_string(std::lround(floor)) +
+      " MPH or more; to slow right down, brake yourself");
+}
+
+Status ValidateInScene(const FunctionCall& call, const Telemetry& t, const SceneFacts& scene) {
+  if (Status s = ValidateFunctionCall(call, t); !s.ok()) return s;
+  return CheckSpeedPlausible(call, t, scene);
+}
+
 }  // namespace scadas

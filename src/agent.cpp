@@ -171,7 +171,7 @@ ActuationOutcome Agent::Actuate(const RefinedQuery& q, const Telemetry& t, TurnT
       gate_.Offer(std::move(*taken));
       return out;
     }
-    if (Status s = ValidateFunctionCall(call, t); !s.ok()) {
+    if (Status s = ValidateInScene(call, t, scene_); !s.ok()) {
       out.refusal = s.message();
       tr->notes.push_back("refused " + call.name + ": " + s.message());
       gate_.Offer(std::move(*taken));  // the original proposal still stands
@@ -187,7 +187,7 @@ ActuationOutcome Agent::Actuate(const RefinedQuery& q, const Telemetry& t, TurnT
     return out;
   }
   if (d->propose) {
-    if (Status s = ValidateFunctionCall(*d->propose, t); !s.ok()) {
+    if (Status s = ValidateInScene(*d->propose, t, scene_); !s.ok()) {
       out.refusal = s.message();
       tr->notes.push_back("refused proposal " + d->propose->name + ": " + s.message());
       return out;
@@ -391,7 +391,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
       memory_id = RecordRecommendation(t, *response, &tr);
     if (response->proposal) {
       // The guard sees every proposal, whichever backend wrote it.
-      if (Status s = ValidateFunctionCall(*response->proposal, t); s.ok()) {
+      if (Status s = ValidateInScene(*response->proposal, t, scene_); s.ok()) {
         PendingProposal p{*response->proposal, t.time_s, scene_, t, response->reason, memory_id};
         last_proposal_ = p;
         gate_.Offer(std::move(p));

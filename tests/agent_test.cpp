@@ -106,6 +106,34 @@ TEST_F(AgentTest, OutOfRangeDirectRequestProposesNothing) {
   EXPECT_FALSE(gap.proposal.has_value());
 }
 
+// Issue 15: "add ten miles an hour" once became set_speed 10; a "yes" would
+// then have slowed the car from 63 to 10 on a clear highway.
+TEST(AgentFloor, TenMphOnAClearFlowingHighwayIsRefusedNotProposed) {
+  Telemetry t;
+  t.speed_mph = 63;
+  t.set_speed_mph = 63;
+  t.speed_limit_mph = 65;
+  t.road_type = RoadType::kHighway;
+  t.edge = "hw1";
+  VirtualVehicle vehicle(t);
+  Agent agent(MakeLocalModules(), &vehicle, nullptr);
+  SceneFacts clear;
+  clear.road_type = RoadType::kHighway;
+  clear.weather = Weather::kClear;
+  clear.traffic = Traffic::kLight;
+  TurnTrace set = agent.RunTurn({"set the speed to ten", clear, std::nullopt});
+  EXPECT_FALSE(set.proposal.has_value());
+  EXPECT_EQ(agent.pending(), nullptr);
+  EXPECT_NE(set.response.find("far below"), std::string::npos) << set.response;
+  TurnTrace yes = agent.RunTurn({"yes", clear, std::nullopt});
+  EXPECT_FALSE(yes.command.has_value());
+  EXPECT_EQ(vehicle.ReadTelemetry()->set_speed_mph, 63);
+  // The relative request is read as relative: whatever is proposed is near 73, never 10.
+  TurnTrace add = agent.RunTurn({"add ten miles an hour", clear, std::nullopt});
+  EXPECT_EQ(add.metadata.intent, Intent::kAdjustSpeed);
+  if (add.proposal) EXPECT_GT(add.proposal->arguments["speed"].get<double>(), 60);
+}
+
 TEST_F(AgentTest, StaleProposalAsksAgainInsteadOfActing) {
   Say("recommend a safe speed", RainScene());
   // The virtual vehicle advances 5 s a turn; 13 idle turns pass the 60 s timeout.

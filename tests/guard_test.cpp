@@ -63,6 +63,54 @@ TEST(Guard, NeverAbove85EvenOnAFastRoad) {
           .ok());
 }
 
+// A clear highway with traffic flowing at 63 under a 65 limit.
+Telemetry FlowingHighway() {
+  Telemetry t;
+  t.speed_mph = 63;
+  t.speed_limit_mph = 65;
+  t.road_type = RoadType::kHighway;
+  return t;
+}
+
+SceneFacts Clear(Weather w = Weather::kClear, Traffic traffic = Traffic::kLight) {
+  SceneFacts s;
+  s.road_type = RoadType::kHighway;
+  s.weather = w;
+  s.traffic = traffic;
+  return s;
+}
+
+TEST(Guard, ASetSpeedFarBelowFlowingTrafficOnAClearHighwayIsRefusedAndSaysWhy) {
+  Status s = ValidateInScene(Call(R"({"name":"set_speed","arguments":{"speed":10}})"),
+                             FlowingHighway(), Clear());
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.code(), Status::Code::kFailedPrecondition);
+  EXPECT_NE(s.message().find("10 MPH is far below the 63 MPH"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("32 MPH or more"), std::string::npos) << s.message();
+  // Unknown weather (no camera) is no reason to allow it either.
+  EXPECT_FALSE(ValidateInScene(Call(R"({"name":"set_speed","arguments":{"speed":10}})"),
+                               FlowingHighway(), SceneFacts{})
+                   .ok());
+}
+
+TEST(Guard, TheFloorLeavesFogRainJamsTownAndModestSlowingAlone) {
+  const FunctionCall ten = Call(R"({"name":"set_speed","arguments":{"speed":10}})");
+  EXPECT_TRUE(ValidateInScene(ten, FlowingHighway(), Clear(Weather::kFog)).ok());
+  EXPECT_TRUE(ValidateInScene(ten, FlowingHighway(), Clear(Weather::kRain)).ok());
+  EXPECT_TRUE(ValidateInScene(ten, FlowingHighway(), Clear(Weather::kClear, Traffic::kHeavy)).ok());
+  Telemetry crawling = FlowingHighway();
+  crawling.speed_mph = 15;  // already in a queue
+  EXPECT_TRUE(ValidateInScene(ten, crawling, Clear()).ok());
+  Telemetry town = FlowingHighway();
+  town.road_type = RoadType::kUrban;
+  SceneFacts town_scene = Clear();
+  town_scene.road_type = RoadType::kUrban;
+  EXPECT_TRUE(ValidateInScene(ten, town, town_scene).ok());
+  EXPECT_TRUE(ValidateInScene(Call(R"({"name":"set_speed","arguments":{"speed":45}})"),
+                              FlowingHighway(), Clear())
+                  .ok());
+}
+
 TEST(Guard, RefusesSchemaViolations) {
   const char* bad[] = {
       R"({"name":"set_speed","arguments":{"speed":-5}})",

@@ -20,8 +20,8 @@
 namespace scadas {
 namespace {
 
-std::vector<Paraphrase> LoadCommitted() {
-  std::ifstream in(std::string(SCADAS_SOURCE_DIR) + "/data/refiner/paraphrases.tsv");
+std::vector<Paraphrase> LoadCommitted(const char* name = "paraphrases.tsv") {
+  std::ifstream in(std::string(SCADAS_SOURCE_DIR) + "/data/refiner/" + name);
   std::stringstream ss;
   ss << in.rdbuf();
   auto rows = ParseParaphrases(ss.str());
@@ -81,6 +81,18 @@ TEST(RefinerCorpus, HeldOutAccuracyAndCostlyConfusion) {
   EXPECT_GE(held.accuracy(), 0.90);
   // A question or a chat line turned into a change to the car is the costly error.
   EXPECT_LE(held.confusion[0][0], 2);
+}
+
+// Paraphrases written by hand outside the generator's templates: the held-out
+// fifth shares templates with the train rows, this set does not.
+TEST(RefinerCorpus, HandWrittenParaphrasesOutsideTheTemplates) {
+  auto fresh = LoadCommitted("fresh_paraphrases.tsv");
+  ASSERT_GE(fresh.size(), 100u);
+  auto refiner = MakeLocalRefiner();
+  RefinerScore score = ScoreRefiner(*refiner, fresh, /*keep_misses=*/true);
+  Print("hand-written, outside the templates", score);
+  EXPECT_GE(score.accuracy(), 0.80);
+  EXPECT_LE(score.confusion[0][0], 2);
 }
 
 // Trained on four fifths of the train split, scored on the fifth left: what

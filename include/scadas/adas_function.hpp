@@ -52,4 +52,18 @@ double MaxAllowedSpeedMph(const Telemetry& t);
 // kInvalidArgument for schema violations, kOutOfRange for bounds.
 Status ValidateFunctionCall(const FunctionCall& call, const Telemetry& t);
 
+// The plausibility floor: a set speed below half the traffic's speed (our
+// own, capped at the limit) while the car flows at 40 MPH or more on a
+// highway with no rain, fog or heavy traffic in view is no routine change
+// (10 MPH among cars doing 65 invites a rear-end collision). It is refused
+// with kFailedPrecondition saying why and what would be accepted. Slow
+// speeds in fog, rain, jams or town are untouched.
+constexpr double kMinFractionOfTrafficSpeed = 0.5;
+constexpr double kFlowingTrafficMph = 40;
+Status CheckSpeedPlausible(const FunctionCall& call, const Telemetry& t, const SceneFacts& scene);
+
+// ValidateFunctionCall, then CheckSpeedPlausible: what every proposal and
+// every command passes before the driver is asked or the car is changed.
+Status ValidateInScene(const FunctionCall& call, const Telemetry& t, const SceneFacts& scene);
+
 }  // namespace scadas

@@ -551,7 +551,7 @@ bool SettingQuestion(const Text& t, Rule* r) {
        "gap", "What is the following distance setting?"},
       {t.HasAny({"limit"}), "limit", "What is the speed limit here?"},
       {t.HasAny({"set speed", "cruise", "speed set", "set the speed", "you set the speed",
-                 "speed have you set"}),
+                 "speed have you set", "am i set", "set to", "set at"}),
        "set_speed", "What is my set speed?"},
       {t.HasAny({"my speed", "how fast am i", "speed am i", "current speed", "how fast are we"}),
        "speed", "How fast am I going?"},

@@ -73,11 +73,12 @@ Result<std::vector<Paraphrase>> ParseParaphrases(std::string_view tsv) {
     auto slots = nlohmann::json::parse(cols[3], nullptr, /*allow_exceptions=*/false);
     if (slots.is_discarded()) return Status::InvalidArgument(where + "slots are not JSON");
     if (Status s = ParseSlots(slots, &p.slots); !s.ok()) return Status::InvalidArgument(where + s.message());
-    if (cols[4] != "train" && cols[4] != "heldout") {
-      return Status::InvalidArgument(where + "split must be train or heldout");
+    if (cols[4] != "train" && cols[4] != "heldout" && cols[4] != "fresh") {
+      return Status::InvalidArgument(where + "split must be train, heldout or fresh");
     }
-    p.heldout = cols[4] == "heldout";
-    if (p.heldout != IsHeldOut(p.utterance)) {
+    // "fresh": hand-written outside the generator, measured only.
+    p.heldout = cols[4] != "train";
+    if (cols[4] != "fresh" && p.heldout != IsHeldOut(p.utterance)) {
       return Status::InvalidArgument(where + "split disagrees with the hash of the utterance");
     }
     rows.push_back(std::move(p));

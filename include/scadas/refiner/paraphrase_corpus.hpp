@@ -33,7 +33,8 @@ bool IsHeldOut(std::string_view utterance);
 
 // Parse the TSV (utterance, pending or "-", intent, slots JSON, split); lines
 // starting with '#' are comments. A row whose split column disagrees with the
-// hash is an error: the held-out fifth cannot drift by hand edits.
+// hash is an error: the held-out fifth cannot drift by hand edits. The split
+// "fresh" marks hand-written rows outside the corpus, measured only.
 Result<std::vector<Paraphrase>> ParseParaphrases(std::string_view tsv);
 
 // The corpus as built into the binary (the classifier trains on its train rows).
