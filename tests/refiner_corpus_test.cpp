@@ -99,7 +99,7 @@ TEST(RefinerCorpus, HandWrittenParaphrasesOutsideTheTemplates) {
 // the thresholds in intent_classifier.cpp were chosen on (never the held-out rows).
 TEST(IntentClassifier, ConfidentGuessesAreRightOnUnseenTrainRows) {
   auto train = Split(LoadCommitted(), false);
-  int confident = 0, confident_right = 0, right = 0;
+  int confident = 0, confident_right = 0, right = 0, fills = 0, fills_right = 0;
   for (uint32_t fold = 0; fold < 4; ++fold) {
     std::vector<Paraphrase> fit, check;
     for (const auto& p : train) ((Fnv1a32(p.utterance) / 5) % 4 == fold ? check : fit).push_back(p);
@@ -111,12 +111,19 @@ TEST(IntentClassifier, ConfidentGuessesAreRightOnUnseenTrainRows) {
         ++confident;
         confident_right += g.intent == p.intent;
       }
+      if (g.FillsIn()) {
+        ++fills;
+        fills_right += g.intent == p.intent;
+      }
     }
   }
   std::printf("classifier, 4-fold on train: %.1f%% right, %.1f%% confident, %.1f%% of those right\n",
               100.0 * right / train.size(), 100.0 * confident / train.size(),
               100.0 * confident_right / std::max(confident, 1));
+  std::printf("  fill-in threshold: %.1f%% covered, %.1f%% of those right\n",
+              100.0 * fills / train.size(), 100.0 * fills_right / std::max(fills, 1));
   EXPECT_GE(static_cast<double>(confident_right) / std::max(confident, 1), 0.95);
+  EXPECT_GE(static_cast<double>(fills_right) / std::max(fills, 1), 0.95);
   EXPECT_GE(static_cast<double>(confident) / train.size(), 0.5);
 }
 

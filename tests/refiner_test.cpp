@@ -327,6 +327,96 @@ TEST(LocalRefiner, AmbiguousRequestsAskInsteadOfGuessing) {
   EXPECT_FALSE(m.actuation_required);
 }
 
+// Issue 15: misreadings of plain requests, some of them dangerous. Each case
+// was misread before the fix (shown in the comment).
+TEST(LocalRefiner, RelativeChangesSaidWithAUnitStayRelative) {
+  // Was set_speed 10: on a 65 mph road a "yes" would have slowed the car to 10.
+  Metadata add = Refine("add ten miles an hour");
+  EXPECT_EQ(add.intent, Intent::kAdjustSpeed);
+  EXPECT_FALSE(add.slots.speed.has_value());
+  EXPECT_NEAR(add.slots.delta.value_or(0), 10, 0.01);
+  EXPECT_NEAR(Refine("knock 10 mph off").slots.delta.value_or(0), -10, 0.01);  // was set_speed 10
+  EXPECT_NEAR(Refine("take 15 km/h off").slots.delta.value_or(0), -15 * 0.621371, 0.01);
+  EXPECT_NEAR(Refine("another five mph please").slots.delta.value_or(0), 5, 0.01);
+  EXPECT_NEAR(Refine("make it ten more").slots.delta.value_or(0), 10, 0.01);
+  // A unit spelled out by the recogniser is a unit: "ten k m h slower" was 10 mph.
+  EXPECT_NEAR(Refine("ten k m h slower").slots.delta.value_or(0), -10 * 0.621371, 0.01);
+}
+
+TEST(LocalRefiner, QuestionsAboutASettingAreAnsweredNotActedOn) {
+  struct Q {
+    const char* utterance;
+    const char* topic;
+  };
+  // Each was a command: set_following_distance +1, set_lane_keeping on, set_speed 65.
+  for (const Q& q : {Q{"what's my following distance set to", "gap"},
+                     Q{"which following distance is set", "gap"},
+                     Q{"is lane keeping on", "lane_keeping"},
+                     Q{"do I have lane keeping on", "lane_keeping"},
+                     Q{"is my speed set to 65 mph", "set_speed"},
+                     Q{"is the cruise at seventy two", "set_speed"}}) {
+    Metadata m = Refine(q.utterance);
+    EXPECT_EQ(m.intent, Intent::kQueryStatus) << q.utterance;
+    EXPECT_EQ(m.slots.topic.value_or(""), q.topic) << q.utterance;
+    EXPECT_FALSE(m.actuation_required) << q.utterance;
+  }
+  // Asking whether a speed is fine asks for advice; it was set_speed 70.
+  EXPECT_EQ(Refine("is it fine to go seventy in this weather").intent, Intent::kRecommendSpeed);
+  EXPECT_EQ(Refine("can i do 25 mph in this fog").intent, Intent::kRecommendSpeed);
+}
+
+TEST(LocalRefiner, ACorrectionWithAValueIsAChangeToThatValue) {
+  // Was adjust_speed -30 with a proposal pending, and without one.
+  Metadata pending = Refine("a bit lower, say thirty", kSpeed);
+  EXPECT_EQ(pending.intent, Intent::kModify);
+  EXPECT_NEAR(pending.slots.speed.value_or(0), 30, 0.01);
+  Metadata fresh = Refine("a bit lower, say thirty");
+  EXPECT_EQ(fresh.intent, Intent::kSetSpeed);
+  EXPECT_NEAR(fresh.slots.speed.value_or(0), 30, 0.01);
+  EXPECT_FALSE(fresh.slots.delta.has_value());
+  EXPECT_NEAR(Refine("a little higher, like sixty", kSpeed).slots.speed.value_or(0), 60, 0.01);
+  // A step said while a speed is pending is still a step.
+  EXPECT_EQ(Refine("take 5 off", kSpeed).intent, Intent::kAdjustSpeed);
+}
+
+TEST(LocalRefiner, OrdinaryWaysOfAskingAreNotUnknown) {
+  // Each came back as unknown.
+  EXPECT_EQ(Refine("what pace should i keep here").intent, Intent::kRecommendSpeed);
+  EXPECT_EQ(Refine("help me pick a speed").intent, Intent::kRecommendSpeed);
+  EXPECT_EQ(Refine("okay so what speed makes sense in this rain").intent, Intent::kRecommendSpeed);
+  Metadata keep = Refine("keep me in my lane");
+  EXPECT_EQ(keep.intent, Intent::kSetLaneKeeping);
+  EXPECT_EQ(keep.slots.enabled, true);
+  EXPECT_EQ(Refine("let me steer myself").slots.enabled, false);
+  EXPECT_EQ(Refine("stop keeping me in the lane").slots.enabled, false);
+  Metadata been = Refine("have I been here before");
+  EXPECT_EQ(been.intent, Intent::kAuditHistory);
+  EXPECT_TRUE(been.slots.here);
+  EXPECT_EQ(Refine("do you recognise this road").intent, Intent::kAuditHistory);
+  // An "okay" opening a question is not a yes: this was confirm.
+  EXPECT_EQ(Refine("okay so how's the weather").intent, Intent::kQueryScene);
+}
+
+// Grammar and classifier: when they disagree about a change to the car the
+// refiner asks; when the grammar finds nothing the classifier's clear vote answers.
+TEST(LocalRefiner, DisagreementOnAnActuationAsksInsteadOfGuessing) {
+  // The grammar reads "set 55"; the classifier reads a question about the past.
+  Metadata m = Refine("set 55 like last time i was here");
+  EXPECT_EQ(m.intent, Intent::kUnknown);
+  EXPECT_FALSE(m.actuation_required);
+  ASSERT_TRUE(m.clarification.has_value());
+  EXPECT_NE(m.clarification->find("55 MPH"), std::string::npos) << *m.clarification;
+  EXPECT_NE(m.clarification->find("before"), std::string::npos) << *m.clarification;
+}
+
+TEST(LocalRefiner, TheClassifierFillsInWhereTheGrammarFoundNothing) {
+  Metadata m = Refine("lane assistant off");
+  EXPECT_EQ(m.intent, Intent::kSetLaneKeeping);
+  EXPECT_EQ(m.slots.enabled, false);
+  EXPECT_TRUE(m.actuation_required);  // a proposal, still behind the confirmation gate
+  EXPECT_EQ(Refine("play some jazz").intent, Intent::kUnknown);
+}
+
 TEST(LocalRefiner, MetricUnitsReadBareNumbersAsKmh) {
   Metadata m = Refine("set speed to sixty", nullptr, /*metric=*/true);
   ASSERT_TRUE(m.slots.speed.has_value());

@@ -894,8 +894,9 @@ Rule FromGuess(const Text& t, const IntentGuess& g, const RefinerContext& ctx, c
 // when the grammar found nothing, and when the two disagree about something
 // that would change the car, the driver is asked instead of guessed for.
 Rule Reconcile(const Text& t, Rule grammar, const IntentGuess& guess, const RefinerContext& ctx) {
-  if (!guess.Confident() || guess.intent == grammar.intent) return grammar;
-  if (grammar.fell_through) return FromGuess(t, guess, ctx, grammar);
+  if (guess.intent == grammar.intent) return grammar;
+  if (grammar.fell_through) return guess.FillsIn() ? FromGuess(t, guess, ctx, grammar) : grammar;
+  if (!guess.Confident()) return grammar;
   if (IsActuating(grammar.intent) && guess.intent != Intent::kUnknown) {
     std::string heard = grammar.refined;
     if (!heard.empty() && heard.back() == '.') heard.pop_back();

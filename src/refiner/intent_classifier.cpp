@@ -13,6 +13,11 @@ constexpr int kNeighbours = 5;
 // (docs/refiner.md), never on the held-out fifth.
 constexpr double kMinConfidence = 0.7;
 constexpr double kMinSimilarity = 0.45;
+// Filling in where the grammar found nothing may rest on a more distant
+// neighbour if the vote is clearer: precision on unseen train rows is the
+// same (about 98%), and a wrong fill-in costs no more than "unknown" did.
+constexpr double kFillInConfidence = 0.8;
+constexpr double kFillInSimilarity = 0.3;
 
 // Replies to a proposal only make sense while one is pending.
 bool NeedsPending(Intent i) {
@@ -67,6 +72,10 @@ float Dot(const std::vector<std::pair<int, float>>& a, const std::vector<std::pa
 
 bool IntentGuess::Confident() const {
   return confidence >= kMinConfidence && similarity >= kMinSimilarity;
+}
+
+bool IntentGuess::FillsIn() const {
+  return Confident() || (confidence >= kFillInConfidence && similarity >= kFillInSimilarity);
 }
 
 IntentClassifier::SparseVector IntentClassifier::Vectorize(

@@ -27,6 +27,8 @@ struct IntentGuess {
   double similarity = 0;  // cosine similarity of the nearest neighbour
   // Confident enough to stand against the grammar or fill in for it.
   bool Confident() const;
+  // Confident enough to answer when the grammar found nothing.
+  bool FillsIn() const;
 };
 
 class IntentClassifier {
