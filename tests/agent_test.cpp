@@ -131,7 +131,9 @@ TEST(AgentFloor, TenMphOnAClearFlowingHighwayIsRefusedNotProposed) {
   // The relative request is read as relative: whatever is proposed is near 73, never 10.
   TurnTrace add = agent.RunTurn({"add ten miles an hour", clear, std::nullopt});
   EXPECT_EQ(add.metadata.intent, Intent::kAdjustSpeed);
-  if (add.proposal) EXPECT_GT(add.proposal->arguments["speed"].get<double>(), 60);
+  if (add.proposal) {
+    EXPECT_GT(add.proposal->arguments["speed"].get<double>(), 60);
+  }
 }
 
 TEST_F(AgentTest, StaleProposalAsksAgainInsteadOfActing) {
