@@ -9,14 +9,15 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include "scadas/realdata.hpp"
 #include "scadas/sim_bridge.hpp"
 
 namespace scadas {
@@ -207,11 +208,9 @@ TEST(SignalStop, SimBuiltInScenarioStopsOnSigintAndSigterm) {
 }
 
 TEST(SignalStop, SimForeignScenariosStopOnSigint) {
-  // The shared real-data folder: $SCADAS_REALDATA, else ../shared/realdata beside the checkout.
-  const char* env = std::getenv("SCADAS_REALDATA");
-  const std::string root =
-      (env && *env ? std::string(env) : std::string(SCADAS_SOURCE_DIR) + "/../shared/realdata") +
-      "/sumo";
+  std::optional<fs::path> realdata = RealDataDir();
+  if (!realdata) GTEST_SKIP() << kNoRealData;
+  const std::string root = (*realdata / "sumo").string();
   const std::vector<std::pair<std::string, std::string>> foreign = {
       {root + "/circles_official/circles.sumocfg", "carflow.0"},
       {root + "/quickstart/quickstart.sumocfg", "veh0"}};
@@ -222,7 +221,7 @@ TEST(SignalStop, SimForeignScenariosStopOnSigint) {
     ExpectSimStops({"--sumocfg", cfg, "--ego", ego, "--pace", "2"}, SIGINT);
     ++ran;
   }
-  if (ran == 0) GTEST_SKIP() << root << " is not on this machine";
+  if (ran == 0) GTEST_SKIP() << "no foreign SUMO scenario under " << root;
 }
 
 TEST(SignalStop, ServeOnTheSimulatorStopsOnSigintAndSigterm) {
