@@ -272,7 +272,7 @@ TEST(EvalConsistencyOpenAi, ChangedPolicyConstantFailsWithADiffNamingTheTurn) {
   // The responder's prompt carries the policy's ceiling, so the recording has
   // no answer for it: the turn says so, and the on-board answer moved.
   EXPECT_NE(all.find("fog_revisits.jsonl turn 1 (line 4 "), std::string::npos) << all;
-  EXPECT_NE(all.find("proposal set_speed{\"speed\":30} -> set_speed{\"speed\":25}"),
+  EXPECT_NE(all.find("proposal set_speed{\"speed\":25} -> set_speed{\"speed\":20}"),
             std::string::npos)
       << all;
   EXPECT_NE(all.find("fell back, responder: "), std::string::npos) << all;
