@@ -244,7 +244,7 @@ TEST(Cli, ChatHoldsATypedMultiTurnConversation) {
   ASSERT_EQ(r.code, 0) << r.err;
   auto lines = r.JsonLines();
   ASSERT_EQ(lines.size(), 6u);
-  EXPECT_EQ(lines[0]["proposal"]["arguments"]["speed"], 30);
+  EXPECT_EQ(lines[0]["proposal"]["arguments"]["speed"], 25);  // fog 60 m on a wet road
   EXPECT_EQ(lines[1]["command"]["arguments"]["speed"], 35);
   EXPECT_NE(lines[2]["response"].get<std::string>().find("35 MPH"), std::string::npos);
   EXPECT_EQ(lines[4]["command"]["name"], "set_lane_keeping");

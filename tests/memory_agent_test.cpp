@@ -35,11 +35,12 @@ SceneFacts Facts(Weather w, double visibility_m, RoadType road = RoadType::kUrba
 class Session {
  public:
   explicit Session(const std::string& db, bool with_memory = true,
-                   const SceneMemoryOptions& memory_options = {}) {
+                   const SceneMemoryOptions& memory_options = {}, Units units = Units::kImperial) {
     Telemetry t = testing::DowntownTelemetry();
     t.pos_m = 130;
     vehicle_ = std::make_unique<VirtualVehicle>(t);
     AgentOptions o;
+    o.units = units;
     if (with_memory) {
       Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open(memory_options, db);
       EXPECT_TRUE(m.ok()) << m.status().ToString();
@@ -252,6 +253,19 @@ TEST(AgentMemory, WhatDidIPickHereAnswersFromTheNearestDecisionOnThisRoadWithWhe
             "on another road, a minute ago.");
   // The revisit rule keeps to the exact place: 150 m on, the policy's value.
   EXPECT_EQ(ProposedMph(s.At("e12", 280, Facts(Weather::kRain, 250), kAsk)), 30);
+}
+
+TEST(AgentMemory, AMetricDriversUsualChoiceIsSaidAsTheKmhTheyChose) {
+  TempDir dir;
+  Session s(dir.file("memory.db"), true, {}, Units::kMetric);
+  for (const char* edge : {"e1", "e2"}) {
+    s.At(edge, 10, Facts(Weather::kRain, 250), kAsk);
+    ASSERT_TRUE(s.Say("make it 70 instead").command);  // 43.496 mph
+  }
+  TurnTrace usual = s.Say("what do I usually set in rain");
+  EXPECT_NE(usual.response.find("You usually choose 70 km/h in rain (2 of your 2 decisions)"),
+            std::string::npos)
+      << usual.response;
 }
 
 TEST(AgentMemory, WithoutMemoryNothingIsRecalledAndTurnsStillRun) {

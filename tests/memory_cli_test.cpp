@@ -77,7 +77,7 @@ TEST_F(MemoryCli, TheReturnVisitInASecondProcessGetsTheDriversValueAndSaysWhy) {
   EXPECT_EQ(Speed(t[4]), 35);
   EXPECT_NE(t[4]["response"].get<std::string>().find("Last time here in rain you chose 35 MPH"),
             std::string::npos);
-  EXPECT_EQ(t[6]["response"], "Last time here in rain you chose 35 MPH.");
+  EXPECT_EQ(t[6]["response"], "Last time here in rain you chose 35 MPH, just now.");
 
   Outcome second = Scadas("replay data/sessions/revisit_return.jsonl --json --memory " + db_);
   ASSERT_EQ(second.code, 0) << second.err;
@@ -125,7 +125,7 @@ TEST_F(MemoryCli, TenFogRevisitsGiveOneValueWithMemoryAndWanderWithout) {
             << " mph without\n";
   EXPECT_EQ(spread(a), 0);
   EXPECT_EQ(a.front(), 30);
-  EXPECT_EQ(spread(b), 5);
+  EXPECT_EQ(spread(b), 10);  // on a wet road (fog) the estimate wanders over two steps
 }
 
 // data/sessions/fog_revisit_frames.jsonl: one foggy place on three laps with

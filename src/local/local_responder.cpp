@@ -236,7 +236,7 @@ class LocalResponder final : public Responder {
                                       : "Adaptive cruise has no set speed.";
     std::string speed = "You're going " + FormatSpeed(t.speed_mph, c.units) + ".";
     std::string limit = t.speed_limit_mph
-                            ? "The speed limit here is " + FormatSpeed(*t.speed_limit_mph, c.units) + "."
+                            ? "The speed limit here is " + FormatLimit(*t.speed_limit_mph, c.units) + "."
                             : "I don't know the speed limit here.";
     std::string gap = "Following distance is set to " + std::to_string(t.gap) + " of 4.";
     std::string lane = std::string("Lane keeping is ") + (t.lane_keeping ? "on." : "off.");
@@ -301,16 +301,18 @@ class LocalResponder final : public Responder {
       return "Last time" + std::string(last->same_place ? " here" : "") + InWeather(last->facts) +
              " you chose " + FormatSpeed(*last->confirmed_speed_mph, c.units) + When(*last) + ".";
     }
-    // "Usually": the value chosen most often (the newest wins a tie).
-    std::map<long, std::pair<int, long long>> counts;  // mph -> (times, newest scene)
+    // "Usually": the value chosen most often (the newest wins a tie), counted
+    // as the driver reads it: 70 km/h is 43.5 mph, and must not come back as 69.
+    std::map<long, std::pair<int, long long>> counts;  // shown value -> (times, newest scene)
     for (const MemoryHit* h : mine) {
-      auto& e = counts[std::lround(*h->confirmed_speed_mph)];
+      auto& e = counts[std::lround(InUnits(*h->confirmed_speed_mph, c.units))];
       e.first++;
       e.second = std::max(e.second, h->scene_id);
     }
     auto best = std::max_element(counts.begin(), counts.end(),
                                  [](const auto& a, const auto& b) { return a.second < b.second; });
-    return "You usually choose " + FormatSpeed(static_cast<double>(best->first), c.units) + w +
+    return "You usually choose " +
+           FormatSpeed(FromUnits(static_cast<double>(best->first), c.units), c.units) + w +
            " (" + std::to_string(best->second.first) + " of your " + std::to_string(mine.size()) +
            " decisions); last time you chose " + FormatSpeed(*last->confirmed_speed_mph, c.units) +
            When(*last) + ".";
