@@ -1,5 +1,6 @@
 // The front-camera renderer: albedo layers with a depth buffer, then light,
-// then fog per pixel depth, then rain streaks in front of everything.
+// then the wet road's mirror image, then fog per pixel depth, then rain in
+// front of everything (spray, drops on the glass, sometimes streaks).
 #include "scadas/camera_renderer.hpp"
 
 #include <algorithm>
@@ -238,6 +239,92 @@ Traffic TrafficFromCount(int n) {
   return Traffic::kHeavy;
 }
 
+// Rain as it mostly shows on a camera (streaks are rare in real footage).
+//
+// Wet road: the water film mirrors what stands on the road about its contact
+// row (the sky about the horizon, a vehicle about its bottom edge), strongest
+// at grazing angles near the horizon (Fresnel), smeared along the columns by
+// the film's ripples.
+void MirrorOnWetRoad(const Camera& c, const Layout& l, cv::Mat3f& img, const cv::Mat1f& depth) {
+  const int H = img.rows, W = img.cols;
+  cv::Mat3f mirrored = img.clone();
+  cv::Mat1f reflectivity(H, W, 0.f);
+  const int top = static_cast<int>(std::ceil(c.hy)) + 1;
+  for (int x = 0; x < W; ++x) {
+    int contact = static_cast<int>(std::floor(c.hy));
+    for (int y = top; y < H; ++y) {
+      const float d = depth(y, x);
+      const double dg = c.f * kCameraHeightM / (y - c.hy);
+      if (std::abs(d - dg) > 0.03 * dg + 0.05) {  // a vehicle or a wall, not the road
+        contact = y;
+        continue;
+      }
+      const double lat = (c.cx - x) * dg / c.f;
+      const int src = 2 * contact - y;
+      if (lat < l.right_edge || lat > l.far_left || src < 0) continue;
+      mirrored(y, x) = img(src, x);
+      reflectivity(y, x) = static_cast<float>(0.12 + 0.5 * std::exp(-(y - c.hy) / (0.1 * H)));
+    }
+  }
+  cv::blur(mirrored, mirrored, cv::Size(1, std::max(3, H / 60)));
+  for (int y = top; y < H; ++y) {
+    for (int x = 0; x < W; ++x) {
+      const float r = reflectivity(y, x);
+      if (r > 0) img(y, x) = img(y, x) * (1 - r) + mirrored(y, x) * r;
+    }
+  }
+}
+
+// Spray thrown up behind the vehicles ahead: a bright mist around their
+// wheels, thicker for near and fast ones.
+void DrawSpray(const Camera& c, const CameraView& v, const cv::Vec3f& mist, cv::Mat3f& img) {
+  cv::Mat1f alpha(img.rows, img.cols, 0.f);
+  for (const CameraVehicle& p : v.vehicles) {
+    if (p.distance_m < 3 || p.distance_m > 90) continue;
+    const double w = p.truck ? 2.5 : p.width_m;
+    cv::Point2f bl = c.Project(p.distance_m, p.lateral_m + w / 2, 0);
+    cv::Point2f tr = c.Project(p.distance_m, p.lateral_m - w / 2, 1.0);
+    const float a = static_cast<float>(0.55 * (1 - p.distance_m / 90));
+    cv::ellipse(alpha, cv::Point2f((bl.x + tr.x) / 2, bl.y - (bl.y - tr.y) * 0.3f),
+                cv::Size2f(std::abs(tr.x - bl.x) * 1.3f, (bl.y - tr.y) * 1.2f), 0, cv::Scalar(a),
+                cv::FILLED);
+  }
+  if (cv::countNonZero(alpha) == 0) return;
+  cv::GaussianBlur(alpha, alpha, cv::Size(0, 0), img.cols / 60.0);
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      const float a = alpha(y, x);
+      if (a > 0.002f) img(y, x) = img(y, x) * (1 - a) + mist * a;
+    }
+  }
+}
+
+// Drops on the windscreen: out of focus, each a small lens that shows the
+// blurred scene around it upside down, with a darker rim.
+void DrawWindscreenDrops(std::mt19937& rng, cv::Mat3f& img) {
+  const int W = img.cols, H = img.rows;
+  cv::Mat3f blurred;
+  cv::GaussianBlur(img, blurred, cv::Size(0, 0), W / 120.0);
+  std::uniform_real_distribution<double> ux(0, W), uy(0, H), ur(3, 13);
+  const int n = 12 + static_cast<int>(rng() % 40);
+  for (int i = 0; i < n; ++i) {
+    const double x0 = ux(rng), y0 = uy(rng), r = ur(rng) * W / 640.0;
+    for (int y = std::max(0, static_cast<int>(y0 - r)); y < std::min(H, static_cast<int>(y0 + r) + 1);
+         ++y) {
+      for (int x = std::max(0, static_cast<int>(x0 - r));
+           x < std::min(W, static_cast<int>(x0 + r) + 1); ++x) {
+        const double dx = x - x0, dy = y - y0, q = std::sqrt(dx * dx + dy * dy) / r;
+        if (q > 1) continue;
+        const int sx = std::clamp(static_cast<int>(x0 - 2.5 * dx), 0, W - 1);
+        const int sy = std::clamp(static_cast<int>(y0 - 2.5 * dy), 0, H - 1);
+        const float rim = q > 0.75 ? 0.75f : 1.05f;
+        const float a = static_cast<float>(q > 0.9 ? 0.5 : 0.85);
+        img(y, x) = img(y, x) * (1 - a) + blurred(sy, sx) * (rim * a);
+      }
+    }
+  }
+}
+
 }  // namespace
 
 double DefaultFogBeta(Weather w) {
@@ -370,6 +457,7 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
   for (const cv::Rect& r : tails) {
     cv::rectangle(img, r, v.night ? cv::Scalar(60, 60, 255) : cv::Scalar(30, 30, 190), cv::FILLED);
   }
+  if (wet) MirrorOnWetRoad(c, l, img, depth);
 
   // Fog: I = J·t + A·(1 - t), t = exp(-β·d). The sky is the airlight in fog
   // and rain (overcast); in clear weather it keeps its gradient.
@@ -383,19 +471,25 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
     }
   }
 
-  // Rain: streaks close to the lens, semi-transparent.
+  // Rain: spray, drops on the glass and a water film (blur) always; streaks
+  // only in some frames (in a heavy downpour, or lit by the sun or headlights).
   if (wet) {
-    cv::Mat3f streaks = img.clone();
-    std::uniform_real_distribution<double> ux(0, o.width), uy(0, o.height), ul(8, 24);
-    const cv::Scalar sc = v.night ? cv::Scalar(120, 120, 120) : cv::Scalar(225, 225, 225);
-    const int n = o.width * o.height / 600;
-    for (int i = 0; i < n; ++i) {
-      double x = ux(rng), y = uy(rng), len = ul(rng) * o.height / 360.0;
-      cv::line(streaks, cv::Point2d(x, y), cv::Point2d(x - len * 0.25, y + len), sc, 1,
-               cv::LINE_AA);
+    DrawSpray(c, v, v.night ? Bgr(70, 70, 72) : pal.airlight * 0.95f, img);
+    DrawWindscreenDrops(rng, img);
+    std::uniform_real_distribution<double> ux(0, o.width), uy(0, o.height), ul(8, 24), u01(0, 1);
+    const double streak_density = u01(rng) < 0.4 ? 0 : 0.3 + 0.7 * u01(rng);
+    if (streak_density > 0) {
+      cv::Mat3f streaks = img.clone();
+      const cv::Scalar sc = v.night ? cv::Scalar(120, 120, 120) : cv::Scalar(225, 225, 225);
+      const int n = static_cast<int>(streak_density * o.width * o.height / 600);
+      for (int i = 0; i < n; ++i) {
+        double x = ux(rng), y = uy(rng), len = ul(rng) * o.height / 360.0;
+        cv::line(streaks, cv::Point2d(x, y), cv::Point2d(x - len * 0.25, y + len), sc, 1,
+                 cv::LINE_AA);
+      }
+      cv::addWeighted(img, 0.7, streaks, 0.3, 0, img);
     }
-    cv::addWeighted(img, 0.7, streaks, 0.3, 0, img);
-    cv::GaussianBlur(img, img, cv::Size(3, 3), 0);
+    cv::GaussianBlur(img, img, cv::Size(0, 0), o.width / 400.0);
   }
 
   cv::Mat out;

@@ -1,10 +1,20 @@
 # scadas_vision: the local scene analyser (OpenCV stays inside this target).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs objdetect)
 
+# The weather model is data (data/vision/weather_model.json, written by
+# `scadas vision train`) compiled into the library: the binary needs no file.
+set(SCADAS_WEATHER_MODEL_FILE ${PROJECT_SOURCE_DIR}/data/vision/weather_model.json)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SCADAS_WEATHER_MODEL_FILE})
+file(READ ${SCADAS_WEATHER_MODEL_FILE} SCADAS_WEATHER_MODEL_JSON)
+configure_file(weather_model_data.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/weather_model_data.cpp @ONLY)
+
 add_library(scadas_vision STATIC
   image_decode.cpp
   local_scene_analyzer.cpp
   vision_eval.cpp
+  weather_model.cpp
+  weather_train.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/weather_model_data.cpp
 )
 target_include_directories(scadas_vision PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scadas_vision

@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "image_decode.hpp"
+#include "scadas/vision/weather_model.hpp"
 
 namespace scadas {
 namespace {
@@ -26,9 +27,6 @@ constexpr int kWorkWidth = 320;
 constexpr int kHogWidth = 640;
 constexpr double kCarWidthM = 1.8;
 constexpr double kLaneWidthM = 3.5;
-
-// Logistic squash, for turning a score margin into a confidence.
-double Sigmoid(double x) { return 1.0 / (1.0 + std::exp(-x)); }
 
 // CPU time of the process (all threads, OpenCV's included): unlike wall
 // time it does not count the waits when other processes share the cores.
@@ -641,6 +639,43 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
                      cv::countNonZero(green.colRange(W - band, W))) /
                     side_px;
   }
+  // Rain without streaks. A wet road mirrors what stands on it, so its band
+  // below the horizon carries vertical runs (|gx| dominates) and looks like the
+  // band above flipped; the sky's reflection makes it glare. Water on the
+  // glass blurs (little fine detail for the contrast) and overcast flattens
+  // the sky.
+  {
+    const int band = std::max(4, static_cast<int>(0.18 * H));
+    const int c0 = W / 4, c1 = 3 * W / 4;
+    const int below0 = std::min(H - 1, yh + 2), below1 = std::min(H, below0 + band);
+    const int above1 = std::max(1, yh - 1), above0 = std::max(0, above1 - (below1 - below0));
+    const int rows = std::min(below1 - below0, above1 - above0);
+    if (rows >= 3) {
+      cv::Mat road_gx = agx(cv::Range(below0, below0 + rows), cv::Range(c0, c1));
+      cv::Mat road_gy = agy(cv::Range(below0, below0 + rows), cv::Range(c0, c1));
+      const double sx = cv::sum(road_gx)[0], sy = cv::sum(road_gy)[0];
+      s->road_vertical = sx + sy > 0 ? sx / (sx + sy) : 0.5;
+      cv::Mat below, above, flipped;
+      gray(cv::Range(below0, below0 + rows), cv::Range(c0, c1)).convertTo(below, CV_32F);
+      gray(cv::Range(above1 - rows, above1), cv::Range(c0, c1)).convertTo(above, CV_32F);
+      cv::flip(above, flipped, 0);
+      cv::Scalar mb, sb, ma, sa;
+      cv::meanStdDev(below, mb, sb);
+      cv::meanStdDev(flipped, ma, sa);
+      if (sb[0] > 1 && sa[0] > 1) {
+        s->mirror_corr = cv::mean((below - mb[0]).mul(flipped - ma[0]))[0] / (sb[0] * sa[0]);
+      }
+      const double sky_ref = Percentile8(gray.rowRange(0, std::max(1, yh / 2)), 0.5);
+      cv::Mat road = gray(cv::Range(below0, below0 + rows), cv::Range(c0, c1));
+      s->road_glare = cv::countNonZero(road > 0.8 * sky_ref) / static_cast<double>(road.total());
+    }
+    cv::Mat lap;
+    cv::Laplacian(gray, lap, CV_16S, 1);
+    s->fine_detail = cv::mean(cv::abs(lap))[0] / (stddev[0] + 1);
+    cv::Scalar um, us;
+    cv::meanStdDev(gray.rowRange(0, yh), um, us);
+    s->sky_luma_std = us[0] / 255;
+  }
   cv::Mat g640;
   {
     // Rain streaks at 640 px: thin bright lines leaning like the rain. The
@@ -681,8 +716,9 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   f.light =
       s->mean_luma < 50 || (s->top_luma < 66 && s->mean_luma < 80) ? Light::kNight : Light::kDay;
 
-  // Rain: streaks leaning one way, either way (vertical structure leans both
-  // ways and cancels out; rain falling straight down is missed).
+  // The hand-set weather scores of earlier versions, kept as signals for
+  // `--signals` (the call is the classifier's, below). Rain: streaks leaning
+  // one way, either way (vertical structure leans both ways and cancels out).
   const double streaks = std::abs(s->streaks_slant - s->streaks_mirror);
   s->rain_score = (streaks - 0.006) / 0.0015;
   // Fog: a desaturated sky (blue in clear weather) and a bright dark channel
@@ -692,23 +728,11 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   // (trees along a rural road or a freeway).
   s->urban_score = (s->side_structure - 0.06) / 0.02 - 60 * s->side_green;
 
-  double confidence;
-  if (featureless) {
-    f.weather = Weather::kUnknown;
-    confidence = 0.05;
-  } else if (s->rain_score > 0) {
-    f.weather = Weather::kRain;
-    confidence = Sigmoid(s->rain_score);
-  } else if (s->fog_score > 0) {
-    f.weather = Weather::kFog;
-    confidence = Sigmoid(2 * s->fog_score) * Sigmoid(-s->rain_score);
-  } else {
-    f.weather = Weather::kClear;
-    confidence = Sigmoid(-2 * s->fog_score) * Sigmoid(-s->rain_score);
-  }
-  // At night colour and streaks are weak evidence.
-  if (f.light == Light::kNight) confidence = std::min(confidence, 0.5);
-  if (s->truncated) confidence = std::min(confidence, 0.25);
+  s->night = f.light == Light::kNight;
+  s->featureless = featureless;
+  const vision::WeatherCall call = vision::ClassifyWeather(vision::DefaultWeatherModel(), *s, featureless);
+  f.weather = call.weather;
+  s->weather_novelty = call.novelty;
 
   if (!featureless) {
     f.road_type = s->urban_score > 0 ? RoadType::kUrban : RoadType::kHighway;
@@ -721,6 +745,9 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
         break;
       case Weather::kRain:
         f.visibility_m = std::round(std::clamp(vis_fit, 150.0, 1000.0));
+        break;
+      case Weather::kUnknown:  // unsure: the fit, without a clear day's floor
+        f.visibility_m = std::round(std::clamp(vis_fit, 10.0, 1000.0));
         break;
       default:
         f.visibility_m = std::round(std::clamp(vis_fit, 1000.0, 5000.0));
@@ -760,8 +787,9 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   }
   SceneAnalysis out;
   out.facts = f;
-  out.confidence = std::round(confidence * 100) / 100;
-  out.weather_p = WeatherProbabilities::FromCall(f.weather, out.confidence);
+  out.confidence = std::round(call.confidence * 100) / 100;
+  out.weather_p = call.p;
+  out.unsure = call.unsure;
   out.description = Describe(f);
   s->ms = Now() - t0;
   return out;

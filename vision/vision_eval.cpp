@@ -1,6 +1,7 @@
 #include "scadas/vision_eval.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cctype>
 #include <filesystem>
 #include <fstream>
@@ -158,6 +159,42 @@ Result<std::vector<LabelledFrame>> ReadLabelsCsv(const std::string& csv_path) {
   return out;
 }
 
+Result<std::vector<LabelledFrame>> SelectSplitPart(const std::vector<LabelledFrame>& frames,
+                                                   const std::string& split_csv,
+                                                   const std::string& part) {
+  std::ifstream in(split_csv);
+  if (!in) return Status::NotFound(split_csv + ": cannot open");
+  std::string line;
+  std::getline(in, line);
+  const std::vector<std::string> header = SplitCsv(line);
+  if (header.size() < 2 || header[0] != "file" || header[1] != "part") {
+    return Status::InvalidArgument(split_csv + ": needs the header file,part");
+  }
+  std::set<std::string> wanted;
+  std::set<std::string> parts;
+  while (std::getline(in, line)) {
+    std::vector<std::string> f = SplitCsv(line);
+    if (f.size() < 2) continue;
+    parts.insert(f[1]);
+    if (f[1] == part) wanted.insert(fs::path(f[0]).lexically_normal().string());
+  }
+  if (!parts.count(part)) {
+    return Status::InvalidArgument(split_csv + ": no part '" + part + "'");
+  }
+  std::vector<LabelledFrame> out;
+  for (const LabelledFrame& lf : frames) {
+    const std::string file = fs::path(lf.file).lexically_normal().string();
+    for (const std::string& w : wanted) {
+      if (file.size() >= w.size() + 1 && file.compare(file.size() - w.size(), w.size(), w) == 0 &&
+          file[file.size() - w.size() - 1] == '/') {
+        out.push_back(lf);
+        break;
+      }
+    }
+  }
+  return out;
+}
+
 void Confusion::Add(std::string_view truth, std::string_view answer) {
   ++cells[std::string(truth)][std::string(answer)];
   ++total;
@@ -197,9 +234,102 @@ std::string Confusion::Markdown(const std::vector<std::string>& order) const {
   return o.str();
 }
 
+namespace {
+
+// Accumulates (probabilities, truth) pairs into a WeatherCalibration.
+class CalibrationCounter {
+ public:
+  void Add(const SceneAnalysis& a, Weather truth) {
+    const double p[3] = {a.weather_p.clear, a.weather_p.rain, a.weather_p.fog};
+    const Weather w[3] = {Weather::kClear, Weather::kRain, Weather::kFog};
+    int top = 0;
+    for (int k = 1; k < 3; ++k) {
+      if (p[k] > p[top]) top = k;
+    }
+    const int bin = std::clamp(static_cast<int>(p[top] * kBins), 0, kBins - 1);
+    ++n_[bin];
+    conf_[bin] += p[top];
+    if (w[top] == truth) ++hit_[bin];
+    for (int k = 0; k < 3; ++k) brier_ += std::pow(p[k] - (w[k] == truth ? 1.0 : 0.0), 2);
+    log_loss_ -= std::log(std::max(1e-6, a.weather_p.Of(truth)));
+    if (a.facts.weather != truth && a.facts.weather != Weather::kUnknown && a.confidence >= 0.8) {
+      ++out_.confident_wrong;
+    }
+    if (a.unsure) ++out_.unsure;
+    ++out_.frames;
+  }
+  WeatherCalibration Finish() const {
+    WeatherCalibration c = out_;
+    for (int b = 0; b < kBins; ++b) {
+      ReliabilityBin r;
+      r.lo = static_cast<double>(b) / kBins;
+      r.hi = static_cast<double>(b + 1) / kBins;
+      r.frames = n_[b];
+      if (n_[b] > 0) {
+        r.mean_confidence = conf_[b] / n_[b];
+        r.accuracy = static_cast<double>(hit_[b]) / n_[b];
+        c.ece += static_cast<double>(n_[b]) / c.frames * std::abs(r.accuracy - r.mean_confidence);
+      }
+      c.bins.push_back(r);
+    }
+    if (c.frames > 0) {
+      c.brier = brier_ / c.frames;
+      c.log_loss = log_loss_ / c.frames;
+    }
+    return c;
+  }
+
+ private:
+  static constexpr int kBins = 10;
+  int n_[kBins] = {0}, hit_[kBins] = {0};
+  double conf_[kBins] = {0};
+  double brier_ = 0, log_loss_ = 0;
+  WeatherCalibration out_;
+};
+
+std::string Fixed3(double v) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(3);
+  o << v;
+  return o.str();
+}
+
+}  // namespace
+
+std::string WeatherCalibration::Markdown() const {
+  std::ostringstream o;
+  o << "weather calibration over " << frames << " frames: ECE " << Fixed3(ece) << ", Brier "
+    << Fixed3(brier) << ", log loss " << Fixed3(log_loss) << "; wrong weather at confidence >= 0.8: "
+    << confident_wrong << "; unsure: " << unsure << "\n\n";
+  o << "| confidence | frames | mean confidence | accuracy |\n|---|---:|---:|---:|\n";
+  for (const ReliabilityBin& b : bins) {
+    if (b.frames == 0) continue;
+    o << "| " << Fixed3(b.lo).substr(0, 3) << "-" << Fixed3(b.hi).substr(0, 3) << " | " << b.frames
+      << " | " << Fixed3(b.mean_confidence) << " | " << Fixed3(b.accuracy) << " |\n";
+  }
+  return o.str();
+}
+
+nlohmann::json WeatherCalibration::ToJson() const {
+  nlohmann::json bs = nlohmann::json::array();
+  for (const ReliabilityBin& b : bins) {
+    bs.push_back({{"lo", b.lo},
+                  {"hi", b.hi},
+                  {"frames", b.frames},
+                  {"mean_confidence", b.mean_confidence},
+                  {"accuracy", b.accuracy}});
+  }
+  return {{"frames", frames},     {"ece", ece},
+          {"brier", brier},       {"log_loss", log_loss},
+          {"confident_wrong", confident_wrong}, {"unsure", unsure},
+          {"bins", bs}};
+}
+
 VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyzer& analyzer,
                           bool include_flagged) {
   VisionEval ev;
+  CalibrationCounter calibration;
   std::vector<double> ratios, confidences;
   for (const LabelledFrame& lf : frames) {
     if (lf.flagged && !include_flagged) continue;
@@ -222,6 +352,7 @@ VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyze
     if (lf.weather) {
       ev.weather.Add(ToString(*lf.weather), ToString(f.weather));
       ev.weather_by_group[lf.group].Add(ToString(*lf.weather), ToString(f.weather));
+      if (*lf.weather != Weather::kUnknown) calibration.Add(*a, *lf.weather);
     }
     if (lf.road_type) ev.road_type.Add(ToString(*lf.road_type), ToString(f.road_type));
     if (lf.light) ev.light.Add(ToString(*lf.light), ToString(f.light));
@@ -251,6 +382,7 @@ VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyze
   }
   ev.fog_visibility_ratio_median = median(ratios);
   ev.median_confidence = median(confidences);
+  ev.calibration = calibration.Finish();
   return ev;
 }
 
@@ -279,7 +411,8 @@ nlohmann::json VisionEval::ToJson() const {
            {{"frames", fog_frames_with_truth},
             {"within_1_5", fog_visibility_within_1_5},
             {"median_ratio", fog_visibility_ratio_median}}},
-          {"median_confidence", median_confidence}};
+          {"median_confidence", median_confidence},
+          {"calibration", calibration.ToJson()}};
 }
 
 std::string VisionEval::Markdown() const {
@@ -287,6 +420,7 @@ std::string VisionEval::Markdown() const {
   o << "frames: " << frames << ", analyser errors: " << errors << "\n\n";
   o << "weather accuracy: " << Pct(weather.correct, weather.total) << "\n\n";
   o << weather.Markdown({"clear", "rain", "fog", "unknown", "error"}) << "\n";
+  if (calibration.frames > 0) o << calibration.Markdown() << "\n";
   if (road_type.total > 0) {
     o << "road type accuracy: " << Pct(road_type.correct, road_type.total) << "\n\n";
     o << road_type.Markdown({"highway", "urban", "unknown", "error"}) << "\n";

@@ -3,8 +3,10 @@
 // SUMO renders no camera, so the simulator bridge draws one from the ego's
 // state (road type, lanes, vehicles ahead, buildings) with physically modelled
 // weather: fog as Koschmieder's law, I = J·t + A·(1 - t) with transmission
-// t = exp(-β·d) per pixel depth d and visibility 3.912/β; rain as streaks and
-// a darker wet road; night as low ambient light with headlight reach.
+// t = exp(-β·d) per pixel depth d and visibility 3.912/β; rain as a darker
+// wet road that mirrors the sky and vehicles, spray behind vehicles, drops on
+// the windscreen, a blurring water film, and streaks in only some frames;
+// night as low ambient light with headlight reach.
 // The frame comes with the ground truth it was drawn from, so vision and
 // memory tests can score themselves against it.
 //

@@ -19,6 +19,10 @@
 // featureless frames (all black, all white) and truncated JPEGs that still
 // decode give an answer with a low confidence (< 0.3).
 //
+// Weather is a calibrated classifier over the signals (vision/weather_model.hpp,
+// docs/vision.md): weather_p are its probabilities, confidence the call's, and
+// a frame unlike the ones it was fitted on is "unsure" (weather kUnknown).
+//
 // Thread-safety: one analyser per thread (it keeps a HOG detector).
 #pragma once
 
@@ -73,6 +77,16 @@ struct SceneSignals {
   double road_luma = 0;           // road surface in front, / 255
   double sky_saturation = 0;      // mean saturation above the horizon, / 255
   double side_green = 0;          // share of vegetation-green pixels above the horizon
+  // Rain cues that need no streaks (a wet road, a water film on the glass):
+  double road_vertical = 0;   // road band: |gx| share of the gradient (reflections run down)
+  double mirror_corr = 0;     // road band against the band above the horizon, flipped
+  double road_glare = 0;      // road band pixels nearly as bright as the sky
+  double fine_detail = 0;     // mean |Laplacian| / RMS contrast: low when blurred
+  double sky_luma_std = 0;    // luma spread above the horizon / 255: low under flat grey
+  bool night = false;
+  bool featureless = false;
+  // The weather classifier's view (vision/weather_model.hpp).
+  double weather_novelty = 0;
   double fog_score = 0, rain_score = 0, urban_score = 0;
   int marking_lines = 0;
   int vehicle_blobs = 0;

@@ -44,6 +44,14 @@ Result<std::vector<LabelledFrame>> ReadRenderedFrames(const std::string& dir);
 // Files are relative to the CSV's folder. The group is the weather label.
 Result<std::vector<LabelledFrame>> ReadLabelsCsv(const std::string& csv_path);
 
+// A split file (data/vision/real_split.csv): a header `file,part`, files
+// relative to the labels CSV's folder, parts such as "tune" and "heldout".
+// Returns the frames of `frames` whose file the split puts in `part`; a frame
+// the split does not list is in no part. Missing file: kNotFound.
+Result<std::vector<LabelledFrame>> SelectSplitPart(const std::vector<LabelledFrame>& frames,
+                                                   const std::string& split_csv,
+                                                   const std::string& part);
+
 // Rows are the truth, columns the answer.
 struct Confusion {
   std::map<std::string, std::map<std::string, int>> cells;
@@ -52,6 +60,26 @@ struct Confusion {
   double Accuracy() const { return total > 0 ? static_cast<double>(correct) / total : 0; }
   // A Markdown table, rows and columns in the given order (others appended).
   std::string Markdown(const std::vector<std::string>& order) const;
+};
+
+// How far the weather probabilities can be taken at their word: frames
+// binned by the top probability, each bin's mean of it against the share of
+// frames whose top class is the truth (a reliability diagram).
+struct ReliabilityBin {
+  double lo = 0, hi = 0;  // confidence range [lo, hi)
+  int frames = 0;
+  double mean_confidence = 0, accuracy = 0;
+};
+struct WeatherCalibration {
+  int frames = 0;  // frames with a weather truth and an analysis
+  std::vector<ReliabilityBin> bins;  // 10 bins of 0.1; empty bins included
+  double ece = 0;       // expected calibration error: sum of |accuracy - confidence| by share
+  double brier = 0;     // mean squared error of the three probabilities
+  double log_loss = 0;  // mean -ln p(truth)
+  int confident_wrong = 0;  // a wrong weather called at confidence >= 0.8
+  int unsure = 0;           // frames the analyser called unsure
+  std::string Markdown() const;
+  nlohmann::json ToJson() const;
 };
 
 struct VisionEval {
@@ -64,6 +92,7 @@ struct VisionEval {
   double fog_visibility_ratio_median = 0;  // estimate / truth
   double median_confidence = 0;
   std::map<std::string, Confusion> weather_by_group;
+  WeatherCalibration calibration;
   nlohmann::json ToJson() const;
   std::string Markdown() const;  // the tables the README shows
 };

@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "cmd_vision_train.hpp"
 #include "scadas/local_scene_analyzer.hpp"
 #include "scadas/replay.hpp"
 #include "scadas/vision_eval.hpp"
@@ -24,6 +25,7 @@ struct DescribeOptions {
 struct EvalOptions {
   std::vector<std::string> rendered;
   std::string labels;
+  std::string split, part;
   bool no_flagged = false;
 };
 
@@ -55,6 +57,12 @@ nlohmann::json SignalsJson(const SceneSignals& s) {
           {"road_luma", s.road_luma},
           {"sky_saturation", s.sky_saturation},
           {"side_green", s.side_green},
+          {"road_vertical", s.road_vertical},
+          {"mirror_corr", s.mirror_corr},
+          {"road_glare", s.road_glare},
+          {"fine_detail", s.fine_detail},
+          {"sky_luma_std", s.sky_luma_std},
+          {"weather_novelty", s.weather_novelty},
           {"fog_score", s.fog_score},
           {"rain_score", s.rain_score},
           {"urban_score", s.urban_score},
@@ -85,6 +93,10 @@ int RunDescribe(const GlobalOptions& g, const DescribeOptions& o) {
       ++ok;
       line["facts"] = a->facts;
       line["confidence"] = a->confidence;
+      line["weather_p"] = {{"clear", a->weather_p.clear},
+                           {"rain", a->weather_p.rain},
+                           {"fog", a->weather_p.fog}};
+      line["unsure"] = a->unsure;
       line["description"] = a->description;
       if (o.signals) line["signals"] = SignalsJson(signals);
     } else {
@@ -94,7 +106,9 @@ int RunDescribe(const GlobalOptions& g, const DescribeOptions& o) {
       std::cout << line.dump() << "\n";
     } else if (a.ok()) {
       std::cout << file << ": " << a->description << " (confidence " << std::fixed
-                << std::setprecision(2) << a->confidence << ")\n";
+                << std::setprecision(2) << a->confidence << "; clear " << a->weather_p.clear
+                << ", rain " << a->weather_p.rain << ", fog " << a->weather_p.fog
+                << (a->unsure ? "; unsure" : "") << ")\n";
       if (o.signals) std::cout << "  signals " << line["signals"].dump() << "\n";
     } else {
       std::cout << file << ": error: " << a.status().message() << "\n";
@@ -161,6 +175,7 @@ int RunEval(const GlobalOptions& g, const EvalOptions& o) {
   if (o.rendered.empty() && o.labels.empty()) {
     return Fail("vision eval: give --rendered DIR and/or --labels CSV");
   }
+  if (o.split.empty() != o.part.empty()) return Fail("vision eval: give --split and --part together");
   std::vector<LabelledFrame> frames;
   for (const std::string& dir : o.rendered) {
     Result<std::vector<LabelledFrame>> r = ReadRenderedFrames(dir);
@@ -170,6 +185,10 @@ int RunEval(const GlobalOptions& g, const EvalOptions& o) {
   if (!o.labels.empty()) {
     Result<std::vector<LabelledFrame>> r = ReadLabelsCsv(o.labels);
     if (!r.ok()) return Fail(r.status().message());
+    if (!o.split.empty()) {
+      r = SelectSplitPart(*r, o.split, o.part);
+      if (!r.ok()) return Fail(r.status().message());
+    }
     frames.insert(frames.end(), r->begin(), r->end());
   }
   std::unique_ptr<SceneAnalyzer> analyzer = MakeLocalSceneAnalyzer();
@@ -215,18 +234,26 @@ void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run) {
 
   auto e = std::make_shared<EvalOptions>();
   CLI::App* eval = vision->add_subcommand(
-      "eval", "Score the analyser on rendered frames (NNNN.jpg + NNNN.json) or labelled photos");
+      "eval",
+      "Score the analyser on rendered frames (NNNN.jpg + NNNN.json) or labelled photos: "
+      "accuracy tables, and the weather probabilities' reliability (bins, ECE)");
   eval->add_option("--rendered", e->rendered,
                    "Directory written by `scadas sim render` (repeatable)");
   eval->add_option("--labels", e->labels, "Labels CSV (file,weather,road_type,...,note)");
+  eval->add_option("--split", e->split, "Split CSV (file,part) over the labels' photos");
+  eval->add_option("--part", e->part, "Score only this part of --split (e.g. heldout)");
   eval->add_flag("--no-flagged", e->no_flagged,
                  "Leave out frames whose CSV note doubts the weather label");
 
-  *run = [&g, d, b, e, describe, bench, eval] {
+  auto t = std::make_shared<TrainCli>();
+  CLI::App* train = AddVisionTrain(vision, t);
+
+  *run = [&g, d, b, e, t, describe, bench, eval, train] {
     if (describe->parsed()) return RunDescribe(g, *d);
+    if (train->parsed()) return RunVisionTrain(g, *t);
     if (eval->parsed()) return RunEval(g, *e);
     if (bench->parsed()) return RunBench(g, *b);
-    return Fail("vision: give a subcommand: describe or bench");
+    return Fail("vision: give a subcommand: describe, eval, bench or train");
   };
 }
 

@@ -1,0 +1,140 @@
+// scadas vision train: renders its own frames (fixed index ranges, so the
+// model is reproducible), reads the "tune" part of the real photos' split,
+// and fits the weather model. The ranges are apart from those the tests and
+// the eval report score (0-59 and 1000-1059).
+#include "cmd_vision_train.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "scadas/camera_renderer.hpp"
+#include "scadas/vision/weather_model.hpp"
+#include "scadas/vision/weather_train.hpp"
+#include "scadas/vision_eval.hpp"
+
+namespace scadas::cli {
+namespace {
+
+constexpr int kTrainDay = 2000, kTrainNight = 2500, kCalDay = 3000, kCalNight = 3500;
+constexpr double kRealWeight = 3;  // a real photo counts for this many rendered frames
+
+// Rendered frames of both scenarios and the three weathers, indexes
+// [start, start + n).
+std::vector<LabelledFrame> RenderRange(int start, int n, bool night) {
+  std::vector<LabelledFrame> out;
+  for (const char* scenario : {"highway", "downtown"}) {
+    for (Weather w : {Weather::kClear, Weather::kRain, Weather::kFog}) {
+      for (int i = start; i < start + n; ++i) {
+        Result<SyntheticFrame> sf = SyntheticScenarioFrame(scenario, w, night, i);
+        if (!sf.ok()) continue;
+        Result<RenderedFrame> f = RenderCameraFrame(sf->view);
+        if (!f.ok()) continue;
+        LabelledFrame lf;
+        lf.file = std::string(scenario) + "-" + std::string(ToString(w)) + "-" + std::to_string(i);
+        lf.bytes = f->jpeg;
+        lf.weather = w;
+        out.push_back(std::move(lf));
+      }
+    }
+  }
+  return out;
+}
+
+void Append(std::vector<vision::WeatherSample>* to, std::vector<vision::WeatherSample> from) {
+  to->insert(to->end(), std::make_move_iterator(from.begin()), std::make_move_iterator(from.end()));
+}
+
+// Accuracy and mean log loss of `m` on `set`, for the summary.
+nlohmann::json Score(const vision::WeatherModel& m, const std::vector<vision::WeatherSample>& set) {
+  int hit = 0;
+  double loss = 0;
+  for (const vision::WeatherSample& s : set) {
+    auto p = vision::RawProbabilities(m, s.x, m.temperature);
+    int top = static_cast<int>(std::max_element(p.begin(), p.end()) - p.begin());
+    hit += top == s.label;
+    loss -= std::log(std::max(1e-12, p[s.label]));
+  }
+  const double n = std::max<size_t>(1, set.size());
+  return {{"samples", set.size()}, {"accuracy", hit / n}, {"log_loss", loss / n}};
+}
+
+}  // namespace
+
+CLI::App* AddVisionTrain(CLI::App* vision, const std::shared_ptr<TrainCli>& o) {
+  CLI::App* train = vision->add_subcommand(
+      "train",
+      "Fit the weather model on rendered frames (fixed index ranges) and the 'tune' part of the "
+      "real photos, write it as JSON (rebuild to compile it in)");
+  train->add_option("--labels", o->labels, "Real photos' labels CSV")
+      ->required()
+      ->check(CLI::ExistingFile);
+  train->add_option("--split", o->split, "Split CSV (file,part); its 'tune' part is trained on")
+      ->required()
+      ->check(CLI::ExistingFile);
+  train->add_option("--out", o->out, "Model file to write (data/vision/weather_model.json)")
+      ->required();
+  train->add_option("--per-cell", o->per_cell, "Rendered day frames per scenario and weather")
+      ->check(CLI::Range(4, 400))
+      ->capture_default_str();
+  return train;
+}
+
+int RunVisionTrain(const GlobalOptions& g, const TrainCli& o) {
+  Result<std::vector<LabelledFrame>> photos = ReadLabelsCsv(o.labels);
+  if (!photos.ok()) return Fail(photos.status().message());
+  Result<std::vector<LabelledFrame>> tune = SelectSplitPart(*photos, o.split, "tune");
+  if (!tune.ok()) return Fail(tune.status().message());
+  int skipped = 0;
+  std::vector<vision::WeatherSample> train, cal;
+  const int n_night = std::max(1, o.per_cell / 4);
+  Append(&train, vision::SamplesFromFrames(RenderRange(kTrainDay, o.per_cell, false),
+                                           "rendered:train", 1, 1, 1, &skipped));
+  Append(&train, vision::SamplesFromFrames(RenderRange(kTrainNight, n_night, true),
+                                           "rendered:train-night", 1, 1, 2, &skipped));
+  Append(&train, vision::SamplesFromFrames(*tune, "real:tune", 4, kRealWeight, 3, &skipped));
+  Append(&cal, vision::SamplesFromFrames(RenderRange(kCalDay, o.per_cell / 2, false),
+                                         "rendered:calibration", 1, 1, 4, &skipped));
+  Append(&cal, vision::SamplesFromFrames(RenderRange(kCalNight, std::max(1, n_night / 2), true),
+                                         "rendered:calibration-night", 1, 1, 5, &skipped));
+  // Real photos for the temperature: other jittered copies of the tune part
+  // (the held-out part stays unseen).
+  std::vector<vision::WeatherSample> real_cal =
+      vision::SamplesFromFrames(*tune, "real:tune", 4, kRealWeight, 6, &skipped);
+  for (vision::WeatherSample& s : real_cal) {
+    if (s.source.find("jittered") != std::string::npos) cal.push_back(std::move(s));
+  }
+  Result<vision::WeatherModel> m = vision::TrainWeatherModel(train, cal);
+  if (!m.ok()) return Fail(m.status().message());
+  m->provenance["command"] = "scadas vision train --labels " + o.labels + " --split " + o.split +
+                             " --out " + o.out + " --per-cell " + std::to_string(o.per_cell);
+  m->provenance["rendered_train"] = {{"day_indexes", {kTrainDay, kTrainDay + o.per_cell - 1}},
+                                     {"night_indexes", {kTrainNight, kTrainNight + n_night - 1}},
+                                     {"jittered_copies", 1}};
+  m->provenance["rendered_calibration"] = {
+      {"day_indexes", {kCalDay, kCalDay + o.per_cell / 2 - 1}},
+      {"night_indexes", {kCalNight, kCalNight + std::max(1, n_night / 2) - 1}}};
+  m->provenance["real"] = {{"split", "tune part of " + std::filesystem::path(o.split).filename().string()},
+                           {"photos", tune->size()},
+                           {"jittered_copies", 4},
+                           {"weight", kRealWeight}};
+  m->provenance["train_score"] = Score(*m, train);
+  m->provenance["calibration_score"] = Score(*m, cal);
+  m->provenance["skipped_frames"] = skipped;
+  std::ofstream out(o.out);
+  out << m->ToJson().dump(1) << "\n";
+  if (!out) return Fail("cannot write " + o.out);
+  if (g.json) {
+    std::cout << m->provenance.dump() << "\n";
+  } else {
+    std::cout << "wrote " << o.out << ": " << train.size() << " training and " << cal.size()
+              << " calibration samples, temperature " << m->temperature << ", novelty bounds "
+              << m->soft_novelty << " / " << m->max_novelty << "\n  train "
+              << m->provenance["train_score"].dump() << "\n  calibration "
+              << m->provenance["calibration_score"].dump()
+              << "\nrebuild (cmake --build) to compile the model in.\n";
+  }
+  return kExitOk;
+}
+
+}  // namespace scadas::cli
