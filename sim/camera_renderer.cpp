@@ -285,9 +285,10 @@ void DrawSpray(const Camera& c, const CameraView& v, const cv::Vec3f& mist, cv::
     cv::Point2f bl = c.Project(p.distance_m, p.lateral_m + w / 2, 0);
     cv::Point2f tr = c.Project(p.distance_m, p.lateral_m - w / 2, 1.0);
     const float a = static_cast<float>(0.55 * (1 - p.distance_m / 90));
-    cv::ellipse(alpha, cv::Point2f((bl.x + tr.x) / 2, bl.y - (bl.y - tr.y) * 0.3f),
-                cv::Size2f(std::abs(tr.x - bl.x) * 1.3f, (bl.y - tr.y) * 1.2f), 0, cv::Scalar(a),
-                cv::FILLED);
+    cv::ellipse(alpha,
+                cv::RotatedRect(cv::Point2f((bl.x + tr.x) / 2, bl.y - (bl.y - tr.y) * 0.3f),
+                                cv::Size2f(std::abs(tr.x - bl.x) * 1.3f, (bl.y - tr.y) * 1.2f), 0),
+                cv::Scalar(a), cv::FILLED);
   }
   if (cv::countNonZero(alpha) == 0) return;
   cv::GaussianBlur(alpha, alpha, cv::Size(0, 0), img.cols / 60.0);

@@ -1,0 +1,169 @@
+// The weather classifier: calibrated probabilities, rain read without
+// streaks, and "unsure" on pictures unlike any road it was fitted on.
+#include "scadas/vision/weather_model.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <random>
+
+#include "scadas/camera_renderer.hpp"
+#include "scadas/local_scene_analyzer.hpp"
+#include "scadas/vision_eval.hpp"
+
+namespace scadas::vision {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Rendered(const char* scenario, Weather w, int index) {
+  Result<SyntheticFrame> sf = SyntheticScenarioFrame(scenario, w, false, index);
+  EXPECT_TRUE(sf.ok());
+  Result<RenderedFrame> f = RenderCameraFrame(sf->view);
+  EXPECT_TRUE(f.ok());
+  return f->jpeg;
+}
+
+std::string Encode(const cv::Mat& img) {
+  std::vector<uchar> buf;
+  EXPECT_TRUE(cv::imencode(".jpg", img, buf));
+  return {buf.begin(), buf.end()};
+}
+
+double Top(const WeatherProbabilities& p) { return std::max({p.clear, p.rain, p.fog}); }
+
+TEST(WeatherModel, TheCommittedModelIsCompiledIn) {
+  const WeatherModel& m = DefaultWeatherModel();
+  EXPECT_EQ(m.features, WeatherFeatureNames());
+  EXPECT_TRUE(m.provenance.contains("command")) << m.provenance.dump();
+  EXPECT_GT(m.temperature, 0);
+}
+
+TEST(WeatherModel, ProbabilitiesSumToOneAndTheConfidenceIsTheCallsProbability) {
+  SceneSignals s;
+  for (Weather w : {Weather::kClear, Weather::kRain, Weather::kFog}) {
+    Result<SceneAnalysis> a = AnalyzeFrame(Rendered("highway", w, 1003), {}, &s);
+    ASSERT_TRUE(a.ok());
+    const WeatherProbabilities& p = a->weather_p;
+    EXPECT_NEAR(p.clear + p.rain + p.fog, 1, 1e-9);
+    EXPECT_EQ(a->facts.weather, w) << ToString(w);
+    EXPECT_FALSE(a->unsure);
+    EXPECT_NEAR(a->confidence, p.Of(a->facts.weather), 0.006);  // rounded to 0.01
+    EXPECT_DOUBLE_EQ(Top(p), p.Of(a->facts.weather));
+  }
+}
+
+// The renderer leaves the streaks out of a good share of its rain frames;
+// those must still read as rain (wet road, spray, drops, flat grey sky).
+TEST(WeatherModel, RainWithoutStreaksIsStillRain) {
+  const std::vector<std::string>& names = WeatherFeatureNames();
+  const size_t streaks = std::find(names.begin(), names.end(), "streaks") - names.begin();
+  ASSERT_LT(streaks, names.size());
+  int without = 0, read_rain = 0;
+  SceneSignals s;
+  for (const char* scenario : {"highway", "downtown"}) {
+    for (int i = 1000; i < 1030; ++i) {
+      Result<SceneAnalysis> a = AnalyzeFrame(Rendered(scenario, Weather::kRain, i), {}, &s);
+      ASSERT_TRUE(a.ok());
+      if (WeatherFeatures(s)[streaks] > 0.15) continue;  // "streaks": this frame has them
+      ++without;
+      read_rain += a->facts.weather == Weather::kRain;
+    }
+  }
+  ASSERT_GE(without, 10);
+  EXPECT_GE(read_rain, without * 9 / 10) << read_rain << " of " << without;
+}
+
+TEST(WeatherModel, APictureUnlikeAnyRoadIsUnsure) {
+  // A saturated colour chart and coloured noise: no road, no sky.
+  cv::Mat chart(360, 640, CV_8UC3);
+  for (int y = 0; y < chart.rows; ++y) {
+    for (int x = 0; x < chart.cols; ++x) {
+      const bool odd = ((x / 40) + (y / 40)) % 2;
+      chart.at<cv::Vec3b>(y, x) = odd ? cv::Vec3b(255, 0, 255) : cv::Vec3b(0, 255, 0);
+    }
+  }
+  cv::Mat noise(360, 640, CV_8UC3);
+  cv::theRNG().state = 7;
+  cv::randu(noise, cv::Scalar::all(0), cv::Scalar::all(256));
+  auto analyzer = MakeLocalSceneAnalyzer();
+  for (const cv::Mat* img : {&chart, &noise}) {
+    Result<SceneAnalysis> a = analyzer->Analyze(Encode(*img));
+    ASSERT_TRUE(a.ok());
+    EXPECT_TRUE(a->unsure);
+    EXPECT_EQ(a->facts.weather, Weather::kUnknown);
+    EXPECT_LT(Top(a->weather_p), 0.5);
+    EXPECT_LT(a->confidence, 0.3);
+  }
+}
+
+// Held-out rendered frames (the model trains on indexes 2000+): the top
+// probability means what it says, and no wrong call is confident.
+TEST(WeatherModel, HeldOutRenderedFramesAreCalibrated) {
+  std::vector<LabelledFrame> frames;
+  for (const char* scenario : {"highway", "downtown"}) {
+    for (Weather w : {Weather::kClear, Weather::kRain, Weather::kFog}) {
+      for (int i = 1040; i < 1060; ++i) {
+        LabelledFrame lf;
+        lf.file = std::string(scenario) + std::to_string(i);
+        lf.bytes = Rendered(scenario, w, i);
+        lf.weather = w;
+        frames.push_back(std::move(lf));
+      }
+    }
+  }
+  auto analyzer = MakeLocalSceneAnalyzer();
+  const VisionEval ev = EvaluateFrames(frames, *analyzer);
+  EXPECT_EQ(ev.calibration.frames, 120);
+  EXPECT_LT(ev.calibration.ece, 0.08) << ev.calibration.Markdown();
+  EXPECT_EQ(ev.calibration.confident_wrong, 0) << ev.calibration.Markdown();
+}
+
+TEST(WeatherModel, RealDevPhotosGetNoConfidentWrongWeather) {
+  const fs::path csv = fs::path(SCADAS_SOURCE_DIR) / ".." / "shared" / "realdata" / "images" /
+                       "LABELS.csv";
+  if (!fs::exists(csv)) GTEST_SKIP() << "no " << csv << " here";
+  Result<std::vector<LabelledFrame>> frames = ReadLabelsCsv(csv.string());
+  ASSERT_TRUE(frames.ok());
+  auto analyzer = MakeLocalSceneAnalyzer();
+  const VisionEval ev = EvaluateFrames(*frames, *analyzer, true);
+  EXPECT_EQ(ev.calibration.frames, 30);
+  EXPECT_EQ(ev.calibration.confident_wrong, 0) << ev.calibration.Markdown();
+}
+
+TEST(WeatherModel, TrainingSeparatesClassesAndTheModelRoundTrips) {
+  std::mt19937 rng(3);
+  std::normal_distribution<double> noise(0, 0.3);
+  const size_t n = WeatherFeatureNames().size();
+  auto make = [&](int count) {
+    std::vector<WeatherSample> out;
+    for (int i = 0; i < count; ++i) {
+      WeatherSample s;
+      s.label = i % kWeatherClasses;
+      s.x.resize(n);
+      for (size_t j = 0; j < n; ++j) s.x[j] = noise(rng) + (static_cast<int>(j) % 3 == s.label);
+      out.push_back(s);
+    }
+    return out;
+  };
+  const std::vector<WeatherSample> train = make(300), held = make(150);
+  Result<WeatherModel> m = TrainWeatherModel(train, held);
+  ASSERT_TRUE(m.ok()) << m.status().ToString();
+  int hit = 0;
+  for (const WeatherSample& s : held) {
+    auto p = RawProbabilities(*m, s.x, m->temperature);
+    hit += std::max_element(p.begin(), p.end()) - p.begin() == s.label;
+  }
+  EXPECT_GE(hit, 140);
+  Result<WeatherModel> back = WeatherModel::FromJson(m->ToJson());
+  ASSERT_TRUE(back.ok()) << back.status().ToString();
+  EXPECT_EQ(RawProbabilities(*back, held[0].x, 1), RawProbabilities(*m, held[0].x, 1));
+  EXPECT_FALSE(WeatherModel::FromJson(nlohmann::json{{"features", {"x"}}}).ok());
+}
+
+}  // namespace
+}  // namespace scadas::vision
