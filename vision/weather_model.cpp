@@ -82,7 +82,7 @@ const std::vector<std::string>& WeatherFeatureNames() {
       "sky_saturation", "saturation",  "dark_channel", "airlight",   "contrast",
       "log_visibility", "streaks",     "road_vertical", "mirror_corr", "road_glare",
       "fine_detail",    "sky_luma_std", "mean_luma",   "top_luma",   "edge_density",
-      "night"};
+      "night",          "rain_score",  "fog_score"};
   return names;
 }
 
@@ -103,7 +103,10 @@ std::vector<double> WeatherFeatures(const SceneSignals& s) {
           s.mean_luma / 255,
           s.top_luma / 255,
           s.edge_density,
-          s.night ? 1.0 : 0.0};
+          s.night ? 1.0 : 0.0,
+          // The hand-set scores of earlier versions: thresholds in one number.
+          std::clamp(s.rain_score, -10.0, 10.0),
+          std::clamp(s.fog_score, -10.0, 10.0)};
 }
 
 std::array<double, kWeatherClasses> RawProbabilities(const WeatherModel& m,
@@ -277,7 +280,7 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
   // probabilities honest (the ridge penalty alone leaves them off).
   const std::vector<WeatherSample>& cal = calibration.empty() ? train : calibration;
   double best_t = 1, best_loss = 1e300;
-  for (double t = 0.3; t <= 6.0; t += 0.05) {
+  for (double t = 0.1; t <= 6.0; t += 0.02) {
     const double loss = WeightedLogLoss(m, cal, t);
     if (loss < best_loss) {
       best_loss = loss;

@@ -76,8 +76,8 @@ struct WeatherSample {
 };
 
 struct TrainOptions {
-  double l2 = 0.02;     // ridge penalty on the (standardised) weights
-  int iterations = 3000;
+  double l2 = 0.002;    // ridge penalty on the (standardised) weights
+  int iterations = 6000;
   double learning_rate = 0.5;
 };
 
