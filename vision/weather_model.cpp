@@ -142,9 +142,10 @@ WeatherCall ClassifyWeather(const WeatherModel& m, const SceneSignals& s, bool f
   }
   c.novelty = Novelty(m, x);
   // Beyond the spread of the training frames the logits are extrapolation:
-  // temper them in proportion to how far out the frame is.
+  // temper them faster than in proportion to how far out the frame is.
   const double excess = std::max(0.0, c.novelty - m.soft_novelty) / m.soft_novelty;
-  const std::array<double, kWeatherClasses> p = RawProbabilities(m, x, m.temperature * (1 + excess));
+  const std::array<double, kWeatherClasses> p =
+      RawProbabilities(m, x, m.temperature * (1 + excess) * (1 + excess));
   c.p = ToProbabilities(p);
   const int best = static_cast<int>(std::max_element(p.begin(), p.end()) - p.begin());
   c.unsure = s.truncated || c.novelty > m.max_novelty;
@@ -277,10 +278,12 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
   }
 
   // Temperature: the one scale that makes the held-apart calibration set's
-  // probabilities honest (the ridge penalty alone leaves them off).
+  // probabilities honest (the ridge penalty alone leaves them off). Never
+  // below 1: the calibration frames are easier than the world (rendered, or
+  // copies of tuned photos), so sharpening the logits would trust them too far.
   const std::vector<WeatherSample>& cal = calibration.empty() ? train : calibration;
   double best_t = 1, best_loss = 1e300;
-  for (double t = 0.1; t <= 6.0; t += 0.02) {
+  for (double t = 1.0; t <= 6.0; t += 0.02) {
     const double loss = WeightedLogLoss(m, cal, t);
     if (loss < best_loss) {
       best_loss = loss;
