@@ -315,7 +315,7 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
   std::vector<double> nov;
   for (const WeatherSample& s : train) nov.push_back(Novelty(m, s.x));
   m.soft_novelty = std::max(1.0, Quantile(nov, 0.95));
-  m.max_novelty = std::max(2 * m.soft_novelty, 2.5 * Quantile(nov, 0.995));
+  m.max_novelty = std::max(3 * m.soft_novelty, 2 * Quantile(nov, 0.995));
   m.provenance = {{"train_samples", train.size()},
                   {"calibration_samples", calibration.size()},
                   {"calibration_log_loss", best_loss},
