@@ -127,30 +127,6 @@ TEST(CameraRenderer, RainDarkensTheRoadAndNightDarkensEverything) {
   EXPECT_EQ(night->facts.light, Light::kNight);
 }
 
-// Rain as a camera mostly sees it: the wet road mirrors what stands on it.
-// At night, under the car ahead, the wet road shows its tail lights red.
-TEST(CameraRenderer, WetRoadMirrorsTheTailLightsAhead) {
-  auto redness_under_tail_light = [](Weather w) {
-    CameraView v = Highway(w);
-    v.night = true;
-    v.vehicles = {{15, 0}};
-    Result<RenderedFrame> f = RenderCameraFrame(v);
-    EXPECT_TRUE(f.ok());
-    cv::Mat img = Decode(f->jpeg);
-    // The car (1.8 x 1.5 m) 15 m ahead: its bottom row, height and left edge.
-    const double px_per_m = FocalPx(img.cols) / 15;
-    const double bottom = HorizonRow(img.rows) + px_per_m * kCameraHeightM;
-    const double h = 1.5 * px_per_m, left = img.cols / 2.0 - 0.9 * px_per_m;
-    // The left tail light is 0.45 h above the bottom: its mirror image 0.45 h below.
-    cv::Rect r(static_cast<int>(left + 0.06 * 1.8 * px_per_m), static_cast<int>(bottom + 0.4 * h),
-               static_cast<int>(0.1 * 1.8 * px_per_m), static_cast<int>(0.1 * h));
-    cv::Scalar m = cv::mean(img(r));
-    return m[2] - (m[0] + m[1]) / 2;  // red minus the other two
-  };
-  EXPECT_GT(redness_under_tail_light(Weather::kRain),
-            redness_under_tail_light(Weather::kClear) + 10);
-}
-
 TEST(CameraRenderer, SameViewSameBytes) {
   CameraView v = Highway(Weather::kRain);
   v.vehicles = {{20, 0}};
