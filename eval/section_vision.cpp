@@ -63,10 +63,10 @@ void VisionAccuracy(Ctx& c) {
       "set ylabel 'share correct'\nset xrange [0.3:1]\nset yrange [0:1.05]\nset grid\n"
       "set key bottom right\n"
       "plot x title 'calibrated' with lines dt 2 lc rgb 'gray', "
-      "'reliability_rendered.dat' using 1:2:(sqrt($3)/4) title 'rendered' with points pt 7 "
+      "'reliability_rendered.dat' using 1:2:(0.8 + sqrt($3)/3) title 'rendered' with points pt 7 "
       "ps variable lc rgb '#1f77b4'";
   if (real_series) {
-    plot += ", 'reliability_real.dat' using 1:2:(sqrt($3)/4) title 'real photos' with points "
+    plot += ", 'reliability_real.dat' using 1:2:(0.8 + sqrt($3)/3) title 'real photos' with points "
             "pt 5 ps variable lc rgb '#d62728'";
   }
   c.PlotOrNote("vision_reliability", plot + "\n");
