@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "scadas/agent.hpp"
+#include "scadas/speed_policy.hpp"
 #include "scadas/sumo_vehicle.hpp"
 
 namespace scadas {
@@ -204,12 +205,16 @@ void to_json(nlohmann::json& j, const DemoSummary& s) {
   }
   nlohmann::json revisits = nlohmann::json::array();
   for (const DemoRevisit& r : s.revisits) {
-    revisits.push_back(
-        {{"place", r.place}, {"weather", r.weather}, {"recommended_mph", r.recommended_mph}});
+    revisits.push_back({{"place", r.place},
+                        {"weather", r.weather},
+                        {"recommended_mph", r.recommended_mph},
+                        {"truth_mph", r.truth_mph},
+                        {"over_truth_mph", r.over_truth_mph}});
   }
   j = {{"scenario", s.scenario}, {"laps", s.laps},
        {"turns", s.turns},       {"commands", commands},
        {"revisits", revisits},   {"max_revisit_spread_mph", s.max_revisit_spread_mph},
+       {"max_over_truth_mph", s.max_over_truth_mph}, {"recommendations", s.recommendations},
        {"wall_s", s.wall_s},     {"bridge", s.bridge},
        {"scene_sources", s.scene_sources}};
   if (!s.error.empty()) j["error"] = s.error;
@@ -277,6 +282,9 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
                << static_cast<int>(tj.value("sim_time_s", 0.0)) << " s, wall "
                << static_cast<int>(MonoNow() - start) << " s\n";
       progress.flush();
+      // The truth the recommendation is held against: the renderer's facts
+      // of the newest frame when the driver asks.
+      std::optional<SceneFacts> truth = (*vehicle)->LatestSceneTruth();
       TurnTrace ask = driver.Say(kAsk);
       std::optional<double> rec = RecommendedMph(ask);
       std::string weather = ask.scene ? std::string(ToString(ask.scene->weather)) : "unknown";
@@ -286,7 +294,18 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
         s.revisits.push_back(
             {p.edge + "@" + std::to_string(static_cast<int>(p.pos_m)), weather, {}});
       }
-      if (rec) s.revisits[revisit_index[key]].recommended_mph.push_back(*rec);
+      if (rec) {
+        DemoRevisit& r = s.revisits[revisit_index[key]];
+        r.recommended_mph.push_back(*rec);
+        if (truth && ask.telemetry.valid) {
+          const double allowed = RecommendSpeed(*truth, ask.telemetry).speed_mph;
+          const double over = std::max(0.0, *rec - allowed);
+          r.truth_mph.push_back(allowed);
+          r.over_truth_mph.push_back(over);
+          s.max_over_truth_mph = std::max(s.max_over_truth_mph, over);
+          ++s.recommendations;
+        }
+      }
       const auto& lines = p.after[std::min(static_cast<size_t>(lap - 1), p.after.size() - 1)];
       for (const std::string& line : lines) {
         if (line == "$confirm") {

@@ -3,6 +3,7 @@
 #include <time.h>
 
 #include <atomic>
+#include <deque>
 #include <chrono>
 #include <condition_variable>
 #include <mutex>
@@ -34,6 +35,7 @@ struct SumoVehicle::Impl {
   double telemetry_at = -1;  // our monotonic receive time
   std::string frame;
   nlohmann::json frame_header;
+  std::deque<CameraFrame> recent;  // the newest kKeptFrames, oldest first
   long next_id = 1;
 
   void Receive() {
@@ -63,6 +65,13 @@ struct SumoVehicle::Impl {
       } else {
         frame_header = std::move(msg->header);
         frame = std::move(msg->jpeg);
+        CameraFrame f;
+        f.time_s = frame_header.value("sim_time_s", 0.0);
+        if (frame_header.contains("ego") && frame_header["ego"].is_object())
+          f.edge = frame_header["ego"].value("edge", std::string());
+        f.jpeg = frame;
+        recent.push_back(std::move(f));
+        while (recent.size() > static_cast<size_t>(kKeptFrames)) recent.pop_front();
       }
     }
   }
@@ -183,6 +192,11 @@ std::optional<std::string> SumoVehicle::LatestFrameJpeg() {
   std::lock_guard<std::mutex> l(impl_->mu);
   if (impl_->frame.empty()) return std::nullopt;
   return impl_->frame;
+}
+
+std::vector<CameraFrame> SumoVehicle::RecentFrames() {
+  std::lock_guard<std::mutex> l(impl_->mu);
+  return {impl_->recent.begin(), impl_->recent.end()};
 }
 
 nlohmann::json SumoVehicle::LatestTelemetryJson() {

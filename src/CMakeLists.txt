@@ -41,3 +41,12 @@ target_include_directories(scadas_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(scadas_core
   PUBLIC nlohmann_json::nlohmann_json
   PRIVATE spdlog::spdlog CURL::libcurl scadas_warnings)
+
+# scadas_belief: the scene belief over time (src/belief/). It needs only the
+# core's value types and speed policy, and the agent in the core uses it:
+# CMake links the two static libraries as a cycle.
+add_library(scadas_belief STATIC belief/scene_belief.cpp belief/belief_words.cpp)
+target_include_directories(scadas_belief PUBLIC ${PROJECT_SOURCE_DIR}/include)
+target_link_libraries(scadas_belief PUBLIC scadas_core nlohmann_json::nlohmann_json
+                      PRIVATE scadas_warnings)
+target_link_libraries(scadas_core PUBLIC scadas_belief)

@@ -93,9 +93,52 @@ std::optional<RememberedView> Agent::RememberView(const Telemetry& t, TurnTrace*
   return std::move(*v);
 }
 
+std::vector<CameraFrame> Agent::FramesToRead(const TurnInput& in, const Telemetry& t) const {
+  std::vector<CameraFrame> out;
+  if (in.scene || !frame_) return out;
+  if (!in.frame) {
+    for (CameraFrame& f : vehicle_->RecentFrames()) {
+      if (f.time_s > fused_until_s_) out.push_back(std::move(f));
+    }
+    const size_t keep = static_cast<size_t>(std::max(1, options_.belief_frames));
+    if (out.size() > keep) out.erase(out.begin(), out.end() - static_cast<long>(keep));
+  }
+  if (out.empty()) out.push_back({t.time_s, t.edge, *frame_});  // one frame: the turn's
+  return out;
+}
+
+std::vector<Agent::FrameReading> Agent::ReadFrames(std::vector<CameraFrame> frames) {
+  std::vector<FrameReading> out;
+  for (CameraFrame& f : frames) {
+    FrameReading r;
+    r.analysis = vision_->Analyze(f.jpeg);
+    r.frame = std::move(f);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+bool Agent::Fuse(std::vector<FrameReading> readings, TurnTrace* tr) {
+  bool any = false;
+  for (FrameReading& r : readings) {
+    if (!r.analysis.ok()) {
+      tr->notes.push_back("vision: " + r.analysis.status().message());
+      continue;
+    }
+    Account("vision", r.analysis->usage, tr);
+    belief_.Observe(FrameEvidence::From(*r.analysis, r.frame.time_s, r.frame.edge));
+    fused_until_s_ = std::max(fused_until_s_, r.frame.time_s);
+    any = true;
+  }
+  return any;
+}
+
 void Agent::ReadScene(const TurnInput& in, const Telemetry& t, const Metadata& m,
                       EarlyVision* early, TurnTrace* tr) {
   if (in.scene) {
+    // Facts given directly are the truth of one moment: the belief rests on them alone.
+    belief_.Reset("the scene was given");
+    belief_.Observe(FrameEvidence::FromFacts(*in.scene, t.time_s, t.edge, 1.0, "replay"));
     scene_ = *in.scene;
     scene_description_ = Describe(scene_);
     scene_source_ = "replay";
@@ -105,10 +148,13 @@ void Agent::ReadScene(const TurnInput& in, const Telemetry& t, const Metadata& m
   if (!m.vision_required || !frame_) return;
   if (!early->future.valid() && !early->remembered) early->remembered = RememberView(t, tr);
   if (early->remembered) {
-    // The camera shows what it showed last time here: those facts, no vision call.
+    // The camera shows what it showed last time here: those facts, no vision
+    // call. The stored view is one reading of the belief.
     const RememberedView& v = *early->remembered;
-    scene_ = v.facts;
-    scene_description_ = v.description.empty() ? Describe(scene_) : v.description;
+    if (in.frame) belief_.Reset("one frame was given");
+    belief_.Observe(FrameEvidence::FromFacts(v.facts, t.time_s, t.edge, 0.9, "memory"));
+    scene_ = belief_.MostLikely();
+    scene_description_ = Describe(scene_);
     scene_source_ = "memory";
     tr->scene_read = true;
     tr->notes.push_back("scene from memory: the view matches the scene stored here at " + v.when +
@@ -120,23 +166,35 @@ void Agent::ReadScene(const TurnInput& in, const Telemetry& t, const Metadata& m
     return;
   }
   Stopwatch sw;
-  Result<SceneAnalysis> a = Status::Internal("vision did not run");
+  std::vector<FrameReading> readings;
   if (early->future.valid()) {
-    a = early->future.get();  // started beside the refiner
+    readings = early->future.get();  // started beside the refiner
     tr->modules["vision"].ms = early->ms;
   } else {
-    a = vision_->Analyze(*frame_);
+    readings = ReadFrames(to_read_);
     tr->modules["vision"].ms = sw.ms();
   }
-  if (!a.ok()) {
-    tr->notes.push_back("vision: " + a.status().message());
-    return;
-  }
-  Account("vision", a->usage, tr);
-  scene_ = a->facts;
-  scene_description_ = a->description.empty() ? Describe(scene_) : a->description;
+  // A frame given with the turn (replay, --frame) is the whole belief.
+  if (in.frame) belief_.Reset("one frame was given");
+  if (!Fuse(std::move(readings), tr)) return;
+  scene_ = belief_.MostLikely();
+  scene_description_ = Describe(scene_);
   scene_source_ = "vision";
   tr->scene_read = true;
+}
+
+void Agent::TakeWeatherFact(Weather w, const Telemetry& t, TurnTrace* tr) {
+  belief_.TellWeather(w, t.time_s);
+  tr->notes.push_back(std::string("the driver said the weather is ") + std::string(ToString(w)));
+  if (options_.memory == nullptr) return;
+  // Stored as a scene of this place and time whose weather is the driver's word.
+  SceneFacts f = belief_.MostLikely();
+  f.weather = w;
+  SceneObservation o;
+  o.telemetry = t;
+  o.facts = f;
+  o.description = "the driver said: " + std::string(ToString(w));
+  if (Result<long long> id = options_.memory->RecordScene(o); !id.ok()) NoteUnsaved(id.status(), tr);
 }
 
 ActuationOutcome Agent::Actuate(const RefinedQuery& q, const Telemetry& t, TurnTrace* tr) {
@@ -251,10 +309,20 @@ void Agent::Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
       return;
     }
     ctx->memory = std::move(*hits);
+    // Read by the camera, "the same conditions" is the belief's call: with
+    // the estimator's error and hysteresis, not two point estimates (and
+    // then the embedding's similarity, which moves with those estimates,
+    // is not asked as well).
+    const bool judged = !belief_.empty() && scene_source_ != "replay";
+    if (judged) {
+      for (MemoryHit& h : ctx->memory) {
+        if (h.same_place) h.same_conditions = belief_.SameConditions(h.facts);
+      }
+    }
     // The revisit rule: the newest decision at this place in these conditions.
     for (const MemoryHit& h : ctx->memory) {
       if (!h.same_place || !h.same_conditions || h.decision.empty()) continue;
-      if (h.similarity < kRevisitMinSimilarity) continue;
+      if (!judged && h.similarity < kRevisitMinSimilarity) continue;
       if (!ctx->revisit || h.scene_id > ctx->revisit->scene_id) ctx->revisit = h;
     }
   }
@@ -322,24 +390,33 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   // When the words already say the camera is needed, the scene is read
   // beside refinement (the paper ran them one after the other): from memory
   // when this place looked like this before, else by vision.
+  to_read_ = FramesToRead(in, t);
   EarlyVision early;
   if (frame_ && LooksSceneRelated(in.utterance)) {
     early.remembered = RememberView(t, &tr);
     if (!early.remembered && vision_ != nullptr) {
-      early.future = std::async(std::launch::async, [this, &early, img = *frame_] {
+      early.future = std::async(std::launch::async, [this, &early, frames = to_read_] {
         Stopwatch vsw;
-        Result<SceneAnalysis> a = vision_->Analyze(img);
+        std::vector<FrameReading> r = ReadFrames(frames);
         early.ms = vsw.ms();
-        return a;
+        return r;
       });
     }
+  }
+  // "It's raining": the driver's answer to the belief's question is a fact
+  // here and now, and the turn is the recommendation again with it.
+  std::string utterance = in.utterance;
+  const std::optional<Weather> said = HeardWeatherFact(in.utterance);
+  if (said) {
+    TakeWeatherFact(*said, t, &tr);
+    utterance = "could you recommend a safe speed for this road";
   }
 
   RefinerContext rctx;
   if (gate_.pending()) rctx.pending_function = gate_.pending()->call.name;
   rctx.metric_units = options_.units == Units::kMetric;
   Stopwatch sw;
-  Result<RefinedQuery> refined = modules_.refiner->Refine(in.utterance, rctx);
+  Result<RefinedQuery> refined = modules_.refiner->Refine(utterance, rctx);
   tr.modules["refiner"].ms = sw.ms();
   RefinedQuery q;
   if (refined.ok()) {
@@ -360,6 +437,9 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   TurnContext ctx;
   ctx.telemetry = t;
   ctx.scene = scene_;
+  // A speed is planned for the worst plausible reading of the belief.
+  const bool recommending = q.metadata.intent == Intent::kRecommendSpeed;
+  if (recommending && !belief_.empty()) ctx.scene = belief_.WorstPlausible(t);
   ctx.scene_description = scene_description_;
   if (gate_.pending()) ctx.pending = *gate_.pending();
   ctx.last_proposal = last_proposal_;
@@ -386,6 +466,19 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   } else {
     Account("responder", response->usage, &tr);
     tr.response = response->text;
+    if (said) {
+      tr.response = "Thanks, I'll take it that it's " +
+                    std::string(*said == Weather::kRain  ? "raining"
+                                : *said == Weather::kFog ? "foggy"
+                                                         : "dry") +
+                    " here. " + tr.response;
+    }
+    // Owning up to doubt, unless the driver's own choice for this place was kept.
+    const bool own_choice = response->recommendation &&
+                            response->recommendation->limiter == SpeedLimiter::kDriverPreference;
+    if (recommending && response->recommendation && !own_choice && !belief_.empty()) {
+      if (std::string doubt = DoubtWords(belief_, t); !doubt.empty()) tr.response += " " + doubt;
+    }
     std::optional<long long> memory_id;
     if (q.metadata.intent == Intent::kRecommendSpeed)
       memory_id = RecordRecommendation(t, *response, &tr);
@@ -416,6 +509,10 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   if (!scene_.Empty()) tr.scene = scene_;
   tr.scene_description = scene_.Empty() ? "" : scene_description_;
   tr.scene_source = scene_source_;
+  if (!belief_.empty()) {
+    tr.belief = belief_.Snapshot();
+    if (recommending) tr.planned_scene = ctx.scene;
+  }
   if (tr.command) {
     spdlog::info("turn {}: {} -> {}", tr.turn, tr.command->call.name, tr.command->ok ? "ok" : tr.command->error);
   }

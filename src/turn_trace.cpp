@@ -43,6 +43,8 @@ void to_json(nlohmann::json& j, const TurnTrace& t) {
   if (!t.scene_description.empty()) context["description"] = t.scene_description;
   if (!t.scene_source.empty()) context["scene_source"] = t.scene_source;
   context["scene_read"] = t.scene_read;
+  if (t.belief) context["belief"] = *t.belief;
+  if (t.planned_scene) context["planned_scene"] = *t.planned_scene;
   j = nlohmann::json{{"turn", t.turn},
                      {"utterance", t.utterance},
                      {"refined", t.refined},

@@ -30,6 +30,7 @@ endfunction()
 
 scadas_test(refiner_test refiner_test.cpp)
 scadas_test(speed_policy_test speed_policy_test.cpp)
+scadas_test(scene_belief_test scene_belief_test.cpp)
 scadas_test(guard_test guard_test.cpp)
 scadas_test(agent_test agent_test.cpp)
 scadas_test(cli_test cli_test.cpp)

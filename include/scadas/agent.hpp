@@ -13,6 +13,7 @@
 #include <string>
 
 #include "scadas/actuator.hpp"
+#include "scadas/belief/scene_belief.hpp"
 #include "scadas/confirmation_gate.hpp"
 #include "scadas/refiner.hpp"
 #include "scadas/responder.hpp"
@@ -47,6 +48,11 @@ struct AgentOptions {
   // scene stored at this place (SceneMemory::RecallSameView), its facts are
   // reused and the vision call is skipped (the paper's 8-17 s).
   bool reuse_remembered_views = true;
+  // The scene belief: at most this many of the vehicle's recent frames not
+  // yet fused are read by vision at a turn (the newest ones), and how the
+  // belief weighs them.
+  int belief_frames = 6;
+  BeliefParams belief;
 };
 
 struct TurnInput {
@@ -67,15 +73,28 @@ class Agent {
   TurnTrace RunTurn(const TurnInput& input);
 
   const PendingProposal* pending() const { return gate_.pending(); }
+  const SceneBelief& belief() const { return belief_; }
 
  private:
   // What was started or found before the refiner answered: vision running
   // beside it, or a remembered view that makes vision unnecessary.
+  struct FrameReading {
+    CameraFrame frame;
+    Result<SceneAnalysis> analysis = Status::Internal("vision did not run");
+  };
   struct EarlyVision {
-    std::future<Result<SceneAnalysis>> future;
+    std::future<std::vector<FrameReading>> future;
     double ms = 0;
     std::optional<RememberedView> remembered;
   };
+  // The frames this turn reads: the vehicle's recent frames not fused yet
+  // (the newest belief_frames), else the one frame of the turn.
+  std::vector<CameraFrame> FramesToRead(const TurnInput& in, const Telemetry& t) const;
+  std::vector<FrameReading> ReadFrames(std::vector<CameraFrame> frames);
+  // Fuses the readings into the belief; false when none could be read.
+  bool Fuse(std::vector<FrameReading> readings, TurnTrace* trace);
+  // The driver said what the weather is: a fact for the belief and memory.
+  void TakeWeatherFact(Weather w, const Telemetry& t, TurnTrace* trace);
   // SceneMemory::RecallSameView for this turn's frame (nullopt without a
   // memory, a frame or a map anchor); its time is the memory module's.
   std::optional<RememberedView> RememberView(const Telemetry& t, TurnTrace* trace);
@@ -111,6 +130,11 @@ class Agent {
   // The camera frame this turn looks at (the input's, else the vehicle's
   // latest); stored with the scene so a later visit can match its view.
   std::optional<std::string> frame_;
+  std::vector<CameraFrame> to_read_;  // this turn's frames for the belief
+  // The scene belief over the frames of the last seconds; the turn reads it,
+  // not the newest frame.
+  SceneBelief belief_;
+  double fused_until_s_ = -1e300;  // time of the newest frame fused
   int turn_ = 0;
   std::optional<std::string> unsaved_;  // this turn's first failed memory write
 };

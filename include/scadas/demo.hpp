@@ -59,6 +59,11 @@ struct DemoRevisit {
   std::string place;  // "edge@pos"
   std::string weather;
   std::vector<double> recommended_mph;  // lap by lap
+  // Lap by lap: the policy on the renderer's true facts of the newest frame
+  // at the request, and by how much the recommendation exceeded it (0 when
+  // at or below it).
+  std::vector<double> truth_mph;
+  std::vector<double> over_truth_mph;
 };
 
 struct DemoSummary {
@@ -68,6 +73,10 @@ struct DemoSummary {
   std::vector<DemoCommand> commands;
   std::vector<DemoRevisit> revisits;
   double max_revisit_spread_mph = 0;
+  // The largest amount by which a recommendation exceeded the speed policy
+  // on the renderer's true facts (0: never faster than the truth allows).
+  double max_over_truth_mph = 0;
+  int recommendations = 0;  // recommendations compared with the truth
   // Where the scenes of the turns came from: "vision", "memory" (a view seen
   // here before, vision skipped) or "truth" (no vision configured).
   std::map<std::string, int> scene_sources;

@@ -41,6 +41,9 @@ class SumoVehicle final : public Vehicle {
   // Sends {"id","name","arguments"}; ok only with the bridge's {"ok": true}.
   CommandResult Apply(const FunctionCall& call) override;
   std::optional<std::string> LatestFrameJpeg() override;
+  // The last kKeptFrames frames (a few seconds at the bridge's 2 Hz).
+  std::vector<CameraFrame> RecentFrames() override;
+  static constexpr int kKeptFrames = 12;
 
   // The newest telemetry message as the bridge sent it (leader, weather,
   // scene, error...), or null before the first.

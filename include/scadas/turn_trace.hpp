@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "scadas/adas_function.hpp"
+#include "scadas/belief/scene_belief.hpp"
 #include "scadas/refiner.hpp"
 #include "scadas/responder.hpp"
 #include "scadas/scene.hpp"
@@ -31,6 +32,11 @@ struct TurnTrace {
   std::string scene_description;
   std::string scene_source;           // "replay", "vision", "memory" or ""
   bool scene_read = false;  // this turn read the scene; false: an earlier turn's carried over
+  // What the scene rests on: the belief's probabilities, visibility interval,
+  // frames and seconds (null before any scene was read).
+  std::optional<BeliefSnapshot> belief;
+  // A recommendation's facts as the policy planned for them (the worst plausible).
+  std::optional<SceneFacts> planned_scene;
   std::vector<MemoryHit> memory;
   std::string response;
   std::optional<FunctionCall> proposal;

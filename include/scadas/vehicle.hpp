@@ -10,12 +10,21 @@
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "scadas/adas_function.hpp"
 #include "scadas/scene.hpp"
 #include "scadas/status.hpp"
 
 namespace scadas {
+
+// One camera frame and where and when it was taken (the scene belief fuses
+// the frames of the last seconds).
+struct CameraFrame {
+  double time_s = 0;  // simulated / session seconds
+  std::string edge;   // map anchor of the ego when it was taken, "" if unknown
+  std::string jpeg;
+};
 
 class Vehicle {
  public:
@@ -26,6 +35,9 @@ class Vehicle {
   virtual CommandResult Apply(const FunctionCall& call) = 0;
   // The latest camera frame as JPEG bytes, when the vehicle has a camera.
   virtual std::optional<std::string> LatestFrameJpeg() { return std::nullopt; }
+  // The frames of the last seconds, oldest first; empty when the vehicle
+  // keeps no history (the agent then reads LatestFrameJpeg alone).
+  virtual std::vector<CameraFrame> RecentFrames() { return {}; }
   // Lets time pass between turns (the virtual vehicle integrates its speed).
   virtual void AdvanceBetweenTurns() {}
 };

@@ -86,6 +86,10 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
       std::cout << " mph\n";
     }
     std::cout << "  max revisit spread: " << s->max_revisit_spread_mph << " mph\n";
+    if (s->recommendations > 0) {
+      std::cout << "  most over the policy on the true scene: " << s->max_over_truth_mph
+                << " mph (" << s->recommendations << " recommendations)\n";
+    }
   }
   if (!s->error.empty()) {
     std::cerr << "scadas demo: error: " << s->error << "\n";

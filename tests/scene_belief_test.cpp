@@ -1,0 +1,196 @@
+// The scene belief: frames fused over time give answers that stay put while
+// the world does, move when it really changes, and never plan for more than
+// the camera can honestly see.
+#include "scadas/belief/scene_belief.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "scadas/speed_policy.hpp"
+
+namespace scadas {
+namespace {
+
+Telemetry Highway() {
+  Telemetry t;
+  t.speed_limit_mph = 65;
+  t.road_type = RoadType::kHighway;
+  t.edge = "hw_north";
+  t.set_speed_mph = 55;
+  return t;
+}
+
+// A frame as the analyser reads it: a call with a confidence (how today's
+// analysers give their probabilities) and a visibility estimate.
+FrameEvidence Frame(double t_s, Weather call, double confidence, std::optional<double> vis,
+                    Light light = Light::kDay, const std::string& road = "hw_north") {
+  SceneAnalysis a;
+  a.facts.road_type = RoadType::kHighway;
+  a.facts.weather = call;
+  a.facts.visibility_m = vis;
+  a.facts.light = light;
+  a.facts.traffic = Traffic::kLight;
+  a.confidence = confidence;
+  a.weather_p = WeatherProbabilities::FromCall(call, confidence);
+  return FrameEvidence::From(a, t_s, road);
+}
+
+SceneFacts Truth(Weather w, double vis, Light light = Light::kDay) {
+  SceneFacts f;
+  f.road_type = RoadType::kHighway;
+  f.weather = w;
+  f.visibility_m = vis;
+  f.light = light;
+  f.traffic = Traffic::kLight;
+  return f;
+}
+
+// The estimator's wander inside its measured error (x/÷ 1.4), and a wrong,
+// confident "clear" every fifth frame.
+double Wander(int i) { return std::pow(1.4, std::sin(i * 1.7)); }
+
+TEST(SceneBelief, WanderInsideTheEstimatorsErrorIsNotAChange) {
+  SceneBelief b;
+  SceneFacts stored;
+  for (int i = 0; i < 40; ++i) {
+    const Weather call = i % 5 == 4 ? Weather::kClear : Weather::kFog;
+    b.Observe(Frame(i * 0.5, call, 0.98, 80 * Wander(i)));
+    if (i == 3) stored = b.MostLikely();
+    if (i < 3) continue;
+    EXPECT_EQ(b.MostLikely().weather, Weather::kFog) << "frame " << i;
+    EXPECT_TRUE(b.SameConditions(stored)) << "frame " << i;
+    // Never plans for more than the truth allows.
+    EXPECT_LE(RecommendSpeed(b.WorstPlausible(Highway()), Highway()).speed_mph,
+              RecommendSpeed(Truth(Weather::kFog, 80), Highway()).speed_mph)
+        << "frame " << i;
+  }
+  const BeliefSnapshot s = b.Snapshot();
+  EXPECT_EQ(s.frames, 40);
+  EXPECT_NEAR(s.span_s, 19.5, 1e-9);
+  ASSERT_TRUE(s.visibility_low_m && s.visibility_high_m);
+  EXPECT_LT(*s.visibility_low_m, 80);
+  EXPECT_GT(*s.visibility_high_m, 80);
+}
+
+TEST(SceneBelief, FogLiftingIsAChangeAndTheBeliefFollowsIt) {
+  SceneBelief b;
+  for (int i = 0; i < 10; ++i) b.Observe(Frame(i * 0.5, Weather::kFog, 0.9, 80 * Wander(i)));
+  const SceneFacts fog = b.MostLikely();
+  const int in_fog = RecommendSpeed(b.WorstPlausible(Highway()), Highway()).speed_mph;
+  for (int i = 10; i < 16; ++i) b.Observe(Frame(i * 0.5, Weather::kFog, 0.9, 400 * Wander(i)));
+  EXPECT_FALSE(b.SameConditions(fog));
+  ASSERT_TRUE(b.MostLikely().visibility_m);
+  EXPECT_GT(*b.MostLikely().visibility_m, 250);
+  EXPECT_GT(RecommendSpeed(b.WorstPlausible(Highway()), Highway()).speed_mph, in_fog);
+  EXPECT_GE(b.Snapshot().resets, 1);  // the sharp change restarted the interval
+}
+
+TEST(SceneBelief, RainStartingIsPlannedForBeforeItIsSure) {
+  SceneBelief b;
+  for (int i = 0; i < 10; ++i) b.Observe(Frame(i * 0.5, Weather::kClear, 0.9, 1000));
+  const SceneFacts clear = b.MostLikely();
+  EXPECT_TRUE(b.SameConditions(clear));
+  EXPECT_EQ(b.WorstPlausible(Highway()).weather, Weather::kClear);
+  b.Observe(Frame(5.0, Weather::kRain, 0.9, 300));
+  b.Observe(Frame(5.5, Weather::kRain, 0.9, 300));
+  // Two frames: rain is a real possibility, so the road is planned wet and
+  // the driver's dry-road choice is not reused.
+  EXPECT_EQ(b.WorstPlausible(Highway()).weather, Weather::kRain);
+  EXPECT_FALSE(b.SameConditions(clear));
+  for (int i = 12; i < 16; ++i) b.Observe(Frame(i * 0.5, Weather::kRain, 0.9, 300));
+  EXPECT_EQ(b.MostLikely().weather, Weather::kRain);
+}
+
+TEST(SceneBelief, OneConfidentWrongFrameDoesNotFlipTheWeather) {
+  SceneBelief b;
+  for (int i = 0; i < 8; ++i) b.Observe(Frame(i * 0.5, Weather::kRain, 0.9, 300));
+  b.Observe(Frame(4.0, Weather::kClear, 0.98, 1000));
+  EXPECT_EQ(b.MostLikely().weather, Weather::kRain);
+  EXPECT_EQ(b.WorstPlausible(Highway()).weather, Weather::kRain);
+}
+
+TEST(SceneBelief, UnsureFramesAreNoWeatherEvidence) {
+  SceneBelief b;
+  for (int i = 0; i < 6; ++i) b.Observe(Frame(i * 0.5, Weather::kClear, 0.9, 1000));
+  const WeatherProbabilities before = b.Snapshot().weather;
+  for (int i = 6; i < 12; ++i) {
+    FrameEvidence e = Frame(i * 0.5, Weather::kRain, 0.99, 1000);
+    e.unsure = true;  // a picture unlike what the analyser knows
+    b.Observe(e);
+  }
+  EXPECT_NEAR(b.Snapshot().weather.rain, before.rain, 0.05);
+  EXPECT_EQ(b.MostLikely().weather, Weather::kClear);
+}
+
+TEST(SceneBelief, NightFallingIsAChange) {
+  SceneBelief b;
+  for (int i = 0; i < 8; ++i) b.Observe(Frame(i * 0.5, Weather::kClear, 0.9, 1000));
+  const SceneFacts day = b.MostLikely();
+  for (int i = 8; i < 16; ++i)
+    b.Observe(Frame(i * 0.5, Weather::kClear, 0.9, 1000, Light::kNight));
+  EXPECT_EQ(b.MostLikely().light, Light::kNight);
+  EXPECT_FALSE(b.SameConditions(day));
+}
+
+TEST(SceneBelief, AnotherRoadWidensTheBeliefAndRestartsTheInterval) {
+  SceneBelief b;
+  for (int i = 0; i < 8; ++i) b.Observe(Frame(i * 0.5, Weather::kFog, 0.9, 80, Light::kDay, "a"));
+  b.Observe(Frame(4.0, Weather::kClear, 0.9, 1000, Light::kDay, "b"));
+  const BeliefSnapshot s = b.Snapshot();
+  EXPECT_EQ(s.frames, 1);
+  EXPECT_EQ(s.resets, 1);
+  ASSERT_TRUE(s.visibility_mid_m);
+  EXPECT_DOUBLE_EQ(*s.visibility_mid_m, 1000);  // the old road's fog is not this road's
+  EXPECT_GE(s.weather.fog, 0.15);               // but fog is still a possibility
+}
+
+TEST(SceneBelief, OneFrameSaysSoAndPlansForTheLowEndOfItsError) {
+  SceneBelief b;
+  b.Observe(Frame(0, Weather::kFog, 0.9, 90));
+  const BeliefSnapshot s = b.Snapshot();
+  EXPECT_EQ(s.frames, 1);
+  EXPECT_EQ(s.span_s, 0);
+  ASSERT_TRUE(b.WorstPlausible(Highway()).visibility_m);
+  EXPECT_DOUBLE_EQ(*b.WorstPlausible(Highway()).visibility_m, 60);  // 90 / 1.5
+  EXPECT_NE(b.DoubtClause().find("planning for about 60 m"), std::string::npos) << b.DoubtClause();
+}
+
+TEST(SceneBelief, GivenFactsAreTheTruthNotAnEstimate) {
+  SceneBelief b;
+  b.Observe(FrameEvidence::FromFacts(Truth(Weather::kFog, 80), 0, "", 1.0, "replay"));
+  EXPECT_EQ(b.WorstPlausible(Highway()), Truth(Weather::kFog, 80));
+  EXPECT_EQ(b.DoubtClause(), "");
+}
+
+TEST(SceneBelief, DoubtAboutRainIsSaidAndAskedWhenItCostsTenMph) {
+  SceneBelief b;
+  SceneAnalysis a;
+  a.facts = Truth(Weather::kClear, 1000);
+  a.weather_p = {0.65, 0.3, 0.05};  // a calibrated analyser, unsure between clear and rain
+  for (int i = 0; i < 3; ++i) b.Observe(FrameEvidence::From(a, i * 0.5, "hw_north"));
+  EXPECT_EQ(b.MostLikely().weather, Weather::kClear);
+  EXPECT_EQ(b.WorstPlausible(Highway()).weather, Weather::kRain);
+  const std::string words = DoubtWords(b, Highway());
+  EXPECT_NE(words.find("I can't tell for sure whether it's raining, so I'm assuming a wet road"),
+            std::string::npos)
+      << words;
+  EXPECT_NE(words.find("Is it raining?"), std::string::npos) << words;  // 65 dry vs 40 wet
+  // The driver's answer is a fact: no doubt left, no question.
+  b.TellWeather(Weather::kClear, 2.0);
+  EXPECT_EQ(b.WorstPlausible(Highway()).weather, Weather::kClear);
+  EXPECT_EQ(DoubtWords(b, Highway()), "");
+}
+
+TEST(SceneBelief, HearsTheDriversWeatherAnswerAndNothingElse) {
+  EXPECT_EQ(HeardWeatherFact("It's raining"), Weather::kRain);
+  EXPECT_EQ(HeardWeatherFact("yes, it is raining."), Weather::kRain);
+  EXPECT_EQ(HeardWeatherFact("no it's dry"), Weather::kClear);
+  EXPECT_EQ(HeardWeatherFact("it's foggy"), Weather::kFog);
+  EXPECT_EQ(HeardWeatherFact("yes"), std::nullopt);  // stays a confirmation
+  EXPECT_EQ(HeardWeatherFact("is it raining"), std::nullopt);
+  EXPECT_EQ(HeardWeatherFact("set the speed to 40"), std::nullopt);
+}
+
+}  // namespace
+}  // namespace scadas
