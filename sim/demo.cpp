@@ -292,7 +292,7 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
       if (!revisit_index.count(key)) {
         revisit_index[key] = s.revisits.size();
         s.revisits.push_back(
-            {p.edge + "@" + std::to_string(static_cast<int>(p.pos_m)), weather, {}});
+            {p.edge + "@" + std::to_string(static_cast<int>(p.pos_m)), weather, {}, {}, {}});
       }
       if (rec) {
         DemoRevisit& r = s.revisits[revisit_index[key]];

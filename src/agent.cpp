@@ -97,13 +97,18 @@ std::vector<CameraFrame> Agent::FramesToRead(const TurnInput& in, const Telemetr
   std::vector<CameraFrame> out;
   if (in.scene || !frame_) return out;
   if (!in.frame) {
-    for (CameraFrame& f : vehicle_->RecentFrames()) {
-      if (f.time_s > fused_until_s_) out.push_back(std::move(f));
+    std::vector<CameraFrame> recent = vehicle_->RecentFrames();
+    if (!recent.empty()) {
+      // Only frames not fused yet: none new means the belief is up to date.
+      for (CameraFrame& f : recent) {
+        if (f.time_s > fused_until_s_) out.push_back(std::move(f));
+      }
+      const size_t keep = static_cast<size_t>(std::max(1, options_.belief_frames));
+      if (out.size() > keep) out.erase(out.begin(), out.end() - static_cast<long>(keep));
+      return out;
     }
-    const size_t keep = static_cast<size_t>(std::max(1, options_.belief_frames));
-    if (out.size() > keep) out.erase(out.begin(), out.end() - static_cast<long>(keep));
   }
-  if (out.empty()) out.push_back({t.time_s, t.edge, *frame_});  // one frame: the turn's
+  out.push_back({t.time_s, t.edge, *frame_});  // no history: the turn's one frame
   return out;
 }
 
@@ -176,7 +181,8 @@ void Agent::ReadScene(const TurnInput& in, const Telemetry& t, const Metadata& m
   }
   // A frame given with the turn (replay, --frame) is the whole belief.
   if (in.frame) belief_.Reset("one frame was given");
-  if (!Fuse(std::move(readings), tr)) return;
+  Fuse(std::move(readings), tr);
+  if (belief_.empty()) return;
   scene_ = belief_.MostLikely();
   scene_description_ = Describe(scene_);
   scene_source_ = "vision";

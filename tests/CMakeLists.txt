@@ -56,6 +56,8 @@ target_include_directories(memory_view_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS
 scadas_test(memory_agent_test memory_agent_test.cpp)
 target_link_libraries(memory_agent_test PRIVATE scadas_memory ${OpenCV_LIBS})
 target_include_directories(memory_agent_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+scadas_test(belief_agent_test belief_agent_test.cpp)
+target_link_libraries(belief_agent_test PRIVATE scadas_memory scadas_sim scadas_vision)
 scadas_test(memory_cli_test memory_cli_test.cpp)
 add_dependencies(memory_cli_test scadas)
 
@@ -136,3 +138,8 @@ add_subdirectory(fuzz)
 # endpoint, a full or read-only scene memory.
 scadas_test(fault_test fault_test.cpp)
 target_link_libraries(fault_test PRIVATE scadas_sim scadas_memory scadas_test_support PkgConfig::ZMQ SQLite::SQLite3)
+
+# The scene belief's cost per frame and the turn's p50/p99 with it (figures,
+# not a test; docs/belief.md).
+add_executable(belief_bench belief_bench.cpp)
+target_link_libraries(belief_bench PRIVATE scadas_core scadas_sim scadas_vision nlohmann_json::nlohmann_json scadas_warnings)

@@ -1,0 +1,117 @@
+// The agent with the scene belief, a real camera renderer, the local vision
+// analyser and a scene memory on disk: laps past one place whose conditions
+// stay, then change (fog lifting, rain starting). The recommendation stays
+// while the world does and changes, saying why, when it really changes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "scadas/agent.hpp"
+#include "scadas/local_scene_analyzer.hpp"
+#include "scadas/scene_memory.hpp"
+#include "camera_car.hpp"
+#include "test_fixtures.hpp"
+
+namespace scadas {
+namespace {
+
+using testing::CameraCar;
+using testing::TempDir;
+using testing::View;
+
+// The speed a recommendation turn recommends: its proposal, else the set
+// speed it said already fits.
+double Recommended(const TurnTrace& t) {
+  if (t.proposal && t.proposal->name == "set_speed") return t.proposal->arguments["speed"];
+  return std::round(t.telemetry.set_speed_mph.value_or(-1));
+}
+
+constexpr const char* kAsk = "could you recommend a safe speed for this road";
+
+struct Script {
+  std::string scenario;  // highway | downtown
+  std::string place;
+  RoadType road;
+  CameraView before, after;  // the conditions of laps 1-2, and of lap 3
+  std::string why;           // what the lap-3 reply must say changed
+};
+
+// Three laps past one place: the driver accepts on lap 1; lap 2 (same
+// conditions) must give the same value; lap 3 (changed) must differ and say why.
+void RunScript(const Script& s, const std::string& db) {
+  Result<Telemetry> start = PresetTelemetry(s.scenario);
+  ASSERT_TRUE(start.ok());
+  CameraCar car(*start);
+  Result<std::unique_ptr<SceneMemory>> memory = SceneMemory::Open({}, db);
+  ASSERT_TRUE(memory.ok()) << memory.status().ToString();
+  std::unique_ptr<SceneAnalyzer> vision = MakeLocalSceneAnalyzer();
+  AgentOptions o;
+  o.memory = memory->get();
+  Agent agent(MakeLocalModules(), &car, vision.get(), o);
+  std::vector<double> recommended;
+  std::vector<std::string> replies;
+  for (int lap = 1; lap <= 3; ++lap) {
+    car.Drive("elsewhere", 100, View(s.road, Weather::kClear, 0), 6);
+    car.Drive(s.place, 300, lap < 3 ? s.before : s.after, 8);
+    TurnTrace t = agent.RunTurn({kAsk, std::nullopt, std::nullopt});
+    ASSERT_TRUE(t.belief.has_value());
+    EXPECT_GE(t.belief->frames, 2) << "the turn rests on the frames of this place";
+    recommended.push_back(Recommended(t));
+    replies.push_back(t.response);
+    if (agent.pending()) agent.RunTurn({"yes please", std::nullopt, std::nullopt});
+  }
+  const std::string label = s.scenario + " " + s.why;
+  EXPECT_EQ(recommended[0], recommended[1]) << label << ": " << replies[1];
+  EXPECT_NE(recommended[2], recommended[1]) << label << ": " << replies[2];
+  EXPECT_NE(replies[2].find(s.why), std::string::npos) << label << ": " << replies[2];
+  EXPECT_NE(replies[2].find("so I worked it out again"), std::string::npos) << replies[2];
+}
+
+TEST(BeliefAgent, FogLiftingAtAPlaceChangesTheRecommendationAndSaysWhy) {
+  for (const auto& [scenario, road] : {std::pair{"highway", RoadType::kHighway},
+                                       std::pair{"downtown", RoadType::kUrban}}) {
+    TempDir dir;
+    RunScript({scenario, "place_1", road, View(road, Weather::kFog, 80),
+               View(road, Weather::kFog, 400), "visibility is"},
+              dir.file("memory.db"));
+  }
+}
+
+TEST(BeliefAgent, RainStartingAtAPlaceChangesTheRecommendationAndSaysWhy) {
+  for (const auto& [scenario, road] : {std::pair{"highway", RoadType::kHighway},
+                                       std::pair{"downtown", RoadType::kUrban}}) {
+    TempDir dir;
+    RunScript({scenario, "place_1", road, View(road, Weather::kClear, 0),
+               View(road, Weather::kRain, 0), "it is raining"},
+              dir.file("memory.db"));
+  }
+}
+
+TEST(BeliefAgent, TheDriversWeatherAnswerIsAFactTheTurnUsesAndMemoryKeeps) {
+  TempDir dir;
+  Result<Telemetry> start = PresetTelemetry("highway");
+  ASSERT_TRUE(start.ok());
+  CameraCar car(*start);
+  Result<std::unique_ptr<SceneMemory>> memory = SceneMemory::Open({}, dir.file("m.db"));
+  ASSERT_TRUE(memory.ok());
+  std::unique_ptr<SceneAnalyzer> vision = MakeLocalSceneAnalyzer();
+  AgentOptions o;
+  o.memory = memory->get();
+  Agent agent(MakeLocalModules(), &car, vision.get(), o);
+  car.Drive("hw_north", 300, View(RoadType::kHighway, Weather::kClear, 0), 6);
+  TurnTrace dry = agent.RunTurn({kAsk, std::nullopt, std::nullopt});
+  TurnTrace wet = agent.RunTurn({"it's raining", std::nullopt, std::nullopt});
+  EXPECT_NE(wet.response.find("it's raining"), std::string::npos) << wet.response;
+  ASSERT_TRUE(wet.belief && wet.belief->driver_weather);
+  EXPECT_EQ(*wet.belief->driver_weather, Weather::kRain);
+  EXPECT_LT(Recommended(wet), Recommended(dry)) << wet.response;
+  AuditFilter f;
+  f.weather = Weather::kRain;
+  Result<std::vector<AuditEntry>> rows = (*memory)->Audit(f);
+  ASSERT_TRUE(rows.ok());
+  EXPECT_FALSE(rows->empty()) << "the driver's word is stored for this place and time";
+}
+
+}  // namespace
+}  // namespace scadas
