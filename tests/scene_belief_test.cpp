@@ -133,7 +133,7 @@ TEST(SceneBelief, NightFallingIsAChange) {
   EXPECT_FALSE(b.SameConditions(day));
 }
 
-TEST(SceneBelief, AnotherRoadWidensTheBeliefAndRestartsTheInterval) {
+TEST(SceneBelief, AnotherRoadStartsTheBeliefAgain) {
   SceneBelief b;
   for (int i = 0; i < 8; ++i) b.Observe(Frame(i * 0.5, Weather::kFog, 0.9, 80, Light::kDay, "a"));
   b.Observe(Frame(4.0, Weather::kClear, 0.9, 1000, Light::kDay, "b"));
@@ -142,7 +142,7 @@ TEST(SceneBelief, AnotherRoadWidensTheBeliefAndRestartsTheInterval) {
   EXPECT_EQ(s.resets, 1);
   ASSERT_TRUE(s.visibility_mid_m);
   EXPECT_DOUBLE_EQ(*s.visibility_mid_m, 1000);  // the old road's fog is not this road's
-  EXPECT_GE(s.weather.fog, 0.15);               // but fog is still a possibility
+  EXPECT_LT(s.weather.fog, 0.15);
 }
 
 TEST(SceneBelief, OneFrameSaysSoAndPlansForTheLowEndOfItsError) {

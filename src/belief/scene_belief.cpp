@@ -94,7 +94,9 @@ std::optional<double> SceneBelief::Median() const {
 void SceneBelief::Observe(const FrameEvidence& e) {
   // A sharp change of view: another road, or (below) a frame far outside the
   // interval twice running. What was believed of the old view is weakened.
-  if (!e.road.empty() && !road_.empty() && e.road != road_) Widen("another road (" + e.road + ")");
+  // Another road is another view: the belief starts again from this frame
+  // (the simulator's weather, like a real valley's fog, is per road).
+  if (!e.road.empty() && !road_.empty() && e.road != road_) Reset("another road (" + e.road + ")");
   if (!e.road.empty()) road_ = e.road;
   if (e.visibility_m && *e.visibility_m > 0) {
     const std::optional<double> mid = Median();
@@ -126,8 +128,8 @@ void SceneBelief::Observe(const FrameEvidence& e) {
   if (e.exact && e.light != Light::kUnknown) {
     night = e.light == Light::kNight ? 1 : 0;
   } else if (e.light != Light::kUnknown) {
-    const double hit = std::pow(1 - params_.frame_floor * 5, params_.frame_weight);
-    const double miss = std::pow(params_.frame_floor * 5, params_.frame_weight);
+    const double hit = std::pow(1 - params_.frame_floor, params_.frame_weight);
+    const double miss = std::pow(params_.frame_floor, params_.frame_weight);
     double l[2] = {(1 - night) * (e.light == Light::kDay ? hit : miss),
                    night * (e.light == Light::kNight ? hit : miss)};
     Normalise(l, 2);

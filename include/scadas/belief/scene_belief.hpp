@@ -12,9 +12,9 @@
 //   - visibility: a robust interval over the last seconds (the median of the
 //     frames, widened by the estimator's measured error);
 //   - light: day or night, the same filter with two states.
-// The belief widens (weather toward flat) and restarts its visibility window
-// when the view changes sharply: another road, or a frame far outside the
-// interval twice in a row (a tunnel, fog lifting). A driver's answer ("it is
+// The belief starts again on another road, and widens (weather toward flat,
+// the visibility window restarted) when the view changes sharply: a frame far
+// outside the interval twice in a row (a tunnel, fog lifting). A driver's answer ("it is
 // raining") is a fact for this place and time and overrides the camera.
 //
 // A turn reads the belief: MostLikely() is what it says it sees, and
@@ -54,7 +54,7 @@ struct BeliefParams {
   double weather_persistence_s = 60;
   // Exponent on a frame's probabilities: frames a second apart see the same
   // sky, so ten of them are not ten independent witnesses.
-  double frame_weight = 0.5;
+  double frame_weight = 0.6;
   // A frame's probabilities are clamped to this floor (no frame is certain).
   double frame_floor = 0.02;
   // A weather at least this probable is a real possibility (plan for it).
