@@ -31,6 +31,7 @@ endfunction()
 scadas_test(refiner_test refiner_test.cpp)
 scadas_test(speed_policy_test speed_policy_test.cpp)
 scadas_test(reply_grid_test reply_grid_test.cpp)
+scadas_test(scene_belief_test scene_belief_test.cpp)
 scadas_test(guard_test guard_test.cpp)
 scadas_test(agent_test agent_test.cpp)
 scadas_test(cli_test cli_test.cpp)
@@ -56,6 +57,8 @@ target_include_directories(memory_view_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS
 scadas_test(memory_agent_test memory_agent_test.cpp)
 target_link_libraries(memory_agent_test PRIVATE scadas_memory ${OpenCV_LIBS})
 target_include_directories(memory_agent_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+scadas_test(belief_agent_test belief_agent_test.cpp)
+target_link_libraries(belief_agent_test PRIVATE scadas_memory scadas_sim scadas_vision)
 scadas_test(memory_cli_test memory_cli_test.cpp)
 add_dependencies(memory_cli_test scadas)
 
@@ -146,3 +149,7 @@ target_link_libraries(fault_test PRIVATE scadas_sim scadas_memory scadas_test_su
 
 # The refiner on the paraphrase corpus's held-out fifth (prints the figures of docs/refiner.md).
 scadas_test(refiner_corpus_test refiner_corpus_test.cpp)
+# The scene belief's cost per frame and the turn's p50/p99 with it (figures,
+# not a test; docs/belief.md).
+add_executable(belief_bench belief_bench.cpp)
+target_link_libraries(belief_bench PRIVATE scadas_core scadas_sim scadas_vision nlohmann_json::nlohmann_json scadas_warnings)
