@@ -449,6 +449,23 @@ def steps_with_make_it():
         add(command(t), "adjust_speed", {"delta": round(v if up else -v, 2)})
 
 
+def unknown_in_car():
+    # Requests the car could hear that no intent covers: climate, media,
+    # navigation, phone, lights, and lane changes (not lane keeping).
+    for _ in range(70):
+        t = pick("what's the temperature outside", "make it warmer in here", "turn the ac down",
+                 "set the temperature to 21", "turn on the wipers", "turn the headlights on",
+                 "change lanes", "move to the right lane", "change to the left lane",
+                 "overtake this truck", "take the next exit", "pull over here",
+                 "how much fuel is left", "how far to the next exit", "what's my range",
+                 "turn the volume down", "next track", "play the radio", "call home",
+                 "read that text again", "open the sunroof", "lock the doors",
+                 "heat my seat", "turn on the fan", "what road is this", "where are we",
+                 "reroute around the traffic", "how long is the drive", "find a charger",
+                 "turn the lights off", "mute the radio", "what's the battery at")
+        add(command(t) if rng.random() < 0.5 else t, "unknown")
+
+
 def fnv1a(s):
     h = 2166136261
     for b in s.encode("utf-8"):
@@ -459,7 +476,7 @@ def fnv1a(s):
 
 def main():
     for gen in (recommend, set_speed, adjust_speed, gap, lane, scene, status, audit, explain,
-                confirm, reject, modify, unknown, steps_with_make_it):
+                confirm, reject, modify, unknown, steps_with_make_it, unknown_in_car):
         gen()
     seen = set()
     out = sys.stdout

@@ -413,6 +413,13 @@ bool RecommendSpeed(const Text& t, const std::vector<SpokenNumber>& nums, Rule* 
   return true;
 }
 
+// "set the temperature to 21", "volume up 5": a number for something else.
+bool NamesSomethingElse(const Text& t) {
+  return t.HasAny({"temperature", "degrees", "volume", "fan", "ac", "heat", "heater", "alarm",
+                   "timer", "radio", "station", "channel", "track", "song", "window", "seat",
+                   "exit", "miles to", "fuel", "battery", "range", "minutes", "oclock"});
+}
+
 // How a number is said decides whether it is a step or a target: "add 10
 // mph", "take 5 off", "10 more", "by 5" are steps; "to 40", "say 30",
 // "around 55" are targets. Without either the number reads as a step
@@ -445,8 +452,7 @@ NumberRole RoleOfNumber(const Text& t) {
 }
 
 bool AdjustSpeed(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) {
-  bool speedish = !t.HasAny({"distance", "gap", "following", "volume", "temperature", "fan"});
-  if (!speedish) return false;
+  if (t.HasAny({"distance", "gap", "following"}) || NamesSomethingElse(t)) return false;
   const NumberRole role = nums.empty() ? NumberRole::kNone : RoleOfNumber(t);
   bool down = role == NumberRole::kStepDown ||
               t.HasAny({"slow down", "slower", "slow it down", "reduce", "lower", "decrease",
@@ -489,7 +495,7 @@ bool AdjustSpeed(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) 
 }
 
 bool SetSpeed(const Text& t, const std::vector<SpokenNumber>& nums, bool pending, Rule* r) {
-  if (nums.empty()) return false;
+  if (nums.empty() || NamesSomethingElse(t)) return false;
   bool verb = t.HasAny({"set", "change", "adjust", "put", "make", "go", "drive", "cruise", "do",
                         "hold", "keep", "maintain", "switch", "move", "bring", "target"});
   bool speed_word = t.HasAny({"speed", "cruise", "cruise control", "acc", "mph", "kmh", "km",
@@ -656,7 +662,7 @@ bool QueryScene(const Text& t, Rule* r) {
 
 bool Modify(const Text& t, const std::vector<SpokenNumber>& nums,
             const std::optional<std::string>& pending, Rule* r) {
-  if (!pending || nums.empty()) return false;
+  if (!pending || nums.empty() || NamesSomethingElse(t)) return false;
   // "set the gap to 3" while a speed awaits a decision is a new request.
   bool names_gap = t.HasAny({"distance", "gap", "following", "lane"});
   bool names_speed = t.HasAny({"speed", "mph", "kmh", "miles", "km", "lane"});
@@ -827,6 +833,8 @@ Rule Ask(const Rule& heard, std::string question) {
 // guess that would change the car takes its values from the words (a lone
 // number, an on or off); when the words do not give them, it asks.
 Rule FromGuess(const Text& t, const IntentGuess& g, const RefinerContext& ctx, const Rule& heard) {
+  // A change to the car is never guessed for a request about something else.
+  if (IsActuating(g.intent) && NamesSomethingElse(t)) return heard;
   Rule r;
   r.intent = g.intent;
   const auto nums = Numbers(t);
