@@ -409,6 +409,17 @@ TEST(LocalRefiner, DisagreementOnAnActuationAsksInsteadOfGuessing) {
   EXPECT_NE(m.clarification->find("before"), std::string::npos) << *m.clarification;
 }
 
+// The same class of fault as "add ten mph": a number read as a speed when
+// the words name something else. Both were set_speed 21 / modify 21.
+TEST(LocalRefiner, ANumberForSomethingElseIsNeverASpeed) {
+  for (const char* pending : {static_cast<const char*>(nullptr), kSpeed}) {
+    Metadata m = Refine("set the temperature to 21", pending);
+    EXPECT_EQ(m.intent, Intent::kUnknown);
+    EXPECT_FALSE(m.actuation_required);
+  }
+  EXPECT_EQ(Refine("turn the volume down 5").intent, Intent::kUnknown);
+}
+
 TEST(LocalRefiner, TheClassifierFillsInWhereTheGrammarFoundNothing) {
   Metadata m = Refine("lane assistant off");
   EXPECT_EQ(m.intent, Intent::kSetLaneKeeping);
