@@ -9,6 +9,7 @@ find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 add_library(scadas_test_support STATIC
   support/chat_test_server.cpp
   support/scripted_chat_model.cpp
+  support/server_variants.cpp
 )
 target_include_directories(scadas_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scadas_test_support
@@ -26,6 +27,8 @@ add_library(scadas_eval STATIC
   section_model_latency.cpp
   section_tokens.cpp
   section_vision.cpp
+  section_adequacy.cpp
+  section_streaming.cpp
   consistency.cpp
   recording.cpp
   session_runner.cpp

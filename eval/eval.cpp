@@ -16,7 +16,8 @@ Result<EvalSummary> RunEval(const EvalOptions& options, std::ostream& progress) 
   if (ec) return Status::IOError("cannot create " + options.out_dir + ": " + ec.message());
   EvalSummary summary;
   int steps = SpeedTableSteps(options) + RevisitsSteps(options) + kLocalLatencySteps +
-              kModelLatencySteps + kTokensSteps + kVisionAccuracySteps;
+              kModelLatencySteps + kTokensSteps + kVisionAccuracySteps + kAdequacySteps +
+              kStreamingSteps;
   Progress bar(progress, steps);
   Ctx c(options, &bar, &summary);
   using Section = void (*)(Ctx&);
@@ -27,6 +28,8 @@ Result<EvalSummary> RunEval(const EvalOptions& options, std::ostream& progress) 
       {"latency (fake model)", ModelLatency},
       {"tokens", Tokens},
       {"vision accuracy", VisionAccuracy},
+      {"adequacy guard", Adequacy},
+      {"time to first word", Streaming},
   };
   for (const auto& [title, run] : sections) {
     // A section that throws is reported and the others still run.

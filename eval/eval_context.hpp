@@ -91,6 +91,8 @@ void LocalLatency(Ctx& c);
 void ModelLatency(Ctx& c);
 void Tokens(Ctx& c);
 void VisionAccuracy(Ctx& c);
+void Adequacy(Ctx& c);
+void Streaming(Ctx& c);
 
 // Progress steps each section takes (the bar's total is their sum).
 int SpeedTableSteps(const EvalOptions& o);
@@ -99,5 +101,7 @@ constexpr int kLocalLatencySteps = 1;
 constexpr int kModelLatencySteps = 4;
 constexpr int kTokensSteps = 2;
 constexpr int kVisionAccuracySteps = 2;
+constexpr int kAdequacySteps = 2;
+constexpr int kStreamingSteps = 3;
 
 }  // namespace scadas::eval

@@ -21,7 +21,11 @@ add_library(scadas_core STATIC
   adas_function.cpp
   ${SCADAS_EMBEDDED_PROMPTS}
   prompt_library.cpp
+  llm/adequacy_guard.cpp
   llm/http_llm_client.cpp
+  llm/http_transport.cpp
+  llm/server_probe.cpp
+  llm/streaming.cpp
   llm/prompt_builder.cpp
   llm/recording_llm_client.cpp
   llm/llm_modules.cpp

@@ -2,9 +2,11 @@
 
 #include <chrono>
 #include <future>
+#include <mutex>
 #include <cmath>
 #include <spdlog/spdlog.h>
 
+#include "scadas/llm/streaming.hpp"
 #include "scadas/scene_memory.hpp"
 
 namespace scadas {
@@ -30,9 +32,92 @@ void Account(const char* module, const ModuleUsage& u, TurnTrace* tr) {
   m.tokens_out += u.tokens_out;
   if (u.fallback) {
     tr->fell_back = true;
+    m.fallbacks += 1;
     tr->notes.push_back(std::string(module) + ": " + *u.fallback);
   }
 }
+
+bool AnyNote(const TurnTrace& tr, const char* part) {
+  for (const auto& n : tr.notes) {
+    if (n.find(part) != std::string::npos) return true;
+  }
+  return false;
+}
+
+bool FellBack(const TurnTrace& tr, const char* module) {
+  auto it = tr.modules.find(module);
+  return it != tr.modules.end() && it->second.fallbacks > 0;
+}
+
+// What the driver is told when a module's model answer was not used: which
+// part was done on board, and only that (a reply the model wrote is not
+// "answered on board" because the refiner fell back). The lead of the
+// modules before the responder is known before the reply starts.
+std::string LeadBeforeReply(const TurnTrace& tr) {
+  if (AnyNote(tr, "server is unavailable"))
+    return "I can't reach the model right now, so I'm answering on board. ";
+  std::string lead;
+  if (FellBack(tr, "vision")) {
+    lead += AnyNote(tr, "takes no images")
+                ? "The model server takes no images, so I read the camera on board. "
+                : "The model's view of the camera couldn't be used, so I read it on board. ";
+  }
+  if (FellBack(tr, "actuator") && AnyNote(tr, "takes no tools")) {
+    lead += "The model server can't call functions, so I apply changes on board. ";
+  } else if (FellBack(tr, "refiner") || FellBack(tr, "actuator")) {
+    lead += "The model misread that, so I worked out the request on board. ";
+  }
+  return lead;
+}
+
+std::string ResponderLead(const TurnTrace& tr) {
+  if (!FellBack(tr, "responder") || AnyNote(tr, "server is unavailable")) return "";
+  return "The model's answer couldn't be used, so I'm answering on board. ";
+}
+
+// Cut as the streaming responder cuts its reply, so what streamed matches
+// the start of the final reply sentence for sentence.
+std::vector<std::string> Sentences(const std::string& text) {
+  SentenceSplitter split;
+  std::vector<std::string> out = split.Feed(text);
+  if (std::optional<std::string> last = split.Flush()) out.push_back(*last);
+  return out;
+}
+
+// The reply passed on sentence by sentence (TurnInput::on_sentence): what
+// streamed in during the responder, then whatever of the final reply was
+// not passed on yet.
+class SentenceOut {
+ public:
+  SentenceOut(const TurnInput& in, TurnTrace* tr) : sink_(in.on_sentence), tr_(tr) {}
+  bool on() const { return static_cast<bool>(sink_); }
+  void Say(const std::string& sentence) {
+    if (!sink_) return;
+    std::lock_guard<std::mutex> lock(mu_);
+    if (!tr_->first_sentence_ms) tr_->first_sentence_ms = turn_.ms();
+    said_.push_back(sentence);
+    sink_(sentence);
+  }
+  void ReplyStarts() { reply_start_ = said_.size(); }
+  void Streamed() { tr_->streamed_sentences = static_cast<int>(said_.size() - reply_start_); }
+  // Passes on the final reply's sentences past those already said (after a
+  // fallback the on-board answer follows what was said, it does not repeat it).
+  void Finish(const std::string& response) {
+    if (!sink_) return;
+    std::vector<std::string> all = Sentences(response);
+    size_t k = 0;
+    while (k < all.size() && k < said_.size() && all[k] == said_[k]) ++k;
+    for (size_t i = k; i < all.size(); ++i) Say(all[i]);
+  }
+
+ private:
+  std::function<void(const std::string&)> sink_;
+  TurnTrace* tr_;
+  Stopwatch turn_;
+  std::mutex mu_;
+  std::vector<std::string> said_;
+  size_t reply_start_ = 0;
+};
 
 }  // namespace
 
@@ -302,6 +387,7 @@ void Agent::NoteUnsaved(const Status& s, TurnTrace* tr) {
 
 TurnTrace Agent::RunTurn(const TurnInput& in) {
   TurnTrace tr;
+  SentenceOut out(in, &tr);
   tr.turn = ++turn_;
   unsaved_.reset();
   tr.utterance = in.utterance;
@@ -377,8 +463,14 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     if (withdrawn) RecordDecision(*withdrawn, Intent::kReject, std::nullopt, &tr);
   }
 
+  if (out.on()) {
+    for (const std::string& s : Sentences(LeadBeforeReply(tr))) out.Say(s);
+    out.ReplyStarts();
+    ctx.say = [&out](const std::string& s) { out.Say(s); };
+  }
   sw = Stopwatch();
   Result<Response> response = modules_.responder->Respond(q, ctx);
+  out.Streamed();
   tr.modules["responder"].ms = sw.ms();
   if (!response.ok()) {
     tr.response = "Sorry, I couldn't put an answer together: " + response.status().message();
@@ -401,16 +493,11 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
       }
     }
   }
-  if (tr.fell_back) {
-    bool unreachable = false;
-    for (const auto& n : tr.notes) unreachable |= n.find("server is unavailable") != std::string::npos;
-    tr.response = std::string(unreachable ? "I can't reach the model right now, so I'm answering on board. "
-                                          : "The model's answer couldn't be used, so I'm answering on board. ") +
-                  tr.response;
-  }
+  if (tr.fell_back) tr.response = LeadBeforeReply(tr) + ResponderLead(tr) + tr.response;
   // Said, not only noted: the page and the chat show no notes, and a driver
   // who thinks a choice was remembered expects it offered here next time.
   if (unsaved_) tr.response += " I couldn't save this in my memory: " + *unsaved_ + ".";
+  out.Finish(tr.response);
   tr.command = ctx.actuation.command;
   tr.telemetry = t;
   if (!scene_.Empty()) tr.scene = scene_;

@@ -36,7 +36,8 @@ void to_json(nlohmann::json& j, const TurnTrace& t) {
     modules[name] = {{"ms", std::round(m.ms * 1000) / 1000},
                      {"tokens_in", m.tokens_in},
                      {"tokens_out", m.tokens_out},
-                     {"calls", m.calls}};
+                     {"calls", m.calls},
+                     {"fallbacks", m.fallbacks}};
   }
   nlohmann::json context = {{"telemetry", t.telemetry}, {"memory", t.memory}};
   context["scene"] = t.scene ? nlohmann::json(*t.scene) : nlohmann::json();
@@ -57,6 +58,10 @@ void to_json(nlohmann::json& j, const TurnTrace& t) {
   j["command"] = t.command ? nlohmann::json(*t.command) : nlohmann::json();
   if (!t.notes.empty()) j["notes"] = t.notes;
   if (t.fell_back) j["fell_back"] = true;
+  if (t.first_sentence_ms) {
+    j["first_sentence_ms"] = std::round(*t.first_sentence_ms * 10) / 10;
+    j["streamed_sentences"] = t.streamed_sentences;
+  }
 }
 
 }  // namespace scadas

@@ -72,7 +72,9 @@ TEST(Eval, QuickRunWritesEveryReportSectionCsvAndPlot) {
   std::string report = Slurp(out / "report.md");
   for (const char* heading : {"## 1. Speed recommendations", "## 2. Revisit consistency",
                               "## 3. Latency per module", "### Against a model with fixed delays",
-                              "## 4. Tokens per module", "## 5. Vision accuracy"}) {
+                              "## 4. Tokens per module", "## 5. Vision accuracy",
+                              "## 6. Model answers the adequacy guard refused",
+                              "## 7. Time to the first spoken word"}) {
     EXPECT_NE(report.find(heading), std::string::npos) << heading << "\n" << report;
   }
   EXPECT_EQ(report.find("failed:"), std::string::npos) << report;
@@ -81,11 +83,29 @@ TEST(Eval, QuickRunWritesEveryReportSectionCsvAndPlot) {
   for (const char* file :
        {"speed_table.png", "latency_local.png", "latency_model.png", "tokens_input.png",
         "tokens_output.png", "speed_table.csv", "revisits.csv", "latency_local.csv",
-        "latency_model.csv", "tokens.csv"}) {
+        "latency_model.csv", "tokens.csv", "adequacy.csv", "first_word.csv", "first_word.png"}) {
     std::error_code ec;
     EXPECT_GT(fs::file_size(out / file, ec), 0u) << file;
     EXPECT_FALSE(ec) << file << ": " << ec.message();
   }
+  // Section 6: the recorded model is never refused; the weak model is, and
+  // the driver still hears as many recommendations as on the local backend.
+  std::map<std::string, std::vector<std::string>> adequacy;
+  std::ifstream csv(out / "adequacy.csv");
+  for (std::string line; std::getline(csv, line);) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    if (f.size() == 8) adequacy[f[0]] = f;
+  }
+  const auto& recorded = adequacy["openai, recorded sessions"];
+  const auto& weak = adequacy["openai, weak model on loopback"];
+  const auto& local = adequacy["local backend"];
+  ASSERT_TRUE(recorded.size() == 8 && weak.size() == 8 && local.size() == 8);
+  for (int col = 2; col <= 5; ++col) EXPECT_EQ(recorded[col], "0") << col;
+  EXPECT_GT(std::stoi(weak[2]), 0);  // refiner
+  EXPECT_GT(std::stoi(weak[5]), 0);  // responder
+  EXPECT_EQ(weak[7], local[7]) << "recommendations with a proposal, weak model vs local";
 }
 
 // Section 2's rows, from the quick run's revisits.csv.

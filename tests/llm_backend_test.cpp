@@ -91,7 +91,10 @@ TEST(OpenAiBackend, MalformedModelReplyFallsBackToLocalAndSaysSo) {
   TurnTrace t = h.Say("recommend a safe speed", RainScene());
   EXPECT_TRUE(t.fell_back);
   EXPECT_EQ(t.metadata.intent, Intent::kRecommendSpeed);  // the local refiner's answer
-  EXPECT_EQ(t.response.rfind("The model's answer couldn't be used", 0), 0u) << t.response;
+  // The reply is still the model's: only the reading was done on board.
+  EXPECT_EQ(t.response.rfind("The model misread that, so I worked out the request on board.", 0),
+            0u)
+      << t.response;
   ASSERT_FALSE(t.notes.empty());
   EXPECT_NE(t.notes[0].find("refiner"), std::string::npos);
 }

@@ -112,7 +112,7 @@ TEST(LlmClient, RealErrorBodiesFromTheApiAreQuoted) {
   std::string body = RealData("errors/400_context_length_exceeded.json");
   if (body.empty()) GTEST_SKIP() << "shared/realdata not present";
   ChatTestServer server([&](const ReceivedRequest&) {
-    return CannedReply{400, body, {}, 0, false};
+    return CannedReply{400, body, {}, 0, false, {}};
   });
   auto r = MakeHttpLlmClient(OpenAi(server))->Complete(Hello());
   ASSERT_FALSE(r.ok());
@@ -176,9 +176,9 @@ TEST(LlmClient, TimeoutIsUnavailableAndNamesTheWait) {
 
 TEST(LlmClient, GarbageTruncatedAndHungUpRepliesAreErrorsNotCrashes) {
   const std::vector<CannedReply> replies = {
-      {200, "<html>Bad gateway</html>", {}, 0, false},
-      {200, R"({"choices":[{"message":{"content":"hel)", {}, 0, false},
-      {200, R"({"choices":[]})", {}, 0, false},
+      {200, "<html>Bad gateway</html>", {}, 0, false, {}},
+      {200, R"({"choices":[{"message":{"content":"hel)", {}, 0, false, {}},
+      {200, R"({"choices":[]})", {}, 0, false, {}},
       {200,
        R"({"choices":[{"message":{"tool_calls":[{"function":{"name":"set_speed","arguments":"{"}}]}}]})",
        {},

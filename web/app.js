@@ -58,6 +58,9 @@
         showTelemetry(m.telemetry, m.valid, m.error);
         setPending(m.pending);
         break;
+      case 'sentence':
+        addSentence(m.text);
+        break;
       case 'turn':
         addTurn(m.trace, true);
         setPending(m.pending);
@@ -126,9 +129,28 @@
   function scroll() { const d = $('dialogue'); d.scrollTop = d.scrollHeight; }
   function addError(text) { bubble('err', text); scroll(); }
 
+  // A reply streaming in: each sentence shown and spoken as it comes (the
+  // server sends only sentences the guard has cleared); the turn's message
+  // then replaces the live bubble and speaks only what was not said yet.
+  let streaming = null;
+  function addSentence(text) {
+    if (!text) return;
+    if (!streaming) streaming = { el: bubble('car live', ''), said: '' };
+    streaming.said += (streaming.said ? ' ' : '') + text;
+    streaming.el.firstChild.textContent = streaming.said;
+    scroll();
+    speak(text, true);
+  }
+
   function addTurn(t, live) {
     if (!t || seenTurns.has(t.turn)) return;
     seenTurns.add(t.turn);
+    let said = '';
+    if (streaming) {
+      said = streaming.said;
+      streaming.el.remove();
+      streaming = null;
+    }
     bubble('you', t.utterance);
     const car = bubble('car', t.response);
     car.dataset.turn = t.turn;
@@ -163,14 +185,17 @@
     }
     car.appendChild(tr);
     scroll();
-    if (live) speak(t.response);
+    if (live) {
+      if (said && t.response.startsWith(said)) speak(t.response.slice(said.length).trim(), true);
+      else speak(t.response);
+    }
   }
 
   // ------------------------------------------------------------ voice
-  function speak(text) {
+  function speak(text, queued) {
     if (muted || !('speechSynthesis' in window) || !text) return;
     try {
-      window.speechSynthesis.cancel();
+      if (!queued) window.speechSynthesis.cancel();
       window.speechSynthesis.speak(new SpeechSynthesisUtterance(text));
     } catch (e) { /* no voice: the text is on screen */ }
   }

@@ -22,7 +22,7 @@ CannedReply TextReply(const std::string& content, int prompt_tokens, int complet
                        {{"prompt_tokens", prompt_tokens},
                         {"completion_tokens", completion_tokens},
                         {"total_tokens", prompt_tokens + completion_tokens}}}};
-  return {200, j.dump(), {}, 0, false};
+  return {200, j.dump(), {}, 0, false, {}};
 }
 
 CannedReply ToolCallReply(const std::string& name, const nlohmann::json& arguments) {
@@ -40,13 +40,13 @@ CannedReply ToolCallReply(const std::string& name, const nlohmann::json& argumen
               {"function", {{"name", name}, {"arguments", arguments.dump()}}}}}}}},
          {"finish_reason", "tool_calls"}}}},
       {"usage", {{"prompt_tokens", 150}, {"completion_tokens", 12}, {"total_tokens", 162}}}};
-  return {200, j.dump(), {}, 0, false};
+  return {200, j.dump(), {}, 0, false, {}};
 }
 
 CannedReply ErrorReply(int status, const std::string& message, const std::string& type) {
   nlohmann::json j = {
       {"error", {{"message", message}, {"type", type}, {"param", nullptr}, {"code", nullptr}}}};
-  return {status, j.dump(), {}, 0, false};
+  return {status, j.dump(), {}, 0, false, {}};
 }
 
 struct ChatTestServer::Impl {
@@ -58,6 +58,25 @@ struct ChatTestServer::Impl {
   std::atomic<bool> stopping{false};
   mutable std::mutex mu;
   std::vector<ReceivedRequest> received;
+
+  // The reply's pieces as chunks, each after its delay; false when the
+  // client went away.
+  static bool WritePaced(tcp::socket& socket, unsigned version, const CannedReply& reply) {
+    beast::error_code ec;
+    http::response<http::empty_body> res{static_cast<http::status>(reply.status), version};
+    res.set(http::field::content_type, "text/event-stream");
+    for (const auto& [k, v] : reply.headers) res.set(k, v);
+    res.chunked(true);
+    http::response_serializer<http::empty_body> sr{res};
+    http::write_header(socket, sr, ec);
+    for (const auto& [delay, piece] : reply.paced) {
+      if (ec) return false;
+      if (delay > 0) std::this_thread::sleep_for(std::chrono::duration<double>(delay));
+      boost::asio::write(socket, http::make_chunk(boost::asio::buffer(piece)), ec);
+    }
+    if (!ec) boost::asio::write(socket, http::make_chunk_last(), ec);
+    return !ec;
+  }
 
   void Serve(tcp::socket socket) {
     beast::error_code ec;
@@ -86,6 +105,10 @@ struct ChatTestServer::Impl {
       if (reply.hang_up) {
         socket.shutdown(tcp::socket::shutdown_both, ec);
         return;
+      }
+      if (!reply.paced.empty()) {
+        if (!WritePaced(socket, req.version(), reply)) return;
+        continue;
       }
       http::response<http::string_body> res{static_cast<http::status>(reply.status), req.version()};
       res.set(http::field::content_type, "application/json");

@@ -29,6 +29,9 @@ struct CannedReply {
   std::vector<std::pair<std::string, std::string>> headers;
   double delay_s = 0;    // answer after this long (a slow model)
   bool hang_up = false;  // close the connection without answering
+  // When set, the body is sent in these pieces (chunked transfer), each
+  // after its delay in seconds: a model streaming tokens at its own pace.
+  std::vector<std::pair<double, std::string>> paced = {};
 };
 
 // A 200 reply with assistant text and usage.

@@ -102,8 +102,24 @@ CannedReply ScriptedChatModel::operator()(const ReceivedRequest& req) {
       reply["proposal"] = {{"name", "set_speed"}, {"arguments", {{"speed", v}}}};
     }
   } else if (data.contains("action_result")) {
-    reply["reply"] =
-        "Speed has been set to " + data["action_result"]["arguments"]["speed"].dump() + " MPH.";
+    // What was applied, with its value, as the adequacy guard asks.
+    const nlohmann::json& done = data["action_result"];
+    const nlohmann::json& args = done["arguments"];
+    std::string name = done.value("name", "");
+    if (!done.value("ok", false)) {
+      reply["reply"] = "I couldn't apply it, so nothing was changed.";
+    } else if (name == "set_following_distance") {
+      reply["reply"] = "Following distance has been set to " + args["gap"].dump() + " of 4.";
+    } else if (name == "set_lane_keeping") {
+      reply["reply"] = std::string("Lane keeping is now ") +
+                       (args.value("enabled", false) ? "on." : "off.");
+    } else {
+      reply["reply"] = "Speed has been set to " + args["speed"].dump() + " MPH.";
+    }
+  } else if (data["intent"] == "query_scene" && data["scene"].is_object()) {
+    reply["reply"] = "It's " + data["scene"].value("weather", std::string("unknown")) +
+                     " weather on this " + data["scene"].value("road_type", std::string("road")) +
+                     ": " + data.value("scene_description", std::string("")) + ".";
   } else if (data["intent"] == "query_status") {
     reply["reply"] = "Your set speed is " + data["telemetry"]["set_speed_mph"].dump() + " MPH.";
   }

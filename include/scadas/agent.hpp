@@ -8,6 +8,7 @@
 #pragma once
 
 #include <future>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -53,6 +54,11 @@ struct TurnInput {
   std::string utterance;
   std::optional<SceneFacts> scene;   // facts given directly: vision is skipped
   std::optional<std::string> frame;  // encoded camera image for the vision module
+  // When set, the reply is passed on here sentence by sentence: on the
+  // openai backend each sentence as soon as it has streamed in and the guard
+  // has cleared it, the rest (or the on-board answer) when the turn ends.
+  // Together the sentences are TurnTrace::response.
+  std::function<void(const std::string& sentence)> on_sentence = {};
 };
 
 class Agent {

@@ -9,6 +9,7 @@
 // inside the token budget by the PromptBuilder.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -32,6 +33,16 @@ struct OpenAiBackendOptions {
   // The speed policy that bounds the model's recommendations (and answers
   // when the responder falls back to the local backend).
   SpeedPolicyParams policy;
+  // Makes the analyser vision falls back to when the model's reading cannot
+  // be used or the server takes no images (the local one, from scadas_vision,
+  // which this library does not link); unset: no camera fallback.
+  std::function<std::unique_ptr<SceneAnalyzer>()> local_vision;
+  // Whether the refiner asks the model on every turn (the paper's chain) or
+  // only when the local grammar is not sure of the request. The guard holds
+  // the model to a sure grammar anyway, so asking it then only costs time:
+  // a call's first token and its whole JSON before the reply can start.
+  enum class RefinerUse { kAlways, kWhenGrammarUnsure };
+  RefinerUse refiner_use = RefinerUse::kAlways;
 };
 
 struct OpenAiBackend {

@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "scadas/adas_function.hpp"
@@ -28,6 +29,11 @@ struct ChatRequest {
   int max_tokens = 300;            // 500 for vision calls
   double temperature = 0;
   std::optional<int> seed = 7;
+  // When set (and the config streams), the reply is asked for as
+  // server-sent events and each piece of its text is passed here as it
+  // arrives; Complete still returns the whole response. A server that
+  // answers in one piece is passed its whole text once.
+  std::function<void(std::string_view)> on_content = {};
 };
 
 struct ChatUsage {
@@ -58,6 +64,9 @@ struct LlmConfig {
   double backoff_max_s = 20;
   bool structured_output = true;  // send response_format json_schema when asked
   bool send_seed = true;
+  // Ask for server-sent events when the request takes pieces (on_content);
+  // a server that refuses streaming is asked without, once, and never again.
+  bool stream = true;
   // Seam for tests: how the client waits between retries.
   std::function<void(double seconds)> sleep;
 };

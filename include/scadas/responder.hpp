@@ -3,6 +3,7 @@
 // confirmation gate and waits for the driver.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -53,6 +54,9 @@ struct TurnContext {
   std::optional<PendingProposal> last_proposal;  // the most recent proposal, for "why?"
   ActuationOutcome actuation;
   Units units = Units::kImperial;
+  // Set when the reply is wanted sentence by sentence: a responder that
+  // streams passes on each sentence it has cleared; the others ignore it.
+  std::function<void(const std::string& sentence)> say = {};
 };
 
 struct Response {

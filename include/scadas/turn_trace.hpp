@@ -19,6 +19,9 @@ struct ModuleTiming {
   int tokens_in = 0;
   int tokens_out = 0;
   int calls = 0;  // model calls (0 on the local backend)
+  // Model answers not used (malformed, refused, or not doing the turn's
+  // job): the local module answered instead.
+  int fallbacks = 0;
 };
 
 struct TurnTrace {
@@ -40,6 +43,10 @@ struct TurnTrace {
   std::string backend = "local";
   std::vector<std::string> notes;     // fallbacks and refusals worth logging
   bool fell_back = false;             // a model answer was unusable; the local backend answered
+  // With TurnInput::on_sentence: when the first sentence was passed on (ms
+  // from the turn's start) and how many went out while the reply streamed.
+  std::optional<double> first_sentence_ms;
+  int streamed_sentences = 0;
   int llm_calls() const;
 };
 

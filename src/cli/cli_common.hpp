@@ -28,6 +28,8 @@ struct GlobalOptions {
   std::string replay_llm_dir;  // openai: answer from a recording
   std::string history = "bounded";
   std::string prompts_dir;
+  bool no_stream = false;  // openai: whole replies, no server-sent events
+  std::string refiner_model = "always";  // openai: "always" or "when-unsure"
   LlmSettings llm;  // --model, --base-url (or their environment variables)
   Units ParsedUnits() const { return units == "metric" ? Units::kMetric : Units::kImperial; }
   // The agent's options these flags ask for, with `memory` (may be null).
@@ -74,6 +76,8 @@ void RegisterServe(CLI::App& app, const GlobalOptions& g,
                    std::vector<std::pair<CLI::App*, Runner>>* runners);
 // `scadas eval` and `scadas eval consistency`.
 void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run);
+// `scadas doctor`: probe the model server.
+void RegisterDoctor(CLI::App& app, const GlobalOptions& g, Runner* run);
 
 // Adds --config to `app`: a TOML file of option values, the lowest layer
 // (flags, then environment, then the file). Default $SCADAS_CONFIG, else

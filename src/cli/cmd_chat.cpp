@@ -42,9 +42,19 @@ int ChatLoop(const GlobalOptions& g, Agent* agent, const std::string& where,
     if (!std::getline(std::cin, line)) break;
     if (line == "quit" || line == "exit") break;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    TurnTrace t = agent->RunTurn(input(line));
-    if (interactive && !g.json) {
-      std::cout << "scadas> " << t.response << "\n";
+    TurnInput in = input(line);
+    bool live = interactive && !g.json;
+    bool said_any = false;
+    // On a terminal the reply appears sentence by sentence as it streams in.
+    if (live) {
+      in.on_sentence = [&said_any](const std::string& sentence) {
+        std::cout << (said_any ? " " : "scadas> ") << sentence << std::flush;
+        said_any = true;
+      };
+    }
+    TurnTrace t = agent->RunTurn(in);
+    if (live) {
+      std::cout << (said_any ? "" : "scadas> " + t.response) << "\n";
     } else {
       PrintTurn(t, g.json, std::cout);
     }

@@ -28,11 +28,15 @@ Result<ReasoningBackend> MakeReasoningBackend(const GlobalOptions& g) {
     if (!config.ok()) return config.status();
     o.config = *config;
   }
+  o.config.stream = !g.no_stream;
+  if (g.refiner_model == "when-unsure")
+    o.refiner_use = OpenAiBackendOptions::RefinerUse::kWhenGrammarUnsure;
   o.history = g.history == "unbounded" ? HistoryMode::kUnbounded : HistoryMode::kBounded;
   o.prompts_dir = g.prompts_dir;
   o.record_dir = g.record_dir;
   o.replay_dir = g.replay_llm_dir;
   o.units = g.ParsedUnits();
+  o.local_vision = [] { return MakeLocalSceneAnalyzer(); };
   Result<OpenAiBackend> openai = MakeOpenAiBackend(o);
   if (!openai.ok()) return openai.status();
   b.modules = std::move(openai->modules);
@@ -80,6 +84,15 @@ int main(int argc, char** argv) {
   app.add_option("--prompts", g.prompts_dir,
                  "openai backend: a directory of prompt files overriding the built-in prompts/")
       ->check(CLI::ExistingDirectory);
+  app.add_flag("--no-stream", g.no_stream,
+               "openai backend: ask for whole replies instead of streaming them (by default a "
+               "reply is streamed and passed on sentence by sentence once the guard clears it)");
+  app.add_option("--refiner-model", g.refiner_model,
+                 "openai backend: ask the model to read every request (always, the paper's "
+                 "chain), or only those the local grammar is not sure of (when-unsure: one call "
+                 "less on most turns, the reply starts sooner)")
+      ->check(CLI::IsMember({"always", "when-unsure"}))
+      ->capture_default_str();
   app.add_option("--model", g.llm.model, "openai backend: the model name (default gpt-4o)")
       ->envname("SCADAS_MODEL");
   app.add_option("--base-url", g.llm.base_url,
@@ -109,6 +122,9 @@ int main(int argc, char** argv) {
   Runner eval;
   RegisterEval(app, g, &eval);
   runners.emplace_back(app.get_subcommand("eval"), eval);
+  Runner doctor;
+  RegisterDoctor(app, g, &doctor);
+  runners.emplace_back(app.get_subcommand("doctor"), doctor);
 
   if (scadas::Status s = UseConfigFile(app); !s.ok()) return Fail(s.message());
   try {

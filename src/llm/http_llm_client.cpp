@@ -1,15 +1,18 @@
 // The libcurl Chat Completions client: request building, retries, errors.
-#include <curl/curl.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <mutex>
+#include <optional>
 #include <thread>
 
+#include "http_transport.hpp"
+#include "scadas/llm/streaming.hpp"
 #include "scadas/llm_client.hpp"
 
 namespace scadas {
@@ -25,49 +28,7 @@ std::string TrimSlash(std::string s) {
   return s;
 }
 
-// curl_global_init is not thread-safe; do it once.
-void GlobalInit() {
-  static std::once_flag once;
-  std::call_once(once, [] { curl_global_init(CURL_GLOBAL_DEFAULT); });
-}
-
-struct HttpReply {
-  long status = 0;
-  std::string body;
-  std::optional<double> retry_after_s;
-  CURLcode curl = CURLE_OK;
-  std::string curl_error;
-};
-
-size_t OnBody(char* data, size_t size, size_t n, void* user) {
-  static_cast<std::string*>(user)->append(data, size * n);
-  return size * n;
-}
-
-size_t OnHeader(char* data, size_t size, size_t n, void* user) {
-  std::string line(data, size * n);
-  auto* reply = static_cast<HttpReply*>(user);
-  std::string lower = line;
-  std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
-  auto value = [&line](size_t colon) {
-    std::string v = line.substr(colon + 1);
-    v.erase(0, v.find_first_not_of(" \t"));
-    while (!v.empty() && (v.back() == '\r' || v.back() == '\n' || v.back() == ' ')) v.pop_back();
-    return v;
-  };
-  // Retry-After in seconds; OpenAI also sends retry-after-ms.
-  if (lower.rfind("retry-after-ms:", 0) == 0) {
-    reply->retry_after_s = std::atof(value(line.find(':')).c_str()) / 1000.0;
-  } else if (lower.rfind("retry-after:", 0) == 0 && !reply->retry_after_s) {
-    std::string v = value(line.find(':'));
-    char* end = nullptr;
-    double s = std::strtod(v.c_str(), &end);
-    if (end != v.c_str()) reply->retry_after_s = s;
-  }
-  return size * n;
-}
-
-bool Retryable(const HttpReply& r) {
+bool Retryable(const http::Reply& r) {
   if (r.curl != CURLE_OK) {
     return r.curl == CURLE_OPERATION_TIMEDOUT || r.curl == CURLE_COULDNT_CONNECT ||
            r.curl == CURLE_RECV_ERROR || r.curl == CURLE_SEND_ERROR ||
@@ -78,7 +39,7 @@ bool Retryable(const HttpReply& r) {
 }
 
 // "the model server answered HTTP 401: Incorrect API key provided"
-std::string ServerError(const HttpReply& r) {
+std::string ServerError(const http::Reply& r) {
   std::string message;
   auto j = nlohmann::json::parse(r.body, nullptr, false);
   if (!j.is_discarded() && j.is_object() && j.contains("error")) {
@@ -89,14 +50,40 @@ std::string ServerError(const HttpReply& r) {
       message = e.get<std::string>();
     }
   }
+  // llama.cpp sends {"error": {"code": 500, ...}}, numeric where OpenAI's is
+  // a string; a code with no message still says something.
+  if (message.empty() && !j.is_discarded() && j.is_object() && j.contains("error") &&
+      j["error"].is_object() && j["error"].contains("code")) {
+    message = "error code " + j["error"]["code"].dump();
+  }
   if (message.empty()) message = r.body.substr(0, 200);
   return "the model server answered HTTP " + std::to_string(r.status) + ": " + message;
+}
+
+bool Mentions(const std::string& text, std::initializer_list<const char*> words) {
+  std::string lower = text;
+  std::transform(lower.begin(), lower.end(), lower.begin(), ::tolower);
+  for (const char* w : words) {
+    if (lower.find(w) != std::string::npos) return true;
+  }
+  return false;
+}
+
+// What the request asked for that the server's error says it cannot do:
+// "tools" or "images"; nothing when the error is about something else.
+std::optional<std::string> Lacks(const ChatRequest& request, const http::Reply& r) {
+  std::string error = ServerError(r);
+  if (!request.tools.is_null() && Mentions(error, {"tool", "function call", "--jinja"}))
+    return "tools";
+  bool image = request.messages.dump().find("\"image_url\"") != std::string::npos;
+  if (image && Mentions(error, {"image", "multimodal", "vision", "mmproj"})) return "images";
+  return std::nullopt;
 }
 
 class HttpLlmClient final : public LlmClient {
  public:
   explicit HttpLlmClient(LlmConfig c) : config_(std::move(c)) {
-    GlobalInit();
+    http::GlobalInit();
     if (!config_.sleep) {
       config_.sleep = [](double s) {
         std::this_thread::sleep_for(std::chrono::duration<double>(s));
@@ -110,12 +97,38 @@ class HttpLlmClient final : public LlmClient {
     for (int attempt = 1;; ++attempt) {
       LlmConfig c = config_;
       c.structured_output = structured;
-      HttpReply r =
-          Post(ChatCompletionsUrl(c), RequestHeaders(c), BuildRequestBody(c, request).dump());
+      c.stream = config_.stream && request.on_content && !stream_refused_;
+      SseChatReader reader(request.on_content);
+      http::BodyPiece on_body;
+      if (c.stream) {
+        on_body = [&reader](std::string_view piece, const http::Reply& so_far) {
+          if (so_far.status == 200 && so_far.content_type.find("event-stream") != std::string::npos)
+            reader.Feed(piece);
+        };
+      }
+      http::Reply r = http::Exchange(ChatCompletionsUrl(c), RequestHeaders(c),
+                                     BuildRequestBody(c, request).dump(), config_.timeout_ms,
+                                     on_body);
       if (r.curl == CURLE_OK && r.status == 200) {
-        Result<ChatResponse> parsed = ParseChatResponse(r.body);
+        bool streamed = c.stream && r.content_type.find("event-stream") != std::string::npos;
+        Result<ChatResponse> parsed = streamed ? reader.Finish() : ParseChatResponse(r.body);
         if (parsed.ok()) parsed->attempts = attempt;
+        // A server that ignored "stream": its text in one piece.
+        if (parsed.ok() && !streamed && request.on_content && !parsed->content.empty())
+          request.on_content(parsed->content);
         return parsed;
+      }
+      // Pieces already passed on are not passed on again by a retry.
+      if (reader.saw_events() && r.curl != CURLE_OK) {
+        return Status::Unavailable("the model server's stream broke off: " + r.curl_error);
+      }
+      // A server that refuses streaming: asked without, this once and after.
+      if (r.curl == CURLE_OK && r.status == 400 && c.stream &&
+          r.body.find("stream") != std::string::npos) {
+        spdlog::warn("{}: server refused streaming; asking for whole replies from now on",
+                     request.module);
+        stream_refused_ = true;
+        continue;
       }
       // A server without json_schema support: say it once, then plain JSON.
       if (r.curl == CURLE_OK && r.status == 400 && structured &&
@@ -125,6 +138,15 @@ class HttpLlmClient final : public LlmClient {
                      request.module);
         structured = false;
         continue;
+      }
+      // A server that cannot do what the request needs (tools with a
+      // llama-server started without --jinja, images without a projector):
+      // not down, not the model's fault; the module answers on board.
+      if (r.curl == CURLE_OK && r.status >= 400 && r.status != 429) {
+        if (std::optional<std::string> lack = Lacks(request, r)) {
+          return Status::Unimplemented("the model server takes no " + *lack + " (" +
+                                       ServerError(r) + ")");
+        }
       }
       if (!Retryable(r) || attempt > config_.max_retries) {
         if (r.curl != CURLE_OK) {
@@ -150,42 +172,8 @@ class HttpLlmClient final : public LlmClient {
   }
 
  private:
-  HttpReply Post(const std::string& url, const std::vector<std::string>& headers,
-                 const std::string& body) const {
-    HttpReply reply;
-    CURL* curl = curl_easy_init();
-    if (curl == nullptr) {
-      reply.curl = CURLE_FAILED_INIT;
-      reply.curl_error = "curl_easy_init failed";
-      return reply;
-    }
-    curl_slist* list = nullptr;
-    for (const auto& h : headers) list = curl_slist_append(list, h.c_str());
-    char error[CURL_ERROR_SIZE] = {0};
-    curl_easy_setopt(curl, CURLOPT_URL, url.c_str());
-    curl_easy_setopt(curl, CURLOPT_HTTPHEADER, list);
-    curl_easy_setopt(curl, CURLOPT_POSTFIELDS, body.c_str());
-    curl_easy_setopt(curl, CURLOPT_POSTFIELDSIZE_LARGE, static_cast<curl_off_t>(body.size()));
-    curl_easy_setopt(curl, CURLOPT_TIMEOUT_MS, config_.timeout_ms);
-    curl_easy_setopt(curl, CURLOPT_CONNECTTIMEOUT_MS, std::min(config_.timeout_ms, 10000L));
-    curl_easy_setopt(curl, CURLOPT_NOSIGNAL, 1L);
-    curl_easy_setopt(curl, CURLOPT_WRITEFUNCTION, OnBody);
-    curl_easy_setopt(curl, CURLOPT_WRITEDATA, &reply.body);
-    curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, OnHeader);
-    curl_easy_setopt(curl, CURLOPT_HEADERDATA, &reply);
-    curl_easy_setopt(curl, CURLOPT_ERRORBUFFER, error);
-    reply.curl = curl_easy_perform(curl);
-    if (reply.curl == CURLE_OK) {
-      curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &reply.status);
-    } else {
-      reply.curl_error = error[0] ? error : curl_easy_strerror(reply.curl);
-    }
-    curl_slist_free_all(list);
-    curl_easy_cleanup(curl);
-    return reply;
-  }
-
   LlmConfig config_;
+  std::atomic<bool> stream_refused_{false};
 };
 
 }  // namespace
@@ -249,6 +237,10 @@ nlohmann::json BuildRequestBody(const LlmConfig& c, const ChatRequest& r) {
     body["tools"] = r.tools;
     if (!r.tool_choice.is_null()) body["tool_choice"] = r.tool_choice;
   }
+  if (c.stream && r.on_content) {
+    body["stream"] = true;
+    body["stream_options"] = {{"include_usage", true}};
+  }
   if (!r.response_format.is_null()) {
     body["response_format"] =
         c.structured_output ? r.response_format : nlohmann::json{{"type", "json_object"}};
@@ -261,6 +253,13 @@ Result<ChatResponse> ParseChatResponse(const std::string& body) try {
   if (j.is_discarded()) {
     return Status::InvalidArgument("the model server sent a reply that is not JSON: " +
                                    body.substr(0, 80));
+  }
+  if (j.is_object() && j.contains("error") && !j.contains("choices")) {
+    // An error sent with HTTP 200 (some proxies and local servers do).
+    http::Reply as_error;
+    as_error.status = 200;
+    as_error.body = body;
+    return Status::InvalidArgument(ServerError(as_error));
   }
   if (!j.is_object() || !j.contains("choices") || !j["choices"].is_array() ||
       j["choices"].empty()) {

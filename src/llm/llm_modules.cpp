@@ -3,11 +3,14 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cmath>
 #include <map>
 #include <mutex>
 
+#include "scadas/llm/adequacy_guard.hpp"
+#include "scadas/llm/streaming.hpp"
 #include "scadas/llm_backend.hpp"
 #include "scadas/prompt_library.hpp"
 #include "scadas/speed_policy.hpp"
@@ -44,6 +47,10 @@ struct LlmSession {
   static constexpr std::chrono::seconds kRetryServerAfter{30};
   std::chrono::steady_clock::time_point down_until{};
   std::string down_reason;
+  // What the server turned out not to take (HTTP errors saying so): the
+  // module then answers on board without asking, said once.
+  std::atomic<bool> no_tools{false};
+  std::atomic<bool> no_images{false};
 
   std::string Template(const std::string& name) { return prompts.Get(name).value(); }
 
@@ -78,7 +85,10 @@ struct LlmSession {
     }
     int in = r->usage.prompt_tokens > 0 ? r->usage.prompt_tokens : stats.estimated_tokens;
     usage->tokens_in += in;
-    usage->tokens_out += r->usage.completion_tokens;
+    // A server that sends no usage (some local ones): count the reply ourselves.
+    usage->tokens_out += r->usage.completion_tokens > 0
+                             ? r->usage.completion_tokens
+                             : counter.CountText(r->content) + (r->tool_calls.empty() ? 0 : 10);
     if (r->usage.prompt_tokens > 0) {
       std::lock_guard<std::mutex> lock(mu);
       unreconciled.push_back({req.module, stats.estimated_tokens, r->usage.prompt_tokens});
@@ -233,6 +243,30 @@ class LlmResponder final : public Responder {
     req.module = "responder";
     req.response_format = s_->schemas["responder"];
     Response out;
+    SpokenLimits limits = LimitsFor(c, bound);
+    // Streaming: the "reply" string is taken out of the JSON as it arrives
+    // and each sentence passed on once the guard has cleared its numbers
+    // and claims; the first sentence it refuses stops the stream's voice
+    // (the whole reply is then refused below, and answered on board).
+    JsonStringField reply_field("reply");
+    SentenceSplitter splitter;
+    bool halted = false;
+    if (c.say) {
+      req.on_content = [&](std::string_view piece) {
+        if (halted) return;
+        std::vector<std::string> ready = splitter.Feed(reply_field.Feed(piece));
+        if (reply_field.complete()) {
+          if (std::optional<std::string> last = splitter.Flush()) ready.push_back(*last);
+        }
+        for (const std::string& sentence : ready) {
+          if (!CheckSentence(sentence, limits).ok()) {
+            halted = true;
+            return;
+          }
+          c.say(sentence);
+        }
+      };
+    }
     Result<ChatResponse> r = s_->Call(req, *system, q.utterance, &out.usage);
     if (!r.ok()) return r.status();
     Result<nlohmann::json> j = JsonObjectIn(r->content, "responder");
@@ -242,6 +276,19 @@ class LlmResponder final : public Responder {
       return Status::InvalidArgument("responder: the model's reply has no text");
     }
     out.text = (*j)["reply"].get<std::string>();
+    if (Status st = CheckReplyText({out.text, s_->Template("responder.txt"), r->finish_reason}, q,
+                                   c.units);
+        !st.ok()) {
+      return st;
+    }
+    // Each sentence as it would be spoken: no speed above the policy, no
+    // change claimed that was not made.
+    SentenceSplitter split;
+    std::vector<std::string> sentences = split.Feed(out.text);
+    if (std::optional<std::string> last = split.Flush()) sentences.push_back(*last);
+    for (const std::string& sentence : sentences) {
+      if (Status st = CheckSentence(sentence, limits); !st.ok()) return st;
+    }
     if (a.proposed) {
       // A direct request's call is the actuator's, whatever the model wrote.
       out.proposal = a.proposed;
@@ -269,7 +316,6 @@ class LlmResponder final : public Responder {
       out.reason = SpeedReason(safe, c.scene, c.units);
       out.recommendation = safe;
     }
-    RememberTurn(s_.get(), q, a, out);
     return out;
   }
 
@@ -380,35 +426,46 @@ class LlmSceneAnalyzer final : public SceneAnalyzer {
 std::string FallbackWhy(const Status& s) {
   if (s.code() == Status::Code::kUnavailable)
     return "the model server is unavailable (" + s.message() + ")";
+  if (s.code() == Status::Code::kUnimplemented) return s.message();
   return "the model's answer could not be used (" + s.message() + ")";
 }
 
-// Runs `primary`; when it fails, `local` answers and its usage says why
-// (one call was made, and fell back).
-template <typename T, typename Primary, typename Local>
-Result<T> WithFallback(const char* module, Primary primary, Local local) {
+// Runs `primary` and `local` (cheap and deterministic: the floor a model's
+// answer is held to). The model's answer stands when it came and `adequate`
+// passes it against the local one; otherwise the local answer is used, and
+// its usage carries what the model call cost and why it was not used.
+template <typename T, typename Primary, typename Local, typename Adequate>
+Result<T> WithFallback(const char* module, Primary primary, Local local, Adequate adequate) {
   Result<T> r = primary();
-  if (r.ok()) return r;
-  spdlog::warn("{} fell back to local: {}", module, r.status().message());
   Result<T> l = local();
-  if (l.ok()) {
-    l->usage.calls = 1;
-    l->usage.fallback = FallbackWhy(r.status());
-  }
+  Status why = !r.ok() ? r.status() : l.ok() ? adequate(*r, *l) : Status::Ok();
+  if (why.ok()) return r;
+  spdlog::warn("{} fell back to local: {}", module, why.message());
+  if (!l.ok()) return r.ok() ? r : l;
+  ModuleUsage spent = r.ok() ? r->usage : ModuleUsage{};
+  if (!r.ok()) spent.calls = 1;
+  l->usage = spent;
+  l->usage.fallback = FallbackWhy(why);
   return l;
 }
 
 class FallbackRefiner final : public Refiner {
  public:
-  FallbackRefiner(std::unique_ptr<Refiner> p, std::unique_ptr<Refiner> f)
-      : p_(std::move(p)), f_(std::move(f)) {}
+  FallbackRefiner(std::unique_ptr<Refiner> p, std::unique_ptr<Refiner> f, bool ask_when_sure)
+      : p_(std::move(p)), f_(std::move(f)), ask_when_sure_(ask_when_sure) {}
   Result<RefinedQuery> Refine(std::string_view u, const RefinerContext& c) override {
+    if (!ask_when_sure_) {
+      Result<RefinedQuery> grammar = f_->Refine(u, c);
+      if (grammar.ok() && grammar->metadata.intent != Intent::kUnknown) return grammar;
+    }
     return WithFallback<RefinedQuery>(
-        "refiner", [&] { return p_->Refine(u, c); }, [&] { return f_->Refine(u, c); });
+        "refiner", [&] { return p_->Refine(u, c); }, [&] { return f_->Refine(u, c); },
+        CheckRefinement);
   }
 
  private:
   std::unique_ptr<Refiner> p_, f_;
+  bool ask_when_sure_;
 };
 
 class FallbackResponder final : public Responder {
@@ -417,14 +474,14 @@ class FallbackResponder final : public Responder {
                     std::unique_ptr<Responder> f)
       : s_(std::move(s)), p_(std::move(p)), f_(std::move(f)) {}
   Result<Response> Respond(const RefinedQuery& q, const TurnContext& c) override {
-    bool fell_back = false;
     Result<Response> r = WithFallback<Response>(
-        "responder", [&] { return p_->Respond(q, c); },
-        [&] {
-          fell_back = true;
-          return f_->Respond(q, c);
+        "responder", [&] { return p_->Respond(q, c); }, [&] { return f_->Respond(q, c); },
+        [&](const Response& model, const Response& local) {
+          return CheckReplyDoesItsJob(q, c, model, local);
         });
-    if (fell_back && r.ok()) RememberTurn(s_.get(), q, c.actuation, *r);
+    // What the driver heard, whoever wrote it, is the history the next
+    // prompt carries.
+    if (r.ok()) RememberTurn(s_.get(), q, c.actuation, *r);
     return r;
   }
 
@@ -433,19 +490,66 @@ class FallbackResponder final : public Responder {
   std::unique_ptr<Responder> p_, f_;
 };
 
+// Marks the session when `r` says the server lacks a capability, so the
+// module stops asking (the first fallback's note says so, later turns are
+// answered on board in silence).
+template <typename T>
+Result<T> NotingLack(Result<T> r, std::atomic<bool>* lacks, const std::string& from_now_on) {
+  if (r.ok() || r.status().code() != Status::Code::kUnimplemented) return r;
+  lacks->store(true);
+  return Status::Unimplemented(r.status().message() + "; " + from_now_on);
+}
+
 class FallbackActuator final : public Actuator {
  public:
-  FallbackActuator(std::unique_ptr<Actuator> p, std::unique_ptr<Actuator> f)
-      : p_(std::move(p)), f_(std::move(f)) {}
+  FallbackActuator(std::shared_ptr<LlmSession> s, std::unique_ptr<Actuator> p,
+                   std::unique_ptr<Actuator> f)
+      : s_(std::move(s)), p_(std::move(p)), f_(std::move(f)) {}
   Result<ActuatorDecision> Decide(const RefinedQuery& q, const PendingProposal* pending,
                                   const Telemetry& t) override {
+    if (s_->no_tools) return f_->Decide(q, pending, t);
     return WithFallback<ActuatorDecision>(
-        "actuator", [&] { return p_->Decide(q, pending, t); },
-        [&] { return f_->Decide(q, pending, t); });
+        "actuator",
+        [&] {
+          return NotingLack(p_->Decide(q, pending, t), &s_->no_tools,
+                            "the actuator decides on board from now on");
+        },
+        [&] { return f_->Decide(q, pending, t); }, CheckDecision);
   }
 
  private:
+  std::shared_ptr<LlmSession> s_;
   std::unique_ptr<Actuator> p_, f_;
+};
+
+// Vision with the local analyser beneath: a reply that cannot be used is
+// read on board this turn; a server that takes no images, from now on.
+class FallbackSceneAnalyzer final : public SceneAnalyzer {
+ public:
+  FallbackSceneAnalyzer(std::shared_ptr<LlmSession> s, std::unique_ptr<SceneAnalyzer> p,
+                        std::unique_ptr<SceneAnalyzer> f)
+      : s_(std::move(s)), p_(std::move(p)), f_(std::move(f)) {}
+  Result<SceneAnalysis> Analyze(const std::string& image) override {
+    if (s_->no_images) {
+      std::lock_guard<std::mutex> lock(local_mu_);
+      return f_->Analyze(image);
+    }
+    Result<SceneAnalysis> r = NotingLack(p_->Analyze(image), &s_->no_images,
+                                         "the local analyser reads the camera from now on");
+    if (r.ok()) return r;
+    spdlog::warn("vision fell back to local: {}", r.status().message());
+    std::lock_guard<std::mutex> lock(local_mu_);
+    Result<SceneAnalysis> l = f_->Analyze(image);
+    if (!l.ok()) return r;
+    l->usage.calls = 1;
+    l->usage.fallback = FallbackWhy(r.status());
+    return l;
+  }
+
+ private:
+  std::shared_ptr<LlmSession> s_;
+  std::unique_ptr<SceneAnalyzer> p_, f_;
+  std::mutex local_mu_;  // one local analyser, one frame at a time
 };
 
 }  // namespace
@@ -506,13 +610,18 @@ Result<OpenAiBackend> MakeOpenAiBackend(const OpenAiBackendOptions& o,
 
   OpenAiBackend b;
   b.modules.refiner =
-      std::make_unique<FallbackRefiner>(std::make_unique<LlmRefiner>(session), MakeLocalRefiner());
+      std::make_unique<FallbackRefiner>(std::make_unique<LlmRefiner>(session), MakeLocalRefiner(),
+                                        o.refiner_use == OpenAiBackendOptions::RefinerUse::kAlways);
   b.modules.responder = std::make_unique<FallbackResponder>(
       session, std::make_unique<LlmResponder>(session, o.policy), MakeLocalResponder(o.policy));
-  b.modules.actuator = std::make_unique<FallbackActuator>(std::make_unique<LlmActuator>(session),
-                                                          MakeLocalActuator());
+  b.modules.actuator = std::make_unique<FallbackActuator>(
+      session, std::make_unique<LlmActuator>(session), MakeLocalActuator());
   b.modules.backend = "openai";
   b.vision = std::make_unique<LlmSceneAnalyzer>(session);
+  if (o.local_vision) {
+    b.vision = std::make_unique<FallbackSceneAnalyzer>(session, std::move(b.vision),
+                                                       o.local_vision());
+  }
   b.prompt_log = session->prompt_log;
   return b;
 }

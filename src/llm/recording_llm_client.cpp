@@ -150,6 +150,9 @@ class ReplayLlmClient final : public LlmClient {
     size_t& used = used_[key];
     const ChatResponse& r = it->second[std::min(used, it->second.size() - 1)];
     ++used;
+    // A streamed reply replays as one piece: the sentences cut from it are
+    // the same ones, so the session reads the same offline.
+    if (request.on_content && !r.content.empty()) request.on_content(r.content);
     return r;
   }
 

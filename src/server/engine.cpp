@@ -156,6 +156,17 @@ Result<nlohmann::json> Engine::Turn(TurnKind kind, const std::string& text,
   } else {
     in.utterance = utterance;
   }
+  // Each sentence of the reply as soon as the agent passes it on (streamed
+  // and cleared by the guard): the page shows and speaks it before the turn
+  // ends. The "turn" message below still carries the whole reply.
+  in.on_sentence = [this, &request_id, client](const std::string& sentence) {
+    broadcast_(Shared({{"type", "sentence"},
+                       {"text", sentence},
+                       {"turn", turns_ + 1},
+                       {"id", request_id},
+                       {"client", client}}),
+               false);
+  };
   const auto start = Clock::now();
   TurnTrace trace = s_.agent->RunTurn(in);
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
