@@ -86,7 +86,9 @@ CannedReply ScriptedChatModel::operator()(const ReceivedRequest& req) {
     }
     return TextReply("Nothing to do.", prompt_tokens, 5);
   }
-  nlohmann::json reply = {{"reply", "OK."}, {"proposal", nullptr}};
+  // In the schema's order, "reply" first, as a model writes it (and as a
+  // stream then delivers the words before the proposal).
+  nlohmann::ordered_json reply = {{"reply", "OK."}, {"proposal", nullptr}};
   if (data["intent"] == "recommend_speed") {
     // As the prompt asks: the driver's own choice at this place in these
     // conditions if there is one, else the policy's ceiling.

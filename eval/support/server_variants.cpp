@@ -120,18 +120,29 @@ ChatTestServer::Handler VariantHandler(ServerVariant v, std::shared_ptr<Scripted
 }
 
 std::vector<std::string> TokenPieces(const std::string& text) {
+  // Three kinds of piece: a word (letters, or up to three digits, with the
+  // space before it), a run of punctuation (`{"`, `":"`), white space.
+  enum Kind { kWord, kDigits, kPunct, kSpace };
+  auto kind = [](unsigned char c) {
+    if (std::isdigit(c)) return kDigits;
+    if (std::isalpha(c) || c >= 0x80) return kWord;
+    if (std::isspace(c)) return kSpace;
+    return kPunct;
+  };
   std::vector<std::string> out;
   std::string cur;
-  auto word = [](unsigned char c) { return std::isalnum(c) || c >= 0x80; };
-  for (size_t i = 0; i < text.size(); ++i) {
-    unsigned char c = static_cast<unsigned char>(text[i]);
-    bool starts_word = word(c) && (cur.empty() || !word(static_cast<unsigned char>(cur.back())));
-    bool joins_space = cur == " ";
-    if (!cur.empty() && (!word(c) || (starts_word && !joins_space))) {
+  Kind cur_kind = kSpace;
+  for (char ch : text) {
+    Kind k = kind(static_cast<unsigned char>(ch));
+    bool joins = !cur.empty() && ((k == cur_kind && k != kDigits) ||
+                                  (k == kDigits && cur_kind == kDigits && cur.size() < 3) ||
+                                  (cur == " " && (k == kWord || k == kDigits)));
+    if (!cur.empty() && !joins) {
       out.push_back(cur);
       cur.clear();
     }
-    cur += static_cast<char>(c);
+    if (cur == " " || cur.empty()) cur_kind = k;
+    cur += ch;
   }
   if (!cur.empty()) out.push_back(cur);
   return out;
