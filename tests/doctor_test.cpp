@@ -23,14 +23,14 @@ namespace {
 using testing::ChatTestServer;
 using testing::ServerVariant;
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out;
 };
 
-Run Scadas(const std::string& args) {
+CliRun Scadas(const std::string& args) {
   std::string cmd = std::string(SCADAS_BINARY) + " " + args + " 2>/dev/null";
-  Run r;
+  CliRun r;
   FILE* p = popen(cmd.c_str(), "r");
   char buf[4096];
   size_t n;
@@ -60,7 +60,7 @@ TEST(Doctor, EachTestServerVariantShowsWhatItLacksAndWhatTheAgentDoes) {
       {"full", ""},          {"no-tools", "tools"},         {"ignores-format", "json_schema"},
       {"no-images", "images"}, {"no-streaming", "streaming"}, {"no-usage", "usage"}};
   for (const auto& [variant, missing] : lacks) {
-    Run r = Scadas("--backend openai doctor --json --test-server " + variant);
+    CliRun r = Scadas("--backend openai doctor --json --test-server " + variant);
     ASSERT_EQ(r.code, 0) << variant << ": " << r.out;
     nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
     ASSERT_FALSE(j.is_discarded()) << r.out;
@@ -76,10 +76,10 @@ TEST(Doctor, EachTestServerVariantShowsWhatItLacksAndWhatTheAgentDoes) {
     }
   }
   // What the agent does is said for what fails.
-  Run no_images = Scadas("--backend openai doctor --json --test-server no-images");
+  CliRun no_images = Scadas("--backend openai doctor --json --test-server no-images");
   EXPECT_NE(AgentDoes(nlohmann::json::parse(no_images.out), "images").find("local analyser"),
             std::string::npos);
-  Run no_tools = Scadas("--backend openai doctor --test-server no-tools");
+  CliRun no_tools = Scadas("--backend openai doctor --test-server no-tools");
   EXPECT_NE(no_tools.out.find("tools"), std::string::npos) << no_tools.out;
   EXPECT_NE(no_tools.out.find("--jinja"), std::string::npos) << no_tools.out;
   EXPECT_NE(no_tools.out.find("the actuator decides on board"), std::string::npos) << no_tools.out;
@@ -91,7 +91,7 @@ TEST(Doctor, AServerThatIsNotThereIsExitOneAndABadVariantExitTwo) {
     ChatTestServer gone([](const testing::ReceivedRequest&) { return testing::TextReply("x"); });
     url = gone.base_url();
   }
-  Run r = Scadas("--backend openai --base-url " + url + " doctor --json --timeout-ms 2000");
+  CliRun r = Scadas("--backend openai --base-url " + url + " doctor --json --timeout-ms 2000");
   EXPECT_EQ(r.code, 1) << r.out;
   nlohmann::json j = nlohmann::json::parse(r.out, nullptr, false);
   ASSERT_FALSE(j.is_discarded()) << r.out;
