@@ -149,7 +149,7 @@ TEST(RealServers, AServerWithoutToolsLeavesTheActuatorToTheLocalRulesSaidOnce) {
 
 TEST(RealServers, AServerWithoutImagesLeavesTheCameraToTheLocalAnalyserSaidOnce) {
   Harness h(ServerVariant::kNoImages);
-  Result<SyntheticFrame> place = SyntheticScenarioFrame("urban", Weather::kRain, false, 0);
+  Result<SyntheticFrame> place = SyntheticScenarioFrame("downtown", Weather::kRain, false, 0);
   ASSERT_TRUE(place.ok());
   Result<RenderedFrame> frame = RenderCameraFrame(place->view);
   ASSERT_TRUE(frame.ok());
