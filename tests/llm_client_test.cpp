@@ -115,7 +115,7 @@ TEST(LlmClient, RealErrorBodiesFromTheApiAreQuoted) {
   std::string body = RealData("errors/400_context_length_exceeded.json");
   if (body.empty()) GTEST_SKIP() << kNoRealData;
   ChatTestServer server([&](const ReceivedRequest&) {
-    return CannedReply{400, body, {}, 0, false};
+    return CannedReply{400, body, {}, 0, false, {}};
   });
   auto r = MakeHttpLlmClient(OpenAi(server))->Complete(Hello());
   ASSERT_FALSE(r.ok());
@@ -179,9 +179,9 @@ TEST(LlmClient, TimeoutIsUnavailableAndNamesTheWait) {
 
 TEST(LlmClient, GarbageTruncatedAndHungUpRepliesAreErrorsNotCrashes) {
   const std::vector<CannedReply> replies = {
-      {200, "<html>Bad gateway</html>", {}, 0, false},
-      {200, R"({"choices":[{"message":{"content":"hel)", {}, 0, false},
-      {200, R"({"choices":[]})", {}, 0, false},
+      {200, "<html>Bad gateway</html>", {}, 0, false, {}},
+      {200, R"({"choices":[{"message":{"content":"hel)", {}, 0, false, {}},
+      {200, R"({"choices":[]})", {}, 0, false, {}},
       {200,
        R"({"choices":[{"message":{"tool_calls":[{"function":{"name":"set_speed","arguments":"{"}}]}}]})",
        {},
