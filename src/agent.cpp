@@ -629,7 +629,14 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     const bool own_choice = response->recommendation &&
                             response->recommendation->limiter == SpeedLimiter::kDriverPreference;
     if (recommending && response->recommendation && !own_choice && !belief_.empty()) {
-      if (std::string doubt = DoubtWords(belief_, t); !doubt.empty()) tr.response += " " + doubt;
+      if (std::string doubt = DoubtWords(belief_, t); !doubt.empty()) {
+        // Before the closing question, so the driver hears why, then is asked.
+        const size_t ask = tr.response.rfind(" Would you like");
+        if (ask == std::string::npos)
+          tr.response += " " + doubt;
+        else
+          tr.response.insert(ask, " " + doubt);
+      }
     }
     std::optional<long long> memory_id;
     if (q.metadata.intent == Intent::kRecommendSpeed)
