@@ -94,7 +94,7 @@ void Adequacy(Ctx& c) {
   }, &recorded);
   c.progress->Step("adequacy: recorded");
   if (!s.ok()) c.Note("adequacy, recorded sessions: " + s.message());
-  rows.emplace_back("openai, recorded sessions", recorded);
+  rows.emplace_back("openai: recorded sessions", recorded);
 
   testing::ScriptedChatModel weak;
   weak.override_reply = [](const std::string& module,
@@ -111,7 +111,7 @@ void Adequacy(Ctx& c) {
   }, &weak_tally);
   c.progress->Step("adequacy: weak model");
   if (!s.ok()) c.Note("adequacy, weak model: " + s.message());
-  rows.emplace_back("openai, weak model on loopback", weak_tally);
+  rows.emplace_back("openai: weak model on loopback", weak_tally);
 
   Tally local;
   s = RunAll(c, "local", [&](const std::string&) {

@@ -43,7 +43,7 @@ std::vector<Place> PlacesFor(const std::string& scenario) {
           {"$confirm", "what is my current speed"}}},
         {"hw_north",
          300,
-         {{"make it 30 instead", "what do you see ahead"}, {"$confirm", "what do you see ahead"}}},
+         {{"make it 20 instead", "what do you see ahead"}, {"$confirm", "what do you see ahead"}}},
     };
   }
   return {

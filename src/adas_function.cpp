@@ -149,14 +149,22 @@ Status ValidateFunctionCall(const FunctionCall& call, const Telemetry& t) {
   return Status::Ok();
 }
 
+// Below this visibility the plausibility floor stands aside (the SSD at
+// 27 mph, half of a 55 mph flow, is about 60 m; 300 m leaves room for doubt).
+constexpr double kFloorMinVisibilityM = 300;
+
 Status CheckSpeedPlausible(const FunctionCall& call, const Telemetry& t, const SceneFacts& scene) {
   if (call.name != "set_speed" || !call.arguments.is_object() || !call.arguments.contains("speed") ||
       !call.arguments["speed"].is_number()) {
     return Status::Ok();
   }
   const bool highway = t.road_type == RoadType::kHighway || scene.road_type == RoadType::kHighway;
+  // Only where the driver can see far: in low visibility or at night a slow
+  // set speed is the policy's own answer, not an outlier.
+  const bool sees_far = (!scene.visibility_m || *scene.visibility_m >= kFloorMinVisibilityM) &&
+                        scene.light != Light::kNight;
   const bool clear = scene.weather != Weather::kFog && scene.weather != Weather::kRain &&
-                     scene.traffic != Traffic::kHeavy;
+                     scene.traffic != Traffic::kHeavy && sees_far;
   if (!highway || !clear || t.speed_mph < kFlowingTrafficMph) return Status::Ok();
   const double traffic = std::min(t.speed_mph, t.speed_limit_mph.value_or(t.speed_mph));
   const double floor = std::ceil(kMinFractionOfTrafficSpeed * traffic);

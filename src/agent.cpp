@@ -104,8 +104,10 @@ class SentenceOut {
   void Streamed() { tr_->streamed_sentences = static_cast<int>(said_.size() - reply_start_); }
   // Passes on the final reply's sentences past those already said (after a
   // fallback the on-board answer follows what was said, it does not repeat it).
+  // When nothing streamed (the local backend, --no-stream), nothing is passed
+  // on: the turn's whole reply is the one message, as before streaming.
   void Finish(const std::string& response) {
-    if (!sink_) return;
+    if (!sink_ || said_.empty()) return;
     std::vector<std::string> all = Sentences(response);
     size_t k = 0;
     while (k < all.size() && k < said_.size() && all[k] == said_[k]) ++k;

@@ -284,7 +284,7 @@ TEST(Adequacy, ReplyInTheWrongUnitsIsAnsweredOnBoard) {
   TurnTrace t = h.Say(kAsk, RainScene());
   EXPECT_EQ(Fallbacks(t, "responder"), 1);
   EXPECT_TRUE(Has(t.notes.at(0), "speaks MPH to a driver in km/h")) << t.notes.at(0);
-  EXPECT_TRUE(Has(t.response, "48 km/h")) << t.response;
+  EXPECT_TRUE(Has(t.response, "45 km/h")) << t.response;  // 5 km/h steps for a metric driver
 }
 
 TEST(Adequacy, ReplyNotInTheSessionsLanguageIsAnsweredOnBoard) {

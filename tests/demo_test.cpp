@@ -160,14 +160,14 @@ TEST(Demo, WithMemoryTheDriversLapOneChoiceIsWhatLaterLapsPropose) {
   Result<DemoSummary> s = RunDemo(o, dialogue, progress);
   ASSERT_TRUE(s.ok()) << s.status().ToString();
   EXPECT_TRUE(s->error.empty()) << s->error << "\n" << progress.str();
-  // In fog the driver changed lap 1's proposal ("make it 30 instead"): lap 2
+  // In fog the driver changed lap 1's proposal ("make it 20 instead"): lap 2
   // proposes the driver's value and says why.
   ASSERT_EQ(s->revisits.size(), 2u);
   const DemoRevisit& fog = s->revisits[1];
   ASSERT_EQ(fog.recommended_mph.size(), 2u);
-  EXPECT_NE(fog.recommended_mph[0], 30);
-  EXPECT_EQ(fog.recommended_mph[1], 30);
-  EXPECT_NE(dialogue.str().find("Last time here in fog you chose 30 MPH"), std::string::npos);
+  EXPECT_NE(fog.recommended_mph[0], 20);
+  EXPECT_EQ(fog.recommended_mph[1], 20);
+  EXPECT_NE(dialogue.str().find("Last time here in fog you chose 20 MPH"), std::string::npos);
   EXPECT_EQ(s->max_revisit_spread_mph, 0);
   memory->reset();
   std::filesystem::remove_all(dir);

@@ -98,11 +98,14 @@ TEST(Eval, QuickRunWritesEveryReportSectionCsvAndPlot) {
     for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
     if (f.size() == 8) adequacy[f[0]] = f;
   }
-  const auto& recorded = adequacy["openai, recorded sessions"];
-  const auto& weak = adequacy["openai, weak model on loopback"];
+  const auto& recorded = adequacy["openai: recorded sessions"];
+  const auto& weak = adequacy["openai: weak model on loopback"];
   const auto& local = adequacy["local backend"];
   ASSERT_TRUE(recorded.size() == 8 && weak.size() == 8 && local.size() == 8);
-  for (int col = 2; col <= 5; ++col) EXPECT_EQ(recorded[col], "0") << col;
+  for (int col : {2, 3, 5}) EXPECT_EQ(recorded[col], "0") << col;  // refiner, vision, responder
+  // The actuator's one: demo.jsonl's driver asks for 90 on a 40 road, the
+  // recorded model calls it and the bounds guard refuses it (as it must).
+  EXPECT_LE(std::stoi(recorded[4]), 1);
   EXPECT_GT(std::stoi(weak[2]), 0);  // refiner
   EXPECT_GT(std::stoi(weak[5]), 0);  // responder
   EXPECT_EQ(weak[7], local[7]) << "recommendations with a proposal, weak model vs local";
@@ -317,7 +320,11 @@ TEST(EvalConsistencyOpenAi, ChangedRecordingFailsOnTheCommandLineNamingTheTurn) 
     std::string content = j["response"]["content"];
     size_t at = content.find("\"speed\":30}");
     if (at == std::string::npos) continue;
-    j["response"]["content"] = content.replace(at, 11, "\"speed\":25}");
+    content.replace(at, 11, "\"speed\":25}");
+    // The reply says the value too (else the adequacy guard refuses it).
+    for (size_t w = content.find("30 MPH"); w != std::string::npos; w = content.find("30 MPH"))
+      content.replace(w, 6, "25 MPH");
+    j["response"]["content"] = content;
     std::ofstream(e.path()) << j.dump(1);
     ++edited;
   }

@@ -1,7 +1,8 @@
 // Streaming: server-sent events read as they come (real OpenAI streams from
-// ../shared/realdata), the reply passed on sentence by sentence only once
+// $SCADAS_REALDATA), the reply passed on sentence by sentence only once
 // the guard has cleared it, a server that refuses streaming asked without,
 // and a streamed session recorded and replayed offline byte for byte.
+#include "scadas/realdata.hpp"
 #include "scadas/llm/streaming.hpp"
 
 #include <gtest/gtest.h>
@@ -28,9 +29,10 @@ using testing::ChatTestServer;
 using testing::ReceivedRequest;
 
 TEST(Sse, RealOpenAiStreamsFoldIntoTheirReplies) {
-  fs::path dir = fs::path(SCADAS_SOURCE_DIR) / ".." / "shared" / "realdata" / "openai" /
-                 "sse_recorded_openai_python";
-  if (!fs::is_directory(dir)) GTEST_SKIP() << "shared/realdata not present";
+  std::optional<fs::path> real = RealDataDir();
+  if (!real) GTEST_SKIP() << kNoRealData;
+  fs::path dir = *real / "openai" / "sse_recorded_openai_python";
+  if (!fs::is_directory(dir)) GTEST_SKIP() << "no " << dir.string();
   int files = 0, with_calls = 0, with_text = 0;
   for (const auto& e : fs::directory_iterator(dir)) {
     std::ifstream in(e.path());

@@ -12,6 +12,7 @@
 #include <random>
 
 #include "scadas/camera_renderer.hpp"
+#include "scadas/realdata.hpp"
 #include "scadas/local_scene_analyzer.hpp"
 #include "scadas/vision_eval.hpp"
 
@@ -124,8 +125,9 @@ TEST(WeatherModel, HeldOutRenderedFramesAreCalibrated) {
 }
 
 TEST(WeatherModel, RealDevPhotosGetNoConfidentWrongWeather) {
-  const fs::path csv = fs::path(SCADAS_SOURCE_DIR) / ".." / "shared" / "realdata" / "images" /
-                       "LABELS.csv";
+  std::optional<fs::path> real = RealDataDir();
+  if (!real) GTEST_SKIP() << kNoRealData;
+  const fs::path csv = *real / "images" / "LABELS.csv";
   if (!fs::exists(csv)) GTEST_SKIP() << "no " << csv << " here";
   Result<std::vector<LabelledFrame>> frames = ReadLabelsCsv(csv.string());
   ASSERT_TRUE(frames.ok());
