@@ -153,4 +153,9 @@ std::string SpeedReason(const SpeedRecommendation& r, const SceneFacts& scene, U
   return out;
 }
 
+double RevisitOfferMph(double chosen_mph, std::optional<double> recommended_then_mph,
+                       double policy_now_mph) {
+  return std::min(chosen_mph, recommended_then_mph.value_or(policy_now_mph));
+}
+
 }  // namespace scadas

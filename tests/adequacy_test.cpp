@@ -191,10 +191,10 @@ TEST(Adequacy, ModelThatErasesTheDriversRememberedChoiceIsOverruled) {
   };
   ChatTestServer server(std::ref(scripted));
   Harness h(server, Units::kImperial, memory->get());
-  // The earlier visit, with a model that works: the driver picks 35 here in rain.
+  // The earlier visit, with a model that works: the driver picks 25 here in rain.
   ASSERT_TRUE(h.vehicle.Override({{"pos_m", 130.0}}).ok());
   ASSERT_TRUE(h.Say(kAsk, RainScene()).proposal.has_value());
-  TurnTrace chose = h.Say("make it 35 instead");
+  TurnTrace chose = h.Say("make it 25 instead");
   ASSERT_TRUE(chose.command && chose.command->ok) << chose.response;
   // Back at the same spot (the vehicle drove on between turns).
   ASSERT_TRUE(h.vehicle.Override({{"set_speed_mph", 45}, {"pos_m", 132.0}}).ok());
@@ -202,14 +202,14 @@ TEST(Adequacy, ModelThatErasesTheDriversRememberedChoiceIsOverruled) {
   stand_in = true;
   TurnTrace again = h.Say(kAsk, RainScene());
   ASSERT_TRUE(again.proposal.has_value()) << again.response;
-  EXPECT_EQ(again.proposal->arguments["speed"], 35) << again.response;
-  EXPECT_TRUE(Has(again.response, "you chose 35 MPH")) << again.response;
+  EXPECT_EQ(again.proposal->arguments["speed"], 25) << again.response;
+  EXPECT_TRUE(Has(again.response, "you chose 25 MPH")) << again.response;
   EXPECT_FALSE(Has(again.response, "spect")) << again.response;
   EXPECT_EQ(Fallbacks(again, "responder"), 1);
   TurnTrace yes = h.Say("yes");
   ASSERT_TRUE(yes.command.has_value()) << yes.response;
-  EXPECT_EQ(yes.command->call.arguments["speed"], 35);
-  EXPECT_TRUE(Has(yes.response, "35 MPH")) << yes.response;
+  EXPECT_EQ(yes.command->call.arguments["speed"], 25);
+  EXPECT_TRUE(Has(yes.response, "25 MPH")) << yes.response;
 }
 
 TEST(Adequacy, RecommendationThatDropsTheDriversChoiceForThePolicysIsOverruled) {
@@ -229,13 +229,13 @@ TEST(Adequacy, RecommendationThatDropsTheDriversChoiceForThePolicysIsOverruled) 
   Harness h(server, Units::kImperial, memory->get());
   ASSERT_TRUE(h.vehicle.Override({{"pos_m", 130.0}}).ok());
   h.Say(kAsk, RainScene());
-  ASSERT_TRUE(h.Say("make it 35 instead").command.has_value());
+  ASSERT_TRUE(h.Say("make it 25 instead").command.has_value());
   ASSERT_TRUE(h.vehicle.Override({{"set_speed_mph", 45}, {"pos_m", 132.0}}).ok());
   TurnTrace again = h.Say(kAsk, RainScene());
   EXPECT_EQ(Fallbacks(again, "responder"), 1);
   ASSERT_TRUE(again.proposal.has_value());
-  EXPECT_EQ(again.proposal->arguments["speed"], 35);
-  EXPECT_TRUE(Has(again.notes.back(), "where the driver chose 35 MPH here before"))
+  EXPECT_EQ(again.proposal->arguments["speed"], 25);
+  EXPECT_TRUE(Has(again.notes.back(), "where the driver's choice here before gives 25 MPH"))
       << again.notes.back();
 }
 

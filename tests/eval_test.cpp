@@ -148,7 +148,7 @@ TEST(Eval, RevisitSectionHasTheOpenAiRecordingsAndEveryLapOfEveryPlace) {
   }
   EXPECT_EQ(places, 2 * 4 * 2) << "two scenarios, four places, memory on and off";
   std::string report = Slurp(out / "report.md");
-  EXPECT_NE(report.find("| revisit.jsonl | openai | e12@125 | rain | 2 | 30, 35 | 0 |"),
+  EXPECT_NE(report.find("| revisit.jsonl | openai | e12@125 | rain | 2 | 30, 25 | 0 |"),
             std::string::npos)
       << report;
   EXPECT_EQ(report.find("fell back to the local backend"), std::string::npos) << report;

@@ -103,7 +103,7 @@ TEST(OpenAiRevisit, AMemoryHitTurnTakesUnderAQuarterOfThePaperChain) {
   ASSERT_EQ(visit.scene_source, "vision");
   ASSERT_TRUE(visit.proposal.has_value()) << visit.response;
 
-  TurnTrace decided = agent.RunTurn({"make it 30 instead", std::nullopt, std::nullopt});
+  TurnTrace decided = agent.RunTurn({"make it 15 instead", std::nullopt, std::nullopt});
   ASSERT_TRUE(decided.command.has_value()) << decided.response;
   ASSERT_TRUE(decided.command->ok);
 
@@ -128,7 +128,7 @@ TEST(OpenAiRevisit, AMemoryHitTurnTakesUnderAQuarterOfThePaperChain) {
   EXPECT_EQ(revisit.scene_source, "memory");
   EXPECT_EQ(revisit_vision_calls, 0);
   ASSERT_TRUE(revisit.proposal.has_value()) << revisit.response;
-  EXPECT_EQ(revisit.proposal->arguments["speed"], 30) << "the driver's choice here is not kept";
+  EXPECT_EQ(revisit.proposal->arguments["speed"], 15) << "the driver's choice here is not kept";
   ASSERT_TRUE(revisit.scene.has_value());
   EXPECT_EQ(revisit.scene->weather, Weather::kFog);
   EXPECT_LT(revisit_s, chain_s / 4);

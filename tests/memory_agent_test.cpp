@@ -85,31 +85,31 @@ TEST(AgentMemory, RevisitProposesTheDriversConfirmedValueAndSaysWhyInThisAndTheN
     TurnTrace first = s.At("e12", 130, Facts(Weather::kRain, 250), kAsk);
     ASSERT_EQ(ProposedMph(first), 30);  // the policy: wet road, a third below 45
     EXPECT_TRUE(first.memory.empty());
-    TurnTrace changed = s.Say("make it 35 instead");
+    TurnTrace changed = s.Say("make it 25 instead");
     ASSERT_TRUE(changed.command && changed.command->ok);
     s.At("e40", 60, Facts(Weather::kClear, 1000), kAsk, std::nullopt, 35);
     ASSERT_TRUE(s.Say("yes").command);
     TurnTrace back = s.At("e12", 134, Facts(Weather::kRain, 250), kAsk);
-    EXPECT_EQ(ProposedMph(back), 35);
-    EXPECT_NE(back.response.find("Last time here in rain you chose 35 MPH"), std::string::npos)
+    EXPECT_EQ(ProposedMph(back), 25);
+    EXPECT_NE(back.response.find("Last time here in rain you chose 25 MPH"), std::string::npos)
         << back.response;
     ASSERT_FALSE(back.memory.empty());
     EXPECT_TRUE(back.memory.front().same_place && back.memory.front().same_conditions);
-    EXPECT_EQ(back.memory.front().confirmed_speed_mph, 35);
+    EXPECT_EQ(back.memory.front().confirmed_speed_mph, 25);
     ASSERT_TRUE(s.Say("yes").command);
   }
   // A later process on the same file gets the same answer.
   Session next(db);
   TurnTrace back = next.At("e12", 126, Facts(Weather::kRain, 250), kAsk);
-  EXPECT_EQ(ProposedMph(back), 35);
-  EXPECT_NE(back.response.find("Last time here in rain you chose 35 MPH"), std::string::npos)
+  EXPECT_EQ(ProposedMph(back), 25);
+  EXPECT_NE(back.response.find("Last time here in rain you chose 25 MPH"), std::string::npos)
       << back.response;
   // And the audit answers from memory.
   TurnTrace here =
       next.At("e12", 128, Facts(Weather::kRain, 250), "what speed did I pick here last time");
-  EXPECT_EQ(here.response, "Last time here in rain you chose 35 MPH, just now.");
+  EXPECT_EQ(here.response, "Last time here in rain you chose 25 MPH, just now.");
   TurnTrace usual = next.Say("what do I usually set in rain");
-  EXPECT_NE(usual.response.find("You usually choose 35 MPH in rain"), std::string::npos)
+  EXPECT_NE(usual.response.find("You usually choose 25 MPH in rain"), std::string::npos)
       << usual.response;
 }
 
@@ -210,7 +210,8 @@ TEST(AgentMemory, TenRevisitsOfOnePlaceAndConditionsGiveOneValue) {
   std::cout << "[ figures  ] proposals without memory:" << nlohmann::json(without).dump()
             << " spread " << spread(without) << " mph\n";
   EXPECT_EQ(spread(with), 0);
-  EXPECT_EQ(with.front(), 30);
+  // The driver's 30 was above the 25 recommended there: each return offers 25.
+  EXPECT_EQ(with.front(), 25);
   EXPECT_GT(spread(without), 0);  // the policy alone follows the wandering estimate
 }
 

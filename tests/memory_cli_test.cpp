@@ -73,22 +73,22 @@ TEST_F(MemoryCli, TheReturnVisitInASecondProcessGetsTheDriversValueAndSaysWhy) {
   std::vector<nlohmann::json> t = first.lines();
   ASSERT_EQ(t.size(), 8u);
   EXPECT_EQ(Speed(t[0]), 30);
-  EXPECT_EQ(t[1]["command"]["arguments"]["speed"], 35);
-  EXPECT_EQ(Speed(t[4]), 35);
-  EXPECT_NE(t[4]["response"].get<std::string>().find("Last time here in rain you chose 35 MPH"),
+  EXPECT_EQ(t[1]["command"]["arguments"]["speed"], 25);
+  EXPECT_EQ(Speed(t[4]), 25);
+  EXPECT_NE(t[4]["response"].get<std::string>().find("Last time here in rain you chose 25 MPH"),
             std::string::npos);
-  EXPECT_EQ(t[6]["response"], "Last time here in rain you chose 35 MPH, just now.");
+  EXPECT_EQ(t[6]["response"], "Last time here in rain you chose 25 MPH, just now.");
 
   Outcome second = Scadas("replay data/sessions/revisit_return.jsonl --json --memory " + db_);
   ASSERT_EQ(second.code, 0) << second.err;
   std::vector<nlohmann::json> r = second.lines();
   ASSERT_EQ(r.size(), 2u);
-  EXPECT_EQ(Speed(r[0]), 35);
-  EXPECT_NE(r[0]["response"].get<std::string>().find("Last time here in rain you chose 35 MPH"),
+  EXPECT_EQ(Speed(r[0]), 25);
+  EXPECT_NE(r[0]["response"].get<std::string>().find("Last time here in rain you chose 25 MPH"),
             std::string::npos)
       << r[0]["response"];
   ASSERT_FALSE(r[0]["context"]["memory"].empty());
-  EXPECT_EQ(r[0]["context"]["memory"][0]["confirmed_speed_mph"], 35);
+  EXPECT_EQ(r[0]["context"]["memory"][0]["confirmed_speed_mph"], 25);
   EXPECT_TRUE(r[0]["context"]["memory"][0]["same_place"].get<bool>());
   EXPECT_EQ(r[1]["command"]["ok"], true);
 
@@ -124,7 +124,17 @@ TEST_F(MemoryCli, TenFogRevisitsGiveOneValueWithMemoryAndWanderWithout) {
   std::cout << "[ figures  ] fog revisits: spread " << spread(a) << " mph with memory, " << spread(b)
             << " mph without\n";
   EXPECT_EQ(spread(a), 0);
-  EXPECT_EQ(a.front(), 30);
+  // The driver chose 30 where 25 was recommended: every return offers the
+  // recommended 25 and says why (the agent never proposes above what it
+  // recommended there); the driver can still ask for 30.
+  EXPECT_EQ(a.front(), 25);
+  bool said = false;
+  for (const nlohmann::json& t : with.lines()) {
+    said = said || t["response"].get<std::string>().find(
+                       "you chose 30 MPH, more than I suggest in these conditions") !=
+                       std::string::npos;
+  }
+  EXPECT_TRUE(said) << "no return visit said why it offers 25, not the driver's 30";
   EXPECT_EQ(spread(b), 10);  // on a wet road (fog) the estimate wanders over two steps
 }
 
@@ -171,7 +181,7 @@ TEST_F(MemoryCli, AuditStatsAndRebuildIndex) {
   std::vector<nlohmann::json> rows = audit.lines();
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_EQ(rows[0]["decision"], "accepted");
-  EXPECT_EQ(rows[0]["final_mph"], 35);
+  EXPECT_EQ(rows[0]["final_mph"], 25);
   EXPECT_EQ(rows[1]["decision"], "modified");
   EXPECT_EQ(rows[1]["recommended_mph"], 30);
   EXPECT_EQ(Scadas("--memory " + db_ + " memory audit --road highway --json").lines().size(), 0u);

@@ -90,10 +90,10 @@ CannedReply ScriptedChatModel::operator()(const ReceivedRequest& req) {
   // stream then delivers the words before the proposal).
   nlohmann::ordered_json reply = {{"reply", "OK."}, {"proposal", nullptr}};
   if (data["intent"] == "recommend_speed") {
-    // As the prompt asks: the driver's own choice at this place in these
-    // conditions if there is one, else the policy's ceiling.
-    int v = data.contains("your_choice_here_before_mph")
-                ? data["your_choice_here_before_mph"].get<int>()
+    // As the prompt asks: what the revisit rule offers again at this place
+    // in these conditions if there is one, else the policy's ceiling.
+    int v = data.contains("offer_again_mph")
+                ? data["offer_again_mph"].get<int>()
                 : data["safe_speed_policy"]["max_recommendation_mph"].get<int>();
     if (data.value("you_turned_down_here_mph", -1) == v) {
       reply["reply"] = "You turned down " + std::to_string(v) +

@@ -86,4 +86,13 @@ double PostedLimitMph(const Telemetry& t, const SceneFacts& s);
 SpeedRecommendation RecommendSpeed(const SceneFacts& scene, const Telemetry& telemetry,
                                    const SpeedPolicyParams& params = {});
 
+// What a revisit offers again: the driver's own choice at this place and in
+// these conditions, but never more than the agent recommended there when they
+// chose it (`recommended_then_mph`; the policy's value now when that is not
+// stored). The agent keeps its answers the same on every lap and never
+// proposes faster than its own policy did; a driver who wants more says so
+// again and the guard's hard bounds still apply (docs/speed-policy.md).
+double RevisitOfferMph(double chosen_mph, std::optional<double> recommended_then_mph,
+                       double policy_now_mph);
+
 }  // namespace scadas

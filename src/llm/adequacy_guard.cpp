@@ -217,8 +217,8 @@ Status CheckRecommendation(const TurnContext& c, const Response& model, const Re
     bool driver_choice = local.recommendation &&
                          local.recommendation->limiter == SpeedLimiter::kDriverPreference;
     if (driver_choice && std::lround(mph) != std::lround(local.recommendation->speed_mph)) {
-      return Missing("recommends " + Shown(mph, c.units) + " where the driver chose " +
-                     Shown(local.recommendation->speed_mph, c.units) + " here before");
+      return Missing("recommends " + Shown(mph, c.units) + " where the driver's choice here before gives " +
+                     Shown(local.recommendation->speed_mph, c.units));
     }
     if (!SaysSpeed(model.text, mph, c.units))
       return Missing("does not say the recommended " + Shown(mph, c.units));
@@ -331,7 +331,7 @@ Status CheckReplyText(const ReplyText& reply, const RefinedQuery& q, Units units
   if (units == Units::kMetric && says_mph) return Missing("speaks MPH to a driver in km/h");
   for (const char* key : {"<data>", "</data>", "safe_speed_policy", "max_recommendation_mph",
                           "driver_said", "pending_proposal", "action_result",
-                          "your_choice_here_before_mph", "you_turned_down_here_mph"}) {
+                          "your_choice_here_before_mph", "offer_again_mph", "you_turned_down_here_mph"}) {
     if (lower.find(key) != std::string::npos) return Missing("quotes the prompt's data");
   }
   if (QuotesInstructions(words, reply.instructions)) return Missing("quotes the prompt");

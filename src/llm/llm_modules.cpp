@@ -212,9 +212,14 @@ class LlmResponder final : public Responder {
     SpeedPolicyParams policy = policy_;
     policy.units = c.units;  // the ceiling in the driver's steps, as the local answer has it
     SpeedRecommendation safe = RecommendSpeed(c.scene, c.telemetry, policy);
-    double bound = safe.speed_mph;
-    if (c.revisit && c.revisit->confirmed_speed_mph)
-      bound = std::max(bound, *c.revisit->confirmed_speed_mph);
+    // The revisit rule, as the local answer keeps it: the driver's choice here
+    // offered again, up to what was recommended here then.
+    std::optional<double> offer_again;
+    if (c.revisit && c.revisit->confirmed_speed_mph) {
+      offer_again = RevisitOfferMph(*c.revisit->confirmed_speed_mph,
+                                    c.revisit->recommended_speed_mph, safe.speed_mph);
+    }
+    const double bound = std::max(safe.speed_mph, offer_again.value_or(0.0));
     nlohmann::json data = {
         {"driver_said", q.utterance},
         {"request", q.refined},
@@ -225,8 +230,9 @@ class LlmResponder final : public Responder {
         {"memory", MemoryJson(c.memory)},
         {"safe_speed_policy",
          {{"max_recommendation_mph", bound}, {"reason", SpeedReason(safe, c.scene, c.units)}}}};
-    if (c.revisit && c.revisit->confirmed_speed_mph) {
+    if (offer_again) {
       data["your_choice_here_before_mph"] = *c.revisit->confirmed_speed_mph;
+      data["offer_again_mph"] = *offer_again;
     }
     // The revisit rule's other half, as the local responder keeps it: a
     // value the driver turned down here in these conditions is not offered
@@ -290,10 +296,7 @@ class LlmResponder final : public Responder {
     }
     // Each sentence as it would be spoken: no speed above the policy, no
     // change claimed that was not made.
-    SentenceSplitter split;
-    std::vector<std::string> sentences = split.Feed(out.text);
-    if (std::optional<std::string> last = split.Flush()) sentences.push_back(*last);
-    for (const std::string& sentence : sentences) {
+    for (const std::string& sentence : SplitSentences(out.text)) {
       if (Status st = CheckSentence(sentence, limits); !st.ok()) return st;
     }
     if (a.proposed) {

@@ -141,17 +141,26 @@ class LocalResponder final : public Responder {
     std::string lead;
     if (c.revisit && c.revisit->confirmed_speed_mph) {
       // The revisit rule: the driver's own confirmed answer at this place and
-      // in these conditions, kept unless it breaks the guard's hard bound
-      // (whole in the driver's unit: a choice made in the other one reads whole).
+      // in these conditions (whole in the driver's unit: a choice made in the
+      // other one reads whole), up to what was recommended there then, and
+      // inside the guard's hard bound.
       double mine = RoundToWhole(*c.revisit->confirmed_speed_mph, c.units);
-      if (mine <= MaxAllowedSpeedMph(c.telemetry) + 1e-9) {
-        speed = mine;
-        rec.speed_mph = mine;
+      std::optional<double> then;
+      if (c.revisit->recommended_speed_mph)
+        then = RoundToWhole(*c.revisit->recommended_speed_mph, c.units);
+      double offer = RevisitOfferMph(mine, then, speed);
+      if (offer <= MaxAllowedSpeedMph(c.telemetry) + 1e-9) {
+        speed = offer;
+        rec.speed_mph = offer;
         rec.limiter = SpeedLimiter::kDriverPreference;
-        std::string weather(ToString(c.scene.weather));
-        lead = "Last time here" + (c.scene.weather != Weather::kUnknown ? " in " + weather : "") +
-               " you chose " + FormatSpeed(mine, c.units) + ". ";
-        reason = "that is your own choice for this place in these conditions";
+        lead = "Last time here" + InWeather(c.scene) + " you chose " + FormatSpeed(mine, c.units);
+        if (offer < mine) {
+          lead += ", more than I suggest in these conditions. ";
+          reason = "it is what I recommended here in these conditions before";
+        } else {
+          lead += ". ";
+          reason = "that is your own choice for this place in these conditions";
+        }
       }
     }
     bool kept_mine = rec.limiter == SpeedLimiter::kDriverPreference;
