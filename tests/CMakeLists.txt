@@ -134,8 +134,18 @@ if(SCADAS_NODE AND SCADAS_NPM)
     TIMEOUT 240
     ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data-browser"
     ENVIRONMENT_MODIFICATION "XDG_CONFIG_HOME=set:${CMAKE_CURRENT_BINARY_DIR}/xdg-config")
+  add_test(NAME browser_stream_test
+           COMMAND ${SCADAS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/stream_test.mjs
+                   --scadas $<TARGET_FILE:scadas>
+                   --artifacts ${PROJECT_BINARY_DIR}/artifacts)
+  set_tests_properties(browser_stream_test PROPERTIES
+    FIXTURES_REQUIRED browser_deps
+    SKIP_RETURN_CODE 77
+    TIMEOUT 120
+    ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data-browser-stream"
+    ENVIRONMENT_MODIFICATION "XDG_CONFIG_HOME=set:${CMAKE_CURRENT_BINARY_DIR}/xdg-config")
 else()
-  message(WARNING "node/npm not found: the browser test is not registered")
+  message(WARNING "node/npm not found: the browser tests are not registered")
 endif()
 
 # scadas eval (eval/): the quick report and the consistency regression check.

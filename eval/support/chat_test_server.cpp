@@ -122,9 +122,10 @@ struct ChatTestServer::Impl {
   }
 };
 
-ChatTestServer::ChatTestServer(Handler handler) : impl_(std::make_unique<Impl>()) {
+ChatTestServer::ChatTestServer(Handler handler, unsigned short port)
+    : impl_(std::make_unique<Impl>()) {
   impl_->handler = std::move(handler);
-  tcp::endpoint ep(boost::asio::ip::make_address("127.0.0.1"), 0);
+  tcp::endpoint ep(boost::asio::ip::make_address("127.0.0.1"), port);
   impl_->acceptor.open(ep.protocol());
   impl_->acceptor.set_option(boost::asio::socket_base::reuse_address(true));
   impl_->acceptor.bind(ep);

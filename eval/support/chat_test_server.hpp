@@ -46,7 +46,8 @@ CannedReply ErrorReply(int status, const std::string& message,
 class ChatTestServer {
  public:
   using Handler = std::function<CannedReply(const ReceivedRequest&)>;
-  explicit ChatTestServer(Handler handler);
+  // Listens on 127.0.0.1:`port` (0: a free port the system picks).
+  explicit ChatTestServer(Handler handler, unsigned short port = 0);
   ~ChatTestServer();
   ChatTestServer(const ChatTestServer&) = delete;
   ChatTestServer& operator=(const ChatTestServer&) = delete;

@@ -13,6 +13,7 @@ add_executable(scadas
   cmd_eval.cpp
   stop_signals.cpp
   cmd_doctor.cpp
+  cmd_test_server.cpp
 )
 target_link_libraries(scadas PRIVATE scadas_core scadas_memory scadas_vision scadas_sim scadas_server scadas_eval scadas_test_support CLI11::CLI11 spdlog::spdlog scadas_warnings)
 # The README's commands call build/scadas.

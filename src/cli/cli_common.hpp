@@ -29,7 +29,9 @@ struct GlobalOptions {
   std::string history = "bounded";
   std::string prompts_dir;
   bool no_stream = false;  // openai: whole replies, no server-sent events
-  std::string refiner_model = "always";  // openai: "always" or "when-unsure"
+  // openai: "when-unsure" (the default: the guard holds the model to a sure
+  // grammar anyway, so asking it costs the first word a second) or "always".
+  std::string refiner_model = "when-unsure";
   LlmSettings llm;  // --model, --base-url (or their environment variables)
   Units ParsedUnits() const { return units == "metric" ? Units::kMetric : Units::kImperial; }
   // The agent's options these flags ask for, with `memory` (may be null).
@@ -78,6 +80,8 @@ void RegisterServe(CLI::App& app, const GlobalOptions& g,
 void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run);
 // `scadas doctor`: probe the model server.
 void RegisterDoctor(CLI::App& app, const GlobalOptions& g, Runner* run);
+// `scadas test-server`: the scripted model over HTTP, for trying the openai backend.
+void RegisterTestServer(CLI::App& app, const GlobalOptions& g, Runner* run);
 
 // Adds --config to `app`: a TOML file of option values, the lowest layer
 // (flags, then environment, then the file). Default $SCADAS_CONFIG, else

@@ -16,6 +16,7 @@ struct EvalCliOptions {
   std::string out = "eval-out";
   std::vector<std::string> scenarios = {"highway", "downtown"};
   bool quick = false;
+  std::vector<std::string> sections;
   std::string baseline;
   std::string write_baseline;
   std::vector<std::string> sessions;
@@ -39,6 +40,7 @@ int RunEvalReport(const GlobalOptions& g, const EvalCliOptions& o) {
   eo.backend = g.backend;
   eo.scenarios = o.scenarios;
   eo.quick = o.quick;
+  eo.sections = o.sections;
   Result<EvalSummary> s = RunEval(eo, std::cerr);
   if (!s.ok()) return Fail(s.status().message());
   for (const std::string& n : s->notes) std::cerr << "scadas eval: note: " << n << "\n";
@@ -133,6 +135,11 @@ void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run) {
       ->capture_default_str();
   sub->add_flag("--quick", opts->quick,
                 "Fewer frames and turns, model delays scaled down 20x (seconds, for tests)");
+  std::string names;
+  for (const std::string& n : EvalSectionNames()) names += (names.empty() ? "" : ", ") + n;
+  sub->add_option("--section", opts->sections,
+                  "Run only this section (repeatable; default all): " + names)
+      ->check(CLI::IsMember(EvalSectionNames()));
   CLI::App* cons = sub->add_subcommand(
       "consistency",
       "Re-run recorded sessions and compare every recommendation and command with a baseline "

@@ -88,9 +88,9 @@ int main(int argc, char** argv) {
                "openai backend: ask for whole replies instead of streaming them (by default a "
                "reply is streamed and passed on sentence by sentence once the guard clears it)");
   app.add_option("--refiner-model", g.refiner_model,
-                 "openai backend: ask the model to read every request (always, the paper's "
-                 "chain), or only those the local grammar is not sure of (when-unsure: one call "
-                 "less on most turns, the reply starts sooner)")
+                 "openai backend: ask the model to read only the requests the local grammar is "
+                 "not sure of (when-unsure: one call less on most turns, the first word about 2 s "
+                 "sooner), or every request (always, the paper's chain)")
       ->check(CLI::IsMember({"always", "when-unsure"}))
       ->capture_default_str();
   app.add_option("--model", g.llm.model, "openai backend: the model name (default gpt-4o)")
@@ -125,6 +125,9 @@ int main(int argc, char** argv) {
   Runner doctor;
   RegisterDoctor(app, g, &doctor);
   runners.emplace_back(app.get_subcommand("doctor"), doctor);
+  Runner test_server;
+  RegisterTestServer(app, g, &test_server);
+  runners.emplace_back(app.get_subcommand("test-server"), test_server);
 
   if (scadas::Status s = UseConfigFile(app); !s.ok()) return Fail(s.message());
   try {

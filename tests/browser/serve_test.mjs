@@ -7,52 +7,28 @@
 // saves a screenshot.
 //   node serve_test.mjs --scadas build/scadas --artifacts build/artifacts [--no-sim]
 // Exit 77 (CTest: skipped) only when no chromium is installed.
-import { spawn } from 'node:child_process';
 import fs from 'node:fs';
 import os from 'node:os';
 import path from 'node:path';
+import { artifactPath, exitOf, launch, log, opt, skipWithoutChromium, startScadas, stop } from './harness.mjs';
 
+skipWithoutChromium();
 const args = process.argv.slice(2);
-const opt = (name, def) => { const i = args.indexOf(name); return i >= 0 ? args[i + 1] : def; };
 const scadas = opt('--scadas', 'build/scadas');
 const artifacts = opt('--artifacts', 'build/artifacts');
 const noSim = args.includes('--no-sim') || process.env.SCADAS_BROWSER_NO_SIM === '1';
-const chromiumPath = process.env.SCADAS_CHROMIUM || '/usr/bin/chromium';
 const started = Date.now();
-const log = (...a) => console.log(`[${((Date.now() - started) / 1000).toFixed(1)}s]`, ...a);
 
-if (!fs.existsSync(chromiumPath)) {
-  console.log(`SKIP: no chromium at ${chromiumPath} (scripts/setup.sh installs Debian's chromium)`);
-  process.exit(77);
-}
-const { chromium } = await import('playwright-core');
-
-fs.mkdirSync(artifacts, { recursive: true });
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'scadas-browser-'));
 const serveArgs = ['serve', '--port', '0', '--memory', path.join(tmp, 'memory.db'), '--scenario', 'downtown'];
 if (noSim) serveArgs.push('--no-sim');
 else serveArgs.push('--weather', 'fog');
-let serverLog = '';
-// Starts `scadas serve` on `port` (0: any); resolves to its URL.
+// Starts `scadas serve` on `port` (0: any); its `url` resolves to its URL.
 function startServer(port) {
   const a = serveArgs.slice();
   a[a.indexOf('--port') + 1] = String(port);
-  log('starting', scadas, a.join(' '));
-  const proc = spawn(scadas, a, { stdio: ['ignore', 'pipe', 'pipe'] });
-  proc.stderr.on('data', (d) => { serverLog += d; });
-  const url = new Promise((resolve, reject) => {
-    let out = '';
-    const timer = setTimeout(() => reject(new Error('scadas serve printed no URL within 90 s')), 90000);
-    proc.stdout.on('data', (d) => {
-      out += d;
-      const m = out.match(/listening on (http:\/\/\S+)/);
-      if (m) { clearTimeout(timer); resolve(m[1]); }
-    });
-    proc.on('exit', (code) => { clearTimeout(timer); reject(new Error(`scadas serve exited early (${code}): ${serverLog}`)); });
-  });
-  return { proc, url };
+  return startScadas(scadas, a, /listening on (http:\/\/\S+)/);
 }
-const exitOf = (proc) => new Promise((r) => { if (proc.exitCode !== null) r(proc.exitCode); else proc.on('exit', (code, sig) => r(code ?? sig)); });
 let server = startServer(0);
 let browser = null;
 let failed = false;
@@ -63,14 +39,7 @@ try {
   const url = await server.url;
   log('server at', url);
 
-  // A fresh profile each run (playwright passes it as --user-data-dir).
-  const context = await chromium.launchPersistentContext(path.join(tmp, 'profile'), {
-    executablePath: chromiumPath,
-    headless: true,
-    args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
-    viewport: { width: 1280, height: 800 },  // a tablet in landscape
-  });
+  const context = await launch(path.join(tmp, 'profile'));
   browser = context;
   const page = await context.newPage();
   const hadSpeech = await page.evaluate(() => 'webkitSpeechRecognition' in window || 'SpeechRecognition' in window)
@@ -78,18 +47,6 @@ try {
   // This is the browser without the Web Speech API the issue names: whatever
   // this chromium build exposes, recognition is removed before the page runs.
   await context.addInitScript(() => { delete window.SpeechRecognition; delete window.webkitSpeechRecognition; });
-  // What the page speaks, recorded instead of played (headless has no audio).
-  await context.addInitScript(() => {
-    window.__spoken = [];
-    const record = (u) => { window.__spoken.push(u.text); };
-    if (window.speechSynthesis) {
-      window.speechSynthesis.speak = record;
-      window.speechSynthesis.cancel = () => {};
-    } else {
-      window.speechSynthesis = { speak: record, cancel() {} };
-      if (!window.SpeechSynthesisUtterance) window.SpeechSynthesisUtterance = function (t) { this.text = t; };
-    }
-  });
   page.on('console', (m) => { if (m.type() === 'error') log('page console error:', m.text()); });
   page.on('pageerror', (e) => { failed = true; log('page error:', e.message); });
   await page.goto(url);
@@ -146,7 +103,7 @@ try {
   if (!m) fail(`no set_speed proposal shown: "${proposalText}"`);
   const proposed = m[1];
   log('proposal:', proposalText, '(set speed before:', before + ')');
-  await page.screenshot({ path: path.join(artifacts, 'serve-proposal.png') });  // Confirm / Cancel showing
+  await page.screenshot({ path: artifactPath(artifacts, 'serve-proposal.png') });  // Confirm / Cancel showing
   const t0 = Date.now();
   await page.click('#confirm');
   await page.waitForFunction((v) => document.getElementById('setspeed').textContent.trim() === v, proposed, { timeout: 20000 });
@@ -171,7 +128,7 @@ try {
   server.proc.kill('SIGINT');
   const code = await exitOf(server.proc);
   if (code !== 0) fail(`scadas serve exited with ${code} on SIGINT, expected 0`);
-  if (!/scadas serve: stopped/.test(serverLog)) fail('scadas serve did not say it stopped');
+  if (!/scadas serve: stopped/.test(server.log())) fail('scadas serve did not say it stopped');
   await page.waitForFunction(() => document.getElementById('link').textContent === 'disconnected', null, { timeout: 10000 });
   log('server stopped on SIGINT (exit 0); the page shows disconnected');
   server = startServer(port);
@@ -181,7 +138,7 @@ try {
   reply = await say('what is my set speed');
   log('reply after the restart:', reply);
   if (!/speed/i.test(reply)) fail(`the first reply after the restart is not about the speed: ${reply}`);
-  const spoken = await page.evaluate(() => window.__spoken[window.__spoken.length - 1]);
+  const spoken = await page.evaluate(() => window.__spoken[window.__spoken.length - 1].text);
   if (spoken !== reply) fail(`the page spoke "${spoken}", not the new reply "${reply}"`);
   const earlier = await page.locator('.msg.car.earlier').count();
   if (earlier !== earlierTurns) fail(`${earlier} replies marked earlier, expected the ${earlierTurns} from before the restart`);
@@ -189,7 +146,7 @@ try {
   log(`the new turn is shown and spoken; the ${earlier} earlier replies are marked as such`);
 
   if (!noSim) await page.waitForTimeout(600);  // one more camera frame, for the screenshot
-  const shot = path.join(artifacts, 'serve.png');
+  const shot = artifactPath(artifacts, 'serve.png');
   await page.screenshot({ path: shot });
   log('screenshot:', shot);
   if (failed) fail('the page threw an error (see above)');
@@ -197,12 +154,10 @@ try {
 } catch (e) {
   failed = true;
   console.error('FAIL:', e.message);
-  console.error('server log:\n' + serverLog.slice(-4000));
+  console.error('server log:\n' + server.log().slice(-4000));
 } finally {
   if (browser) await browser.close().catch(() => {});
-  const last = server.proc;
-  last.kill('SIGTERM');
-  await new Promise((r) => { const t = setTimeout(() => { last.kill('SIGKILL'); r(); }, 10000); last.on('exit', () => { clearTimeout(t); r(); }); if (last.exitCode !== null) r(); });
+  await stop(server.proc);
   fs.rmSync(tmp, { recursive: true, force: true });
 }
 process.exit(failed ? 1 : 0);
