@@ -2,42 +2,79 @@
 // runs the sections (section_*.cpp) in order and writes report.md.
 #include "scadas/eval.hpp"
 
+#include <algorithm>
 #include <ostream>
+#include <vector>
 
 #include "eval_context.hpp"
 
 namespace scadas {
 
+namespace {
+
+struct SectionEntry {
+  const char* name;   // for --section
+  const char* title;  // in the summary
+  void (*run)(eval::Ctx&);
+  int (*steps)(const EvalOptions&);
+};
+
+const std::vector<SectionEntry>& Sections() {
+  using namespace eval;
+  static const std::vector<SectionEntry> kSections = {
+      {"speed", "speed table", SpeedTable, SpeedTableSteps},
+      {"revisits", "revisit consistency", Revisits, RevisitsSteps},
+      {"latency", "latency (local)", LocalLatency, [](const EvalOptions&) { return kLocalLatencySteps; }},
+      {"model-latency", "latency (fake model)", ModelLatency,
+       [](const EvalOptions&) { return kModelLatencySteps; }},
+      {"tokens", "tokens", Tokens, [](const EvalOptions&) { return kTokensSteps; }},
+      {"vision", "vision accuracy", VisionAccuracy,
+       [](const EvalOptions&) { return kVisionAccuracySteps; }},
+      {"adequacy", "adequacy guard", Adequacy, [](const EvalOptions&) { return kAdequacySteps; }},
+      {"first-word", "time to first word", Streaming,
+       [](const EvalOptions&) { return kStreamingSteps; }},
+  };
+  return kSections;
+}
+
+bool Selected(const EvalOptions& o, const SectionEntry& s) {
+  return o.sections.empty() ||
+         std::find(o.sections.begin(), o.sections.end(), s.name) != o.sections.end();
+}
+
+}  // namespace
+
+std::vector<std::string> EvalSectionNames() {
+  std::vector<std::string> names;
+  for (const SectionEntry& s : Sections()) names.push_back(s.name);
+  return names;
+}
+
 Result<EvalSummary> RunEval(const EvalOptions& options, std::ostream& progress) {
   using namespace eval;
+  for (const std::string& name : options.sections) {
+    std::vector<std::string> known = EvalSectionNames();
+    if (std::find(known.begin(), known.end(), name) == known.end())
+      return Status::InvalidArgument("eval: no section named '" + name + "'");
+  }
   auto t0 = Clock::now();
   std::error_code ec;
   fs::create_directories(options.out_dir, ec);
   if (ec) return Status::IOError("cannot create " + options.out_dir + ": " + ec.message());
   EvalSummary summary;
-  int steps = SpeedTableSteps(options) + RevisitsSteps(options) + kLocalLatencySteps +
-              kModelLatencySteps + kTokensSteps + kVisionAccuracySteps + kAdequacySteps +
-              kStreamingSteps;
+  int steps = 0;
+  for (const SectionEntry& s : Sections())
+    if (Selected(options, s)) steps += s.steps(options);
   Progress bar(progress, steps);
   Ctx c(options, &bar, &summary);
-  using Section = void (*)(Ctx&);
-  const std::pair<const char*, Section> sections[] = {
-      {"speed table", SpeedTable},
-      {"revisit consistency", Revisits},
-      {"latency (local)", LocalLatency},
-      {"latency (fake model)", ModelLatency},
-      {"tokens", Tokens},
-      {"vision accuracy", VisionAccuracy},
-      {"adequacy guard", Adequacy},
-      {"time to first word", Streaming},
-  };
-  for (const auto& [title, run] : sections) {
+  for (const SectionEntry& s : Sections()) {
+    if (!Selected(options, s)) continue;
     // A section that throws is reported and the others still run.
     try {
-      run(c);
-      summary.sections.push_back(title);
+      s.run(c);
+      summary.sections.push_back(s.title);
     } catch (const std::exception& e) {
-      c.Note(std::string(title) + " failed: " + e.what());
+      c.Note(std::string(s.title) + " failed: " + e.what());
     }
   }
   bar.Finish();

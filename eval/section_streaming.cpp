@@ -42,14 +42,17 @@ void Streaming(Ctx& c) {
           "sentence passed on to the driver (TurnTrace `first_sentence_ms`: streamed, as soon "
           "as the guard cleared it; whole, when the turn ends), median of "
        << reps << " runs each. The paper reports about " << Fixed(kPaperConversationalS, 0)
-       << " s for a conversational turn. `--refiner-model when-unsure` asks the model to read "
+       << " s for a conversational turn. `--refiner-model when-unsure` (the default of the "
+          "command line, so its streamed row is what `chat` and `serve` do) asks the model to read "
           "the request only when the local grammar is not sure of it.\n\n";
   if (c.o.quick) c.Note("--quick: the model's pace scaled 20x faster.");
   std::optional<RenderedScenario> shot = RenderScenario(c, "highway", Weather::kFog);
+  // The paper's chain first, then each change on its own, then both (the default).
   const Mode modes[] = {
-      {"whole replies (--no-stream)", false, OpenAiBackendOptions::RefinerUse::kAlways},
-      {"streamed", true, OpenAiBackendOptions::RefinerUse::kAlways},
-      {"streamed, --refiner-model when-unsure", true,
+      {"whole, refiner always (the paper's chain)", false, OpenAiBackendOptions::RefinerUse::kAlways},
+      {"streamed, refiner always", true, OpenAiBackendOptions::RefinerUse::kAlways},
+      {"whole, refiner when unsure", false, OpenAiBackendOptions::RefinerUse::kWhenGrammarUnsure},
+      {"streamed, refiner when unsure (the default)", true,
        OpenAiBackendOptions::RefinerUse::kWhenGrammarUnsure},
   };
   const Case cases[] = {
@@ -62,7 +65,7 @@ void Streaming(Ctx& c) {
   csv << "mode,turn,first_sentence_s,turn_s,model_calls\n";
   c.md << "| turn | mode | first word (s) | whole turn (s) | model calls |\n|---|---|---|---|---|\n";
   std::ofstream dat(c.out / "first_word.dat");
-  dat << "# case whole streamed streamed_unsure paper\n";
+  dat << "# case whole streamed whole_unsure streamed_unsure paper\n";
   std::map<std::string, std::map<std::string, double>> medians;
   for (const Case& k : cases) {
     if (k.frame && !shot) continue;
@@ -121,9 +124,10 @@ void Streaming(Ctx& c) {
                "set style data histograms\nset style histogram clustered gap 1\n"
                "set style fill solid 0.85 border -1\nset ylabel 'seconds'\nset grid ytics\n"
                "set key top left\nset yrange [0:*]\nset xtics nomirror\n"
-               "plot 'first_word.dat' using 3:xtic(2) title 'whole replies', "
-               "'' using 4 title 'streamed', '' using 5 title 'streamed, refiner when unsure', "
-               "'' using 6 title 'paper (conversational)'");
+               "plot 'first_word.dat' using 3:xtic(2) title 'whole, refiner always (paper chain)', "
+               "'' using 4 title 'streamed, refiner always', '' using 5 title 'whole, refiner when unsure', "
+               "'' using 6 title 'streamed, refiner when unsure (default)', "
+               "'' using 7 title 'paper (conversational)'");
 }
 
 }  // namespace scadas::eval

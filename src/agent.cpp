@@ -77,15 +77,6 @@ std::string ResponderLead(const TurnTrace& tr) {
   return "The model's answer couldn't be used, so I'm answering on board. ";
 }
 
-// Cut as the streaming responder cuts its reply, so what streamed matches
-// the start of the final reply sentence for sentence.
-std::vector<std::string> Sentences(const std::string& text) {
-  SentenceSplitter split;
-  std::vector<std::string> out = split.Feed(text);
-  if (std::optional<std::string> last = split.Flush()) out.push_back(*last);
-  return out;
-}
-
 // The reply passed on sentence by sentence (TurnInput::on_sentence): what
 // streamed in during the responder, then whatever of the final reply was
 // not passed on yet.
@@ -108,7 +99,9 @@ class SentenceOut {
   // on: the turn's whole reply is the one message, as before streaming.
   void Finish(const std::string& response) {
     if (!sink_ || said_.empty()) return;
-    std::vector<std::string> all = Sentences(response);
+    // Cut as the streaming responder cuts its reply, so what streamed
+    // matches the start of the final reply sentence for sentence.
+    std::vector<std::string> all = SplitSentences(response);
     size_t k = 0;
     while (k < all.size() && k < said_.size() && all[k] == said_[k]) ++k;
     for (size_t i = k; i < all.size(); ++i) Say(all[i]);
@@ -606,7 +599,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   }
 
   if (out.on()) {
-    for (const std::string& s : Sentences(LeadBeforeReply(tr))) out.Say(s);
+    for (const std::string& s : SplitSentences(LeadBeforeReply(tr))) out.Say(s);
     out.ReplyStarts();
     ctx.say = [&out](const std::string& s) { out.Say(s); };
   }

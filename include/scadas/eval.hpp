@@ -32,11 +32,17 @@ struct EvalOptions {
   std::vector<std::string> scenarios = {"highway", "downtown"};
   // Fewer frames and turns, and model delays scaled down 20x: for tests.
   bool quick = false;
+  // Only these sections (EvalSectionNames()); empty: all of them.
+  std::vector<std::string> sections;
   std::string source_dir;       // the repository (data/sessions); "" = SCADAS_SOURCE_DIR
   std::string realdata_dir;     // photos with LABELS.csv; "" = $SCADAS_REALDATA/images if set
   double text_delay_s = 1.5;    // fake model: every text call
   double vision_delay_s = 8.0;  // fake model: every call with an image
 };
+
+// The sections' short names, in report order: speed, revisits, latency,
+// model-latency, tokens, vision, adequacy, first-word.
+std::vector<std::string> EvalSectionNames();
 
 struct EvalSummary {
   std::string report_path;

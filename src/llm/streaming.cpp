@@ -196,4 +196,11 @@ std::optional<std::string> SentenceSplitter::Flush() {
   return s;
 }
 
+std::vector<std::string> SplitSentences(std::string_view text) {
+  SentenceSplitter split;
+  std::vector<std::string> out = split.Feed(text);
+  if (std::optional<std::string> last = split.Flush()) out.push_back(*last);
+  return out;
+}
+
 }  // namespace scadas

@@ -70,4 +70,7 @@ class SentenceSplitter {
   std::string pending_;
 };
 
+// A whole text's sentences, as SentenceSplitter would pass them on.
+std::vector<std::string> SplitSentences(std::string_view text);
+
 }  // namespace scadas
