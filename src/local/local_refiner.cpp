@@ -942,7 +942,12 @@ class LocalRefiner final : public Refiner {
 
 }  // namespace
 
-std::unique_ptr<Refiner> MakeLocalRefiner() { return std::make_unique<LocalRefiner>(); }
+std::unique_ptr<Refiner> MakeLocalRefiner() {
+  // The classifier is trained from the embedded corpus on first use (about
+  // 0.1 s): do it now, at start-up, not in the driver's first turn.
+  IntentClassifier::Default();
+  return std::make_unique<LocalRefiner>();
+}
 
 bool LooksSceneRelated(std::string_view utterance) {
   Text t(NormalizeUtterance(utterance));
