@@ -576,6 +576,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   if (early.future.valid()) early.future.wait();  // started for nothing: the refiner said no
 
   TurnContext ctx;
+  ctx.memory_enabled = options_.memory != nullptr;
   ctx.telemetry = t;
   ctx.scene = scene_;
   // A speed is planned for the worst plausible reading of the belief.

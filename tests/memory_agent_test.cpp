@@ -274,8 +274,9 @@ TEST(AgentMemory, WithoutMemoryNothingIsRecalledAndTurnsStillRun) {
   TurnTrace t = s.At("e12", 130, Facts(Weather::kRain, 250), kAsk);
   EXPECT_EQ(ProposedMph(t), 30);
   EXPECT_TRUE(t.memory.empty());
+  // Not "not yet": in this session nothing would ever be stored.
   EXPECT_EQ(s.Say("what speed did I pick here last time").response,
-            "I don't have a decision of yours stored for this place yet.");
+            "Scene memory is off in this session, so I keep no record of your decisions.");
 }
 
 }  // namespace

@@ -52,6 +52,9 @@ struct TurnContext {
   SceneFacts scene;
   std::string scene_description;
   std::vector<MemoryHit> memory;
+  // False when the session runs without scene memory (--no-memory): nothing is
+  // recalled or kept, and "what did I choose" must say so, not "not yet".
+  bool memory_enabled = true;
   // The driver's last decision at this place in these conditions. When it
   // carries a confirmed value the revisit rule makes it the recommendation;
   // when it was a rejection, the rejected value is not offered again unchanged.

@@ -288,6 +288,8 @@ class LocalResponder final : public Responder {
   }
 
   static std::string Audit(const Metadata& m, const TurnContext& c) {
+    if (!c.memory_enabled)
+      return "Scene memory is off in this session, so I keep no record of your decisions.";
     std::vector<const MemoryHit*> mine;
     for (const MemoryHit& h : c.memory) {
       if (!h.confirmed_speed_mph) continue;
