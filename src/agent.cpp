@@ -479,8 +479,15 @@ std::optional<long long> Agent::RecordRecommendation(const Telemetry& t,
     NoteUnsaved(scene.status(), tr);
     return std::nullopt;
   }
+  // What was recommended is what was proposed, when a speed was: a model's
+  // proposal (the revisit rule's value, say) can differ from the policy's
+  // ceiling it carries, and the next revisit is capped at what is stored here.
   std::optional<double> speed;
   if (r.recommendation) speed = r.recommendation->speed_mph;
+  if (r.proposal && r.proposal->name == "set_speed" && r.proposal->arguments.contains("speed") &&
+      r.proposal->arguments["speed"].is_number()) {
+    speed = r.proposal->arguments["speed"].get<double>();
+  }
   Result<long long> id = options_.memory->RecordRecommendation(*scene, r.proposal, speed, r.reason);
   if (!id.ok()) {
     NoteUnsaved(id.status(), tr);

@@ -151,6 +151,12 @@ TEST(Eval, RevisitSectionHasTheOpenAiRecordingsAndEveryLapOfEveryPlace) {
   EXPECT_NE(report.find("| revisit.jsonl | openai | e12@125 | rain | 2 | 30, 25 | 0 |"),
             std::string::npos)
       << report;
+  // The ten fog returns keep one value on the openai backend too (what it
+  // stores as recommended is what it proposed, so the revisit cap holds still).
+  EXPECT_NE(report.find("| fog_revisits.jsonl | openai | hw_north@500 | fog | 11 | 25, 25, 25, 25, "
+                        "25, 25, 25, 25, 25, 25, 25 | 0 |"),
+            std::string::npos)
+      << report;
   EXPECT_EQ(report.find("fell back to the local backend"), std::string::npos) << report;
 }
 
