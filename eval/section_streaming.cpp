@@ -25,6 +25,7 @@ struct Mode {
 
 struct Case {
   const char* label;
+  const char* plot_label;  // short, for the x axis
   const char* utterance;
   bool frame;  // scene-aware: the camera frame goes to vision
 };
@@ -56,10 +57,10 @@ void Streaming(Ctx& c) {
        OpenAiBackendOptions::RefinerUse::kWhenGrammarUnsure},
   };
   const Case cases[] = {
-      {"conversational", "what is my set speed", false},
-      {"conversational ADAS (recommendation)", "could you recommend a safe speed for this road",
-       false},
-      {"scene-aware (camera)", "what's a safe speed in this fog", true},
+      {"conversational", "conversational", "what is my set speed", false},
+      {"conversational ADAS (recommendation)", "recommendation",
+       "could you recommend a safe speed for this road", false},
+      {"scene-aware (camera)", "scene-aware (camera)", "what's a safe speed in this fog", true},
   };
   std::ofstream csv = c.Csv("first_word.csv");
   csv << "mode,turn,first_sentence_s,turn_s,model_calls\n";
@@ -113,7 +114,7 @@ void Streaming(Ctx& c) {
   for (const Case& k : cases) {
     auto it = medians.find(k.label);
     if (it == medians.end()) continue;
-    dat << row++ << " \"" << k.label << "\"";
+    dat << row++ << " \"" << k.plot_label << "\"";
     for (const Mode& m : modes) dat << " " << Fixed(it->second[m.label], 3);
     dat << " " << (row == 1 ? Fixed(kPaperConversationalS, 1) : "0") << "\n";
   }
@@ -123,7 +124,8 @@ void Streaming(Ctx& c) {
                "set title 'Time to the first spoken word (model at 0.5 s + 30 tokens/s)'\n"
                "set style data histograms\nset style histogram clustered gap 1\n"
                "set style fill solid 0.85 border -1\nset ylabel 'seconds'\nset grid ytics\n"
-               "set key top left\nset yrange [0:*]\nset xtics nomirror\n"
+               "set key outside below horizontal maxrows 3 font ',9'\nset yrange [0:*]\n"
+               "set xtics nomirror\n"
                "plot 'first_word.dat' using 3:xtic(2) title 'whole, refiner always (paper chain)', "
                "'' using 4 title 'streamed, refiner always', '' using 5 title 'whole, refiner when unsure', "
                "'' using 6 title 'streamed, refiner when unsure (default)', "
