@@ -28,4 +28,9 @@ fi
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export LSAN_OPTIONS="suppressions=$(pwd)/scripts/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
+# OpenCV dlopens an OpenCL runtime on first use; that library's dynamic TLS
+# hands LeakSanitizer's exit-time tracer a bogus range ("DTLS 21 at
+# 0x23ed-0x4000034ef", then "Tracer caught signal 11"). scadas runs no OpenCL
+# (no GPU), so the instrumented runs go without it.
+export OPENCV_OPENCL_RUNTIME=disabled
 ctest --test-dir build-asan --output-on-failure -j2 --timeout 1200 "$@"

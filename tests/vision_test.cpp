@@ -164,13 +164,6 @@ TEST(VisionAnalyzer, SameFrameGivesTheSameWords) {
 }
 
 TEST(VisionAnalyzer, RainLeaningTheOtherWayIsStillRain) {
-#if defined(__SANITIZE_ADDRESS__)
-  // The test passes under ASan, but LeakSanitizer's tracer then crashes at
-  // exit ("Tracer caught signal 11") every time since the new rain rendering;
-  // skipped in the sanitizer build until that is understood (the plain build
-  // runs it). Open work, named in the session 5 closing note.
-  GTEST_SKIP() << "LeakSanitizer's exit-time tracer crashes on this test";
-#endif
   auto analyzer = MakeLocalSceneAnalyzer();
   for (int i = 0; i < 5; ++i) {
     cv::Mat mirrored;
