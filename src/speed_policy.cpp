@@ -154,8 +154,10 @@ std::string SpeedReason(const SpeedRecommendation& r, const SceneFacts& scene, U
 }
 
 double RevisitOfferMph(double chosen_mph, std::optional<double> recommended_then_mph,
-                       double policy_now_mph) {
-  return std::min(chosen_mph, recommended_then_mph.value_or(policy_now_mph));
+                       double policy_now_mph, Units units) {
+  const double cap =
+      recommended_then_mph ? RoundToWhole(*recommended_then_mph, units) : policy_now_mph;
+  return std::min(RoundToWhole(chosen_mph, units), cap);
 }
 
 }  // namespace scadas

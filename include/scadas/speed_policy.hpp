@@ -92,7 +92,9 @@ SpeedRecommendation RecommendSpeed(const SceneFacts& scene, const Telemetry& tel
 // stored). The agent keeps its answers the same on every lap and never
 // proposes faster than its own policy did; a driver who wants more says so
 // again and the guard's hard bounds still apply (docs/speed-policy.md).
+// Both stored values are read whole in the driver's unit (a choice made in
+// the other unit reads whole), so every backend offers the same value.
 double RevisitOfferMph(double chosen_mph, std::optional<double> recommended_then_mph,
-                       double policy_now_mph);
+                       double policy_now_mph, Units units);
 
 }  // namespace scadas

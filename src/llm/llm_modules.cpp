@@ -217,7 +217,7 @@ class LlmResponder final : public Responder {
     std::optional<double> offer_again;
     if (c.revisit && c.revisit->confirmed_speed_mph) {
       offer_again = RevisitOfferMph(*c.revisit->confirmed_speed_mph,
-                                    c.revisit->recommended_speed_mph, safe.speed_mph);
+                                    c.revisit->recommended_speed_mph, safe.speed_mph, c.units);
     }
     const double bound = std::max(safe.speed_mph, offer_again.value_or(0.0));
     nlohmann::json data = {

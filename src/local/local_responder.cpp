@@ -145,10 +145,8 @@ class LocalResponder final : public Responder {
       // other one reads whole), up to what was recommended there then, and
       // inside the guard's hard bound.
       double mine = RoundToWhole(*c.revisit->confirmed_speed_mph, c.units);
-      std::optional<double> then;
-      if (c.revisit->recommended_speed_mph)
-        then = RoundToWhole(*c.revisit->recommended_speed_mph, c.units);
-      double offer = RevisitOfferMph(mine, then, speed);
+      double offer = RevisitOfferMph(*c.revisit->confirmed_speed_mph,
+                                     c.revisit->recommended_speed_mph, speed, c.units);
       if (offer <= MaxAllowedSpeedMph(c.telemetry) + 1e-9) {
         speed = offer;
         rec.speed_mph = offer;
