@@ -53,8 +53,8 @@ std::vector<std::string> EvalSectionNames() {
 Result<EvalSummary> RunEval(const EvalOptions& options, std::ostream& progress) {
   using namespace eval;
   for (const std::string& name : options.sections) {
-    std::vector<std::string> known = EvalSectionNames();
-    if (std::find(known.begin(), known.end(), name) == known.end())
+    if (std::none_of(Sections().begin(), Sections().end(),
+                     [&](const SectionEntry& s) { return name == s.name; }))
       return Status::InvalidArgument("eval: no section named '" + name + "'");
   }
   auto t0 = Clock::now();

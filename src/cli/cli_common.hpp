@@ -50,6 +50,8 @@ constexpr int kExitBadInput = 2;
 
 // Prints "scadas: error: <message>" on stderr and returns kExitBadInput.
 int Fail(const std::string& message);
+// "a, b, c": a list of choices in an option's help text.
+std::string JoinNames(const std::vector<std::string>& names);
 
 // A subcommand's body, run after parsing succeeded.
 using Runner = std::function<int()>;

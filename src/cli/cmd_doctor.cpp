@@ -63,10 +63,9 @@ void RegisterDoctor(CLI::App& app, const GlobalOptions& g, Runner* run) {
       "doctor",
       "Probe the model server once (--backend openai): reachable, models, tools, JSON schema, "
       "images, streaming, round-trip time; and what the agent does about what does not work");
-  std::string variants;
-  for (const auto& n : testing::ServerVariantNames()) variants += (variants.empty() ? "" : ", ") + n;
   sub->add_option("--test-server", o->test_server,
-                  "Probe a loopback test double instead of the configured server: " + variants);
+                  "Probe a loopback test double instead of the configured server: " +
+                      JoinNames(testing::ServerVariantNames()));
   sub->add_option("--timeout-ms", o->timeout_ms, "Per request")
       ->check(CLI::Range(100L, 600000L))
       ->capture_default_str();

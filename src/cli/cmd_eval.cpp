@@ -135,10 +135,9 @@ void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run) {
       ->capture_default_str();
   sub->add_flag("--quick", opts->quick,
                 "Fewer frames and turns, model delays scaled down 20x (seconds, for tests)");
-  std::string names;
-  for (const std::string& n : EvalSectionNames()) names += (names.empty() ? "" : ", ") + n;
   sub->add_option("--section", opts->sections,
-                  "Run only this section (repeatable; default all): " + names)
+                  "Run only this section (repeatable; default all): " +
+                      JoinNames(EvalSectionNames()))
       ->check(CLI::IsMember(EvalSectionNames()));
   CLI::App* cons = sub->add_subcommand(
       "consistency",

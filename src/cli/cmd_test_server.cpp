@@ -68,12 +68,11 @@ void RegisterTestServer(CLI::App& app, const GlobalOptions& g, Runner* run) {
       "test-server",
       "Serve the scripted test model over HTTP (Chat Completions, streaming included) on "
       "127.0.0.1, to try --backend openai with no model; Ctrl-C stops it");
-  std::string variants;
-  for (const auto& n : testing::ServerVariantNames()) variants += (variants.empty() ? "" : ", ") + n;
   sub->add_option("--port", o->port, "Port (0: any free one, printed)")
       ->check(CLI::Range(0, 65535))
       ->capture_default_str();
-  sub->add_option("--variant", o->variant, "How the server differs from OpenAI: " + variants)
+  sub->add_option("--variant", o->variant, "How the server differs from OpenAI: " +
+                                                JoinNames(testing::ServerVariantNames()))
       ->capture_default_str();
   sub->add_flag("--paper-pace", o->paper_pace,
                 "Answer at the paper's pace: the first token after 0.5 s, then 30 tokens/s");

@@ -15,6 +15,12 @@ int Fail(const std::string& message) {
   return kExitBadInput;
 }
 
+std::string JoinNames(const std::vector<std::string>& names) {
+  std::string all;
+  for (const std::string& n : names) all += (all.empty() ? "" : ", ") + n;
+  return all;
+}
+
 Result<ReasoningBackend> MakeReasoningBackend(const GlobalOptions& g) {
   ReasoningBackend b;
   if (g.backend == "local") {
