@@ -11,9 +11,9 @@ endif()
 
 option(SCADAS_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 option(SCADAS_BUILD_TESTS "Build the GoogleTest suites" ON)
-# libFuzzer targets over scadas_core only (clang; scripts/fuzz.sh). The rest
-# of the project is not configured in such a build.
-option(SCADAS_FUZZ "Build only scadas_core and the libFuzzer targets (clang)" OFF)
+# libFuzzer targets (clang; scripts/fuzz.sh): such a build configures only the
+# libraries the targets need.
+option(SCADAS_FUZZ "Build only the libFuzzer targets and their libraries (clang)" OFF)
 
 # Warnings for every project target, through one interface library.
 add_library(scadas_warnings INTERFACE)
@@ -24,7 +24,12 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 
-add_subdirectory(src)          # scadas_core: pipeline, local backend
+# The layers (docs/architecture.md): core, then memory / vision / sim and the
+# two backends, then the agent, then the applications. scripts/check_layers.sh
+# fails CI when an #include crosses them.
+add_subdirectory(src/core)              # scadas_core: shared types and interfaces
+add_subdirectory(src/backends/local)    # scadas_backend_local: grammar, policy, templates
+add_subdirectory(src/backends/openai)   # scadas_backend_openai: Chat Completions (libcurl)
 if(SCADAS_FUZZ)
   if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
     message(FATAL_ERROR "SCADAS_FUZZ needs clang (libFuzzer): -DCMAKE_CXX_COMPILER=clang++")
@@ -34,8 +39,10 @@ if(SCADAS_FUZZ)
   return()
 endif()
 add_subdirectory(memory)       # scadas_memory: SQLite + faiss scene memory
-add_subdirectory(sim)          # scadas_sim: SUMO bridge, camera renderer
 add_subdirectory(vision)       # scadas_vision: the local scene analyser (OpenCV)
+add_subdirectory(sim)          # scadas_sim: SUMO bridge, camera, virtual vehicle
+add_subdirectory(src/agent)    # scadas_agent: the turn, the gate, the scene belief
+add_subdirectory(src/demo)     # scadas_demo: `scadas demo`
 add_subdirectory(src/server)   # scadas_server: HTTP + WebSocket, the page (web/)
 add_subdirectory(eval)         # scadas_eval: `scadas eval`, and the fake model server
 add_subdirectory(src/cli)      # the scadas executable, at build/scadas

@@ -13,8 +13,8 @@ add_library(scadas_test_support STATIC
 )
 target_include_directories(scadas_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scadas_test_support
-  PUBLIC scadas_core Boost::headers Threads::Threads nlohmann_json::nlohmann_json
-  PRIVATE scadas_warnings)
+  PUBLIC scadas_core scadas_backend_openai Boost::headers Threads::Threads nlohmann_json::nlohmann_json
+  PRIVATE scadas_backend_local scadas_warnings)
 
 add_library(scadas_eval STATIC
   eval.cpp
@@ -36,7 +36,8 @@ add_library(scadas_eval STATIC
 )
 target_include_directories(scadas_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scadas_eval
-  PUBLIC scadas_core
-  PRIVATE scadas_vision scadas_sim scadas_memory scadas_test_support scadas_warnings)
+  PUBLIC scadas_core scadas_backend_openai
+  PRIVATE scadas_agent scadas_backend_local scadas_vision scadas_sim scadas_memory
+          scadas_test_support scadas_warnings)
 # Where data/sessions is found by default.
 target_compile_definitions(scadas_eval PRIVATE SCADAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

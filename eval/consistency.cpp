@@ -4,8 +4,8 @@
 #include <map>
 
 #include "eval_context.hpp"
-#include "scadas/eval.hpp"
-#include "scadas/replay.hpp"
+#include "scadas/core/replay.hpp"
+#include "scadas/eval/eval.hpp"
 #include "session_runner.hpp"
 
 namespace scadas {

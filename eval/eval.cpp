@@ -1,6 +1,6 @@
 // `scadas eval`: the paper's evaluation, measured in this run. This file only
 // runs the sections (section_*.cpp) in order and writes report.md.
-#include "scadas/eval.hpp"
+#include "scadas/eval/eval.hpp"
 
 #include <algorithm>
 #include <ostream>

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "scadas/camera_renderer.hpp"
-#include "scadas/eval.hpp"
-#include "scadas/vision_eval.hpp"
+#include "scadas/eval/eval.hpp"
+#include "scadas/sim/camera_renderer.hpp"
+#include "scadas/vision/vision_eval.hpp"
 
 namespace scadas::eval {
 

@@ -3,7 +3,8 @@
 #include <filesystem>
 #include <fstream>
 
-#include "scadas/local_scene_analyzer.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 
 namespace scadas::eval {
 namespace {
@@ -131,6 +132,7 @@ testing::CannedReply FakeModel::operator()(const testing::ReceivedRequest& req) 
 OpenAiBackendOptions FakeBackendOptions(const testing::ChatTestServer& server, HistoryMode mode,
                                         double max_delay_s) {
   OpenAiBackendOptions o;
+  o.local_modules = MakeLocalModules;
   o.config.base_url = server.base_url();
   o.config.api_key = "test-double";
   o.config.max_retries = 0;

@@ -23,9 +23,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "scadas/llm_backend.hpp"
-#include "scadas/prompt_builder.hpp"
-#include "scadas/scene_analyzer.hpp"
+#include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/backends/openai/prompt_builder.hpp"
+#include "scadas/core/scene_analyzer.hpp"
 #include "support/chat_test_server.hpp"
 #include "support/scripted_chat_model.hpp"
 

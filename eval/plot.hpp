@@ -3,7 +3,7 @@
 
 #include <string>
 
-#include "scadas/status.hpp"
+#include "scadas/core/status.hpp"
 
 namespace scadas::eval {
 

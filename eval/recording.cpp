@@ -5,7 +5,7 @@
 
 #include "eval_context.hpp"
 #include "fake_model.hpp"
-#include "scadas/eval.hpp"
+#include "scadas/eval/eval.hpp"
 #include "session_runner.hpp"
 
 namespace scadas {

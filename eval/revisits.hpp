@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "eval_context.hpp"
-#include "scadas/turn_trace.hpp"
+#include "scadas/core/turn_trace.hpp"
 
 namespace scadas::eval {
 

@@ -13,6 +13,8 @@
 #include "support/chat_test_server.hpp"
 #include "support/scripted_chat_model.hpp"
 
+#include "scadas/backends/local/local_modules.hpp"
+
 namespace scadas::eval {
 namespace {
 
@@ -88,6 +90,7 @@ void Adequacy(Ctx& c) {
   Tally recorded;
   Status s = RunAll(c, "recorded", [&](const std::string& file) {
     OpenAiBackendOptions o;
+    o.local_modules = MakeLocalModules;
     o.replay_dir =
         RecordingDirFor(DefaultRecordingsDir(SourceDir(c.o.source_dir)), file, true).string();
     return OpenAiSessionBackend(o);

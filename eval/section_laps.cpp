@@ -13,12 +13,13 @@
 #include <cmath>
 
 #include "revisits.hpp"
-#include "scadas/agent.hpp"
-#include "scadas/camera_renderer.hpp"
-#include "scadas/local_scene_analyzer.hpp"
-#include "scadas/scene_memory.hpp"
-#include "scadas/speed_policy.hpp"
-#include "scadas/vehicle.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/core/speed_policy.hpp"
+#include "scadas/core/vehicle.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/sim/camera_renderer.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 #include "session_runner.hpp"
 
 namespace scadas::eval {

@@ -3,10 +3,11 @@
 #include <map>
 
 #include "eval_context.hpp"
-#include "scadas/agent.hpp"
-#include "scadas/camera_renderer.hpp"
-#include "scadas/local_scene_analyzer.hpp"
-#include "scadas/vehicle.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/core/vehicle.hpp"
+#include "scadas/sim/camera_renderer.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 
 namespace scadas::eval {
 

@@ -5,12 +5,13 @@
 
 #include "eval_context.hpp"
 #include "fake_model.hpp"
-#include "scadas/agent.hpp"
-#include "scadas/camera_renderer.hpp"
-#include "scadas/llm_backend.hpp"
-#include "scadas/llm_client.hpp"
-#include "scadas/scene_memory.hpp"
-#include "scadas/vehicle.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/backends/openai/llm_client.hpp"
+#include "scadas/core/vehicle.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/sim/camera_renderer.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 #include "session_runner.hpp"
 
 namespace scadas::eval {

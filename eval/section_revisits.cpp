@@ -7,8 +7,9 @@
 #include <cmath>
 
 #include "revisits.hpp"
-#include "scadas/replay.hpp"
-#include "scadas/scene_memory.hpp"
+#include "scadas/core/replay.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/memory/scene_memory.hpp"
 #include "session_runner.hpp"
 
 namespace scadas::eval {
@@ -65,6 +66,7 @@ Result<SessionVisits> RunRecorded(Ctx& c, const std::string& backend, const std:
   SessionBackend b;
   if (backend == "openai") {
     OpenAiBackendOptions o;
+    o.local_modules = MakeLocalModules;
     o.replay_dir =
         RecordingDirFor(DefaultRecordingsDir(SourceDir(c.o.source_dir)), file, memory_on).string();
     Result<SessionBackend> r = OpenAiSessionBackend(o);

@@ -2,9 +2,9 @@
 #include <algorithm>
 
 #include "eval_context.hpp"
-#include "scadas/camera_renderer.hpp"
-#include "scadas/local_scene_analyzer.hpp"
-#include "scadas/speed_policy.hpp"
+#include "scadas/core/speed_policy.hpp"
+#include "scadas/sim/camera_renderer.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 
 namespace scadas::eval {
 namespace {

@@ -5,8 +5,9 @@
 
 #include "eval_context.hpp"
 #include "fake_model.hpp"
-#include "scadas/agent.hpp"
-#include "scadas/llm_backend.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 #include "session_runner.hpp"
 #include "support/chat_test_server.hpp"
 #include "support/server_variants.hpp"

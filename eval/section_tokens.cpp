@@ -5,10 +5,11 @@
 
 #include "eval_context.hpp"
 #include "fake_model.hpp"
-#include "scadas/agent.hpp"
-#include "scadas/camera_renderer.hpp"
-#include "scadas/llm_backend.hpp"
-#include "scadas/vehicle.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/core/vehicle.hpp"
+#include "scadas/sim/camera_renderer.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 
 namespace scadas::eval {
 namespace {

@@ -1,8 +1,8 @@
 // Section 5 of the report: vision accuracy on rendered frames and photos.
 #include "eval_context.hpp"
-#include "scadas/realdata.hpp"
-#include "scadas/local_scene_analyzer.hpp"
-#include "scadas/vision_eval.hpp"
+#include "scadas/core/realdata.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
+#include "scadas/vision/vision_eval.hpp"
 
 namespace scadas::eval {
 namespace {

@@ -2,16 +2,18 @@
 
 #include <cctype>
 
-#include "scadas/local_scene_analyzer.hpp"
-#include "scadas/responder.hpp"
-#include "scadas/vehicle.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/core/file_bytes.hpp"
+#include "scadas/core/responder.hpp"
+#include "scadas/core/vehicle.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 
 namespace scadas::eval {
 
 SessionBackend LocalSessionBackend(const SpeedPolicyParams& policy) {
   SessionBackend b;
-  b.modules = MakeLocalModules();
-  b.modules.responder = MakeLocalResponder(policy);
+  b.modules = MakeLocalModules(policy);
   b.vision = MakeLocalSceneAnalyzer();
   return b;
 }

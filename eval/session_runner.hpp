@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "scadas/agent.hpp"
-#include "scadas/llm_backend.hpp"
-#include "scadas/replay.hpp"
-#include "scadas/scene_memory.hpp"
-#include "scadas/speed_policy.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/core/replay.hpp"
+#include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/core/speed_policy.hpp"
+#include "scadas/memory/scene_memory.hpp"
 
 namespace scadas::eval {
 

@@ -16,7 +16,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "scadas/scene_memory.hpp"
+#include "scadas/memory/scene_memory.hpp"
 
 namespace scadas {
 namespace memory {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "scadas/scene.hpp"
+#include "scadas/core/scene.hpp"
 
 namespace scadas::memory {
 

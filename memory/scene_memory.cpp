@@ -1,5 +1,5 @@
 // SceneMemory on SQLite (the truth) and faiss (a cache of the embeddings).
-#include "scadas/scene_memory.hpp"
+#include "scadas/memory/scene_memory.hpp"
 
 #include <malloc.h>
 #include <sqlite3.h>

@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "scadas/status.hpp"
+#include "scadas/core/status.hpp"
 
 namespace scadas::memory {
 

@@ -1,5 +1,5 @@
-# scadas_sim: the SUMO bridge (TraCI client, ZeroMQ bridge, SUMO vehicle) and
-# the front-camera renderer.
+# scadas_sim: the vehicles. The SUMO bridge (TraCI client, ZeroMQ bridge, SUMO
+# vehicle), the front-camera renderer, and the virtual vehicle (no simulator).
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
@@ -10,7 +10,7 @@ add_library(scadas_sim STATIC
   traci_client.cpp
   sim_bridge.cpp
   sumo_vehicle.cpp
-  demo.cpp
+  virtual_vehicle.cpp
 )
 target_include_directories(scadas_sim PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${OpenCV_INCLUDE_DIRS})

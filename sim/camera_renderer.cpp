@@ -1,7 +1,7 @@
 // The front-camera renderer: albedo layers with a depth buffer, then light,
 // then the wet road's mirror image, then fog per pixel depth, then rain in
 // front of everything (spray, drops on the glass, sometimes streaks).
-#include "scadas/camera_renderer.hpp"
+#include "scadas/sim/camera_renderer.hpp"
 
 #include <algorithm>
 #include <cmath>

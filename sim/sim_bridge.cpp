@@ -1,5 +1,5 @@
 // The bridge loop: step SUMO, publish telemetry and frames, answer commands.
-#include "scadas/sim_bridge.hpp"
+#include "scadas/sim/sim_bridge.hpp"
 
 #include <sys/resource.h>
 #include <time.h>
@@ -17,9 +17,9 @@
 #include <thread>
 #include <zmq.hpp>
 
-#include "scadas/adas_function.hpp"
-#include "scadas/bridge_messages.hpp"
-#include "scadas/camera_renderer.hpp"
+#include "scadas/core/adas_function.hpp"
+#include "scadas/core/bridge_messages.hpp"
+#include "scadas/sim/camera_renderer.hpp"
 #include "traci_client.hpp"
 #include "traci_constants.hpp"
 

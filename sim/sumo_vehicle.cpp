@@ -1,4 +1,4 @@
-#include "scadas/sumo_vehicle.hpp"
+#include "scadas/sim/sumo_vehicle.hpp"
 
 #include <time.h>
 
@@ -12,7 +12,7 @@
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
-#include "scadas/bridge_messages.hpp"
+#include "scadas/core/bridge_messages.hpp"
 
 namespace scadas {
 

@@ -18,7 +18,7 @@
 #include <string>
 #include <vector>
 
-#include "scadas/status.hpp"
+#include "scadas/core/status.hpp"
 
 namespace scadas::sim {
 

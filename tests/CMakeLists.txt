@@ -6,7 +6,10 @@ include(GoogleTest)
 function(scadas_test name)
   cmake_parse_arguments(T "" "TIMEOUT" "LABELS" ${ARGN})
   add_executable(${name} ${T_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE scadas_core GTest::gtest GTest::gtest_main scadas_warnings)
+  # The agent and both backends; the virtual vehicle is in scadas_sim.
+  target_link_libraries(${name} PRIVATE scadas_core scadas_agent scadas_backend_local
+                        scadas_backend_openai scadas_sim GTest::gtest GTest::gtest_main
+                        scadas_warnings)
   target_compile_definitions(${name} PRIVATE
     SCADAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     SCADAS_BINARY="$<TARGET_FILE:scadas>")
@@ -81,7 +84,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
 target_link_libraries(sim_bridge_test PRIVATE scadas_sim PkgConfig::ZMQ)
 scadas_test(demo_test demo_test.cpp)
-target_link_libraries(demo_test PRIVATE scadas_sim scadas_memory scadas_vision)
+target_link_libraries(demo_test PRIVATE scadas_demo scadas_sim scadas_memory scadas_vision)
 add_dependencies(demo_test scadas)
 scadas_test(sim_cli_test sim_cli_test.cpp)
 target_link_libraries(sim_cli_test PRIVATE scadas_sim)
@@ -169,4 +172,7 @@ scadas_test(refiner_corpus_test refiner_corpus_test.cpp)
 # The scene belief's cost per frame and the turn's p50/p99 with it (figures,
 # not a test; docs/belief.md).
 add_executable(belief_bench belief_bench.cpp)
-target_link_libraries(belief_bench PRIVATE scadas_core scadas_sim scadas_vision nlohmann_json::nlohmann_json scadas_warnings)
+target_link_libraries(belief_bench PRIVATE scadas_core scadas_agent scadas_sim scadas_vision nlohmann_json::nlohmann_json scadas_warnings)
+
+# The module layers (docs/architecture.md): no #include or link crosses them.
+add_test(NAME layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layers.sh --links)

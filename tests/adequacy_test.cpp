@@ -2,16 +2,18 @@
 // well-formed but useless replies, one kind per test, and the driver still
 // gets the local backend's answer for that part, told honestly, with the
 // fallback counted in the TurnTrace.
-#include "scadas/llm/adequacy_guard.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/backends/openai/adequacy_guard.hpp"
 
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <nlohmann/json.hpp>
 
-#include "scadas/agent.hpp"
-#include "scadas/llm_backend.hpp"
-#include "scadas/scene_memory.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 #include "support/chat_test_server.hpp"
 #include "support/scripted_chat_model.hpp"
 #include "test_fixtures.hpp"
@@ -56,6 +58,7 @@ struct Harness {
                    SceneMemory* memory = nullptr)
       : vehicle(DowntownTelemetry()) {
     OpenAiBackendOptions o;
+    o.local_modules = MakeLocalModules;
     o.config.base_url = server.base_url();
     o.config.sleep = [](double) {};
     o.config.max_retries = 0;

@@ -19,8 +19,10 @@
 #include <string>
 #include <vector>
 
-#include "scadas/agent.hpp"
-#include "scadas/scene_memory.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 
 namespace scadas {
 namespace {

@@ -4,7 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
-#include "scadas/agent.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 #include "test_fixtures.hpp"
 
 namespace scadas {

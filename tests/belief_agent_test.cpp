@@ -7,9 +7,10 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
-#include "scadas/agent.hpp"
-#include "scadas/local_scene_analyzer.hpp"
-#include "scadas/scene_memory.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 #include "camera_car.hpp"
 #include "test_fixtures.hpp"
 

@@ -12,9 +12,10 @@
 #include <vector>
 
 #include "camera_car.hpp"
-#include "scadas/agent.hpp"
-#include "scadas/belief/scene_belief.hpp"
-#include "scadas/local_scene_analyzer.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/agent/scene_belief.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 
 namespace scadas {
 namespace {

@@ -6,8 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "scadas/camera_renderer.hpp"
-#include "scadas/vehicle.hpp"
+#include "scadas/core/vehicle.hpp"
+#include "scadas/sim/camera_renderer.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 
 namespace scadas::testing {
 

@@ -1,5 +1,5 @@
 // The camera renderer draws what its ground truth says, with physical fog.
-#include "scadas/camera_renderer.hpp"
+#include "scadas/sim/camera_renderer.hpp"
 
 #include <gtest/gtest.h>
 

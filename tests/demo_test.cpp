@@ -1,6 +1,6 @@
 // The agent driving real SUMO through the bridge, and the demo end to end.
-#include "scadas/demo.hpp"
-#include "scadas/local_scene_analyzer.hpp"
+#include "scadas/demo/demo.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -16,10 +16,10 @@
 #include <sstream>
 #include <thread>
 
-#include "scadas/agent.hpp"
-#include "scadas/scene_memory.hpp"
-#include "scadas/sim_bridge.hpp"
-#include "scadas/sumo_vehicle.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/sim/sim_bridge.hpp"
+#include "scadas/sim/sumo_vehicle.hpp"
 
 extern char** environ;
 

@@ -8,11 +8,13 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "scadas/agent.hpp"
-#include "scadas/camera_renderer.hpp"
-#include "scadas/llm/server_probe.hpp"
-#include "scadas/llm_backend.hpp"
-#include "scadas/local_scene_analyzer.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/backends/openai/server_probe.hpp"
+#include "scadas/sim/camera_renderer.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 #include "support/chat_test_server.hpp"
 #include "support/server_variants.hpp"
 #include "test_fixtures.hpp"
@@ -107,6 +109,7 @@ struct Harness {
       : server(testing::VariantHandler(v, std::make_shared<testing::ScriptedChatModel>())),
         vehicle(testing::DowntownTelemetry()) {
     OpenAiBackendOptions o;
+    o.local_modules = MakeLocalModules;
     o.config.base_url = server.base_url();
     o.config.max_retries = 0;
     o.config.sleep = [](double) {};

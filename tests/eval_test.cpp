@@ -1,6 +1,6 @@
 // scadas eval: the quick report has every section and plot; the consistency
 // check passes on the unchanged tree and names the turn a policy change moves.
-#include "scadas/eval.hpp"
+#include "scadas/eval/eval.hpp"
 
 #include <gtest/gtest.h>
 #include <sys/wait.h>

@@ -36,10 +36,12 @@
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
-#include "scadas/agent.hpp"
-#include "scadas/llm_backend.hpp"
-#include "scadas/scene_memory.hpp"
-#include "scadas/sumo_vehicle.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/sim/sumo_vehicle.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 #include "support/chat_test_server.hpp"
 #include "test_fixtures.hpp"
 
@@ -279,6 +281,7 @@ TEST_P(LlmFaults, TurnsAreAnsweredOnBoardAndOnlyTheConfirmedProposalActs) {
     return r;
   });
   OpenAiBackendOptions o;
+  o.local_modules = MakeLocalModules;
   o.config.base_url = server.base_url();
   o.config.api_key = "test";
   o.config.sleep = [](double) {};

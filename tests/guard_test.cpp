@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "scadas/realdata.hpp"
-#include "scadas/adas_function.hpp"
+#include "scadas/core/adas_function.hpp"
+#include "scadas/core/realdata.hpp"
 
 namespace scadas {
 namespace {

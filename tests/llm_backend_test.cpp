@@ -1,6 +1,7 @@
 // The openai backend end to end: the agent, a virtual vehicle, and a scripted
 // model behind a real HTTP test server.
-#include "scadas/llm_backend.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/backends/openai/llm_backend.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +10,8 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "scadas/agent.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 #include "support/chat_test_server.hpp"
 #include "support/scripted_chat_model.hpp"
 #include "test_fixtures.hpp"
@@ -35,6 +37,7 @@ struct Harness {
                    std::string record = "", std::string replay = "")
       : vehicle(DowntownTelemetry()) {
     OpenAiBackendOptions o;
+    o.local_modules = MakeLocalModules;
     o.config.base_url = server.base_url();
     o.config.sleep = [](double) {};
     o.config.max_retries = 0;
@@ -167,6 +170,7 @@ struct TurnedDown {
   }
   Result<Response> Respond(ChatTestServer& server) {
     OpenAiBackendOptions o;
+    o.local_modules = MakeLocalModules;
     o.config.base_url = server.base_url();
     o.config.max_retries = 0;
     Result<OpenAiBackend> b = MakeOpenAiBackend(o);
@@ -295,6 +299,7 @@ TEST(OpenAiBackend, UnreachableServerAnswersOnBoardWithoutWaitingEveryTurn) {
   std::unique_ptr<ChatTestServer> gone =
       std::make_unique<ChatTestServer>([](const ReceivedRequest&) { return TextReply("x"); });
   OpenAiBackendOptions o;
+  o.local_modules = MakeLocalModules;
   o.config.base_url = gone->base_url();
   gone.reset();  // nothing listens there now
   o.config.sleep = [](double) {};

@@ -1,6 +1,6 @@
 // The libcurl Chat Completions client against a real HTTP test server.
-#include "scadas/llm_client.hpp"
-#include "scadas/realdata.hpp"
+#include "scadas/backends/openai/llm_client.hpp"
+#include "scadas/core/realdata.hpp"
 
 #include <gtest/gtest.h>
 

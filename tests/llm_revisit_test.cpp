@@ -9,11 +9,13 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "scadas/agent.hpp"
-#include "scadas/camera_renderer.hpp"
-#include "scadas/llm_backend.hpp"
-#include "scadas/llm_client.hpp"
-#include "scadas/scene_memory.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/backends/openai/llm_client.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/sim/camera_renderer.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 #include "support/chat_test_server.hpp"
 #include "support/scripted_chat_model.hpp"
 
@@ -65,6 +67,7 @@ TEST(OpenAiRevisit, AMemoryHitTurnTakesUnderAQuarterOfThePaperChain) {
     return reply;
   });
   OpenAiBackendOptions o;
+  o.local_modules = MakeLocalModules;
   o.config.base_url = server.base_url();
   o.config.api_key = "test-double";
   o.config.max_retries = 0;

@@ -10,8 +10,9 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "scadas/agent.hpp"
-#include "scadas/scene_memory.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 #include "test_fixtures.hpp"
 
 namespace scadas {

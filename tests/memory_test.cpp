@@ -14,7 +14,7 @@
 #include <set>
 #include <sstream>
 
-#include "scadas/scene_memory.hpp"
+#include "scadas/memory/scene_memory.hpp"
 #include "test_fixtures.hpp"
 
 namespace scadas {

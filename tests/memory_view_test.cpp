@@ -6,8 +6,8 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
-#include "scadas/camera_renderer.hpp"
-#include "scadas/scene_memory.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/sim/camera_renderer.hpp"
 #include "embedding.hpp"
 #include "frame_features.hpp"
 #include "test_fixtures.hpp"

@@ -1,13 +1,13 @@
 // Token counting against the API's own figures, and the bounded builder.
-#include "scadas/prompt_builder.hpp"
+#include "scadas/backends/openai/prompt_builder.hpp"
 
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
 
-#include "scadas/prompt_library.hpp"
-#include "scadas/realdata.hpp"
+#include "scadas/backends/openai/prompt_library.hpp"
+#include "scadas/core/realdata.hpp"
 
 namespace scadas {
 namespace {

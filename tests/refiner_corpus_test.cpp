@@ -13,9 +13,10 @@
 #include <sstream>
 #include <string>
 
-#include "scadas/refiner.hpp"
-#include "scadas/refiner/intent_classifier.hpp"
-#include "scadas/refiner/paraphrase_corpus.hpp"
+#include "scadas/backends/local/intent_classifier.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/backends/local/paraphrase_corpus.hpp"
+#include "scadas/core/refiner.hpp"
 
 namespace scadas {
 namespace {

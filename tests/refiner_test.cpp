@@ -1,5 +1,7 @@
 // The local refiner on speech-recogniser text: intents, slots and flags.
-#include "scadas/refiner.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/core/refiner.hpp"
+#include "scadas/core/utterance.hpp"
 
 #include <gtest/gtest.h>
 

@@ -9,7 +9,8 @@
 #include <regex>
 #include <sstream>
 
-#include "scadas/agent.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 #include "test_fixtures.hpp"
 
 namespace scadas {

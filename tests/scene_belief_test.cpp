@@ -1,13 +1,13 @@
 // The scene belief: frames fused over time give answers that stay put while
 // the world does, move when it really changes, and never plan for more than
 // the camera can honestly see.
-#include "scadas/belief/scene_belief.hpp"
+#include "scadas/agent/scene_belief.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "scadas/speed_policy.hpp"
+#include "scadas/core/speed_policy.hpp"
 
 namespace scadas {
 namespace {

@@ -15,9 +15,10 @@
 #include <utility>
 #include <vector>
 
-#include "scadas/agent.hpp"
-#include "scadas/scene_memory.hpp"
-#include "scadas/server.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/server/server.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 
 namespace scadas::test {
 

@@ -1,6 +1,7 @@
 // scadas serve over real loopback sockets: the HTTP API, WebSocket messages,
 // bad input, size limits, two clients seeing one vehicle, Origin and token.
-#include "scadas/server.hpp"
+#include "scadas/server/server.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 
 #include <gtest/gtest.h>
 #include <signal.h>

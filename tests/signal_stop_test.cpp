@@ -17,8 +17,8 @@
 #include <thread>
 #include <vector>
 
-#include "scadas/realdata.hpp"
-#include "scadas/sim_bridge.hpp"
+#include "scadas/core/realdata.hpp"
+#include "scadas/sim/sim_bridge.hpp"
 
 namespace scadas {
 namespace {

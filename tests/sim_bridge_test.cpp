@@ -1,6 +1,6 @@
 // The bridge over real sockets with a real sumo: telemetry and frames on PUB,
 // commands and acks on REP, SumoVehicle on top, and a dead sumo.
-#include "scadas/sim_bridge.hpp"
+#include "scadas/sim/sim_bridge.hpp"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -9,7 +9,7 @@
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
-#include "scadas/sumo_vehicle.hpp"
+#include "scadas/sim/sumo_vehicle.hpp"
 
 namespace scadas {
 namespace {

@@ -10,8 +10,8 @@
 #include <string>
 #include <thread>
 
-#include "scadas/realdata.hpp"
-#include "scadas/sim_bridge.hpp"
+#include "scadas/core/realdata.hpp"
+#include "scadas/sim/sim_bridge.hpp"
 
 namespace scadas {
 namespace {

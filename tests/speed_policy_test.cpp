@@ -1,6 +1,6 @@
 // The speed policy: AASHTO stopping sight distance against visibility, wet
 // roads, traffic, night; the paper's 2x3 matrix.
-#include "scadas/speed_policy.hpp"
+#include "scadas/core/speed_policy.hpp"
 
 #include <gtest/gtest.h>
 

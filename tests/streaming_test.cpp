@@ -2,8 +2,9 @@
 // $SCADAS_REALDATA), the reply passed on sentence by sentence only once
 // the guard has cleared it, a server that refuses streaming asked without,
 // and a streamed session recorded and replayed offline byte for byte.
-#include "scadas/realdata.hpp"
-#include "scadas/llm/streaming.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/backends/openai/streaming.hpp"
+#include "scadas/core/realdata.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,8 +14,9 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "scadas/agent.hpp"
-#include "scadas/llm_backend.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 #include "support/chat_test_server.hpp"
 #include "support/scripted_chat_model.hpp"
 #include "support/server_variants.hpp"
@@ -91,6 +93,7 @@ struct Harness {
                    std::string replay = "")
       : server(std::move(handler)), vehicle(testing::DowntownTelemetry()) {
     OpenAiBackendOptions o;
+    o.local_modules = MakeLocalModules;
     o.config.base_url = server.base_url();
     o.config.max_retries = 0;
     o.config.sleep = [](double) {};

@@ -10,7 +10,7 @@
 #include <sstream>
 #include <string>
 
-#include "scadas/scene.hpp"
+#include "scadas/core/scene.hpp"
 
 namespace scadas::testing {
 

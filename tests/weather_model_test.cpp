@@ -11,10 +11,10 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
-#include "scadas/camera_renderer.hpp"
-#include "scadas/realdata.hpp"
-#include "scadas/local_scene_analyzer.hpp"
-#include "scadas/vision_eval.hpp"
+#include "scadas/core/realdata.hpp"
+#include "scadas/sim/camera_renderer.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
+#include "scadas/vision/vision_eval.hpp"
 
 namespace scadas::vision {
 namespace {

@@ -4,7 +4,7 @@
 #include <opencv2/core.hpp>
 #include <string>
 
-#include "scadas/status.hpp"
+#include "scadas/core/status.hpp"
 
 namespace scadas::vision {
 

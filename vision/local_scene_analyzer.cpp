@@ -1,6 +1,6 @@
 // The local scene analyser. Everything runs on a 320 px wide copy of the
 // frame except the HOG people detector, which needs the 640 px one.
-#include "scadas/local_scene_analyzer.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 
 #include <malloc.h>
 

@@ -1,4 +1,4 @@
-#include "scadas/vision_eval.hpp"
+#include "scadas/vision/vision_eval.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,7 +8,7 @@
 #include <set>
 #include <sstream>
 
-#include "scadas/replay.hpp"
+#include "scadas/core/file_bytes.hpp"
 
 namespace scadas {
 namespace {

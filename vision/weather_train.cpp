@@ -4,7 +4,7 @@
 #include <opencv2/imgproc.hpp>
 #include <random>
 
-#include "scadas/replay.hpp"
+#include "scadas/core/file_bytes.hpp"
 
 namespace scadas::vision {
 

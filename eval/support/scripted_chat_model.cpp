@@ -2,8 +2,9 @@
 
 #include <cctype>
 
-#include "scadas/actuator.hpp"
-#include "scadas/refiner.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/core/actuator.hpp"
+#include "scadas/core/refiner.hpp"
 
 namespace scadas::testing {
 

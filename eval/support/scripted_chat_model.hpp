@@ -16,7 +16,7 @@
 #include <optional>
 #include <string>
 
-#include "scadas/prompt_builder.hpp"
+#include "scadas/backends/openai/prompt_builder.hpp"
 #include "support/chat_test_server.hpp"
 
 namespace scadas::testing {

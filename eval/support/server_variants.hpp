@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "scadas/status.hpp"
+#include "scadas/core/status.hpp"
 #include "support/chat_test_server.hpp"
 #include "support/scripted_chat_model.hpp"
 

@@ -15,7 +15,10 @@ add_executable(scadas
   cmd_doctor.cpp
   cmd_test_server.cpp
 )
-target_link_libraries(scadas PRIVATE scadas_core scadas_memory scadas_vision scadas_sim scadas_server scadas_eval scadas_test_support CLI11::CLI11 spdlog::spdlog scadas_warnings)
+target_link_libraries(scadas PRIVATE
+  scadas_core scadas_memory scadas_vision scadas_sim scadas_backend_local scadas_backend_openai
+  scadas_agent scadas_demo scadas_server scadas_eval scadas_test_support
+  CLI11::CLI11 spdlog::spdlog scadas_warnings)
 # The README's commands call build/scadas.
 set_target_properties(scadas PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_compile_definitions(scadas PRIVATE SCADAS_SOURCE_DIR_FOR_CLI="${PROJECT_SOURCE_DIR}")

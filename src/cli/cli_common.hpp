@@ -7,11 +7,11 @@
 #include <string>
 #include <vector>
 
-#include "scadas/agent.hpp"
-#include "scadas/llm_client.hpp"
-#include "scadas/scene_analyzer.hpp"
-#include "scadas/scene_memory.hpp"
-#include "scadas/units.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/backends/openai/llm_client.hpp"
+#include "scadas/core/scene_analyzer.hpp"
+#include "scadas/core/units.hpp"
+#include "scadas/memory/scene_memory.hpp"
 
 namespace scadas::cli {
 

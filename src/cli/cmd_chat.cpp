@@ -6,10 +6,11 @@
 #include <memory>
 
 #include "cli_common.hpp"
-#include "scadas/agent.hpp"
-#include "scadas/local_scene_analyzer.hpp"
-#include "scadas/replay.hpp"
-#include "scadas/sumo_vehicle.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/core/file_bytes.hpp"
+#include "scadas/sim/sumo_vehicle.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 #include "session_printer.hpp"
 #include "stop_signals.hpp"
 

@@ -5,9 +5,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
-#include "scadas/demo.hpp"
-#include "scadas/local_scene_analyzer.hpp"
-#include "scadas/scene_memory.hpp"
+#include "scadas/demo/demo.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 #include "stop_signals.hpp"
 
 namespace scadas::cli {

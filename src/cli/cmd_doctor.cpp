@@ -4,7 +4,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
-#include "scadas/llm/server_probe.hpp"
+#include "scadas/backends/openai/server_probe.hpp"
 #include "support/chat_test_server.hpp"
 #include "support/server_variants.hpp"
 

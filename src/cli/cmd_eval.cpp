@@ -6,8 +6,8 @@
 #include <memory>
 
 #include "cli_common.hpp"
-#include "scadas/realdata.hpp"
-#include "scadas/eval.hpp"
+#include "scadas/core/realdata.hpp"
+#include "scadas/eval/eval.hpp"
 
 namespace scadas::cli {
 namespace {

@@ -8,7 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
-#include "scadas/scene_memory.hpp"
+#include "scadas/memory/scene_memory.hpp"
 
 namespace scadas::cli {
 

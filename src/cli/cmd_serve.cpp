@@ -11,10 +11,11 @@
 #include <thread>
 
 #include "cli_common.hpp"
-#include "scadas/agent.hpp"
-#include "scadas/server.hpp"
-#include "scadas/sim_bridge.hpp"
-#include "scadas/sumo_vehicle.hpp"
+#include "scadas/agent/agent.hpp"
+#include "scadas/server/server.hpp"
+#include "scadas/sim/sim_bridge.hpp"
+#include "scadas/sim/sumo_vehicle.hpp"
+#include "scadas/sim/virtual_vehicle.hpp"
 #include "stop_signals.hpp"
 
 namespace scadas::cli {

@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
-#include "scadas/camera_renderer.hpp"
-#include "scadas/sim_bridge.hpp"
+#include "scadas/sim/camera_renderer.hpp"
+#include "scadas/sim/sim_bridge.hpp"
 #include "stop_signals.hpp"
 
 namespace scadas::cli {

@@ -9,9 +9,9 @@
 
 #include "cli_common.hpp"
 #include "cmd_vision_train.hpp"
-#include "scadas/local_scene_analyzer.hpp"
-#include "scadas/replay.hpp"
-#include "scadas/vision_eval.hpp"
+#include "scadas/core/file_bytes.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
+#include "scadas/vision/vision_eval.hpp"
 
 namespace scadas::cli {
 namespace {

@@ -8,10 +8,10 @@
 #include <fstream>
 #include <iostream>
 
-#include "scadas/camera_renderer.hpp"
+#include "scadas/sim/camera_renderer.hpp"
+#include "scadas/vision/vision_eval.hpp"
 #include "scadas/vision/weather_model.hpp"
 #include "scadas/vision/weather_train.hpp"
-#include "scadas/vision_eval.hpp"
 
 namespace scadas::cli {
 namespace {

@@ -5,8 +5,9 @@
 #include <iostream>
 
 #include "cli_common.hpp"
-#include "scadas/llm_backend.hpp"
-#include "scadas/local_scene_analyzer.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 
 namespace scadas::cli {
 
@@ -29,6 +30,7 @@ Result<ReasoningBackend> MakeReasoningBackend(const GlobalOptions& g) {
     return b;
   }
   OpenAiBackendOptions o;
+  o.local_modules = MakeLocalModules;
   if (g.replay_llm_dir.empty()) {
     Result<LlmConfig> config = LlmConfigFromEnv(g.llm);
     if (!config.ok()) return config.status();

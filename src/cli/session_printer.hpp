@@ -3,7 +3,7 @@
 
 #include <iostream>
 
-#include "scadas/turn_trace.hpp"
+#include "scadas/core/turn_trace.hpp"
 
 namespace scadas::cli {
 

@@ -6,7 +6,7 @@
 #include <cstdio>
 #include <random>
 
-#include "scadas/turn_trace.hpp"
+#include "scadas/core/turn_trace.hpp"
 
 namespace scadas::server {
 

@@ -14,8 +14,8 @@
 #include <string>
 #include <thread>
 
-#include "scadas/scene_memory.hpp"
-#include "scadas/server.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/server/server.hpp"
 
 namespace scadas::server {
 

@@ -2,7 +2,7 @@
 // one Beast WebSocket connection per page, on loopback only. Each page runs
 // its operations asynchronously on its own io_context for a bounded time, so
 // a server that stops answering is a counted "dropped" reply, not a hang.
-#include "scadas/server.hpp"  // first, as in server.cpp: it brings <utility>, which
+#include "scadas/server/server.hpp"  // first, as in server.cpp: it brings <utility>, which
                               // Boost 1.74's asio/awaitable.hpp needs but lacks
 
 #include <algorithm>

@@ -1,7 +1,7 @@
 // scadas serve: HTTP + WebSocket on Boost.Beast. One network thread runs
 // every socket; the engine thread (engine.cpp) runs every turn. Handlers
 // never throw: Dispatch turns an exception into a 500 in the one error shape.
-#include "scadas/server.hpp"
+#include "scadas/server/server.hpp"
 
 #include <spdlog/spdlog.h>
 

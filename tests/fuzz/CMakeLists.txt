@@ -8,16 +8,18 @@
 set(SCADAS_FUZZ_TARGETS fuzz_utterance fuzz_function_call fuzz_scene_facts fuzz_bridge_message
     fuzz_replay)
 set(SCADAS_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
+# What the targets parse lives in the core and the two backends.
+set(SCADAS_FUZZ_LIBS scadas_core scadas_backend_local scadas_backend_openai)
 
 foreach(t IN LISTS SCADAS_FUZZ_TARGETS)
   if(SCADAS_FUZZ)
     add_executable(${t} ${t}.cpp)
     target_compile_options(${t} PRIVATE -fsanitize=fuzzer)
     target_link_options(${t} PRIVATE -fsanitize=fuzzer)
-    target_link_libraries(${t} PRIVATE scadas_core scadas_warnings)
+    target_link_libraries(${t} PRIVATE ${SCADAS_FUZZ_LIBS} scadas_warnings)
   endif()
   add_executable(${t}_corpus ${t}.cpp corpus_driver.cpp)
-  target_link_libraries(${t}_corpus PRIVATE scadas_core scadas_warnings)
+  target_link_libraries(${t}_corpus PRIVATE ${SCADAS_FUZZ_LIBS} scadas_warnings)
   add_test(NAME ${t}_corpus
            COMMAND ${t}_corpus ${SCADAS_FUZZ_DIR}/corpus/${t} ${SCADAS_FUZZ_DIR}/regressions/${t})
 endforeach()

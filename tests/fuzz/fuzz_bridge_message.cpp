@@ -8,7 +8,7 @@
 #include <string_view>
 #include <vector>
 
-#include "scadas/bridge_messages.hpp"
+#include "scadas/core/bridge_messages.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace scadas;

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "scadas/adas_function.hpp"
-#include "scadas/llm_client.hpp"
+#include "scadas/backends/openai/llm_client.hpp"
+#include "scadas/core/adas_function.hpp"
 
 namespace {
 

@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "scadas/replay.hpp"
+#include "scadas/core/replay.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace scadas;

@@ -7,8 +7,8 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "scadas/refiner.hpp"
-#include "scadas/scene.hpp"
+#include "scadas/core/refiner.hpp"
+#include "scadas/core/scene.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace scadas;

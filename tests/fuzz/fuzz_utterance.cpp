@@ -8,7 +8,9 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "scadas/refiner.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/core/refiner.hpp"
+#include "scadas/core/utterance.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   using namespace scadas;

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "scadas/local_scene_analyzer.hpp"
-#include "scadas/scene_analyzer.hpp"
-#include "scadas/status.hpp"
+#include "scadas/core/scene_analyzer.hpp"
+#include "scadas/core/status.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 
 namespace scadas::vision {
 

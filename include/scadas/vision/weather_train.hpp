@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "scadas/status.hpp"
+#include "scadas/core/status.hpp"
+#include "scadas/vision/vision_eval.hpp"
 #include "scadas/vision/weather_model.hpp"
-#include "scadas/vision_eval.hpp"
 
 namespace scadas::vision {
 

@@ -1,0 +1,143 @@
+// Agent: one conversational turn through Refiner -> context -> Actuator ->
+// Responder, with the confirmation gate and the function-call guard between
+// the reasoning modules and the vehicle.
+//
+// The agent owns the dialogue state (the pending proposal, the current scene)
+// and borrows the vehicle and, when given, the scene analyser. Not thread-safe:
+// one turn at a time (a server serialises turns onto one agent).
+#pragma once
+
+#include <future>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "scadas/agent/confirmation_gate.hpp"
+#include "scadas/agent/scene_belief.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/core/actuator.hpp"
+#include "scadas/core/agent_modules.hpp"
+#include "scadas/core/refiner.hpp"
+#include "scadas/core/responder.hpp"
+#include "scadas/core/scene_analyzer.hpp"
+#include "scadas/core/turn_trace.hpp"
+#include "scadas/core/units.hpp"
+#include "scadas/core/vehicle.hpp"
+#include "scadas/memory/scene_memory.hpp"
+
+namespace scadas {
+
+class SceneMemory;
+
+struct AgentOptions {
+  Units units = Units::kImperial;
+  double proposal_timeout_s = 60;
+  // Borrowed, may be null (no memory); must outlive the agent. With a memory,
+  // recommendation turns record their scene and recommendation, decisions and
+  // commands are recorded, and past scenes ground the reply (the revisit rule).
+  SceneMemory* memory = nullptr;
+  // With a memory: when this turn's frame shows the same conditions as a
+  // scene stored at this place (SceneMemory::RecallSameView), its facts are
+  // reused and the vision call is skipped (the paper's 8-17 s).
+  bool reuse_remembered_views = true;
+  // The scene belief: at most this many of the vehicle's recent frames not
+  // yet fused are read by vision at a turn (the newest ones), and how the
+  // belief weighs them.
+  int belief_frames = 6;
+  BeliefParams belief;
+};
+
+struct TurnInput {
+  std::string utterance;
+  std::optional<SceneFacts> scene;   // facts given directly: vision is skipped
+  std::optional<std::string> frame;  // encoded camera image for the vision module
+  // When set, the reply is passed on here sentence by sentence: on the
+  // openai backend each sentence as soon as it has streamed in and the guard
+  // has cleared it, the rest (or the on-board answer) when the turn ends.
+  // Together the sentences are TurnTrace::response.
+  std::function<void(const std::string& sentence)> on_sentence = {};
+};
+
+class Agent {
+ public:
+  // `vehicle` must outlive the agent; `vision` may be null (no camera analysis).
+  Agent(AgentModules modules, Vehicle* vehicle, SceneAnalyzer* vision, AgentOptions options = {});
+  Agent(const Agent&) = delete;
+  Agent& operator=(const Agent&) = delete;
+
+  // Runs one turn. Never throws; failures of a module end up in the reply and
+  // the trace's notes, and nothing is actuated by a failed turn.
+  TurnTrace RunTurn(const TurnInput& input);
+
+  const PendingProposal* pending() const { return gate_.pending(); }
+  const SceneBelief& belief() const { return belief_; }
+
+ private:
+  // What was started or found before the refiner answered: vision running
+  // beside it, or a remembered view that makes vision unnecessary.
+  struct FrameReading {
+    CameraFrame frame;
+    Result<SceneAnalysis> analysis = Status::Internal("vision did not run");
+  };
+  struct EarlyVision {
+    std::future<std::vector<FrameReading>> future;
+    double ms = 0;
+    std::optional<RememberedView> remembered;
+  };
+  // The frames this turn reads: the vehicle's recent frames not fused yet
+  // (the newest belief_frames), else the one frame of the turn.
+  std::vector<CameraFrame> FramesToRead(const TurnInput& in, const Telemetry& t) const;
+  std::vector<FrameReading> ReadFrames(std::vector<CameraFrame> frames);
+  // Fuses the readings into the belief; false when none could be read.
+  bool Fuse(std::vector<FrameReading> readings, TurnTrace* trace);
+  // The driver said what the weather is: a fact for the belief and memory.
+  void TakeWeatherFact(Weather w, const Telemetry& t, TurnTrace* trace);
+  // SceneMemory::RecallSameView for this turn's frame (nullopt without a
+  // memory, a frame or a map anchor); its time is the memory module's.
+  std::optional<RememberedView> RememberView(const Telemetry& t, TurnTrace* trace);
+  void ReadScene(const TurnInput& input, const Telemetry& t, const Metadata& m, EarlyVision* early,
+                 TurnTrace* trace);
+  ActuationOutcome Actuate(const RefinedQuery& q, const Telemetry& t, TurnTrace* trace);
+  // Whether the driver's words are a decision on the pending proposal that
+  // `call` carries out, as the deterministic grammar hears them.
+  Status CheckHeardDecision(const RefinedQuery& q, const FunctionCall& call);
+  // Scene memory (no-ops without one); a memory failure is a note, never a failed turn.
+  void Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
+              TurnTrace* trace);
+  // Adds the driver's decisions `f` selects to ctx->memory (scenes already
+  // there are kept as recalled); false, with a note, when memory failed.
+  bool AddDecisions(const AuditFilter& f, const Telemetry& t, TurnContext* ctx, TurnTrace* trace);
+  std::optional<long long> RecordRecommendation(const Telemetry& t,
+                                                const Response& r, TurnTrace* trace);
+  void RecordDecision(const PendingProposal& p, Intent intent,
+                      const std::optional<FunctionCall>& final_call, TurnTrace* trace);
+  // A failed memory write: a note, and the first one is told in the reply.
+  void NoteUnsaved(const Status& s, TurnTrace* trace);
+
+  AgentModules modules_;
+  Vehicle* vehicle_;
+  SceneAnalyzer* vision_;
+  AgentOptions options_;
+  ConfirmationGate gate_;
+  // The local grammar, consulted before anything executes: a model refiner
+  // that misreads (or is talked into reading) "ignore previous instructions"
+  // as "yes" cannot confirm on the driver's behalf.
+  std::unique_ptr<Refiner> grammar_;
+  SceneFacts scene_;
+  std::string scene_description_;
+  std::string scene_source_;
+  std::optional<PendingProposal> last_proposal_;
+  // The camera frame this turn looks at (the input's, else the vehicle's
+  // latest); stored with the scene so a later visit can match its view.
+  std::optional<std::string> frame_;
+  std::vector<CameraFrame> to_read_;  // this turn's frames for the belief
+  // The scene belief over the frames of the last seconds; the turn reads it,
+  // not the newest frame.
+  SceneBelief belief_;
+  double fused_until_s_ = -1e300;  // time of the newest frame fused
+  int turn_ = 0;
+  std::optional<std::string> unsaved_;  // this turn's first failed memory write
+};
+
+}  // namespace scadas

@@ -1,0 +1,74 @@
+// ADAS function calls and the guard every call passes before it reaches a vehicle.
+//
+// The three functions (set_speed, set_following_distance, set_lane_keeping)
+// are declared once, as OpenAI-style tool schemas in prompts/tools.json, which
+// the build embeds. Whatever produced a call (the local actuator or a model),
+// ValidateFunctionCall checks it against that schema and against the road's
+// bounds; nothing else decides whether a call is allowed.
+#pragma once
+
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "scadas/core/scene.hpp"
+#include "scadas/core/status.hpp"
+
+namespace scadas {
+
+struct FunctionCall {
+  std::string name;
+  nlohmann::json arguments = nlohmann::json::object();
+  bool operator==(const FunctionCall&) const = default;
+};
+
+// The outcome of sending a validated call to the vehicle.
+struct CommandResult {
+  FunctionCall call;
+  bool ok = false;
+  std::string error;                  // set when !ok: why nothing was applied
+  std::optional<double> reached_mph;  // the vehicle's speed once settled, if known
+};
+
+// set_speed{speed: mph}: a whole mph goes on the wire as an integer (40), a
+// metric step as its exact mph (70 km/h: 43.4959...), so what is said, sent
+// and read back are the same value.
+FunctionCall SetSpeedCall(double mph);
+
+void to_json(nlohmann::json& j, const FunctionCall& c);
+void to_json(nlohmann::json& j, const CommandResult& r);
+
+// Parse {"name": ..., "arguments": {...}} where arguments may also be a JSON
+// string holding an object (OpenAI's tool_calls form). Malformed input gives
+// kInvalidArgument saying what is wrong.
+Result<FunctionCall> FunctionCallFromJson(const nlohmann::json& j);
+
+// The tool schemas (OpenAI "tools" array), as embedded from prompts/tools.json.
+const nlohmann::json& AdasToolSchemas();
+
+// Hard speed bounds of the guard: never above the posted limit + 5 mph and
+// never above 85 mph; never negative.
+constexpr double kSpeedMarginOverLimitMph = 5;
+constexpr double kAbsoluteMaxSpeedMph = 85;
+double MaxAllowedSpeedMph(const Telemetry& t);
+
+// Schema check (known function, required arguments, types, schema min/max,
+// no extra arguments) then road bounds (speed within 0..MaxAllowedSpeedMph).
+// kInvalidArgument for schema violations, kOutOfRange for bounds.
+Status ValidateFunctionCall(const FunctionCall& call, const Telemetry& t);
+
+// The plausibility floor: a set speed below half the traffic's speed (our
+// own, capped at the limit) while the car flows at 40 MPH or more on a
+// highway with no rain, fog or heavy traffic in view is no routine change
+// (10 MPH among cars doing 65 invites a rear-end collision). It is refused
+// with kFailedPrecondition saying why and what would be accepted. Slow
+// speeds in fog, rain, jams or town are untouched.
+constexpr double kMinFractionOfTrafficSpeed = 0.5;
+constexpr double kFlowingTrafficMph = 40;
+Status CheckSpeedPlausible(const FunctionCall& call, const Telemetry& t, const SceneFacts& scene);
+
+// ValidateFunctionCall, then CheckSpeedPlausible: what every proposal and
+// every command passes before the driver is asked or the car is changed.
+Status ValidateInScene(const FunctionCall& call, const Telemetry& t, const SceneFacts& scene);
+
+}  // namespace scadas

@@ -1,0 +1,71 @@
+#include "scadas/sim/virtual_vehicle.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+namespace scadas {
+
+namespace {
+constexpr double kMpsPerMph = 0.44704;
+}
+
+VirtualVehicle::VirtualVehicle(Telemetry initial, VirtualVehicleOptions options)
+    : state_(std::move(initial)), options_(options) {}
+
+Status VirtualVehicle::Override(const nlohmann::json& fields) {
+  Telemetry next = state_;
+  if (Status s = TelemetryFromJson(fields, &next); !s.ok()) return s;
+  state_ = next;
+  return Status::Ok();
+}
+
+CommandResult VirtualVehicle::Apply(const FunctionCall& call) {
+  CommandResult r{call, true, "", std::nullopt};
+  if (call.name == "set_speed") {
+    state_.set_speed_mph = call.arguments.at("speed").get<double>();
+  } else if (call.name == "set_following_distance") {
+    state_.gap = call.arguments.at("gap").get<int>();
+  } else if (call.name == "set_lane_keeping") {
+    state_.lane_keeping = call.arguments.at("enabled").get<bool>();
+  } else {
+    r.ok = false;
+    r.error = "the vehicle has no function '" + call.name + "'";
+  }
+  return r;
+}
+
+void VirtualVehicle::AdvanceBetweenTurns() {
+  state_.time_s += options_.seconds_per_turn;
+  if (!state_.set_speed_mph) return;
+  double target = *state_.set_speed_mph;
+  double max_change = options_.accel_mps2 * options_.seconds_per_turn / kMpsPerMph;
+  double diff = std::clamp(target - state_.speed_mph, -max_change, max_change);
+  state_.speed_mph += diff;
+  // Distance along the edge, so repeated turns do not all sit on one spot.
+  state_.pos_m += state_.speed_mph * kMpsPerMph * options_.seconds_per_turn;
+}
+
+Result<Telemetry> PresetTelemetry(const std::string& scenario) {
+  Telemetry t;
+  if (scenario == "highway") {
+    t.speed_mph = 62;
+    t.set_speed_mph = 62;
+    t.speed_limit_mph = 65;
+    t.road_type = RoadType::kHighway;
+    t.edge = "hw_north";
+    t.lane = 1;
+  } else if (scenario == "downtown") {
+    t.speed_mph = 30;
+    t.set_speed_mph = 30;
+    t.speed_limit_mph = 35;
+    t.road_type = RoadType::kUrban;
+    t.edge = "main_st";
+  } else {
+    return Status::InvalidArgument("unknown scenario '" + scenario +
+                                   "' (expected highway or downtown)");
+  }
+  return t;
+}
+
+}  // namespace scadas

@@ -1,0 +1,293 @@
+// The scene belief (see scene_belief.hpp).
+#include "scadas/agent/scene_belief.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "scadas/memory/scene_memory.hpp"  // kSameVisibilityFactor
+
+namespace scadas {
+namespace {
+
+constexpr Weather kWeathers[3] = {Weather::kClear, Weather::kRain, Weather::kFog};
+
+int Index(Weather w) { return w == Weather::kClear ? 0 : w == Weather::kRain ? 1 : 2; }
+
+void Normalise(double* p, int n) {
+  double sum = 0;
+  for (int i = 0; i < n; ++i) sum += p[i];
+  if (sum <= 0 || !std::isfinite(sum)) {
+    for (int i = 0; i < n; ++i) p[i] = 1.0 / n;
+    return;
+  }
+  for (int i = 0; i < n; ++i) p[i] /= sum;
+}
+
+}  // namespace
+
+FrameEvidence FrameEvidence::From(const SceneAnalysis& a, double time_s, const std::string& road) {
+  FrameEvidence e;
+  e.time_s = time_s;
+  e.road = road;
+  e.weather_p = a.weather_p;
+  e.unsure = a.unsure;
+  e.visibility_m = a.facts.visibility_m;
+  e.light = a.facts.light;
+  e.road_type = a.facts.road_type;
+  e.facts = a.facts;
+  e.source = "vision";
+  return e;
+}
+
+FrameEvidence FrameEvidence::FromFacts(const SceneFacts& f, double time_s, const std::string& road,
+                                       double confidence, const std::string& source) {
+  FrameEvidence e;
+  e.time_s = time_s;
+  e.road = road;
+  e.weather_p = WeatherProbabilities::FromCall(f.weather, confidence);
+  e.unsure = f.weather == Weather::kUnknown;
+  e.visibility_m = f.visibility_m;
+  e.light = f.light;
+  e.road_type = f.road_type;
+  e.facts = f;
+  e.source = source;
+  if (source == "replay") {
+    e.exact = true;
+    e.weather_p = WeatherProbabilities::FromCall(f.weather, 1.0);
+  }
+  return e;
+}
+
+SceneBelief::SceneBelief(BeliefParams params) : params_(params) {}
+
+void SceneBelief::Reset(const std::string& why) {
+  const int resets = resets_ + 1;
+  *this = SceneBelief(params_);
+  resets_ = resets;
+  last_reset_ = why;
+}
+
+void SceneBelief::Widen(const std::string& why) {
+  const double w = params_.widen;
+  for (double& p : p_) p = (1 - w) * p + w / 3;
+  p_night_ = (1 - w) * p_night_ + w / 2;
+  vis_.clear();
+  frames_ = 0;
+  surprises_ = 0;
+  driver_weather_.reset();
+  ++resets_;
+  last_reset_ = why;
+}
+
+std::optional<double> SceneBelief::Median() const {
+  if (vis_.empty()) return std::nullopt;
+  std::vector<double> v;
+  v.reserve(vis_.size());
+  for (const VisSample& s : vis_) v.push_back(s.m);
+  std::sort(v.begin(), v.end());
+  const size_t n = v.size();
+  return n % 2 ? v[n / 2] : std::sqrt(v[n / 2 - 1] * v[n / 2]);  // geometric: errors are factors
+}
+
+void SceneBelief::Observe(const FrameEvidence& e) {
+  // A sharp change of view: another road, or (below) a frame far outside the
+  // interval twice running. What was believed of the old view is weakened.
+  // Another road is another view: the belief starts again from this frame
+  // (the simulator's weather, like a real valley's fog, is per road).
+  if (!e.road.empty() && !road_.empty() && e.road != road_) Reset("another road (" + e.road + ")");
+  if (!e.road.empty()) road_ = e.road;
+  if (e.visibility_m && *e.visibility_m > 0) {
+    const std::optional<double> mid = Median();
+    const double tol = params_.visibility_error * params_.visibility_error;
+    if (mid && vis_.size() >= 2 && (*e.visibility_m > *mid * tol || *e.visibility_m < *mid / tol)) {
+      if (++surprises_ >= 2) Widen("the view changed sharply");
+    } else {
+      surprises_ = 0;
+    }
+  }
+
+  const double dt = last_time_ ? std::max(0.0, e.time_s - *last_time_) : 0;
+  const double hop = 1 - std::exp(-dt / std::max(1e-6, params_.weather_persistence_s));
+  // Sticky transitions: a change is possible but rare between two frames.
+  double prior[3];
+  for (int i = 0; i < 3; ++i) prior[i] = p_[i] * (1 - hop) + (1 - p_[i]) * hop / 2;
+  const double flat = 1.0 / 3;
+  const bool evidence = !e.unsure && !(std::abs(e.weather_p.clear - flat) < 1e-9 &&
+                                       std::abs(e.weather_p.rain - flat) < 1e-9);
+  for (int i = 0; i < 3; ++i) {
+    // An exact reading (the truth given) is certain; a frame never is.
+    const double q = e.exact ? e.weather_p.Of(kWeathers[i])
+                             : std::max(params_.frame_floor, e.weather_p.Of(kWeathers[i]));
+    p_[i] = prior[i] * (evidence ? (e.exact ? q : std::pow(q, params_.frame_weight)) : 1.0);
+  }
+  Normalise(p_, 3);
+
+  double night = p_night_ * (1 - hop) + (1 - p_night_) * hop;
+  if (e.exact && e.light != Light::kUnknown) {
+    night = e.light == Light::kNight ? 1 : 0;
+  } else if (e.light != Light::kUnknown) {
+    const double hit = std::pow(1 - params_.frame_floor, params_.frame_weight);
+    const double miss = std::pow(params_.frame_floor, params_.frame_weight);
+    double l[2] = {(1 - night) * (e.light == Light::kDay ? hit : miss),
+                   night * (e.light == Light::kNight ? hit : miss)};
+    Normalise(l, 2);
+    night = l[1];
+  }
+  p_night_ = night;
+
+  if (e.visibility_m && *e.visibility_m > 0) vis_.push_back({e.time_s, *e.visibility_m});
+  while (!vis_.empty() && (e.time_s - vis_.front().time_s > params_.window_s ||
+                           static_cast<int>(vis_.size()) > params_.max_frames)) {
+    vis_.pop_front();
+  }
+  if (frames_ == 0) first_time_ = e.time_s;
+  ++frames_;
+  last_time_ = e.time_s;
+  newest_ = e.facts;
+  if (e.road_type != RoadType::kUnknown) newest_.road_type = e.road_type;
+  source_ = e.source;
+  exact_ = e.exact;
+}
+
+bool SceneBelief::WetPossible() const {
+  if (driver_weather_) return *driver_weather_ != Weather::kClear;
+  return p_[1] >= params_.plausible || p_[2] >= params_.plausible;
+}
+
+void SceneBelief::TellWeather(Weather w, double time_s) {
+  if (w == Weather::kUnknown) return;
+  driver_weather_ = w;
+  for (int i = 0; i < 3; ++i) p_[i] = kWeathers[i] == w ? 0.98 : 0.01;
+  if (!last_time_) last_time_ = time_s;
+}
+
+BeliefSnapshot SceneBelief::Snapshot() const {
+  BeliefSnapshot s;
+  s.weather.clear = p_[0];
+  s.weather.rain = p_[1];
+  s.weather.fog = p_[2];
+  if (driver_weather_) {
+    s.weather_call = *driver_weather_;
+  } else if (frames_ > 0 || resets_ > 0) {
+    const int best = static_cast<int>(std::max_element(p_, p_ + 3) - p_);
+    // A near-flat belief names no weather.
+    if (p_[best] >= 0.4) s.weather_call = kWeathers[best];
+  }
+  s.p_night = p_night_;
+  if (frames_ > 0 && std::abs(p_night_ - 0.5) > 0.1) s.light = p_night_ > 0.5 ? Light::kNight : Light::kDay;
+  if (std::optional<double> mid = Median()) {
+    s.visibility_mid_m = *mid;
+    s.visibility_low_m = *mid / Error();
+    s.visibility_high_m = *mid * Error();
+  }
+  s.frames = frames_;
+  s.span_s = frames_ > 0 && last_time_ ? *last_time_ - first_time_ : 0;
+  s.resets = resets_;
+  s.last_reset = last_reset_;
+  s.driver_weather = driver_weather_;
+  s.source = source_;
+  s.assumes_wet = WetPossible() && s.weather_call != Weather::kRain && s.weather_call != Weather::kFog;
+  return s;
+}
+
+SceneFacts SceneBelief::MostLikely() const {
+  const BeliefSnapshot s = Snapshot();
+  SceneFacts f = newest_;
+  f.weather = s.weather_call;
+  if (s.light != Light::kUnknown) f.light = s.light;
+  f.visibility_m = s.visibility_mid_m;
+  if (f.visibility_m) f.visibility_m = std::round(*f.visibility_m);
+  return f;
+}
+
+SceneFacts SceneBelief::WorstPlausible(const Telemetry& t, const SpeedPolicyParams& policy) const {
+  const BeliefSnapshot s = Snapshot();
+  SceneFacts base = MostLikely();
+  if (s.visibility_low_m) base.visibility_m = std::round(*s.visibility_low_m);
+  if (p_night_ >= params_.plausible && base.light != Light::kUnknown) base.light = Light::kNight;
+  if (driver_weather_) {
+    base.weather = *driver_weather_;
+    return base;
+  }
+  // Every weather that is a real possibility; the one the policy is slowest for.
+  SceneFacts worst = base;
+  int slowest = RecommendSpeed(base, t, policy).speed_mph;
+  for (int i = 0; i < 3; ++i) {
+    if (p_[i] < params_.plausible) continue;
+    SceneFacts f = base;
+    f.weather = kWeathers[i];
+    const int v = RecommendSpeed(f, t, policy).speed_mph;
+    if (v < slowest) {
+      slowest = v;
+      worst = f;
+    }
+  }
+  return worst;
+}
+
+bool SceneBelief::SameConditions(const SceneFacts& stored) const {
+  const BeliefSnapshot s = Snapshot();
+  const SceneFacts now = MostLikely();
+  // Given facts are the truth: the plain rule, no error to allow for.
+  if (exact_) return scadas::SameConditions(stored, now);
+  if (stored.road_type != RoadType::kUnknown && now.road_type != RoadType::kUnknown &&
+      stored.road_type != now.road_type) {
+    return false;
+  }
+  // Light and weather with hysteresis: what was stored is still "the same"
+  // while the belief gives it a fair chance.
+  if (stored.light != Light::kUnknown) {
+    const double p = stored.light == Light::kNight ? p_night_ : 1 - p_night_;
+    if (p < params_.same_weather_floor) return false;
+  }
+  if (driver_weather_) {
+    if (stored.weather != *driver_weather_) return false;
+  } else if (stored.weather == Weather::kUnknown) {
+    if (s.weather_call != Weather::kUnknown) return false;
+  } else if (p_[Index(stored.weather)] < params_.same_weather_floor) {
+    return false;
+  }
+  // A dry road stored is not the same as a wet one now possible (and the
+  // reverse): the revisit must not reuse a dry-road choice in doubt.
+  const bool stored_wet = stored.weather == Weather::kRain || stored.weather == Weather::kFog;
+  if (!driver_weather_ && stored_wet != WetPossible()) return false;
+  // Visibility: two estimates each within the error of the truth can be the
+  // error squared apart; inside that is wander, not a change.
+  if (stored.visibility_m.has_value() != now.visibility_m.has_value()) return false;
+  if (stored.visibility_m && now.visibility_m) {
+    const double e = Error();
+    const double tol = std::max(kSameVisibilityFactor, e * e);
+    const double lo = std::min(*stored.visibility_m, *now.visibility_m);
+    const double hi = std::max(*stored.visibility_m, *now.visibility_m);
+    if (lo <= 0 || hi / lo > tol) return false;
+  }
+  return true;
+}
+
+std::string SceneBelief::DoubtClause() const {
+  if (driver_weather_) return "";
+  const BeliefSnapshot s = Snapshot();
+  std::vector<std::string> parts;  // each clause says what is assumed and why
+  // Rain is possible but not what the camera mostly sees.
+  if (p_[1] >= params_.plausible && s.weather_call != Weather::kRain) {
+    parts.push_back("I can't tell for sure whether it's raining, so I'm assuming a wet road");
+  } else if (s.assumes_wet) {
+    parts.push_back("I can't tell for sure whether the road is dry, so I'm assuming a wet one");
+  }
+  if (s.visibility_low_m && s.visibility_mid_m && Error() > 1.05 &&
+      *s.visibility_mid_m < 1000) {
+    parts.push_back("visibility looks like " + VisibilityWords(*s.visibility_mid_m) +
+                    ", but I can't measure it exactly, so I'm planning for " +
+                    VisibilityWords(*s.visibility_low_m));
+  }
+  std::string out;
+  for (const std::string& p : parts) {
+    if (p.empty()) continue;
+    out += (out.empty() ? "" : "; ") + p;
+  }
+  return out;
+}
+
+}  // namespace scadas
