@@ -11,7 +11,14 @@ add_library(scadas_memory STATIC
   view_signature.cpp
   sqlite_db.cpp
   vector_index.cpp
-  scene_memory.cpp
+  schema.cpp
+  index_sync.cpp
+  ranking.cpp
+  heap_tuning.cpp
+  scene_memory_open.cpp
+  scene_store.cpp
+  scene_recall.cpp
+  memory_bench.cpp
 )
 target_include_directories(scadas_memory PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(scadas_memory SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

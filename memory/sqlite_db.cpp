@@ -35,6 +35,34 @@ Status SqliteStatus(int rc, sqlite3* db, const std::string& what, const std::str
   }
 }
 
+Status Exec(sqlite3* db, const char* sql, const std::string& what, const std::string& path) {
+  char* err = nullptr;
+  int rc = sqlite3_exec(db, sql, nullptr, nullptr, &err);
+  sqlite3_free(err);
+  return rc == SQLITE_OK ? Status::Ok() : SqliteStatus(rc, db, what, path);
+}
+
+Result<long long> QueryInt(sqlite3* db, const std::string& sql, const std::string& what,
+                           const std::string& path) {
+  Stmt st(db, sql.c_str());
+  if (!st.ok()) return SqliteStatus(st.prepare_rc(), db, what, path);
+  int rc = st.Step();
+  if (rc != SQLITE_ROW) return SqliteStatus(rc, db, what, path);
+  return st.Int(0);
+}
+
+ReadTransaction::ReadTransaction(sqlite3* db) : db_(db), own_(sqlite3_get_autocommit(db) != 0) {
+  if (own_) own_ = sqlite3_exec(db_, "BEGIN", nullptr, nullptr, nullptr) == SQLITE_OK;
+}
+ReadTransaction::~ReadTransaction() {
+  if (own_) sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+}
+
+FullSync::FullSync(sqlite3* db) : db_(db) {
+  sqlite3_exec(db_, "PRAGMA synchronous=FULL", nullptr, nullptr, nullptr);
+}
+FullSync::~FullSync() { sqlite3_exec(db_, "PRAGMA synchronous=NORMAL", nullptr, nullptr, nullptr); }
+
 Stmt::Stmt(sqlite3* db, const char* sql) {
   prepare_rc_ = sqlite3_prepare_v2(db, sql, -1, &stmt_, nullptr);
   if (prepare_rc_ != SQLITE_OK) {

@@ -17,6 +17,41 @@ namespace scadas::memory {
 // locked).
 Status SqliteStatus(int rc, sqlite3* db, const std::string& what, const std::string& path);
 
+// Runs `sql` (one or more statements, no rows wanted); errors as SqliteStatus.
+Status Exec(sqlite3* db, const char* sql, const std::string& what, const std::string& path);
+
+// The first column of the first row of `sql` (a count, a version, an id).
+Result<long long> QueryInt(sqlite3* db, const std::string& sql, const std::string& what,
+                           const std::string& path);
+
+// A read transaction for the length of a scope (none when one is open), so
+// several reads see one snapshot and take the lock once.
+class ReadTransaction {
+ public:
+  explicit ReadTransaction(sqlite3* db);
+  ~ReadTransaction();
+  ReadTransaction(const ReadTransaction&) = delete;
+  ReadTransaction& operator=(const ReadTransaction&) = delete;
+
+ private:
+  sqlite3* db_;
+  bool own_;
+};
+
+// synchronous=FULL for the length of a scope: confirmations and commands are
+// the driver's word, synced to disk before the call returns, whatever the
+// default (NORMAL) for the cheaper rows.
+class FullSync {
+ public:
+  explicit FullSync(sqlite3* db);
+  ~FullSync();
+  FullSync(const FullSync&) = delete;
+  FullSync& operator=(const FullSync&) = delete;
+
+ private:
+  sqlite3* db_;
+};
+
 class Stmt {
  public:
   Stmt(sqlite3* db, const char* sql);

@@ -56,6 +56,11 @@ find_package(OpenCV REQUIRED COMPONENTS core imgproc imgcodecs)
 scadas_test(memory_test memory_test.cpp)
 target_link_libraries(memory_test PRIVATE scadas_memory SQLite::SQLite3 ${OpenCV_LIBS})
 target_include_directories(memory_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+# White-box: Recall's ranking on made-up candidate rows.
+scadas_test(memory_ranking_test memory_ranking_test.cpp)
+target_link_libraries(memory_ranking_test PRIVATE scadas_memory ${OpenCV_LIBS})
+target_include_directories(memory_ranking_test PRIVATE ${PROJECT_SOURCE_DIR}/memory)
+target_include_directories(memory_ranking_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 # White-box: pins the view signature's tolerances on rendered frames.
 scadas_test(memory_view_test memory_view_test.cpp)
 target_link_libraries(memory_view_test PRIVATE scadas_memory scadas_sim ${OpenCV_LIBS})

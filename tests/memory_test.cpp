@@ -7,6 +7,7 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -485,6 +486,86 @@ PRAGMA user_version=1;
   EXPECT_TRUE(hits->front().same_place);  // pos_bucket filled in by the migration
   EXPECT_EQ(hits->front().confirmed_speed_mph, 35);
   EXPECT_GT(hits->front().similarity, 0.99);  // re-embedded from its facts
+}
+
+// A database of schema version 4 written outside the API, with the driver's
+// decisions in every shape: Recall reports per scene the latest decision,
+// the value the driver ended with, and what that decision was on (else the
+// latest recommendation), as the code before the scene memory split did
+// (it packed them into one "decision|final|recommended" string).
+TEST(SceneMemoryStore, AVersion4DatabaseRecallsEachScenesLatestDecision) {
+  TempDir dir;
+  std::string db = dir.file("v4.db");
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open(db.c_str(), &h), SQLITE_OK);
+  const char* v4 = R"sql(
+CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE scenes(id INTEGER PRIMARY KEY, time TEXT NOT NULL, session TEXT NOT NULL DEFAULT '',
+  route TEXT NOT NULL DEFAULT '', edge TEXT NOT NULL DEFAULT '', lane INTEGER NOT NULL DEFAULT 0,
+  pos_m REAL NOT NULL DEFAULT 0, road_type TEXT NOT NULL, weather TEXT NOT NULL, visibility_m REAL,
+  traffic TEXT NOT NULL, light TEXT NOT NULL, description TEXT NOT NULL DEFAULT '',
+  embedding BLOB NOT NULL, embedding_version INTEGER NOT NULL,
+  pos_bucket INTEGER NOT NULL DEFAULT 0, image_desc BLOB, image_desc_version INTEGER NOT NULL DEFAULT 0,
+  view_sig BLOB, view_sig_version INTEGER NOT NULL DEFAULT 0);
+CREATE TABLE recommendations(id INTEGER PRIMARY KEY, scene_id INTEGER NOT NULL, time TEXT NOT NULL,
+  function TEXT, arguments TEXT, speed_mph REAL, reason TEXT NOT NULL DEFAULT '');
+CREATE TABLE confirmations(id INTEGER PRIMARY KEY, recommendation_id INTEGER NOT NULL,
+  time TEXT NOT NULL, decision TEXT NOT NULL, final_speed_mph REAL);
+CREATE TABLE commands(id INTEGER PRIMARY KEY, recommendation_id INTEGER, time TEXT NOT NULL,
+  function TEXT NOT NULL, arguments TEXT NOT NULL, ok INTEGER NOT NULL, error TEXT NOT NULL DEFAULT '');
+CREATE INDEX recommendations_scene ON recommendations(scene_id);
+CREATE INDEX confirmations_recommendation ON confirmations(recommendation_id);
+CREATE INDEX scenes_anchor ON scenes(edge, pos_bucket, pos_m);
+CREATE INDEX scenes_weather ON scenes(weather, time);
+CREATE INDEX commands_recommendation ON commands(recommendation_id);
+WITH RECURSIVE n(i) AS (SELECT 1 UNION ALL SELECT i + 1 FROM n WHERE i < 7)
+INSERT INTO scenes(id, time, edge, pos_m, pos_bucket, road_type, weather, visibility_m, traffic,
+  light, embedding, embedding_version)
+  SELECT i, '2026-01-01T00:00:00.000Z', 'e1', i * 100, i * 2, 'urban', 'rain', 250, 'moderate',
+    'day', x'00', 0 FROM n;
+INSERT INTO recommendations(id, scene_id, time, speed_mph) VALUES
+  (1, 1, 't', 30),
+  (2, 2, 't', 40), (3, 2, 't', 45),
+  (4, 3, 't', NULL), (5, 3, 't', 50),
+  (6, 4, 't', 25),
+  (7, 5, 't', 33.5),
+  (8, 7, 't', 60), (9, 7, 't', 55);
+INSERT INTO confirmations(recommendation_id, time, decision, final_speed_mph) VALUES
+  (1, 't', 'modified', 35),
+  (2, 't', 'accepted', 40),
+  (4, 't', 'rejected', NULL),
+  (6, 't', 'accepted', 25), (6, 't', 'modified', 20),
+  (9, 't', 'accepted', 55), (8, 't', 'modified', 58);
+PRAGMA user_version=4;
+)sql";
+  ASSERT_EQ(sqlite3_exec(h, v4, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(h);
+  sqlite3_close(h);
+  auto m = MustOpen(db);
+  ASSERT_TRUE(m);
+  EXPECT_EQ(m->Stats()->schema_version, kSceneMemorySchemaVersion);
+  auto hits = m->Recall(At("e1", 100, RainScene()), 10);
+  ASSERT_TRUE(hits.ok()) << hits.status().ToString();
+  ASSERT_EQ(hits->size(), 7u);
+  EXPECT_EQ(hits->front().scene_id, 1);  // the one at this place
+  struct Want {
+    std::string decision;
+    std::optional<double> confirmed, recommended;
+  };
+  const std::map<long long, Want> want = {
+      {1, {"modified", 35, 30}},
+      {2, {"accepted", 40, 40}},           // decided on 40; the later 45 undecided
+      {3, {"rejected", std::nullopt, 50}},  // decided on no value: the latest recommendation
+      {4, {"modified", 20, 25}},            // the later of two decisions
+      {5, {"", std::nullopt, 33.5}},        // recommended, never decided
+      {6, {"", std::nullopt, std::nullopt}},
+      {7, {"modified", 58, 60}},  // the latest decision, on the earlier recommendation
+  };
+  for (const MemoryHit& hit : *hits) {
+    const Want& w = want.at(hit.scene_id);
+    EXPECT_EQ(hit.decision, w.decision) << "scene " << hit.scene_id;
+    EXPECT_EQ(hit.confirmed_speed_mph, w.confirmed) << "scene " << hit.scene_id;
+    EXPECT_EQ(hit.recommended_speed_mph, w.recommended) << "scene " << hit.scene_id;
+  }
 }
 
 TEST(SceneMemoryDurability, SigkillDuringWritesLosesNoAcknowledgedDecision) {

@@ -1,0 +1,186 @@
+// Reading the memory for a turn: past scenes like this one (Recall) and the
+// scene whose frame showed what this frame shows (RecallSameView). The SQL
+// reads are here; the order of the answer is ranking.cpp's.
+#include <algorithm>
+#include <cmath>
+
+#include "embedding.hpp"
+#include "schema.hpp"
+#include "sqlite_scene_memory.hpp"
+#include "view_signature.hpp"
+
+namespace scadas::memory {
+
+Result<std::vector<MemoryHit>> SqliteSceneMemory::Recall(const SceneObservation& now, int k) {
+  if (!now.frame) return RecallDescribed(now, std::nullopt, k);
+  return RecallDescribed(now, frame_features_.Of(*now.frame).descriptor, k);
+}
+
+Result<std::vector<MemoryHit>> SqliteSceneMemory::RecallDescribed(
+    const SceneObservation& now, const std::optional<std::vector<float>>& desc, int k) {
+  if (k <= 0) return std::vector<MemoryHit>{};
+  ReadTransaction txn(db_);  // one snapshot and one lock for all the reads below
+  if (Status s = index_.CatchUp(); !s.ok()) return s;
+  RecallQuery query{Combine(now.facts, desc), now.facts};
+  // The map anchor first: the same place is a lookup, not a guess.
+  Result<std::map<long long, double>> place = SamePlace(now.telemetry);
+  if (!place.ok()) return place.status();
+  // Then likeness: the index's best and the rows not in faiss yet.
+  std::vector<std::pair<double, long long>> others;  // (similarity, id), not at this place
+  if (Status s = index_.Nearest(query.embedding, std::max(k * 4, 40), &others); !s.ok()) return s;
+  std::erase_if(others, [&](const auto& o) { return place->count(o.second) > 0; });
+  SortByLikeness(&others);
+  Result<std::vector<RecallCandidate>> rows = ReadCandidates(*place, others, k);
+  if (!rows.ok()) return rows.status();
+  std::vector<MemoryHit> hits = RankRecall(query, std::move(*rows), k);
+  if (Status s = ReadDecisions(&hits); !s.ok()) return s;
+  return hits;
+}
+
+Result<std::map<long long, double>> SqliteSceneMemory::SamePlace(const Telemetry& at) {
+  std::map<long long, double> place;
+  if (at.edge.empty()) return place;
+  // The index (edge, pos_bucket, pos_m) answers this without reading rows.
+  if (!anchor_) {
+    anchor_ = std::make_unique<Stmt>(
+        db_,
+        "SELECT id, pos_m FROM scenes WHERE edge = ? AND pos_bucket BETWEEN ? AND ? "
+        "ORDER BY id DESC LIMIT 200");
+  }
+  Stmt& st = *anchor_;
+  if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "looking up this place", path_);
+  st.Reset();
+  long long b = PosBucket(at.pos_m);
+  st.Bind(1, at.edge);
+  st.Bind(2, b - 1);
+  st.Bind(3, b + 1);
+  int rc;
+  while ((rc = st.Step()) == SQLITE_ROW) {
+    double d = std::abs(st.Double(1) - at.pos_m);
+    if (d <= kSamePlaceRadiusM) place[st.Int(0)] = d;
+  }
+  if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "looking up this place", path_);
+  return place;
+}
+
+Result<std::vector<RecallCandidate>> SqliteSceneMemory::ReadCandidates(
+    const std::map<long long, double>& place,
+    const std::vector<std::pair<double, long long>>& others, int k) {
+  if (!recall_row_) {
+    recall_row_ = std::make_unique<Stmt>(
+        db_,
+        "SELECT time, edge, lane, pos_m, road_type, weather, visibility_m, traffic, light, "
+        "embedding, embedding_version FROM scenes WHERE id = ?");
+  }
+  Stmt& row = *recall_row_;
+  if (!row.ok()) return SqliteStatus(row.prepare_rc(), db_, "reading past scenes", path_);
+  // Every hit at this place ranks above every other, so of the others only
+  // the best k - (hits here) can make the answer: rows are read for the
+  // place and for those alone.
+  std::vector<long long> ids;
+  for (const auto& [id, d] : place) ids.push_back(id);
+  std::vector<RecallCandidate> out;
+  size_t next_other = 0;
+  for (size_t i = 0;; ++i) {
+    if (i == ids.size()) {
+      // The place's rows are in; then the others, best first, while the
+      // answer is short (a row may have gone: read the next).
+      if (next_other == others.size() || static_cast<int>(out.size()) >= k) break;
+      ids.push_back(others[next_other++].second);
+    }
+    long long id = ids[i];
+    row.Reset();
+    row.Bind(1, id);
+    int rc = row.Step();
+    if (rc == SQLITE_DONE) continue;
+    if (rc != SQLITE_ROW) return SqliteStatus(rc, db_, "reading past scenes", path_);
+    RecallCandidate c;
+    c.hit.scene_id = id;
+    c.hit.when = row.Text(0);
+    c.hit.edge = row.Text(1);
+    c.hit.pos_m = row.Double(3);
+    c.hit.facts = FactsFromRow(row, 4, 5, 6, 7, 8);
+    c.embedding =
+        row.Int(10) == kEmbeddingVersion ? row.Floats(9) : Combine(c.hit.facts, std::nullopt);
+    c.same_place = place.count(id) > 0;
+    out.push_back(std::move(c));
+  }
+  row.Reset();  // kept statements are reset once read, so none holds the snapshot
+  return out;
+}
+
+Status SqliteSceneMemory::ReadDecisions(std::vector<MemoryHit>* hits) {
+  // For the answer's rows only (the ranking does not depend on it; at 1M
+  // rows each costs page reads). The scene's latest recommendation, and its
+  // latest decision with the recommendation that decision was on.
+  if (!decision_row_) {
+    decision_row_ = std::make_unique<Stmt>(
+        db_,
+        "WITH decided AS (SELECT c.decision, c.final_speed_mph, r.speed_mph "
+        "  FROM recommendations r JOIN confirmations c ON c.recommendation_id = r.id "
+        "  WHERE r.scene_id = ?1 ORDER BY c.id DESC LIMIT 1) "
+        "SELECT (SELECT r.speed_mph FROM recommendations r WHERE r.scene_id = ?1 "
+        "        ORDER BY r.id DESC LIMIT 1), "
+        "  d.decision, d.final_speed_mph, d.speed_mph "
+        "FROM (SELECT 1) LEFT JOIN decided d");
+  }
+  Stmt& dec = *decision_row_;
+  if (!dec.ok()) return SqliteStatus(dec.prepare_rc(), db_, "reading past decisions", path_);
+  for (MemoryHit& h : *hits) {
+    dec.Reset();
+    dec.Bind(1, h.scene_id);
+    int rc = dec.Step();
+    if (rc != SQLITE_ROW) return SqliteStatus(rc, db_, "reading past decisions", path_);
+    h.recommended_speed_mph = dec.OptDouble(0);
+    if (!dec.IsNull(1)) {
+      h.decision = dec.Text(1);
+      h.confirmed_speed_mph = dec.OptDouble(2);
+      // What the decision was on, when that recommendation named a value.
+      if (!dec.IsNull(3)) h.recommended_speed_mph = dec.Double(3);
+    }
+  }
+  dec.Reset();
+  return Status::Ok();
+}
+
+Result<std::optional<RememberedView>> SqliteSceneMemory::RecallSameView(const Telemetry& at,
+                                                                        const std::string& frame) {
+  if (at.edge.empty()) return std::optional<RememberedView>{};
+  const std::optional<std::vector<float>>& sig = frame_features_.Of(frame).signature;
+  if (!sig) return std::optional<RememberedView>{};
+  if (!same_view_) {
+    same_view_ = std::make_unique<Stmt>(
+        db_,
+        "SELECT id, time, pos_m, road_type, weather, visibility_m, traffic, light, "
+        "description, view_sig FROM scenes WHERE edge = ? AND lane = ? AND pos_bucket "
+        "BETWEEN ? AND ? AND view_sig_version = ? ORDER BY id DESC LIMIT 200");
+  }
+  Stmt& st = *same_view_;
+  if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "looking up this place", path_);
+  st.Reset();
+  long long b = PosBucket(at.pos_m);
+  st.Bind(1, at.edge);
+  st.Bind(2, at.lane);
+  st.Bind(3, b - 1);
+  st.Bind(4, b + 1);
+  st.Bind(5, kViewSignatureVersion);
+  int rc;
+  while ((rc = st.Step()) == SQLITE_ROW) {
+    if (std::abs(st.Double(2) - at.pos_m) > kSamePlaceRadiusM) continue;
+    double d = ViewDistance(*sig, st.Floats(9));
+    if (d > 1) continue;
+    // Newest first: the conditions the driver saw here most recently.
+    RememberedView v;
+    v.scene_id = st.Int(0);
+    v.when = st.Text(1);
+    v.facts = FactsFromRow(st, 3, 4, 5, 6, 7);
+    v.description = st.Text(8);
+    v.distance = d;
+    st.Reset();  // ends the read: a kept statement left mid-step would hold its snapshot
+    return std::optional<RememberedView>(std::move(v));
+  }
+  if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "looking up this place", path_);
+  return std::optional<RememberedView>{};
+}
+
+}  // namespace scadas::memory
