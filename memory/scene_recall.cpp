@@ -11,6 +11,40 @@
 
 namespace scadas::memory {
 
+namespace {
+
+// Scenes near a position on an edge; the index (edge, pos_bucket, pos_m)
+// answers it without reading rows.
+constexpr const char* kSamePlaceSql =
+    "SELECT id, pos_m FROM scenes WHERE edge = ? AND pos_bucket BETWEEN ? AND ? "
+    "ORDER BY id DESC LIMIT 200";
+
+// Scenes near a position in a lane whose view signature is of this version,
+// newest first.
+constexpr const char* kSameViewSql =
+    "SELECT id, time, pos_m, road_type, weather, visibility_m, traffic, light, "
+    "description, view_sig FROM scenes WHERE edge = ? AND lane = ? AND pos_bucket "
+    "BETWEEN ? AND ? AND view_sig_version = ? ORDER BY id DESC LIMIT 200";
+
+// One scene, as Recall ranks it.
+constexpr const char* kSceneRowSql =
+    "SELECT time, edge, lane, pos_m, road_type, weather, visibility_m, traffic, light, "
+    "embedding, embedding_version FROM scenes WHERE id = ?";
+
+// A scene's latest recommendation, and its latest decision with the
+// recommendation that decision was on (NULLs when there is none).
+constexpr const char* kDecisionSql =
+    "SELECT (SELECT speed_mph FROM recommendations WHERE scene_id = ?1 "
+    "        ORDER BY id DESC LIMIT 1), "
+    "  c.decision, c.final_speed_mph, r.speed_mph "
+    "FROM (SELECT 1) "
+    "LEFT JOIN confirmations c ON c.id = "
+    "  (SELECT MAX(c2.id) FROM recommendations r2 "
+    "   JOIN confirmations c2 ON c2.recommendation_id = r2.id WHERE r2.scene_id = ?1) "
+    "LEFT JOIN recommendations r ON r.id = c.recommendation_id";
+
+}  // namespace
+
 Result<std::vector<MemoryHit>> SqliteSceneMemory::Recall(const SceneObservation& now, int k) {
   if (!now.frame) return RecallDescribed(now, std::nullopt, k);
   return RecallDescribed(now, frame_features_.Of(*now.frame).descriptor, k);
@@ -40,15 +74,9 @@ Result<std::vector<MemoryHit>> SqliteSceneMemory::RecallDescribed(
 Result<std::map<long long, double>> SqliteSceneMemory::SamePlace(const Telemetry& at) {
   std::map<long long, double> place;
   if (at.edge.empty()) return place;
-  // The index (edge, pos_bucket, pos_m) answers this without reading rows.
-  if (!anchor_) {
-    anchor_ = std::make_unique<Stmt>(
-        db_,
-        "SELECT id, pos_m FROM scenes WHERE edge = ? AND pos_bucket BETWEEN ? AND ? "
-        "ORDER BY id DESC LIMIT 200");
-  }
+  if (Status s = PrepareOnce(db_, &anchor_, kSamePlaceSql, "looking up this place", path_); !s.ok())
+    return s;
   Stmt& st = *anchor_;
-  if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "looking up this place", path_);
   st.Reset();
   long long b = PosBucket(at.pos_m);
   st.Bind(1, at.edge);
@@ -66,14 +94,10 @@ Result<std::map<long long, double>> SqliteSceneMemory::SamePlace(const Telemetry
 Result<std::vector<RecallCandidate>> SqliteSceneMemory::ReadCandidates(
     const std::map<long long, double>& place,
     const std::vector<std::pair<double, long long>>& others, int k) {
-  if (!recall_row_) {
-    recall_row_ = std::make_unique<Stmt>(
-        db_,
-        "SELECT time, edge, lane, pos_m, road_type, weather, visibility_m, traffic, light, "
-        "embedding, embedding_version FROM scenes WHERE id = ?");
-  }
+  if (Status s = PrepareOnce(db_, &recall_row_, kSceneRowSql, "reading past scenes", path_);
+      !s.ok())
+    return s;
   Stmt& row = *recall_row_;
-  if (!row.ok()) return SqliteStatus(row.prepare_rc(), db_, "reading past scenes", path_);
   // Every hit at this place ranks above every other, so of the others only
   // the best k - (hits here) can make the answer: rows are read for the
   // place and for those alone.
@@ -111,21 +135,11 @@ Result<std::vector<RecallCandidate>> SqliteSceneMemory::ReadCandidates(
 
 Status SqliteSceneMemory::ReadDecisions(std::vector<MemoryHit>* hits) {
   // For the answer's rows only (the ranking does not depend on it; at 1M
-  // rows each costs page reads). The scene's latest recommendation, and its
-  // latest decision with the recommendation that decision was on.
-  if (!decision_row_) {
-    decision_row_ = std::make_unique<Stmt>(
-        db_,
-        "WITH decided AS (SELECT c.decision, c.final_speed_mph, r.speed_mph "
-        "  FROM recommendations r JOIN confirmations c ON c.recommendation_id = r.id "
-        "  WHERE r.scene_id = ?1 ORDER BY c.id DESC LIMIT 1) "
-        "SELECT (SELECT r.speed_mph FROM recommendations r WHERE r.scene_id = ?1 "
-        "        ORDER BY r.id DESC LIMIT 1), "
-        "  d.decision, d.final_speed_mph, d.speed_mph "
-        "FROM (SELECT 1) LEFT JOIN decided d");
-  }
+  // rows each costs page reads).
+  if (Status s = PrepareOnce(db_, &decision_row_, kDecisionSql, "reading past decisions", path_);
+      !s.ok())
+    return s;
   Stmt& dec = *decision_row_;
-  if (!dec.ok()) return SqliteStatus(dec.prepare_rc(), db_, "reading past decisions", path_);
   for (MemoryHit& h : *hits) {
     dec.Reset();
     dec.Bind(1, h.scene_id);
@@ -148,15 +162,10 @@ Result<std::optional<RememberedView>> SqliteSceneMemory::RecallSameView(const Te
   if (at.edge.empty()) return std::optional<RememberedView>{};
   const std::optional<std::vector<float>>& sig = frame_features_.Of(frame).signature;
   if (!sig) return std::optional<RememberedView>{};
-  if (!same_view_) {
-    same_view_ = std::make_unique<Stmt>(
-        db_,
-        "SELECT id, time, pos_m, road_type, weather, visibility_m, traffic, light, "
-        "description, view_sig FROM scenes WHERE edge = ? AND lane = ? AND pos_bucket "
-        "BETWEEN ? AND ? AND view_sig_version = ? ORDER BY id DESC LIMIT 200");
-  }
+  if (Status s = PrepareOnce(db_, &same_view_, kSameViewSql, "looking up this place", path_);
+      !s.ok())
+    return s;
   Stmt& st = *same_view_;
-  if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "looking up this place", path_);
   st.Reset();
   long long b = PosBucket(at.pos_m);
   st.Bind(1, at.edge);

@@ -51,6 +51,12 @@ Result<long long> QueryInt(sqlite3* db, const std::string& sql, const std::strin
   return st.Int(0);
 }
 
+Status PrepareOnce(sqlite3* db, std::unique_ptr<Stmt>* slot, const char* sql,
+                   const std::string& what, const std::string& path) {
+  if (!*slot) *slot = std::make_unique<Stmt>(db, sql);
+  return (*slot)->ok() ? Status::Ok() : SqliteStatus((*slot)->prepare_rc(), db, what, path);
+}
+
 ReadTransaction::ReadTransaction(sqlite3* db) : db_(db), own_(sqlite3_get_autocommit(db) != 0) {
   if (own_) own_ = sqlite3_exec(db_, "BEGIN", nullptr, nullptr, nullptr) == SQLITE_OK;
 }

@@ -4,6 +4,7 @@
 
 #include <sqlite3.h>
 
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -86,5 +87,10 @@ class Stmt {
   sqlite3_stmt* stmt_ = nullptr;
   int prepare_rc_ = SQLITE_OK;
 };
+
+// For statements kept between calls (the queries every turn runs): prepares
+// `sql` into *slot on the first call; the prepare error then and after.
+Status PrepareOnce(sqlite3* db, std::unique_ptr<Stmt>* slot, const char* sql,
+                   const std::string& what, const std::string& path);
 
 }  // namespace scadas::memory

@@ -56,8 +56,8 @@ TEST(RecallRanking, SamePlaceAndConditionsFirstThenSamePlaceThenLikeness) {
 }
 
 TEST(RecallRanking, WithinATierTheMoreSimilarFirstAndTheNewerAmongEquals) {
-  const std::vector<RecallCandidate> rows = {
-      Row(4, Clear(), false), Row(5, RainScene(), false), Row(6, RainScene(), false)};
+  const std::vector<RecallCandidate> rows = {Row(4, Clear(), false), Row(5, RainScene(), false),
+                                             Row(6, RainScene(), false)};
   EXPECT_EQ(Ids(RankRecall(QueryFor(RainScene()), rows, 10)), (std::vector<long long>{6, 5, 4}));
 }
 
