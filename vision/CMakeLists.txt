@@ -8,9 +8,17 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${SCADAS_WEATHER_
 file(READ ${SCADAS_WEATHER_MODEL_FILE} SCADAS_WEATHER_MODEL_JSON)
 configure_file(weather_model_data.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/weather_model_data.cpp @ONLY)
 
+# The analyser: frame_signals (pixels -> numbers, with the haze, lane and
+# road-user helpers) then scene_classification (numbers -> SceneAnalysis).
 add_library(scadas_vision STATIC
+  frame_signals.cpp
+  haze_fit.cpp
   image_decode.cpp
+  image_stats.cpp
+  lane_markings.cpp
   local_scene_analyzer.cpp
+  road_users.cpp
+  scene_classification.cpp
   vision_eval.cpp
   weather_model.cpp
   weather_train.cpp
