@@ -99,6 +99,10 @@ add_dependencies(vision_test scadas)
 scadas_test(weather_model_test weather_model_test.cpp)
 target_link_libraries(weather_model_test PRIVATE scadas_vision scadas_sim ${OpenCV_LIBS})
 target_include_directories(weather_model_test PRIVATE ${OpenCV_INCLUDE_DIRS})
+# The classification alone (vision/scene_classification.hpp, private): signals in, no image.
+scadas_test(scene_classification_test scene_classification_test.cpp)
+target_link_libraries(scene_classification_test PRIVATE scadas_vision)
+target_include_directories(scene_classification_test PRIVATE ${PROJECT_SOURCE_DIR}/vision)
 # scadas serve over real sockets (Beast client side in the test).
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
