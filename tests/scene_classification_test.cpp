@@ -11,79 +11,73 @@
 namespace scadas::vision {
 namespace {
 
+// A frame's signals: the measurements, the ground rows behind the haze fit,
+// the vehicles and lanes counted.
+FrameSignals Frame(const SceneSignals& scene, int haze_rows, int vehicles, int lanes) {
+  return {.scene = scene, .haze_rows = haze_rows, .vehicles = vehicles, .lanes = lanes};
+}
+
+// The frames' signals are a table, one frame a paragraph.
+// clang-format off
 // realdata/images/fog/dawn_mist-021.jpg: dense fog, vehicles fading out.
 FrameSignals DenseFogPhoto() {
-  FrameSignals f;
-  f.scene = {.mean_luma = 198.464, .top_luma = 216, .contrast = 0.100088,
-             .dark_channel = 0.742554, .airlight = 0.901961, .saturation = 0.0465476,
-             .edge_density = 0.00785686, .haze_beta = 0.118676, .streaks_slant = 0,
-             .streaks_mirror = 0, .sky_saturation = 0.0371285, .road_vertical = 0.405653,
-             .mirror_corr = 0.146199, .road_glare = 1, .fine_detail = 0.0790961,
-             .sky_luma_std = 0.0404538, .fog_score = 4.33775, .rain_score = -4,
-             .urban_score = -0.833457, .marking_lines = 1};
-  f.haze_rows = 70;
-  f.vehicles = 6;
-  f.lanes = 1;
-  return f;
+  return Frame({.mean_luma = 198.464, .top_luma = 216, .contrast = 0.100088,
+                .dark_channel = 0.742554, .airlight = 0.901961, .saturation = 0.0465476,
+                .edge_density = 0.00785686, .haze_beta = 0.118676, .streaks_slant = 0,
+                .streaks_mirror = 0, .sky_saturation = 0.0371285, .road_vertical = 0.405653,
+                .mirror_corr = 0.146199, .road_glare = 1, .fine_detail = 0.0790961,
+                .sky_luma_std = 0.0404538, .fog_score = 4.33775, .rain_score = -4,
+                .urban_score = -0.833457, .marking_lines = 1},
+               70, 6, 1);
 }
 
 // realdata/images/clear/udacity_lanelines_solidYellowLeft.jpg: a sunny highway.
 FrameSignals ClearHighwayPhoto() {
-  FrameSignals f;
-  f.scene = {.mean_luma = 130.438, .top_luma = 151, .contrast = 0.135691,
-             .dark_channel = 0.396777, .airlight = 0.615686, .saturation = 0.240994,
-             .edge_density = 0.138785, .haze_beta = 0.00517517, .streaks_slant = 0.000351562,
-             .streaks_mirror = 0.000247396, .sky_saturation = 0.31928, .road_vertical = 0.358599,
-             .mirror_corr = -0.140865, .road_glare = 0.219336, .fine_detail = 0.229594,
-             .sky_luma_std = 0.12193, .fog_score = -4.87714, .rain_score = -3.93056,
-             .urban_score = -7.85271, .marking_lines = 15};
-  f.haze_rows = 66;
-  f.vehicles = 3;
-  f.lanes = 5;
-  return f;
+  return Frame({.mean_luma = 130.438, .top_luma = 151, .contrast = 0.135691,
+                .dark_channel = 0.396777, .airlight = 0.615686, .saturation = 0.240994,
+                .edge_density = 0.138785, .haze_beta = 0.00517517, .streaks_slant = 0.000351562,
+                .streaks_mirror = 0.000247396, .sky_saturation = 0.31928,
+                .road_vertical = 0.358599, .mirror_corr = -0.140865, .road_glare = 0.219336,
+                .fine_detail = 0.229594, .sky_luma_std = 0.12193, .fog_score = -4.87714,
+                .rain_score = -3.93056, .urban_score = -7.85271, .marking_lines = 15},
+               66, 3, 5);
 }
 
 // `scadas sim render --scenario highway --weather mixed --night`, frame 3:
 // a dark frame under a black sky.
 FrameSignals NightHighwayFrame() {
-  FrameSignals f;
-  f.scene = {.mean_luma = 43.7479, .top_luma = 16, .contrast = 0.122321,
-             .dark_channel = 0.136364, .airlight = 0.352941, .saturation = 0.303798,
-             .edge_density = 0.0353646, .haze_beta = 0.0235653, .streaks_slant = 0,
-             .streaks_mirror = 0, .sky_saturation = 0.640392, .road_vertical = 0.338665,
-             .mirror_corr = -0.299977, .road_glare = 1, .fine_detail = 0.105489,
-             .sky_luma_std = 0.0257851, .fog_score = -14.5325, .rain_score = -4,
-             .urban_score = -3, .marking_lines = 4};
-  f.haze_rows = 28;
-  f.lanes = 3;
-  return f;
+  return Frame({.mean_luma = 43.7479, .top_luma = 16, .contrast = 0.122321,
+                .dark_channel = 0.136364, .airlight = 0.352941, .saturation = 0.303798,
+                .edge_density = 0.0353646, .haze_beta = 0.0235653, .streaks_slant = 0,
+                .streaks_mirror = 0, .sky_saturation = 0.640392, .road_vertical = 0.338665,
+                .mirror_corr = -0.299977, .road_glare = 1, .fine_detail = 0.105489,
+                .sky_luma_std = 0.0257851, .fog_score = -14.5325, .rain_score = -4,
+                .urban_score = -3, .marking_lines = 4},
+               28, 0, 3);
 }
 
 // The downtown night render, frame 0: lit windows and headlights brighten
 // the frame above the "dark frame" bound, the sky above stays dark.
 FrameSignals LitDowntownNightFrame() {
-  FrameSignals f;
-  f.scene = {.mean_luma = 65.387, .top_luma = 52, .contrast = 0.140625,
-             .dark_channel = 0.187656, .airlight = 0.392157, .saturation = 0.140432,
-             .edge_density = 0.153194, .haze_beta = 0.0618918, .streaks_slant = 0.00159288,
-             .streaks_mirror = 0.00204427, .sky_saturation = 0.26395, .road_vertical = 0.355764,
-             .mirror_corr = 0.0337317, .road_glare = 0.960352, .fine_detail = 0.320212,
-             .sky_luma_std = 0.141216, .fog_score = -4.8009, .rain_score = -3.69907,
-             .urban_score = 4.19279, .marking_lines = 5};
-  f.haze_rows = 60;
-  f.vehicles = 4;
-  f.lanes = 2;
-  return f;
+  return Frame({.mean_luma = 65.387, .top_luma = 52, .contrast = 0.140625,
+                .dark_channel = 0.187656, .airlight = 0.392157, .saturation = 0.140432,
+                .edge_density = 0.153194, .haze_beta = 0.0618918, .streaks_slant = 0.00159288,
+                .streaks_mirror = 0.00204427, .sky_saturation = 0.26395,
+                .road_vertical = 0.355764, .mirror_corr = 0.0337317, .road_glare = 0.960352,
+                .fine_detail = 0.320212, .sky_luma_std = 0.141216, .fog_score = -4.8009,
+                .rain_score = -3.69907, .urban_score = 4.19279, .marking_lines = 5},
+               60, 4, 2);
 }
 
 // A uniform mid-gray frame (a covered or failed camera).
 FrameSignals FeaturelessFrame() {
-  FrameSignals f;
-  f.scene = {.mean_luma = 128, .top_luma = 128, .dark_channel = 0.501961,
-             .airlight = 0.501961, .road_vertical = 0.5, .road_glare = 1,
-             .featureless = true, .fog_score = 3.76225, .rain_score = -4, .urban_score = -3};
-  return f;
+  return Frame({.mean_luma = 128, .top_luma = 128, .dark_channel = 0.501961, .airlight = 0.501961,
+                .road_vertical = 0.5, .road_glare = 1, .featureless = true, .fog_score = 3.76225,
+                .rain_score = -4, .urban_score = -3},
+               0, 0, 0);
 }
+
+// clang-format on
 
 TEST(SceneClassification, ShortHazeFitVisibilityIsFogAtThatDistance) {
   const SceneAnalysis a = ClassifyScene(DenseFogPhoto()).analysis;
@@ -168,8 +162,10 @@ TEST(SceneClassification, SignalsFarFromAnyTrainingFrameAreUnsure) {
 
 TEST(SceneClassification, TrafficClassFollowsTheVehiclesAhead) {
   FrameSignals f = ClearHighwayPhoto();
-  const std::pair<int, Traffic> cases[] = {{0, Traffic::kLight},    {1, Traffic::kLight},
-                                           {2, Traffic::kModerate}, {4, Traffic::kModerate},
+  const std::pair<int, Traffic> cases[] = {{0, Traffic::kLight},
+                                           {1, Traffic::kLight},
+                                           {2, Traffic::kModerate},
+                                           {4, Traffic::kModerate},
                                            {5, Traffic::kHeavy}};
   for (const auto& [vehicles, traffic] : cases) {
     f.vehicles = vehicles;

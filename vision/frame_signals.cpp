@@ -24,9 +24,9 @@ constexpr double kLaneWidthM = 3.5;
 // The frame at kWorkWidth and the images the measurements share.
 struct WorkFrame {
   cv::Mat bgr, gray, hsv;
-  cv::Mat min_rgb;   // per-pixel minimum over the colour channels
-  cv::Mat agx, agy;  // |Sobel x|, |Sobel y|, 16 bit
-  cv::Mat mag;       // (|gx| + |gy|) / 4, 8 bit
+  cv::Mat min_rgb;                     // per-pixel minimum over the colour channels
+  cv::Mat agx, agy;                    // |Sobel x|, |Sobel y|, 16 bit
+  cv::Mat mag;                         // (|gx| + |gy|) / 4, 8 bit
   double luma_mean = 0, luma_std = 0;  // 0..255
   double airlight = 0;                 // 0..255
 };
@@ -118,9 +118,9 @@ void MeasureAboveHorizon(const WorkFrame& w, int yh, SceneSignals* s) {
   cv::inRange(w.hsv.rowRange(0, yh), cv::Scalar(30, 35, 25), cv::Scalar(90, 255, 255), green);
   const int band = W / 4;
   const double side_px = 2.0 * band * yh;
-  s->side_green = (cv::countNonZero(green.colRange(0, band)) +
-                   cv::countNonZero(green.colRange(W - band, W))) /
-                  side_px;
+  s->side_green =
+      (cv::countNonZero(green.colRange(0, band)) + cv::countNonZero(green.colRange(W - band, W))) /
+      side_px;
 }
 
 // Rain without streaks. A wet road mirrors what stands on it, so its band

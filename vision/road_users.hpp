@@ -8,8 +8,8 @@
 namespace scadas::vision {
 
 struct VehicleCount {
-  int vehicles = 0;  // a wide blob can be two vehicles side by side
-  int blobs = 0;     // dark bands accepted as vehicles
+  int vehicles = 0;      // a wide blob can be two vehicles side by side
+  int blobs = 0;         // dark bands accepted as vehicles
   double road_luma = 0;  // the road surface in front, / 255 (0 when the frame is too short)
 };
 

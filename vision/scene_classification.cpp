@@ -26,9 +26,7 @@ double VisibilityM(Weather weather, const FrameSignals& fs) {
 }
 
 Traffic TrafficOf(int vehicles) {
-  return vehicles <= 1   ? Traffic::kLight
-         : vehicles <= 4 ? Traffic::kModerate
-                         : Traffic::kHeavy;
+  return vehicles <= 1 ? Traffic::kLight : vehicles <= 4 ? Traffic::kModerate : Traffic::kHeavy;
 }
 
 }  // namespace
