@@ -15,6 +15,7 @@ add_library(scadas_vision STATIC
   haze_fit.cpp
   image_decode.cpp
   image_stats.cpp
+  labelled_frames.cpp
   lane_markings.cpp
   local_scene_analyzer.cpp
   road_users.cpp
