@@ -7,6 +7,7 @@ find_package(Threads REQUIRED)
 
 add_library(scadas_sim STATIC
   camera_renderer.cpp
+  traci_codec.cpp
   traci_client.cpp
   sim_bridge.cpp
   sumo_vehicle.cpp

@@ -10,7 +10,6 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <bit>
 #include <cerrno>
 #include <chrono>
 #include <cstdint>
@@ -20,115 +19,12 @@
 #include <sstream>
 #include <thread>
 
+#include "traci_codec.hpp"
 #include "traci_constants.hpp"
 
 extern char** environ;
 
 namespace scadas::sim {
-
-namespace {
-
-// Big-endian encoding of the TraCI wire types.
-class Writer {
- public:
-  void U8(int v) { s_.push_back(static_cast<char>(v & 0xFF)); }
-  void I32(std::int32_t v) {
-    auto u = static_cast<std::uint32_t>(v);
-    for (int i = 3; i >= 0; --i) s_.push_back(static_cast<char>((u >> (8 * i)) & 0xFF));
-  }
-  void F64(double v) {
-    auto u = std::bit_cast<std::uint64_t>(v);
-    for (int i = 7; i >= 0; --i) s_.push_back(static_cast<char>((u >> (8 * i)) & 0xFF));
-  }
-  void Str(const std::string& v) {
-    I32(static_cast<std::int32_t>(v.size()));
-    s_ += v;
-  }
-  std::string& str() { return s_; }
-
- private:
-  std::string s_;
-};
-
-class Reader {
- public:
-  explicit Reader(const std::string& s) : s_(s) {}
-  bool U8(int* v) {
-    if (p_ + 1 > s_.size()) return false;
-    *v = static_cast<unsigned char>(s_[p_++]);
-    return true;
-  }
-  bool I32(std::int32_t* v) {
-    if (p_ + 4 > s_.size()) return false;
-    std::uint32_t u = 0;
-    for (int i = 0; i < 4; ++i) u = (u << 8) | static_cast<unsigned char>(s_[p_++]);
-    *v = static_cast<std::int32_t>(u);
-    return true;
-  }
-  bool F64(double* v) {
-    if (p_ + 8 > s_.size()) return false;
-    std::uint64_t u = 0;
-    for (int i = 0; i < 8; ++i) u = (u << 8) | static_cast<unsigned char>(s_[p_++]);
-    *v = std::bit_cast<double>(u);
-    return true;
-  }
-  bool Str(std::string* v) {
-    std::int32_t n = 0;
-    if (!I32(&n) || n < 0 || p_ + static_cast<std::size_t>(n) > s_.size()) return false;
-    v->assign(s_, p_, static_cast<std::size_t>(n));
-    p_ += static_cast<std::size_t>(n);
-    return true;
-  }
-  bool Skip(std::size_t n) {
-    if (p_ + n > s_.size()) return false;
-    p_ += n;
-    return true;
-  }
-  std::size_t pos() const { return p_; }
-  std::string Rest() const { return s_.substr(p_); }
-
- private:
-  const std::string& s_;
-  std::size_t p_ = 0;
-};
-
-// Prefixes a command with its length (short or extended form).
-std::string Command(int id, const std::string& payload) {
-  Writer w;
-  if (payload.size() + 2 <= 255) {
-    w.U8(static_cast<int>(payload.size() + 2));
-  } else {
-    w.U8(0);
-    w.I32(static_cast<std::int32_t>(payload.size() + 6));
-  }
-  w.U8(id);
-  w.str() += payload;
-  return w.str();
-}
-
-// Reads a command header: returns false when malformed; *len is the content
-// length after the id.
-bool CommandHeader(Reader& r, int* id, std::size_t* content) {
-  int len = 0;
-  if (!r.U8(&len)) return false;
-  std::size_t header = 2;
-  std::size_t total = static_cast<std::size_t>(len);
-  if (len == 0) {
-    std::int32_t l = 0;
-    if (!r.I32(&l) || l < 6) return false;
-    total = static_cast<std::size_t>(l);
-    header = 6;
-  }
-  if (total < header || !r.U8(id)) return false;
-  *content = total - header;
-  return true;
-}
-
-Status Malformed(const char* what) {
-  return Status::Internal(std::string("malformed TraCI reply: ") + what);
-}
-
-}  // namespace
 
 Result<std::unique_ptr<TraciClient>> TraciClient::Connect(const std::string& host, int port,
                                                           double io_timeout_s) {
@@ -168,216 +64,119 @@ Status TraciClient::Broken(const std::string& what) {
                              "); the sumo process has probably exited");
 }
 
-Result<std::string> TraciClient::Exchange(int cmd, const std::string& payload) {
+Status TraciClient::ReadExact(std::size_t n, std::string* into) {
+  into->resize(n);
+  std::size_t got = 0;
+  while (got < n) {
+    ssize_t r = ::recv(fd_, into->data() + got, n - got, 0);
+    if (r < 0 && errno == EINTR) continue;
+    if (r == 0) return Broken("connection closed");
+    if (r < 0) {
+      if (errno == EAGAIN || errno == EWOULDBLOCK) return Broken("no reply in time");
+      return Broken(std::string("recv: ") + std::strerror(errno));
+    }
+    got += static_cast<std::size_t>(r);
+  }
+  return Status::Ok();
+}
+
+Result<std::string> TraciClient::Exchange(int cmd, const std::string& message) {
   if (fd_ < 0) return Status::Unavailable("the TraCI connection to SUMO is closed");
-  std::string body = Command(cmd, payload);
-  Writer msg;
-  msg.I32(static_cast<std::int32_t>(body.size() + 4));
-  msg.str() += body;
-  const std::string& out = msg.str();
   std::size_t sent = 0;
-  while (sent < out.size()) {
-    ssize_t n = ::send(fd_, out.data() + sent, out.size() - sent, MSG_NOSIGNAL);
+  while (sent < message.size()) {
+    ssize_t n = ::send(fd_, message.data() + sent, message.size() - sent, MSG_NOSIGNAL);
     if (n < 0 && errno == EINTR) continue;
     if (n <= 0) return Broken(std::string("send: ") + std::strerror(errno));
     sent += static_cast<std::size_t>(n);
   }
-  auto read_exact = [this](std::size_t n, std::string* into) -> Status {
-    into->resize(n);
-    std::size_t got = 0;
-    while (got < n) {
-      ssize_t r = ::recv(fd_, into->data() + got, n - got, 0);
-      if (r < 0 && errno == EINTR) continue;
-      if (r == 0) return Broken("connection closed");
-      if (r < 0) {
-        if (errno == EAGAIN || errno == EWOULDBLOCK) return Broken("no reply in time");
-        return Broken(std::string("recv: ") + std::strerror(errno));
-      }
-      got += static_cast<std::size_t>(r);
-    }
-    return Status::Ok();
-  };
-  std::string head;
-  if (Status s = read_exact(4, &head); !s.ok()) return s;
-  std::int32_t total = 0;
-  Reader hr(head);
-  hr.I32(&total);
-  if (total < 4 || total > (64 << 20)) return Malformed("bad message length");
-  std::string rest;
-  if (Status s = read_exact(static_cast<std::size_t>(total - 4), &rest); !s.ok()) return s;
-
-  Reader r(rest);
-  int id = 0, result = 0;
-  std::size_t content = 0;
-  std::string description;
-  if (!CommandHeader(r, &id, &content) || !r.U8(&result) || !r.Str(&description)) {
-    return Malformed("status");
-  }
-  if (id != cmd) return Malformed("status for another command");
-  if (result == traci::kResultNotImplemented) {
-    return Status::Unimplemented("SUMO does not implement TraCI command " + std::to_string(cmd) +
-                                 ": " + description);
-  }
-  if (result != traci::kResultOk) return Status::InvalidArgument("SUMO: " + description);
-  return r.Rest();
+  std::string head, body;
+  if (Status s = ReadExact(4, &head); !s.ok()) return s;
+  Result<std::size_t> length = traci::DecodeMessageLength(head);
+  if (!length.ok()) return length.status();
+  if (Status s = ReadExact(*length, &body); !s.ok()) return s;
+  Result<std::string_view> after_status = traci::DecodeStatus(cmd, body);
+  if (!after_status.ok()) return after_status.status();
+  return std::string(*after_status);
 }
 
 Result<std::string> TraciClient::Get(int cmd, int response, int variable, const std::string& id,
-                                     const std::string& extra) {
-  Writer w;
-  w.U8(variable);
-  w.Str(id);
-  w.str() += extra;
-  Result<std::string> reply = Exchange(cmd, w.str());
+                                     const std::string& param) {
+  Result<std::string> reply = Exchange(cmd, traci::EncodeGetVariable(cmd, variable, id, param));
   if (!reply.ok()) return reply.status();
-  Reader r(*reply);
-  int rid = 0, var = 0;
-  std::size_t content = 0;
-  std::string oid;
-  if (!CommandHeader(r, &rid, &content) || !r.U8(&var) || !r.Str(&oid)) {
-    return Malformed("get response");
-  }
-  if (rid != response || var != variable || oid != id) return Malformed("unexpected get response");
-  return r.Rest();
-}
-
-Result<TraciClient::Version> TraciClient::GetVersion() {
-  Result<std::string> reply = Exchange(traci::kCmdGetVersion, "");
-  if (!reply.ok()) return reply.status();
-  Reader r(*reply);
-  int id = 0;
-  std::size_t content = 0;
-  std::int32_t api = 0;
-  Version v;
-  if (!CommandHeader(r, &id, &content) || !r.I32(&api) || !r.Str(&v.sumo)) {
-    return Malformed("version");
-  }
-  v.api = api;
-  return v;
-}
-
-Status TraciClient::SimulationStep(double target_s) {
-  Writer w;
-  w.F64(target_s);
-  Result<std::string> reply = Exchange(traci::kCmdSimStep, w.str());
-  return reply.ok() ? Status::Ok() : reply.status();
+  Result<std::string_view> value = traci::DecodeGetValue(*reply, response, variable, id);
+  if (!value.ok()) return value.status();
+  return std::string(*value);
 }
 
 namespace {
-Result<double> AsDouble(const Result<std::string>& v) {
-  if (!v.ok()) return v.status();
-  Reader r(*v);
-  int type = 0;
-  double d = 0;
-  if (!r.U8(&type) || type != traci::kTypeDouble || !r.F64(&d)) return Malformed("double");
-  return d;
+// Decodes a get's typed value unless the get itself failed.
+template <typename T>
+Result<T> Decoded(const Result<std::string>& value, Result<T> (*decode)(std::string_view)) {
+  if (!value.ok()) return value.status();
+  return decode(*value);
 }
 }  // namespace
 
+Result<TraciClient::Version> TraciClient::GetVersion() {
+  return Decoded(Exchange(traci::kCmdGetVersion, traci::EncodeGetVersion()), traci::DecodeVersion);
+}
+
+Status TraciClient::SimulationStep(double target_s) {
+  return Exchange(traci::kCmdSimStep, traci::EncodeSimulationStep(target_s)).status();
+}
+
 Result<double> TraciClient::GetTime() {
-  return AsDouble(Get(traci::kCmdGetSimVariable, traci::kResponseGetSimVariable, traci::kTime, ""));
+  return Decoded(Get(traci::kCmdGetSimVariable, traci::kResponseGetSimVariable, traci::kTime, ""),
+                 traci::DecodeDouble);
+}
+
+Result<std::string> TraciClient::GetVehicle(int variable, const std::string& id,
+                                            const std::string& param) {
+  return Get(traci::kCmdGetVehicleVariable, traci::kResponseGetVehicleVariable, variable, id,
+             param);
 }
 
 Result<std::vector<std::string>> TraciClient::GetVehicleIds() {
-  Result<std::string> v =
-      Get(traci::kCmdGetVehicleVariable, traci::kResponseGetVehicleVariable, traci::kIdList, "");
-  if (!v.ok()) return v.status();
-  Reader r(*v);
-  int type = 0;
-  std::int32_t n = 0;
-  if (!r.U8(&type) || type != traci::kTypeStringList || !r.I32(&n) || n < 0) {
-    return Malformed("id list");
-  }
-  std::vector<std::string> ids(static_cast<std::size_t>(n));
-  for (auto& s : ids) {
-    if (!r.Str(&s)) return Malformed("id list entry");
-  }
-  return ids;
+  return Decoded(GetVehicle(traci::kIdList, ""), traci::DecodeStringList);
 }
 
 Result<double> TraciClient::GetVehicleDouble(int variable, const std::string& id) {
-  return AsDouble(
-      Get(traci::kCmdGetVehicleVariable, traci::kResponseGetVehicleVariable, variable, id));
+  return Decoded(GetVehicle(variable, id), traci::DecodeDouble);
 }
 
 Result<int> TraciClient::GetVehicleInt(int variable, const std::string& id) {
-  Result<std::string> v =
-      Get(traci::kCmdGetVehicleVariable, traci::kResponseGetVehicleVariable, variable, id);
-  if (!v.ok()) return v.status();
-  Reader r(*v);
-  int type = 0;
-  std::int32_t i = 0;
-  if (!r.U8(&type) || type != traci::kTypeInteger || !r.I32(&i)) return Malformed("int");
-  return static_cast<int>(i);
+  return Decoded(GetVehicle(variable, id), traci::DecodeInt);
 }
 
 Result<std::string> TraciClient::GetVehicleString(int variable, const std::string& id) {
-  Result<std::string> v =
-      Get(traci::kCmdGetVehicleVariable, traci::kResponseGetVehicleVariable, variable, id);
-  if (!v.ok()) return v.status();
-  Reader r(*v);
-  int type = 0;
-  std::string s;
-  if (!r.U8(&type) || type != traci::kTypeString || !r.Str(&s)) return Malformed("string");
-  return s;
+  return Decoded(GetVehicle(variable, id), traci::DecodeString);
 }
 
 Result<Position2D> TraciClient::GetVehiclePosition(const std::string& id) {
-  Result<std::string> v =
-      Get(traci::kCmdGetVehicleVariable, traci::kResponseGetVehicleVariable, traci::kPosition, id);
-  if (!v.ok()) return v.status();
-  Reader r(*v);
-  int type = 0;
-  Position2D p;
-  if (!r.U8(&type) || type != traci::kTypePosition2D || !r.F64(&p.x) || !r.F64(&p.y)) {
-    return Malformed("position");
-  }
-  return p;
+  return Decoded(GetVehicle(traci::kPosition, id), traci::DecodePosition);
 }
 
 Result<std::optional<Leader>> TraciClient::GetLeader(const std::string& id, double lookahead_m) {
-  Writer extra;
-  extra.U8(traci::kTypeDouble);
-  extra.F64(lookahead_m);
-  Result<std::string> v = Get(traci::kCmdGetVehicleVariable, traci::kResponseGetVehicleVariable,
-                              traci::kLeader, id, extra.str());
-  if (!v.ok()) return v.status();
-  Reader r(*v);
-  int type = 0, t1 = 0, t2 = 0;
-  std::int32_t n = 0;
-  Leader l;
-  if (!r.U8(&type) || type != traci::kTypeCompound || !r.I32(&n) || n != 2 || !r.U8(&t1) ||
-      t1 != traci::kTypeString || !r.Str(&l.id) || !r.U8(&t2) || t2 != traci::kTypeDouble ||
-      !r.F64(&l.gap_m)) {
-    return Malformed("leader");
-  }
-  if (l.id.empty()) return std::optional<Leader>();
-  return std::optional<Leader>(l);
+  return Decoded(GetVehicle(traci::kLeader, id, traci::EncodeTypedDouble(lookahead_m)),
+                 traci::DecodeLeader);
 }
 
 Result<double> TraciClient::GetLaneMaxSpeed(const std::string& lane_id) {
-  return AsDouble(
-      Get(traci::kCmdGetLaneVariable, traci::kResponseGetLaneVariable, traci::kMaxSpeed, lane_id));
+  return Decoded(
+      Get(traci::kCmdGetLaneVariable, traci::kResponseGetLaneVariable, traci::kMaxSpeed, lane_id),
+      traci::DecodeDouble);
 }
 
 Status TraciClient::SetVehicleDouble(int variable, const std::string& id, double value) {
-  Writer w;
-  w.U8(variable);
-  w.Str(id);
-  w.U8(traci::kTypeDouble);
-  w.F64(value);
-  Result<std::string> r = Exchange(traci::kCmdSetVehicleVariable, w.str());
-  return r.ok() ? Status::Ok() : r.status();
+  return Exchange(traci::kCmdSetVehicleVariable,
+                  traci::EncodeSetDouble(traci::kCmdSetVehicleVariable, variable, id, value))
+      .status();
 }
 
 Status TraciClient::SetVehicleInt(int variable, const std::string& id, int value) {
-  Writer w;
-  w.U8(variable);
-  w.Str(id);
-  w.U8(traci::kTypeInteger);
-  w.I32(value);
-  Result<std::string> r = Exchange(traci::kCmdSetVehicleVariable, w.str());
-  return r.ok() ? Status::Ok() : r.status();
+  return Exchange(traci::kCmdSetVehicleVariable,
+                  traci::EncodeSetInt(traci::kCmdSetVehicleVariable, variable, id, value))
+      .status();
 }
 
 Status TraciClient::SetSpeed(const std::string& id, double mps) {
@@ -398,10 +197,10 @@ Status TraciClient::SetSpeedMode(const std::string& id, int mode) {
 
 Status TraciClient::Close() {
   if (fd_ < 0) return Status::FailedPrecondition("already closed");
-  Result<std::string> r = Exchange(traci::kCmdClose, "");
+  Status s = Exchange(traci::kCmdClose, traci::EncodeClose()).status();
   if (fd_ >= 0) ::close(fd_);
   fd_ = -1;
-  return r.ok() ? Status::Ok() : r.status();
+  return s;
 }
 
 Result<int> FreeTcpPort() {

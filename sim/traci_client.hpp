@@ -1,7 +1,9 @@
 // A small TraCI client over TCP and the SUMO process it talks to (private to sim/).
 //
 // TraciClient speaks the documented binary protocol (sumo.dlr.de/docs/TraCI)
-// for what the bridge needs; every call returns a Status/Result, never throws.
+// for what the bridge needs: it owns the socket and the request/response
+// exchange, traci_codec.hpp builds and parses the bytes. Every call returns a
+// Status/Result, never throws; a malformed reply is kInternal.
 // A closed or reset connection (sumo died) is kUnavailable with a message
 // saying so; an error reply from SUMO is kInvalidArgument with SUMO's text.
 // Not thread-safe: one caller at a time.
@@ -19,17 +21,9 @@
 #include <vector>
 
 #include "scadas/status.hpp"
+#include "traci_codec.hpp"
 
 namespace scadas::sim {
-
-struct Position2D {
-  double x = 0, y = 0;
-};
-
-struct Leader {
-  std::string id;
-  double gap_m = 0;  // bumper to bumper, minus the follower's minGap
-};
 
 class TraciClient {
  public:
@@ -40,10 +34,7 @@ class TraciClient {
   TraciClient(const TraciClient&) = delete;
   TraciClient& operator=(const TraciClient&) = delete;
 
-  struct Version {
-    int api = 0;
-    std::string sumo;
-  };
+  using Version = traci::Version;
   Result<Version> GetVersion();
   // Advances to target_s (0: one step).
   Status SimulationStep(double target_s = 0);
@@ -72,13 +63,18 @@ class TraciClient {
 
  private:
   explicit TraciClient(int fd) : fd_(fd) {}
-  // Sends one command (id + payload) and returns the reply's bytes after the
-  // status command, checking the status for `cmd`.
-  Result<std::string> Exchange(int cmd, const std::string& payload);
+  // Sends one encoded message holding command `cmd` and returns the reply's
+  // bytes after the status command, checking the status for `cmd`.
+  Result<std::string> Exchange(int cmd, const std::string& message);
   // For get commands: checks the response id, variable and object id and
   // returns the typed value's bytes (type byte first).
   Result<std::string> Get(int cmd, int response, int variable, const std::string& id,
-                          const std::string& extra = "");
+                          const std::string& param = "");
+  Result<std::string> GetVehicle(int variable, const std::string& id,
+                                 const std::string& param = "");
+  // Reads exactly n bytes; on a dead or silent peer, Broken.
+  Status ReadExact(std::size_t n, std::string* into);
+  // Closes the socket and says SUMO is gone (kUnavailable).
   Status Broken(const std::string& what);
 
   int fd_ = -1;
