@@ -17,7 +17,8 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_EACH="${SCADAS_FUZZ_SECONDS:-60}"
 SEED="${SCADAS_FUZZ_SEED:-1}"
-TARGETS=(fuzz_utterance fuzz_function_call fuzz_scene_facts fuzz_bridge_message fuzz_replay)
+TARGETS=(fuzz_utterance fuzz_function_call fuzz_scene_facts fuzz_bridge_message fuzz_replay
+  fuzz_traci_reply)
 [ $# -gt 0 ] && TARGETS=("$@")
 
 SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"

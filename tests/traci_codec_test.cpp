@@ -61,16 +61,16 @@ TEST(TraciCodec, GetVehicleSpeedIsVariableThenObjectId) {
 
 TEST(TraciCodec, GetLeaderAppendsTheTypedLookAhead) {
   // 200.0 is 0x4069000000000000.
-  EXPECT_EQ(EncodeGetVariable(kCmdGetVehicleVariable, kLeader, "ego", EncodeTypedDouble(200)),
-            Bytes({0, 0, 0, 23, 19, 0xA4, 0x68}) + kEgo +
-                Bytes({0x0B, 0x40, 0x69, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(
+      EncodeGetVariable(kCmdGetVehicleVariable, kLeader, "ego", EncodeTypedDouble(200)),
+      Bytes({0, 0, 0, 23, 19, 0xA4, 0x68}) + kEgo + Bytes({0x0B, 0x40, 0x69, 0, 0, 0, 0, 0, 0}));
 }
 
 TEST(TraciCodec, SetSpeedAndLaneChangeModeCarryTypedValues) {
   // 10.0 is 0x4024000000000000.
-  EXPECT_EQ(EncodeSetDouble(kCmdSetVehicleVariable, kSpeed, "ego", 10),
-            Bytes({0, 0, 0, 23, 19, 0xC4, 0x40}) + kEgo +
-                Bytes({0x0B, 0x40, 0x24, 0, 0, 0, 0, 0, 0}));
+  EXPECT_EQ(
+      EncodeSetDouble(kCmdSetVehicleVariable, kSpeed, "ego", 10),
+      Bytes({0, 0, 0, 23, 19, 0xC4, 0x40}) + kEgo + Bytes({0x0B, 0x40, 0x24, 0, 0, 0, 0, 0, 0}));
   EXPECT_EQ(EncodeSetInt(kCmdSetVehicleVariable, kLaneChangeMode, "ego", 1),
             Bytes({0, 0, 0, 19, 15, 0xC4, 0xB6}) + kEgo + Bytes({0x09, 0, 0, 0, 1}));
 }
@@ -186,8 +186,7 @@ TEST(TraciCodec, MalformedRepliesAreErrors) {
   EXPECT_TRUE(malformed(DecodeString(Bytes({0x0C, 0x7F, 0xFF, 0xFF, 0xFF, 'x'})).status()));
   EXPECT_TRUE(malformed(DecodeString(Bytes({0x0C, 0xFF, 0xFF, 0xFF, 0xFF})).status()));
   EXPECT_TRUE(malformed(DecodeStringList(Bytes({0x0E, 0x7F, 0xFF, 0xFF, 0xFF})).status()));
-  EXPECT_TRUE(
-      malformed(DecodeLeader(Bytes({0x0F, 0, 0, 0, 3, 0x0C, 0, 0, 0, 0, 0x0B})).status()));
+  EXPECT_TRUE(malformed(DecodeLeader(Bytes({0x0F, 0, 0, 0, 3, 0x0C, 0, 0, 0, 0, 0x0B})).status()));
 }
 
 TEST(TraciCodec, RandomGarbageNeverCrashes) {
