@@ -70,6 +70,7 @@ class TraciClient {
   // returns the typed value's bytes (type byte first).
   Result<std::string> Get(int cmd, int response, int variable, const std::string& id,
                           const std::string& param = "");
+  // Get for a vehicle variable (an empty id for the domain's own, e.g. the id list).
   Result<std::string> GetVehicle(int variable, const std::string& id,
                                  const std::string& param = "");
   // Reads exactly n bytes; on a dead or silent peer, Broken.

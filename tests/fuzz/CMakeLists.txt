@@ -7,19 +7,24 @@
 #    <name>, a libFuzzer binary with ASan + UBSan.
 set(SCADAS_FUZZ_TARGETS fuzz_utterance fuzz_function_call fuzz_scene_facts fuzz_bridge_message
     fuzz_replay fuzz_traci_reply)
-# What a target links besides scadas_core: the TraCI codec is private to sim/.
-set(SCADAS_FUZZ_LINK_fuzz_traci_reply scadas_sim)
+# The TraCI codec is private to sim/ and needs only scadas_core and SUMO's
+# constants header, so its target compiles it in: the libFuzzer build has no
+# scadas_sim, and this way the codec is instrumented there.
+set(SCADAS_FUZZ_SOURCES_fuzz_traci_reply ${PROJECT_SOURCE_DIR}/sim/traci_codec.cpp)
+set(SCADAS_FUZZ_INCLUDES_fuzz_traci_reply ${PROJECT_SOURCE_DIR}/sim)
 set(SCADAS_FUZZ_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 foreach(t IN LISTS SCADAS_FUZZ_TARGETS)
   if(SCADAS_FUZZ)
-    add_executable(${t} ${t}.cpp)
+    add_executable(${t} ${t}.cpp ${SCADAS_FUZZ_SOURCES_${t}})
+    target_include_directories(${t} PRIVATE ${SCADAS_FUZZ_INCLUDES_${t}})
     target_compile_options(${t} PRIVATE -fsanitize=fuzzer)
     target_link_options(${t} PRIVATE -fsanitize=fuzzer)
-    target_link_libraries(${t} PRIVATE scadas_core scadas_warnings ${SCADAS_FUZZ_LINK_${t}})
+    target_link_libraries(${t} PRIVATE scadas_core scadas_warnings)
   endif()
-  add_executable(${t}_corpus ${t}.cpp corpus_driver.cpp)
-  target_link_libraries(${t}_corpus PRIVATE scadas_core scadas_warnings ${SCADAS_FUZZ_LINK_${t}})
+  add_executable(${t}_corpus ${t}.cpp corpus_driver.cpp ${SCADAS_FUZZ_SOURCES_${t}})
+  target_include_directories(${t}_corpus PRIVATE ${SCADAS_FUZZ_INCLUDES_${t}})
+  target_link_libraries(${t}_corpus PRIVATE scadas_core scadas_warnings)
   add_test(NAME ${t}_corpus
            COMMAND ${t}_corpus ${SCADAS_FUZZ_DIR}/corpus/${t} ${SCADAS_FUZZ_DIR}/regressions/${t})
 endforeach()
