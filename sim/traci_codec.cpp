@@ -2,6 +2,7 @@
 
 #include <bit>
 #include <cstdint>
+#include <type_traits>
 
 #include "traci_constants.hpp"
 
@@ -33,24 +34,9 @@ class Writer {
 class Reader {
  public:
   explicit Reader(std::string_view s) : s_(s) {}
-  bool U8(int* v) {
-    std::uint64_t u = 0;
-    if (!Big(1, &u)) return false;
-    *v = static_cast<int>(u);
-    return true;
-  }
-  bool I32(std::int32_t* v) {
-    std::uint64_t u = 0;
-    if (!Big(4, &u)) return false;
-    *v = static_cast<std::int32_t>(static_cast<std::uint32_t>(u));
-    return true;
-  }
-  bool F64(double* v) {
-    std::uint64_t u = 0;
-    if (!Big(8, &u)) return false;
-    *v = std::bit_cast<double>(u);
-    return true;
-  }
+  bool U8(int* v) { return Read<std::uint8_t>(v); }
+  bool I32(std::int32_t* v) { return Read<std::uint32_t>(v); }
+  bool F64(double* v) { return Read<std::uint64_t>(v); }
   bool Str(std::string* v) {
     std::int32_t n = 0;
     if (!I32(&n) || n < 0 || static_cast<std::size_t>(n) > left()) return false;
@@ -73,10 +59,20 @@ class Reader {
   std::string_view Rest() const { return s_.substr(p_); }
 
  private:
-  bool Big(std::size_t n, std::uint64_t* u) {
-    if (n > left()) return false;
-    *u = 0;
-    for (std::size_t i = 0; i < n; ++i) *u = (*u << 8) | static_cast<unsigned char>(s_[p_++]);
+  // Reads sizeof(U) big-endian bytes as U and stores them in *v: integers by
+  // value (a negative int32 comes back through the cast), a double by its bits.
+  template <typename U, typename T>
+  bool Read(T* v) {
+    if (sizeof(U) > left()) return false;
+    U u = 0;
+    for (std::size_t i = 0; i < sizeof(U); ++i) {
+      u = static_cast<U>((u << 8) | static_cast<unsigned char>(s_[p_++]));
+    }
+    if constexpr (std::is_same_v<T, double>) {
+      *v = std::bit_cast<double>(u);
+    } else {
+      *v = static_cast<T>(u);
+    }
     return true;
   }
   std::string_view s_;
@@ -106,6 +102,28 @@ bool NextCommand(Reader& r, Command* c) {
     header = 6;
   }
   return total >= header && r.U8(&c->id) && r.Take(total - header, &c->content);
+}
+
+// A command whose content opens with a ubyte and a string: the status (result
+// and description) and a get response (variable and object id).
+struct TaggedCommand {
+  int id = 0;
+  int tag = 0;
+  std::string text;
+  std::string_view rest;   // the content after them (a get's typed value)
+  std::string_view after;  // the bytes after the command
+};
+
+bool ReadTagged(std::string_view bytes, TaggedCommand* c) {
+  Reader r(bytes);
+  Command raw;
+  if (!NextCommand(r, &raw)) return false;
+  Reader content(raw.content);
+  if (!content.U8(&c->tag) || !content.Str(&c->text)) return false;
+  c->id = raw.id;
+  c->rest = content.Rest();
+  c->after = r.Rest();
+  return true;
 }
 
 // A variable command's payload: ubyte variable, string object id, then
@@ -178,33 +196,25 @@ Result<std::size_t> DecodeMessageLength(std::string_view first4) {
 }
 
 Result<std::string_view> DecodeStatus(int cmd, std::string_view body) {
-  Reader r(body);
-  Command status;
-  int result = 0;
-  std::string description;
-  if (!NextCommand(r, &status)) return Malformed("status");
-  Reader content(status.content);
-  if (!content.U8(&result) || !content.Str(&description)) return Malformed("status");
+  TaggedCommand status;
+  if (!ReadTagged(body, &status)) return Malformed("status");
   if (status.id != cmd) return Malformed("status for another command");
-  if (result == kResultNotImplemented) {
+  if (status.tag == kResultNotImplemented) {
     return Status::Unimplemented("SUMO does not implement TraCI command " + std::to_string(cmd) +
-                                 ": " + description);
+                                 ": " + status.text);
   }
-  if (result != kResultOk) return Status::InvalidArgument("SUMO: " + description);
-  return r.Rest();
+  if (status.tag != kResultOk) return Status::InvalidArgument("SUMO: " + status.text);
+  return status.after;
 }
 
 Result<std::string_view> DecodeGetValue(std::string_view after_status, int response, int variable,
                                         std::string_view id) {
-  Reader r(after_status);
-  Command c;
-  int var = 0;
-  std::string oid;
-  if (!NextCommand(r, &c)) return Malformed("get response");
-  Reader content(c.content);
-  if (!content.U8(&var) || !content.Str(&oid)) return Malformed("get response");
-  if (c.id != response || var != variable || oid != id) return Malformed("unexpected get response");
-  return content.Rest();
+  TaggedCommand c;
+  if (!ReadTagged(after_status, &c)) return Malformed("get response");
+  if (c.id != response || c.tag != variable || c.text != id) {
+    return Malformed("unexpected get response");
+  }
+  return c.rest;
 }
 
 Result<Version> DecodeVersion(std::string_view after_status) {
