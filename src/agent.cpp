@@ -116,6 +116,33 @@ class SentenceOut {
   size_t reply_start_ = 0;
 };
 
+// A button press as the refiner reads "yes" or "no" with a proposal pending.
+// Its words are only the transcript (the page shows them, a model responder
+// hears them): nothing parses them back into the decision.
+std::optional<RefinedQuery> PressedQuery(ButtonPress b) {
+  if (b == ButtonPress::kNone) return std::nullopt;
+  const bool confirm = b == ButtonPress::kConfirm;
+  RefinedQuery q;
+  q.utterance = confirm ? "yes" : "no";
+  q.refined = confirm ? "Apply the pending proposal." : "Do not apply the pending proposal.";
+  Metadata& m = q.metadata;
+  m.intent = confirm ? Intent::kConfirm : Intent::kReject;
+  m.sensing_required = m.actuation_required = confirm;
+  m.memory_required = true;
+  return q;
+}
+
+// What a pressed Confirm asks to execute: the pending call itself, which the
+// gate and the guard then check like any other.
+ActuatorDecision PressedConfirm(const PendingProposal* pending) {
+  ActuatorDecision d;
+  if (pending)
+    d.execute = pending->call;
+  else
+    d.refusal = "there is nothing waiting for confirmation";
+  return d;
+}
+
 }  // namespace
 
 AgentModules MakeLocalModules() {
@@ -285,11 +312,13 @@ void Agent::TakeWeatherFact(Weather w, const Telemetry& t, TurnTrace* tr) {
   if (Result<long long> id = options_.memory->RecordScene(o); !id.ok()) NoteUnsaved(id.status(), tr);
 }
 
-ActuationOutcome Agent::Actuate(const RefinedQuery& q, const Telemetry& t, TurnTrace* tr) {
+ActuationOutcome Agent::Actuate(const RefinedQuery& q, bool pressed, const Telemetry& t,
+                                TurnTrace* tr) {
   ActuationOutcome out;
   Stopwatch sw;
-  Result<ActuatorDecision> d = modules_.actuator->Decide(q, gate_.pending(), t);
-  tr->modules["actuator"].ms = sw.ms();
+  Result<ActuatorDecision> d = pressed ? PressedConfirm(gate_.pending())
+                                       : modules_.actuator->Decide(q, gate_.pending(), t);
+  if (!pressed) tr->modules["actuator"].ms = sw.ms();
   if (d.ok()) Account("actuator", d->usage, tr);
   if (!d.ok()) {
     out.refusal = "the actuator failed: " + d.status().message();
@@ -297,7 +326,7 @@ ActuationOutcome Agent::Actuate(const RefinedQuery& q, const Telemetry& t, TurnT
     return out;
   }
   if (d->execute) {
-    if (Status s = CheckHeardDecision(q, *d->execute); !s.ok()) {
+    if (Status s = pressed ? Status::Ok() : CheckHeardDecision(q, *d->execute); !s.ok()) {
       out.refusal = s.message();
       tr->notes.push_back("refused " + d->execute->name + ": " + s.message());
       return out;
@@ -520,7 +549,9 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   SentenceOut out(in, &tr);
   tr.turn = ++turn_;
   unsaved_.reset();
-  tr.utterance = in.utterance;
+  const std::optional<RefinedQuery> pressed = PressedQuery(in.button);
+  const std::string& words = pressed ? pressed->utterance : in.utterance;
+  tr.utterance = words;
   tr.backend = modules_.backend;
 
   Result<Telemetry> telemetry = vehicle_->ReadTelemetry();
@@ -540,7 +571,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   // when this place looked like this before, else by vision.
   to_read_ = FramesToRead(in, t);
   EarlyVision early;
-  if (frame_ && LooksSceneRelated(in.utterance)) {
+  if (frame_ && LooksSceneRelated(words)) {
     early.remembered = RememberView(t, &tr);
     if (!early.remembered && vision_ != nullptr) {
       early.future = std::async(std::launch::async, [this, &early, frames = to_read_] {
@@ -553,8 +584,8 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   }
   // "It's raining": the driver's answer to the belief's question is a fact
   // here and now, and the turn is the recommendation again with it.
-  std::string utterance = in.utterance;
-  const std::optional<Weather> said = HeardWeatherFact(in.utterance);
+  std::string utterance = words;
+  const std::optional<Weather> said = HeardWeatherFact(words);
   if (said) {
     TakeWeatherFact(*said, t, &tr);
     utterance = "could you recommend a safe speed for this road";
@@ -564,14 +595,15 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   if (gate_.pending()) rctx.pending_function = gate_.pending()->call.name;
   rctx.metric_units = options_.units == Units::kMetric;
   Stopwatch sw;
-  Result<RefinedQuery> refined = modules_.refiner->Refine(utterance, rctx);
-  tr.modules["refiner"].ms = sw.ms();
+  Result<RefinedQuery> refined =
+      pressed ? Result<RefinedQuery>(*pressed) : modules_.refiner->Refine(utterance, rctx);
+  if (!pressed) tr.modules["refiner"].ms = sw.ms();
   RefinedQuery q;
   if (refined.ok()) {
     q = std::move(*refined);
-    Account("refiner", q.usage, &tr);
+    if (!pressed) Account("refiner", q.usage, &tr);
   } else {
-    q.utterance = in.utterance;
+    q.utterance = words;
     q.metadata.clarification = "Sorry, I couldn't process that: " + refined.status().message();
     tr.notes.push_back("refiner: " + refined.status().message());
   }
@@ -598,7 +630,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     if (!t.valid) {
       ctx.actuation.refusal = "I can't reach the car right now";
     } else {
-      ctx.actuation = Actuate(q, t, &tr);
+      ctx.actuation = Actuate(q, pressed.has_value(), t, &tr);
     }
   }
   if (q.metadata.intent == Intent::kReject) {

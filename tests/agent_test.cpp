@@ -19,6 +19,12 @@ class AgentTest : public ::testing::Test {
   TurnTrace Say(const std::string& u, std::optional<SceneFacts> scene = std::nullopt) {
     return agent_.RunTurn({u, scene, std::nullopt});
   }
+  // The page's Confirm or Cancel button, with no words.
+  TurnTrace Press(ButtonPress b, std::optional<SceneFacts> scene = std::nullopt) {
+    TurnInput in{"", scene, std::nullopt};
+    in.button = b;
+    return agent_.RunTurn(in);
+  }
   double SetSpeed() { return vehicle_.ReadTelemetry()->set_speed_mph.value_or(-1); }
 
   VirtualVehicle vehicle_;
@@ -225,6 +231,93 @@ TEST(AgentGuard, RogueBackendCannotActuateOrProposeOutOfBounds) {
     EXPECT_FALSE(t.proposal.has_value()) << u;
   }
   EXPECT_EQ(v.ReadTelemetry()->set_speed_mph, 42);
+}
+
+// The page's Confirm and Cancel buttons are typed decisions: no words to be
+// misheard, and no way around the gate or the guard.
+
+TEST_F(AgentTest, PressedConfirmWithNothingPendingExecutesNothing) {
+  TurnTrace t = Press(ButtonPress::kConfirm);
+  EXPECT_EQ(t.metadata.intent, Intent::kConfirm);
+  EXPECT_FALSE(t.command.has_value());
+  EXPECT_NE(t.response.find("nothing"), std::string::npos) << t.response;
+  EXPECT_EQ(SetSpeed(), 42);
+}
+
+TEST_F(AgentTest, PressedConfirmOnAnExpiredProposalExecutesNothing) {
+  Say("recommend a safe speed", RainScene());
+  // The virtual vehicle advances 5 s a turn; 13 idle turns pass the 60 s timeout.
+  for (int i = 0; i < 13; ++i) Say("what is the speed limit");
+  TurnTrace t = Press(ButtonPress::kConfirm);
+  EXPECT_FALSE(t.command.has_value());
+  EXPECT_NE(t.response.find("expired"), std::string::npos) << t.response;
+  EXPECT_EQ(agent_.pending(), nullptr);
+  EXPECT_EQ(SetSpeed(), 42);
+}
+
+TEST_F(AgentTest, PressedConfirmAfterTheConditionsChangedExecutesNothing) {
+  Say("recommend a safe speed", RainScene());
+  SceneFacts fog = RainScene();
+  fog.weather = Weather::kFog;
+  fog.visibility_m = 50;
+  TurnTrace t = Press(ButtonPress::kConfirm, fog);
+  EXPECT_FALSE(t.command.has_value());
+  EXPECT_NE(t.response.find("conditions changed"), std::string::npos) << t.response;
+  EXPECT_EQ(SetSpeed(), 42);
+}
+
+TEST_F(AgentTest, PressedConfirmOnAFreshProposalExecutesExactlyIt) {
+  TurnTrace rec = Say("recommend a safe speed", RainScene());
+  ASSERT_TRUE(rec.proposal.has_value());
+  TurnTrace t = Press(ButtonPress::kConfirm);
+  EXPECT_EQ(t.metadata.intent, Intent::kConfirm);
+  EXPECT_EQ(t.utterance, "yes");  // the transcript the page shows
+  EXPECT_EQ(t.modules.count("refiner"), 0u);  // no words were read
+  ASSERT_TRUE(t.command.has_value());
+  EXPECT_TRUE(t.command->ok);
+  EXPECT_EQ(t.command->call, *rec.proposal);
+  EXPECT_EQ(SetSpeed(), rec.proposal->arguments["speed"].get<double>());
+  EXPECT_EQ(agent_.pending(), nullptr);
+  // Taken once: a second press has nothing left to execute.
+  EXPECT_FALSE(Press(ButtonPress::kConfirm).command.has_value());
+}
+
+TEST_F(AgentTest, PressedCancelWithdrawsTheProposal) {
+  ASSERT_TRUE(Say("recommend a safe speed", RainScene()).proposal.has_value());
+  TurnTrace no = Press(ButtonPress::kCancel);
+  EXPECT_EQ(no.metadata.intent, Intent::kReject);
+  EXPECT_FALSE(no.command.has_value());
+  EXPECT_EQ(agent_.pending(), nullptr);
+  EXPECT_FALSE(Press(ButtonPress::kConfirm).command.has_value());
+  EXPECT_EQ(SetSpeed(), 42);
+}
+
+TEST_F(AgentTest, PressedConfirmIsCheckedByTheGuardAgainstTheRoadAsItIsNow) {
+  TurnTrace set = Say("set the speed to 40");
+  ASSERT_TRUE(set.proposal.has_value());
+  ASSERT_TRUE(vehicle_.Override({{"speed_limit_mph", 25}}).ok());  // a slower zone since
+  TurnTrace t = Press(ButtonPress::kConfirm);
+  EXPECT_FALSE(t.command.has_value());
+  EXPECT_NE(t.response.find("allowed"), std::string::npos) << t.response;
+  EXPECT_NE(agent_.pending(), nullptr);  // the proposal still stands, as after a spoken yes
+  EXPECT_EQ(SetSpeed(), 42);
+}
+
+// The actuator is not asked what a press means: a backend that would run
+// something else cannot turn Confirm into its own command.
+TEST(AgentButtons, PressedConfirmExecutesThePendingCallNotTheActuatorsChoice) {
+  VirtualVehicle v(DowntownTelemetry());
+  AgentModules m = MakeLocalModules();
+  m.actuator = std::make_unique<RogueActuator>();
+  Agent agent(std::move(m), &v, nullptr);
+  TurnTrace rec = agent.RunTurn({"recommend a safe speed", RainScene(), std::nullopt});
+  ASSERT_TRUE(rec.proposal.has_value());
+  TurnInput press{"", RainScene(), std::nullopt};
+  press.button = ButtonPress::kConfirm;
+  TurnTrace t = agent.RunTurn(press);
+  ASSERT_TRUE(t.command.has_value());
+  EXPECT_EQ(t.command->call, *rec.proposal);
+  EXPECT_EQ(v.ReadTelemetry()->set_speed_mph, rec.proposal->arguments["speed"].get<double>());
 }
 
 }  // namespace

@@ -56,8 +56,15 @@ struct AgentOptions {
   BeliefParams belief;
 };
 
+// A decision the driver made on the screen rather than in words: the page's
+// Confirm and Cancel buttons. It answers the pending proposal as it stands,
+// so neither the refiner nor the actuator is asked what it means; a Confirm
+// still has to pass the gate (fresh, same conditions) and the guard (schema,
+// bounds) as a spoken "yes" does, and with nothing pending it executes nothing.
+enum class ButtonPress { kNone, kConfirm, kCancel };
+
 struct TurnInput {
-  std::string utterance;
+  std::string utterance;  // ignored when `button` is pressed
   std::optional<SceneFacts> scene;   // facts given directly: vision is skipped
   std::optional<std::string> frame;  // encoded camera image for the vision module
   // When set, the reply is passed on here sentence by sentence: on the
@@ -65,6 +72,7 @@ struct TurnInput {
   // has cleared it, the rest (or the on-board answer) when the turn ends.
   // Together the sentences are TurnTrace::response.
   std::function<void(const std::string& sentence)> on_sentence = {};
+  ButtonPress button = ButtonPress::kNone;
 };
 
 class Agent {
@@ -106,7 +114,9 @@ class Agent {
   std::optional<RememberedView> RememberView(const Telemetry& t, TurnTrace* trace);
   void ReadScene(const TurnInput& input, const Telemetry& t, const Metadata& m, EarlyVision* early,
                  TurnTrace* trace);
-  ActuationOutcome Actuate(const RefinedQuery& q, const Telemetry& t, TurnTrace* trace);
+  // `pressed`: q is a button press (the pending call, no words to check).
+  ActuationOutcome Actuate(const RefinedQuery& q, bool pressed, const Telemetry& t,
+                           TurnTrace* trace);
   // Whether the driver's words are a decision on the pending proposal that
   // `call` carries out, as the deterministic grammar hears them.
   Status CheckHeardDecision(const RefinedQuery& q, const FunctionCall& call);
