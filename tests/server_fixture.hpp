@@ -142,13 +142,14 @@ class WsClient {
 // A server on a free port driving a virtual downtown car (35 mph limit).
 class ServerTest : public ::testing::Test {
  protected:
-  void StartServer(ServerOptions o = {}, SceneMemory* memory = nullptr) {
+  void StartServer(ServerOptions o = {}, SceneMemory* memory = nullptr,
+                   AgentModules modules = MakeLocalModules()) {
     Result<Telemetry> start = PresetTelemetry("downtown");
     ASSERT_TRUE(start.ok());
     vehicle_ = std::make_unique<VirtualVehicle>(*start);
     AgentOptions ao;
     ao.memory = memory;
-    agent_ = std::make_unique<Agent>(MakeLocalModules(), vehicle_.get(), nullptr, ao);
+    agent_ = std::make_unique<Agent>(std::move(modules), vehicle_.get(), nullptr, ao);
     SceneFacts scene;
     scene.road_type = RoadType::kUrban;
     scene.weather = Weather::kClear;

@@ -168,6 +168,61 @@ TEST_F(ServerTest, WebSocketTurnIsBroadcastAndTwoClientsSeeTheSameSetSpeed) {
   EXPECT_EQ(hl["clients"], 3);
 }
 
+// A refiner that never hears a confirmation in words: "yes" is unclear to it.
+class DeafToYesRefiner final : public Refiner {
+ public:
+  Result<RefinedQuery> Refine(std::string_view utterance, const RefinerContext& ctx) override {
+    Result<RefinedQuery> q = grammar_->Refine(utterance, ctx);
+    if (q.ok() && q->metadata.intent == Intent::kConfirm) {
+      q->metadata = Metadata{};
+      q->metadata.clarification = "Sorry, could you say that another way?";
+    }
+    return q;
+  }
+
+ private:
+  std::unique_ptr<Refiner> grammar_ = MakeLocalRefiner();
+};
+
+// The page's Confirm button reaches the agent as a press, not as the word
+// "yes": with a refiner that cannot hear "yes", a spoken yes applies nothing
+// and the button still applies the proposal, through the real server.
+TEST_F(ServerTest, TheConfirmButtonActuatesWithoutBeingHeardAsWords) {
+  AgentModules modules = MakeLocalModules();
+  modules.refiner = std::make_unique<DeafToYesRefiner>();
+  StartServer({}, nullptr, std::move(modules));
+  WsClient page(port_);
+  ASSERT_FALSE(page.NextOf("hello").is_null());
+  page.SendJson({{"type", "utterance"}, {"text", kAsk}});
+  json ask = page.NextOf("turn");
+  ASSERT_TRUE(ask["pending"].is_object()) << ask.dump();
+  const double proposed = ask["pending"]["arguments"]["speed"].get<double>();
+
+  page.SendJson({{"type", "utterance"}, {"text", "yes"}});
+  json said = page.NextOf("turn");
+  EXPECT_TRUE(said["trace"]["command"].is_null()) << said.dump();
+  ASSERT_TRUE(said["pending"].is_object());  // still waiting for the driver
+
+  page.SendJson({{"type", "confirm"}, {"turn", said["pending"]["turn"]}, {"id", "button"}});
+  json pressed = page.NextOf("turn");
+  ASSERT_FALSE(pressed.is_null());
+  EXPECT_EQ(pressed["id"], "button");
+  EXPECT_EQ(pressed["input"], "confirm");
+  EXPECT_EQ(pressed["trace"]["metadata"]["intent"], "confirm");
+  ASSERT_TRUE(pressed["trace"]["command"].is_object()) << pressed.dump();
+  EXPECT_TRUE(pressed["trace"]["command"]["ok"].get<bool>());
+  EXPECT_TRUE(pressed["pending"].is_null());
+  json state = Get("/api/state").Json();
+  EXPECT_DOUBLE_EQ(state["telemetry"]["set_speed_mph"].get<double>(), proposed);
+
+  // The same over HTTP: ask, then POST /api/confirm.
+  ASSERT_EQ(Post("/api/turn", json{{"utterance", "set the speed to 25"}}.dump()).status, 200);
+  HttpResult c = Post("/api/confirm", "");
+  ASSERT_EQ(c.status, 200) << c.body;
+  EXPECT_TRUE(c.Json()["command"]["ok"].get<bool>()) << c.body;
+  EXPECT_DOUBLE_EQ(Get("/api/state").Json()["telemetry"]["set_speed_mph"].get<double>(), 25);
+}
+
 TEST_F(ServerTest, BadWebSocketMessagesGetErrorsAndTheConnectionKeepsWorking) {
   StartServer();
   WsClient c(port_);

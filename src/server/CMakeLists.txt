@@ -15,6 +15,10 @@ add_custom_command(
 
 add_library(scadas_server STATIC
   server.cpp
+  core.cpp
+  sessions.cpp
+  operations.cpp
+  http_wire.cpp
   engine.cpp
   load.cpp
   ${SCADAS_EMBEDDED_WEB}

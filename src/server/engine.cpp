@@ -144,11 +144,11 @@ void Engine::Tick(bool force) {
   }
 }
 
-Result<nlohmann::json> Engine::Turn(TurnKind kind, const std::string& text,
+Result<nlohmann::json> Engine::Turn(ButtonPress button, const std::string& text,
                                     std::optional<int> expected_turn,
                                     const nlohmann::json& request_id, int client) {
   std::string utterance;
-  if (kind == TurnKind::kUtterance) {
+  if (button == ButtonPress::kNone) {
     utterance = Trim(text);
     if (utterance.empty()) return Status::InvalidArgument("the utterance is empty");
     if (utterance.size() > o_.max_utterance_chars) {
@@ -159,14 +159,12 @@ Result<nlohmann::json> Engine::Turn(TurnKind kind, const std::string& text,
     if (s_.agent->pending() == nullptr) {
       return Status::FailedPrecondition(
           std::string("nothing is waiting for ") +
-          (kind == TurnKind::kConfirm ? "confirmation" : "cancelling"));
+          (button == ButtonPress::kConfirm ? "confirmation" : "cancelling"));
     }
     if (expected_turn && *expected_turn != pending_turn_) {
       return Status::FailedPrecondition("that proposal is no longer pending (the one from turn " +
                                         std::to_string(pending_turn_) + " is)");
     }
-    // The agent hears the button as the driver's words.
-    utterance = kind == TurnKind::kConfirm ? "yes" : "no";
   }
   TurnInput in;
   if (s_.make_input) {
@@ -174,6 +172,7 @@ Result<nlohmann::json> Engine::Turn(TurnKind kind, const std::string& text,
   } else {
     in.utterance = utterance;
   }
+  in.button = button;  // typed: the agent takes it as the decision, not as words
   // Each sentence of the reply as soon as the agent passes it on (streamed
   // and cleared by the guard): the page shows and speaks it before the turn
   // ends. The "turn" message below still carries the whole reply.
@@ -204,9 +203,9 @@ Result<nlohmann::json> Engine::Turn(TurnKind kind, const std::string& text,
                       {"id", request_id},
                       {"client", client},
                       {"server_ms", ms},
-                      {"input", kind == TurnKind::kConfirm  ? "confirm"
-                                : kind == TurnKind::kCancel ? "cancel"
-                                                            : "utterance"}};
+                      {"input", button == ButtonPress::kConfirm  ? "confirm"
+                                : button == ButtonPress::kCancel ? "cancel"
+                                                                 : "utterance"}};
   broadcast_(Shared(m), false);
   Tick(true);  // the command's effect, at once
   return j;

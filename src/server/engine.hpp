@@ -22,8 +22,6 @@ namespace scadas::server {
 // A message for every connected page: text (JSON) or binary (JPEG).
 using Broadcast = std::function<void(std::shared_ptr<const std::string> data, bool binary)>;
 
-enum class TurnKind { kUtterance, kConfirm, kCancel };
-
 class Engine {
  public:
   Engine(DriveSession session, const ServerOptions& options, Broadcast broadcast);
@@ -39,10 +37,12 @@ class Engine {
   bool Post(std::function<void()> task);
 
   // --- engine thread only ---
-  // Runs one turn. kInvalidArgument for empty or too long words,
-  // kFailedPrecondition for confirm/cancel with nothing (or another
-  // proposal) pending. Broadcasts the turn and fresh telemetry.
-  Result<nlohmann::json> Turn(TurnKind kind, const std::string& text,
+  // Runs one turn: the driver's words in `text`, or (button pressed) Confirm
+  // or Cancel of the pending proposal. kInvalidArgument for empty or too
+  // long words, kFailedPrecondition for a button with nothing (or another
+  // proposal than `expected_turn`'s) pending. Broadcasts the turn and fresh
+  // telemetry.
+  Result<nlohmann::json> Turn(ButtonPress button, const std::string& text,
                               std::optional<int> expected_turn, const nlohmann::json& request_id,
                               int client);
   nlohmann::json State(int clients) const;
