@@ -26,6 +26,19 @@ class AgentTest : public ::testing::Test {
     return agent_.RunTurn(in);
   }
   double SetSpeed() { return vehicle_.ReadTelemetry()->set_speed_mph.value_or(-1); }
+  // A proposal made in the rain, then enough idle turns to pass its 60 s
+  // timeout (the virtual vehicle advances 5 s a turn).
+  void ProposeThenWaitPastTheTimeout() {
+    Say("recommend a safe speed", RainScene());
+    for (int i = 0; i < 13; ++i) Say("what is the speed limit");
+  }
+  // The rain the proposal was made in has turned to fog.
+  static SceneFacts FogRollsIn() {
+    SceneFacts fog = RainScene();
+    fog.weather = Weather::kFog;
+    fog.visibility_m = 50;
+    return fog;
+  }
 
   VirtualVehicle vehicle_;
   Agent agent_;
@@ -143,9 +156,7 @@ TEST(AgentFloor, TenMphOnAClearFlowingHighwayIsRefusedNotProposed) {
 }
 
 TEST_F(AgentTest, StaleProposalAsksAgainInsteadOfActing) {
-  Say("recommend a safe speed", RainScene());
-  // The virtual vehicle advances 5 s a turn; 13 idle turns pass the 60 s timeout.
-  for (int i = 0; i < 13; ++i) Say("what is the speed limit");
+  ProposeThenWaitPastTheTimeout();
   TurnTrace t = Say("yes");
   EXPECT_FALSE(t.command.has_value());
   EXPECT_NE(t.response.find("expired"), std::string::npos) << t.response;
@@ -154,10 +165,7 @@ TEST_F(AgentTest, StaleProposalAsksAgainInsteadOfActing) {
 
 TEST_F(AgentTest, ProposalMadeInRainIsNotAppliedAfterFogRollsIn) {
   Say("recommend a safe speed", RainScene());
-  SceneFacts fog = RainScene();
-  fog.weather = Weather::kFog;
-  fog.visibility_m = 50;
-  TurnTrace t = agent_.RunTurn({"yes", fog, std::nullopt});
+  TurnTrace t = agent_.RunTurn({"yes", FogRollsIn(), std::nullopt});
   EXPECT_FALSE(t.command.has_value());
   EXPECT_NE(t.response.find("conditions changed"), std::string::npos) << t.response;
 }
@@ -245,9 +253,7 @@ TEST_F(AgentTest, PressedConfirmWithNothingPendingExecutesNothing) {
 }
 
 TEST_F(AgentTest, PressedConfirmOnAnExpiredProposalExecutesNothing) {
-  Say("recommend a safe speed", RainScene());
-  // The virtual vehicle advances 5 s a turn; 13 idle turns pass the 60 s timeout.
-  for (int i = 0; i < 13; ++i) Say("what is the speed limit");
+  ProposeThenWaitPastTheTimeout();
   TurnTrace t = Press(ButtonPress::kConfirm);
   EXPECT_FALSE(t.command.has_value());
   EXPECT_NE(t.response.find("expired"), std::string::npos) << t.response;
@@ -257,10 +263,7 @@ TEST_F(AgentTest, PressedConfirmOnAnExpiredProposalExecutesNothing) {
 
 TEST_F(AgentTest, PressedConfirmAfterTheConditionsChangedExecutesNothing) {
   Say("recommend a safe speed", RainScene());
-  SceneFacts fog = RainScene();
-  fog.weather = Weather::kFog;
-  fog.visibility_m = 50;
-  TurnTrace t = Press(ButtonPress::kConfirm, fog);
+  TurnTrace t = Press(ButtonPress::kConfirm, FogRollsIn());
   EXPECT_FALSE(t.command.has_value());
   EXPECT_NE(t.response.find("conditions changed"), std::string::npos) << t.response;
   EXPECT_EQ(SetSpeed(), 42);
