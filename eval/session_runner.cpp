@@ -19,7 +19,9 @@ SessionBackend LocalSessionBackend(const SpeedPolicyParams& policy) {
 }
 
 Result<SessionBackend> OpenAiSessionBackend(const OpenAiBackendOptions& options) {
-  Result<OpenAiBackend> b = MakeOpenAiBackend(options);
+  OpenAiBackendOptions with_fallback = options;
+  if (!with_fallback.local_modules) with_fallback.local_modules = MakeLocalModules;
+  Result<OpenAiBackend> b = MakeOpenAiBackend(with_fallback);
   if (!b.ok()) return b.status();
   SessionBackend s;
   s.modules = std::move(b->modules);
