@@ -1,7 +1,6 @@
 # The evaluation (`scadas eval`) and the fake model server it shares with the tests.
 find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgcodecs)
 
 # Test doubles for the one network edge we cannot reach, the LLM provider: a
 # Chat Completions server on a real loopback socket (Boost.Beast) and a
