@@ -15,7 +15,7 @@ add_custom_command(
 
 add_library(scadas_server STATIC
   server.cpp
-  core.cpp
+  hub.cpp
   sessions.cpp
   operations.cpp
   http_wire.cpp

@@ -1,6 +1,6 @@
 // The API's operations, each declared once: its WebSocket message type, its
 // HTTP route, how its input is read and checked, and what it does on the
-// engine thread. core.cpp dispatches both transports through this one
+// engine thread. hub.cpp dispatches both transports through this one
 // table, so an input is read, and refused, the same way on either.
 // Private to src/server.
 #pragma once

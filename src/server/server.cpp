@@ -1,7 +1,7 @@
 // scadas serve: HTTP + WebSocket on Boost.Beast. One network thread runs
 // every socket (sessions.cpp); the engine thread (engine.cpp) runs every
 // turn. Both transports reach the same operations (operations.cpp) through
-// the core's front doors (core.cpp), which never throw.
+// the hub's front doors (hub.cpp), which never throw.
 #include "scadas/server/server.hpp"
 
 #include <spdlog/spdlog.h>
@@ -12,8 +12,8 @@
 #include <mutex>
 #include <thread>
 
-#include "core.hpp"
 #include "http_wire.hpp"
+#include "hub.hpp"
 #include "sessions.hpp"
 
 namespace scadas {
@@ -25,7 +25,7 @@ using tcp = asio::ip::tcp;
 // ---------------------------------------------------------------- Server
 
 struct Server::Impl {
-  std::unique_ptr<server::Core> core;
+  std::unique_ptr<server::Hub> hub;
   std::thread net;
   std::mutex mu;
   std::condition_variable cv;
@@ -52,26 +52,26 @@ Result<std::unique_ptr<Server>> Server::Start(DriveSession session, ServerOption
   auto impl = std::make_unique<Impl>();
   impl->host = options.host;
   const std::string host = options.host == "localhost" ? "127.0.0.1" : options.host;
-  impl->core = std::make_unique<server::Core>(std::move(session), std::move(options));
-  server::Core* core = impl->core.get();
+  impl->hub = std::make_unique<server::Hub>(std::move(session), std::move(options));
+  server::Hub* hub = impl->hub.get();
   beast::error_code ec;
   asio::ip::address address = asio::ip::make_address(host, ec);
   if (ec) return Status::InvalidArgument("bad host address '" + host + "': " + ec.message());
-  tcp::endpoint ep(address, static_cast<unsigned short>(core->options().port));
-  core->acceptor.open(ep.protocol(), ec);
-  if (!ec) core->acceptor.set_option(asio::socket_base::reuse_address(true), ec);
-  if (!ec) core->acceptor.bind(ep, ec);
-  if (!ec) core->acceptor.listen(asio::socket_base::max_listen_connections, ec);
+  tcp::endpoint ep(address, static_cast<unsigned short>(hub->options().port));
+  hub->acceptor.open(ep.protocol(), ec);
+  if (!ec) hub->acceptor.set_option(asio::socket_base::reuse_address(true), ec);
+  if (!ec) hub->acceptor.bind(ep, ec);
+  if (!ec) hub->acceptor.listen(asio::socket_base::max_listen_connections, ec);
   if (ec) {
-    return Status::IOError("cannot listen on " + host + ":" + std::to_string(core->options().port) +
+    return Status::IOError("cannot listen on " + host + ":" + std::to_string(hub->options().port) +
                            ": " + ec.message());
   }
-  impl->port = core->acceptor.local_endpoint().port();
-  server::Accept(core);
-  core->engine().Start();
-  impl->net = std::thread([core] {
+  impl->port = hub->acceptor.local_endpoint().port();
+  server::Accept(hub);
+  hub->engine().Start();
+  impl->net = std::thread([hub] {
     try {
-      core->ioc.run();
+      hub->ioc.run();
     } catch (const std::exception& e) {
       spdlog::error("serve: network loop stopped: {}", e.what());
     }
@@ -99,16 +99,16 @@ void Server::Stop() {
     impl_->stopped = true;
   }
   impl_->cv.notify_all();
-  server::Core* core = impl_->core.get();
-  core->engine().Stop();
-  asio::post(core->ioc, [core] {
+  server::Hub* hub = impl_->hub.get();
+  hub->engine().Stop();
+  asio::post(hub->ioc, [hub] {
     beast::error_code ec;
-    core->acceptor.close(ec);
-    core->CloseAll();
+    hub->acceptor.close(ec);
+    hub->CloseAll();
   });
   // Give the close frames a moment, then stop the loop.
   std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  core->ioc.stop();
+  hub->ioc.stop();
   if (impl_->net.joinable()) impl_->net.join();
 }
 

@@ -15,18 +15,18 @@ using tcp = asio::ip::tcp;
 
 // ---------------------------------------------------------------- WebSocket session
 
-WsSession::WsSession(tcp::socket socket, Core* core)
-    : ws_(std::move(socket)), core_(core), id_(core->NextClientId()) {}
+WsSession::WsSession(tcp::socket socket, Hub* hub)
+    : ws_(std::move(socket)), hub_(hub), id_(hub->NextClientId()) {}
 
 void WsSession::Accept(http::request<http::string_body> req) {
   ws_.set_option(websocket::stream_base::timeout::suggested(beast::role_type::server));
   ws_.set_option(websocket::stream_base::decorator(
       [](websocket::response_type& res) { res.set(http::field::server, "scadas"); }));
-  ws_.read_message_max(core_->options().hard_message_bytes);
+  ws_.read_message_max(hub_->options().hard_message_bytes);
   ws_.async_accept(req, [self = shared_from_this()](beast::error_code ec) {
     if (ec) return;
-    self->core_->Register(self);
-    self->core_->SendHello(self);
+    self->hub_->Register(self);
+    self->hub_->SendHello(self);
     self->Read();
   });
 }
@@ -57,27 +57,26 @@ void WsSession::Read() {
 
 void WsSession::OnRead(beast::error_code ec, std::size_t n) {
   if (ec) {
-    core_->Unregister(shared_from_this());
+    hub_->Unregister(shared_from_this());
     return;
   }
   std::string text = beast::buffers_to_string(buffer_.data());
   buffer_.consume(buffer_.size());
   if (!ws_.got_text()) {
-    core_->SendTo(weak_from_this(),
-                  {{"type", "error"},
-                   {"error",
-                    {{"message", "binary messages are not accepted; send JSON text"},
-                     {"type", "invalid_request_error"}}}});
-  } else if (n > core_->options().max_message_bytes) {
-    core_->SendTo(
-        weak_from_this(),
-        {{"type", "error"},
-         {"error",
-          {{"message", "message of " + std::to_string(n) + " bytes is over the limit of " +
-                           std::to_string(core_->options().max_message_bytes)},
-           {"type", "payload_too_large"}}}});
+    hub_->SendTo(weak_from_this(),
+                 {{"type", "error"},
+                  {"error",
+                   {{"message", "binary messages are not accepted; send JSON text"},
+                    {"type", "invalid_request_error"}}}});
+  } else if (n > hub_->options().max_message_bytes) {
+    hub_->SendTo(weak_from_this(),
+                 {{"type", "error"},
+                  {"error",
+                   {{"message", "message of " + std::to_string(n) + " bytes is over the limit of " +
+                                    std::to_string(hub_->options().max_message_bytes)},
+                    {"type", "payload_too_large"}}}});
   } else {
-    core_->OnWsMessage(shared_from_this(), text);
+    hub_->OnWsMessage(shared_from_this(), text);
   }
   Read();
 }
@@ -101,11 +100,11 @@ namespace {
 
 class HttpSession : public std::enable_shared_from_this<HttpSession> {
  public:
-  HttpSession(tcp::socket socket, Core* core) : stream_(std::move(socket)), core_(core) {}
+  HttpSession(tcp::socket socket, Hub* hub) : stream_(std::move(socket)), hub_(hub) {}
 
   void Read() {
     parser_.emplace();
-    parser_->body_limit(core_->options().max_body_bytes);
+    parser_->body_limit(hub_->options().max_body_bytes);
     parser_->header_limit(16 * 1024);
     stream_.expires_after(std::chrono::seconds(60));
     http::async_read(
@@ -124,7 +123,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     if (ec == http::error::body_limit) {
       return Write(ErrorReply(413,
                               "request body over the limit of " +
-                                  std::to_string(core_->options().max_body_bytes) + " bytes",
+                                  std::to_string(hub_->options().max_body_bytes) + " bytes",
                               "payload_too_large"),
                    11, false);
     }
@@ -149,10 +148,10 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
       // WebSocket clients from other sites are refused even without a token.
       Request check = r;
       check.method = "WS";
-      if (std::optional<Reply> refused = core_->Admit(check, true))
+      if (std::optional<Reply> refused = hub_->Admit(check, true))
         return Write(std::move(*refused), req.version(), false);
       stream_.expires_never();
-      std::make_shared<WsSession>(stream_.release_socket(), core_)->Accept(std::move(req));
+      std::make_shared<WsSession>(stream_.release_socket(), hub_)->Accept(std::move(req));
       return;
     }
     const unsigned version = req.version();
@@ -160,7 +159,7 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     const bool head = req.method() == http::verb::head;
     Request r = MakeRequest(req);
     auto self = shared_from_this();
-    core_->Dispatch(r, [self, version, keep_alive, head](Reply reply) {
+    hub_->Dispatch(r, [self, version, keep_alive, head](Reply reply) {
       asio::post(self->stream_.get_executor(),
                  [self, reply = std::move(reply), version, keep_alive, head]() mutable {
                    if (head) reply.body.clear();
@@ -194,27 +193,27 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   beast::tcp_stream stream_;
   beast::flat_buffer buffer_;
   std::optional<http::request_parser<http::string_body>> parser_;
-  Core* core_;
+  Hub* hub_;
 };
 
 }  // namespace
 
-void Accept(Core* core) {
-  core->acceptor.async_accept(asio::make_strand(core->ioc),
-                              [core](beast::error_code ec, tcp::socket socket) {
-                                if (ec) {
-                                  if (ec == asio::error::operation_aborted) return;
-                                  spdlog::warn("serve: accept failed: {}", ec.message());
-                                } else {
-                                  // A turn's reply follows the telemetry sent just
-                                  // before it: with Nagle it would wait for the
-                                  // page's delayed ACK (40 ms a turn).
-                                  beast::error_code ignored;
-                                  socket.set_option(tcp::no_delay(true), ignored);
-                                  std::make_shared<HttpSession>(std::move(socket), core)->Read();
-                                }
-                                Accept(core);
-                              });
+void Accept(Hub* hub) {
+  hub->acceptor.async_accept(asio::make_strand(hub->ioc),
+                             [hub](beast::error_code ec, tcp::socket socket) {
+                               if (ec) {
+                                 if (ec == asio::error::operation_aborted) return;
+                                 spdlog::warn("serve: accept failed: {}", ec.message());
+                               } else {
+                                 // A turn's reply follows the telemetry sent just
+                                 // before it: with Nagle it would wait for the
+                                 // page's delayed ACK (40 ms a turn).
+                                 beast::error_code ignored;
+                                 socket.set_option(tcp::no_delay(true), ignored);
+                                 std::make_shared<HttpSession>(std::move(socket), hub)->Read();
+                               }
+                               Accept(hub);
+                             });
 }
 
 }  // namespace scadas::server

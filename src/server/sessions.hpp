@@ -14,16 +14,16 @@
 #include <memory>
 #include <string>
 
-#include "core.hpp"
+#include "hub.hpp"
 
 namespace scadas::server {
 
-// Accepts connections on core->acceptor until it is closed.
-void Accept(Core* core);
+// Accepts connections on hub->acceptor until it is closed.
+void Accept(Hub* hub);
 
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
-  WsSession(boost::asio::ip::tcp::socket socket, Core* core);
+  WsSession(boost::asio::ip::tcp::socket socket, Hub* hub);
   int id() const { return id_; }
   // This page's messages waiting on the engine (ServerOptions::max_queued_per_client).
   // Shared with the queued tasks, which may outlive the session.
@@ -47,7 +47,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
 
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
   boost::beast::flat_buffer buffer_;
-  Core* core_;
+  Hub* hub_;
   int id_;
   std::deque<Out> queue_;
   bool closed_ = false;

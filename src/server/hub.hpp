@@ -1,4 +1,4 @@
-// The server's core: the engine, the connected pages, and the front doors
+// The server's hub: the engine, the connected pages, and the front doors
 // of both transports, which check a request or message, find its operation
 // in the one table (operations.hpp) and answer in the one error shape.
 // Private to src/server.
@@ -24,9 +24,9 @@ namespace scadas::server {
 
 class WsSession;
 
-class Core {
+class Hub {
  public:
-  Core(DriveSession session, ServerOptions options);
+  Hub(DriveSession session, ServerOptions options);
 
   boost::asio::io_context ioc;
   boost::asio::ip::tcp::acceptor acceptor{ioc};

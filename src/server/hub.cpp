@@ -1,4 +1,4 @@
-#include "core.hpp"
+#include "hub.hpp"
 
 #include <spdlog/spdlog.h>
 
@@ -9,7 +9,7 @@ namespace scadas::server {
 
 namespace asio = boost::asio;
 
-Core::Core(DriveSession session, ServerOptions options)
+Hub::Hub(DriveSession session, ServerOptions options)
     : options_(std::move(options)),
       engine_(std::move(session), options_,
               [this](std::shared_ptr<const std::string> data, bool binary) {
@@ -18,46 +18,46 @@ Core::Core(DriveSession session, ServerOptions options)
 
 // ---------------------------------------------------------------- connected pages
 
-void Core::Register(const std::shared_ptr<WsSession>& s) {
+void Hub::Register(const std::shared_ptr<WsSession>& s) {
   sessions_.insert(s);
   clients_ = static_cast<int>(sessions_.size());
 }
 
-void Core::Unregister(const std::shared_ptr<WsSession>& s) {
+void Hub::Unregister(const std::shared_ptr<WsSession>& s) {
   sessions_.erase(s);
   clients_ = static_cast<int>(sessions_.size());
 }
 
-void Core::Broadcast(std::shared_ptr<const std::string> data, bool binary) {
+void Hub::Broadcast(std::shared_ptr<const std::string> data, bool binary) {
   asio::post(ioc, [this, data = std::move(data), binary] {
     for (const auto& s : sessions_) s->Send(data, binary);
   });
 }
 
-void Core::CloseAll() {
+void Hub::CloseAll() {
   for (const auto& s : sessions_) s->Close();
 }
 
-void Core::SendText(const std::weak_ptr<WsSession>& w, std::string text) {
+void Hub::SendText(const std::weak_ptr<WsSession>& w, std::string text) {
   auto data = std::make_shared<const std::string>(std::move(text));
   asio::post(ioc, [w, data] {
     if (auto s = w.lock()) s->Send(data, false);
   });
 }
 
-void Core::SendTo(const std::weak_ptr<WsSession>& w, const nlohmann::json& j) {
+void Hub::SendTo(const std::weak_ptr<WsSession>& w, const nlohmann::json& j) {
   SendText(w, j.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
 }
 
-void Core::SendError(const std::weak_ptr<WsSession>& w, const Status& error,
-                     const nlohmann::json& id) {
+void Hub::SendError(const std::weak_ptr<WsSession>& w, const Status& error,
+                    const nlohmann::json& id) {
   nlohmann::json j = ErrorJson(error.message(), HttpOf(error).second);
   j["type"] = "error";
   if (!id.is_null()) j["id"] = id;
   SendTo(w, j);
 }
 
-void Core::SendHello(const std::shared_ptr<WsSession>& s) {
+void Hub::SendHello(const std::shared_ptr<WsSession>& s) {
   std::weak_ptr<WsSession> w = s;
   int id = s->id();
   bool queued = engine_.Post([this, w, id] {
@@ -74,7 +74,7 @@ void Core::SendHello(const std::shared_ptr<WsSession>& s) {
   if (!queued) SendError(w, Status::Unavailable("the server is busy; try again"), nullptr);
 }
 
-bool Core::PostFor(const std::shared_ptr<WsSession>& s, std::function<void()> task) {
+bool Hub::PostFor(const std::shared_ptr<WsSession>& s, std::function<void()> task) {
   std::shared_ptr<std::atomic<int>> queued = s->queued();
   if (queued->fetch_add(1) >= options_.max_queued_per_client) {
     --*queued;
@@ -87,7 +87,7 @@ bool Core::PostFor(const std::shared_ptr<WsSession>& s, std::function<void()> ta
 
 // ---------------------------------------------------------------- front doors
 
-std::optional<Reply> Core::Admit(const Request& r, bool api) const {
+std::optional<Reply> Hub::Admit(const Request& r, bool api) const {
   if (api && !options_.token.empty()) {
     std::string given;
     auto it = r.query.find("token");
@@ -106,9 +106,9 @@ std::optional<Reply> Core::Admit(const Request& r, bool api) const {
   return std::nullopt;
 }
 
-void Core::Run(const Operation& op, const OperationInput& in,
-               const std::function<bool(std::function<void()>)>& post,
-               std::function<void(Result<Answer>)> answer) {
+void Hub::Run(const Operation& op, const OperationInput& in,
+              const std::function<bool(std::function<void()>)>& post,
+              std::function<void(Result<Answer>)> answer) {
   Result<Work> work = op.read(in);
   if (!work.ok()) return answer(work.status());
   if (!op.on_engine) return answer((*work)({engine_, clients()}));
@@ -138,7 +138,7 @@ Result<OperationInput> HttpInput(const Request& r) {
 
 }  // namespace
 
-void Core::Dispatch(const Request& r, std::function<void(Reply)> done) {
+void Hub::Dispatch(const Request& r, std::function<void(Reply)> done) {
   try {
     const bool api = r.path.rfind("/api/", 0) == 0;
     if (std::optional<Reply> refused = Admit(r, api)) return done(std::move(*refused));
@@ -173,7 +173,7 @@ void Core::Dispatch(const Request& r, std::function<void(Reply)> done) {
   }
 }
 
-void Core::OnWsMessage(const std::shared_ptr<WsSession>& s, const std::string& text) {
+void Hub::OnWsMessage(const std::shared_ptr<WsSession>& s, const std::string& text) {
   std::weak_ptr<WsSession> w = s;
   auto bad = [this, w](const std::string& message, const nlohmann::json& id) {
     SendError(w, Status::InvalidArgument(message), id);
