@@ -13,6 +13,14 @@ add_custom_command(
 
 add_library(scadas_backend_local STATIC
   local_refiner.cpp
+  refiner_text.cpp
+  refiner_grammar.cpp
+  refiner_decision_rules.cpp
+  refiner_lane_keeping_rule.cpp
+  refiner_gap_rule.cpp
+  refiner_speed_rules.cpp
+  refiner_query_rules.cpp
+  refiner_clarification.cpp
   local_responder.cpp
   local_actuator.cpp
   local_modules.cpp
