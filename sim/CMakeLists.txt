@@ -7,6 +7,11 @@ find_package(Threads REQUIRED)
 
 add_library(scadas_sim STATIC
   camera_renderer.cpp
+  camera_geometry.cpp
+  camera_scene.cpp
+  camera_weather.cpp
+  camera_output.cpp
+  synthetic_scenario.cpp
   traci_codec.cpp
   traci_client.cpp
   sim_bridge.cpp
