@@ -13,6 +13,12 @@ add_library(scadas_backend_openai STATIC
   server_probe.cpp
   streaming.cpp
   recording_llm_client.cpp
+  llm_session.cpp
+  llm_refiner.cpp
+  llm_responder.cpp
+  llm_actuator.cpp
+  llm_scene_analyzer.cpp
+  llm_fallback.cpp
   llm_modules.cpp
 )
 target_include_directories(scadas_backend_openai PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
