@@ -18,13 +18,13 @@ namespace scadas::render {
 // the film's ripples.
 void MirrorOnWetRoad(const Camera& c, const Layout& l, cv::Mat3f& img, const cv::Mat1f& depth);
 
-  // Fog: I = J·t + A·(1 - t), t = exp(-β·d). The sky is the airlight in fog
-  // and rain (overcast); in clear weather it keeps its gradient.
+// Fog: I = J·t + A·(1 - t), t = exp(-β·d). The sky is the airlight in fog
+// and rain (overcast); in clear weather it keeps its gradient.
 void ApplyFog(const cv::Mat1f& depth, double beta, const cv::Vec3f& airlight, bool clear_sky,
               cv::Mat3f& img);
 
-  // Rain: spray, drops on the glass and a water film (blur) always; streaks
-  // only in some frames (in a heavy downpour, or lit by the sun or headlights).
+// Rain: spray, drops on the glass and a water film (blur) always; streaks
+// only in some frames (in a heavy downpour, or lit by the sun or headlights).
 void DrawRain(const Camera& c, const CameraView& v, const cv::Vec3f& mist, std::mt19937& rng,
               cv::Mat3f& img);
 

@@ -5,7 +5,6 @@
 
 namespace scadas::llm {
 
-
 Result<ActuatorDecision> LlmActuator::Decide(const RefinedQuery& q, const PendingProposal* pending,
                                              const Telemetry& t) {
   nlohmann::json slots = q.metadata;

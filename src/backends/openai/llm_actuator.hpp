@@ -6,8 +6,8 @@
 
 #include <memory>
 
-#include "scadas/core/actuator.hpp"
 #include "llm_session.hpp"
+#include "scadas/core/actuator.hpp"
 
 namespace scadas::llm {
 

@@ -5,7 +5,6 @@
 
 namespace scadas::llm {
 
-
 Result<RefinedQuery> LlmRefiner::Refine(std::string_view utterance, const RefinerContext& ctx) {
   // Temperature 0 and the same input give the same refinement: reuse it, a
   // revisit's repeated question then costs no call.

@@ -9,8 +9,8 @@
 #include <string>
 #include <string_view>
 
-#include "scadas/core/refiner.hpp"
 #include "llm_session.hpp"
+#include "scadas/core/refiner.hpp"
 
 namespace scadas::llm {
 

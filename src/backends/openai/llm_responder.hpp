@@ -7,9 +7,9 @@
 
 #include <memory>
 
+#include "llm_session.hpp"
 #include "scadas/core/responder.hpp"
 #include "scadas/core/speed_policy.hpp"
-#include "llm_session.hpp"
 
 namespace scadas::llm {
 

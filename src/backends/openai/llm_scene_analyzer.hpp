@@ -7,8 +7,8 @@
 #include <memory>
 #include <string>
 
-#include "scadas/core/scene_analyzer.hpp"
 #include "llm_session.hpp"
+#include "scadas/core/scene_analyzer.hpp"
 
 namespace scadas::llm {
 
