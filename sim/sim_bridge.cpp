@@ -2,7 +2,6 @@
 #include "scadas/sim/sim_bridge.hpp"
 
 #include <sys/resource.h>
-#include <time.h>
 #include <unistd.h>
 
 #include <cerrno>
@@ -32,12 +31,6 @@ constexpr double kMpsPerMph = 0.44704;
 // route needs it; off, SUMO's default (it also overtakes and keeps right).
 constexpr int kLaneKeepingMode = 0b000000000001;
 constexpr int kFreeLaneChangeMode = 0b011001010101;  // 1621, SUMO's default
-
-double MonoNow() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
-}
 
 // CPU seconds (user + system) of another process, 0 when unreadable.
 double ProcessCpuSeconds(pid_t pid) {
@@ -163,6 +156,8 @@ struct SimBridge::Impl {
   BridgeStats st;
 
   sim::TraciClient& c() { return sumo->client(); }
+
+  double MonoNow() const { return o.clock->MonoSeconds(); }
 
   bool Stopping() const { return stop.load() || (o.stop != nullptr && o.stop->load()); }
 
@@ -320,10 +315,9 @@ struct SimBridge::Impl {
       cv.lateral_m = left;
       v.vehicles.push_back(cv);
     }
-    auto t0 = std::chrono::steady_clock::now();
+    const Stopwatch render(*o.clock);
     Result<RenderedFrame> f = RenderCameraFrame(v);
-    double ms =
-        std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    const double ms = render.ms();
     if (!f.ok()) return f.status();
     last_facts = f->facts;
     nlohmann::json h{{"seq", ++seq},  {"mono_time_s", MonoNow()}, {"sim_time_s", last.time_s},
@@ -451,13 +445,13 @@ Result<std::unique_ptr<SimBridge>> SimBridge::Start(const BridgeOptions& o) {
 
 Status SimBridge::Run() {
   Impl& m = *impl_;
-  double wall0 = MonoNow(), cpu0 = CpuSeconds();
+  double wall0 = m.MonoNow(), cpu0 = CpuSeconds();
   double next_tel = 0, next_frame = 0;
   double pace_wall0 = -1, pace_sim0 = 0, absent_since = -1;
   Status result;
   auto finish = [&](Status s) {
     std::lock_guard<std::mutex> l(m.stats_mu);
-    m.st.wall_s = MonoNow() - wall0;
+    m.st.wall_s = m.MonoNow() - wall0;
     m.st.cpu_s = CpuSeconds() - cpu0;
     double sumo_cpu = ProcessCpuSeconds(m.sumo->pid());
     if (sumo_cpu > 0) m.st.sumo_cpu_s = sumo_cpu - m.sumo_cpu0;
@@ -478,7 +472,7 @@ Status SimBridge::Run() {
       // Rates and CPU are measured from here: before the ego enters, SUMO runs
       // unpaced and nothing is rendered.
       std::lock_guard<std::mutex> l(m.stats_mu);
-      wall0 = MonoNow();
+      wall0 = m.MonoNow();
       cpu0 = CpuSeconds();
       m.sumo_cpu0 = ProcessCpuSeconds(m.sumo->pid());
       m.st.telemetry = 0;
@@ -503,7 +497,7 @@ Status SimBridge::Run() {
     // Pace simulated time against the wall clock once the ego drives, still
     // answering commands while waiting.
     if (m.ego_present && m.o.pace > 0) {
-      double wall = MonoNow();
+      double wall = m.MonoNow();
       if (pace_wall0 < 0) {
         pace_wall0 = wall;
         pace_sim0 = *now;
@@ -520,7 +514,7 @@ Status SimBridge::Run() {
           if (e.num() != EINTR) return finish(m.Fail(Status::Internal(e.what())));
         }
         if (Status s = m.ServeCommands(); !s.ok()) return finish(m.Fail(s));
-        wall = MonoNow();
+        wall = m.MonoNow();
       }
     }
   }

@@ -1,7 +1,5 @@
 #include "scadas/sim/sumo_vehicle.hpp"
 
-#include <time.h>
-
 #include <atomic>
 #include <cerrno>
 #include <deque>
@@ -15,14 +13,6 @@
 #include "scadas/core/bridge_messages.hpp"
 
 namespace scadas {
-
-namespace {
-double MonoNow() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
-}
-}  // namespace
 
 struct SumoVehicle::Impl {
   SumoVehicleOptions o;
@@ -38,6 +28,8 @@ struct SumoVehicle::Impl {
   nlohmann::json frame_header;
   std::deque<CameraFrame> recent;  // the newest kKeptFrames, oldest first
   long next_id = 1;
+
+  double MonoNow() const { return o.clock->MonoSeconds(); }
 
   // send/recv on the REQ socket, again when a signal interrupted the call
   // (EINTR is not a lost command; the timeouts still bound the wait).
@@ -190,13 +182,13 @@ CommandResult SumoVehicle::Apply(const FunctionCall& call) {
     if (!r.ok) r.error = ack->error;
     // Wait for telemetry from after the change, so the next turn sees it.
     const double applied_at = ack->sim_time_s;
-    const double until = MonoNow() + impl_->o.command_timeout_s;
+    const double until = impl_->MonoNow() + impl_->o.command_timeout_s;
     std::unique_lock<std::mutex> l(impl_->mu);
     auto sim_time = [this] {
       auto it = impl_->telemetry.find("sim_time_s");
       return it != impl_->telemetry.end() && it->is_number() ? it->get<double>() : -1.0;
     };
-    while (r.ok && sim_time() <= applied_at && MonoNow() < until) {
+    while (r.ok && sim_time() <= applied_at && impl_->MonoNow() < until) {
       impl_->cv.wait_for(l, std::chrono::milliseconds(50));
     }
   } catch (const zmq::error_t& e) {
@@ -232,7 +224,7 @@ std::optional<SceneFacts> SumoVehicle::LatestSceneTruth() {
 
 Result<Telemetry> SumoVehicle::WaitFor(const std::function<bool(const Telemetry&)>& done,
                                        double timeout_s) {
-  const double deadline = MonoNow() + timeout_s;
+  const double deadline = impl_->MonoNow() + timeout_s;
   double seen_at = -2;  // receive time of the last message the predicate saw
   while (true) {
     Result<Telemetry> t = Status::Unavailable("");
@@ -245,7 +237,7 @@ Result<Telemetry> SumoVehicle::WaitFor(const std::function<bool(const Telemetry&
       t = impl_->Current();
       const bool heard = impl_->telemetry_at >= 0;
       fatal = heard && impl_->telemetry.value("fatal", nlohmann::json(false)) == true;
-      stale = heard && MonoNow() - impl_->telemetry_at > impl_->o.stale_after_s;
+      stale = heard && impl_->MonoNow() - impl_->telemetry_at > impl_->o.stale_after_s;
       fresh = impl_->telemetry_at != seen_at;
       seen_at = impl_->telemetry_at;
     }
@@ -253,7 +245,7 @@ Result<Telemetry> SumoVehicle::WaitFor(const std::function<bool(const Telemetry&
     if (t.ok() && fresh && done(*t)) return t;
     // SUMO died, or the bridge went quiet after talking: no point waiting.
     if (fatal || stale) return t.status();
-    if (MonoNow() >= deadline) {
+    if (impl_->MonoNow() >= deadline) {
       if (!t.ok()) return t.status();
       return Status::OutOfRange("the vehicle did not reach the awaited state in time");
     }

@@ -6,7 +6,6 @@
 #include <malloc.h>
 
 #include <algorithm>
-#include <chrono>
 #include <ctime>
 #include <numeric>
 #include <opencv2/core.hpp>
@@ -15,6 +14,7 @@
 #include <utility>
 #include <vector>
 
+#include "scadas/core/clock.hpp"
 #include "frame_signals.hpp"
 #include "image_decode.hpp"
 #include "scene_classification.hpp"
@@ -33,10 +33,8 @@ double ProcessCpuMs() {
   return ts.tv_sec * 1e3 + ts.tv_nsec / 1e6;
 }
 
-double Now() {
-  using namespace std::chrono;
-  return duration<double, std::milli>(steady_clock::now().time_since_epoch()).count();
-}
+// Monotonic milliseconds, for the analysis time the trace reports.
+double Now() { return Clock::Real().MonoSeconds() * 1e3; }
 
 class LocalSceneAnalyzer final : public SceneAnalyzer {
  public:

@@ -1,6 +1,5 @@
 #include "scadas/agent/agent.hpp"
 
-#include <chrono>
 #include <cstdio>
 #include <ctime>
 #include <future>
@@ -14,18 +13,6 @@
 
 namespace scadas {
 namespace {
-
-class Stopwatch {
- public:
-  Stopwatch() : start_(std::chrono::steady_clock::now()) {}
-  double ms() const {
-    return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start_)
-        .count();
-  }
-
- private:
-  std::chrono::steady_clock::time_point start_;
-};
 
 // Copies a module's usage into the trace; a fallback becomes a note.
 void Account(const char* module, const ModuleUsage& u, TurnTrace* tr) {
@@ -83,7 +70,8 @@ std::string ResponderLead(const TurnTrace& tr) {
 // not passed on yet.
 class SentenceOut {
  public:
-  SentenceOut(const TurnInput& in, TurnTrace* tr) : sink_(in.on_sentence), tr_(tr) {}
+  SentenceOut(const TurnInput& in, const Clock& clock, TurnTrace* tr)
+      : sink_(in.on_sentence), tr_(tr), turn_(clock) {}
   bool on() const { return static_cast<bool>(sink_); }
   void Say(const std::string& sentence) {
     if (!sink_) return;
@@ -184,7 +172,7 @@ Status Agent::CheckHeardDecision(const RefinedQuery& q, const FunctionCall& call
 std::optional<RememberedView> Agent::RememberView(const Telemetry& t, TurnTrace* tr) {
   if (options_.memory == nullptr || !options_.reuse_remembered_views || !frame_) return std::nullopt;
   if (!t.valid || t.edge.empty()) return std::nullopt;  // no map anchor: no "here"
-  Stopwatch sw;
+  Stopwatch sw(*options_.clock);
   Result<std::optional<RememberedView>> v = options_.memory->RecallSameView(t, *frame_);
   tr->modules["memory"].ms += sw.ms();
   if (!v.ok()) {
@@ -271,7 +259,7 @@ void Agent::ReadScene(const TurnInput& in, const Telemetry& t, const Metadata& m
     tr->notes.push_back("a camera frame was given but no scene analyser is configured");
     return;
   }
-  Stopwatch sw;
+  Stopwatch sw(*options_.clock);
   std::vector<FrameReading> readings;
   if (early->future.valid()) {
     readings = early->future.get();  // started beside the refiner
@@ -307,7 +295,7 @@ void Agent::TakeWeatherFact(Weather w, const Telemetry& t, TurnTrace* tr) {
 ActuationOutcome Agent::Actuate(const RefinedQuery& q, bool pressed, const Telemetry& t,
                                 TurnTrace* tr) {
   ActuationOutcome out;
-  Stopwatch sw;
+  Stopwatch sw(*options_.clock);
   Result<ActuatorDecision> d = pressed ? PressedConfirm(gate_.pending())
                                        : modules_.actuator->Decide(q, gate_.pending(), t);
   if (!pressed) tr->modules["actuator"].ms = sw.ms();
@@ -378,9 +366,9 @@ SceneObservation Observation(const std::optional<std::string>& frame, const Tele
   return o;
 }
 
-// Seconds since an ISO-8601 UTC time ("2026-12-14T23:07:24.123Z"), or
-// nullopt when it does not parse.
-std::optional<double> SecondsSince(const std::string& iso) {
+// Seconds from an ISO-8601 UTC time ("2026-12-14T23:07:24.123Z") to
+// `now_s` (Unix seconds), or nullopt when it does not parse.
+std::optional<double> SecondsSince(const std::string& iso, double now_s) {
   std::tm tm{};
   double sec = 0;
   if (std::sscanf(iso.c_str(), "%d-%d-%dT%d:%d:%lf", &tm.tm_year, &tm.tm_mon, &tm.tm_mday,
@@ -390,16 +378,14 @@ std::optional<double> SecondsSince(const std::string& iso) {
   tm.tm_year -= 1900;
   tm.tm_mon -= 1;
   double then = static_cast<double>(timegm(&tm)) + sec;
-  double now = std::chrono::duration<double>(
-                   std::chrono::system_clock::now().time_since_epoch()).count();
-  return now - then;
+  return now_s - then;
 }
 
 // Where and when a recalled scene was, seen from this turn: along this road
-// when it is on the same edge, and how long ago.
-void Locate(const Telemetry& t, MemoryHit* h) {
+// when it is on the same edge, and how long before `now_s` (Unix seconds).
+void Locate(const Telemetry& t, double now_s, MemoryHit* h) {
   if (!t.edge.empty() && h->edge == t.edge) h->road_offset_m = h->pos_m - t.pos_m;
-  h->age_s = SecondsSince(h->when);
+  h->age_s = SecondsSince(h->when, now_s);
 }
 
 }  // namespace
@@ -409,7 +395,7 @@ void Agent::Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
   const Metadata& m = q.metadata;
   if (options_.memory == nullptr) return;
   if (m.intent != Intent::kRecommendSpeed && m.intent != Intent::kAuditHistory) return;
-  Stopwatch sw;
+  Stopwatch sw(*options_.clock);
   if (m.intent == Intent::kAuditHistory && !m.slots.here) {
     // "What do I usually set in fog": the driver's decisions anywhere.
     AuditFilter f;
@@ -458,7 +444,8 @@ void Agent::Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
       AddDecisions(f, t, ctx, tr);
     }
   }
-  for (MemoryHit& h : ctx->memory) Locate(t, &h);
+  const double now_s = options_.clock->WallSeconds();
+  for (MemoryHit& h : ctx->memory) Locate(t, now_s, &h);
   tr->memory = ctx->memory;
   tr->modules["memory"].ms += sw.ms();
 }
@@ -538,7 +525,7 @@ void Agent::NoteUnsaved(const Status& s, TurnTrace* tr) {
 
 TurnTrace Agent::RunTurn(const TurnInput& in) {
   TurnTrace tr;
-  SentenceOut out(in, &tr);
+  SentenceOut out(in, *options_.clock, &tr);
   tr.turn = ++turn_;
   unsaved_.reset();
   const std::optional<RefinedQuery> pressed = PressedQuery(in.button);
@@ -567,7 +554,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     early.remembered = RememberView(t, &tr);
     if (!early.remembered && vision_ != nullptr) {
       early.future = std::async(std::launch::async, [this, &early, frames = to_read_] {
-        Stopwatch vsw;
+        Stopwatch vsw(*options_.clock);
         std::vector<FrameReading> r = ReadFrames(frames);
         early.ms = vsw.ms();
         return r;
@@ -586,7 +573,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   RefinerContext rctx;
   if (gate_.pending()) rctx.pending_function = gate_.pending()->call.name;
   rctx.metric_units = options_.units == Units::kMetric;
-  Stopwatch sw;
+  Stopwatch sw(*options_.clock);
   Result<RefinedQuery> refined =
       pressed ? Result<RefinedQuery>(*pressed) : modules_.refiner->Refine(utterance, rctx);
   if (!pressed) tr.modules["refiner"].ms = sw.ms();
@@ -635,7 +622,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     out.ReplyStarts();
     ctx.say = [&out](const std::string& s) { out.Say(s); };
   }
-  sw = Stopwatch();
+  sw.Restart();
   Result<Response> response = modules_.responder->Respond(q, ctx);
   out.Streamed();
   tr.modules["responder"].ms = sw.ms();

@@ -1,6 +1,6 @@
 # scadas_core: the shared types and the small interfaces every module speaks
 # (Status/Result, Scene, FunctionCall, Metadata, MemoryHit, PendingProposal,
-# the speed recommendation, TurnTrace; Refiner, Responder, Actuator,
+# the speed recommendation, TurnTrace, the Clock seam; Refiner, Responder, Actuator,
 # SceneAnalyzer, Vehicle). It links nothing but nlohmann-json.
 
 # prompts/ (the tool schemas the guard validates calls against, and the
@@ -28,6 +28,7 @@ add_library(scadas_core STATIC
   utterance_normalizer.cpp
   file_bytes.cpp
   replay.cpp
+  clock.cpp
 )
 target_include_directories(scadas_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(scadas_core PUBLIC nlohmann_json::nlohmann_json PRIVATE scadas_warnings)

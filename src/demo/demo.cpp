@@ -1,10 +1,7 @@
 // The scripted demo drive (see demo.hpp).
 #include "scadas/demo/demo.hpp"
 
-#include <time.h>
-
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <map>
 #include <ostream>
@@ -17,12 +14,6 @@
 namespace scadas {
 
 namespace {
-
-double MonoNow() {
-  timespec ts{};
-  clock_gettime(CLOCK_MONOTONIC, &ts);
-  return static_cast<double>(ts.tv_sec) + static_cast<double>(ts.tv_nsec) * 1e-9;
-}
 
 // A place on the loop where the driver talks, and what they say there.
 struct Place {
@@ -114,7 +105,7 @@ class Driver {
           if (x.edge != p.edge || x.pos_m < p.pos_m) left = true;
           return left && x.edge == p.edge && x.pos_m >= p.pos_m;
         },
-        std::max(0.1, deadline - MonoNow()));
+        std::max(0.1, deadline - o_.clock->MonoSeconds()));
     if (t.ok()) return Status::Ok();
     if (t.status().code() == Status::Code::kOutOfRange) {
       return Status::Unavailable("the demo ran out of time (" +
@@ -230,7 +221,7 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
                                    "' (expected highway or downtown)");
   }
   if (o.laps < 1 || o.laps > 50) return Status::InvalidArgument("laps must be 1..50");
-  const double start = MonoNow();
+  const double start = o.clock->MonoSeconds();
   Result<int> pub_port = FreeLocalPort();
   Result<int> rep_port = FreeLocalPort();
   if (!pub_port.ok()) return pub_port.status();
@@ -241,6 +232,7 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
   b.pace = o.pace;
   b.frame_hz = 0.5;
   b.sumo_binary = o.sumo_binary;
+  b.clock = o.clock;
   b.pub_endpoint = "tcp://127.0.0.1:" + std::to_string(*pub_port);
   b.rep_endpoint = "tcp://127.0.0.1:" + std::to_string(*rep_port);
   Result<std::unique_ptr<SimBridge>> bridge = SimBridge::Start(b);
@@ -251,6 +243,7 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
   SumoVehicleOptions vo;
   vo.telemetry_endpoint = b.pub_endpoint;
   vo.command_endpoint = b.rep_endpoint;
+  vo.clock = o.clock;
   Result<std::unique_ptr<SumoVehicle>> vehicle = SumoVehicle::Connect(vo);
   DemoSummary s;
   s.scenario = o.scenario;
@@ -263,6 +256,7 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
   ao.units = o.units;
   ao.memory = o.memory;
   ao.reuse_remembered_views = o.reuse_remembered_views;
+  ao.clock = o.clock;
   Agent agent(MakeLocalModules(), vehicle->get(), o.vision, ao);
   Driver driver(o, vehicle->get(), &agent, dialogue, progress, &s);
   const std::vector<Place> places = PlacesFor(o.scenario);
@@ -285,7 +279,7 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
                << static_cast<int>(std::round(tj.value("speed_mph", 0.0))) << " mph, "
                << tj.value("weather", std::string("?")) << ", sim "
                << static_cast<int>(tj.value("sim_time_s", 0.0)) << " s, wall "
-               << static_cast<int>(MonoNow() - start) << " s\n";
+               << static_cast<int>(o.clock->MonoSeconds() - start) << " s\n";
       progress.flush();
       // The truth the recommendation is held against: the renderer's facts
       // of the newest frame when the driver asks.
@@ -351,7 +345,7 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
     s.max_revisit_spread_mph = std::max(s.max_revisit_spread_mph, *hi - *lo);
   }
   s.bridge = (*bridge)->stats();
-  s.wall_s = MonoNow() - start;
+  s.wall_s = o.clock->MonoSeconds() - start;
   return s;
 }
 

@@ -22,7 +22,7 @@ namespace beast = boost::beast;
 namespace websocket = beast::websocket;
 namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
-using Clock = std::chrono::steady_clock;
+using SteadyClock = std::chrono::steady_clock;
 
 // What a driver says in a session: proposals, questions, and answers to
 // whatever is pending (on a shared conversation, often another page's).
@@ -46,7 +46,7 @@ struct PageResult {
   long turns = 0, errors = 0, dropped = 0;
   std::vector<double> latency_ms, server_ms;
   std::vector<std::string> errors_seen;
-  std::optional<Clock::time_point> first_send, last_reply;
+  std::optional<SteadyClock::time_point> first_send, last_reply;
 };
 
 class Page {
@@ -66,7 +66,7 @@ class Page {
         [&](auto h) { ws_.async_handshake("127.0.0.1:" + std::to_string(o_.port), target, h); },
         timeout);
     if (ec) return Error("handshake: " + ec.message());
-    const auto deadline = Clock::now() + Seconds(timeout);
+    const auto deadline = SteadyClock::now() + Seconds(timeout);
     while (true) {
       std::optional<std::string> text = ReadUntil(deadline);
       if (!text) return Error("no hello from the server");
@@ -80,17 +80,17 @@ class Page {
   }
 
   // Sends turns one at a time until `end` or the turn limit.
-  void Run(Clock::time_point end) {
+  void Run(SteadyClock::time_point end) {
     const std::vector<std::string>& words =
         o_.utterances.empty() ? DefaultUtterances() : o_.utterances;
-    for (long n = 0; n < o_.max_turns_per_client && Clock::now() < end; ++n) {
+    for (long n = 0; n < o_.max_turns_per_client && SteadyClock::now() < end; ++n) {
       const std::string& said = words[(index_ + n) % words.size()];
       const std::string id = "load-" + std::to_string(index_) + "-" + std::to_string(n);
       // Every page gets every turn; only a message carrying this id is parsed.
       const std::string marker = "\"id\":\"" + id + "\"";
       const std::string out =
           nlohmann::json{{"type", "utterance"}, {"text", said}, {"id", id}}.dump();
-      const auto sent = Clock::now();
+      const auto sent = SteadyClock::now();
       if (!r.first_send) r.first_send = sent;
       ws_.text(true);
       beast::error_code ec =
@@ -108,7 +108,7 @@ class Page {
         }
         return Error("connection lost: " + read_error_.message());
       }
-      const auto got = Clock::now();
+      const auto got = SteadyClock::now();
       nlohmann::json m = nlohmann::json::parse(*reply, nullptr, false);
       if (!m.is_object()) {
         Error("a reply that is not JSON");
@@ -135,8 +135,8 @@ class Page {
   PageResult r;
 
  private:
-  static Clock::duration Seconds(double s) {
-    return std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(s));
+  static SteadyClock::duration Seconds(double s) {
+    return std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(s));
   }
 
   // Starts one asynchronous operation and runs this page's io_context until
@@ -158,9 +158,9 @@ class Page {
 
   // The next text message before `deadline` (binary camera frames skipped);
   // nullopt with read_error_ set on timeout or a closed connection.
-  std::optional<std::string> ReadUntil(Clock::time_point deadline) {
+  std::optional<std::string> ReadUntil(SteadyClock::time_point deadline) {
     while (true) {
-      const double left = std::chrono::duration<double>(deadline - Clock::now()).count();
+      const double left = std::chrono::duration<double>(deadline - SteadyClock::now()).count();
       if (left <= 0) {
         read_error_ = asio::error::timed_out;
         return std::nullopt;
@@ -211,7 +211,7 @@ Result<ServerLoadResult> RunServerLoad(const ServerLoadOptions& o) {
     pages.push_back(std::make_unique<Page>(i, o));
     pages.back()->Connect();  // all connected before the first turn: 50 really at once
   }
-  const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(
+  const auto end = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
                                       std::chrono::duration<double>(o.seconds));
   std::vector<std::thread> threads;
   for (auto& p : pages) {
@@ -225,7 +225,7 @@ Result<ServerLoadResult> RunServerLoad(const ServerLoadOptions& o) {
 
   ServerLoadResult out;
   std::vector<double> latency, server;
-  std::optional<Clock::time_point> first, last;
+  std::optional<SteadyClock::time_point> first, last;
   for (const auto& p : pages) {
     const PageResult& r = p->r;
     out.clients += r.connected ? 1 : 0;

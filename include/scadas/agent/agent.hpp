@@ -18,6 +18,7 @@
 #include "scadas/backends/local/local_modules.hpp"
 #include "scadas/core/actuator.hpp"
 #include "scadas/core/agent_modules.hpp"
+#include "scadas/core/clock.hpp"
 #include "scadas/core/refiner.hpp"
 #include "scadas/core/responder.hpp"
 #include "scadas/core/scene_analyzer.hpp"
@@ -46,6 +47,8 @@ struct AgentOptions {
   // belief weighs them.
   int belief_frames = 6;
   BeliefParams belief;
+  // Times the modules and ages recalled scenes (borrowed; must outlive the agent).
+  const Clock* clock = &Clock::Real();
 };
 
 // A decision the driver made on the screen rather than in words: the page's

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "scadas/core/adas_function.hpp"
+#include "scadas/core/clock.hpp"
 #include "scadas/core/scene.hpp"
 #include "scadas/core/scene_analyzer.hpp"
 #include "scadas/core/status.hpp"
@@ -49,6 +50,8 @@ struct DemoOptions {
   // Once set (borrowed; e.g. the CLI's SIGINT/SIGTERM flag) the run ends at
   // the next wait for a place, with the laps so far and `stopped` true.
   const std::atomic<bool>* stop = nullptr;
+  // The run's clock (borrowed), handed to the bridge, the vehicle and the agent.
+  const Clock* clock = &Clock::Real();
 };
 
 struct DemoCommand {

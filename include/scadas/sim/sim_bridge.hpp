@@ -24,6 +24,7 @@
 #include <optional>
 #include <string>
 
+#include "scadas/core/clock.hpp"
 #include "scadas/core/scene.hpp"
 #include "scadas/core/status.hpp"
 
@@ -54,6 +55,8 @@ struct BridgeOptions {
   // Run() also ends, as on RequestStop(), once this flag is set (borrowed;
   // e.g. the CLI's SIGINT/SIGTERM flag, which a signal handler may set).
   const std::atomic<bool>* stop = nullptr;
+  // The clock of mono_time_s stamps, the pace and the stats (borrowed).
+  const Clock* clock = &Clock::Real();
 };
 
 // Counted from the moment the ego enters the network (before that SUMO runs

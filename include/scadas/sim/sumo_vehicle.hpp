@@ -14,6 +14,7 @@
 #include <optional>
 #include <string>
 
+#include "scadas/core/clock.hpp"
 #include "scadas/core/vehicle.hpp"
 #include "scadas/sim/sim_bridge.hpp"
 
@@ -24,6 +25,9 @@ struct SumoVehicleOptions {
   std::string command_endpoint = kDefaultCommandEndpoint;      // the bridge's REP
   double command_timeout_s = 2;  // no ack within this: the command failed
   double stale_after_s = 1.5;    // no telemetry for this long (wall): unavailable
+  // Ages telemetry and bounds waits (borrowed). The bridge's mono_time_s is
+  // compared with it, so across processes it must be the real clock.
+  const Clock* clock = &Clock::Real();
 };
 
 class SumoVehicle final : public Vehicle {
