@@ -2,11 +2,8 @@
 
 #include <cctype>
 
+#include "scadas/agent/session_runner.hpp"
 #include "scadas/backends/local/local_modules.hpp"
-#include "scadas/core/file_bytes.hpp"
-#include "scadas/core/responder.hpp"
-#include "scadas/core/vehicle.hpp"
-#include "scadas/sim/virtual_vehicle.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
 
 namespace scadas::eval {
@@ -53,26 +50,10 @@ Result<std::unique_ptr<SceneMemory>> FreshSessionMemory(const std::filesystem::p
 Result<std::vector<TurnTrace>> RunSession(const std::string& file,
                                           const std::vector<ReplayTurn>& turns,
                                           SessionBackend backend, SceneMemory* memory) {
-  VirtualVehicle vehicle(Telemetry{});
-  AgentOptions options;
-  options.memory = memory;
-  Agent agent(std::move(backend.modules), &vehicle, backend.vision.get(), options);
-  std::vector<TurnTrace> traces;
-  for (const ReplayTurn& t : turns) {
-    if (t.telemetry) {
-      if (Status s = vehicle.Override(*t.telemetry); !s.ok()) {
-        return Status::InvalidArgument(file + ":" + std::to_string(t.line) + ": " + s.message());
-      }
-    }
-    TurnInput in{t.utterance, t.scene, std::nullopt};
-    if (t.frame_path) {
-      Result<std::string> bytes = ReadFileBytes(*t.frame_path);
-      if (!bytes.ok()) return bytes.status();  // names the frame's path
-      in.frame = std::move(*bytes);
-    }
-    traces.push_back(agent.RunTurn(in));
-  }
-  return traces;
+  ScriptedSessionOptions options;
+  options.agent.memory = memory;
+  return RunScriptedSession(file, turns, std::move(backend.modules), backend.vision.get(),
+                            options);
 }
 
 std::vector<std::string> ModelNotes(const TurnTrace& trace) {

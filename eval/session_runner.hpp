@@ -44,10 +44,10 @@ std::filesystem::path RecordingDirFor(const std::string& recordings_dir,
 Result<std::unique_ptr<SceneMemory>> FreshSessionMemory(const std::filesystem::path& scratch,
                                                         const std::string& label);
 
-// Runs every turn of `turns` (read from `file`, for error messages) on a new
-// agent over a virtual vehicle. `memory` may be null. A telemetry line the
-// vehicle refuses is an error naming the line, a frame that cannot be read
-// one naming the frame.
+// RunScriptedSession (scadas/agent/session_runner.hpp) with `backend`'s
+// modules and vision, from an empty telemetry; `memory` may be null. A
+// telemetry line the vehicle refuses or a frame that cannot be read is an
+// error naming the file and line.
 Result<std::vector<TurnTrace>> RunSession(const std::string& file,
                                           const std::vector<ReplayTurn>& turns,
                                           SessionBackend backend, SceneMemory* memory);

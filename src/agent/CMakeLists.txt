@@ -1,12 +1,14 @@
 # scadas_agent: the turn. Refiner -> context (telemetry, the scene belief over
 # the camera's frames, scene memory) -> actuator -> responder, with the
-# confirmation gate and the function-call guard before the vehicle.
+# confirmation gate and the function-call guard before the vehicle; and the
+# scripted session (a replay file's turns over a virtual vehicle).
 add_library(scadas_agent STATIC
   agent.cpp
   confirmation_gate.cpp
   scene_belief.cpp
   belief_words.cpp
+  session_runner.cpp
 )
 target_link_libraries(scadas_agent
   PUBLIC scadas_core scadas_memory scadas_backend_local
-  PRIVATE scadas_backend_openai spdlog::spdlog scadas_warnings)
+  PRIVATE scadas_backend_openai scadas_sim spdlog::spdlog scadas_warnings)

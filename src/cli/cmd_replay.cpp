@@ -3,9 +3,8 @@
 #include <memory>
 
 #include "cli_common.hpp"
-#include "scadas/agent/agent.hpp"
+#include "scadas/agent/session_runner.hpp"
 #include "scadas/core/replay.hpp"
-#include "scadas/core/file_bytes.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
 #include "session_printer.hpp"
@@ -23,38 +22,19 @@ int RunReplay(const GlobalOptions& g, const ReplayOptions& o) {
   if (!backend.ok()) return Fail(backend.status().message());
   Result<std::vector<ReplayTurn>> turns = ReadReplayFile(o.file);
   if (!turns.ok()) return Fail(turns.status().message());
-  // Every frame must be readable before the first turn runs. A frame next to
-  // given scene facts still feeds the scene memory's image descriptor.
-  for (const ReplayTurn& t : *turns) {
-    if (t.frame_path) {
-      Result<std::string> bytes = ReadFileBytes(*t.frame_path);
-      if (!bytes.ok()) {
-        return Fail(o.file + ":" + std::to_string(t.line) + ": frame: " + bytes.status().message());
-      }
-    }
-  }
-  Telemetry start;
+  ScriptedSessionOptions session;
   if (!o.scenario.empty()) {
     Result<Telemetry> preset = PresetTelemetry(o.scenario);
     if (!preset.ok()) return Fail(preset.status().message());
-    start = *preset;
+    session.start = *preset;
   }
   Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "replay " + o.file);
   if (!memory.ok()) return Fail(memory.status().message());
-  VirtualVehicle vehicle(start);
-  AgentOptions options = g.AgentOptionsWith(memory->get());
-  Agent agent(std::move(backend->modules), &vehicle, backend->vision.get(), options);
-  for (const ReplayTurn& t : *turns) {
-    if (t.telemetry) {
-      if (Status s = vehicle.Override(*t.telemetry); !s.ok()) return Fail(s.message());
-    }
-    TurnInput in{t.utterance, t.scene, std::nullopt};
-    if (t.frame_path) {
-      Result<std::string> bytes = ReadFileBytes(*t.frame_path);
-      if (bytes.ok()) in.frame = std::move(*bytes);
-    }
-    PrintTurn(agent.RunTurn(in), g.json, std::cout);
-  }
+  session.agent = g.AgentOptionsWith(memory->get());
+  session.on_turn = [&g](const TurnTrace& t) { PrintTurn(t, g.json, std::cout); };
+  Result<std::vector<TurnTrace>> traces = RunScriptedSession(
+      o.file, *turns, std::move(backend->modules), backend->vision.get(), session);
+  if (!traces.ok()) return Fail(traces.status().message());
   return kExitOk;
 }
 
