@@ -19,6 +19,7 @@ add_library(scadas_memory STATIC
   scene_store.cpp
   scene_recall.cpp
   memory_bench.cpp
+  audit_query.cpp
 )
 target_include_directories(scadas_memory PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(scadas_memory SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

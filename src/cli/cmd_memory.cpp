@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "scadas/memory/audit_query.hpp"
 #include "scadas/memory/scene_memory.hpp"
 
 namespace scadas::cli {
@@ -43,7 +44,7 @@ namespace {
 
 struct AuditOptions {
   std::string weather, road, since;
-  int limit = 100;
+  int limit = kDefaultAuditLimit;
 };
 
 struct BenchOptions {
@@ -53,28 +54,6 @@ struct BenchOptions {
   bool keep = false;
 };
 
-// "7d", "24h", "30m" before now, or an ISO-8601 prefix as given.
-Result<std::string> SinceToIso(const std::string& s) {
-  if (s.empty()) return s;
-  char unit = s.back();
-  if (unit == 'd' || unit == 'h' || unit == 'm') {
-    char* end = nullptr;
-    double n = std::strtod(s.c_str(), &end);
-    if (end == s.c_str() + s.size() - 1 && n >= 0) {
-      double secs = n * (unit == 'd' ? 86400 : unit == 'h' ? 3600 : 60);
-      std::time_t t = std::time(nullptr) - static_cast<std::time_t>(secs);
-      std::tm tm{};
-      gmtime_r(&t, &tm);
-      char buf[32];
-      std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%S", &tm);
-      return std::string(buf);
-    }
-  }
-  if (s.size() >= 4 && std::isdigit(static_cast<unsigned char>(s[0]))) return s;
-  return Status::InvalidArgument("--since " + s +
-                                 ": give an ISO time (2026-12-01T08:00) or an age (7d, 24h, 30m)");
-}
-
 std::string Fmt(std::optional<double> v) {
   if (!v) return "-";
   char b[32];
@@ -83,25 +62,16 @@ std::string Fmt(std::optional<double> v) {
 }
 
 int RunAudit(const GlobalOptions& g, const AuditOptions& o) {
-  AuditFilter f;
-  f.limit = o.limit;
-  if (!o.weather.empty()) {
-    Weather w;
-    if (!ParseWeather(o.weather, &w))
-      return Fail("--weather " + o.weather + ": expected clear, rain or fog");
-    f.weather = w;
-  }
-  if (!o.road.empty()) {
-    RoadType r;
-    if (!ParseRoadType(o.road, &r)) return Fail("--road " + o.road + ": expected highway or urban");
-    f.road = r;
-  }
-  Result<std::string> since = SinceToIso(o.since);
-  if (!since.ok()) return Fail(since.status().message());
-  if (!since->empty()) f.since = *since;
+  AuditQueryText q;
+  if (!o.weather.empty()) q.weather = o.weather;
+  if (!o.road.empty()) q.road = o.road;
+  if (!o.since.empty()) q.since = o.since;
+  q.limit = std::to_string(o.limit);
+  Result<AuditFilter> f = ParseAuditQuery(q, "--");
+  if (!f.ok()) return Fail(f.status().message());
   Result<std::unique_ptr<SceneMemory>> m = OpenMemory(g, nullptr);
   if (!m.ok()) return Fail(m.status().message());
-  Result<std::vector<AuditEntry>> rows = (*m)->Audit(f);
+  Result<std::vector<AuditEntry>> rows = (*m)->Audit(*f);
   if (!rows.ok()) return Fail(rows.status().message());
   if (!g.json) {
     std::printf("%-24s %-10s %-5s %-7s %-6s %6s  %4s %-9s %5s %s\n", "when", "edge", "lane",

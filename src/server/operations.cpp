@@ -2,8 +2,9 @@
 
 #include <climits>
 #include <cstdint>
-#include <cstdlib>
 #include <optional>
+
+#include "scadas/memory/audit_query.hpp"
 
 namespace scadas::server {
 namespace {
@@ -62,28 +63,15 @@ ReadInput ReadTurn(ButtonPress button) {
 }
 
 Result<Work> ReadAudit(const OperationInput& in) {
-  AuditFilter f;
-  f.limit = 100;
-  if (std::optional<std::string> w = TextField(in.fields, "weather")) {
-    Weather weather;
-    if (!ParseWeather(*w, &weather)) return Status::InvalidArgument("unknown weather '" + *w + "'");
-    f.weather = weather;
-  }
-  if (std::optional<std::string> r = TextField(in.fields, "road")) {
-    RoadType road;
-    if (!ParseRoadType(*r, &road)) return Status::InvalidArgument("unknown road '" + *r + "'");
-    f.road = road;
-  }
-  if (std::optional<std::string> since = TextField(in.fields, "since")) f.since = *since;
-  if (std::optional<std::string> d = TextField(in.fields, "decided"))
-    f.decided_only = *d != "0" && *d != "false";
-  if (std::optional<std::string> limit = TextField(in.fields, "limit")) {
-    char* end = nullptr;
-    const long v = std::strtol(limit->c_str(), &end, 10);
-    if (limit->empty() || *end != '\0' || v < 1 || v > 10000)
-      return Status::InvalidArgument("limit must be an integer 1..10000");
-    f.limit = static_cast<int>(v);
-  }
+  AuditQueryText q;
+  q.weather = TextField(in.fields, "weather");
+  q.road = TextField(in.fields, "road");
+  q.since = TextField(in.fields, "since");
+  q.decided = TextField(in.fields, "decided");
+  q.limit = TextField(in.fields, "limit");
+  Result<AuditFilter> parsed = ParseAuditQuery(q, "");
+  if (!parsed.ok()) return parsed.status();
+  const AuditFilter f = *parsed;
   return Work([f](const EngineContext& c) -> Result<Answer> {
     Result<nlohmann::json> entries = c.engine.Audit(f);
     if (!entries.ok()) return entries.status();
