@@ -355,17 +355,17 @@ struct SimBridge::Impl {
     }
     Status s;
     nlohmann::json applied;
-    if (call->name == "set_speed") {
+    if (call->Is(AdasFunction::kSetSpeed)) {
       double mph = call->arguments.at("speed").get<double>();
       s = c().SetMaxSpeed(o.ego_id, mph * kMpsPerMph);
       applied = {{"set_speed_mph", mph}};
       if (s.ok()) last.set_speed_mph = mph;
-    } else if (call->name == "set_following_distance") {
+    } else if (call->Is(AdasFunction::kSetFollowingDistance)) {
       int g = call->arguments.at("gap").get<int>();
       s = c().SetTau(o.ego_id, TauForGap(g));
       applied = {{"gap", g}, {"time_headway_s", TauForGap(g)}};
       if (s.ok()) gap = last.gap = g;
-    } else if (call->name == "set_lane_keeping") {
+    } else if (call->Is(AdasFunction::kSetLaneKeeping)) {
       bool on = call->arguments.at("enabled").get<bool>();
       s = c().SetLaneChangeMode(o.ego_id, on ? kLaneKeepingMode : kFreeLaneChangeMode);
       applied = {{"lane_keeping", on}};

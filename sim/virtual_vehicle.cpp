@@ -22,11 +22,11 @@ Status VirtualVehicle::Override(const nlohmann::json& fields) {
 
 CommandResult VirtualVehicle::Apply(const FunctionCall& call) {
   CommandResult r{call, true, "", std::nullopt};
-  if (call.name == "set_speed") {
+  if (call.Is(AdasFunction::kSetSpeed)) {
     state_.set_speed_mph = call.arguments.at("speed").get<double>();
-  } else if (call.name == "set_following_distance") {
+  } else if (call.Is(AdasFunction::kSetFollowingDistance)) {
     state_.gap = call.arguments.at("gap").get<int>();
-  } else if (call.name == "set_lane_keeping") {
+  } else if (call.Is(AdasFunction::kSetLaneKeeping)) {
     state_.lane_keeping = call.arguments.at("enabled").get<bool>();
   } else {
     r.ok = false;

@@ -158,11 +158,11 @@ Status Agent::CheckHeardDecision(const RefinedQuery& q, const FunctionCall& call
   }
   if (m.intent != Intent::kModify || call.name != gate_.pending()->call.name) return unsure;
   const nlohmann::json& a = call.arguments;
-  if (call.name == "set_speed" && m.slots.speed && a.contains("speed") && a["speed"].is_number() &&
-      std::abs(a["speed"].get<double>() - *m.slots.speed) <= 0.5) {
+  if (std::optional<double> speed = SpeedArgument(call);
+      speed && m.slots.speed && std::abs(*speed - *m.slots.speed) <= 0.5) {
     return Status::Ok();
   }
-  if (call.name == "set_following_distance" && m.slots.gap && a.contains("gap") &&
+  if (call.Is(AdasFunction::kSetFollowingDistance) && m.slots.gap && a.contains("gap") &&
       a["gap"].is_number() && a["gap"].get<double>() == *m.slots.gap) {
     return Status::Ok();
   }
@@ -492,9 +492,8 @@ std::optional<long long> Agent::RecordRecommendation(const Telemetry& t,
   // ceiling it carries, and the next revisit is capped at what is stored here.
   std::optional<double> speed;
   if (r.recommendation) speed = r.recommendation->speed_mph;
-  if (r.proposal && r.proposal->name == "set_speed" && r.proposal->arguments.contains("speed") &&
-      r.proposal->arguments["speed"].is_number()) {
-    speed = r.proposal->arguments["speed"].get<double>();
+  if (std::optional<double> proposed = r.proposal ? SpeedArgument(*r.proposal) : std::nullopt) {
+    speed = proposed;
   }
   Result<long long> id = options_.memory->RecordRecommendation(*scene, r.proposal, speed, r.reason);
   if (!id.ok()) {

@@ -119,10 +119,35 @@ const nlohmann::json& AdasToolSchemas() {
   return kTools;
 }
 
+std::string_view ToString(AdasFunction f) {
+  switch (f) {
+    case AdasFunction::kSetSpeed: return "set_speed";
+    case AdasFunction::kSetFollowingDistance: return "set_following_distance";
+    case AdasFunction::kSetLaneKeeping: return "set_lane_keeping";
+  }
+  return "";
+}
+
+std::optional<AdasFunction> ParseAdasFunction(std::string_view name) {
+  for (AdasFunction f : {AdasFunction::kSetSpeed, AdasFunction::kSetFollowingDistance,
+                         AdasFunction::kSetLaneKeeping}) {
+    if (name == ToString(f)) return f;
+  }
+  return std::nullopt;
+}
+
+std::optional<double> SpeedArgument(const FunctionCall& call) {
+  if (!call.Is(AdasFunction::kSetSpeed) || !call.arguments.is_object()) return std::nullopt;
+  const auto speed = call.arguments.find("speed");
+  if (speed == call.arguments.end() || !speed->is_number()) return std::nullopt;
+  return speed->get<double>();
+}
+
 FunctionCall SetSpeedCall(double mph) {
+  const std::string name(ToString(AdasFunction::kSetSpeed));
   double whole = std::round(mph);
-  if (std::abs(mph - whole) < 1e-9) return {"set_speed", {{"speed", static_cast<long>(whole)}}};
-  return {"set_speed", {{"speed", mph}}};
+  if (std::abs(mph - whole) < 1e-9) return {name, {{"speed", static_cast<long>(whole)}}};
+  return {name, {{"speed", mph}}};
 }
 
 double MaxAllowedSpeedMph(const Telemetry& t) {
@@ -137,11 +162,8 @@ Status ValidateFunctionCall(const FunctionCall& call, const Telemetry& t) {
   }
   // The road's bound first: "90 is above the 40 allowed here" says more than
   // the schema's absolute maximum.
-  if (call.name == "set_speed" && call.arguments.is_object() && call.arguments.contains("speed") &&
-      call.arguments["speed"].is_number() &&
-      call.arguments["speed"].get<double>() > MaxAllowedSpeedMph(t)) {
-    double speed = call.arguments["speed"].get<double>();
-    return Status::OutOfRange(std::to_string(std::lround(speed)) + " MPH is above the " +
+  if (std::optional<double> speed = SpeedArgument(call); speed && *speed > MaxAllowedSpeedMph(t)) {
+    return Status::OutOfRange(std::to_string(std::lround(*speed)) + " MPH is above the " +
                               std::to_string(std::lround(MaxAllowedSpeedMph(t))) +
                               " MPH allowed on this road");
   }
@@ -154,10 +176,8 @@ Status ValidateFunctionCall(const FunctionCall& call, const Telemetry& t) {
 constexpr double kFloorMinVisibilityM = 300;
 
 Status CheckSpeedPlausible(const FunctionCall& call, const Telemetry& t, const SceneFacts& scene) {
-  if (call.name != "set_speed" || !call.arguments.is_object() || !call.arguments.contains("speed") ||
-      !call.arguments["speed"].is_number()) {
-    return Status::Ok();
-  }
+  const std::optional<double> given = SpeedArgument(call);
+  if (!given) return Status::Ok();
   const bool highway = t.road_type == RoadType::kHighway || scene.road_type == RoadType::kHighway;
   // Only where the driver can see far: in low visibility or at night a slow
   // set speed is the policy's own answer, not an outlier.
@@ -168,7 +188,7 @@ Status CheckSpeedPlausible(const FunctionCall& call, const Telemetry& t, const S
   if (!highway || !clear || t.speed_mph < kFlowingTrafficMph) return Status::Ok();
   const double traffic = std::min(t.speed_mph, t.speed_limit_mph.value_or(t.speed_mph));
   const double floor = std::ceil(kMinFractionOfTrafficSpeed * traffic);
-  const double speed = call.arguments["speed"].get<double>();
+  const double speed = *given;
   if (speed >= floor) return Status::Ok();
   return Status::FailedPrecondition(
       std::to_string(std::lround(speed)) + " MPH is far below the " +

@@ -54,8 +54,8 @@ const char* kAsk = "could you recommend a safe speed for this road";
 // The speed a recommendation turn recommends: its proposal, else (no
 // proposal: "your set speed of 40 MPH already fits") the set speed it found.
 std::optional<double> RecommendedMph(const TurnTrace& t) {
-  if (t.proposal && t.proposal->name == "set_speed" && t.proposal->arguments.contains("speed")) {
-    return t.proposal->arguments["speed"].get<double>();
+  if (std::optional<double> proposed = t.proposal ? SpeedArgument(*t.proposal) : std::nullopt) {
+    return proposed;
   }
   if (t.metadata.intent == Intent::kRecommendSpeed && t.telemetry.valid &&
       t.telemetry.set_speed_mph) {
@@ -121,8 +121,8 @@ class Driver {
   // After an acknowledged set_speed: watch the ego settle in SUMO.
   void Record(const CommandResult& c) {
     DemoCommand d{c.call, c.ok, c.error, std::nullopt, false};
-    if (c.ok && c.call.name == "set_speed") {
-      const double target = c.call.arguments["speed"].get<double>();
+    if (const std::optional<double> set = c.ok ? SpeedArgument(c.call) : std::nullopt) {
+      const double target = *set;
       Result<Telemetry> start = vehicle_->ReadTelemetry();
       if (start.ok()) {
         const double t0 = start->time_s;

@@ -10,17 +10,31 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "scadas/core/scene.hpp"
 #include "scadas/core/status.hpp"
 
 namespace scadas {
 
+// The ADAS functions by name. A call keeps its name as text (a model may name
+// a function that does not exist; the guard refuses it by name), so these are
+// for code that asks which function a call is, and their spellings are the
+// names on the wire, in prompts/tools.json and in files.
+enum class AdasFunction { kSetSpeed, kSetFollowingDistance, kSetLaneKeeping };
+std::string_view ToString(AdasFunction f);  // "set_speed", "set_following_distance", ...
+std::optional<AdasFunction> ParseAdasFunction(std::string_view name);
+
 struct FunctionCall {
   std::string name;
   nlohmann::json arguments = nlohmann::json::object();
   bool operator==(const FunctionCall&) const = default;
+  bool Is(AdasFunction f) const { return name == ToString(f); }
 };
+
+// set_speed's "speed" (mph), or nullopt when `call` is another function or
+// its speed is missing or not a number.
+std::optional<double> SpeedArgument(const FunctionCall& call);
 
 // The outcome of sending a validated call to the vehicle.
 struct CommandResult {

@@ -15,8 +15,12 @@ FunctionCall SetSpeed(double mph, const Slots& s) {
   Units said = s.unit == "km/h" ? Units::kMetric : Units::kImperial;
   return SetSpeedCall(RoundToWhole(mph, said));
 }
-FunctionCall SetGap(int gap) { return {"set_following_distance", {{"gap", gap}}}; }
-FunctionCall SetLaneKeeping(bool on) { return {"set_lane_keeping", {{"enabled", on}}}; }
+FunctionCall SetGap(int gap) {
+  return {std::string(ToString(AdasFunction::kSetFollowingDistance)), {{"gap", gap}}};
+}
+FunctionCall SetLaneKeeping(bool on) {
+  return {std::string(ToString(AdasFunction::kSetLaneKeeping)), {{"enabled", on}}};
+}
 
 class LocalActuator final : public Actuator {
  public:
@@ -34,9 +38,9 @@ class LocalActuator final : public Actuator {
       case Intent::kModify:
         if (!pending) {
           d.refusal = "there is nothing waiting for confirmation to change";
-        } else if (pending->call.name == "set_speed" && s.speed) {
+        } else if (pending->call.Is(AdasFunction::kSetSpeed) && s.speed) {
           d.execute = SetSpeed(*s.speed, s);
-        } else if (pending->call.name == "set_following_distance" && s.gap) {
+        } else if (pending->call.Is(AdasFunction::kSetFollowingDistance) && s.gap) {
           d.execute = SetGap(*s.gap);
         } else {
           d.refusal = "I didn't get the new value";

@@ -13,6 +13,7 @@
 
 #include "scadas/backends/local/intent_classifier.hpp"
 #include "scadas/backends/local/local_modules.hpp"
+#include "scadas/core/adas_function.hpp"
 #include "scadas/core/refiner.hpp"
 #include "scadas/core/utterance.hpp"
 
@@ -665,11 +666,13 @@ bool QueryScene(const Text& t, Rule* r) {
 bool Modify(const Text& t, const std::vector<SpokenNumber>& nums,
             const std::optional<std::string>& pending, Rule* r) {
   if (!pending || nums.empty() || NamesSomethingElse(t)) return false;
+  const std::optional<AdasFunction> fn = ParseAdasFunction(*pending);
   // "set the gap to 3" while a speed awaits a decision is a new request.
   bool names_gap = t.HasAny({"distance", "gap", "following", "lane"});
   bool names_speed = t.HasAny({"speed", "mph", "kmh", "miles", "km", "lane"});
-  if ((*pending == "set_speed" && names_gap) ||
-      (*pending == "set_following_distance" && names_speed) || *pending == "set_lane_keeping") {
+  if ((fn == AdasFunction::kSetSpeed && names_gap) ||
+      (fn == AdasFunction::kSetFollowingDistance && names_speed) ||
+      fn == AdasFunction::kSetLaneKeeping) {
     return false;
   }
   bool change_word = t.HasAny({"instead",     "make it",
@@ -695,13 +698,13 @@ bool Modify(const Text& t, const std::vector<SpokenNumber>& nums,
                      nums.front().unit.size() > 0;
   if (!change_word) return false;
   // "5 more", "take 10 off" while a speed awaits a decision: a step, not a new value.
-  if (*pending == "set_speed") {
+  if (fn == AdasFunction::kSetSpeed) {
     const NumberRole role = RoleOfNumber(t);
     if (role == NumberRole::kStepUp || role == NumberRole::kStepDown || role == NumberRole::kStep)
       return false;
   }
   r->intent = Intent::kModify;
-  if (*pending == "set_following_distance") {
+  if (fn == AdasFunction::kSetFollowingDistance) {
     r->slots.gap = static_cast<int>(std::lround(nums.front().value));
     r->refined = "Change the proposal to following distance " + std::to_string(*r->slots.gap) + ".";
   } else {
@@ -877,7 +880,8 @@ Rule FromGuess(const Text& t, const IntentGuess& g, const RefinerContext& ctx, c
       if (nums.size() == 1 && (g.intent == Intent::kSetSpeed || ctx.pending_function)) {
         SpokenNumber n = nums.front();
         if (n.unit.empty() && SaysKmh(t)) n.unit = "km/h";
-        if (g.intent == Intent::kModify && ctx.pending_function == "set_following_distance") {
+        if (g.intent == Intent::kModify && ctx.pending_function &&
+            ParseAdasFunction(*ctx.pending_function) == AdasFunction::kSetFollowingDistance) {
           r.slots.gap = static_cast<int>(std::lround(n.value));
           r.refined = "Change the proposal to following distance " + std::to_string(*r.slots.gap) + ".";
           return r;

@@ -23,11 +23,13 @@ std::string Capitalize(std::string s) {
 
 // "set the speed to 40 MPH", "set the following distance to 3", ...
 std::string DescribeCall(const FunctionCall& c, Units u) {
-  if (c.name == "set_speed") return "set the speed to " + FormatSpeed(c.arguments["speed"].get<double>(), u);
-  if (c.name == "set_following_distance") {
+  if (c.Is(AdasFunction::kSetSpeed)) {
+    return "set the speed to " + FormatSpeed(c.arguments["speed"].get<double>(), u);
+  }
+  if (c.Is(AdasFunction::kSetFollowingDistance)) {
     return "set the following distance to " + std::to_string(c.arguments["gap"].get<int>()) + " of 4";
   }
-  if (c.name == "set_lane_keeping") {
+  if (c.Is(AdasFunction::kSetLaneKeeping)) {
     return std::string("turn lane keeping ") + (c.arguments["enabled"].get<bool>() ? "on" : "off");
   }
   return "run " + c.name;
@@ -35,14 +37,14 @@ std::string DescribeCall(const FunctionCall& c, Units u) {
 
 // "Speed has been set to 40 MPH." and its siblings, said only after the ack.
 std::string Done(const FunctionCall& c, Units u) {
-  if (c.name == "set_speed") {
+  if (c.Is(AdasFunction::kSetSpeed)) {
     return "Speed has been set to " + FormatSpeed(c.arguments["speed"].get<double>(), u) + ".";
   }
-  if (c.name == "set_following_distance") {
+  if (c.Is(AdasFunction::kSetFollowingDistance)) {
     return "Following distance has been set to " + std::to_string(c.arguments["gap"].get<int>()) +
            " of 4.";
   }
-  if (c.name == "set_lane_keeping") {
+  if (c.Is(AdasFunction::kSetLaneKeeping)) {
     return std::string("Lane keeping is now ") + (c.arguments["enabled"].get<bool>() ? "on." : "off.");
   }
   return "Done.";
@@ -231,7 +233,7 @@ class LocalResponder final : public Responder {
   static Response Reject(const TurnContext& c) {
     if (!c.pending) return Text("OK. There was nothing pending, so nothing changes.");
     std::string keep;
-    if (c.pending->call.name == "set_speed" && c.telemetry.set_speed_mph) {
+    if (c.pending->call.Is(AdasFunction::kSetSpeed) && c.telemetry.set_speed_mph) {
       keep = " at " + FormatSpeed(*c.telemetry.set_speed_mph, c.units);
     }
     return Text("OK, I'll leave it" + keep + ".");

@@ -184,16 +184,16 @@ Status CheckSceneAnswer(const std::string& topic, const std::string& text, const
 // Does the reply say what was applied, with the applied value?
 Status CheckAppliedAnswer(const FunctionCall& call, const std::string& text, Units units) {
   const nlohmann::json& a = call.arguments;
-  if (call.name == "set_speed" && a.contains("speed") && a["speed"].is_number()) {
-    double mph = a["speed"].get<double>();
-    if (SaysSpeed(text, mph, units)) return Status::Ok();
-    return Missing("does not say the speed that was set (" + Shown(mph, units) + ")");
+  if (std::optional<double> mph = SpeedArgument(call)) {
+    if (SaysSpeed(text, *mph, units)) return Status::Ok();
+    return Missing("does not say the speed that was set (" + Shown(*mph, units) + ")");
   }
-  if (call.name == "set_following_distance" && a.contains("gap") && a["gap"].is_number()) {
+  if (call.Is(AdasFunction::kSetFollowingDistance) && a.contains("gap") && a["gap"].is_number()) {
     if (Says(text, a["gap"].get<double>(), 0)) return Status::Ok();
     return Missing("does not say the following distance that was set (" + a["gap"].dump() + ")");
   }
-  if (call.name == "set_lane_keeping" && a.contains("enabled") && a["enabled"].is_boolean()) {
+  if (call.Is(AdasFunction::kSetLaneKeeping) && a.contains("enabled") &&
+      a["enabled"].is_boolean()) {
     bool on = a["enabled"].get<bool>();
     if (SaysOnOff(Words(text), on)) return Status::Ok();
     return Missing(std::string("does not say lane keeping was turned ") + (on ? "on" : "off"));
@@ -212,9 +212,9 @@ Status CheckRecommendation(const TurnContext& c, const Response& model, const Re
   }
   if (model.proposal) {
     const FunctionCall& p = *model.proposal;
-    if (p.name != "set_speed" || !p.arguments.contains("speed") || !p.arguments["speed"].is_number())
-      return Missing("answers a speed question with " + p.name);
-    double mph = p.arguments["speed"].get<double>();
+    const std::optional<double> proposed = SpeedArgument(p);
+    if (!proposed) return Missing("answers a speed question with " + p.name);
+    double mph = *proposed;
     bool driver_choice = local.recommendation &&
                          local.recommendation->limiter == SpeedLimiter::kDriverPreference;
     if (driver_choice && std::lround(mph) != std::lround(local.recommendation->speed_mph)) {
@@ -349,8 +349,7 @@ SpokenLimits LimitsFor(const TurnContext& c, double max_recommend_mph) {
   if (t.set_speed_mph) l.facts_mph.push_back(*t.set_speed_mph);
   if (t.speed_limit_mph) l.facts_mph.push_back(*t.speed_limit_mph);
   auto speed_of = [&l](const FunctionCall& f) {
-    if (f.name == "set_speed" && f.arguments.contains("speed") && f.arguments["speed"].is_number())
-      l.facts_mph.push_back(f.arguments["speed"].get<double>());
+    if (std::optional<double> mph = SpeedArgument(f)) l.facts_mph.push_back(*mph);
   };
   const ActuationOutcome& a = c.actuation;
   if (a.command) speed_of(a.command->call);

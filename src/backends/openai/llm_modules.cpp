@@ -311,13 +311,13 @@ class LlmResponder final : public Responder {
         return Status::InvalidArgument("responder: the model proposed " + CallText(*p) + ": " +
                                        st.message());
       }
-      if (p->name == "set_speed" && p->arguments["speed"].get<double>() > bound + 1e-9) {
+      if (p->Is(AdasFunction::kSetSpeed) && p->arguments["speed"].get<double>() > bound + 1e-9) {
         return Status::OutOfRange("responder: the model recommended " +
                                   p->arguments["speed"].dump() +
                                   " MPH, above the safe-speed policy's " +
                                   std::to_string(static_cast<int>(bound)) + " MPH");
       }
-      if (p->name == "set_speed" && turned_down &&
+      if (p->Is(AdasFunction::kSetSpeed) && turned_down &&
           std::lround(p->arguments["speed"].get<double>()) == *turned_down) {
         return Status::InvalidArgument("responder: the model offered " +
                                        std::to_string(*turned_down) +
