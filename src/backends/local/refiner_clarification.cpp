@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "scadas/backends/local/paraphrase_corpus.hpp"
+#include "scadas/core/adas_function.hpp"
 
 namespace scadas::grammar {
 namespace {
@@ -86,7 +87,8 @@ Rule FromGuess(const Text& t, const IntentGuess& g, const RefinerContext& ctx, c
       if (nums.size() == 1 && (g.intent == Intent::kSetSpeed || ctx.pending_function)) {
         SpokenNumber n = nums.front();
         if (n.unit.empty() && SaysKmh(t)) n.unit = "km/h";
-        if (g.intent == Intent::kModify && ctx.pending_function == "set_following_distance") {
+        if (g.intent == Intent::kModify && ctx.pending_function &&
+            ParseAdasFunction(*ctx.pending_function) == AdasFunction::kSetFollowingDistance) {
           r.slots.gap = static_cast<int>(std::lround(n.value));
           r.refined = "Change the proposal to following distance " + std::to_string(*r.slots.gap) + ".";
           return r;

@@ -5,6 +5,8 @@
 
 #include "refiner_rules.hpp"
 
+#include "scadas/core/adas_function.hpp"
+
 namespace scadas::grammar {
 
 bool IsRejection(const Text& t) {
@@ -70,10 +72,12 @@ bool Modify(const Text& t, const std::vector<SpokenNumber>& nums,
             const std::optional<std::string>& pending, Rule* r) {
   if (!pending || nums.empty() || NamesSomethingElse(t)) return false;
   // "set the gap to 3" while a speed awaits a decision is a new request.
+  const std::optional<AdasFunction> fn = ParseAdasFunction(*pending);
   bool names_gap = t.HasAny({"distance", "gap", "following", "lane"});
   bool names_speed = t.HasAny({"speed", "mph", "kmh", "miles", "km", "lane"});
-  if ((*pending == "set_speed" && names_gap) ||
-      (*pending == "set_following_distance" && names_speed) || *pending == "set_lane_keeping") {
+  if ((fn == AdasFunction::kSetSpeed && names_gap) ||
+      (fn == AdasFunction::kSetFollowingDistance && names_speed) ||
+      fn == AdasFunction::kSetLaneKeeping) {
     return false;
   }
   bool change_word = t.HasAny({"instead",     "make it",
@@ -99,13 +103,13 @@ bool Modify(const Text& t, const std::vector<SpokenNumber>& nums,
                      nums.front().unit.size() > 0;
   if (!change_word) return false;
   // "5 more", "take 10 off" while a speed awaits a decision: a step, not a new value.
-  if (*pending == "set_speed") {
+  if (fn == AdasFunction::kSetSpeed) {
     const NumberRole role = RoleOfNumber(t);
     if (role == NumberRole::kStepUp || role == NumberRole::kStepDown || role == NumberRole::kStep)
       return false;
   }
   r->intent = Intent::kModify;
-  if (*pending == "set_following_distance") {
+  if (fn == AdasFunction::kSetFollowingDistance) {
     r->slots.gap = static_cast<int>(std::lround(nums.front().value));
     r->refined = "Change the proposal to following distance " + std::to_string(*r->slots.gap) + ".";
   } else {

@@ -9,6 +9,7 @@
 
 #include "scadas/backends/openai/adequacy_guard.hpp"
 #include "scadas/backends/openai/streaming.hpp"
+#include "scadas/core/adas_function.hpp"
 
 namespace scadas::llm {
 namespace {
@@ -142,13 +143,13 @@ Result<Response> LlmResponder::Respond(const RefinedQuery& q, const TurnContext&
       return Status::InvalidArgument("responder: the model proposed " + CallText(*p) + ": " +
                                      st.message());
     }
-    if (p->name == "set_speed" && p->arguments["speed"].get<double>() > bound + 1e-9) {
+    if (p->Is(AdasFunction::kSetSpeed) && p->arguments["speed"].get<double>() > bound + 1e-9) {
       return Status::OutOfRange("responder: the model recommended " +
                                 p->arguments["speed"].dump() +
                                 " MPH, above the safe-speed policy's " +
                                 std::to_string(static_cast<int>(bound)) + " MPH");
     }
-    if (p->name == "set_speed" && turned_down &&
+    if (p->Is(AdasFunction::kSetSpeed) && turned_down &&
         std::lround(p->arguments["speed"].get<double>()) == *turned_down) {
       return Status::InvalidArgument("responder: the model offered " +
                                      std::to_string(*turned_down) +
