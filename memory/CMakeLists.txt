@@ -14,7 +14,6 @@ add_library(scadas_memory STATIC
   schema.cpp
   index_sync.cpp
   ranking.cpp
-  heap_tuning.cpp
   scene_memory_open.cpp
   scene_store.cpp
   scene_recall.cpp

@@ -5,9 +5,10 @@
 #include <filesystem>
 #include <system_error>
 
-#include "heap_tuning.hpp"
 #include "schema.hpp"
 #include "sqlite_scene_memory.hpp"
+
+#include "scadas/core/process_tuning.hpp"
 
 namespace scadas {
 
@@ -81,7 +82,7 @@ Status CheckPath(const SceneMemoryOptions& options, const std::string& path) {
 Result<std::unique_ptr<SqliteSceneMemory>> OpenSqliteSceneMemory(const SceneMemoryOptions& options,
                                                                  const std::string& path) {
   if (path.empty()) return Status::InvalidArgument("no memory database path given");
-  KeepFrameBuffersInTheHeap();
+  scadas::KeepFrameBuffersInTheHeap();
   if (Status s = CheckPath(options, path); !s.ok()) return s;
   int flags =
       options.read_only ? SQLITE_OPEN_READONLY : (SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE);

@@ -3,8 +3,6 @@
 // process tuning it applies, and the cost bench.
 #include "scadas/vision/local_scene_analyzer.hpp"
 
-#include <malloc.h>
-
 #include <algorithm>
 #include <ctime>
 #include <numeric>
@@ -14,10 +12,11 @@
 #include <utility>
 #include <vector>
 
-#include "scadas/core/clock.hpp"
 #include "frame_signals.hpp"
 #include "image_decode.hpp"
 #include "scene_classification.hpp"
+#include "scadas/core/clock.hpp"
+#include "scadas/core/process_tuning.hpp"
 
 namespace scadas {
 namespace {
@@ -68,10 +67,7 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
 // take page faults again on the next frame: a fifth of the cost).
 void TuneProcess(const LocalSceneAnalyzerOptions& o) {
   if (o.single_threaded) cv::setNumThreads(1);
-  if (o.keep_buffers) {
-    mallopt(M_MMAP_THRESHOLD, 32 << 20);
-    mallopt(M_TRIM_THRESHOLD, 128 << 20);
-  }
+  if (o.keep_buffers) KeepFrameBuffersInTheHeap();
 }
 
 std::unique_ptr<SceneAnalyzer> MakeLocalSceneAnalyzer(LocalSceneAnalyzerOptions options) {
