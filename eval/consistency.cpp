@@ -47,12 +47,12 @@ Result<nlohmann::json> RunOneSession(const ConsistencyOptions& o, const std::str
     memory = std::move(*m);
   }
   const bool openai = o.backend == "openai";
-  eval::SessionBackend backend;
+  ReasoningBackend backend;
   if (openai) {
     OpenAiBackendOptions bo;
     bo.policy = o.policy;
     bo.replay_dir = eval::RecordingDirFor(o.recordings_dir, file, memory_on).string();
-    Result<eval::SessionBackend> b = eval::OpenAiSessionBackend(bo);
+    Result<ReasoningBackend> b = eval::OpenAiSessionBackend(bo);
     if (!b.ok()) {
       if (b.status().code() != Status::Code::kNotFound) return b.status();
       return Status::NotFound(name + ": no recording for it (" + b.status().message() +

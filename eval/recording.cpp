@@ -68,7 +68,7 @@ Result<RecordSummary> RecordSessions(const RecordOptions& o) {
       bo.config = config;
       bo.record_dir = dir.string();
       bo.policy = o.policy;
-      Result<eval::SessionBackend> backend = eval::OpenAiSessionBackend(bo);
+      Result<ReasoningBackend> backend = eval::OpenAiSessionBackend(bo);
       if (!backend.ok()) return backend.status();
       Result<std::vector<TurnTrace>> traces =
           eval::RunSession(file, *turns, std::move(*backend), memory.get());

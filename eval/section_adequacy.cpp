@@ -64,7 +64,7 @@ Status RunAll(Ctx& c, const std::string& label, MakeBackend make, Tally* t) {
     Result<std::unique_ptr<SceneMemory>> memory =
         FreshSessionMemory(c.scratch.path, label + "-" + fs::path(file).filename().string());
     if (!memory.ok()) return memory.status();
-    Result<SessionBackend> b = make(file);
+    Result<ReasoningBackend> b = make(file);
     if (!b.ok()) return b.status();
     Result<std::vector<TurnTrace>> traces = RunSession(file, *turns, std::move(*b), memory->get());
     if (!traces.ok()) return traces.status();
@@ -118,7 +118,7 @@ void Adequacy(Ctx& c) {
 
   Tally local;
   s = RunAll(c, "local", [&](const std::string&) {
-    return Result<SessionBackend>(LocalSessionBackend(SpeedPolicyParams{}));
+    return Result<ReasoningBackend>(LocalSessionBackend(SpeedPolicyParams{}));
   }, &local);
   if (!s.ok()) c.Note("adequacy, local backend: " + s.message());
   rows.emplace_back("local backend", local);

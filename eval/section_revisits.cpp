@@ -63,13 +63,13 @@ Result<SessionVisits> RunRecorded(Ctx& c, const std::string& backend, const std:
     if (!m.ok()) return m.status();
     memory = std::move(*m);
   }
-  SessionBackend b;
+  ReasoningBackend b;
   if (backend == "openai") {
     OpenAiBackendOptions o;
     o.local_modules = MakeLocalModules;
     o.replay_dir =
         RecordingDirFor(DefaultRecordingsDir(SourceDir(c.o.source_dir)), file, memory_on).string();
-    Result<SessionBackend> r = OpenAiSessionBackend(o);
+    Result<ReasoningBackend> r = OpenAiSessionBackend(o);
     if (!r.ok()) return r.status();
     b = std::move(*r);
   } else {

@@ -8,19 +8,19 @@
 
 namespace scadas::eval {
 
-SessionBackend LocalSessionBackend(const SpeedPolicyParams& policy) {
-  SessionBackend b;
+ReasoningBackend LocalSessionBackend(const SpeedPolicyParams& policy) {
+  ReasoningBackend b;
   b.modules = MakeLocalModules(policy);
   b.vision = MakeLocalSceneAnalyzer();
   return b;
 }
 
-Result<SessionBackend> OpenAiSessionBackend(const OpenAiBackendOptions& options) {
+Result<ReasoningBackend> OpenAiSessionBackend(const OpenAiBackendOptions& options) {
   OpenAiBackendOptions with_fallback = options;
   if (!with_fallback.local_modules) with_fallback.local_modules = MakeLocalModules;
   Result<OpenAiBackend> b = MakeOpenAiBackend(with_fallback);
   if (!b.ok()) return b.status();
-  SessionBackend s;
+  ReasoningBackend s;
   s.modules = std::move(b->modules);
   s.vision = std::move(b->vision);
   return s;
@@ -49,7 +49,7 @@ Result<std::unique_ptr<SceneMemory>> FreshSessionMemory(const std::filesystem::p
 
 Result<std::vector<TurnTrace>> RunSession(const std::string& file,
                                           const std::vector<ReplayTurn>& turns,
-                                          SessionBackend backend, SceneMemory* memory) {
+                                          ReasoningBackend backend, SceneMemory* memory) {
   ScriptedSessionOptions options;
   options.agent.memory = memory;
   return RunScriptedSession(file, turns, std::move(backend.modules), backend.vision.get(),

@@ -23,16 +23,11 @@ namespace scadas::eval {
 // recorded request must be the same request on every run.
 inline constexpr const char* kSessionMemoryTime = "2026-01-01T08:00:00Z";
 
-struct SessionBackend {
-  AgentModules modules;
-  std::unique_ptr<SceneAnalyzer> vision;
-};
-
 // The local backend with `policy`, the local scene analyser.
-SessionBackend LocalSessionBackend(const SpeedPolicyParams& policy);
+ReasoningBackend LocalSessionBackend(const SpeedPolicyParams& policy);
 // The openai backend as configured (a real endpoint, the fake model, a
 // recording to replay, a directory to record into).
-Result<SessionBackend> OpenAiSessionBackend(const OpenAiBackendOptions& options);
+Result<ReasoningBackend> OpenAiSessionBackend(const OpenAiBackendOptions& options);
 
 // Where a session's model calls are recorded: DIR/<file stem>/memory or
 // DIR/<file stem>/no-memory.
@@ -50,7 +45,7 @@ Result<std::unique_ptr<SceneMemory>> FreshSessionMemory(const std::filesystem::p
 // error naming the file and line.
 Result<std::vector<TurnTrace>> RunSession(const std::string& file,
                                           const std::vector<ReplayTurn>& turns,
-                                          SessionBackend backend, SceneMemory* memory);
+                                          ReasoningBackend backend, SceneMemory* memory);
 
 // Notes a module left on the turn ("responder: the model's answer could not
 // be used (the recording has no answer ...)", "vision: ..."): on the openai

@@ -92,10 +92,6 @@ void RegisterTestServer(CLI::App& app, const GlobalOptions& g, Runner* run);
 Status UseConfigFile(CLI::App& app);
 
 // The reasoning modules and the scene analyser the --backend flag selects.
-struct ReasoningBackend {
-  AgentModules modules;
-  std::unique_ptr<SceneAnalyzer> vision;  // may be null: no camera analysis
-};
 Result<ReasoningBackend> MakeReasoningBackend(const GlobalOptions& g);
 
 }  // namespace scadas::cli

@@ -1,4 +1,5 @@
-// AgentModules: the reasoning modules a backend gives the agent.
+// AgentModules: the reasoning modules a backend gives the agent; and
+// ReasoningBackend, those with the scene analyser the same backend brings.
 #pragma once
 
 #include <memory>
@@ -7,6 +8,7 @@
 #include "scadas/core/actuator.hpp"
 #include "scadas/core/refiner.hpp"
 #include "scadas/core/responder.hpp"
+#include "scadas/core/scene_analyzer.hpp"
 
 namespace scadas {
 
@@ -15,6 +17,13 @@ struct AgentModules {
   std::unique_ptr<Responder> responder;
   std::unique_ptr<Actuator> actuator;
   std::string backend = "local";
+};
+
+// What --backend selects: the modules the agent owns, and the scene analyser
+// it borrows (kept beside them so one owner holds both).
+struct ReasoningBackend {
+  AgentModules modules;
+  std::unique_ptr<SceneAnalyzer> vision;  // may be null: no camera analysis
 };
 
 }  // namespace scadas

@@ -49,9 +49,7 @@ struct OpenAiBackendOptions {
   RefinerUse refiner_use = RefinerUse::kAlways;
 };
 
-struct OpenAiBackend {
-  AgentModules modules;
-  std::unique_ptr<SceneAnalyzer> vision;
+struct OpenAiBackend : ReasoningBackend {
   // Per-call prompt sizes, newest last (for the token evaluation).
   std::shared_ptr<const std::vector<PromptStats>> prompt_log;
 };
