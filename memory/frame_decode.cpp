@@ -2,10 +2,15 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include "scadas/core/image_header.hpp"
+
 namespace scadas::memory {
 
 std::optional<cv::Mat> DecodeForFeatures(const std::string& encoded) {
   if (encoded.empty()) return std::nullopt;
+  // The same size limit as every frame decoder: a frame too big to decode
+  // safely is no frame.
+  if (!CheckImagePixels(SniffImageHeader(encoded)).ok()) return std::nullopt;
   cv::Mat img;
   try {
     cv::Mat buf(1, static_cast<int>(encoded.size()), CV_8U, const_cast<char*>(encoded.data()));

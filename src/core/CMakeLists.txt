@@ -27,6 +27,7 @@ add_library(scadas_core STATIC
   bridge_messages.cpp
   utterance_normalizer.cpp
   file_bytes.cpp
+  image_header.cpp
   process_tuning.cpp
   replay.cpp
   clock.cpp
