@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Draws the project's library graph from CMake (--graphviz) into
-# docs/modules.png: which target links which (tests, fuzzers and external
+# docs/modules.png: which target links which (tests, benchmarks, fuzzers and external
 # libraries left out). Needs graphviz (`apt-get install graphviz`) and a
 # configured build/ (bash scripts/setup.sh).
 #   bash scripts/module_graph.sh [OUT.png]
@@ -15,7 +15,7 @@ cat > build/CMakeGraphVizOptions.cmake <<'OPTS'
 set(GRAPHVIZ_EXTERNAL_LIBS OFF)
 set(GRAPHVIZ_GENERATE_PER_TARGET OFF)
 set(GRAPHVIZ_GENERATE_DEPENDERS OFF)
-set(GRAPHVIZ_IGNORE_TARGETS "_test$;^fuzz_;_corpus$;scadas_warnings;scadas_test_support")
+set(GRAPHVIZ_IGNORE_TARGETS "_test$;_bench$;^fuzz_;_corpus$;scadas_warnings;scadas_test_support")
 OPTS
 (cd build && cmake --graphviz="$tmp/modules.dot" . >/dev/null)
 # Drop CMake's legend cluster: the picture is the modules only.
