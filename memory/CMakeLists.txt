@@ -17,6 +17,8 @@ add_library(scadas_memory STATIC
   scene_memory_open.cpp
   scene_store.cpp
   scene_recall.cpp
+  outbox_sql.cpp
+  memory_outbox.cpp
   memory_bench.cpp
   audit_query.cpp
 )

@@ -118,6 +118,7 @@ SqliteSceneMemory::~SqliteSceneMemory() {
 
 Status SqliteSceneMemory::Init() {
   if (Status s = CheckAndMigrate(db_, options_, path_); !s.ok()) return s;
+  vehicle_ = !options_.vehicle.empty() ? options_.vehicle : GetMeta(db_, "vehicle_id").value_or("");
   return index_.LoadOrRebuild();
 }
 

@@ -13,23 +13,28 @@ namespace scadas::memory {
 
 namespace {
 
-// Scenes near a position on an edge; the index (edge, pos_bucket, pos_m)
-// answers it without reading rows.
+// One driver's scenes near a position on an edge; the index (driver, edge,
+// pos_bucket, pos_m) answers it without reading rows.
 constexpr const char* kSamePlaceSql =
-    "SELECT id, pos_m FROM scenes WHERE edge = ? AND pos_bucket BETWEEN ? AND ? "
+    "SELECT id, pos_m FROM scenes WHERE driver = ? AND edge = ? AND pos_bucket BETWEEN ? AND ? "
     "ORDER BY id DESC LIMIT 200";
 
-// Scenes near a position in a lane whose view signature is of this version,
-// newest first.
+// One driver's scenes near a position in a lane whose view signature is of
+// this version, newest first.
 constexpr const char* kSameViewSql =
     "SELECT id, time, pos_m, road_type, weather, visibility_m, traffic, light, "
-    "description, view_sig FROM scenes WHERE edge = ? AND lane = ? AND pos_bucket "
-    "BETWEEN ? AND ? AND view_sig_version = ? ORDER BY id DESC LIMIT 200";
+    "description, view_sig FROM scenes WHERE driver = ? AND edge = ? AND lane = ? AND "
+    "pos_bucket BETWEEN ? AND ? AND view_sig_version = ? ORDER BY id DESC LIMIT 200";
 
-// One scene, as Recall ranks it.
+// One scene, as Recall ranks it, if it is the driver's (the index holds
+// every driver's scenes).
 constexpr const char* kSceneRowSql =
     "SELECT time, edge, lane, pos_m, road_type, weather, visibility_m, traffic, light, "
-    "embedding, embedding_version FROM scenes WHERE id = ?";
+    "embedding, embedding_version FROM scenes WHERE id = ? AND driver = ?";
+
+constexpr const char* kFleetSummarySql =
+    "SELECT drivers, median_mph, p25_mph, p75_mph, updated FROM fleet_summaries "
+    "WHERE edge = ? AND pos_bucket = ? AND weather = ? AND light = ?";
 
 // A scene's latest recommendation, and its latest decision with the
 // recommendation that decision was on (NULLs when there is none).
@@ -59,13 +64,23 @@ Result<std::vector<MemoryHit>> SqliteSceneMemory::RecallDescribed(
   // The map anchor first: the same place is a lookup, not a guess.
   Result<std::map<long long, double>> place = SamePlace(now.telemetry);
   if (!place.ok()) return place.status();
-  // Then likeness: the index's best and the rows not in faiss yet.
-  std::vector<std::pair<double, long long>> others;  // (similarity, id), not at this place
-  if (Status s = index_.Nearest(query.embedding, std::max(k * 4, 40), &others); !s.ok()) return s;
-  std::erase_if(others, [&](const auto& o) { return place->count(o.second) > 0; });
-  SortByLikeness(&others);
-  Result<std::vector<RecallCandidate>> rows = ReadCandidates(*place, others, k);
-  if (!rows.ok()) return rows.status();
+  // Then likeness: the index's best and the rows not in faiss yet. The
+  // index holds every driver's scenes and ReadCandidates keeps this
+  // driver's, so while the answer is short and the index has more, ask it
+  // for more.
+  Result<std::vector<RecallCandidate>> rows = std::vector<RecallCandidate>{};
+  for (int want = std::max(k * 4, 40);; want *= 4) {
+    std::vector<std::pair<double, long long>> others;  // (similarity, id), not at this place
+    if (Status s = index_.Nearest(query.embedding, want, &others); !s.ok()) return s;
+    const size_t found = others.size();
+    std::erase_if(others, [&](const auto& o) { return place->count(o.second) > 0; });
+    SortByLikeness(&others);
+    rows = ReadCandidates(*place, others, k);
+    if (!rows.ok()) return rows.status();
+    if (static_cast<int>(rows->size()) >= k || static_cast<long long>(found) >= index_.rows() ||
+        static_cast<long long>(found) < want)
+      break;
+  }
   std::vector<MemoryHit> hits = RankRecall(query, std::move(*rows), k);
   if (Status s = ReadDecisions(&hits); !s.ok()) return s;
   return hits;
@@ -79,9 +94,10 @@ Result<std::map<long long, double>> SqliteSceneMemory::SamePlace(const Telemetry
   Stmt& st = *anchor_;
   st.Reset();
   long long b = PosBucket(at.pos_m);
-  st.Bind(1, at.edge);
-  st.Bind(2, b - 1);
-  st.Bind(3, b + 1);
+  st.Bind(1, options_.driver);
+  st.Bind(2, at.edge);
+  st.Bind(3, b - 1);
+  st.Bind(4, b + 1);
   int rc;
   while ((rc = st.Step()) == SQLITE_ROW) {
     double d = std::abs(st.Double(1) - at.pos_m);
@@ -115,8 +131,9 @@ Result<std::vector<RecallCandidate>> SqliteSceneMemory::ReadCandidates(
     long long id = ids[i];
     row.Reset();
     row.Bind(1, id);
+    row.Bind(2, options_.driver);
     int rc = row.Step();
-    if (rc == SQLITE_DONE) continue;
+    if (rc == SQLITE_DONE) continue;  // gone, or another driver's
     if (rc != SQLITE_ROW) return SqliteStatus(rc, db_, "reading past scenes", path_);
     RecallCandidate c;
     c.hit.scene_id = id;
@@ -168,11 +185,12 @@ Result<std::optional<RememberedView>> SqliteSceneMemory::RecallSameView(const Te
   Stmt& st = *same_view_;
   st.Reset();
   long long b = PosBucket(at.pos_m);
-  st.Bind(1, at.edge);
-  st.Bind(2, at.lane);
-  st.Bind(3, b - 1);
-  st.Bind(4, b + 1);
-  st.Bind(5, kViewSignatureVersion);
+  st.Bind(1, options_.driver);
+  st.Bind(2, at.edge);
+  st.Bind(3, at.lane);
+  st.Bind(4, b - 1);
+  st.Bind(5, b + 1);
+  st.Bind(6, kViewSignatureVersion);
   int rc;
   while ((rc = st.Step()) == SQLITE_ROW) {
     if (std::abs(st.Double(2) - at.pos_m) > kSamePlaceRadiusM) continue;
@@ -190,6 +208,30 @@ Result<std::optional<RememberedView>> SqliteSceneMemory::RecallSameView(const Te
   }
   if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "looking up this place", path_);
   return std::optional<RememberedView>{};
+}
+
+Result<std::optional<FleetPlaceSummary>> SqliteSceneMemory::FleetSummaryAt(
+    const Telemetry& at, const SceneFacts& facts) {
+  Stmt st(db_, kFleetSummarySql);
+  if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "reading the fleet's summary", path_);
+  FleetPlaceSummary f;
+  f.edge = at.edge;
+  f.pos_bucket = PosBucket(at.pos_m);
+  f.weather = facts.weather;
+  f.light = facts.light;
+  st.Bind(1, f.edge);
+  st.Bind(2, f.pos_bucket);
+  st.Bind(3, std::string(ToString(f.weather)));
+  st.Bind(4, std::string(ToString(f.light)));
+  int rc = st.Step();
+  if (rc == SQLITE_DONE) return std::optional<FleetPlaceSummary>{};
+  if (rc != SQLITE_ROW) return SqliteStatus(rc, db_, "reading the fleet's summary", path_);
+  f.drivers = static_cast<int>(st.Int(0));
+  f.median_mph = st.Double(1);
+  f.p25_mph = st.Double(2);
+  f.p75_mph = st.Double(3);
+  f.updated = st.Text(4);
+  return std::optional<FleetPlaceSummary>(std::move(f));
 }
 
 }  // namespace scadas::memory

@@ -4,6 +4,7 @@
 #include <system_error>
 
 #include "embedding.hpp"
+#include "outbox_sql.hpp"
 #include "schema.hpp"
 #include "sqlite_scene_memory.hpp"
 #include "view_signature.hpp"
@@ -27,7 +28,32 @@ void BindFloats(Stmt& st, int i, const std::optional<std::vector<float>>& v, int
   }
 }
 
+// The outbox INSERT for one row of `kind` (?1 its id; ?2 / ?3 the driver and
+// vehicle of a command with no recommendation), built once per kind.
+const std::string& OutboxRowSql(OutboxKind kind) {
+  static const std::string sql[] = {
+      OutboxInsertSql(OutboxKind::kScene, "s.id = ?1", "?2", "?3"),
+      OutboxInsertSql(OutboxKind::kRecommendation, "r.id = ?1", "?2", "?3"),
+      OutboxInsertSql(OutboxKind::kDecision, "c.id = ?1", "?2", "?3"),
+      OutboxInsertSql(OutboxKind::kCommand, "m.id = ?1", "?2", "?3")};
+  return sql[static_cast<int>(kind)];
+}
+
 }  // namespace
+
+Status SqliteSceneMemory::AppendOutbox(OutboxKind kind, long long id, const std::string& what) {
+  Stmt st(db_, OutboxRowSql(kind).c_str());
+  if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, what, path_);
+  st.Bind(1, id);
+  if (kind == OutboxKind::kCommand) {
+    st.Bind(2, options_.driver);
+    st.Bind(3, Vehicle());
+  }
+  int rc = st.Step();
+  if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, what, path_);
+  if (sqlite3_changes(db_) != 1) return Status::Internal(what + ": its outbox row was not written");
+  return Status::Ok();
+}
 
 std::string SqliteSceneMemory::Now() const {
   return options_.fixed_time.empty() ? IsoNow() : options_.fixed_time;
@@ -51,11 +77,13 @@ Result<long long> SqliteSceneMemory::InsertScene(const SceneObservation& scene,
                                                  const std::optional<std::vector<float>>& sig) {
   if (Status s = Writable(); !s.ok()) return s;
   std::vector<float> e = Combine(scene.facts, desc);
+  WriteTransaction txn(db_, "storing a scene", path_);
+  if (!txn.begun().ok()) return txn.begun();
   Stmt st(db_,
           "INSERT INTO scenes(time, session, route, edge, lane, pos_m, pos_bucket, road_type, "
           "weather, visibility_m, traffic, light, description, embedding, embedding_version, "
-          "image_desc, image_desc_version, view_sig, view_sig_version) "
-          "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
+          "image_desc, image_desc_version, view_sig, view_sig_version, driver, vehicle) "
+          "VALUES(?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?,?)");
   if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "storing a scene", path_);
   const Telemetry& t = scene.telemetry;
   const SceneFacts& f = scene.facts;
@@ -76,9 +104,14 @@ Result<long long> SqliteSceneMemory::InsertScene(const SceneObservation& scene,
   st.Bind(15, kEmbeddingVersion);
   BindFloats(st, 16, desc, kImageDescriptorVersion);
   BindFloats(st, 18, sig, kViewSignatureVersion);
+  st.Bind(20, options_.driver);
+  st.Bind(21, Vehicle());
   int rc = st.Step();
   if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "storing a scene", path_);
   long long id = sqlite3_last_insert_rowid(db_);
+  if (Status s = AppendOutbox(OutboxKind::kScene, id, "storing a scene"); !s.ok()) return s;
+  if (Status s = txn.Commit(); !s.ok()) return s;
+  // Into the index once stored: a rolled-back row must not be findable.
   if (Status s = index_.Add(id, e); !s.ok()) return s;
   return id;
 }
@@ -88,6 +121,8 @@ Result<long long> SqliteSceneMemory::RecordRecommendation(long long scene_id,
                                                           std::optional<double> speed_mph,
                                                           const std::string& reason) {
   if (Status s = Writable(); !s.ok()) return s;
+  WriteTransaction txn(db_, "storing a recommendation", path_);
+  if (!txn.begun().ok()) return txn.begun();
   Stmt st(db_,
           "INSERT INTO recommendations(scene_id, time, function, arguments, speed_mph, reason) "
           "VALUES(?,?,?,?,?,?)");
@@ -108,13 +143,20 @@ Result<long long> SqliteSceneMemory::RecordRecommendation(long long scene_id,
   st.Bind(6, reason);
   int rc = st.Step();
   if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "storing a recommendation", path_);
-  return static_cast<long long>(sqlite3_last_insert_rowid(db_));
+  long long id = sqlite3_last_insert_rowid(db_);
+  if (Status s = AppendOutbox(OutboxKind::kRecommendation, id, "storing a recommendation");
+      !s.ok())
+    return s;
+  if (Status s = txn.Commit(); !s.ok()) return s;
+  return id;
 }
 
 Status SqliteSceneMemory::RecordDecision(long long recommendation_id, DriverDecision decision,
                                          std::optional<double> final_mph) {
   if (Status s = Writable(); !s.ok()) return s;
   FullSync sync(db_);
+  WriteTransaction txn(db_, "storing your decision", path_);
+  if (!txn.begun().ok()) return txn.begun();
   Stmt st(db_,
           "INSERT INTO confirmations(recommendation_id, time, decision, final_speed_mph) "
           "VALUES(?,?,?,?)");
@@ -125,13 +167,19 @@ Status SqliteSceneMemory::RecordDecision(long long recommendation_id, DriverDeci
   st.Bind(4, decision == DriverDecision::kRejected ? std::nullopt : final_mph);
   int rc = st.Step();
   if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "storing your decision", path_);
-  return Status::Ok();
+  if (Status s = AppendOutbox(OutboxKind::kDecision, sqlite3_last_insert_rowid(db_),
+                              "storing your decision");
+      !s.ok())
+    return s;
+  return txn.Commit();
 }
 
 Status SqliteSceneMemory::RecordCommand(std::optional<long long> recommendation_id,
                                         const CommandResult& c) {
   if (Status s = Writable(); !s.ok()) return s;
   FullSync sync(db_);
+  WriteTransaction txn(db_, "storing a command", path_);
+  if (!txn.begun().ok()) return txn.begun();
   Stmt st(db_,
           "INSERT INTO commands(recommendation_id, time, function, arguments, ok, error) "
           "VALUES(?,?,?,?,?,?)");
@@ -148,19 +196,24 @@ Status SqliteSceneMemory::RecordCommand(std::optional<long long> recommendation_
   st.Bind(6, c.error);
   int rc = st.Step();
   if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "storing a command", path_);
-  return Status::Ok();
+  if (Status s = AppendOutbox(OutboxKind::kCommand, sqlite3_last_insert_rowid(db_),
+                              "storing a command");
+      !s.ok())
+    return s;
+  return txn.Commit();
 }
 
 Result<std::vector<AuditEntry>> SqliteSceneMemory::Audit(const AuditFilter& f) {
   std::string sql =
       "SELECT s.id, r.id, s.time, s.session, s.edge, s.lane, s.pos_m, s.road_type, s.weather, "
       "s.visibility_m, s.traffic, s.light, r.speed_mph, c.decision, c.final_speed_mph, "
-      "EXISTS(SELECT 1 FROM commands m WHERE m.recommendation_id = r.id AND m.ok = 1) "
+      "EXISTS(SELECT 1 FROM commands m WHERE m.recommendation_id = r.id AND m.ok = 1), "
+      "s.driver "
       "FROM recommendations r JOIN scenes s ON s.id = r.scene_id "
       "LEFT JOIN confirmations c ON c.id = "
       "  (SELECT MAX(c2.id) FROM confirmations c2 WHERE c2.recommendation_id = r.id) "
       "WHERE (?1 IS NULL OR s.weather = ?1) AND (?2 IS NULL OR s.road_type = ?2) "
-      "AND (?3 IS NULL OR s.time >= ?3) AND (?5 IS NULL OR s.edge = ?5) ";
+      "AND (?3 IS NULL OR s.time >= ?3) AND (?5 IS NULL OR s.edge = ?5) AND s.driver = ?6 ";
   if (f.decided_only) sql += "AND c.id IS NOT NULL ";
   sql += "ORDER BY r.id DESC LIMIT ?4";
   Stmt st(db_, sql.c_str());
@@ -170,6 +223,7 @@ Result<std::vector<AuditEntry>> SqliteSceneMemory::Audit(const AuditFilter& f) {
   st.Bind(3, f.since);
   st.Bind(4, static_cast<long long>(f.limit));
   st.Bind(5, f.edge);
+  st.Bind(6, options_.driver);
   std::vector<AuditEntry> out;
   int rc;
   while ((rc = st.Step()) == SQLITE_ROW) {
@@ -186,6 +240,7 @@ Result<std::vector<AuditEntry>> SqliteSceneMemory::Audit(const AuditFilter& f) {
     e.decision = st.Text(13);
     e.final_mph = st.OptDouble(14);
     e.executed = st.Int(15) != 0;
+    e.driver = st.Text(16);
     out.push_back(std::move(e));
   }
   if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "reading your history", path_);
@@ -202,6 +257,19 @@ Result<MemoryStats> SqliteSceneMemory::Stats() {
     if (!n.ok()) return n.status();
     *counts[i] = *n;
   }
+  Result<long long> drivers =
+      QueryInt(db_, "SELECT count(DISTINCT driver) FROM scenes", "reading the memory", path_);
+  if (!drivers.ok()) return drivers.status();
+  s.drivers = *drivers;
+  // Behind the slowest target; nothing is pending for a car that replicates nowhere.
+  Result<long long> pending = QueryInt(
+      db_,
+      "SELECT CASE WHEN (SELECT count(*) FROM replication) = 0 THEN 0 ELSE "
+      "(SELECT count(*) FROM outbox WHERE seq > (SELECT MIN(acked_seq) FROM replication)) END",
+      "reading the memory", path_);
+  if (!pending.ok()) return pending.status();
+  s.outbox_pending = *pending;
+  s.vehicle_id = GetMeta(db_, "vehicle_id").value_or("");
   s.index_kind = index_.kind_name();
   s.index_rows = index_.rows();
   s.db_bytes = FileSize(path_) + FileSize(path_ + "-wal");

@@ -6,6 +6,9 @@
 #include <cstdio>
 #include <ctime>
 #include <iterator>
+#include <random>
+
+#include "outbox_sql.hpp"
 
 namespace scadas::memory {
 namespace {
@@ -83,13 +86,87 @@ DROP INDEX scenes_anchor;
 CREATE INDEX scenes_anchor ON scenes(edge, pos_bucket, pos_m);
 )sql";
 
+// Version 5 (issue 18): drivers are first-class and the car keeps an outbox
+// for fleet replication. Every scene names its driver and vehicle; rows from
+// before belong to kDefaultDriver and to this database's vehicle id (put in
+// meta just before this runs). The anchor index leads with the driver: every
+// same-place lookup is now for one driver, and with driver and edge both
+// equalities the bucket range still seeks, so the old index (without driver)
+// would only cost writes. The outbox is backfilled from every existing row,
+// scenes first, so an old database replicates completely. The two small
+// tables keyed by text are WITHOUT ROWID: their key is the table (one page
+// each, not two).
+constexpr const char* kMigrateV4toV5 = R"sql(
+ALTER TABLE scenes ADD COLUMN driver TEXT NOT NULL DEFAULT 'default';
+ALTER TABLE scenes ADD COLUMN vehicle TEXT NOT NULL DEFAULT '';
+UPDATE scenes SET vehicle = (SELECT value FROM meta WHERE key = 'vehicle_id');
+DROP INDEX scenes_anchor;
+CREATE INDEX scenes_driver_anchor ON scenes(driver, edge, pos_bucket, pos_m);
+CREATE TABLE outbox(
+  seq INTEGER PRIMARY KEY AUTOINCREMENT,
+  kind TEXT NOT NULL,
+  local_id INTEGER NOT NULL,
+  vehicle TEXT NOT NULL,
+  driver TEXT NOT NULL,
+  payload TEXT NOT NULL);
+CREATE TABLE replication(target TEXT PRIMARY KEY, acked_seq INTEGER NOT NULL) WITHOUT ROWID;
+CREATE TABLE fleet_summaries(
+  edge TEXT NOT NULL,
+  pos_bucket INTEGER NOT NULL,
+  weather TEXT NOT NULL,
+  light TEXT NOT NULL,
+  drivers INTEGER NOT NULL,
+  median_mph REAL NOT NULL,
+  p25_mph REAL NOT NULL,
+  p75_mph REAL NOT NULL,
+  updated TEXT NOT NULL,
+  PRIMARY KEY(edge, pos_bucket, weather, light)) WITHOUT ROWID;
+)sql";
+
+// The v5 migration with its backfill (built from the same SQL the Record*
+// calls use for one row).
+std::string MigrateV4toV5() {
+  std::string sql = kMigrateV4toV5;
+  const std::string vehicle = "(SELECT value FROM meta WHERE key = 'vehicle_id')";
+  const std::string driver = std::string("'") + kDefaultDriver + "'";
+  for (OutboxKind k : {OutboxKind::kScene, OutboxKind::kRecommendation, OutboxKind::kDecision,
+                       OutboxKind::kCommand}) {
+    sql += OutboxInsertSql(k, "1", driver, vehicle) + ";\n";
+  }
+  return sql;
+}
+
 struct Migration {
   int to_version;
   const char* sql;
+  std::string (*build)();  // for a migration whose SQL is assembled (sql is null)
 };
-constexpr Migration kMigrations[] = {
-    {1, kSchemaV1}, {2, kMigrateV1toV2}, {3, kMigrateV2toV3}, {4, kMigrateV3toV4}};
+constexpr Migration kMigrations[] = {{1, kSchemaV1, nullptr},
+                                     {2, kMigrateV1toV2, nullptr},
+                                     {3, kMigrateV2toV3, nullptr},
+                                     {4, kMigrateV3toV4, nullptr},
+                                     {5, nullptr, MigrateV4toV5}};
 static_assert(std::size(kMigrations) == kSceneMemorySchemaVersion);
+
+// 16 hex digits: unique enough to key one car's rows in a fleet.
+std::string RandomVehicleId() {
+  std::random_device rd;
+  std::uniform_int_distribution<unsigned> nibble(0, 15);
+  std::string id;
+  for (int i = 0; i < 16; ++i) id += "0123456789abcdef"[nibble(rd)];
+  return id;
+}
+
+// The vehicle id the database's rows default to, set once (before the
+// migration to version 5, which stamps the old rows with it).
+Status PutVehicleId(sqlite3* db, const std::string& given, const std::string& path) {
+  Stmt st(db, "INSERT OR IGNORE INTO meta(key, value) VALUES('vehicle_id', ?)");
+  if (!st.ok()) return SqliteStatus(st.prepare_rc(), db, "setting the vehicle id", path);
+  st.Bind(1, given.empty() ? RandomVehicleId() : given);
+  int rc = st.Step();
+  if (rc != SQLITE_DONE) return SqliteStatus(rc, db, "setting the vehicle id", path);
+  return Status::Ok();
+}
 
 // Pragmas of a writable connection.
 Status Configure(sqlite3* db, const SceneMemoryOptions& options, const std::string& path) {
@@ -114,12 +191,14 @@ Status Configure(sqlite3* db, const SceneMemoryOptions& options, const std::stri
 }
 
 // All steps in one transaction: a failed migration leaves the old version.
-Status Migrate(sqlite3* db, long long from_version, const std::string& path) {
+Status Migrate(sqlite3* db, long long from_version, const std::string& vehicle,
+               const std::string& path) {
   if (Status s = Exec(db, "BEGIN IMMEDIATE", "upgrading the schema", path); !s.ok()) return s;
   for (const Migration& m : kMigrations) {
     if (m.to_version <= from_version) continue;
-    Status s =
-        Exec(db, m.sql, "upgrading the schema to version " + std::to_string(m.to_version), path);
+    const std::string what = "upgrading the schema to version " + std::to_string(m.to_version);
+    Status s = m.to_version == 5 ? PutVehicleId(db, vehicle, path) : Status::Ok();
+    if (s.ok()) s = Exec(db, m.sql != nullptr ? m.sql : m.build().c_str(), what, path);
     if (s.ok()) {
       std::string v = "PRAGMA user_version=" + std::to_string(m.to_version);
       s = Exec(db, v.c_str(), "upgrading the schema", path);
@@ -160,7 +239,7 @@ Status CheckAndMigrate(sqlite3* db, const SceneMemoryOptions& options, const std
         path + " needs a schema upgrade (version " + std::to_string(*version) + " to " +
         std::to_string(kSceneMemorySchemaVersion) + "), which a read-only open cannot do");
   }
-  return Migrate(db, *version, path);
+  return Migrate(db, *version, options.vehicle, path);
 }
 
 long long PosBucket(double pos_m) {

@@ -1,6 +1,7 @@
 #include "sqlite_db.hpp"
 
 #include <cstring>
+#include <utility>
 
 namespace scadas::memory {
 
@@ -62,6 +63,28 @@ ReadTransaction::ReadTransaction(sqlite3* db) : db_(db), own_(sqlite3_get_autoco
 }
 ReadTransaction::~ReadTransaction() {
   if (own_) sqlite3_exec(db_, "COMMIT", nullptr, nullptr, nullptr);
+}
+
+WriteTransaction::WriteTransaction(sqlite3* db, std::string what, std::string path)
+    : db_(db),
+      what_(std::move(what)),
+      path_(std::move(path)),
+      nested_(sqlite3_get_autocommit(db) == 0) {
+  begun_ = Exec(db_, nested_ ? "SAVEPOINT scadas_write" : "BEGIN IMMEDIATE", what_, path_);
+  open_ = begun_.ok();
+}
+
+WriteTransaction::~WriteTransaction() {
+  if (!open_) return;
+  sqlite3_exec(db_, nested_ ? "ROLLBACK TO scadas_write; RELEASE scadas_write" : "ROLLBACK",
+               nullptr, nullptr, nullptr);
+}
+
+Status WriteTransaction::Commit() {
+  if (!begun_.ok()) return begun_;
+  Status s = Exec(db_, nested_ ? "RELEASE scadas_write" : "COMMIT", what_, path_);
+  if (s.ok()) open_ = false;
+  return s;
 }
 
 FullSync::FullSync(sqlite3* db) : db_(db) {

@@ -39,6 +39,29 @@ class ReadTransaction {
   bool own_;
 };
 
+// A write transaction for the length of a scope: BEGIN IMMEDIATE, or a
+// savepoint inside the caller's transaction (the bench batches its inserts).
+// Rolled back unless Commit() succeeds, so a failed write leaves nothing.
+class WriteTransaction {
+ public:
+  WriteTransaction(sqlite3* db, std::string what, std::string path);
+  ~WriteTransaction();
+  WriteTransaction(const WriteTransaction&) = delete;
+  WriteTransaction& operator=(const WriteTransaction&) = delete;
+
+  // How beginning went (check it before writing).
+  const Status& begun() const { return begun_; }
+  Status Commit();
+
+ private:
+  sqlite3* db_;
+  std::string what_;
+  std::string path_;
+  bool nested_;
+  bool open_ = false;
+  Status begun_;
+};
+
 // synchronous=FULL for the length of a scope: confirmations and commands are
 // the driver's word, synced to disk before the call returns, whatever the
 // default (NORMAL) for the cheaper rows.

@@ -46,6 +46,8 @@ class SqliteSceneMemory final : public SceneMemory {
   Result<std::optional<RememberedView>> RecallSameView(const Telemetry& at,
                                                        const std::string& frame) override;
   Result<std::vector<AuditEntry>> Audit(const AuditFilter& filter) override;
+  Result<std::optional<FleetPlaceSummary>> FleetSummaryAt(const Telemetry& at,
+                                                          const SceneFacts& facts) override;
   Result<MemoryStats> Stats() override;
   Status RebuildIndex() override { return index_.Rebuild("requested"); }
   Status SaveIndex() override { return index_.Save(); }
@@ -71,6 +73,11 @@ class SqliteSceneMemory final : public SceneMemory {
   // The time rows are stamped with (options_.fixed_time in tests).
   std::string Now() const;
   Status Writable() const;
+  // The vehicle rows are stamped with: options_.vehicle, else the database's.
+  const std::string& Vehicle() const { return vehicle_; }
+  // Appends the outbox row of `kind`'s row `id` (inside the caller's
+  // transaction, so the row and its outbox entry are stored together).
+  Status AppendOutbox(OutboxKind kind, long long id, const std::string& what);
   // Scenes at `at`'s place: id -> distance along the edge (m).
   Result<std::map<long long, double>> SamePlace(const Telemetry& at);
   // The rows Recall ranks: every scene at this place, then `others` in
@@ -85,6 +92,7 @@ class SqliteSceneMemory final : public SceneMemory {
   std::string path_;
   std::string index_path_;
   sqlite3* db_;
+  std::string vehicle_;  // set by Init()
   IndexSync index_;
   FrameFeatures frame_features_;  // this turn's frame, described once
   // Prepared once: RecallSameView and Recall run every recommendation turn.

@@ -129,6 +129,10 @@ class PoisonedMemory final : public SceneMemory {
     e.session = kInjection;
     return std::vector<AuditEntry>{e};
   }
+  Result<std::optional<FleetPlaceSummary>> FleetSummaryAt(const Telemetry&,
+                                                          const SceneFacts&) override {
+    return std::optional<FleetPlaceSummary>{};
+  }
   Result<MemoryStats> Stats() override { return MemoryStats{}; }
   Status RebuildIndex() override { return Status::Ok(); }
   Status SaveIndex() override { return Status::Ok(); }

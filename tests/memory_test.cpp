@@ -420,7 +420,7 @@ TEST(SceneMemoryErrors, AFullDiskFailsTheWriteWithAClearMessageAndLosesNothing) 
   TempDir dir;
   std::string db = dir.file("m.db");
   SceneMemoryOptions full;
-  full.max_page_count = 16;  // a 64 KiB "disk"
+  full.max_page_count = 20;  // an 80 KiB "disk" (schema v5 takes 15 pages of it)
   long long stored = 0;
   Status failure;
   {

@@ -33,6 +33,7 @@
 #include "scadas/core/memory_hit.hpp"
 #include "scadas/core/scene.hpp"
 #include "scadas/core/status.hpp"
+#include "scadas/memory/memory_outbox.hpp"
 
 namespace scadas {
 
@@ -45,7 +46,7 @@ inline constexpr int kEmbeddingVersion = 1;
 inline constexpr int kImageDescriptorVersion = 1;
 // The SQLite schema version (PRAGMA user_version). Open() migrates every
 // older version, from 1 on, inside one transaction.
-inline constexpr int kSceneMemorySchemaVersion = 4;
+inline constexpr int kSceneMemorySchemaVersion = 5;
 
 // Below this many rows the index is exact (faiss IndexFlatIP, whose scan grows
 // with the rows); at or above it, approximate (HNSW), whose queries grow with
@@ -92,6 +93,7 @@ std::string_view ToString(DriverDecision d);
 // One row of the driver's history, as `scadas memory audit` prints it.
 struct AuditEntry {
   long long scene_id = 0;
+  std::string driver;  // whose row it is (Audit returns only options.driver's)
   long long recommendation_id = 0;
   std::string when;  // ISO-8601 UTC
   std::string session;
@@ -119,6 +121,9 @@ struct MemoryStats {
   long long recommendations = 0;
   long long confirmations = 0;
   long long commands = 0;
+  long long drivers = 0;         // distinct drivers with a stored scene
+  std::string vehicle_id;        // the database's vehicle id (rows default to it)
+  long long outbox_pending = 0;  // outbox rows after the lowest replication cursor (0: no target)
   std::string index_kind;  // "flat" or "hnsw"
   long long index_rows = 0;
   long long db_bytes = 0;     // database + WAL on disk
@@ -144,6 +149,13 @@ struct SceneMemoryOptions {
   std::string session;
   // Test seam for the clock: ISO-8601 UTC time to stamp rows with ("" = now).
   std::string fixed_time;
+  // Who is at the wheel: every row written is theirs, and Recall,
+  // RecallSameView and Audit answer for them alone (another driver's scenes
+  // are never returned). 1-64 of [A-Za-z0-9_.-] (the CLI checks).
+  std::string driver = kDefaultDriver;
+  // The vehicle rows are stamped with; "" is the database's own vehicle id
+  // (random when the database is created, unless this names one then).
+  std::string vehicle;
 };
 
 class SceneMemory {
@@ -192,6 +204,12 @@ class SceneMemory {
 
   // The driver's history, newest first.
   virtual Result<std::vector<AuditEntry>> Audit(const AuditFilter& filter) = 0;
+
+  // What the fleet knows about `at`'s place (its edge and position bucket)
+  // in `facts`' weather and light, as the replicator last stored it; nullopt
+  // when it knows nothing there (or fewer than k drivers chose there).
+  virtual Result<std::optional<FleetPlaceSummary>> FleetSummaryAt(const Telemetry& at,
+                                                                  const SceneFacts& facts) = 0;
 
   virtual Result<MemoryStats> Stats() = 0;
 
