@@ -73,6 +73,8 @@ target_include_directories(memory_view_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS
 scadas_test(memory_drivers_test memory_drivers_test.cpp)
 target_link_libraries(memory_drivers_test PRIVATE scadas_memory SQLite::SQLite3 ${OpenCV_LIBS})
 target_include_directories(memory_drivers_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
+scadas_test(memory_outbox_test memory_outbox_test.cpp)
+target_link_libraries(memory_outbox_test PRIVATE scadas_memory)
 scadas_test(memory_agent_test memory_agent_test.cpp)
 target_link_libraries(memory_agent_test PRIVATE scadas_memory ${OpenCV_LIBS})
 target_include_directories(memory_agent_test SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
