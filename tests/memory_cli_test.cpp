@@ -211,6 +211,57 @@ TEST_F(MemoryCli, AuditStatsAndRebuildIndex) {
   EXPECT_NE(plain.out.find("3 scenes"), std::string::npos) << plain.out;
 }
 
+// Two drivers of one car, as two processes each: the audit shows the
+// driver at the wheel their own rows alone, and stats counts both.
+TEST_F(MemoryCli, AuditShowsOnlyTheGivenDriversRowsAndStatsCountsTheDrivers) {
+  const std::string mem = "--memory " + db_;
+  ASSERT_EQ(Scadas(mem + " --driver alice replay data/sessions/revisit.jsonl").code, 0);
+  ASSERT_EQ(Scadas(mem + " --driver bob --vehicle family-car replay data/sessions/revisit.jsonl")
+                .code,
+            0);
+  for (const char* driver : {"alice", "bob"}) {
+    Outcome audit = Scadas(mem + " --driver " + driver + " memory audit --json");
+    ASSERT_EQ(audit.code, 0) << audit.err;
+    std::vector<nlohmann::json> rows = audit.lines();
+    ASSERT_EQ(rows.size(), 3u) << driver << ": " << audit.out;
+    for (const nlohmann::json& r : rows) EXPECT_EQ(r["driver"], driver) << r.dump();
+  }
+  Outcome text = Scadas("memory audit " + mem + " --driver bob");
+  EXPECT_NE(text.out.find(" bob "), std::string::npos) << text.out;
+  EXPECT_EQ(text.out.find("alice"), std::string::npos) << text.out;
+  EXPECT_EQ(Scadas(mem + " --driver carol memory audit --json").lines().size(), 0u);
+  EXPECT_EQ(Scadas(mem + " memory audit --json").lines().size(), 0u);  // the default driver's
+  std::ofstream(dir_ + "/config.toml") << "driver = \"bob\"\n";
+  std::vector<nlohmann::json> configured =
+      Scadas(mem + " --config " + dir_ + "/config.toml memory audit --json").lines();
+  ASSERT_EQ(configured.size(), 3u);
+  EXPECT_EQ(configured[0]["driver"], "bob");
+
+  nlohmann::json s = Scadas(mem + " memory stats --json").lines().at(0);
+  EXPECT_EQ(s["drivers"], 2);
+  EXPECT_EQ(s["scenes"], 6);
+  const std::string vehicle = s["vehicle_id"];
+  EXPECT_EQ(vehicle.size(), 16u);  // alice's run created the file: a random id
+  Outcome plain = Scadas(mem + " memory stats");
+  EXPECT_NE(plain.out.find("2 (this vehicle: " + vehicle + ")"), std::string::npos) << plain.out;
+}
+
+TEST_F(MemoryCli, ADriverOrVehicleThatIsNotAPlainIdIsRefusedNamingTheFlag) {
+  for (const std::string& bad :
+       std::vector<std::string>{"'al ice'", "''", "'a/b'", std::string(65, 'x')}) {
+    Outcome r = Scadas("--memory " + db_ + " --driver " + bad + " memory audit");
+    EXPECT_EQ(r.code, 2) << bad;
+    EXPECT_NE(r.err.find("--driver"), std::string::npos) << bad << ": " << r.err;
+    EXPECT_NE(r.err.find("1-64 letters, digits"), std::string::npos) << bad << ": " << r.err;
+  }
+  Outcome v = Scadas("--memory " + db_ + " --vehicle 'car #1' memory stats");
+  EXPECT_EQ(v.code, 2);
+  EXPECT_NE(v.err.find("--vehicle"), std::string::npos) << v.err;
+  EXPECT_FALSE(fs::exists(db_));  // refused before anything was opened
+  Outcome ok = Scadas("--memory " + db_ + " --driver A.b_c-9 memory audit --json");
+  EXPECT_EQ(ok.code, 0) << ok.err;
+}
+
 TEST_F(MemoryCli, ACorruptDatabaseIsAClearErrorAndStaysAsItWas) {
   {
     std::ofstream f(db_, std::ios::binary);

@@ -21,6 +21,8 @@ struct GlobalOptions {
   std::string backend = "local";
   std::string memory_path;  // "" = DefaultMemoryPath()
   bool no_memory = false;
+  std::string driver = kDefaultDriver;  // whose rows are written and answered for
+  std::string vehicle;                  // "" = the memory database's own vehicle id
   bool always_look = false;  // never reuse a remembered view instead of vision
   std::string units = "imperial";
   std::string log_level = "warn";
@@ -34,6 +36,14 @@ struct GlobalOptions {
   std::string refiner_model = "when-unsure";
   LlmSettings llm;  // --model, --base-url (or their environment variables)
   Units ParsedUnits() const { return units == "metric" ? Units::kMetric : Units::kImperial; }
+  // The scene memory's options these flags ask for (--driver, --vehicle).
+  SceneMemoryOptions MemoryOptions(const std::string& session = "") const {
+    SceneMemoryOptions o;
+    o.session = session;
+    o.driver = driver;
+    o.vehicle = vehicle;
+    return o;
+  }
   // The agent's options these flags ask for, with `memory` (may be null).
   AgentOptions AgentOptionsWith(SceneMemory* memory) const {
     AgentOptions a;

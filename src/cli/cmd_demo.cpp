@@ -62,7 +62,7 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
       scratch = dir;
       path = scratch + "/memory.db";
     }
-    Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open(SceneMemoryOptions{}, path);
+    Result<std::unique_ptr<SceneMemory>> m = SceneMemory::Open(g.MemoryOptions(), path);
     if (!m.ok()) return Fail(m.status().message());
     memory = std::move(*m);
     o.memory = memory.get();

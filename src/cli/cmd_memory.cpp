@@ -17,9 +17,7 @@ Result<std::unique_ptr<SceneMemory>> OpenMemory(const GlobalOptions& g, bool* us
                                                 const std::string& session) {
   if (used_default != nullptr) *used_default = g.memory_path.empty();
   std::string path = g.memory_path.empty() ? DefaultMemoryPath() : g.memory_path;
-  SceneMemoryOptions options;
-  options.session = session;
-  return SceneMemory::Open(options, path);
+  return SceneMemory::Open(g.MemoryOptions(session), path);
 }
 
 Result<std::unique_ptr<SceneMemory>> OpenMemoryForAgent(const GlobalOptions& g,
@@ -74,13 +72,15 @@ int RunAudit(const GlobalOptions& g, const AuditOptions& o) {
   Result<std::vector<AuditEntry>> rows = (*m)->Audit(*f);
   if (!rows.ok()) return Fail(rows.status().message());
   if (!g.json) {
-    std::printf("%-24s %-10s %-5s %-7s %-6s %6s  %4s %-9s %5s %s\n", "when", "edge", "lane",
-                "pos_m", "weather", "vis_m", "rec", "decision", "final", "applied");
+    std::printf("%-24s %-12s %-10s %-5s %-7s %-6s %6s  %4s %-9s %5s %s\n", "when", "driver",
+                "edge", "lane", "pos_m", "weather", "vis_m", "rec", "decision", "final",
+                "applied");
   }
   for (const AuditEntry& e : *rows) {
     if (g.json) {
       nlohmann::json j = {{"scene_id", e.scene_id}, {"recommendation_id", e.recommendation_id},
-                          {"session", e.session},   {"when", e.when},
+                          {"driver", e.driver},     {"session", e.session},
+                          {"when", e.when},
                           {"edge", e.edge},         {"lane", e.lane},
                           {"pos_m", e.pos_m},       {"scene", e.facts},
                           {"decision", e.decision}, {"executed", e.executed}};
@@ -89,8 +89,8 @@ int RunAudit(const GlobalOptions& g, const AuditOptions& o) {
       j["final_mph"] = e.final_mph ? nlohmann::json(*e.final_mph) : nlohmann::json();
       std::cout << j.dump() << "\n";
     } else {
-      std::printf("%-24s %-10s %-5d %-7.0f %-6s %6s  %4s %-9s %5s %s\n", e.when.c_str(),
-                  e.edge.c_str(), e.lane, e.pos_m, std::string(ToString(e.facts.weather)).c_str(),
+      std::printf("%-24s %-12s %-10s %-5d %-7.0f %-6s %6s  %4s %-9s %5s %s\n", e.when.c_str(),
+                  e.driver.c_str(), e.edge.c_str(), e.lane, e.pos_m, std::string(ToString(e.facts.weather)).c_str(),
                   Fmt(e.facts.visibility_m).c_str(), Fmt(e.recommended_mph).c_str(),
                   e.decision.empty() ? "-" : e.decision.c_str(), Fmt(e.final_mph).c_str(),
                   e.executed ? "yes" : "no");
@@ -106,6 +106,9 @@ nlohmann::json StatsJson(const MemoryStats& s) {
           {"recommendations", s.recommendations},
           {"confirmations", s.confirmations},
           {"commands", s.commands},
+          {"drivers", s.drivers},
+          {"vehicle_id", s.vehicle_id},
+          {"outbox_pending", s.outbox_pending},
           {"index", s.index_kind},
           {"index_rows", s.index_rows},
           {"index_path", s.index_path},
@@ -129,6 +132,7 @@ int PrintStats(const GlobalOptions& g, SceneMemory& m) {
               s->schema_version);
   std::printf("rows         %lld scenes, %lld recommendations, %lld decisions, %lld commands\n",
               s->scenes, s->recommendations, s->confirmations, s->commands);
+  std::printf("drivers      %lld (this vehicle: %s)\n", s->drivers, s->vehicle_id.c_str());
   std::printf("index        %s, %lld rows, %.1f KiB (%s, embedding v%d)\n", s->index_kind.c_str(),
               s->index_rows, s->index_bytes / 1024.0, s->index_path.c_str(), s->embedding_version);
   std::printf("last rebuild %s (%.1f ms, %s)\n",
@@ -204,7 +208,9 @@ void RegisterMemory(CLI::App& app, const GlobalOptions& g,
 
   auto audit = std::make_shared<AuditOptions>();
   CLI::App* a =
-      mem->add_subcommand("audit", "The driver's recommendations and decisions, newest first");
+      mem->add_subcommand("audit",
+                          "The recommendations and decisions of the driver at the wheel "
+                          "(--driver; default \"default\"), newest first, with the driver column");
   a->add_option("--weather", audit->weather, "Only scenes in this weather: clear, rain, fog");
   a->add_option("--road", audit->road, "Only this road type: highway, urban");
   a->add_option("--since", audit->since,
@@ -214,7 +220,8 @@ void RegisterMemory(CLI::App& app, const GlobalOptions& g,
       ->capture_default_str();
   runners->emplace_back(a, [&g, audit] { return RunAudit(g, *audit); });
 
-  CLI::App* s = mem->add_subcommand("stats", "Rows, index kind, size on disk, last index rebuild");
+  CLI::App* s = mem->add_subcommand(
+      "stats", "Rows, drivers and the vehicle id, index kind, size on disk, last index rebuild");
   runners->emplace_back(s, [&g] { return RunStats(g); });
 
   CLI::App* r =

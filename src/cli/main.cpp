@@ -52,6 +52,19 @@ Result<ReasoningBackend> MakeReasoningBackend(const GlobalOptions& g) {
   return b;
 }
 
+// A --driver or --vehicle value: the id rows carry into the fleet, so a
+// plain word (no spaces, quotes or slashes to escape anywhere).
+CLI::Validator IdName() {
+  return CLI::Validator(
+      [](std::string& v) -> std::string {
+        const bool ok = !v.empty() && v.size() <= 64 &&
+                        v.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                                            "0123456789_.-") == std::string::npos;
+        return ok ? "" : "'" + v + "' is not a valid id: use 1-64 letters, digits, '_', '.' or '-'";
+      },
+      "NAME");
+}
+
 }  // namespace scadas::cli
 
 int main(int argc, char** argv) {
@@ -73,6 +86,17 @@ int main(int argc, char** argv) {
                  "~/.local/share/scadas/memory.db, created on first use)");
   app.add_flag("--no-memory", g.no_memory,
                "Run the agent without scene memory (nothing recalled or recorded)");
+  app.add_option("--driver", g.driver,
+                 "Who is at the wheel: the scene memory records their choices and answers "
+                 "revisits and \"what did I choose\" from theirs alone (1-64 of A-Z a-z 0-9 _ . -)")
+      ->check(IdName())
+      ->envname("SCADAS_DRIVER")
+      ->capture_default_str();
+  app.add_option("--vehicle", g.vehicle,
+                 "This car's id in the fleet (default: the memory database's own, random when "
+                 "it was created; `scadas memory stats` shows it)")
+      ->check(IdName())
+      ->envname("SCADAS_VEHICLE");
   app.add_flag("--always-look", g.always_look,
                "Call vision on every scene question, even when the scene memory holds this very "
                "view (by default a matching view's stored facts are reused and vision is skipped)");
