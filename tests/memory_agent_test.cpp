@@ -64,6 +64,7 @@ class Session {
   }
 
   SceneMemory* memory() { return memory_.get(); }
+  VirtualVehicle& vehicle() { return *vehicle_; }
 
  private:
   std::unique_ptr<SceneMemory> memory_;
@@ -278,6 +279,56 @@ TEST(AgentMemory, WithoutMemoryNothingIsRecalledAndTurnsStillRun) {
   // Not "not yet": in this session nothing would ever be stored.
   EXPECT_EQ(s.Say("what speed did I pick here last time").response,
             "Scene memory is off in this session, so I keep no record of your decisions.");
+}
+
+}  // namespace
+}  // namespace scadas
+
+namespace scadas {
+namespace {
+
+SceneMemoryOptions DriverIs(const std::string& driver) {
+  SceneMemoryOptions o;
+  o.driver = driver;
+  return o;
+}
+
+// Issue 18's must-show: one car, one memory file, two drivers. Each sets
+// their own value at one fog bank; on the way back each is offered their
+// own, and asking what they chose answers with their own choice alone.
+TEST(AgentMemory, TwoDriversOfOneCarEachGetTheirOwnRevisitAndTheirOwnHistory) {
+  TempDir dir;
+  const std::string db = dir.file("family-car.db");
+  // A highway fog bank thin enough that the policy allows both choices.
+  const SceneFacts fog = Facts(Weather::kFog, 400, RoadType::kHighway);
+  const nlohmann::json highway = {{"speed_limit_mph", 65}, {"road_type", "highway"}};
+  for (auto [driver, mph] : {std::pair{"alice", 30}, std::pair{"bob", 40}}) {
+    Session s(db, true, DriverIs(driver));
+    ASSERT_TRUE(s.vehicle().Override(highway).ok());
+    TurnTrace first = s.At("e12", 130, fog, kAsk);
+    ASSERT_GE(ProposedMph(first).value_or(0), 40) << driver << ": " << first.response;
+    EXPECT_EQ(first.response.find("Last time"), std::string::npos)
+        << driver << " was offered another driver's choice: " << first.response;
+    TurnTrace changed = s.Say("make it " + std::to_string(mph) + " instead");
+    ASSERT_TRUE(changed.command && changed.command->ok) << driver << ": " << changed.response;
+  }
+  for (auto [driver, mph] : {std::pair{"alice", 30}, std::pair{"bob", 40}}) {
+    Session s(db, true, DriverIs(driver));
+    ASSERT_TRUE(s.vehicle().Override(highway).ok());
+    TurnTrace back = s.At("e12", 134, fog, kAsk);
+    EXPECT_EQ(ProposedMph(back), mph) << driver << ": " << back.response;
+    const std::string mine = "Last time here in fog you chose " + std::to_string(mph) + " MPH";
+    EXPECT_NE(back.response.find(mine), std::string::npos) << driver << ": " << back.response;
+    ASSERT_FALSE(back.memory.empty());
+    for (const MemoryHit& h : back.memory) EXPECT_EQ(h.confirmed_speed_mph, mph) << driver;
+    s.Say("no");
+    TurnTrace asked = s.At("e12", 128, fog, "what speed did I pick here last time");
+    EXPECT_NE(asked.response.find(mine), std::string::npos) << driver << ": " << asked.response;
+    const std::string other = std::to_string(mph == 30 ? 40 : 30) + " MPH";
+    EXPECT_EQ(asked.response.find(other), std::string::npos) << driver << ": " << asked.response;
+    TurnTrace usual = s.Say("what do I usually set in fog");
+    EXPECT_EQ(usual.response.find(other), std::string::npos) << driver << ": " << usual.response;
+  }
 }
 
 }  // namespace
