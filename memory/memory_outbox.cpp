@@ -165,8 +165,7 @@ Result<std::unique_ptr<MemoryOutbox>> MemoryOutbox::Open(const std::string& path
       memory::QueryInt(db, "PRAGMA user_version", "opening the outbox of", path);
   if (!version.ok()) return version.status();
   if (*version < 5) {
-    return Status::FailedPrecondition(path +
-                                      " has no outbox yet (schema version " +
+    return Status::FailedPrecondition(path + " has no outbox yet (schema version " +
                                       std::to_string(*version) +
                                       "): open it with scadas once to upgrade it");
   }

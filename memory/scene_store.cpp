@@ -144,8 +144,7 @@ Result<long long> SqliteSceneMemory::RecordRecommendation(long long scene_id,
   int rc = st.Step();
   if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "storing a recommendation", path_);
   long long id = sqlite3_last_insert_rowid(db_);
-  if (Status s = AppendOutbox(OutboxKind::kRecommendation, id, "storing a recommendation");
-      !s.ok())
+  if (Status s = AppendOutbox(OutboxKind::kRecommendation, id, "storing a recommendation"); !s.ok())
     return s;
   if (Status s = txn.Commit(); !s.ok()) return s;
   return id;
@@ -196,8 +195,8 @@ Status SqliteSceneMemory::RecordCommand(std::optional<long long> recommendation_
   st.Bind(6, c.error);
   int rc = st.Step();
   if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, "storing a command", path_);
-  if (Status s = AppendOutbox(OutboxKind::kCommand, sqlite3_last_insert_rowid(db_),
-                              "storing a command");
+  if (Status s =
+          AppendOutbox(OutboxKind::kCommand, sqlite3_last_insert_rowid(db_), "storing a command");
       !s.ok())
     return s;
   return txn.Commit();

@@ -216,9 +216,9 @@ TEST_F(MemoryCli, AuditStatsAndRebuildIndex) {
 TEST_F(MemoryCli, AuditShowsOnlyTheGivenDriversRowsAndStatsCountsTheDrivers) {
   const std::string mem = "--memory " + db_;
   ASSERT_EQ(Scadas(mem + " --driver alice replay data/sessions/revisit.jsonl").code, 0);
-  ASSERT_EQ(Scadas(mem + " --driver bob --vehicle family-car replay data/sessions/revisit.jsonl")
-                .code,
-            0);
+  ASSERT_EQ(
+      Scadas(mem + " --driver bob --vehicle family-car replay data/sessions/revisit.jsonl").code,
+      0);
   for (const char* driver : {"alice", "bob"}) {
     Outcome audit = Scadas(mem + " --driver " + driver + " memory audit --json");
     ASSERT_EQ(audit.code, 0) << audit.err;

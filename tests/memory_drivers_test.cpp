@@ -10,6 +10,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "memory_v4_schema.hpp"
 #include "scadas/memory/memory_outbox.hpp"
 #include "scadas/memory/scene_memory.hpp"
 #include "test_fixtures.hpp"
@@ -65,28 +66,9 @@ long long Confirm(SceneMemory& m, const SceneObservation& o, double mph) {
   return *rec;
 }
 
-// Schema version 4 as scadas wrote it before drivers: two scenes, a
+// Rows of a version-4 database (before drivers): two scenes, a
 // recommendation, a modified decision, a command on it and one without.
-constexpr const char* kV4 = R"sql(
-CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE scenes(id INTEGER PRIMARY KEY, time TEXT NOT NULL, session TEXT NOT NULL DEFAULT '',
-  route TEXT NOT NULL DEFAULT '', edge TEXT NOT NULL DEFAULT '', lane INTEGER NOT NULL DEFAULT 0,
-  pos_m REAL NOT NULL DEFAULT 0, road_type TEXT NOT NULL, weather TEXT NOT NULL, visibility_m REAL,
-  traffic TEXT NOT NULL, light TEXT NOT NULL, description TEXT NOT NULL DEFAULT '',
-  embedding BLOB NOT NULL, embedding_version INTEGER NOT NULL,
-  pos_bucket INTEGER NOT NULL DEFAULT 0, image_desc BLOB, image_desc_version INTEGER NOT NULL DEFAULT 0,
-  view_sig BLOB, view_sig_version INTEGER NOT NULL DEFAULT 0);
-CREATE TABLE recommendations(id INTEGER PRIMARY KEY, scene_id INTEGER NOT NULL, time TEXT NOT NULL,
-  function TEXT, arguments TEXT, speed_mph REAL, reason TEXT NOT NULL DEFAULT '');
-CREATE TABLE confirmations(id INTEGER PRIMARY KEY, recommendation_id INTEGER NOT NULL,
-  time TEXT NOT NULL, decision TEXT NOT NULL, final_speed_mph REAL);
-CREATE TABLE commands(id INTEGER PRIMARY KEY, recommendation_id INTEGER, time TEXT NOT NULL,
-  function TEXT NOT NULL, arguments TEXT NOT NULL, ok INTEGER NOT NULL, error TEXT NOT NULL DEFAULT '');
-CREATE INDEX recommendations_scene ON recommendations(scene_id);
-CREATE INDEX confirmations_recommendation ON confirmations(recommendation_id);
-CREATE INDEX scenes_anchor ON scenes(edge, pos_bucket, pos_m);
-CREATE INDEX scenes_weather ON scenes(weather, time);
-CREATE INDEX commands_recommendation ON commands(recommendation_id);
+constexpr const char* kV4Rows = R"sql(
 INSERT INTO scenes(id, time, route, edge, lane, pos_m, pos_bucket, road_type, weather, visibility_m,
   traffic, light, embedding, embedding_version) VALUES
   (1, '2026-01-01T00:00:00.000Z', 'r1', 'e1', 0, 120, 2, 'urban', 'fog', 80, 'moderate', 'day', x'00', 0),
@@ -104,7 +86,8 @@ PRAGMA user_version=4;
 TEST(MemoryDrivers, AVersion4DatabaseBelongsToTheDefaultDriverAndIsBackfilledIntoTheOutbox) {
   TempDir dir;
   const std::string db = dir.file("v4.db");
-  Sql(db, kV4);
+  Sql(db, testing::kMemorySchemaV4);
+  Sql(db, kV4Rows);
   auto m = OpenAs(db, kDefaultDriver);
   ASSERT_TRUE(m);
   Result<MemoryStats> stats = m->Stats();
@@ -282,8 +265,8 @@ TEST(MemoryDrivers, AWriteWhoseOutboxRowFailsLeavesNeither) {
   EXPECT_FALSE(m->RecordScene(Seen("e2", 0, FogScene())).ok());
   EXPECT_FALSE(m->RecordRecommendation(1, std::nullopt, 25, "").ok());
   EXPECT_FALSE(m->RecordDecision(1, DriverDecision::kRejected, std::nullopt).ok());
-  EXPECT_FALSE(m->RecordCommand(1, CommandResult{{"set_speed", json{{"speed", 25}}}, true, "", {}})
-                   .ok());
+  EXPECT_FALSE(
+      m->RecordCommand(1, CommandResult{{"set_speed", json{{"speed", 25}}}, true, "", {}}).ok());
   Result<MemoryStats> s = m->Stats();
   EXPECT_EQ(s->scenes, 1);
   EXPECT_EQ(s->recommendations, 1);

@@ -116,8 +116,8 @@ TEST(MemoryOutbox, StoredFleetSummariesAreWhatTheTurnReadsUntilTheFleetDropsThem
   at.pos_m = 120;  // bucket 2
   EXPECT_FALSE(memory->FleetSummaryAt(at, RainScene())->has_value());
 
-  ASSERT_TRUE(outbox->StoreFleetSummaries({"e1", "e2"}, {Summary("e1", 2, 30), Summary("e2", 0, 45)})
-                  .ok());
+  ASSERT_TRUE(
+      outbox->StoreFleetSummaries({"e1", "e2"}, {Summary("e1", 2, 30), Summary("e2", 0, 45)}).ok());
   auto here = memory->FleetSummaryAt(at, RainScene());
   ASSERT_TRUE(here.ok());
   ASSERT_TRUE(here->has_value());
@@ -128,7 +128,7 @@ TEST(MemoryOutbox, StoredFleetSummariesAreWhatTheTurnReadsUntilTheFleetDropsThem
   SceneFacts fog = RainScene();
   fog.weather = Weather::kFog;
   EXPECT_FALSE(memory->FleetSummaryAt(at, fog)->has_value());  // other conditions
-  at.pos_m = 160;                                               // bucket 3
+  at.pos_m = 160;                                              // bucket 3
   EXPECT_FALSE(memory->FleetSummaryAt(at, RainScene())->has_value());
   at.pos_m = 120;
 

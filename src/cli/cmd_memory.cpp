@@ -72,28 +72,27 @@ int RunAudit(const GlobalOptions& g, const AuditOptions& o) {
   Result<std::vector<AuditEntry>> rows = (*m)->Audit(*f);
   if (!rows.ok()) return Fail(rows.status().message());
   if (!g.json) {
-    std::printf("%-24s %-12s %-10s %-5s %-7s %-6s %6s  %4s %-9s %5s %s\n", "when", "driver",
-                "edge", "lane", "pos_m", "weather", "vis_m", "rec", "decision", "final",
-                "applied");
+    std::printf("%-24s %-12s %-10s %-5s %-7s %-6s %6s  %4s %-9s %5s %s\n", "when", "driver", "edge",
+                "lane", "pos_m", "weather", "vis_m", "rec", "decision", "final", "applied");
   }
   for (const AuditEntry& e : *rows) {
     if (g.json) {
       nlohmann::json j = {{"scene_id", e.scene_id}, {"recommendation_id", e.recommendation_id},
                           {"driver", e.driver},     {"session", e.session},
-                          {"when", e.when},
-                          {"edge", e.edge},         {"lane", e.lane},
-                          {"pos_m", e.pos_m},       {"scene", e.facts},
-                          {"decision", e.decision}, {"executed", e.executed}};
+                          {"when", e.when},         {"edge", e.edge},
+                          {"lane", e.lane},         {"pos_m", e.pos_m},
+                          {"scene", e.facts},       {"decision", e.decision},
+                          {"executed", e.executed}};
       j["recommended_mph"] =
           e.recommended_mph ? nlohmann::json(*e.recommended_mph) : nlohmann::json();
       j["final_mph"] = e.final_mph ? nlohmann::json(*e.final_mph) : nlohmann::json();
       std::cout << j.dump() << "\n";
     } else {
       std::printf("%-24s %-12s %-10s %-5d %-7.0f %-6s %6s  %4s %-9s %5s %s\n", e.when.c_str(),
-                  e.driver.c_str(), e.edge.c_str(), e.lane, e.pos_m, std::string(ToString(e.facts.weather)).c_str(),
-                  Fmt(e.facts.visibility_m).c_str(), Fmt(e.recommended_mph).c_str(),
-                  e.decision.empty() ? "-" : e.decision.c_str(), Fmt(e.final_mph).c_str(),
-                  e.executed ? "yes" : "no");
+                  e.driver.c_str(), e.edge.c_str(), e.lane, e.pos_m,
+                  std::string(ToString(e.facts.weather)).c_str(), Fmt(e.facts.visibility_m).c_str(),
+                  Fmt(e.recommended_mph).c_str(), e.decision.empty() ? "-" : e.decision.c_str(),
+                  Fmt(e.final_mph).c_str(), e.executed ? "yes" : "no");
     }
   }
   if (!g.json) std::printf("%zu rows\n", rows->size());

@@ -58,8 +58,9 @@ CLI::Validator IdName() {
   return CLI::Validator(
       [](std::string& v) -> std::string {
         const bool ok = !v.empty() && v.size() <= 64 &&
-                        v.find_first_not_of("ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
-                                            "0123456789_.-") == std::string::npos;
+                        v.find_first_not_of(
+                            "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz"
+                            "0123456789_.-") == std::string::npos;
         return ok ? "" : "'" + v + "' is not a valid id: use 1-64 letters, digits, '_', '.' or '-'";
       },
       "NAME");
