@@ -113,6 +113,7 @@ SqliteSceneMemory::~SqliteSceneMemory() {
   same_view_.reset();
   recall_row_.reset();
   decision_row_.reset();
+  for (std::unique_ptr<Stmt>& st : outbox_) st.reset();
   sqlite3_close(db_);
 }
 

@@ -42,14 +42,20 @@ const std::string& OutboxRowSql(OutboxKind kind) {
 }  // namespace
 
 Status SqliteSceneMemory::AppendOutbox(OutboxKind kind, long long id, const std::string& what) {
-  Stmt st(db_, OutboxRowSql(kind).c_str());
-  if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, what, path_);
+  // Prepared once a kind: it runs on every write, and its joins and
+  // json_object make preparing it cost as much as running it.
+  std::unique_ptr<Stmt>& slot = outbox_[static_cast<int>(kind)];
+  if (Status s = PrepareOnce(db_, &slot, OutboxRowSql(kind).c_str(), what, path_); !s.ok())
+    return s;
+  Stmt& st = *slot;
+  st.Reset();
   st.Bind(1, id);
   if (kind == OutboxKind::kCommand) {
     st.Bind(2, options_.driver);
     st.Bind(3, Vehicle());
   }
   int rc = st.Step();
+  st.Reset();
   if (rc != SQLITE_DONE) return SqliteStatus(rc, db_, what, path_);
   if (sqlite3_changes(db_) != 1) return Status::Internal(what + ": its outbox row was not written");
   return Status::Ok();

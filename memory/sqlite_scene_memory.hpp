@@ -100,6 +100,7 @@ class SqliteSceneMemory final : public SceneMemory {
   std::unique_ptr<Stmt> same_view_;
   std::unique_ptr<Stmt> recall_row_;
   std::unique_ptr<Stmt> decision_row_;
+  std::unique_ptr<Stmt> outbox_[4];  // AppendOutbox's, by OutboxKind
 };
 
 // SceneMemory::Open, with the concrete type (the bench drives its seams).
