@@ -7,6 +7,7 @@ add_library(scadas_agent STATIC
   confirmation_gate.cpp
   scene_belief.cpp
   belief_words.cpp
+  fleet_words.cpp
   session_runner.cpp
 )
 target_link_libraries(scadas_agent
