@@ -1,12 +1,14 @@
 #include "scadas/agent/agent.hpp"
 
+#include <spdlog/spdlog.h>
+
+#include <cmath>
 #include <cstdio>
 #include <ctime>
 #include <future>
 #include <mutex>
-#include <cmath>
-#include <spdlog/spdlog.h>
 
+#include "scadas/agent/fleet_words.hpp"
 #include "scadas/backends/local/local_modules.hpp"
 #include "scadas/backends/openai/streaming.hpp"
 #include "scadas/memory/scene_memory.hpp"
@@ -388,6 +390,17 @@ void Locate(const Telemetry& t, double now_s, MemoryHit* h) {
   h->age_s = SecondsSince(h->when, now_s);
 }
 
+// Adds `sentence` to a reply before its closing question, so the driver
+// hears why, then is asked.
+void SayBeforeTheQuestion(const std::string& sentence, std::string* reply) {
+  if (sentence.empty()) return;
+  const size_t ask = reply->rfind(" Would you like");
+  if (ask == std::string::npos)
+    *reply += " " + sentence;
+  else
+    reply->insert(ask, " " + sentence);
+}
+
 }  // namespace
 
 void Agent::Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
@@ -476,6 +489,28 @@ bool Agent::AddDecisions(const AuditFilter& f, const Telemetry& t, TurnContext* 
     ctx->memory.push_back(std::move(h));
   }
   return true;
+}
+
+
+std::string Agent::FleetSentence(const Telemetry& t, const TurnContext& ctx,
+                                 const SpeedRecommendation& policy, TurnTrace* tr) {
+  if (options_.memory == nullptr || t.edge.empty()) return "";
+  // The driver's own history here comes first: the fleet speaks only where
+  // this driver has never decided.
+  for (const MemoryHit& h : ctx.memory) {
+    if (h.same_place && !h.decision.empty()) return "";
+  }
+  Result<std::optional<FleetPlaceSummary>> fleet = options_.memory->FleetSummaryAt(t, ctx.scene);
+  if (!fleet.ok()) {
+    tr->notes.push_back("fleet: " + fleet.status().message());
+    return "";
+  }
+  if (!*fleet) return "";
+  std::string words = FleetWords(**fleet, ctx.scene, policy, kFleetMinDrivers);
+  tr->notes.push_back("fleet: " + std::to_string((*fleet)->drivers) + " drivers here, median " +
+                      std::to_string(static_cast<int>(std::round((*fleet)->median_mph))) +
+                      " mph" + (words.empty() ? " (not said)" : ""));
+  return words;
 }
 
 std::optional<long long> Agent::RecordRecommendation(const Telemetry& t,
@@ -641,15 +676,9 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     // Owning up to doubt, unless the driver's own choice for this place was kept.
     const bool own_choice = response->recommendation &&
                             response->recommendation->limiter == SpeedLimiter::kDriverPreference;
-    if (recommending && response->recommendation && !own_choice && !belief_.empty()) {
-      if (std::string doubt = DoubtWords(belief_, t); !doubt.empty()) {
-        // Before the closing question, so the driver hears why, then is asked.
-        const size_t ask = tr.response.rfind(" Would you like");
-        if (ask == std::string::npos)
-          tr.response += " " + doubt;
-        else
-          tr.response.insert(ask, " " + doubt);
-      }
+    if (recommending && response->recommendation && !own_choice) {
+      if (!belief_.empty()) SayBeforeTheQuestion(DoubtWords(belief_, t), &tr.response);
+      SayBeforeTheQuestion(FleetSentence(t, ctx, *response->recommendation, &tr), &tr.response);
     }
     std::optional<long long> memory_id;
     if (q.metadata.intent == Intent::kRecommendSpeed)

@@ -123,6 +123,11 @@ class Agent {
   bool AddDecisions(const AuditFilter& f, const Telemetry& t, TurnContext* ctx, TurnTrace* trace);
   std::optional<long long> RecordRecommendation(const Telemetry& t,
                                                 const Response& r, TurnTrace* trace);
+  // What the fleet's drivers usually choose here in these conditions, as a
+  // sentence ("" unless this driver has no decision of their own here and the
+  // fleet's summary passes FleetWords' rules).
+  std::string FleetSentence(const Telemetry& t, const TurnContext& ctx,
+                            const SpeedRecommendation& policy, TurnTrace* trace);
   void RecordDecision(const PendingProposal& p, Intent intent,
                       const std::optional<FunctionCall>& final_call, TurnTrace* trace);
   // A failed memory write: a note, and the first one is told in the reply.
