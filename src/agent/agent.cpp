@@ -10,7 +10,7 @@
 
 #include "scadas/agent/fleet_words.hpp"
 #include "scadas/backends/local/local_modules.hpp"
-#include "scadas/backends/openai/streaming.hpp"
+#include "scadas/core/sentences.hpp"
 #include "scadas/memory/scene_memory.hpp"
 
 namespace scadas {

@@ -26,6 +26,7 @@ add_library(scadas_core STATIC
   turn_trace.cpp
   bridge_messages.cpp
   utterance_normalizer.cpp
+  sentences.cpp
   file_bytes.cpp
   image_header.cpp
   process_tuning.cpp

@@ -1,6 +1,6 @@
 // Streaming a Chat Completion: server-sent events folded into a
 // ChatResponse as they come, the spoken "reply" of a JSON answer taken out
-// of the partial text, and that text cut into sentences.
+// of the partial text (cut into sentences by core's SentenceSplitter).
 #pragma once
 
 #include <functional>
@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "scadas/backends/openai/llm_client.hpp"
+#include "scadas/core/sentences.hpp"  // SentenceSplitter, which the streamed reply is cut with
 
 namespace scadas {
 
@@ -57,20 +58,5 @@ class JsonStringField {
   State state_ = State::kSeeking;
   std::string unicode_;
 };
-
-// Cuts text into sentences as it arrives: a sentence ends at . ! or ?
-// followed by white space ("30.5" and "e.g.x" do not end one).
-class SentenceSplitter {
- public:
-  std::vector<std::string> Feed(std::string_view text);
-  // What is left when the text has ended (the last sentence, unterminated).
-  std::optional<std::string> Flush();
-
- private:
-  std::string pending_;
-};
-
-// A whole text's sentences, as SentenceSplitter would pass them on.
-std::vector<std::string> SplitSentences(std::string_view text);
 
 }  // namespace scadas
