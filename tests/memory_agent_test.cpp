@@ -11,6 +11,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "scadas/agent/agent.hpp"
+#include "scadas/agent/fleet_words.hpp"
+#include "scadas/memory/memory_outbox.hpp"
 #include "scadas/memory/scene_memory.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "test_fixtures.hpp"
@@ -328,6 +330,95 @@ TEST(AgentMemory, TwoDriversOfOneCarEachGetTheirOwnRevisitAndTheirOwnHistory) {
     EXPECT_EQ(asked.response.find(other), std::string::npos) << driver << ": " << asked.response;
     TurnTrace usual = s.Say("what do I usually set in fog");
     EXPECT_EQ(usual.response.find(other), std::string::npos) << driver << ": " << usual.response;
+  }
+}
+
+
+// What the fleet knows, pulled down into this car's memory: seven drivers
+// usually choose 30 in this fog bank.
+FleetPlaceSummary SevenDriversChoose30InFogAt(const std::string& edge, double pos_m) {
+  FleetPlaceSummary f;
+  f.edge = edge;
+  f.pos_bucket = static_cast<long long>(pos_m / kPositionBucketM);
+  f.weather = Weather::kFog;
+  f.light = Light::kDay;
+  f.drivers = 7;
+  f.median_mph = 30;
+  f.p25_mph = 30;
+  f.p75_mph = 35;
+  return f;
+}
+
+void StoreFleetKnowledge(const std::string& db, const std::vector<FleetPlaceSummary>& known) {
+  Result<std::unique_ptr<MemoryOutbox>> outbox = MemoryOutbox::Open(db);
+  ASSERT_TRUE(outbox.ok()) << outbox.status().ToString();
+  std::vector<std::string> edges;
+  for (const FleetPlaceSummary& f : known) edges.push_back(f.edge);
+  ASSERT_TRUE((*outbox)->StoreFleetSummaries(edges, known).ok());
+}
+
+// Issue 18's fleet aggregate: at a place new to this driver the reply says
+// what the fleet's drivers usually choose; the proposal stays the policy's,
+// nothing runs without the driver's yes, and the fleet's value is never kept
+// as this driver's choice. Once the driver has chosen here, theirs is said.
+TEST(AgentMemory, AtAPlaceNewToTheDriverTheFleetsUsualChoiceIsSaidButNeverTakenAsTheirs) {
+  TempDir dir;
+  const std::string db = dir.file("car.db");
+  const SceneFacts fog = Facts(Weather::kFog, 400, RoadType::kHighway);
+  const nlohmann::json highway = {{"speed_limit_mph", 65}, {"road_type", "highway"}};
+  const std::string fleet_says = "Drivers here in fog usually choose 30 MPH.";
+  { Session opens_the_file(db, true, DriverIs("carol")); }
+  StoreFleetKnowledge(db, {SevenDriversChoose30InFogAt("e12", 130)});
+
+  Session s(db, true, DriverIs("carol"));
+  ASSERT_TRUE(s.vehicle().Override(highway).ok());
+  TurnTrace first = s.At("e12", 130, fog, kAsk);
+  // "I recommend 40 MPH: fog wets the road ... Drivers here in fog usually
+  // choose 30 MPH. Would you like to apply this setting?"
+  EXPECT_NE(first.response.find(fleet_says), std::string::npos) << first.response;
+  ASSERT_GE(ProposedMph(first).value_or(0), 40) << "the proposal is the policy's, not the fleet's";
+  EXPECT_FALSE(first.command) << "nothing runs without a yes";
+  // Elsewhere, and in other conditions here, the fleet knows nothing.
+  EXPECT_EQ(s.At("e12", 130, Facts(Weather::kRain, 400, RoadType::kHighway), kAsk)
+                .response.find("Drivers here"),
+            std::string::npos);
+  EXPECT_EQ(s.At("e40", 130, fog, kAsk).response.find("Drivers here"), std::string::npos);
+  s.Say("no");
+  AuditFilter decided;
+  decided.decided_only = true;
+  Result<std::vector<AuditEntry>> mine = s.memory()->Audit(decided);
+  ASSERT_TRUE(mine.ok());
+  for (const AuditEntry& e : *mine) {
+    EXPECT_NE(e.final_mph, 30) << "the fleet's 30 was kept as carol's choice";
+    EXPECT_NE(e.decision, "accepted");
+  }
+
+  // Carol's own choice here, and from then on hers is what she hears.
+  s.At("e12", 130, fog, kAsk);
+  TurnTrace chose = s.Say("make it 35 instead");
+  ASSERT_TRUE(chose.command && chose.command->ok) << chose.response;
+  TurnTrace back = s.At("e12", 134, fog, kAsk);
+  EXPECT_EQ(ProposedMph(back), 35) << back.response;
+  EXPECT_EQ(back.response.find("Drivers here"), std::string::npos) << back.response;
+}
+
+TEST(AgentMemory, TheFleetIsNotQuotedBelowKDriversNorAboveThePolicy) {
+  TempDir dir;
+  const std::string db = dir.file("car.db");
+  const SceneFacts fog = Facts(Weather::kFog, 80, RoadType::kHighway);  // the policy: 30 at most
+  { Session opens_the_file(db, true, DriverIs("dave")); }
+  FleetPlaceSummary few = SevenDriversChoose30InFogAt("e12", 130);
+  few.drivers = kFleetMinDrivers - 1;
+  FleetPlaceSummary fast = SevenDriversChoose30InFogAt("e40", 130);
+  fast.median_mph = 50;
+  StoreFleetKnowledge(db, {few, fast});
+  Session s(db, true, DriverIs("dave"));
+  for (const char* edge : {"e12", "e40"}) {
+    TurnTrace t = s.At(edge, 130, fog, kAsk);
+    EXPECT_EQ(t.response.find("Drivers here"), std::string::npos) << edge << ": " << t.response;
+    ASSERT_TRUE(ProposedMph(t));
+    EXPECT_LE(*ProposedMph(t), 30) << edge;
+    s.Say("no");
   }
 }
 
