@@ -21,6 +21,7 @@ add_library(scadas_memory STATIC
   memory_outbox.cpp
   memory_bench.cpp
   audit_query.cpp
+  audit_entry_json.cpp
 )
 target_include_directories(scadas_memory PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_include_directories(scadas_memory SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})

@@ -77,16 +77,7 @@ int RunAudit(const GlobalOptions& g, const AuditOptions& o) {
   }
   for (const AuditEntry& e : *rows) {
     if (g.json) {
-      nlohmann::json j = {{"scene_id", e.scene_id}, {"recommendation_id", e.recommendation_id},
-                          {"driver", e.driver},     {"session", e.session},
-                          {"when", e.when},         {"edge", e.edge},
-                          {"lane", e.lane},         {"pos_m", e.pos_m},
-                          {"scene", e.facts},       {"decision", e.decision},
-                          {"executed", e.executed}};
-      j["recommended_mph"] =
-          e.recommended_mph ? nlohmann::json(*e.recommended_mph) : nlohmann::json();
-      j["final_mph"] = e.final_mph ? nlohmann::json(*e.final_mph) : nlohmann::json();
-      std::cout << j.dump() << "\n";
+      std::cout << nlohmann::json(e).dump() << "\n";
     } else {
       std::printf("%-24s %-12s %-10s %-5d %-7.0f %-6s %6s  %4s %-9s %5s %s\n", e.when.c_str(),
                   e.driver.c_str(), e.edge.c_str(), e.lane, e.pos_m,

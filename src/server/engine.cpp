@@ -232,17 +232,7 @@ Result<nlohmann::json> Engine::Audit(const AuditFilter& filter) {
   Result<std::vector<AuditEntry>> rows = s_.memory->Audit(filter);
   if (!rows.ok()) return rows.status();
   nlohmann::json entries = nlohmann::json::array();
-  for (const AuditEntry& e : *rows) {
-    nlohmann::json r = {{"scene_id", e.scene_id}, {"recommendation_id", e.recommendation_id},
-                        {"when", e.when},         {"edge", e.edge},
-                        {"lane", e.lane},         {"pos_m", e.pos_m},
-                        {"scene", e.facts},       {"decision", e.decision},
-                        {"executed", e.executed}};
-    r["recommended_mph"] =
-        e.recommended_mph ? nlohmann::json(*e.recommended_mph) : nlohmann::json();
-    r["final_mph"] = e.final_mph ? nlohmann::json(*e.final_mph) : nlohmann::json();
-    entries.push_back(std::move(r));
-  }
+  for (const AuditEntry& e : *rows) entries.push_back(e);
   return nlohmann::json{{"entries", entries}, {"count", entries.size()}};
 }
 

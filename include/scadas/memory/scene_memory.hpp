@@ -24,6 +24,7 @@
 #pragma once
 
 #include <functional>
+#include <nlohmann/json_fwd.hpp>
 #include <memory>
 #include <optional>
 #include <string>
@@ -106,6 +107,10 @@ struct AuditEntry {
   std::optional<double> final_mph;  // the value the driver ended with
   bool executed = false;            // a command ran and the vehicle acked it
 };
+
+// One audit row as JSON, as `scadas memory audit --json` and the server's
+// /api/memory/audit give it (null for absent speeds).
+void to_json(nlohmann::json& j, const AuditEntry& e);
 
 struct AuditFilter {
   std::optional<Weather> weather;
