@@ -16,6 +16,7 @@ PACKAGES=(
   libcurl4-openssl-dev libboost-dev
   libsqlite3-dev libfaiss-dev libblas-dev liblapack-dev libopencv-dev
   sumo sumo-tools libzmq3-dev cppzmq-dev
+  postgresql-15 libpq-dev
   chromium fonts-dejavu-core
   gnuplot-nox
   clang libclang-rt-14-dev

@@ -189,3 +189,8 @@ target_link_libraries(belief_bench PRIVATE scadas_core scadas_agent scadas_sim s
 
 # The module layers (docs/architecture.md): no #include or link crosses them.
 add_test(NAME layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layers.sh --links)
+
+# The fleet tier (issue 18) against a real PostgreSQL: ctest -L fleet.
+add_subdirectory(support)
+scadas_test(fleet_server_test fleet_server_test.cpp LABELS fleet TIMEOUT 120)
+target_link_libraries(fleet_server_test PRIVATE scadas_test_postgres)
