@@ -39,6 +39,7 @@ if(SCADAS_FUZZ)
   return()
 endif()
 add_subdirectory(memory)       # scadas_memory: SQLite + faiss scene memory
+add_subdirectory(fleet)        # scadas_fleet: the fleet tier on PostgreSQL (libpq)
 add_subdirectory(vision)       # scadas_vision: the local scene analyser (OpenCV)
 add_subdirectory(sim)          # scadas_sim: SUMO bridge, camera, virtual vehicle
 add_subdirectory(src/agent)    # scadas_agent: the turn, the gate, the scene belief

@@ -2,6 +2,7 @@
 # Fails when the code crosses the module layers (docs/architecture.md):
 #
 #   core -> { memory, vision, sim, backends/local, backends/openai } -> agent
+#   core -> memory -> fleet (PostgreSQL replication) -> cli
 #        -> apps (demo, server, eval; cli, the executable, wires them all)
 #
 # 1. Every `#include "scadas/<module>/..."` in a module's sources and public
@@ -9,7 +10,7 @@
 # 2. With --links, CMake's link graph (--graphviz, from a scratch configure)
 #    must keep to the same rule, and the third-party libraries to their owners:
 #    libcurl to backends/openai, ZeroMQ to sim, OpenCV to memory, vision and
-#    sim (the camera renderer draws the simulator's frames).
+#    sim (the camera renderer draws the simulator's frames), libpq to fleet.
 # Tests and fuzzers are outside the rule (they pin any module).
 #   bash scripts/check_layers.sh [--links]
 set -euo pipefail
@@ -20,6 +21,7 @@ links="${1:-}"
 declare -A allowed=(
   [core]="core"
   [memory]="core memory"
+  [fleet]="core memory fleet"
   [vision]="core vision"
   [sim]="core sim"
   [backends/local]="core backends/local"
@@ -28,11 +30,11 @@ declare -A allowed=(
   [demo]="core memory vision sim backends/local backends/openai agent demo"
   [server]="core memory vision sim backends/local backends/openai agent server"
   [eval]="core memory vision sim backends/local backends/openai agent demo eval"
-  [cli]="core memory vision sim backends/local backends/openai agent demo server eval cli"
+  [cli]="core memory vision sim backends/local backends/openai agent demo server eval fleet cli"
 )
 # Where each module's sources are (its public headers are include/scadas/<module>/).
 declare -A sources=(
-  [core]="src/core" [memory]="memory" [vision]="vision" [sim]="sim"
+  [core]="src/core" [memory]="memory" [fleet]="fleet" [vision]="vision" [sim]="sim"
   [backends/local]="src/backends/local" [backends/openai]="src/backends/openai"
   [agent]="src/agent" [demo]="src/demo" [server]="src/server" [eval]="eval" [cli]="src/cli"
 )
@@ -72,7 +74,7 @@ OPTS
   while read -r id n; do name[$id]="$n"; done < "$tmp/nodes"
   module_of() {
     case "$1" in
-      scadas_core) echo core ;; scadas_memory) echo memory ;; scadas_vision) echo vision ;;
+      scadas_core) echo core ;; scadas_memory) echo memory ;; scadas_fleet) echo fleet ;; scadas_vision) echo vision ;;
       scadas_sim) echo sim ;; scadas_backend_local) echo backends/local ;;
       scadas_backend_openai) echo backends/openai ;; scadas_agent) echo agent ;;
       scadas_demo) echo demo ;; scadas_server) echo server ;;
@@ -95,6 +97,7 @@ OPTS
       *curl*) owners="backends/openai" ;;
       *ZMQ* | *zmq*) owners="sim" ;;
       opencv_*) owners="memory vision sim" ;;
+      *LIBPQ* | *libpq*) owners="fleet" ;;
       *) continue ;;
     esac
     [[ " $owners " == *" $fm "* ]] && continue

@@ -194,3 +194,6 @@ add_test(NAME layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layers.sh 
 add_subdirectory(support)
 scadas_test(fleet_server_test fleet_server_test.cpp LABELS fleet TIMEOUT 120)
 target_link_libraries(fleet_server_test PRIVATE scadas_test_postgres)
+scadas_test(fleet_connection_test fleet_connection_test.cpp LABELS fleet TIMEOUT 120)
+target_link_libraries(fleet_connection_test PRIVATE scadas_fleet scadas_test_postgres)
+target_include_directories(fleet_connection_test PRIVATE ${PROJECT_SOURCE_DIR}/fleet)
