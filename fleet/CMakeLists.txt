@@ -7,6 +7,8 @@ pkg_check_modules(LIBPQ REQUIRED IMPORTED_TARGET libpq)
 add_library(scadas_fleet STATIC
   fleet_url.cpp
   pg_connection.cpp
+  fleet_schema.cpp
+  fleet_schema_sql.cpp
 )
 target_include_directories(scadas_fleet PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(scadas_fleet
