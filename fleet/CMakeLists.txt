@@ -9,6 +9,9 @@ add_library(scadas_fleet STATIC
   pg_connection.cpp
   fleet_schema.cpp
   fleet_schema_sql.cpp
+  fleet_rows.cpp
+  fleet_replicator.cpp
+  outbox_source.cpp
 )
 target_include_directories(scadas_fleet PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(scadas_fleet
