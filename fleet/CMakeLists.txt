@@ -12,6 +12,9 @@ add_library(scadas_fleet STATIC
   fleet_rows.cpp
   fleet_replicator.cpp
   outbox_source.cpp
+  in_memory_source.cpp
+  fleet_connect.cpp
+  fleet_audit.cpp
 )
 target_include_directories(scadas_fleet PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(scadas_fleet

@@ -7,6 +7,7 @@
 #include <mutex>
 #include <thread>
 
+#include "fleet_connect.hpp"
 #include "fleet_rows.hpp"
 #include "fleet_schema.hpp"
 #include "pg_connection.hpp"
@@ -192,13 +193,10 @@ struct FleetReplicator::Impl {
 
 Result<std::unique_ptr<FleetReplicator>> FleetReplicator::Create(
     std::unique_ptr<ReplicationSource> source, FleetReplicatorOptions options) {
-  if (options.url.empty()) return Status::InvalidArgument("no fleet URL (--fleet or SCADAS_FLEET_URL)");
   if (source == nullptr) return Status::InvalidArgument("no replication source");
-  if (!options.password) {
-    Result<std::optional<std::string>> from_file = PasswordFromFile();
-    if (!from_file.ok()) return from_file.status();
-    options.password = *from_file;
-  }
+  Result<PgConnectOptions> connect = FleetConnectOptions(options.url, options.password);
+  if (!connect.ok()) return connect.status();
+  options.password = connect->password;
   auto impl = std::make_unique<Impl>();
   impl->secret = options.password ? *options.password : PasswordInUrl(options.url);
   impl->target = FleetTarget(options.url);

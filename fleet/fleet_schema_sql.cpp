@@ -106,31 +106,37 @@ BEGIN
   END LOOP;
 END $$;
 
+-- Each distinct driver's latest accepted or modified speed per place and
+-- conditions: what the aggregate and the operator's audit count. `default`
+-- is one driver per vehicle. Owner-only (a view reads past row-level
+-- security): drivers get it only through fleet_place_summaries, operators
+-- directly.
+CREATE VIEW fleet_latest_choices AS
+  SELECT DISTINCT ON (d.edge, d.pos_bucket, d.weather, d.light, who.id)
+         d.edge, d.pos_bucket, d.weather, d.light, who.id AS who, d.final_mph
+  FROM fleet_decisions d
+  CROSS JOIN LATERAL (SELECT CASE WHEN d.driver = 'default'
+                                  THEN d.vehicle || ':default' ELSE d.driver END AS id) who
+  WHERE d.decision IN ('accepted', 'modified') AND d.final_mph IS NOT NULL
+  ORDER BY d.edge, d.pos_bucket, d.weather, d.light, who.id, d.time DESC, d.seq DESC;
+REVOKE ALL ON fleet_latest_choices FROM PUBLIC;
+GRANT SELECT ON fleet_latest_choices TO scadas_fleet_operator;
+
 -- What drivers chose at the places of `edges`: per (edge, pos_bucket,
--- weather, light), each distinct driver's latest accepted or modified speed,
--- only where at least k drivers (never fewer than fleet_settings.min_k) are
--- counted, and never who they are. `default` is one driver per vehicle.
--- SECURITY DEFINER: it reads under the owner, past the row-level security.
+-- weather, light), the median and quartiles of the latest choices, only
+-- where at least k drivers (never fewer than fleet_settings.min_k) are
+-- counted, and never who they are. SECURITY DEFINER: it reads as the owner.
 CREATE FUNCTION fleet_place_summaries(edges text[], k int DEFAULT 5)
 RETURNS TABLE (edge text, pos_bucket bigint, weather text, light text, drivers int,
                median_mph double precision, p25_mph double precision,
                p75_mph double precision)
 LANGUAGE sql STABLE SECURITY DEFINER SET search_path = public, pg_temp AS $fn$
-  WITH latest AS (
-    SELECT DISTINCT ON (d.edge, d.pos_bucket, d.weather, d.light, who.id)
-           d.edge, d.pos_bucket, d.weather, d.light, d.final_mph
-    FROM fleet_decisions d
-    CROSS JOIN LATERAL (SELECT CASE WHEN d.driver = 'default'
-                                    THEN d.vehicle || ':default' ELSE d.driver END AS id) who
-    WHERE d.edge = ANY (edges) AND d.decision IN ('accepted', 'modified')
-      AND d.final_mph IS NOT NULL
-    ORDER BY d.edge, d.pos_bucket, d.weather, d.light, who.id, d.time DESC, d.seq DESC
-  )
   SELECT l.edge, l.pos_bucket, l.weather, l.light, count(*)::int,
          percentile_cont(0.5) WITHIN GROUP (ORDER BY l.final_mph),
          percentile_cont(0.25) WITHIN GROUP (ORDER BY l.final_mph),
          percentile_cont(0.75) WITHIN GROUP (ORDER BY l.final_mph)
-  FROM latest l
+  FROM fleet_latest_choices l
+  WHERE l.edge = ANY (edges)
   GROUP BY l.edge, l.pos_bucket, l.weather, l.light
   HAVING count(*) >= greatest(k, (SELECT max(min_k) FROM fleet_settings))
 $fn$;

@@ -203,3 +203,6 @@ target_include_directories(fleet_schema_test PRIVATE ${PROJECT_SOURCE_DIR}/fleet
 scadas_test(fleet_replicator_test fleet_replicator_test.cpp LABELS fleet TIMEOUT 180)
 target_link_libraries(fleet_replicator_test PRIVATE scadas_fleet scadas_test_postgres spdlog::spdlog)
 target_include_directories(fleet_replicator_test PRIVATE ${PROJECT_SOURCE_DIR}/fleet)
+scadas_test(fleet_audit_test fleet_audit_test.cpp LABELS fleet TIMEOUT 120)
+target_link_libraries(fleet_audit_test PRIVATE scadas_fleet scadas_test_postgres)
+target_include_directories(fleet_audit_test PRIVATE ${PROJECT_SOURCE_DIR}/fleet)

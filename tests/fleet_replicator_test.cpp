@@ -10,15 +10,14 @@
 #include <thread>
 
 #include "fleet_fixture.hpp"
-#include "in_memory_source.hpp"
 #include "scadas/fleet/fleet_replicator.hpp"
+#include "scadas/fleet/in_memory_source.hpp"
 #include "tcp_proxy.hpp"
 
 namespace scadas {
 namespace {
 
 using std::chrono::milliseconds;
-using testing::InMemorySource;
 using testing::TcpProxy;
 
 constexpr const char* kCarPassword = "Car-Pa55word";
@@ -98,7 +97,7 @@ TEST_F(FleetReplicatorTest, ThreeCarsReplicateEveryRowOnce) {
   EXPECT_EQ(Count("SELECT count(*) FROM fleet_decisions WHERE vehicle = 'car0' AND edge = 'e1' "
                   "AND pos_bucket = 2 AND weather = 'fog' AND final_mph = 30 AND driver LIKE 'driver%'"),
             40);
-  EXPECT_EQ(Count("SELECT count(*) FROM fleet_recommendations WHERE arguments->>'speed' = '30'"), 150);
+  EXPECT_EQ(Count("SELECT count(*) FROM fleet_recommendations WHERE (arguments->>'speed')::float = 30"), 150);
 }
 
 TEST_F(FleetReplicatorTest, ResendingAnOutboxDoublesNothing) {

@@ -1,9 +1,9 @@
-#include "in_memory_source.hpp"
+#include "scadas/fleet/in_memory_source.hpp"
 
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
-namespace scadas::testing {
+namespace scadas {
 
 long long InMemorySource::Append(OutboxKind kind, const std::string& driver,
                                  const std::string& payload) {
@@ -16,11 +16,12 @@ long long InMemorySource::Append(OutboxKind kind, const std::string& driver,
   row.driver = driver;
   row.payload = payload;
   rows_.push_back(row);
+  appended_.push_back(std::chrono::steady_clock::now());
   return row.seq;
 }
 
 void InMemorySource::AppendTurn(const std::string& driver, const std::string& edge,
-                                double final_mph) {
+                                double final_mph, double recommended_mph) {
   nlohmann::json place = {{"driver", driver}, {"vehicle", vehicle_}, {"time", "2026-12-15T10:00:00Z"},
                           {"edge", edge}, {"lane", 0}, {"pos_m", 130.0}, {"pos_bucket", 2},
                           {"road_type", "highway"}, {"weather", "fog"}, {"visibility_m", 60},
@@ -32,15 +33,15 @@ void InMemorySource::AppendTurn(const std::string& driver, const std::string& ed
   nlohmann::json rec = place;
   rec["scene_id"] = scene_id;
   rec["function"] = "set_speed";
-  rec["arguments"] = {{"speed", 30}};
-  rec["speed_mph"] = 30;
+  rec["arguments"] = {{"speed", recommended_mph}};
+  rec["speed_mph"] = recommended_mph;
   rec["reason"] = "fog";
   long long rec_id = Append(OutboxKind::kRecommendation, driver, rec.dump());
   nlohmann::json dec = place;
   dec["recommendation_id"] = rec_id;
   dec["scene_id"] = scene_id;
-  dec["recommended_mph"] = 30;
-  dec["decision"] = final_mph == 30 ? "accepted" : "modified";
+  dec["recommended_mph"] = recommended_mph;
+  dec["decision"] = final_mph == recommended_mph ? "accepted" : "modified";
   dec["final_mph"] = final_mph;
   Append(OutboxKind::kDecision, driver, dec.dump());
 }
@@ -48,6 +49,11 @@ void InMemorySource::AppendTurn(const std::string& driver, const std::string& ed
 std::vector<OutboxRow> InMemorySource::Rows() const {
   std::lock_guard<std::mutex> lock(mu_);
   return rows_;
+}
+
+std::chrono::steady_clock::time_point InMemorySource::AppendedAt(long long seq) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return appended_.at(static_cast<size_t>(seq - 1));
 }
 
 std::vector<FleetPlaceSummary> InMemorySource::Summaries() const {
@@ -96,4 +102,4 @@ Status InMemorySource::StoreFleetSummaries(const std::vector<std::string>& /*edg
   return Status::Ok();
 }
 
-}  // namespace scadas::testing
+}  // namespace scadas
