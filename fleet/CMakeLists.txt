@@ -15,6 +15,7 @@ add_library(scadas_fleet STATIC
   in_memory_source.cpp
   fleet_connect.cpp
   fleet_audit.cpp
+  fleet_bench.cpp
 )
 target_include_directories(scadas_fleet PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(scadas_fleet

@@ -25,7 +25,7 @@ struct FleetReplicator::Impl {
   FleetReplicatorOptions options;
   std::unique_ptr<ReplicationSource> source;
   std::string target;  // the URL without credentials: the outbox's name for this fleet
-  std::string secret;  // the password, only to scrub messages
+  std::vector<std::string> secrets;  // passwords, only to scrub messages
 
   mutable std::mutex mu;
   std::condition_variable wake;
@@ -59,7 +59,8 @@ struct FleetReplicator::Impl {
     return std::clamp(left, milliseconds(1), usual);
   }
   void RecordError(const Status& s) {
-    std::string msg = ScrubSecret(s.ToString(), secret);
+    std::string msg = s.ToString();
+    for (const std::string& secret : secrets) msg = ScrubSecret(std::move(msg), secret);
     bool first;
     {
       std::lock_guard<std::mutex> lock(mu);
@@ -198,7 +199,7 @@ Result<std::unique_ptr<FleetReplicator>> FleetReplicator::Create(
   if (!connect.ok()) return connect.status();
   options.password = connect->password;
   auto impl = std::make_unique<Impl>();
-  impl->secret = options.password ? *options.password : PasswordInUrl(options.url);
+  impl->secrets = {PasswordInUrl(options.url), options.password.value_or("")};
   impl->target = FleetTarget(options.url);
   impl->options = std::move(options);
   impl->source = std::move(source);

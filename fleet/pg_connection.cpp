@@ -48,7 +48,7 @@ long long PgResult::AffectedRows() const { return r_ ? std::atoll(PQcmdTuples(r_
 Result<std::unique_ptr<PgConnection>> PgConnection::Connect(const PgConnectOptions& options) {
   std::unique_ptr<PgConnection> c(new PgConnection());
   c->redacted_url_ = RedactUrl(options.url);
-  c->secret_ = options.password ? *options.password : PasswordInUrl(options.url);
+  c->secrets_ = {PasswordInUrl(options.url), options.password.value_or("")};
   c->query_timeout_ = options.query_timeout;
   // libpq counts connect_timeout in whole seconds (at least 2 are honoured).
   std::string timeout_s = std::to_string(
@@ -65,6 +65,10 @@ Result<std::unique_ptr<PgConnection>> PgConnection::Connect(const PgConnectOptio
   if (options.password) {
     keys.push_back("password");
     values.push_back(options.password->c_str());
+  }
+  if (options.dbname) {  // only the first dbname is expanded as a URL
+    keys.push_back("dbname");
+    values.push_back(options.dbname->c_str());
   }
   keys.push_back(nullptr);
   values.push_back(nullptr);
@@ -88,10 +92,15 @@ PgConnection::~PgConnection() {
   if (conn_ != nullptr) PQfinish(conn_);  // non-blocking: never waits on a dead peer
 }
 
+std::string PgConnection::Scrub(std::string message) const {
+  for (const std::string& secret : secrets_) message = ScrubSecret(std::move(message), secret);
+  return message;
+}
+
 Status PgConnection::Fail(const std::string& what, bool connection_lost) {
   if (connection_lost) healthy_ = false;
   std::string msg = conn_ != nullptr ? Trimmed(PQerrorMessage(conn_)) : "";
-  msg = ScrubSecret(what + " (" + redacted_url_ + "): " + msg, secret_);
+  msg = Scrub(what + " (" + redacted_url_ + "): " + msg);
   return connection_lost ? Status::Unavailable(msg) : Status::Internal(msg);
 }
 
@@ -108,7 +117,7 @@ Status PgConnection::WaitSocket(bool for_write, Clock::time_point deadline,
     if (n < 0 && errno != EINTR) return Fail(what + ": poll failed", true);
   }
   healthy_ = false;
-  return Status::Unavailable(ScrubSecret(what + " (" + redacted_url_ + "): timed out", secret_));
+  return Status::Unavailable(Scrub(what + " (" + redacted_url_ + "): timed out"));
 }
 
 void PgConnection::CancelInBackground() {
@@ -162,7 +171,7 @@ Result<PgResult> PgConnection::Query(const std::string& sql, const PgParams& par
                             (state ? std::string(" [SQLSTATE ") + state + "]" : "");
           bool lost = PQstatus(conn_) == CONNECTION_BAD;
           if (lost) healthy_ = false;
-          msg = ScrubSecret(msg, secret_);
+          msg = Scrub(msg);
           error = lost ? Status::Unavailable(msg) : Status::Internal(msg);
         }
         PQclear(r);

@@ -50,6 +50,7 @@ using PgParams = std::vector<std::optional<std::string>>;  // nullopt is SQL NUL
 struct PgConnectOptions {
   std::string url;                      // URI or conninfo; may carry a password
   std::optional<std::string> password;  // overrides one in the URL (e.g. from a file)
+  std::optional<std::string> dbname;    // overrides the URL's database
   std::chrono::milliseconds connect_timeout{5000};
   std::chrono::milliseconds query_timeout{5000};  // the default for Query()
   std::string application_name = "scadas";
@@ -84,7 +85,9 @@ class PgConnection {
   void CancelInBackground();
 
   pg_conn* conn_ = nullptr;
-  std::string secret_;  // the password, only to scrub it from messages
+  std::string Scrub(std::string message) const;
+
+  std::vector<std::string> secrets_;  // passwords, only to scrub them from messages
   std::string redacted_url_;
   std::chrono::milliseconds query_timeout_{5000};
   bool healthy_ = true;

@@ -206,3 +206,7 @@ target_include_directories(fleet_replicator_test PRIVATE ${PROJECT_SOURCE_DIR}/f
 scadas_test(fleet_audit_test fleet_audit_test.cpp LABELS fleet TIMEOUT 120)
 target_link_libraries(fleet_audit_test PRIVATE scadas_fleet scadas_test_postgres)
 target_include_directories(fleet_audit_test PRIVATE ${PROJECT_SOURCE_DIR}/fleet)
+scadas_test(fleet_cli_test fleet_cli_test.cpp LABELS fleet TIMEOUT 120)
+target_link_libraries(fleet_cli_test PRIVATE scadas_fleet scadas_test_postgres)
+target_include_directories(fleet_cli_test PRIVATE ${PROJECT_SOURCE_DIR}/fleet)
+add_dependencies(fleet_cli_test scadas)

@@ -72,6 +72,10 @@ Result<std::unique_ptr<SceneMemory>> OpenMemory(const GlobalOptions& g, bool* us
 Result<std::unique_ptr<SceneMemory>> OpenMemoryForAgent(const GlobalOptions& g,
                                                         const std::string& session);
 
+// `scadas fleet audit|stats|bench` (the fleet database, --fleet URL).
+void RegisterFleet(CLI::App& app, const GlobalOptions& g,
+                   std::vector<std::pair<CLI::App*, Runner>>* runners);
+
 void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterDemo(CLI::App& app, const GlobalOptions& g, Runner* run);

@@ -118,6 +118,7 @@ int main(int argc, char** argv) {
   RegisterChat(app, g, &chat);
   runners.emplace_back(app.get_subcommand("chat"), chat);
   RegisterMemory(app, g, &runners);
+  RegisterFleet(app, g, &runners);
   RegisterVision(app, g, &vision);
   runners.emplace_back(app.get_subcommand("vision"), vision);
   Runner sim;
