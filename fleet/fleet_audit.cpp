@@ -11,6 +11,18 @@ namespace scadas {
 namespace {
 
 using Key = std::pair<std::string, std::string>;  // (weather, light)
+using Audits = std::map<Key, FleetPlaceAudit>;
+
+// The entry for the row's (weather, light) in columns 0 and 1.
+FleetPlaceAudit& EntryFor(Audits& out, const PgResult& r, int row, const std::string& edge,
+                          long long bucket) {
+  FleetPlaceAudit& a = out[{r.Get(row, 0), r.Get(row, 1)}];
+  a.edge = edge;
+  a.pos_bucket = bucket;
+  a.weather = r.Get(row, 0);
+  a.light = r.Get(row, 1);
+  return a;
+}
 
 std::optional<std::string> Text(const std::optional<Weather>& w) {
   if (!w) return std::nullopt;
@@ -39,13 +51,9 @@ Result<std::vector<FleetPlaceAudit>> AuditFleetPlace(const std::string& url,
       "FROM fleet_latest_choices" + where + "GROUP BY weather, light ORDER BY weather, light",
       params);
   if (!dist.ok()) return dist.status();
-  std::map<Key, FleetPlaceAudit> out;
+  Audits out;
   for (int i = 0; i < dist->rows(); ++i) {
-    FleetPlaceAudit& a = out[{dist->Get(i, 0), dist->Get(i, 1)}];
-    a.edge = q.edge;
-    a.pos_bucket = bucket;
-    a.weather = dist->Get(i, 0);
-    a.light = dist->Get(i, 1);
+    FleetPlaceAudit& a = EntryFor(out, *dist, i, q.edge, bucket);
     a.drivers = static_cast<int>(dist->GetInt(i, 2));
     a.shown = a.drivers >= q.k;
     if (!a.shown) continue;
@@ -70,11 +78,7 @@ Result<std::vector<FleetPlaceAudit>> AuditFleetPlace(const std::string& url,
       params);
   if (!recs.ok()) return recs.status();
   for (int i = 0; i < recs->rows(); ++i) {
-    FleetPlaceAudit& a = out[{recs->Get(i, 0), recs->Get(i, 1)}];
-    a.edge = q.edge;
-    a.pos_bucket = bucket;
-    a.weather = recs->Get(i, 0);
-    a.light = recs->Get(i, 1);
+    FleetPlaceAudit& a = EntryFor(out, *recs, i, q.edge, bucket);
     a.recommending_vehicles = static_cast<int>(recs->GetInt(i, 2));
     a.recommended_min_mph = recs->GetDouble(i, 3);
     a.recommended_max_mph = recs->GetDouble(i, 4);

@@ -161,9 +161,10 @@ Status MeasureLookups(PgConnection& conn, const FleetBenchOptions& o, FleetBench
           {std::to_string(from + 1), std::to_string(target), std::to_string(o.lookup_edges)},
           milliseconds(3'600'000));
       if (!s.ok()) return s;
-      if (Status a = conn.Exec("ANALYZE fleet_decisions", {}, milliseconds(600'000)); !a.ok()) {
-        return a;
-      }
+      // VACUUM sets the visibility map, so the covering place index serves
+      // index-only scans (autovacuum does it on a live fleet).
+      Status a = conn.Exec("VACUUM ANALYZE fleet_decisions", {}, milliseconds(1'800'000));
+      if (!a.ok()) return a;
     }
     f.load_s = std::chrono::duration<double>(Clock::now() - t0).count();
     std::vector<double> times;

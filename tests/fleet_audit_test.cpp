@@ -12,8 +12,6 @@
 namespace scadas {
 namespace {
 
-using std::chrono::milliseconds;
-
 class FleetAuditTest : public FleetDbTest {
  protected:
   void SetUp() override {
@@ -21,20 +19,6 @@ class FleetAuditTest : public FleetDbTest {
     if (IsSkipped() || HasFatalFailure()) return;
     CreateLogin("ops", "ops-pw", "scadas_fleet_operator");
     url_ = pg_->TcpUrl("ops", "ops-pw");
-  }
-  // Replicates `source` through the superuser's socket and waits for it.
-  void Replicate(std::unique_ptr<InMemorySource> source) {
-    long long n = static_cast<long long>(source->Rows().size());
-    FleetReplicatorOptions o;
-    o.url = pg_->SuperuserConninfo();
-    o.idle_poll = milliseconds(20);
-    auto r = FleetReplicator::Create(std::move(source), o);
-    ASSERT_TRUE(r.ok());
-    (*r)->Start();
-    for (int i = 0; i < 500 && (*r)->Progress().acked_seq < n; ++i) {
-      std::this_thread::sleep_for(milliseconds(20));
-    }
-    ASSERT_EQ((*r)->Progress().acked_seq, n) << (*r)->Progress().last_error;
   }
   FleetAuditQuery Fog() {
     FleetAuditQuery q;
@@ -50,7 +34,7 @@ TEST_F(FleetAuditTest, ChoicesShownFromKDriversWithTheirDistribution) {
   auto a = std::make_unique<InMemorySource>("carA");
   for (const char* d : {"d1", "d2", "d3"}) a->AppendTurn(d, "e1", 30);
   a->AppendTurn("d4", "e1", 25);
-  Replicate(std::move(a));
+  ReplicateAll(std::move(a));
   auto four = AuditFleetPlace(url_, Fog());
   ASSERT_TRUE(four.ok()) << four.status().ToString();
   ASSERT_EQ(four->size(), 1u);
@@ -60,7 +44,7 @@ TEST_F(FleetAuditTest, ChoicesShownFromKDriversWithTheirDistribution) {
 
   auto b = std::make_unique<InMemorySource>("carB");
   b->AppendTurn("d5", "e1", 40, /*recommended_mph=*/35);
-  Replicate(std::move(b));
+  ReplicateAll(std::move(b));
   auto five = AuditFleetPlace(url_, Fog());
   ASSERT_TRUE(five.ok()) << five.status().ToString();
   ASSERT_EQ(five->size(), 1u);
@@ -89,8 +73,8 @@ TEST_F(FleetAuditTest, StatsCountRowsAndInconsistentRecommendations) {
   auto b = std::make_unique<InMemorySource>("carB");
   b->AppendTurn("bob", "e1", 35, 35);  // carB's agent said 35 where carA's said 30
   b->AppendTurn("default", "e2", 30);
-  Replicate(std::move(a));
-  Replicate(std::move(b));
+  ReplicateAll(std::move(a));
+  ReplicateAll(std::move(b));
   auto st = ReadFleetStats(url_);
   ASSERT_TRUE(st.ok()) << st.status().ToString();
   EXPECT_EQ(st->schema_version, kFleetSchemaVersion);

@@ -17,8 +17,6 @@
 namespace scadas {
 namespace {
 
-using std::chrono::milliseconds;
-
 class FleetCliTest : public FleetDbTest {
  protected:
   void SetUp() override {
@@ -30,16 +28,7 @@ class FleetCliTest : public FleetDbTest {
     chmod(pw_file_.c_str(), 0600);
     auto source = std::make_unique<InMemorySource>("carA");
     for (const char* d : {"d1", "d2", "d3", "d4", "d5"}) source->AppendTurn(d, "e12", 30);
-    FleetReplicatorOptions o;
-    o.url = pg_->SuperuserConninfo();
-    o.idle_poll = milliseconds(20);
-    auto r = FleetReplicator::Create(std::move(source), o);
-    ASSERT_TRUE(r.ok());
-    (*r)->Start();
-    for (int i = 0; i < 500 && (*r)->Progress().acked_seq < 15; ++i) {
-      std::this_thread::sleep_for(milliseconds(20));
-    }
-    ASSERT_EQ((*r)->Progress().acked_seq, 15);
+    ReplicateAll(std::move(source));
   }
   // Runs scadas with SCADAS_FLEET_URL (no password) and the password file;
   // stdout and stderr together, and the exit code.

@@ -7,9 +7,13 @@
 #include <memory>
 #include <string>
 
+#include <thread>
+
 #include "fleet_schema.hpp"
 #include "pg_connection.hpp"
 #include "postgres_server.hpp"
+#include "scadas/fleet/fleet_replicator.hpp"
+#include "scadas/fleet/in_memory_source.hpp"
 
 namespace scadas {
 
@@ -52,6 +56,21 @@ class FleetDbTest : public ::testing::Test {
     auto c = PgConnection::Connect(PgOptions(pg_->TcpUrl(name, password)));
     EXPECT_TRUE(c.ok()) << c.status().ToString();
     return c.ok() ? std::move(*c) : nullptr;
+  }
+  // Replicates all of `source` as the superuser (over the socket), then
+  // stops; a test failure if it does not finish in 10 s.
+  void ReplicateAll(std::unique_ptr<InMemorySource> source) {
+    long long n = static_cast<long long>(source->Rows().size());
+    FleetReplicatorOptions o;
+    o.url = pg_->SuperuserConninfo();
+    o.idle_poll = std::chrono::milliseconds(20);
+    auto r = FleetReplicator::Create(std::move(source), o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    (*r)->Start();
+    for (int i = 0; i < 500 && (*r)->Progress().acked_seq < n; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_EQ((*r)->Progress().acked_seq, n) << (*r)->Progress().last_error;
   }
   long long Count(const std::string& sql) {
     auto r = admin_->Query(sql);
