@@ -180,6 +180,7 @@ void RegisterFleet(CLI::App& app, const GlobalOptions& g,
   CLI::App* fleet = app.add_subcommand(
       "fleet", "The operator's view of the fleet database (--fleet URL or SCADAS_FLEET_URL)");
   fleet->require_subcommand(1);
+  fleet->fallthrough();  // --fleet after audit|stats|bench too
   auto url = std::make_shared<std::string>();
   fleet->add_option("--fleet", *url,
                     "Fleet database URL, postgresql://user@host/db (password from PGPASSWORD, "
