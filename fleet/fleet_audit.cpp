@@ -48,7 +48,8 @@ Result<std::vector<FleetPlaceAudit>> AuditFleetPlace(const std::string& url,
       "SELECT weather, light, count(*), percentile_cont(0.5) WITHIN GROUP (ORDER BY final_mph), "
       "percentile_cont(0.25) WITHIN GROUP (ORDER BY final_mph), "
       "percentile_cont(0.75) WITHIN GROUP (ORDER BY final_mph) "
-      "FROM fleet_latest_choices" + where + "GROUP BY weather, light ORDER BY weather, light",
+      "FROM fleet_latest_choices" +
+          where + "GROUP BY weather, light ORDER BY weather, light",
       params);
   if (!dist.ok()) return dist.status();
   Audits out;
@@ -74,7 +75,8 @@ Result<std::vector<FleetPlaceAudit>> AuditFleetPlace(const std::string& url,
   }
   Result<PgResult> recs = (*conn)->Query(
       "SELECT weather, light, count(DISTINCT vehicle), min(speed_mph), max(speed_mph) "
-      "FROM fleet_recommendations" + where + "AND speed_mph IS NOT NULL GROUP BY 1, 2",
+      "FROM fleet_recommendations" +
+          where + "AND speed_mph IS NOT NULL GROUP BY 1, 2",
       params);
   if (!recs.ok()) return recs.status();
   for (int i = 0; i < recs->rows(); ++i) {

@@ -33,7 +33,8 @@ struct Car {
 };
 
 Result<std::vector<Car>> StartCars(const PgConnectOptions& db, const std::string& name, int n,
-                                   int edges, const std::function<void(InMemorySource&, int)>& fill) {
+                                   int edges,
+                                   const std::function<void(InMemorySource&, int)>& fill) {
   std::vector<Car> cars;
   for (int v = 0; v < n; ++v) {
     std::vector<std::string> route;
@@ -154,7 +155,8 @@ Status MeasureLookups(PgConnection& conn, const FleetBenchOptions& o, FleetBench
           "weather, light, decision, final_mph) "
           "SELECT 'bulk' || (g % 1000), g, g, 'drv' || (g % 5000), "
           "  '2026-12-01T00:00:00Z', 'b' || floor(random() * $3::int)::int, "
-          "  floor(random() * 20)::int, (ARRAY['clear','rain','fog'])[1 + floor(random() * 3)::int], "
+          "  floor(random() * 20)::int, (ARRAY['clear','rain','fog'])[1 + floor(random() * "
+          "3)::int], "
           "  (ARRAY['day','night'])[1 + floor(random() * 2)::int], 'accepted', "
           "  20 + 5 * floor(random() * 9) "
           "FROM generate_series($1::bigint, $2::bigint) g",
@@ -211,10 +213,11 @@ Result<FleetBenchReport> RunFleetBench(const std::string& url, const FleetBenchO
     if (!conn.ok()) return conn.status();
     if (Status s = MigrateFleetSchema(**conn); !s.ok()) return s;
     PgConnectOptions replicate = db;
-    replicate.url = url + (url.find("://") != std::string::npos
-                               ? (url.find('?') == std::string::npos ? "?" : "&")
-                               : std::string(" ")) +
-                    "dbname=" + rep.database;
+    replicate.url =
+        url +
+        (url.find("://") != std::string::npos ? (url.find('?') == std::string::npos ? "?" : "&")
+                                              : std::string(" ")) +
+        "dbname=" + rep.database;
     if (Status s = MeasureLag(replicate, o, &rep); !s.ok()) return s;
     if (Status s = MeasureWriteRate(replicate, o, &rep); !s.ok()) return s;
     return MeasureLookups(**conn, o, &rep);

@@ -71,8 +71,8 @@ struct FleetReplicator::Impl {
     if (first) spdlog::warn("fleet: {} (retrying in the background)", msg);
   }
   void BackOff() {
-    backoff = std::min(options.max_backoff,
-                       backoff.count() == 0 ? options.min_backoff : backoff * 2);
+    backoff =
+        std::min(options.max_backoff, backoff.count() == 0 ? options.min_backoff : backoff * 2);
     Sleep(backoff);
   }
 
@@ -124,7 +124,8 @@ struct FleetReplicator::Impl {
     Result<std::vector<OutboxRow>> rows = source->Read(*acked, options.batch_rows);
     if (!rows.ok()) return rows.status();
     if (rows->empty()) return Status::Ok();
-    Result<long long> added = AppendBatches(*conn, FleetBatches(*rows), Budget(options.query_timeout));
+    Result<long long> added =
+        AppendBatches(*conn, FleetBatches(*rows), Budget(options.query_timeout));
     if (!added.ok()) {
       conn.reset();  // whatever failed, the transaction is gone with the link
       return added.status();

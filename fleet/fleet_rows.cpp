@@ -22,30 +22,37 @@ struct Column {
 // vehicle, seq, local_id and driver come from the outbox row itself.
 const std::vector<Column>& ColumnsOf(OutboxKind kind) {
   static const std::vector<Column> kScene = {
-      {"time", Col::kText}, {"route", Col::kText}, {"edge", Col::kText}, {"lane", Col::kInt},
-      {"pos_m", Col::kReal}, {"pos_bucket", Col::kInt}, {"road_type", Col::kText},
-      {"weather", Col::kText}, {"visibility_m", Col::kReal}, {"traffic", Col::kText},
-      {"light", Col::kText}};
+      {"time", Col::kText},      {"route", Col::kText},   {"edge", Col::kText},
+      {"lane", Col::kInt},       {"pos_m", Col::kReal},   {"pos_bucket", Col::kInt},
+      {"road_type", Col::kText}, {"weather", Col::kText}, {"visibility_m", Col::kReal},
+      {"traffic", Col::kText},   {"light", Col::kText}};
   static const std::vector<Column> kRecommendation = {
-      {"time", Col::kText}, {"scene_id", Col::kInt}, {"edge", Col::kText}, {"lane", Col::kInt},
-      {"pos_m", Col::kReal}, {"pos_bucket", Col::kInt}, {"road_type", Col::kText},
-      {"weather", Col::kText}, {"visibility_m", Col::kReal}, {"light", Col::kText},
-      {"function", Col::kText}, {"arguments", Col::kJson}, {"speed_mph", Col::kReal},
-      {"reason", Col::kText}};
+      {"time", Col::kText},      {"scene_id", Col::kInt},  {"edge", Col::kText},
+      {"lane", Col::kInt},       {"pos_m", Col::kReal},    {"pos_bucket", Col::kInt},
+      {"road_type", Col::kText}, {"weather", Col::kText},  {"visibility_m", Col::kReal},
+      {"light", Col::kText},     {"function", Col::kText}, {"arguments", Col::kJson},
+      {"speed_mph", Col::kReal}, {"reason", Col::kText}};
   static const std::vector<Column> kDecision = {
-      {"time", Col::kText}, {"recommendation_id", Col::kInt}, {"scene_id", Col::kInt},
-      {"edge", Col::kText}, {"lane", Col::kInt}, {"pos_m", Col::kReal},
-      {"pos_bucket", Col::kInt}, {"road_type", Col::kText}, {"weather", Col::kText},
-      {"visibility_m", Col::kReal}, {"light", Col::kText}, {"recommended_mph", Col::kReal},
-      {"decision", Col::kText}, {"final_mph", Col::kReal}};
+      {"time", Col::kText},      {"recommendation_id", Col::kInt},
+      {"scene_id", Col::kInt},   {"edge", Col::kText},
+      {"lane", Col::kInt},       {"pos_m", Col::kReal},
+      {"pos_bucket", Col::kInt}, {"road_type", Col::kText},
+      {"weather", Col::kText},   {"visibility_m", Col::kReal},
+      {"light", Col::kText},     {"recommended_mph", Col::kReal},
+      {"decision", Col::kText},  {"final_mph", Col::kReal}};
   static const std::vector<Column> kCommand = {
-      {"time", Col::kText}, {"recommendation_id", Col::kInt}, {"function", Col::kText},
-      {"arguments", Col::kJson}, {"ok", Col::kBool}, {"error", Col::kText}};
+      {"time", Col::kText},     {"recommendation_id", Col::kInt},
+      {"function", Col::kText}, {"arguments", Col::kJson},
+      {"ok", Col::kBool},       {"error", Col::kText}};
   switch (kind) {
-    case OutboxKind::kScene: return kScene;
-    case OutboxKind::kRecommendation: return kRecommendation;
-    case OutboxKind::kDecision: return kDecision;
-    case OutboxKind::kCommand: return kCommand;
+    case OutboxKind::kScene:
+      return kScene;
+    case OutboxKind::kRecommendation:
+      return kRecommendation;
+    case OutboxKind::kDecision:
+      return kDecision;
+    case OutboxKind::kCommand:
+      return kCommand;
   }
   return kScene;
 }
@@ -53,14 +60,18 @@ const std::vector<Column>& ColumnsOf(OutboxKind kind) {
 // The field as its column's type, or null.
 json Typed(const json& v, Col type) {
   switch (type) {
-    case Col::kText: return v.is_string() ? v : json();
+    case Col::kText:
+      return v.is_string() ? v : json();
     case Col::kInt:
       if (v.is_number_integer()) return v;
       if (v.is_number() && std::isfinite(v.get<double>())) return std::llround(v.get<double>());
       return json();
-    case Col::kReal: return v.is_number() ? v : json();
-    case Col::kBool: return v.is_boolean() ? v : json();
-    case Col::kJson: return v.is_object() || v.is_array() ? v : json();
+    case Col::kReal:
+      return v.is_number() ? v : json();
+    case Col::kBool:
+      return v.is_boolean() ? v : json();
+    case Col::kJson:
+      return v.is_object() || v.is_array() ? v : json();
   }
   return json();
 }
@@ -80,7 +91,8 @@ json Columns(const OutboxRow& row) {
   }
   // An anchor without its bucket: the car's own bucketing.
   if (out.contains("pos_bucket") && out["pos_bucket"].is_null() && out["pos_m"].is_number()) {
-    out["pos_bucket"] = static_cast<long long>(std::floor(out["pos_m"].get<double>() / kPositionBucketM));
+    out["pos_bucket"] =
+        static_cast<long long>(std::floor(out["pos_m"].get<double>() / kPositionBucketM));
   }
   return out;
 }
@@ -89,10 +101,14 @@ json Columns(const OutboxRow& row) {
 
 std::string_view FleetKindName(OutboxKind kind) {
   switch (kind) {
-    case OutboxKind::kScene: return "scene";
-    case OutboxKind::kRecommendation: return "recommendation";
-    case OutboxKind::kDecision: return "decision";
-    case OutboxKind::kCommand: return "command";
+    case OutboxKind::kScene:
+      return "scene";
+    case OutboxKind::kRecommendation:
+      return "recommendation";
+    case OutboxKind::kDecision:
+      return "decision";
+    case OutboxKind::kCommand:
+      return "command";
   }
   return "scene";
 }
@@ -117,7 +133,8 @@ Result<long long> AppendBatches(PgConnection& conn, const std::vector<FleetBatch
   if (Status s = conn.Exec("BEGIN", {}, timeout); !s.ok()) return s;
   long long added = 0;
   for (const FleetBatch& b : batches) {
-    Result<PgResult> r = conn.Query("SELECT fleet_append($1, $2::jsonb)", {b.kind, b.rows}, timeout);
+    Result<PgResult> r =
+        conn.Query("SELECT fleet_append($1, $2::jsonb)", {b.kind, b.rows}, timeout);
     if (!r.ok()) return r.status();
     added += r->GetInt(0, 0);
   }

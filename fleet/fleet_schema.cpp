@@ -17,7 +17,8 @@ Status Migrate(PgConnection& conn, int target) {
       !s.ok()) {
     return s;
   }
-  if (Status s = conn.Exec("CREATE TABLE IF NOT EXISTS fleet_schema_version (version int NOT NULL)");
+  if (Status s =
+          conn.Exec("CREATE TABLE IF NOT EXISTS fleet_schema_version (version int NOT NULL)");
       !s.ok()) {
     return s;
   }

@@ -40,7 +40,8 @@ std::string PercentDecode(const std::string& s) {
 
 void ReplaceAll(std::string* text, const std::string& what, const std::string& with) {
   if (what.empty()) return;
-  for (size_t at = text->find(what); at != std::string::npos; at = text->find(what, at + with.size())) {
+  for (size_t at = text->find(what); at != std::string::npos;
+       at = text->find(what, at + with.size())) {
     text->replace(at, what.size(), with);
   }
 }
@@ -61,8 +62,8 @@ std::string RedactUrl(const std::string& url) {
 
 std::string FleetTarget(const std::string& url) {
   static const std::regex user_info(R"((postgres(?:ql)?://)[^@/\s]*@)", std::regex::icase);
-  static const std::regex credential(R"((^|[\s?&])(user|password)\s*=\s*('(?:[^'\\]|\\.)*'|[^\s&]*))",
-                                     std::regex::icase);
+  static const std::regex credential(
+      R"((^|[\s?&])(user|password)\s*=\s*('(?:[^'\\]|\\.)*'|[^\s&]*))", std::regex::icase);
   std::string out = std::regex_replace(url, user_info, "$1");
   out = std::regex_replace(out, credential, "$1");
   // Tidy what dropping parameters leaves: "?&a=1", "a=1&&b", a trailing "?".

@@ -22,9 +22,16 @@ long long InMemorySource::Append(OutboxKind kind, const std::string& driver,
 
 void InMemorySource::AppendTurn(const std::string& driver, const std::string& edge,
                                 double final_mph, double recommended_mph) {
-  nlohmann::json place = {{"driver", driver}, {"vehicle", vehicle_}, {"time", "2026-12-15T10:00:00Z"},
-                          {"edge", edge}, {"lane", 0}, {"pos_m", 130.0}, {"pos_bucket", 2},
-                          {"road_type", "highway"}, {"weather", "fog"}, {"visibility_m", 60},
+  nlohmann::json place = {{"driver", driver},
+                          {"vehicle", vehicle_},
+                          {"time", "2026-12-15T10:00:00Z"},
+                          {"edge", edge},
+                          {"lane", 0},
+                          {"pos_m", 130.0},
+                          {"pos_bucket", 2},
+                          {"road_type", "highway"},
+                          {"weather", "fog"},
+                          {"visibility_m", 60},
                           {"light", "day"}};
   nlohmann::json scene = place;
   scene["route"] = "r1";

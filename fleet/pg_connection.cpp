@@ -51,17 +51,23 @@ Result<std::unique_ptr<PgConnection>> PgConnection::Connect(const PgConnectOptio
   c->secrets_ = {PasswordInUrl(options.url), options.password.value_or("")};
   c->query_timeout_ = options.query_timeout;
   // libpq counts connect_timeout in whole seconds (at least 2 are honoured).
-  std::string timeout_s = std::to_string(
-      std::max<long long>(2, std::chrono::duration_cast<std::chrono::seconds>(
-                                 options.connect_timeout + std::chrono::milliseconds(999))
-                                 .count()));
+  std::string timeout_s = std::to_string(std::max<long long>(
+      2, std::chrono::duration_cast<std::chrono::seconds>(options.connect_timeout +
+                                                          std::chrono::milliseconds(999))
+             .count()));
   // Keepalives find a peer that vanished while idle; tcp_user_timeout one
   // that vanished with data in flight.
-  std::vector<const char*> keys = {"dbname", "connect_timeout", "keepalives", "keepalives_idle",
-                                   "keepalives_interval", "keepalives_count", "tcp_user_timeout",
-                                   "application_name"};
-  std::vector<const char*> values = {options.url.c_str(), timeout_s.c_str(), "1", "10", "5", "3",
-                                     "10000", options.application_name.c_str()};
+  std::vector<const char*> keys = {"dbname",           "connect_timeout",     "keepalives",
+                                   "keepalives_idle",  "keepalives_interval", "keepalives_count",
+                                   "tcp_user_timeout", "application_name"};
+  std::vector<const char*> values = {options.url.c_str(),
+                                     timeout_s.c_str(),
+                                     "1",
+                                     "10",
+                                     "5",
+                                     "3",
+                                     "10000",
+                                     options.application_name.c_str()};
   if (options.password) {
     keys.push_back("password");
     values.push_back(options.password->c_str());

@@ -33,7 +33,7 @@ class PgResult {
   int rows() const;
   int cols() const;
   bool IsNull(int row, int col) const;
-  std::string Get(int row, int col) const;  // "" when null
+  std::string Get(int row, int col) const;   // "" when null
   long long GetInt(int row, int col) const;  // 0 when null
   double GetDouble(int row, int col) const;  // 0 when null
   long long AffectedRows() const;            // INSERT/UPDATE/DELETE count

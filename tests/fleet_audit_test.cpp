@@ -1,11 +1,12 @@
 // The operator's audit and stats over a replicated fleet: choices shown only
 // from k drivers, and the agent's recommendations compared across vehicles.
+#include "scadas/fleet/fleet_audit.hpp"
+
 #include <gtest/gtest.h>
 
 #include <thread>
 
 #include "fleet_fixture.hpp"
-#include "scadas/fleet/fleet_audit.hpp"
 #include "scadas/fleet/fleet_replicator.hpp"
 #include "scadas/fleet/in_memory_source.hpp"
 

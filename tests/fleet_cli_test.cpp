@@ -73,8 +73,7 @@ TEST_F(FleetCliTest, AuditTextSaysWhatDriversChose) {
 
 TEST_F(FleetCliTest, PasswordNeverPrintedOnFailure) {
   int code = -1;
-  std::string out =
-      Run("fleet stats", &code, pg_->TcpUrl("ops", "Typed-In-URL-99", "no_such_db"));
+  std::string out = Run("fleet stats", &code, pg_->TcpUrl("ops", "Typed-In-URL-99", "no_such_db"));
   EXPECT_EQ(code, 2);
   EXPECT_NE(out.find("no_such_db"), std::string::npos) << out;
   EXPECT_EQ(out.find("Typed-In-URL-99"), std::string::npos) << out;

@@ -6,7 +6,6 @@
 
 #include <memory>
 #include <string>
-
 #include <thread>
 
 #include "fleet_schema.hpp"
@@ -48,8 +47,8 @@ class FleetDbTest : public ::testing::Test {
   }
   // CREATE ROLE name LOGIN PASSWORD password IN ROLE group.
   void CreateLogin(const std::string& name, const std::string& password, const std::string& group) {
-    Status s = admin_->Exec("CREATE ROLE " + name + " LOGIN PASSWORD '" + password + "' IN ROLE " +
-                            group);
+    Status s =
+        admin_->Exec("CREATE ROLE " + name + " LOGIN PASSWORD '" + password + "' IN ROLE " + group);
     ASSERT_TRUE(s.ok()) << s.ToString();
   }
   std::unique_ptr<PgConnection> Login(const std::string& name, const std::string& password) {

@@ -1,6 +1,8 @@
 // The replicator against a real PostgreSQL: three cars into one fleet, a car
 // cut off and rejoining, the server killed mid-stream, the password kept out
 // of errors and logs, and the fleet's knowledge pulled down to the car.
+#include "scadas/fleet/fleet_replicator.hpp"
+
 #include <gtest/gtest.h>
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
@@ -10,7 +12,6 @@
 #include <thread>
 
 #include "fleet_fixture.hpp"
-#include "scadas/fleet/fleet_replicator.hpp"
 #include "scadas/fleet/in_memory_source.hpp"
 #include "tcp_proxy.hpp"
 
@@ -49,7 +50,8 @@ class FleetReplicatorTest : public FleetDbTest {
     return r.ok() ? std::move(*r) : nullptr;
   }
   // Waits until the replicator has acknowledged everything up to `seq`.
-  bool WaitAcked(const FleetReplicator& r, long long seq, milliseconds limit = milliseconds(20000)) {
+  bool WaitAcked(const FleetReplicator& r, long long seq,
+                 milliseconds limit = milliseconds(20000)) {
     auto end = std::chrono::steady_clock::now() + limit;
     while (std::chrono::steady_clock::now() < end) {
       ReplicationProgress p = r.Progress();
@@ -67,11 +69,12 @@ class FleetReplicatorTest : public FleetDbTest {
   // Every seq 1..n of `vehicle` is in the fleet exactly once, across the tables.
   void ExpectExactlyOnce(const std::string& vehicle, long long n) {
     EXPECT_EQ(FleetRows(vehicle), n);
-    EXPECT_EQ(Count("SELECT count(DISTINCT seq) FROM (SELECT seq FROM fleet_scenes WHERE vehicle='" +
-                    vehicle + "' UNION ALL SELECT seq FROM fleet_recommendations WHERE vehicle='" +
-                    vehicle + "' UNION ALL SELECT seq FROM fleet_decisions WHERE vehicle='" +
-                    vehicle + "') s WHERE seq BETWEEN 1 AND " + std::to_string(n)),
-              n);
+    EXPECT_EQ(
+        Count("SELECT count(DISTINCT seq) FROM (SELECT seq FROM fleet_scenes WHERE vehicle='" +
+              vehicle + "' UNION ALL SELECT seq FROM fleet_recommendations WHERE vehicle='" +
+              vehicle + "' UNION ALL SELECT seq FROM fleet_decisions WHERE vehicle='" + vehicle +
+              "') s WHERE seq BETWEEN 1 AND " + std::to_string(n)),
+        n);
   }
 };
 
@@ -94,10 +97,13 @@ TEST_F(FleetReplicatorTest, ThreeCarsReplicateEveryRowOnce) {
   }
   EXPECT_EQ(Count("SELECT count(*) FROM fleet_decisions"), 40 + 50 + 60);
   // The payload landed in columns.
-  EXPECT_EQ(Count("SELECT count(*) FROM fleet_decisions WHERE vehicle = 'car0' AND edge = 'e1' "
-                  "AND pos_bucket = 2 AND weather = 'fog' AND final_mph = 30 AND driver LIKE 'driver%'"),
-            40);
-  EXPECT_EQ(Count("SELECT count(*) FROM fleet_recommendations WHERE (arguments->>'speed')::float = 30"), 150);
+  EXPECT_EQ(
+      Count("SELECT count(*) FROM fleet_decisions WHERE vehicle = 'car0' AND edge = 'e1' "
+            "AND pos_bucket = 2 AND weather = 'fog' AND final_mph = 30 AND driver LIKE 'driver%'"),
+      40);
+  EXPECT_EQ(
+      Count("SELECT count(*) FROM fleet_recommendations WHERE (arguments->>'speed')::float = 30"),
+      150);
 }
 
 TEST_F(FleetReplicatorTest, ResendingAnOutboxDoublesNothing) {
@@ -130,7 +136,10 @@ TEST_F(FleetReplicatorTest, CarCutOffKeepsWritingAndRejoinsLosingNothing) {
   ASSERT_TRUE(WaitAcked(*car, 30)) << car->Progress().last_error;
   for (int round = 0; round < 2; ++round) {
     // Round 0 drops the link; round 1 goes silent mid-stream.
-    if (round == 0) (*proxy)->Cut(); else (*proxy)->Blackhole();
+    if (round == 0)
+      (*proxy)->Cut();
+    else
+      (*proxy)->Blackhole();
     auto until = std::chrono::steady_clock::now() + milliseconds(2500);
     while (std::chrono::steady_clock::now() < until) {
       source->AppendTurn("alice", "e1", 30);

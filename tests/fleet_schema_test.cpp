@@ -18,9 +18,10 @@ std::string Decision(const std::string& vehicle, int seq, const std::string& dri
                      const std::string& time = "2026-12-01T10:00:00Z",
                      const std::string& decision = "accepted") {
   return "INSERT INTO fleet_decisions (vehicle, seq, local_id, driver, time, edge, pos_bucket, "
-         "weather, light, decision, final_mph) VALUES ('" + vehicle + "', " + std::to_string(seq) +
-         ", " + std::to_string(seq) + ", '" + driver + "', '" + time + "', 'e1', 2, 'fog', 'day', '" +
-         decision + "', " + std::to_string(mph) + ")";
+         "weather, light, decision, final_mph) VALUES ('" +
+         vehicle + "', " + std::to_string(seq) + ", " + std::to_string(seq) + ", '" + driver +
+         "', '" + time + "', 'e1', 2, 'fog', 'day', '" + decision + "', " + std::to_string(mph) +
+         ")";
 }
 
 TEST_F(FleetSchemaTest, FreshDatabaseMigratesToCurrentOnce) {
@@ -49,14 +50,20 @@ TEST_F(FleetSchemaTest, CarsStartingAtOnceMigrateOnce) {
 TEST_F(FleetSchemaTest, VersionOneWithRowsMigratesKeepingThem) {
   StartFleet(1);
   ASSERT_EQ(*FleetSchemaVersion(*admin_), 1);
-  ASSERT_TRUE(admin_->Exec(
-      "INSERT INTO fleet_scenes (vehicle, seq, local_id, driver, edge) VALUES ('v1', 1, 1, 'alice', 'e1');"
-      "INSERT INTO fleet_recommendations (vehicle, seq, local_id, driver, edge, speed_mph) "
-      "  VALUES ('v1', 2, 7, 'alice', 'e1', 30);"
-      "INSERT INTO fleet_decisions (vehicle, seq, local_id, recommendation_id, edge, decision, final_mph) "
-      "  VALUES ('v1', 3, 1, 7, 'e1', 'accepted', 30), ('v1', 4, 2, NULL, 'e1', 'rejected', NULL);"
-      "INSERT INTO fleet_commands (vehicle, seq, local_id, driver, function, ok) "
-      "  VALUES ('v1', 5, 1, 'alice', 'set_speed', true)").ok());
+  ASSERT_TRUE(
+      admin_
+          ->Exec(
+              "INSERT INTO fleet_scenes (vehicle, seq, local_id, driver, edge) VALUES ('v1', 1, 1, "
+              "'alice', 'e1');"
+              "INSERT INTO fleet_recommendations (vehicle, seq, local_id, driver, edge, speed_mph) "
+              "  VALUES ('v1', 2, 7, 'alice', 'e1', 30);"
+              "INSERT INTO fleet_decisions (vehicle, seq, local_id, recommendation_id, edge, "
+              "decision, final_mph) "
+              "  VALUES ('v1', 3, 1, 7, 'e1', 'accepted', 30), ('v1', 4, 2, NULL, 'e1', "
+              "'rejected', NULL);"
+              "INSERT INTO fleet_commands (vehicle, seq, local_id, driver, function, ok) "
+              "  VALUES ('v1', 5, 1, 'alice', 'set_speed', true)")
+          .ok());
   Status s = MigrateFleetSchema(*admin_);
   ASSERT_TRUE(s.ok()) << s.ToString();
   EXPECT_EQ(*FleetSchemaVersion(*admin_), 2);
@@ -79,9 +86,12 @@ TEST_F(FleetSchemaTest, DriverSeesOnlyTheirOwnRows) {
   StartFleet();
   CreateLogin("alice", "alice-pw", "scadas_fleet_driver");
   CreateLogin("bob", "bob-pw", "scadas_fleet_driver");
-  ASSERT_TRUE(admin_->Exec("INSERT INTO fleet_drivers VALUES ('alice', 'alice'), ('bob', 'bob')").ok());
-  ASSERT_TRUE(admin_->Exec(Decision("v1", 1, "alice", 30) + ";" + Decision("v1", 2, "bob", 35) + ";" +
-                           Decision("v2", 1, "bob", 40)).ok());
+  ASSERT_TRUE(
+      admin_->Exec("INSERT INTO fleet_drivers VALUES ('alice', 'alice'), ('bob', 'bob')").ok());
+  ASSERT_TRUE(admin_
+                  ->Exec(Decision("v1", 1, "alice", 30) + ";" + Decision("v1", 2, "bob", 35) + ";" +
+                         Decision("v2", 1, "bob", 40))
+                  .ok());
   auto alice = Login("alice", "alice-pw");
   ASSERT_TRUE(alice);
   auto rows = alice->Query("SELECT driver, final_mph FROM fleet_decisions");

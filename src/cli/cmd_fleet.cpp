@@ -42,8 +42,12 @@ bool ParsePlace(const std::string& place, FleetAuditQuery* q) {
 }
 
 json AuditJson(const FleetPlaceAudit& a) {
-  json j = {{"edge", a.edge}, {"pos_bucket", a.pos_bucket}, {"weather", a.weather},
-            {"light", a.light}, {"drivers", a.drivers}, {"shown", a.shown},
+  json j = {{"edge", a.edge},
+            {"pos_bucket", a.pos_bucket},
+            {"weather", a.weather},
+            {"light", a.light},
+            {"drivers", a.drivers},
+            {"shown", a.shown},
             {"recommending_vehicles", a.recommending_vehicles}};
   if (a.shown) {
     j["median_mph"] = a.median_mph;
@@ -68,7 +72,8 @@ void PrintAudit(const FleetPlaceAudit& a, int k) {
     std::cout << a.drivers << " drivers, median " << Mph(a.median_mph) << " mph (p25 "
               << Mph(a.p25_mph) << ", p75 " << Mph(a.p75_mph) << ")\n";
     for (auto [mph, n] : a.histogram) {
-      std::printf("  %3d-%-3d mph  %-40s %d\n", mph, mph + 4, std::string(std::min(n, 40), '#').c_str(), n);
+      std::printf("  %3d-%-3d mph  %-40s %d\n", mph, mph + 4,
+                  std::string(std::min(n, 40), '#').c_str(), n);
     }
     std::fflush(stdout);
   }
@@ -112,16 +117,26 @@ int RunFleetStats(const GlobalOptions& g, const std::string& url) {
   const FleetStats& s = *r;
   json worst = json::array();
   for (const auto& w : s.worst) {
-    worst.push_back({{"edge", w.edge}, {"pos_bucket", w.pos_bucket}, {"weather", w.weather},
-                     {"light", w.light}, {"vehicles", w.vehicles}, {"min_mph", w.min_mph},
+    worst.push_back({{"edge", w.edge},
+                     {"pos_bucket", w.pos_bucket},
+                     {"weather", w.weather},
+                     {"light", w.light},
+                     {"vehicles", w.vehicles},
+                     {"min_mph", w.min_mph},
                      {"max_mph", w.max_mph}});
   }
   if (g.json) {
-    std::cout << json{{"schema_version", s.schema_version}, {"scenes", s.scenes},
-                      {"recommendations", s.recommendations}, {"decisions", s.decisions},
-                      {"commands", s.commands}, {"vehicles", s.vehicles}, {"drivers", s.drivers},
-                      {"places", s.places}, {"compared_places", s.compared_places},
-                      {"inconsistent_places", s.inconsistent_places}, {"worst", worst}}
+    std::cout << json{{"schema_version", s.schema_version},
+                      {"scenes", s.scenes},
+                      {"recommendations", s.recommendations},
+                      {"decisions", s.decisions},
+                      {"commands", s.commands},
+                      {"vehicles", s.vehicles},
+                      {"drivers", s.drivers},
+                      {"places", s.places},
+                      {"compared_places", s.compared_places},
+                      {"inconsistent_places", s.inconsistent_places},
+                      {"worst", worst}}
                      .dump()
               << "\n";
     return kExitOk;
@@ -149,15 +164,23 @@ int RunFleetBenchCommand(const GlobalOptions& g, const std::string& url,
   const FleetBenchReport& b = *r;
   json lookups = json::array();
   for (const auto& l : b.lookups) {
-    lookups.push_back({{"rows", l.rows}, {"load_s", l.load_s}, {"p50_ms", l.p50_ms},
-                       {"p99_ms", l.p99_ms}, {"summaries_per_lookup", l.summaries_per_lookup}});
+    lookups.push_back({{"rows", l.rows},
+                       {"load_s", l.load_s},
+                       {"p50_ms", l.p50_ms},
+                       {"p99_ms", l.p99_ms},
+                       {"summaries_per_lookup", l.summaries_per_lookup}});
   }
   if (g.json) {
-    std::cout << json{{"vehicles", b.vehicles}, {"drivers_per_vehicle", b.drivers},
-                      {"live_rows", b.live_rows}, {"lag_p50_ms", b.lag_p50_ms},
-                      {"lag_p99_ms", b.lag_p99_ms}, {"lag_max_ms", b.lag_max_ms},
-                      {"drained_rows", b.drained_rows}, {"drain_s", b.drain_s},
-                      {"write_rows_per_s", b.write_rows_per_s}, {"lookups", lookups}}
+    std::cout << json{{"vehicles", b.vehicles},
+                      {"drivers_per_vehicle", b.drivers},
+                      {"live_rows", b.live_rows},
+                      {"lag_p50_ms", b.lag_p50_ms},
+                      {"lag_p99_ms", b.lag_p99_ms},
+                      {"lag_max_ms", b.lag_max_ms},
+                      {"drained_rows", b.drained_rows},
+                      {"drain_s", b.drain_s},
+                      {"write_rows_per_s", b.write_rows_per_s},
+                      {"lookups", lookups}}
                      .dump()
               << "\n";
     return kExitOk;
@@ -182,9 +205,10 @@ void RegisterFleet(CLI::App& app, const GlobalOptions& g,
   fleet->require_subcommand(1);
   fleet->fallthrough();  // --fleet after audit|stats|bench too
   auto url = std::make_shared<std::string>();
-  fleet->add_option("--fleet", *url,
-                    "Fleet database URL, postgresql://user@host/db (password from PGPASSWORD, "
-                    "PGPASSFILE or SCADAS_FLEET_PASSWORD_FILE)")
+  fleet
+      ->add_option("--fleet", *url,
+                   "Fleet database URL, postgresql://user@host/db (password from PGPASSWORD, "
+                   "PGPASSFILE or SCADAS_FLEET_PASSWORD_FILE)")
       ->envname(kFleetUrlEnv);
   auto with_url = [url](std::function<int(const std::string&)> body) {
     return [url, body] {
@@ -195,17 +219,17 @@ void RegisterFleet(CLI::App& app, const GlobalOptions& g,
 
   auto audit = std::make_shared<FleetAuditArgs>();
   CLI::App* a = fleet->add_subcommand(
-      "audit", "Drivers' choices at a place (median, quartiles, 5 mph histogram) and the spread "
-               "of the agent's recommendations across vehicles");
+      "audit",
+      "Drivers' choices at a place (median, quartiles, 5 mph histogram) and the spread "
+      "of the agent's recommendations across vehicles");
   a->add_option("--place", audit->place, "EDGE@POS (metres along the edge)")->required();
   a->add_option("--weather", audit->weather, "clear, rain or fog (default: every weather)");
   a->add_option("--light", audit->light, "day or night (default: both)");
   a->add_option("--k", audit->k, "Show choices only from this many distinct drivers")
       ->check(CLI::Range(2, 1000))
       ->capture_default_str();
-  runners->emplace_back(a, with_url([&g, audit](const std::string& u) {
-                          return RunFleetAudit(g, u, *audit);
-                        }));
+  runners->emplace_back(
+      a, with_url([&g, audit](const std::string& u) { return RunFleetAudit(g, u, *audit); }));
 
   CLI::App* s = fleet->add_subcommand(
       "stats", "Rows per table, vehicles, drivers, places, and where vehicles' agents disagree");

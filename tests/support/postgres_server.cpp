@@ -72,7 +72,8 @@ int FreeTcpPort() {
 bool PostgresServer::Installed() { return fs::exists(Bin("initdb")); }
 
 Result<std::unique_ptr<PostgresServer>> PostgresServer::Create() {
-  if (!Installed()) return Status::NotFound(Bin("initdb") + " is missing (apt install postgresql-15)");
+  if (!Installed())
+    return Status::NotFound(Bin("initdb") + " is missing (apt install postgresql-15)");
   std::unique_ptr<PostgresServer> s(new PostgresServer());
   std::string templ = (fs::temp_directory_path() / "scadas_pg_XXXXXX").string();
   if (mkdtemp(templ.data()) == nullptr) return Status::IOError("mkdtemp " + templ);
@@ -115,8 +116,8 @@ Status PostgresServer::InitDb() {
     if (chown(dir_.c_str(), pw->pw_uid, pw->pw_gid) != 0) return Status::IOError("chown " + dir_);
   }
   if (Status st = RunAsServerUser({Bin("initdb"), "-D", dir_ + "/data", "-U", "postgres",
-                                   "--auth-local=trust", "--auth-host=scram-sha-256",
-                                   "--no-sync", "-E", "UTF8", "--locale=C"});
+                                   "--auth-local=trust", "--auth-host=scram-sha-256", "--no-sync",
+                                   "-E", "UTF8", "--locale=C"});
       !st.ok()) {
     return st;
   }
@@ -128,21 +129,24 @@ Status PostgresServer::InitDb() {
          "host all all 127.0.0.1/32 scram-sha-256\n";
   std::ofstream conf(dir_ + "/data/postgresql.conf", std::ios::app);
   conf << "\nlisten_addresses = '127.0.0.1'\n"
-          "unix_socket_directories = '" << dir_ << "'\n"
+          "unix_socket_directories = '"
+       << dir_
+       << "'\n"
           "fsync = off\n"
           "max_connections = 60\n";
   return Status::Ok();
 }
 
 Status PostgresServer::Start() {
-  Status st = RunAsServerUser({Bin("pg_ctl"), "start", "-D", dir_ + "/data", "-w", "-t", "60",
-                               "-l", dir_ + "/server.log", "-o", "-p " + std::to_string(port_)});
+  Status st = RunAsServerUser({Bin("pg_ctl"), "start", "-D", dir_ + "/data", "-w", "-t", "60", "-l",
+                               dir_ + "/server.log", "-o", "-p " + std::to_string(port_)});
   running_ = st.ok();
   return st;
 }
 
 Status PostgresServer::Kill() {
-  Status st = RunAsServerUser({Bin("pg_ctl"), "stop", "-D", dir_ + "/data", "-m", "immediate", "-w"});
+  Status st =
+      RunAsServerUser({Bin("pg_ctl"), "stop", "-D", dir_ + "/data", "-m", "immediate", "-w"});
   if (st.ok()) running_ = false;
   return st;
 }

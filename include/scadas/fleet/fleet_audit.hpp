@@ -29,8 +29,8 @@ struct FleetPlaceAudit {
   std::string edge;
   long long pos_bucket = 0;
   std::string weather, light;
-  int drivers = 0;            // distinct drivers counted (their latest choice)
-  bool shown = false;         // drivers >= k: the figures below are filled
+  int drivers = 0;     // distinct drivers counted (their latest choice)
+  bool shown = false;  // drivers >= k: the figures below are filled
   double median_mph = 0, p25_mph = 0, p75_mph = 0;
   std::vector<std::pair<int, int>> histogram;  // (5 mph bin's low end, drivers), ascending
   // The agent's own recommendations there, across vehicles.
@@ -54,8 +54,8 @@ struct FleetStats {
   long long scenes = 0, recommendations = 0, decisions = 0, commands = 0;
   long long vehicles = 0, drivers = 0, places = 0;  // places: (edge, bucket) with scenes
   int schema_version = 0;
-  long long compared_places = 0;      // places+conditions recommended by 2+ vehicles
-  long long inconsistent_places = 0;  // of those, where the speeds differ
+  long long compared_places = 0;          // places+conditions recommended by 2+ vehicles
+  long long inconsistent_places = 0;      // of those, where the speeds differ
   std::vector<FleetInconsistency> worst;  // the widest spreads, at most 10
 };
 

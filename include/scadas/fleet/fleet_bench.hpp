@@ -25,10 +25,10 @@ struct FleetBenchOptions {
   int turn_interval_ms = 10;  // between one car's turns
   int drain_rows = 20'000;    // per vehicle, drained at once
   std::vector<long long> lookup_rows = {1'000'000, 10'000'000};
-  int lookup_edges = 2000;    // the edges the bulk rows spread over
-  int route_edges = 4;        // edges one lookup asks for (a car's route)
+  int lookup_edges = 2000;  // the edges the bulk rows spread over
+  int route_edges = 4;      // edges one lookup asks for (a car's route)
   int lookups = 200;
-  bool keep = false;          // keep the scratch database
+  bool keep = false;  // keep the scratch database
 };
 
 struct FleetLookupFigures {

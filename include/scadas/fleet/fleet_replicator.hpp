@@ -53,9 +53,9 @@ struct FleetReplicatorOptions {
   std::chrono::milliseconds query_timeout{5000};
   std::chrono::milliseconds stop_deadline{2000};  // Stop()'s flush budget
   std::chrono::milliseconds summary_interval{30000};
-  int summary_k = 5;       // the fleet floors it at its own minimum
-  int route_edges = 64;    // KnownEdges(limit) for the summaries
-  bool migrate = true;     // bring the fleet schema up to date on connect
+  int summary_k = 5;     // the fleet floors it at its own minimum
+  int route_edges = 64;  // KnownEdges(limit) for the summaries
+  bool migrate = true;   // bring the fleet schema up to date on connect
 };
 
 struct ReplicationProgress {
@@ -63,11 +63,11 @@ struct ReplicationProgress {
   long long last_seq = 0;   // the outbox's newest row
   long long lag_rows = 0;   // last_seq - acked_seq
   bool connected = false;
-  std::string last_error;   // the latest failure, URL and password redacted; "" if none
-  long long rows_sent = 0;  // rows committed by this replicator (re-sends included)
-  long long rows_added = 0; // of those, rows the fleet did not have
-  int connects = 0;         // successful connections (1 + reconnects)
-  int summary_pulls = 0;    // successful fleet_place_summaries pulls
+  std::string last_error;    // the latest failure, URL and password redacted; "" if none
+  long long rows_sent = 0;   // rows committed by this replicator (re-sends included)
+  long long rows_added = 0;  // of those, rows the fleet did not have
+  int connects = 0;          // successful connections (1 + reconnects)
+  int summary_pulls = 0;     // successful fleet_place_summaries pulls
 };
 
 class FleetReplicator {
