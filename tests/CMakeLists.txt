@@ -195,3 +195,19 @@ target_link_libraries(belief_bench PRIVATE scadas_core scadas_agent scadas_sim s
 
 # The module layers (docs/architecture.md): no #include or link crosses them.
 add_test(NAME layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layers.sh --links)
+
+# The fleet tier (issue 18) against a real PostgreSQL: ctest -L fleet.
+add_subdirectory(support)
+# White-box (the fleet's private headers), each starting its own server.
+function(fleet_test name)
+  scadas_test(${name} ${name}.cpp LABELS fleet TIMEOUT 180)
+  target_link_libraries(${name} PRIVATE scadas_fleet scadas_test_postgres spdlog::spdlog)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/fleet)
+endfunction()
+fleet_test(fleet_server_test)
+fleet_test(fleet_connection_test)
+fleet_test(fleet_schema_test)
+fleet_test(fleet_replicator_test)
+fleet_test(fleet_audit_test)
+fleet_test(fleet_cli_test)
+add_dependencies(fleet_cli_test scadas)

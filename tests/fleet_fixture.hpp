@@ -1,0 +1,84 @@
+// A fleet database on a throwaway PostgreSQL, for the fleet suites: the
+// server, a superuser connection over its socket, and login roles.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <memory>
+#include <string>
+#include <thread>
+
+#include "fleet_schema.hpp"
+#include "pg_connection.hpp"
+#include "postgres_server.hpp"
+#include "scadas/fleet/fleet_replicator.hpp"
+#include "scadas/fleet/in_memory_source.hpp"
+
+namespace scadas {
+
+inline PgConnectOptions PgOptions(const std::string& url,
+                                  std::optional<std::string> password = std::nullopt) {
+  PgConnectOptions o;
+  o.url = url;
+  o.password = std::move(password);
+  return o;
+}
+
+class FleetDbTest : public ::testing::Test {
+ protected:
+  // Starts the server; migrates to `version` unless it is 0.
+  void StartFleet(int version = kFleetSchemaVersion) {
+    if (!testing::PostgresServer::Installed()) GTEST_SKIP() << "postgresql-15 is not installed";
+    auto pg = testing::PostgresServer::Create();
+    ASSERT_TRUE(pg.ok()) << pg.status().ToString();
+    pg_ = std::move(*pg);
+    admin_ = Admin();
+    ASSERT_TRUE(admin_);
+    if (version > 0) {
+      Status s = MigrateFleetSchema(*admin_, version);
+      ASSERT_TRUE(s.ok()) << s.ToString();
+    }
+  }
+  // A new superuser connection (nullptr, and a test failure, if it fails).
+  std::unique_ptr<PgConnection> Admin() {
+    auto c = PgConnection::Connect(PgOptions(pg_->SuperuserConninfo()));
+    EXPECT_TRUE(c.ok()) << c.status().ToString();
+    return c.ok() ? std::move(*c) : nullptr;
+  }
+  // CREATE ROLE name LOGIN PASSWORD password IN ROLE group.
+  void CreateLogin(const std::string& name, const std::string& password, const std::string& group) {
+    Status s =
+        admin_->Exec("CREATE ROLE " + name + " LOGIN PASSWORD '" + password + "' IN ROLE " + group);
+    ASSERT_TRUE(s.ok()) << s.ToString();
+  }
+  std::unique_ptr<PgConnection> Login(const std::string& name, const std::string& password) {
+    auto c = PgConnection::Connect(PgOptions(pg_->TcpUrl(name, password)));
+    EXPECT_TRUE(c.ok()) << c.status().ToString();
+    return c.ok() ? std::move(*c) : nullptr;
+  }
+  // Replicates all of `source` as the superuser (over the socket), then
+  // stops; a test failure if it does not finish in 10 s.
+  void ReplicateAll(std::unique_ptr<InMemorySource> source) {
+    long long n = static_cast<long long>(source->Rows().size());
+    FleetReplicatorOptions o;
+    o.url = pg_->SuperuserConninfo();
+    o.idle_poll = std::chrono::milliseconds(20);
+    auto r = FleetReplicator::Create(std::move(source), o);
+    ASSERT_TRUE(r.ok()) << r.status().ToString();
+    (*r)->Start();
+    for (int i = 0; i < 500 && (*r)->Progress().acked_seq < n; ++i) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    ASSERT_EQ((*r)->Progress().acked_seq, n) << (*r)->Progress().last_error;
+  }
+  long long Count(const std::string& sql) {
+    auto r = admin_->Query(sql);
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return r.ok() ? r->GetInt(0, 0) : -1;
+  }
+
+  std::unique_ptr<testing::PostgresServer> pg_;
+  std::unique_ptr<PgConnection> admin_;
+};
+
+}  // namespace scadas
