@@ -99,20 +99,6 @@ json Columns(const OutboxRow& row) {
 
 }  // namespace
 
-std::string_view FleetKindName(OutboxKind kind) {
-  switch (kind) {
-    case OutboxKind::kScene:
-      return "scene";
-    case OutboxKind::kRecommendation:
-      return "recommendation";
-    case OutboxKind::kDecision:
-      return "decision";
-    case OutboxKind::kCommand:
-      return "command";
-  }
-  return "scene";
-}
-
 std::vector<FleetBatch> FleetBatches(const std::vector<OutboxRow>& rows) {
   std::vector<std::pair<OutboxKind, json>> groups;
   for (const OutboxRow& row : rows) {
@@ -123,7 +109,7 @@ std::vector<FleetBatch> FleetBatches(const std::vector<OutboxRow>& rows) {
   }
   std::vector<FleetBatch> out;
   for (const auto& [kind, array] : groups) {
-    out.push_back({std::string(FleetKindName(kind)), array.dump(), static_cast<int>(array.size())});
+    out.push_back({std::string(ToString(kind)), array.dump(), static_cast<int>(array.size())});
   }
   return out;
 }

@@ -14,11 +14,8 @@
 
 namespace scadas {
 
-// The kind's name in fleet_append ("scene", "recommendation", ...).
-std::string_view FleetKindName(OutboxKind kind);
-
 struct FleetBatch {
-  std::string kind;  // FleetKindName
+  std::string kind;  // ToString(OutboxKind), as fleet_append names it
   std::string rows;  // a JSON array of column objects, for fleet_append
   int count = 0;
 };

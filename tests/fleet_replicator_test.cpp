@@ -49,33 +49,6 @@ class FleetReplicatorTest : public FleetDbTest {
     EXPECT_TRUE(r.ok()) << r.status().ToString();
     return r.ok() ? std::move(*r) : nullptr;
   }
-  // Waits until the replicator has acknowledged everything up to `seq`.
-  bool WaitAcked(const FleetReplicator& r, long long seq,
-                 milliseconds limit = milliseconds(20000)) {
-    auto end = std::chrono::steady_clock::now() + limit;
-    while (std::chrono::steady_clock::now() < end) {
-      ReplicationProgress p = r.Progress();
-      if (p.acked_seq >= seq && p.lag_rows == 0) return true;
-      std::this_thread::sleep_for(milliseconds(20));
-    }
-    return false;
-  }
-  long long FleetRows(const std::string& vehicle) {
-    return Count("SELECT (SELECT count(*) FROM fleet_scenes WHERE vehicle = '" + vehicle +
-                 "') + (SELECT count(*) FROM fleet_recommendations WHERE vehicle = '" + vehicle +
-                 "') + (SELECT count(*) FROM fleet_decisions WHERE vehicle = '" + vehicle +
-                 "') + (SELECT count(*) FROM fleet_commands WHERE vehicle = '" + vehicle + "')");
-  }
-  // Every seq 1..n of `vehicle` is in the fleet exactly once, across the tables.
-  void ExpectExactlyOnce(const std::string& vehicle, long long n) {
-    EXPECT_EQ(FleetRows(vehicle), n);
-    EXPECT_EQ(
-        Count("SELECT count(DISTINCT seq) FROM (SELECT seq FROM fleet_scenes WHERE vehicle='" +
-              vehicle + "' UNION ALL SELECT seq FROM fleet_recommendations WHERE vehicle='" +
-              vehicle + "' UNION ALL SELECT seq FROM fleet_decisions WHERE vehicle='" + vehicle +
-              "') s WHERE seq BETWEEN 1 AND " + std::to_string(n)),
-        n);
-  }
 };
 
 TEST_F(FleetReplicatorTest, ThreeCarsReplicateEveryRowOnce) {

@@ -6,6 +6,7 @@ add_executable(scadas
   cmd_chat.cpp
   cmd_memory.cpp
   cmd_fleet.cpp
+  fleet_replication.cpp
   cmd_vision.cpp
   cmd_vision_train.cpp
   cmd_sim.cpp

@@ -11,6 +11,7 @@
 #include "scadas/backends/openai/llm_client.hpp"
 #include "scadas/core/scene_analyzer.hpp"
 #include "scadas/core/units.hpp"
+#include "scadas/fleet/fleet_replicator.hpp"
 #include "scadas/memory/scene_memory.hpp"
 
 namespace scadas::cli {
@@ -23,6 +24,7 @@ struct GlobalOptions {
   bool no_memory = false;
   std::string driver = kDefaultDriver;  // whose rows are written and answered for
   std::string vehicle;                  // "" = the memory database's own vehicle id
+  std::string fleet_url;  // --fleet / SCADAS_FLEET_URL: "" = no fleet (never logged as given)
   bool always_look = false;  // never reuse a remembered view instead of vision
   std::string units = "imperial";
   std::string log_level = "warn";
@@ -36,6 +38,9 @@ struct GlobalOptions {
   std::string refiner_model = "when-unsure";
   LlmSettings llm;  // --model, --base-url (or their environment variables)
   Units ParsedUnits() const { return units == "metric" ? Units::kMetric : Units::kImperial; }
+  std::string MemoryPath() const {
+    return memory_path.empty() ? DefaultMemoryPath() : memory_path;
+  }
   // The scene memory's options these flags ask for (--driver, --vehicle).
   SceneMemoryOptions MemoryOptions(const std::string& session = "") const {
     SceneMemoryOptions o;
@@ -82,7 +87,28 @@ Result<std::unique_ptr<SceneMemory>> OpenMemory(const GlobalOptions& g, bool* us
 Result<std::unique_ptr<SceneMemory>> OpenMemoryForAgent(const GlobalOptions& g,
                                                         const std::string& session);
 
-// `scadas fleet audit|stats|bench` (the fleet database, --fleet URL).
+// Replicating the car's memory to the fleet while a command runs (--fleet):
+// the outbox drained in the background, the fleet's knowledge of the car's
+// places pulled down; stopped (flushing for at most its deadline) when this
+// goes out of scope, with a line on stderr saying what is still waiting.
+class FleetReplication {
+ public:
+  FleetReplication() = default;  // inactive: no fleet, or no memory
+  explicit FleetReplication(std::unique_ptr<FleetReplicator> replicator);
+  FleetReplication(FleetReplication&&) noexcept;
+  FleetReplication& operator=(FleetReplication&&) noexcept;
+  ~FleetReplication();
+
+ private:
+  std::unique_ptr<FleetReplicator> replicator_;
+};
+// Starts it for the memory at g.MemoryPath() (already open, so migrated);
+// inactive without --fleet or without `memory`. A bad URL or an unreadable
+// password file is an error; an unreachable fleet is not (the car works
+// offline and catches up later).
+Result<FleetReplication> StartFleetReplication(const GlobalOptions& g, const SceneMemory* memory);
+
+// `scadas fleet audit|stats|bench|sync` (the fleet database, --fleet URL).
 void RegisterFleet(CLI::App& app, const GlobalOptions& g,
                    std::vector<std::pair<CLI::App*, Runner>>* runners);
 

@@ -1,15 +1,19 @@
-// scadas fleet audit|stats|bench: the operator's view of the fleet database
+// scadas fleet audit|stats|bench|sync: the operator's view of the fleet database
 // (--fleet URL or SCADAS_FLEET_URL; the password from PGPASSWORD, PGPASSFILE
 // or SCADAS_FLEET_PASSWORD_FILE, never printed).
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <thread>
 
 #include "cli_common.hpp"
 #include "scadas/fleet/fleet_audit.hpp"
 #include "scadas/fleet/fleet_bench.hpp"
+#include "scadas/fleet/fleet_replicator.hpp"
 #include "scadas/fleet/fleet_url.hpp"
+#include "scadas/memory/memory_outbox.hpp"
 
 namespace scadas::cli {
 namespace {
@@ -196,6 +200,49 @@ int RunFleetBenchCommand(const GlobalOptions& g, const std::string& url,
   return kExitOk;
 }
 
+// `scadas fleet sync`: this car's outbox sent and the fleet's knowledge of
+// its places pulled down, once, then exit: what a car that was offline runs
+// when it is back (chat, replay and serve do the same in the background).
+int RunFleetSync(const GlobalOptions& g, const std::string& url, double timeout_s) {
+  Result<std::unique_ptr<SceneMemory>> memory = OpenMemory(g, nullptr);  // migrates an old file
+  if (!memory.ok()) return Fail(memory.status().message());
+  Result<std::unique_ptr<MemoryOutbox>> outbox = MemoryOutbox::Open(g.MemoryPath());
+  if (!outbox.ok()) return Fail(outbox.status().message());
+  FleetReplicatorOptions options;
+  options.url = url;
+  Result<std::unique_ptr<FleetReplicator>> r =
+      FleetReplicator::Create(OutboxReplicationSource(std::move(*outbox)), std::move(options));
+  if (!r.ok()) return Fail(r.status().message());
+  (*r)->Start();
+  const auto deadline = std::chrono::steady_clock::now() +
+                        std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
+  ReplicationProgress p = (*r)->Progress();
+  while (std::chrono::steady_clock::now() < deadline) {
+    p = (*r)->Progress();
+    if (p.lag_rows == 0 && p.summary_pulls > 0) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  (*r)->Stop();
+  p = (*r)->Progress();
+  const bool synced = p.lag_rows == 0 && p.summary_pulls > 0;
+  if (g.json) {
+    std::cout << json{{"synced", synced},          {"target", FleetTarget(url)},
+                      {"acked_seq", p.acked_seq},  {"last_seq", p.last_seq},
+                      {"waiting_rows", p.lag_rows}, {"rows_sent", p.rows_sent},
+                      {"rows_added", p.rows_added}, {"summary_pulls", p.summary_pulls},
+                      {"error", p.last_error}}
+                     .dump()
+              << "\n";
+  } else {
+    std::printf("fleet sync to %s: %lld rows sent (%lld new to the fleet), %lld waiting%s\n",
+                FleetTarget(url).c_str(), p.rows_sent, p.rows_added, p.lag_rows,
+                p.summary_pulls > 0 ? "; the fleet's summaries of this car's places pulled down"
+                                    : "");
+    if (!synced && !p.last_error.empty()) std::printf("last error: %s\n", p.last_error.c_str());
+  }
+  return synced ? kExitOk : 1;
+}
+
 }  // namespace
 
 void RegisterFleet(CLI::App& app, const GlobalOptions& g,
@@ -204,15 +251,11 @@ void RegisterFleet(CLI::App& app, const GlobalOptions& g,
       "fleet", "The operator's view of the fleet database (--fleet URL or SCADAS_FLEET_URL)");
   fleet->require_subcommand(1);
   fleet->fallthrough();  // --fleet after audit|stats|bench too
-  auto url = std::make_shared<std::string>();
-  fleet
-      ->add_option("--fleet", *url,
-                   "Fleet database URL, postgresql://user@host/db (password from PGPASSWORD, "
-                   "PGPASSFILE or SCADAS_FLEET_PASSWORD_FILE)")
-      ->envname(kFleetUrlEnv);
-  auto with_url = [url](std::function<int(const std::string&)> body) {
-    return [url, body] {
-      if (url->empty()) return Fail("no fleet database: --fleet URL or SCADAS_FLEET_URL");
+  // --fleet is a global option (main.cpp): the car's commands replicate to it.
+  auto with_url = [&g](std::function<int(const std::string&)> body) {
+    return [&g, body] {
+      std::optional<std::string> url = FleetUrlFrom(g.fleet_url);
+      if (!url) return Fail("no fleet database: --fleet URL or SCADAS_FLEET_URL");
       return body(*url);
     };
   };
@@ -234,6 +277,18 @@ void RegisterFleet(CLI::App& app, const GlobalOptions& g,
   CLI::App* s = fleet->add_subcommand(
       "stats", "Rows per table, vehicles, drivers, places, and where vehicles' agents disagree");
   runners->emplace_back(s, with_url([&g](const std::string& u) { return RunFleetStats(g, u); }));
+
+  auto sync_timeout = std::make_shared<double>(30);
+  CLI::App* y = fleet->add_subcommand(
+      "sync",
+      "Send this car's memory (--memory) to the fleet and pull down what the fleet knows "
+      "about its places, then exit (exit 1 if not all of it got through in --timeout)");
+  y->add_option("--timeout", *sync_timeout, "Seconds to keep trying")
+      ->check(CLI::Range(1.0, 3600.0))
+      ->capture_default_str();
+  runners->emplace_back(y, with_url([&g, sync_timeout](const std::string& u) {
+                          return RunFleetSync(g, u, *sync_timeout);
+                        }));
 
   auto bench = std::make_shared<FleetBenchOptions>();
   CLI::App* b = fleet->add_subcommand(

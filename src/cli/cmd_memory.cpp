@@ -16,8 +16,7 @@ namespace scadas::cli {
 Result<std::unique_ptr<SceneMemory>> OpenMemory(const GlobalOptions& g, bool* used_default,
                                                 const std::string& session) {
   if (used_default != nullptr) *used_default = g.memory_path.empty();
-  std::string path = g.memory_path.empty() ? DefaultMemoryPath() : g.memory_path;
-  return SceneMemory::Open(g.MemoryOptions(session), path);
+  return SceneMemory::Open(g.MemoryOptions(session), g.MemoryPath());
 }
 
 Result<std::unique_ptr<SceneMemory>> OpenMemoryForAgent(const GlobalOptions& g,

@@ -7,6 +7,7 @@
 #include "cli_common.hpp"
 #include "scadas/backends/local/local_modules.hpp"
 #include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/fleet/fleet_url.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
 
 namespace scadas::cli {
@@ -98,6 +99,11 @@ int main(int argc, char** argv) {
                  "it was created; `scadas memory stats` shows it)")
       ->check(IdName())
       ->envname("SCADAS_VEHICLE");
+  app.add_option("--fleet", g.fleet_url,
+                 "Fleet database, postgresql://user@host:port/db: this car's memory replicates "
+                 "there in the background (the password from PGPASSWORD, PGPASSFILE or "
+                 "SCADAS_FLEET_PASSWORD_FILE, never printed)")
+      ->envname(scadas::kFleetUrlEnv);
   app.add_flag("--always-look", g.always_look,
                "Call vision on every scene question, even when the scene memory holds this very "
                "view (by default a matching view's stored facts are reused and vision is skipped)");
