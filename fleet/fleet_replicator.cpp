@@ -105,9 +105,9 @@ struct FleetReplicator::Impl {
     return Status::Ok();
   }
 
-  // One batch; *sent is false when the outbox had nothing new.
-  Status ReplicateBatch(bool* sent) {
-    *sent = false;
+  // How far the fleet has the outbox, and how much waits: read from the
+  // car's file, so Progress() tells the truth offline too.
+  Status ReadOutboxState() {
     if (!acked) {
       Result<long long> through = source->ReplicatedThrough(target);
       if (!through.ok()) return through.status();
@@ -115,12 +115,17 @@ struct FleetReplicator::Impl {
     }
     Result<long long> last = source->LastSeq();
     if (!last.ok()) return last.status();
-    {
-      std::lock_guard<std::mutex> lock(mu);
-      progress.acked_seq = *acked;
-      progress.last_seq = *last;
-      progress.lag_rows = std::max(0LL, *last - *acked);
-    }
+    std::lock_guard<std::mutex> lock(mu);
+    progress.acked_seq = *acked;
+    progress.last_seq = *last;
+    progress.lag_rows = std::max(0LL, *last - *acked);
+    return Status::Ok();
+  }
+
+  // One batch; *sent is false when the outbox had nothing new.
+  Status ReplicateBatch(bool* sent) {
+    *sent = false;
+    if (Status s = ReadOutboxState(); !s.ok()) return s;
     Result<std::vector<OutboxRow>> rows = source->Read(*acked, options.batch_rows);
     if (!rows.ok()) return rows.status();
     if (rows->empty()) return Status::Ok();
@@ -165,6 +170,7 @@ struct FleetReplicator::Impl {
       bool stop = Stopping();
       if (stop && Clock::now() >= stop_deadline) break;
       if (conn == nullptr) {
+        if (Status s = ReadOutboxState(); !s.ok()) RecordError(s);
         if (Status s = Connect(); !s.ok()) {
           RecordError(s);
           if (stop) break;  // one try for the flush, within its budget

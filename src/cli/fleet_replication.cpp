@@ -21,9 +21,10 @@ FleetReplication::~FleetReplication() {
   // Said only when something is left, so a clean exit stays quiet; the rows
   // are safe in the outbox and go with the next run that reaches the fleet.
   if (p.lag_rows > 0) {
+    // libpq's errors run to a second line of hints; the first says what failed.
+    const std::string error = p.last_error.substr(0, p.last_error.find('\n'));
     std::cerr << "scadas: fleet: " << p.lag_rows << " rows wait in this car's outbox for the "
-              << "next connection" << (p.last_error.empty() ? "" : " (" + p.last_error + ")")
-              << "\n";
+              << "next connection" << (error.empty() ? "" : "; last error: " + error) << "\n";
   }
 }
 
