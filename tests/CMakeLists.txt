@@ -212,3 +212,6 @@ fleet_test(fleet_audit_test)
 fleet_test(fleet_cli_test)
 add_dependencies(fleet_cli_test scadas)
 fleet_test(fleet_car_test)
+# What the fleet's knowledge of a route costs the car (docs/fleet.md).
+add_executable(fleet_knowledge_bench fleet_knowledge_bench.cpp)
+target_link_libraries(fleet_knowledge_bench PRIVATE scadas_core scadas_memory nlohmann_json::nlohmann_json scadas_warnings)
