@@ -11,7 +11,6 @@ add_library(scadas_fleet STATIC
   fleet_schema_sql.cpp
   fleet_rows.cpp
   fleet_replicator.cpp
-  outbox_source.cpp
   in_memory_source.cpp
   fleet_connect.cpp
   fleet_audit.cpp

@@ -23,7 +23,7 @@ using std::chrono::milliseconds;
 
 struct FleetReplicator::Impl {
   FleetReplicatorOptions options;
-  std::unique_ptr<ReplicationSource> source;
+  std::unique_ptr<MemoryOutbox> source;
   std::string target;  // the URL without credentials: the outbox's name for this fleet
   std::vector<std::string> secrets;  // passwords, only to scrub messages
 
@@ -200,7 +200,7 @@ struct FleetReplicator::Impl {
 };
 
 Result<std::unique_ptr<FleetReplicator>> FleetReplicator::Create(
-    std::unique_ptr<ReplicationSource> source, FleetReplicatorOptions options) {
+    std::unique_ptr<MemoryOutbox> source, FleetReplicatorOptions options) {
   if (source == nullptr) return Status::InvalidArgument("no replication source");
   Result<PgConnectOptions> connect = FleetConnectOptions(options.url, options.password);
   if (!connect.ok()) return connect.status();

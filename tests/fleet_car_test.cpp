@@ -23,7 +23,6 @@ namespace {
 using std::chrono::milliseconds;
 
 constexpr const char* kAsk = "could you recommend a safe speed for this road";
-constexpr const char* kCarPassword = "Car-Pa55word";
 
 SceneFacts HighwayFog() {
   SceneFacts f;
@@ -62,7 +61,7 @@ class Car {
     Result<std::unique_ptr<MemoryOutbox>> outbox = MemoryOutbox::Open(db);
     EXPECT_TRUE(outbox.ok()) << outbox.status().ToString();
     if (!outbox.ok()) return;
-    auto r = FleetReplicator::Create(OutboxReplicationSource(std::move(*outbox)), std::move(*fleet));
+    auto r = FleetReplicator::Create(std::move(*outbox), std::move(*fleet));
     EXPECT_TRUE(r.ok()) << r.status().ToString();
     if (!r.ok()) return;
     replicator_ = std::move(*r);
@@ -106,22 +105,10 @@ class FleetCarTest : public FleetDbTest {
   void SetUp() override {
     StartFleet();
     if (IsSkipped() || HasFatalFailure()) return;
-    CreateLogin("car", kCarPassword, "scadas_fleet_writer");
-  }
-  FleetReplicatorOptions Options(int port = 0) {
-    FleetReplicatorOptions o;
-    o.url = pg_->TcpUrl("car", kCarPassword, "postgres", port);
-    o.min_backoff = milliseconds(50);
-    o.max_backoff = milliseconds(400);
-    o.idle_poll = milliseconds(20);
-    o.connect_timeout = milliseconds(1000);
-    o.query_timeout = milliseconds(1000);
-    o.summary_interval = milliseconds(100);
-    o.migrate = false;  // a car's role may not; the fixture migrated
-    return o;
+    AddCarLogin();
   }
   std::unique_ptr<Car> NewCar(const std::string& name, const std::string& driver, int port = 0) {
-    return std::make_unique<Car>(dir_.file(name + ".db"), name, driver, Options(port));
+    return std::make_unique<Car>(dir_.file(name + ".db"), name, driver, CarOptions(port));
   }
   // Another driver at the wheel of car `name`, whose own Car replicates.
   std::unique_ptr<Car> NewDriverOf(const std::string& name, const std::string& driver) {

@@ -77,6 +77,23 @@ class FleetDbTest : public ::testing::Test {
     return r.ok() ? r->GetInt(0, 0) : -1;
   }
 
+  // The cars' login (a scadas_fleet_writer) and a car's replicator options
+  // through it: quick retries and pulls, since the tests cut links.
+  static constexpr const char* kCarPassword = "Car-Pa55word";
+  void AddCarLogin() { CreateLogin("car", kCarPassword, "scadas_fleet_writer"); }
+  FleetReplicatorOptions CarOptions(int port = 0) {
+    FleetReplicatorOptions o;
+    o.url = pg_->TcpUrl("car", kCarPassword, "postgres", port);
+    o.batch_rows = 50;
+    o.min_backoff = std::chrono::milliseconds(50);
+    o.max_backoff = std::chrono::milliseconds(400);
+    o.idle_poll = std::chrono::milliseconds(20);
+    o.connect_timeout = std::chrono::milliseconds(1000);
+    o.query_timeout = std::chrono::milliseconds(1000);
+    o.summary_interval = std::chrono::milliseconds(100);
+    o.migrate = false;  // the car's role may not; the fixture migrated
+    return o;
+  }
   // Waits until the replicator has acknowledged everything up to `seq`.
   bool WaitAcked(const FleetReplicator& r, long long seq,
                  std::chrono::milliseconds limit = std::chrono::milliseconds(20000)) {

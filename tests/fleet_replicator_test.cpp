@@ -21,26 +21,12 @@ namespace {
 using std::chrono::milliseconds;
 using testing::TcpProxy;
 
-constexpr const char* kCarPassword = "Car-Pa55word";
-
 class FleetReplicatorTest : public FleetDbTest {
  protected:
   void SetUp() override {
     StartFleet();
     if (IsSkipped() || HasFatalFailure()) return;
-    CreateLogin("car", kCarPassword, "scadas_fleet_writer");
-  }
-  FleetReplicatorOptions Options(int port = 0) {
-    FleetReplicatorOptions o;
-    o.url = pg_->TcpUrl("car", kCarPassword, "postgres", port);
-    o.batch_rows = 50;
-    o.min_backoff = milliseconds(50);
-    o.max_backoff = milliseconds(400);
-    o.idle_poll = milliseconds(20);
-    o.connect_timeout = milliseconds(1000);
-    o.query_timeout = milliseconds(1000);
-    o.migrate = false;  // the car's role may not; the fixture migrated
-    return o;
+    AddCarLogin();
   }
   // The replicator and a raw pointer to its source (which it owns).
   std::unique_ptr<FleetReplicator> Replicator(std::unique_ptr<InMemorySource> source,
@@ -58,7 +44,7 @@ TEST_F(FleetReplicatorTest, ThreeCarsReplicateEveryRowOnce) {
     auto s = std::make_unique<InMemorySource>("car" + std::to_string(c));
     for (int t = 0; t < 40 + 10 * c; ++t) s->AppendTurn("driver" + std::to_string(t % 4), "e1", 30);
     sources.push_back(s.get());
-    cars.push_back(Replicator(std::move(s), Options()));
+    cars.push_back(Replicator(std::move(s), CarOptions()));
     ASSERT_TRUE(cars.back());
   }
   for (auto& r : cars) r->Start();
@@ -83,14 +69,14 @@ TEST_F(FleetReplicatorTest, ResendingAnOutboxDoublesNothing) {
   auto s = std::make_unique<InMemorySource>("car0");
   for (int t = 0; t < 30; ++t) s->AppendTurn("alice", "e1", 30);
   std::vector<OutboxRow> rows = s->Rows();
-  auto first = Replicator(std::move(s), Options());
+  auto first = Replicator(std::move(s), CarOptions());
   first->Start();
   ASSERT_TRUE(WaitAcked(*first, 90));
   first->Stop();
   // A car restored from a backup taken before its marks: it sends all again.
   auto again = std::make_unique<InMemorySource>("car0");
   for (const OutboxRow& r : rows) again->Append(r.kind, r.driver, r.payload);
-  auto second = Replicator(std::move(again), Options());
+  auto second = Replicator(std::move(again), CarOptions());
   second->Start();
   ASSERT_TRUE(WaitAcked(*second, 90));
   EXPECT_EQ(second->Progress().rows_sent, 90);
@@ -103,7 +89,7 @@ TEST_F(FleetReplicatorTest, CarCutOffKeepsWritingAndRejoinsLosingNothing) {
   ASSERT_TRUE(proxy.ok());
   auto s = std::make_unique<InMemorySource>("car2");
   InMemorySource* source = s.get();
-  auto car = Replicator(std::move(s), Options((*proxy)->port()));
+  auto car = Replicator(std::move(s), CarOptions((*proxy)->port()));
   car->Start();
   for (int t = 0; t < 10; ++t) source->AppendTurn("alice", "e1", 30);
   ASSERT_TRUE(WaitAcked(*car, 30)) << car->Progress().last_error;
@@ -137,7 +123,7 @@ TEST_F(FleetReplicatorTest, CarCutOffKeepsWritingAndRejoinsLosingNothing) {
 TEST_F(FleetReplicatorTest, ServerKilledMidReplicationLosesNothing) {
   auto s = std::make_unique<InMemorySource>("car1");
   InMemorySource* source = s.get();
-  auto car = Replicator(std::move(s), Options());
+  auto car = Replicator(std::move(s), CarOptions());
   car->Start();
   std::atomic<bool> writing{true};
   std::thread turns([&] {
@@ -169,7 +155,7 @@ TEST_F(FleetReplicatorTest, PasswordNeverInErrorsOrLogs) {
   auto previous = spdlog::default_logger();
   spdlog::set_default_logger(logger);
   const std::string wrong = "Wr0ng-Pa55-in-URL";
-  FleetReplicatorOptions o = Options();
+  FleetReplicatorOptions o = CarOptions();
   o.url = pg_->TcpUrl("car", wrong);
   auto car = Replicator(std::make_unique<InMemorySource>("car3"), o);
   car->Start();
@@ -193,14 +179,14 @@ TEST_F(FleetReplicatorTest, FleetKnowledgeOfTheRouteIsPulledDown) {
   for (const char* d : {"d1", "d2", "d3"}) a->AppendTurn(d, "e1", 30);
   for (const char* d : {"d4", "d5"}) b->AppendTurn(d, "e1", 40);
   for (const char* d : {"d1", "d2", "d3", "d4"}) b->AppendTurn(d, "e2", 25);
-  auto ra = Replicator(std::move(a), Options());
-  auto rb = Replicator(std::move(b), Options());
+  auto ra = Replicator(std::move(a), CarOptions());
+  auto rb = Replicator(std::move(b), CarOptions());
   ra->Start();
   rb->Start();
   ASSERT_TRUE(WaitAcked(*ra, 9) && WaitAcked(*rb, 18));
   auto s = std::make_unique<InMemorySource>("carC", std::vector<std::string>{"e1", "e2"});
   InMemorySource* source = s.get();
-  FleetReplicatorOptions o = Options();
+  FleetReplicatorOptions o = CarOptions();
   o.summary_interval = milliseconds(100);
   auto rc = Replicator(std::move(s), o);
   rc->Start();
@@ -223,7 +209,7 @@ TEST_F(FleetReplicatorTest, FleetKnowledgeOfTheRouteIsPulledDown) {
 TEST_F(FleetReplicatorTest, StopFlushesWithinItsDeadline) {
   auto s = std::make_unique<InMemorySource>("car4");
   for (int t = 0; t < 200; ++t) s->AppendTurn("alice", "e1", 30);
-  FleetReplicatorOptions o = Options();
+  FleetReplicatorOptions o = CarOptions();
   o.stop_deadline = milliseconds(5000);
   auto car = Replicator(std::move(s), o);
   car->Start();
@@ -240,7 +226,7 @@ TEST_F(FleetReplicatorTest, StopReturnsPromptlyWhenTheFleetIsUnreachable) {
   (*proxy)->Blackhole();
   auto s = std::make_unique<InMemorySource>("car5");
   s->AppendTurn("alice", "e1", 30);
-  FleetReplicatorOptions o = Options((*proxy)->port());
+  FleetReplicatorOptions o = CarOptions((*proxy)->port());
   o.stop_deadline = milliseconds(300);
   auto car = Replicator(std::move(s), o);
   car->Start();

@@ -211,7 +211,7 @@ int RunFleetSync(const GlobalOptions& g, const std::string& url, double timeout_
   FleetReplicatorOptions options;
   options.url = url;
   Result<std::unique_ptr<FleetReplicator>> r =
-      FleetReplicator::Create(OutboxReplicationSource(std::move(*outbox)), std::move(options));
+      FleetReplicator::Create(std::move(*outbox), std::move(options));
   if (!r.ok()) return Fail(r.status().message());
   (*r)->Start();
   const auto deadline = std::chrono::steady_clock::now() +

@@ -36,7 +36,7 @@ Result<FleetReplication> StartFleetReplication(const GlobalOptions& g, const Sce
   FleetReplicatorOptions options;
   options.url = *url;
   Result<std::unique_ptr<FleetReplicator>> replicator =
-      FleetReplicator::Create(OutboxReplicationSource(std::move(*outbox)), std::move(options));
+      FleetReplicator::Create(std::move(*outbox), std::move(options));
   if (!replicator.ok()) return replicator.status();
   return FleetReplication(std::move(*replicator));
 }

@@ -22,23 +22,6 @@
 
 namespace scadas {
 
-// What the replicator reads from and writes back to: the car's outbox. The
-// signatures are MemoryOutbox's; OutboxReplicationSource() adapts one, and
-// tests use an in-memory one. Called from the replicator's thread only.
-class ReplicationSource {
- public:
-  virtual ~ReplicationSource() = default;
-  virtual Result<std::vector<OutboxRow>> Read(long long after_seq, int limit) = 0;
-  virtual Result<long long> ReplicatedThrough(const std::string& target) = 0;
-  virtual Status MarkReplicated(const std::string& target, long long seq) = 0;
-  virtual Result<long long> LastSeq() = 0;
-  virtual Result<std::vector<std::string>> KnownEdges(int limit) = 0;
-  virtual Status StoreFleetSummaries(const std::vector<std::string>& edges,
-                                     const std::vector<FleetPlaceSummary>& summaries) = 0;
-};
-
-// The car's outbox as a source (takes ownership).
-std::unique_ptr<ReplicationSource> OutboxReplicationSource(std::unique_ptr<MemoryOutbox> outbox);
 
 struct FleetReplicatorOptions {
   std::string url;  // --fleet / SCADAS_FLEET_URL
@@ -74,7 +57,7 @@ class FleetReplicator {
  public:
   // kInvalidArgument without a URL; the password file's errors (a file
   // others may read is refused). Does not connect: Start() does, later.
-  static Result<std::unique_ptr<FleetReplicator>> Create(std::unique_ptr<ReplicationSource> source,
+  static Result<std::unique_ptr<FleetReplicator>> Create(std::unique_ptr<MemoryOutbox> source,
                                                          FleetReplicatorOptions options);
   FleetReplicator(const FleetReplicator&) = delete;
   FleetReplicator& operator=(const FleetReplicator&) = delete;

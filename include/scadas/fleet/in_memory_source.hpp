@@ -10,11 +10,11 @@
 #include <string>
 #include <vector>
 
-#include "scadas/fleet/fleet_replicator.hpp"
+#include "scadas/memory/memory_outbox.hpp"
 
 namespace scadas {
 
-class InMemorySource : public ReplicationSource {
+class InMemorySource : public MemoryOutbox {
  public:
   InMemorySource(std::string vehicle, std::vector<std::string> edges = {})
       : vehicle_(std::move(vehicle)), edges_(std::move(edges)) {}

@@ -13,7 +13,8 @@
 // from the local file and never waits on the network.
 //
 // MemoryOutbox opens its own SQLite connection (no faiss index), so the
-// replicator's thread never shares a connection with the agent's turn.
+// replicator's thread never shares a connection with the agent's turn. The
+// fleet's InMemorySource is the same interface over a vector (tests, bench).
 //
 // Payloads are JSON objects, self-contained so the fleet needs no joins:
 //   scene:          driver, vehicle, time, route, edge, lane, pos_m, pos_bucket,
