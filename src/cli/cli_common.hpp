@@ -102,11 +102,12 @@ class FleetReplication {
  private:
   std::unique_ptr<FleetReplicator> replicator_;
 };
-// Starts it for the memory at g.MemoryPath() (already open, so migrated);
-// inactive without --fleet or without `memory`. A bad URL or an unreadable
-// password file is an error; an unreachable fleet is not (the car works
-// offline and catches up later).
-Result<FleetReplication> StartFleetReplication(const GlobalOptions& g, const SceneMemory* memory);
+// Starts it for `memory`, open at `path` (so migrated); inactive without
+// --fleet or without a memory. A bad URL or an unreadable password file is
+// an error; an unreachable fleet is not (the car works offline and catches
+// up later).
+Result<FleetReplication> StartFleetReplication(const GlobalOptions& g, const SceneMemory* memory,
+                                               const std::string& path);
 
 // `scadas fleet audit|stats|bench|sync` (the fleet database, --fleet URL).
 void RegisterFleet(CLI::App& app, const GlobalOptions& g,

@@ -90,7 +90,7 @@ int RunChatOnSim(const GlobalOptions& g, const ChatOptions& o, ReasoningBackend 
   }
   Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "chat");
   if (!memory.ok()) return Fail(memory.status().message());
-  Result<FleetReplication> fleet = StartFleetReplication(g, memory->get());
+  Result<FleetReplication> fleet = StartFleetReplication(g, memory->get(), g.MemoryPath());
   if (!fleet.ok()) return Fail(fleet.status().message());
   AgentOptions options = g.AgentOptionsWith(memory->get());
   Agent agent(std::move(backend.modules), v->get(), backend.vision.get(), options);
@@ -134,7 +134,7 @@ int RunChat(const GlobalOptions& g, const ChatOptions& o) {
 
   Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "chat");
   if (!memory.ok()) return Fail(memory.status().message());
-  Result<FleetReplication> fleet = StartFleetReplication(g, memory->get());
+  Result<FleetReplication> fleet = StartFleetReplication(g, memory->get(), g.MemoryPath());
   if (!fleet.ok()) return Fail(fleet.status().message());
   VirtualVehicle vehicle(*start);
   AgentOptions options = g.AgentOptionsWith(memory->get());

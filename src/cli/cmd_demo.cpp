@@ -53,6 +53,7 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
   // default a fresh one for this run, so every demo tells the same story:
   // the driver's lap-1 choice at a place is what later laps propose.
   std::unique_ptr<SceneMemory> memory;
+  FleetReplication fleet;
   std::string scratch;
   if (!g.no_memory) {
     std::string path = g.memory_path;
@@ -66,10 +67,15 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
     if (!m.ok()) return Fail(m.status().message());
     memory = std::move(*m);
     o.memory = memory.get();
+    // A scratch memory is a new car each run: `demo --fleet` runs a fleet.
+    Result<FleetReplication> f = StartFleetReplication(g, memory.get(), path);
+    if (!f.ok()) return Fail(f.status().message());
+    fleet = std::move(*f);
   }
   // With --json the dialogue goes to stderr so stdout holds the one object.
   std::ostream& dialogue = g.json ? std::cerr : std::cout;
   Result<DemoSummary> s = RunDemo(o, dialogue, std::cerr);
+  fleet = FleetReplication();  // flushed before the scratch file goes
   memory.reset();
   if (!scratch.empty()) std::filesystem::remove_all(scratch);
   if (!s.ok()) return Fail(s.status().message());

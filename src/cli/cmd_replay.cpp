@@ -30,7 +30,7 @@ int RunReplay(const GlobalOptions& g, const ReplayOptions& o) {
   }
   Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "replay " + o.file);
   if (!memory.ok()) return Fail(memory.status().message());
-  Result<FleetReplication> fleet = StartFleetReplication(g, memory->get());
+  Result<FleetReplication> fleet = StartFleetReplication(g, memory->get(), g.MemoryPath());
   if (!fleet.ok()) return Fail(fleet.status().message());
   session.agent = g.AgentOptionsWith(memory->get());
   session.on_turn = [&g](const TurnTrace& t) { PrintTurn(t, g.json, std::cout); };

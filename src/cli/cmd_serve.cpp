@@ -84,7 +84,7 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
   if (!backend.ok()) return Fail(backend.status().message());
   Result<std::unique_ptr<SceneMemory>> memory = OpenMemoryForAgent(g, "serve");
   if (!memory.ok()) return Fail(memory.status().message());
-  Result<FleetReplication> fleet = StartFleetReplication(g, memory->get());
+  Result<FleetReplication> fleet = StartFleetReplication(g, memory->get(), g.MemoryPath());
   if (!fleet.ok()) return Fail(fleet.status().message());
 
   InstallStopSignals();  // Ctrl-C / SIGTERM: close the pages and SUMO, exit 0

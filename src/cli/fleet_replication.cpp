@@ -28,10 +28,11 @@ FleetReplication::~FleetReplication() {
   }
 }
 
-Result<FleetReplication> StartFleetReplication(const GlobalOptions& g, const SceneMemory* memory) {
+Result<FleetReplication> StartFleetReplication(const GlobalOptions& g, const SceneMemory* memory,
+                                               const std::string& path) {
   std::optional<std::string> url = FleetUrlFrom(g.fleet_url);
   if (!url || memory == nullptr) return FleetReplication();
-  Result<std::unique_ptr<MemoryOutbox>> outbox = MemoryOutbox::Open(g.MemoryPath());
+  Result<std::unique_ptr<MemoryOutbox>> outbox = MemoryOutbox::Open(path);
   if (!outbox.ok()) return outbox.status();
   FleetReplicatorOptions options;
   options.url = *url;
