@@ -24,6 +24,7 @@ namespace {
 constexpr double kHorizontalFovDeg = 70;
 
 // The renderer's private drawing steps (camera_*.hpp beside this file).
+using render::AddHalos;
 using render::ApplyFog;
 using render::Bgr;
 using render::Camera;
@@ -40,6 +41,7 @@ using render::kSkyDepth;
 using render::Layout;
 using render::MakeLayout;
 using render::MirrorOnWetRoad;
+using render::NightFogAirlight;
 using render::Palette;
 using render::Window;
 
@@ -166,6 +168,7 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
     }
   }
   // Emissive: lit windows and tail lights (brake-light red, brighter at night).
+  const cv::Mat3f unlit = v.night ? img.clone() : cv::Mat3f();
   for (const Window& w : windows) {
     if (v.night && w.lit) {
       FillPoly(img, depth, w.quad, Bgr(90, 200, 250),
@@ -177,7 +180,12 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
   }
   if (wet) MirrorOnWetRoad(c, l, img, depth);
 
-  ApplyFog(depth, beta, pal.airlight, weather == Weather::kClear, img);
+  if (v.night && weather == Weather::kFog) {
+    ApplyFog(depth, beta, NightFogAirlight(rng), false, img);
+    AddHalos(cv::Mat3f(cv::max(img - unlit, 0.0)), beta, img);
+  } else {
+    ApplyFog(depth, beta, pal.airlight, weather == Weather::kClear, img);
+  }
   if (wet) DrawRain(c, v, v.night ? Bgr(70, 70, 72) : pal.airlight * 0.95f, rng, img);
 
   auto jpeg = EncodeJpeg(img, o.jpeg_quality);

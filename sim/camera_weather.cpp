@@ -45,8 +45,8 @@ void DrawWindscreenDrops(std::mt19937& rng, cv::Mat3f& img) {
   const int n = 12 + static_cast<int>(rng() % 40);
   for (int i = 0; i < n; ++i) {
     const double x0 = ux(rng), y0 = uy(rng), r = ur(rng) * W / 640.0;
-    for (int y = std::max(0, static_cast<int>(y0 - r)); y < std::min(H, static_cast<int>(y0 + r) + 1);
-         ++y) {
+    for (int y = std::max(0, static_cast<int>(y0 - r));
+         y < std::min(H, static_cast<int>(y0 + r) + 1); ++y) {
       for (int x = std::max(0, static_cast<int>(x0 - r));
            x < std::min(W, static_cast<int>(x0 + r) + 1); ++x) {
         const double dx = x - x0, dy = y - y0, q = std::sqrt(dx * dx + dy * dy) / r;
@@ -106,10 +106,30 @@ void ApplyFog(const cv::Mat1f& depth, double beta, const cv::Vec3f& airlight, bo
   }
 }
 
+cv::Vec3f NightFogAirlight(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  const bool sodium = u(rng) < 0.5;
+  const double level = 0.4 + 0.6 * u(rng);
+  return (sodium ? Bgr(40, 105, 170) : Bgr(118, 118, 124)) * static_cast<float>(level);
+}
+
+void AddHalos(const cv::Mat3f& lights, double beta, cv::Mat3f& img) {
+  const double w = img.cols;
+  const double thick = std::clamp(beta / 0.05, 0.2, 2.0);  // 1 at about 80 m of visibility
+  cv::Mat3f near_halo, wide_glow;
+  cv::GaussianBlur(lights, near_halo, cv::Size(0, 0), w / 160 * (1 + thick));
+  cv::GaussianBlur(lights, wide_glow, cv::Size(0, 0), w / 30);
+  img += near_halo * (0.8 * thick) + wide_glow * (0.35 * thick);
+}
+
 void DrawRain(const Camera& c, const CameraView& v, const cv::Vec3f& mist, std::mt19937& rng,
               cv::Mat3f& img) {
   DrawSpray(c, v, mist, img);
-  DrawWindscreenDrops(rng, img);
+  // The wipers: just after a sweep the glass is clear (no drops, no film),
+  // so neither blur nor drops alone can tell rain.
+  std::uniform_real_distribution<double> u(0, 1);
+  const double since_sweep = u(rng);
+  if (since_sweep > 0.3) DrawWindscreenDrops(rng, img);
   std::uniform_real_distribution<double> ux(0, img.cols), uy(0, img.rows), ul(8, 24), u01(0, 1);
   const double streak_density = u01(rng) < 0.4 ? 0 : 0.3 + 0.7 * u01(rng);
   if (streak_density > 0) {
@@ -123,7 +143,8 @@ void DrawRain(const Camera& c, const CameraView& v, const cv::Vec3f& mist, std::
     }
     cv::addWeighted(img, 0.7, streaks, 0.3, 0, img);
   }
-  cv::GaussianBlur(img, img, cv::Size(0, 0), img.cols / 400.0);
+  if (since_sweep > 0.5)
+    cv::GaussianBlur(img, img, cv::Size(0, 0), img.cols / 400.0 * (2 * since_sweep - 0.4));
 }
 
 }  // namespace scadas::render

@@ -23,8 +23,19 @@ void MirrorOnWetRoad(const Camera& c, const Layout& l, cv::Mat3f& img, const cv:
 void ApplyFog(const cv::Mat1f& depth, double beta, const cv::Vec3f& airlight, bool clear_sky,
               cv::Mat3f& img);
 
-// Rain: spray, drops on the glass and a water film (blur) always; streaks
-// only in some frames (in a heavy downpour, or lit by the sun or headlights).
+// Night fog is lit: street lamps and headlights scatter in the droplets, so
+// the veil glows, sodium-orange or white, from a dim to a bright glow (one
+// draw from `rng`).
+cv::Vec3f NightFogAirlight(std::mt19937& rng);
+
+// Halos: the light of the emissive sources (`lights`, the frame's lit
+// windows and lamps alone) scattered forward around them, wider and
+// stronger as the fog thickens (`beta`, 1/m).
+void AddHalos(const cv::Mat3f& lights, double beta, cv::Mat3f& img);
+
+// Rain: spray always; drops on the glass and a water film (blur) unless the
+// wipers have just swept; streaks only in some frames (in a heavy downpour,
+// or lit by the sun or headlights).
 void DrawRain(const Camera& c, const CameraView& v, const cv::Vec3f& mist, std::mt19937& rng,
               cv::Mat3f& img);
 

@@ -22,24 +22,26 @@ FrameSignals Frame(const SceneSignals& scene, int haze_rows, int vehicles, int l
 // realdata/images/fog/dawn_mist-021.jpg: dense fog, vehicles fading out.
 FrameSignals DenseFogPhoto() {
   return Frame({.mean_luma = 198.464, .top_luma = 216, .contrast = 0.100088,
-                .dark_channel = 0.742554, .airlight = 0.901961, .saturation = 0.0465476,
-                .edge_density = 0.00785686, .haze_beta = 0.118676, .streaks_slant = 0,
-                .streaks_mirror = 0, .sky_saturation = 0.0371285, .road_vertical = 0.405653,
-                .mirror_corr = 0.146199, .road_glare = 1, .fine_detail = 0.0790961,
-                .sky_luma_std = 0.0404538, .fog_score = 4.33775, .rain_score = -4,
-                .urban_score = -0.833457, .marking_lines = 1},
-               70, 6, 1);
+                .dark_channel = 0.747916, .airlight = 0.890196, .saturation = 0.0333034,
+                .edge_density = 0.00785686, .haze_beta = 0.17016, .streaks_slant = 0,
+                .streaks_mirror = 0, .sky_saturation = 0.0304965, .blue_sky = 0,
+                .road_vertical = 0.405653, .mirror_corr = 0.146199, .road_glare = 1,
+                .fine_detail = 0.0790961, .sky_luma_std = 0.0404538, .light_halo = 0.729204,
+                .fog_score = 4.53706, .rain_score = -4, .urban_score = -0.833457,
+                .marking_lines = 1},
+               70, 3, 1);
 }
 
 // realdata/images/clear/udacity_lanelines_solidYellowLeft.jpg: a sunny highway.
 FrameSignals ClearHighwayPhoto() {
   return Frame({.mean_luma = 130.438, .top_luma = 151, .contrast = 0.135691,
-                .dark_channel = 0.396777, .airlight = 0.615686, .saturation = 0.240994,
-                .edge_density = 0.138785, .haze_beta = 0.00517517, .streaks_slant = 0.000351562,
-                .streaks_mirror = 0.000247396, .sky_saturation = 0.31928,
+                .dark_channel = 0.421613, .airlight = 0.705882, .saturation = 0.192324,
+                .edge_density = 0.138785, .haze_beta = 0.00340489, .streaks_slant = 0.000351562,
+                .streaks_mirror = 0.000247396, .sky_saturation = 0.204025, .blue_sky = 0.786108,
                 .road_vertical = 0.358599, .mirror_corr = -0.140865, .road_glare = 0.219336,
-                .fine_detail = 0.229594, .sky_luma_std = 0.12193, .fog_score = -4.87714,
-                .rain_score = -3.93056, .urban_score = -7.85271, .marking_lines = 15},
+                .fine_detail = 0.229594, .sky_luma_std = 0.12193, .light_halo = -0.347963,
+                .fog_score = -1.84053, .rain_score = -3.93056, .urban_score = -7.85271,
+                .marking_lines = 15},
                66, 3, 5);
 }
 
@@ -47,12 +49,12 @@ FrameSignals ClearHighwayPhoto() {
 // a dark frame under a black sky.
 FrameSignals NightHighwayFrame() {
   return Frame({.mean_luma = 43.7479, .top_luma = 16, .contrast = 0.122321,
-                .dark_channel = 0.136364, .airlight = 0.352941, .saturation = 0.303798,
-                .edge_density = 0.0353646, .haze_beta = 0.0235653, .streaks_slant = 0,
-                .streaks_mirror = 0, .sky_saturation = 0.640392, .road_vertical = 0.338665,
-                .mirror_corr = -0.299977, .road_glare = 1, .fine_detail = 0.105489,
-                .sky_luma_std = 0.0257851, .fog_score = -14.5325, .rain_score = -4,
-                .urban_score = -3, .marking_lines = 4},
+                .dark_channel = 0.127529, .airlight = 0.313725, .saturation = 0.356382,
+                .edge_density = 0.0353646, .haze_beta = 0.0264429, .streaks_slant = 0,
+                .streaks_mirror = 0, .sky_saturation = 0.554808, .blue_sky = 0,
+                .road_vertical = 0.338665, .mirror_corr = -0.299977, .road_glare = 1,
+                .fine_detail = 0.105489, .sky_luma_std = 0.0257851, .light_halo = 0.228505,
+                .fog_score = -12.4481, .rain_score = -4, .urban_score = -3, .marking_lines = 4},
                28, 0, 3);
 }
 
@@ -60,12 +62,13 @@ FrameSignals NightHighwayFrame() {
 // the frame above the "dark frame" bound, the sky above stays dark.
 FrameSignals LitDowntownNightFrame() {
   return Frame({.mean_luma = 65.387, .top_luma = 52, .contrast = 0.140625,
-                .dark_channel = 0.187656, .airlight = 0.392157, .saturation = 0.140432,
-                .edge_density = 0.153194, .haze_beta = 0.0618918, .streaks_slant = 0.00159288,
-                .streaks_mirror = 0.00204427, .sky_saturation = 0.26395,
+                .dark_channel = 0.185593, .airlight = 0.396078, .saturation = 0.156689,
+                .edge_density = 0.153194, .haze_beta = 0.0573385, .streaks_slant = 0.00159288,
+                .streaks_mirror = 0.00204427, .sky_saturation = 0.231799, .blue_sky = 0,
                 .road_vertical = 0.355764, .mirror_corr = 0.0337317, .road_glare = 0.960352,
-                .fine_detail = 0.320212, .sky_luma_std = 0.141216, .fog_score = -4.8009,
-                .rain_score = -3.69907, .urban_score = 4.19279, .marking_lines = 5},
+                .fine_detail = 0.320212, .sky_luma_std = 0.141216, .light_halo = 0.207597,
+                .fog_score = -4.01002, .rain_score = -3.69907, .urban_score = 4.19279,
+                .marking_lines = 5},
                60, 4, 2);
 }
 
@@ -84,10 +87,10 @@ TEST(SceneClassification, ShortHazeFitVisibilityIsFogAtThatDistance) {
   EXPECT_EQ(a.facts.weather, Weather::kFog);
   EXPECT_FALSE(a.unsure);
   EXPECT_GT(a.confidence, 0.9);
-  EXPECT_EQ(a.facts.visibility_m, 33);  // 3.912 / beta, rounded
+  EXPECT_EQ(a.facts.visibility_m, 23);  // 3.912 / beta, rounded
   EXPECT_EQ(a.facts.light, Light::kDay);
-  EXPECT_EQ(a.facts.traffic, Traffic::kHeavy);
-  EXPECT_EQ(a.description, "highway, heavy traffic, fog, visibility about 30 m");
+  EXPECT_EQ(a.facts.traffic, Traffic::kModerate);
+  EXPECT_EQ(a.description, "highway, moderate traffic, fog, visibility about 20 m");
 }
 
 TEST(SceneClassification, FogWithoutAGroundProfileGetsATypicalFogDistance) {
@@ -102,8 +105,13 @@ TEST(SceneClassification, ClearDayReadsAtLeastAKilometre) {
   const SceneAnalysis a = ClassifyScene(ClearHighwayPhoto()).analysis;
   EXPECT_EQ(a.facts.weather, Weather::kClear);
   EXPECT_GT(a.confidence, 0.9);
-  // The fit says 756 m; in clear air that is a lower bound the camera cannot resolve.
-  EXPECT_EQ(a.facts.visibility_m, 1000);
+  // In clear air the fit is a lower bound the camera cannot resolve: a clear
+  // day never reads under 1000 m (this photo's fit says 1149 m).
+  ASSERT_TRUE(a.facts.visibility_m.has_value());
+  EXPECT_GE(*a.facts.visibility_m, 1000);
+  FrameSignals hazier = ClearHighwayPhoto();
+  hazier.scene.haze_beta = 3.912 / 756;
+  EXPECT_EQ(ClassifyScene(hazier).analysis.facts.visibility_m, 1000);
   EXPECT_EQ(a.facts.road_type, RoadType::kHighway);
   EXPECT_EQ(a.facts.lanes, 5);
   EXPECT_EQ(a.facts.lane_markings, true);
@@ -143,7 +151,7 @@ TEST(SceneClassification, TruncatedFrameIsUnsureButKeepsTheFittedVisibility) {
   EXPECT_TRUE(a.unsure);
   EXPECT_EQ(a.facts.weather, Weather::kUnknown);
   EXPECT_LT(a.confidence, 0.3);
-  EXPECT_EQ(a.facts.visibility_m, 33);  // no clear day's floor when unsure
+  EXPECT_EQ(a.facts.visibility_m, 23);  // no clear day's floor when unsure
 }
 
 TEST(SceneClassification, SignalsFarFromAnyTrainingFrameAreUnsure) {

@@ -79,6 +79,76 @@ TEST(WeatherModel, RainWithoutStreaksIsStillRain) {
   EXPECT_GE(read_rain, without * 9 / 10) << read_rain << " of " << without;
 }
 
+// Just after a wiper sweep the glass is clear: rain frames as sharp as a
+// clear day's must still read as rain (the wet road, spray, a grey sky),
+// not on blur alone.
+TEST(WeatherModel, SharpRainFramesAreStillRain) {
+  const std::vector<std::string>& names = WeatherFeatureNames();
+  const size_t detail = std::find(names.begin(), names.end(), "fine_detail") - names.begin();
+  ASSERT_LT(detail, names.size());
+  SceneSignals s;
+  int sharp_rain = 0, read_rain = 0;
+  for (const char* scenario : {"highway", "downtown"}) {
+    // "Sharp": at least as much fine detail as three quarters of the same
+    // road's clear frames.
+    std::vector<double> clear_detail;
+    for (int i = 1000; i < 1020; ++i) {
+      ASSERT_TRUE(AnalyzeFrame(Rendered(scenario, Weather::kClear, i), {}, &s).ok());
+      clear_detail.push_back(WeatherFeatures(s)[detail]);
+    }
+    std::sort(clear_detail.begin(), clear_detail.end());
+    const double sharp = clear_detail[clear_detail.size() / 4];
+    for (int i = 1000; i < 1060; ++i) {
+      Result<SceneAnalysis> a = AnalyzeFrame(Rendered(scenario, Weather::kRain, i), {}, &s);
+      ASSERT_TRUE(a.ok());
+      if (WeatherFeatures(s)[detail] < sharp) continue;
+      ++sharp_rain;
+      read_rain += a->facts.weather == Weather::kRain;
+    }
+  }
+  ASSERT_GE(sharp_rain, 10) << "the renderer should draw rain just after a wiper sweep";
+  EXPECT_GE(read_rain, sharp_rain * 9 / 10) << read_rain << " of " << sharp_rain;
+}
+
+// Fog under sodium street lamps or a dusk sky is orange, not grey: the
+// colour cues are read after a white balance, so a tinted fog is still fog.
+TEST(WeatherModel, OrangeFogIsStillFog) {
+  int frames = 0, read_fog = 0;
+  for (const char* scenario : {"highway", "downtown"}) {
+    for (int i = 1040; i < 1050; ++i) {
+      const std::string jpeg = Rendered(scenario, Weather::kFog, i);
+      cv::Mat img = cv::imdecode(std::vector<uchar>(jpeg.begin(), jpeg.end()), cv::IMREAD_COLOR);
+      ASSERT_FALSE(img.empty());
+      cv::multiply(img, cv::Scalar(0.35, 0.75, 1.15), img);  // B, G, R: sodium orange
+      Result<SceneAnalysis> a = MakeLocalSceneAnalyzer()->Analyze(Encode(img));
+      ASSERT_TRUE(a.ok());
+      ++frames;
+      read_fog += a->facts.weather == Weather::kFog;
+    }
+  }
+  EXPECT_GE(read_fog, frames * 9 / 10) << read_fog << " of " << frames;
+}
+
+// Night fog glows (lamps and headlights lit in the droplets, halos round
+// every light): rendered night fog reads as fog.
+TEST(WeatherModel, LitNightFogReadsAsFog) {
+  int frames = 0, read_fog = 0;
+  SceneSignals s;
+  for (const char* scenario : {"highway", "downtown"}) {
+    for (int i = 1040; i < 1050; ++i) {
+      Result<SyntheticFrame> sf = SyntheticScenarioFrame(scenario, Weather::kFog, true, i);
+      ASSERT_TRUE(sf.ok());
+      Result<RenderedFrame> f = RenderCameraFrame(sf->view);
+      ASSERT_TRUE(f.ok());
+      Result<SceneAnalysis> a = AnalyzeFrame(f->jpeg, {}, &s);
+      ASSERT_TRUE(a.ok());
+      ++frames;
+      read_fog += a->facts.weather == Weather::kFog;
+    }
+  }
+  EXPECT_GE(read_fog, frames * 8 / 10) << read_fog << " of " << frames;
+}
+
 TEST(WeatherModel, APictureUnlikeAnyRoadIsUnsure) {
   // A saturated colour chart and coloured noise: no road, no sky.
   cv::Mat chart(360, 640, CV_8UC3);

@@ -23,7 +23,8 @@ constexpr double kLaneWidthM = 3.5;
 
 // The frame at kWorkWidth and the images the measurements share.
 struct WorkFrame {
-  cv::Mat bgr, gray, hsv;
+  cv::Mat bgr, gray, hsv;              // bgr and hsv colour-balanced
+  cv::Mat raw_hsv;                     // hsv as the camera saw it
   cv::Mat min_rgb;                     // per-pixel minimum over the colour channels
   cv::Mat agx, agy;                    // |Sobel x|, |Sobel y|, 16 bit
   cv::Mat mag;                         // (|gx| + |gy|) / 4, 8 bit
@@ -31,12 +32,30 @@ struct WorkFrame {
   double airlight = 0;                 // 0..255
 };
 
+// Grey-world white balance with bounded gains: each channel scaled so the
+// three means agree (a strong tint is mostly undone, a blue sky over a grey
+// road stays blue, and a near-black frame is not amplified into noise).
+void BalanceColour(cv::Mat* bgr) {
+  const cv::Scalar m = cv::mean(*bgr);
+  const double grey = (m[0] + m[1] + m[2]) / 3;
+  if (grey < 4) return;
+  cv::Scalar gain;
+  for (int c = 0; c < 3; ++c) gain[c] = std::clamp(grey / std::max(m[c], 1.0), 0.5, 2.5);
+  cv::multiply(*bgr, gain, *bgr);
+}
+
 // Global photometry: brightness, contrast, colour, the dark channel, edges.
 WorkFrame MeasurePhotometry(const cv::Mat& src, int H, SceneSignals* s) {
   const int W = kWorkWidth;
   WorkFrame w;
   cv::resize(src, w.bgr, cv::Size(W, H), 0, 0, src.cols > W ? cv::INTER_AREA : cv::INTER_LINEAR);
   cv::cvtColor(w.bgr, w.gray, cv::COLOR_BGR2GRAY);
+  // The colour cues (saturation, the dark channel, the airlight) assume a
+  // grey haze; sodium street light or dusk tints fog orange. Balancing the
+  // channels first makes fog read as fog whatever its colour.
+  // Blue sky is read before the balance, which can tint a grey veil blue.
+  cv::cvtColor(w.bgr, w.raw_hsv, cv::COLOR_BGR2HSV);
+  BalanceColour(&w.bgr);
   cv::cvtColor(w.bgr, w.hsv, cv::COLOR_BGR2HSV);
   cv::Scalar mean, stddev;
   cv::meanStdDev(w.gray, mean, stddev);
@@ -112,10 +131,15 @@ void MeasureAboveHorizon(const WorkFrame& w, int yh, SceneSignals* s) {
   }
   s->side_structure = cnt > 0 ? acc / cnt / 255 : 0;
   s->sky_saturation = cv::mean(w.hsv.rowRange(0, yh))[1] / 255;
+  // Blue sky: the clearest sign of clear weather by day (fog and overcast
+  // leave the sky grey or the haze's colour).
+  cv::Mat blue;
+  cv::inRange(w.raw_hsv.rowRange(0, yh), cv::Scalar(95, 40, 120), cv::Scalar(130, 255, 255), blue);
+  s->blue_sky = cv::countNonZero(blue) / area;
   // Vegetation beside the road (trees, hedges) is structure too, but rural.
   // Only the side regions count (the same ones as the structure cue).
   cv::Mat green;
-  cv::inRange(w.hsv.rowRange(0, yh), cv::Scalar(30, 35, 25), cv::Scalar(90, 255, 255), green);
+  cv::inRange(w.raw_hsv.rowRange(0, yh), cv::Scalar(30, 35, 25), cv::Scalar(90, 255, 255), green);
   const int band = W / 4;
   const double side_px = 2.0 * band * yh;
   s->side_green =
@@ -161,6 +185,27 @@ void MeasureWetRoad(const WorkFrame& w, int yh, SceneSignals* s) {
   cv::Scalar um, us;
   cv::meanStdDev(gray.rowRange(0, yh), um, us);
   s->sky_luma_std = us[0] / 255;
+}
+
+// Halos: fog scatters each light forward, so the ring just around the
+// brightest pixels (lamps, lit windows, tail lights, a sky) stays nearly as
+// bright as they are; in clear air the ring drops to the background.
+void MeasureHalos(const WorkFrame& w, SceneSignals* s) {
+  const int bright_level = std::max(150, Percentile8(w.gray, 0.995));
+  cv::Mat bright = w.gray >= bright_level;
+  if (cv::countNonZero(bright) < 4) return;
+  auto grow = [&bright](int r) {
+    cv::Mat out;
+    cv::dilate(bright, out,
+               cv::getStructuringElement(cv::MORPH_ELLIPSE, cv::Size(2 * r + 1, 2 * r + 1)));
+    return out;
+  };
+  const cv::Mat ring = grow(5) & ~grow(1);
+  if (cv::countNonZero(ring) == 0) return;
+  const double background = Percentile8(w.gray, 0.5);
+  const double core = cv::mean(w.gray, bright)[0], around = cv::mean(w.gray, ring)[0];
+  if (core - background < 8) return;
+  s->light_halo = std::clamp((around - background) / (core - background), -1.0, 1.0);
 }
 
 // Rain streaks at kHogWidth: thin bright lines leaning like the rain. The
@@ -281,6 +326,7 @@ Result<FrameSignals> ExtractFrameSignals(const std::string& image,
   const int yh = std::clamp(static_cast<int>(cam.horizon), 8, H - 8);
   MeasureAboveHorizon(w, yh, s);
   MeasureWetRoad(w, yh, s);
+  MeasureHalos(w, s);
   const cv::Mat g640 = MeasureSlantedStreaks(src, aspect, s);
   ScoreHandSetCues(s);
   if (!s->featureless) CountOnTheRoad(src, g640, w, cam, options, &fs);

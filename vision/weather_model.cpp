@@ -14,6 +14,7 @@ namespace {
 constexpr double kScaleFloor = 1e-6;
 constexpr double kClassScaleFloor = 0.3;  // in standard deviations of the whole set
 constexpr double kNoveltyTermCap = 100;   // one wild feature cannot swamp the rest
+constexpr double kLogitClip = 3;          // standard deviations
 
 std::array<double, kWeatherClasses> Softmax(const std::array<double, kWeatherClasses>& logit) {
   const double m = *std::max_element(logit.begin(), logit.end());
@@ -27,6 +28,16 @@ std::array<double, kWeatherClasses> Softmax(const std::array<double, kWeatherCla
 std::vector<double> Standardise(const WeatherModel& m, const std::vector<double>& x) {
   std::vector<double> z(x.size());
   for (size_t j = 0; j < x.size(); ++j) z[j] = (x[j] - m.mean[j]) / m.scale[j];
+  return z;
+}
+
+// What the logits read: the standardised features, each held within
+// kLogitClip standard deviations, so that one feature far outside anything
+// trained on cannot alone make the call certain. The novelty reads the
+// unclipped values.
+std::vector<double> LogitInputs(const WeatherModel& m, const std::vector<double>& x) {
+  std::vector<double> z = Standardise(m, x);
+  for (double& v : z) v = std::clamp(v, -kLogitClip, kLogitClip);
   return z;
 }
 
@@ -79,16 +90,17 @@ int ClassOfWeather(Weather w) {
 
 const std::vector<std::string>& WeatherFeatureNames() {
   static const std::vector<std::string> names{
-      "sky_saturation", "saturation",  "dark_channel", "airlight",   "contrast",
-      "log_visibility", "streaks",     "road_vertical", "mirror_corr", "road_glare",
-      "fine_detail",    "sky_luma_std", "mean_luma",   "top_luma",   "edge_density",
-      "night",          "rain_score",  "fog_score"};
+      "sky_saturation", "blue_sky",       "saturation",   "dark_channel",  "airlight",
+      "contrast",       "log_visibility", "streaks",      "road_vertical", "mirror_corr",
+      "road_glare",     "fine_detail",    "sky_luma_std", "light_halo",    "mean_luma",
+      "top_luma",       "edge_density",   "night",        "rain_score",    "fog_score"};
   return names;
 }
 
 std::vector<double> WeatherFeatures(const SceneSignals& s) {
   const double vis = 3.912 / std::max(s.haze_beta, 1e-5);
   return {s.sky_saturation,
+          s.blue_sky,
           s.saturation,
           s.dark_channel,
           s.airlight,
@@ -100,6 +112,7 @@ std::vector<double> WeatherFeatures(const SceneSignals& s) {
           s.road_glare,
           s.fine_detail,
           s.sky_luma_std,
+          s.light_halo,
           s.mean_luma / 255,
           s.top_luma / 255,
           s.edge_density,
@@ -112,7 +125,7 @@ std::vector<double> WeatherFeatures(const SceneSignals& s) {
 std::array<double, kWeatherClasses> RawProbabilities(const WeatherModel& m,
                                                      const std::vector<double>& x,
                                                      double temperature) {
-  std::array<double, kWeatherClasses> l = Logits(m, Standardise(m, x));
+  std::array<double, kWeatherClasses> l = Logits(m, LogitInputs(m, x));
   for (double& v : l) v /= temperature;
   return Softmax(l);
 }
@@ -251,8 +264,11 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
     for (size_t j = 0; j < n; ++j) m.scale[j] += s.weight * std::pow(s.x[j] - m.mean[j], 2) / wsum;
   }
   for (double& v : m.scale) v = std::max(std::sqrt(v), kScaleFloor);
-  std::vector<std::vector<double>> z;
-  for (const WeatherSample& s : train) z.push_back(Standardise(m, s.x));
+  std::vector<std::vector<double>> z, zl;  // for the novelty, for the logits
+  for (const WeatherSample& s : train) {
+    z.push_back(Standardise(m, s.x));
+    zl.push_back(LogitInputs(m, s.x));
+  }
   for (int k = 0; k < kWeatherClasses; ++k) m.weights[k].assign(n, 0);
 
   // Full-batch gradient descent on the weighted, ridge-penalised log loss:
@@ -262,11 +278,11 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
     std::array<double, kWeatherClasses> gb{};
     for (auto& g : gw) g.assign(n, 0);
     for (size_t i = 0; i < train.size(); ++i) {
-      const std::array<double, kWeatherClasses> p = Softmax(Logits(m, z[i]));
+      const std::array<double, kWeatherClasses> p = Softmax(Logits(m, zl[i]));
       for (int k = 0; k < kWeatherClasses; ++k) {
         const double e = train[i].weight * (p[k] - (train[i].label == k ? 1.0 : 0.0)) / wsum;
         gb[k] += e;
-        for (size_t j = 0; j < n; ++j) gw[k][j] += e * z[i][j];
+        for (size_t j = 0; j < n; ++j) gw[k][j] += e * zl[i][j];
       }
     }
     for (int k = 0; k < kWeatherClasses; ++k) {
@@ -315,7 +331,8 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
   std::vector<double> nov;
   for (const WeatherSample& s : train) nov.push_back(Novelty(m, s.x));
   m.soft_novelty = std::max(1.0, Quantile(nov, 0.95));
-  m.max_novelty = std::max(3 * m.soft_novelty, 2 * Quantile(nov, 0.995));
+  // Unsure from 3x the 95th percentile, and never on a frame it was fitted on.
+  m.max_novelty = std::max(3 * m.soft_novelty, 1.1 * *std::max_element(nov.begin(), nov.end()));
   m.provenance = {{"train_samples", train.size()},
                   {"calibration_samples", calibration.size()},
                   {"calibration_log_loss", best_loss},

@@ -62,6 +62,8 @@ nlohmann::json SignalsJson(const SceneSignals& s) {
           {"road_glare", s.road_glare},
           {"fine_detail", s.fine_detail},
           {"sky_luma_std", s.sky_luma_std},
+          {"light_halo", s.light_halo},
+          {"blue_sky", s.blue_sky},
           {"weather_novelty", s.weather_novelty},
           {"fog_score", s.fog_score},
           {"rain_score", s.rain_score},

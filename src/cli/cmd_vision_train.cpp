@@ -87,7 +87,7 @@ int RunVisionTrain(const GlobalOptions& g, const TrainCli& o) {
   if (!tune.ok()) return Fail(tune.status().message());
   int skipped = 0;
   std::vector<vision::WeatherSample> train, cal;
-  const int n_night = std::max(1, o.per_cell / 4);
+  const int n_night = std::max(1, o.per_cell / 2);
   Append(&train, vision::SamplesFromFrames(RenderRange(kTrainDay, o.per_cell, false),
                                            "rendered:train", 1, 1, 1, &skipped));
   Append(&train, vision::SamplesFromFrames(RenderRange(kTrainNight, n_night, true),
@@ -114,10 +114,11 @@ int RunVisionTrain(const GlobalOptions& g, const TrainCli& o) {
   m->provenance["rendered_calibration"] = {
       {"day_indexes", {kCalDay, kCalDay + o.per_cell / 2 - 1}},
       {"night_indexes", {kCalNight, kCalNight + std::max(1, n_night / 2) - 1}}};
-  m->provenance["real"] = {{"split", "tune part of " + std::filesystem::path(o.split).filename().string()},
-                           {"photos", tune->size()},
-                           {"jittered_copies", 4},
-                           {"weight", kRealWeight}};
+  m->provenance["real"] = {
+      {"split", "tune part of " + std::filesystem::path(o.split).filename().string()},
+      {"photos", tune->size()},
+      {"jittered_copies", 4},
+      {"weight", kRealWeight}};
   m->provenance["train_score"] = Score(*m, train);
   m->provenance["calibration_score"] = Score(*m, cal);
   m->provenance["skipped_frames"] = skipped;

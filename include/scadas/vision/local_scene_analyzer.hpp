@@ -76,13 +76,15 @@ struct SceneSignals {
   double side_structure = 0;      // upper side regions' difference from the sky, / 255
   double road_luma = 0;           // road surface in front, / 255
   double sky_saturation = 0;      // mean saturation above the horizon, / 255
+  double blue_sky = 0;            // share of blue-sky pixels above the horizon
   double side_green = 0;          // share of vegetation-green pixels above the horizon
   // Rain cues that need no streaks (a wet road, a water film on the glass):
-  double road_vertical = 0;   // road band: |gx| share of the gradient (reflections run down)
-  double mirror_corr = 0;     // road band against the band above the horizon, flipped
-  double road_glare = 0;      // road band pixels nearly as bright as the sky
-  double fine_detail = 0;     // mean |Laplacian| / RMS contrast: low when blurred
-  double sky_luma_std = 0;    // luma spread above the horizon / 255: low under flat grey
+  double road_vertical = 0;  // road band: |gx| share of the gradient (reflections run down)
+  double mirror_corr = 0;    // road band against the band above the horizon, flipped
+  double road_glare = 0;     // road band pixels nearly as bright as the sky
+  double fine_detail = 0;    // mean |Laplacian| / RMS contrast: low when blurred
+  double sky_luma_std = 0;   // luma spread above the horizon / 255: low under flat grey
+  double light_halo = 0;     // ring around the brightest pixels against them: high in fog
   bool night = false;
   bool featureless = false;
   // The weather classifier's view (vision/weather_model.hpp).
