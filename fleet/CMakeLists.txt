@@ -9,6 +9,7 @@ add_library(scadas_fleet STATIC
   pg_connection.cpp
   fleet_schema.cpp
   fleet_schema_sql.cpp
+  fleet_schema_v3_sql.cpp
   fleet_rows.cpp
   fleet_replicator.cpp
   in_memory_source.cpp

@@ -58,17 +58,32 @@ struct FleetReplicator::Impl {
     auto left = std::chrono::duration_cast<milliseconds>(stop_deadline - Clock::now());
     return std::clamp(left, milliseconds(1), usual);
   }
+  // Logs the first error of an outage. kFailedPrecondition (the fleet
+  // refused the rows, or its schema does not match) will not pass by itself:
+  // said once as an error, then retried only at the longest backoff, so an
+  // operator's fix is picked up without a restart.
   void RecordError(const Status& s) {
     std::string msg = s.ToString();
     for (const std::string& secret : secrets) msg = ScrubSecret(std::move(msg), secret);
+    const bool refused = s.code() == Status::Code::kFailedPrecondition;
     bool first;
     {
       std::lock_guard<std::mutex> lock(mu);
-      first = progress.last_error.empty() || progress.connected;
+      first = refused ? progress.last_error != msg
+                      : progress.last_error.empty() || progress.connected;
       progress.last_error = msg;
       progress.connected = conn != nullptr && conn->healthy();
     }
-    if (first) spdlog::warn("fleet: {} (retrying in the background)", msg);
+    if (refused) backoff = options.max_backoff;
+    if (!first) return;
+    if (refused) {
+      spdlog::error(
+          "fleet: {}; this will not pass by itself: the rows stay in this car's outbox, "
+          "unacknowledged, until it is fixed (docs/fleet.md)",
+          msg);
+    } else {
+      spdlog::warn("fleet: {} (retrying in the background)", msg);
+    }
   }
   void BackOff() {
     backoff =

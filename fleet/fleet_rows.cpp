@@ -97,6 +97,14 @@ json Columns(const OutboxRow& row) {
   return out;
 }
 
+// insufficient_privilege from fleet_append (a vehicle this login may not
+// write, or a login that may not append at all) is the fleet's answer every
+// time, not a glitch: kFailedPrecondition, so the replicator says so.
+Status Refusal(const Status& s) {
+  if (s.message().find("[SQLSTATE 42501]") == std::string::npos) return s;
+  return Status::FailedPrecondition("the fleet refused this car's rows: " + s.message());
+}
+
 }  // namespace
 
 std::vector<FleetBatch> FleetBatches(const std::vector<OutboxRow>& rows) {
@@ -121,7 +129,7 @@ Result<long long> AppendBatches(PgConnection& conn, const std::vector<FleetBatch
   for (const FleetBatch& b : batches) {
     Result<PgResult> r =
         conn.Query("SELECT fleet_append($1, $2::jsonb)", {b.kind, b.rows}, timeout);
-    if (!r.ok()) return r.status();
+    if (!r.ok()) return Refusal(r.status());
     added += r->GetInt(0, 0);
   }
   if (Status s = conn.Exec("COMMIT", {}, timeout); !s.ok()) return s;

@@ -25,6 +25,9 @@ std::vector<FleetBatch> FleetBatches(const std::vector<OutboxRow>& rows);
 
 // Appends the batches in one transaction; the rows the fleet did not have.
 // Any error leaves the connection to be dropped (the transaction rolls back).
+// kFailedPrecondition when the fleet refuses this login the rows (a vehicle
+// another login holds): sending them again will not help until an operator
+// acts.
 Result<long long> AppendBatches(PgConnection& conn, const std::vector<FleetBatch>& batches,
                                 std::chrono::milliseconds timeout);
 

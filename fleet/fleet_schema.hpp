@@ -14,10 +14,13 @@
 
 namespace scadas {
 
-inline constexpr int kFleetSchemaVersion = 2;
+inline constexpr int kFleetSchemaVersion = 3;
 
 // The SQL that takes version i to i + 1, at index i (version 0 is empty).
 const std::vector<const char*>& FleetMigrations();
+
+// Version 3's step (fleet_schema_v3_sql.cpp): logins bound to their vehicles.
+const char* FleetSchemaV3Sql();
 
 // The database's version; 0 when it has no fleet schema.
 Result<int> FleetSchemaVersion(PgConnection& conn);

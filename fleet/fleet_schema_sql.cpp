@@ -209,7 +209,7 @@ GRANT EXECUTE ON FUNCTION fleet_place_summaries(text[], int) TO scadas_fleet_wri
 }  // namespace
 
 const std::vector<const char*>& FleetMigrations() {
-  static const std::vector<const char*> kSteps = {kVersion1, kVersion2};
+  static const std::vector<const char*> kSteps = {kVersion1, kVersion2, FleetSchemaV3Sql()};
   return kSteps;
 }
 

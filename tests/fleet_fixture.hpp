@@ -77,13 +77,16 @@ class FleetDbTest : public ::testing::Test {
     return r.ok() ? r->GetInt(0, 0) : -1;
   }
 
-  // The cars' login (a scadas_fleet_writer) and a car's replicator options
-  // through it: quick retries and pulls, since the tests cut links.
+  // A cars' login (a scadas_fleet_writer; "car" unless a test needs two) and
+  // a car's replicator options through it: quick retries and pulls, since
+  // the tests cut links.
   static constexpr const char* kCarPassword = "Car-Pa55word";
-  void AddCarLogin() { CreateLogin("car", kCarPassword, "scadas_fleet_writer"); }
-  FleetReplicatorOptions CarOptions(int port = 0) {
+  void AddCarLogin(const std::string& login = "car") {
+    CreateLogin(login, kCarPassword, "scadas_fleet_writer");
+  }
+  FleetReplicatorOptions CarOptions(int port = 0, const std::string& login = "car") {
     FleetReplicatorOptions o;
-    o.url = pg_->TcpUrl("car", kCarPassword, "postgres", port);
+    o.url = pg_->TcpUrl(login, kCarPassword, "postgres", port);
     o.batch_rows = 50;
     o.min_backoff = std::chrono::milliseconds(50);
     o.max_backoff = std::chrono::milliseconds(400);

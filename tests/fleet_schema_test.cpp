@@ -66,7 +66,7 @@ TEST_F(FleetSchemaTest, VersionOneWithRowsMigratesKeepingThem) {
           .ok());
   Status s = MigrateFleetSchema(*admin_);
   ASSERT_TRUE(s.ok()) << s.ToString();
-  EXPECT_EQ(*FleetSchemaVersion(*admin_), 2);
+  EXPECT_EQ(*FleetSchemaVersion(*admin_), kFleetSchemaVersion);
   EXPECT_EQ(Count("SELECT count(*) FROM fleet_scenes"), 1);
   EXPECT_EQ(Count("SELECT count(*) FROM fleet_recommendations"), 1);
   EXPECT_EQ(Count("SELECT count(*) FROM fleet_decisions"), 2);
@@ -112,10 +112,11 @@ TEST_F(FleetSchemaTest, CarWritesButCannotReadRows) {
   ASSERT_TRUE(admin_->Exec(Decision("v9", 1, "bob", 35)).ok());
   auto car = Login("car1", "car1-pw");
   ASSERT_TRUE(car);
+  // Only through fleet_append (since version 3), which checks the vehicle.
   Status insert = car->Exec(
       "INSERT INTO fleet_decisions (vehicle, seq, local_id, driver, decision) "
       "VALUES ('v1', 1, 1, 'alice', 'accepted')");
-  EXPECT_TRUE(insert.ok()) << insert.ToString();
+  EXPECT_FALSE(insert.ok());
   // The idempotent append: the second time adds nothing.
   const std::string append =
       "SELECT fleet_append('decision', '[{\"vehicle\": \"v1\", \"seq\": 2, \"local_id\": 2, "
@@ -128,7 +129,7 @@ TEST_F(FleetSchemaTest, CarWritesButCannotReadRows) {
   EXPECT_FALSE(car->Query("SELECT vehicle, seq FROM fleet_decisions").ok());
   EXPECT_EQ(*FleetSchemaVersion(*car), kFleetSchemaVersion);  // it may check the version
   EXPECT_TRUE(MigrateFleetSchema(*car).ok());                 // and start when it is current
-  EXPECT_EQ(Count("SELECT count(*) FROM fleet_decisions"), 3);
+  EXPECT_EQ(Count("SELECT count(*) FROM fleet_decisions"), 2);
 }
 
 TEST_F(FleetSchemaTest, AggregateNeedsKDistinctDriversAndNamesNone) {
