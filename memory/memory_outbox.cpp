@@ -98,8 +98,7 @@ class SqliteMemoryOutbox final : public MemoryOutbox {
 
   Result<std::vector<std::string>> KnownEdges(int limit) override {
     Stmt st(db_,
-            "SELECT edge FROM scenes WHERE edge <> '' GROUP BY edge ORDER BY MAX(id) DESC "
-            "LIMIT ?");
+            "SELECT edge FROM scene_edges ORDER BY last_scene_id DESC LIMIT ?");
     if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "reading the route", path_);
     st.Bind(1, static_cast<long long>(limit));
     std::vector<std::string> edges;
@@ -164,9 +163,11 @@ Result<std::unique_ptr<MemoryOutbox>> MemoryOutbox::Open(const std::string& path
   Result<long long> version =
       memory::QueryInt(db, "PRAGMA user_version", "opening the outbox of", path);
   if (!version.ok()) return version.status();
-  if (*version < 5) {
+  if (*version < kSceneMemorySchemaVersion) {
+    // Before 5 there is no outbox; 5 lacks the edge list KnownEdges reads.
     return Status::FailedPrecondition(path + " has no outbox yet (schema version " +
-                                      std::to_string(*version) +
+                                      std::to_string(*version) + ", this scadas needs " +
+                                      std::to_string(kSceneMemorySchemaVersion) +
                                       "): open it with scadas once to upgrade it");
   }
   if (Status s = memory::Exec(db, "PRAGMA journal_mode=WAL; PRAGMA synchronous=NORMAL",

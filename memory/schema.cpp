@@ -123,6 +123,23 @@ CREATE TABLE fleet_summaries(
   PRIMARY KEY(edge, pos_bucket, weather, light)) WITHOUT ROWID;
 )sql";
 
+// Version 6: the edges this car has stored scenes on, each with its newest
+// scene, kept by a trigger on every scene insert (scenes are never deleted
+// and their edge never changes). MemoryOutbox::KnownEdges ("the car's route,
+// most recent first") reads the `limit` newest from the index instead of
+// grouping every scene: at 1M scenes that was a scan of the whole table.
+constexpr const char* kMigrateV5toV6 = R"sql(
+CREATE TABLE scene_edges(edge TEXT PRIMARY KEY, last_scene_id INTEGER NOT NULL) WITHOUT ROWID;
+CREATE INDEX scene_edges_recent ON scene_edges(last_scene_id);
+INSERT INTO scene_edges(edge, last_scene_id)
+  SELECT edge, MAX(id) FROM scenes WHERE edge <> '' GROUP BY edge;
+CREATE TRIGGER scenes_edge_seen AFTER INSERT ON scenes WHEN new.edge <> ''
+BEGIN
+  INSERT INTO scene_edges(edge, last_scene_id) VALUES(new.edge, new.id)
+    ON CONFLICT(edge) DO UPDATE SET last_scene_id = max(last_scene_id, excluded.last_scene_id);
+END;
+)sql";
+
 // The v5 migration with its backfill (built from the same SQL the Record*
 // calls use for one row).
 std::string MigrateV4toV5() {
@@ -145,7 +162,8 @@ constexpr Migration kMigrations[] = {{1, kSchemaV1, nullptr},
                                      {2, kMigrateV1toV2, nullptr},
                                      {3, kMigrateV2toV3, nullptr},
                                      {4, kMigrateV3toV4, nullptr},
-                                     {5, nullptr, MigrateV4toV5}};
+                                     {5, nullptr, MigrateV4toV5},
+                                     {6, kMigrateV5toV6, nullptr}};
 static_assert(std::size(kMigrations) == kSceneMemorySchemaVersion);
 
 // 16 hex digits: unique enough to key one car's rows in a fleet.

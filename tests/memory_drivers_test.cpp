@@ -47,13 +47,6 @@ std::unique_ptr<SceneMemory> OpenAs(const std::string& path, const std::string& 
   return m.ok() ? std::move(*m) : nullptr;
 }
 
-void Sql(const std::string& path, const char* sql) {
-  sqlite3* h = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &h), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(h, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(h);
-  sqlite3_close(h);
-}
-
 // A scene, a set_speed recommendation of `mph` on it and the driver's
 // acceptance; the recommendation's id.
 long long Confirm(SceneMemory& m, const SceneObservation& o, double mph) {
@@ -86,13 +79,13 @@ PRAGMA user_version=4;
 TEST(MemoryDrivers, AVersion4DatabaseBelongsToTheDefaultDriverAndIsBackfilledIntoTheOutbox) {
   TempDir dir;
   const std::string db = dir.file("v4.db");
-  Sql(db, testing::kMemorySchemaV4);
-  Sql(db, kV4Rows);
+  testing::ExecSql(db, testing::kMemorySchemaV4);
+  testing::ExecSql(db, kV4Rows);
   auto m = OpenAs(db, kDefaultDriver);
   ASSERT_TRUE(m);
   Result<MemoryStats> stats = m->Stats();
   ASSERT_TRUE(stats.ok());
-  EXPECT_EQ(stats->schema_version, 5);
+  EXPECT_EQ(stats->schema_version, kSceneMemorySchemaVersion);
   EXPECT_EQ(stats->drivers, 1);
   const std::string vehicle = stats->vehicle_id;
   ASSERT_EQ(vehicle.size(), 16u);
@@ -112,6 +105,7 @@ TEST(MemoryDrivers, AVersion4DatabaseBelongsToTheDefaultDriverAndIsBackfilledInt
 
   auto outbox = MemoryOutbox::Open(db);
   ASSERT_TRUE(outbox.ok()) << outbox.status().ToString();
+  EXPECT_EQ(*(*outbox)->KnownEdges(10), (std::vector<std::string>{"e2", "e1"}));
   Result<std::vector<OutboxRow>> rows = (*outbox)->Read(0, 100);
   ASSERT_TRUE(rows.ok());
   ASSERT_EQ(rows->size(), 6u);
@@ -259,7 +253,7 @@ TEST(MemoryDrivers, AWriteWhoseOutboxRowFailsLeavesNeither) {
   auto m = OpenAs(db, "alice");
   ASSERT_TRUE(m);
   Confirm(*m, Seen("e1", 0, FogScene()), 30);
-  Sql(db,
+  testing::ExecSql(db,
       "CREATE TRIGGER outbox_refuses BEFORE INSERT ON outbox "
       "BEGIN SELECT RAISE(ABORT, 'outbox refused'); END;");
   EXPECT_FALSE(m->RecordScene(Seen("e2", 0, FogScene())).ok());
@@ -273,7 +267,7 @@ TEST(MemoryDrivers, AWriteWhoseOutboxRowFailsLeavesNeither) {
   EXPECT_EQ(s->confirmations, 1);
   EXPECT_EQ(s->commands, 0);
   EXPECT_EQ(s->index_rows, 1);  // the refused scene is not findable either
-  Sql(db, "DROP TRIGGER outbox_refuses;");
+  testing::ExecSql(db, "DROP TRIGGER outbox_refuses;");
   EXPECT_TRUE(m->RecordScene(Seen("e2", 0, FogScene())).ok());  // and the memory still works
 }
 

@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "memory_v4_schema.hpp"
 #include "scadas/memory/memory_outbox.hpp"
 #include "scadas/memory/scene_memory.hpp"
 #include "test_fixtures.hpp"
@@ -141,6 +142,41 @@ TEST(MemoryOutbox, StoredFleetSummariesAreWhatTheTurnReadsUntilTheFleetDropsThem
   // A newer figure replaces the stored one.
   ASSERT_TRUE(outbox->StoreFleetSummaries({"e2"}, {Summary("e2", 0, 50)}).ok());
   EXPECT_EQ((*memory->FleetSummaryAt(e2, RainScene()))->median_mph, 50);
+}
+
+// Schema version 6 keeps the car's edges in a table; a version-5 file (the
+// same file without it, scenes written since it was one included) is
+// migrated on open and KnownEdges keeps its order: most recent first.
+TEST(MemoryOutbox, KnownEdgesOfAVersion5DatabaseAreMigratedMostRecentFirst) {
+  TempDir dir;
+  const std::string db = dir.file("v5.db");
+  {
+    auto memory = OpenMemory(db);
+    ASSERT_TRUE(memory);
+    for (const char* edge : {"e1", "e2", "e3", "e1"}) {
+      ASSERT_TRUE(memory->RecordScene(Seen(edge, 10)).ok());
+    }
+  }
+  testing::ExecSql(db,
+                   "DROP TRIGGER scenes_edge_seen; DROP TABLE scene_edges; "
+                   "INSERT INTO scenes(time, edge, road_type, weather, traffic, light, embedding, "
+                   "  embedding_version) SELECT time, 'e2', road_type, weather, traffic, light, "
+                   "  embedding, embedding_version FROM scenes WHERE id = 1; "
+                   "PRAGMA user_version=5;");
+  // The outbox alone does not migrate: SceneMemory does, first.
+  EXPECT_EQ(MemoryOutbox::Open(db).status().code(), Status::Code::kFailedPrecondition);
+  auto memory = OpenMemory(db);
+  ASSERT_TRUE(memory);
+  EXPECT_EQ(memory->Stats()->schema_version, kSceneMemorySchemaVersion);
+  auto outbox = OpenOutbox(db);
+  ASSERT_TRUE(outbox);
+  EXPECT_EQ(*outbox->KnownEdges(10), (std::vector<std::string>{"e2", "e1", "e3"}));
+  // New scenes keep it current; a scene without an edge is no edge.
+  ASSERT_TRUE(memory->RecordScene(Seen("e3", 10)).ok());
+  ASSERT_TRUE(memory->RecordScene(Seen("", 0)).ok());
+  ASSERT_TRUE(memory->RecordScene(Seen("e4", 10)).ok());
+  EXPECT_EQ(*outbox->KnownEdges(10), (std::vector<std::string>{"e4", "e3", "e2", "e1"}));
+  EXPECT_EQ(*outbox->KnownEdges(2), (std::vector<std::string>{"e4", "e3"}));
 }
 
 TEST(MemoryOutbox, ADatabaseWithoutAnOutboxIsRefused) {

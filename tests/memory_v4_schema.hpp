@@ -1,8 +1,22 @@
 // The scene memory's tables as schema version 4 had them (before drivers),
-// for the tests that build an old database by hand and check it migrates.
+// for the tests that build an old database by hand and check it migrates,
+// and ExecSql to build it with.
 #pragma once
 
+#include <gtest/gtest.h>
+#include <sqlite3.h>
+
+#include <string>
+
 namespace scadas::testing {
+
+// Runs `sql` on the SQLite file at `path` (a test failure if it fails).
+inline void ExecSql(const std::string& path, const char* sql) {
+  sqlite3* h = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &h), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(h, sql, nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(h);
+  sqlite3_close(h);
+}
 
 inline constexpr const char* kMemorySchemaV4 = R"sql(
 CREATE TABLE meta(key TEXT PRIMARY KEY, value TEXT NOT NULL);

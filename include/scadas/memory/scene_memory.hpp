@@ -47,7 +47,7 @@ inline constexpr int kEmbeddingVersion = 1;
 inline constexpr int kImageDescriptorVersion = 1;
 // The SQLite schema version (PRAGMA user_version). Open() migrates every
 // older version, from 1 on, inside one transaction.
-inline constexpr int kSceneMemorySchemaVersion = 5;
+inline constexpr int kSceneMemorySchemaVersion = 6;
 
 // Below this many rows the index is exact (faiss IndexFlatIP, whose scan grows
 // with the rows); at or above it, approximate (HNSW), whose queries grow with
