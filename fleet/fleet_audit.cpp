@@ -97,7 +97,10 @@ Result<FleetStats> ReadFleetStats(const std::string& url) {
   Result<int> version = FleetSchemaVersion(**conn);
   if (!version.ok()) return version.status();
   st.schema_version = *version;
-  if (*version < kFleetSchemaVersion) return st;  // nothing to count yet
+  // The counts read version 2's tables and view (3 only binds logins to
+  // vehicles), so an operator's newer scadas still counts a fleet its cars
+  // have not migrated yet.
+  if (*version < 2) return st;
   Result<PgResult> counts = (*conn)->Query(
       "SELECT (SELECT count(*) FROM fleet_scenes), (SELECT count(*) FROM fleet_recommendations), "
       "(SELECT count(*) FROM fleet_decisions), (SELECT count(*) FROM fleet_commands), "

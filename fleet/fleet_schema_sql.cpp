@@ -1,5 +1,6 @@
 // The fleet schema, one SQL script a version (applied in order by
-// fleet_schema.cpp, each inside the migration's transaction).
+// fleet_schema.cpp, each inside the migration's transaction); version 3 is
+// in fleet_schema_v3_sql.cpp.
 #include "fleet_schema.hpp"
 
 namespace scadas {

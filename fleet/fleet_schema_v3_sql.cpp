@@ -32,15 +32,12 @@ GRANT SELECT ON fleet_vehicles TO scadas_fleet_operator;
 
 -- Cars append only through fleet_append: a plain INSERT would bypass the
 -- check below (version 2 let writers insert any row).
-DO $$
-DECLARE t text;
-BEGIN
-  FOREACH t IN ARRAY ARRAY['fleet_scenes', 'fleet_recommendations', 'fleet_decisions',
-                           'fleet_commands'] LOOP
-    EXECUTE format('REVOKE INSERT ON %I FROM scadas_fleet_writer', t);
-    EXECUTE format('DROP POLICY car_inserts ON %I', t);
-  END LOOP;
-END $$;
+REVOKE INSERT ON fleet_scenes, fleet_recommendations, fleet_decisions, fleet_commands
+  FROM scadas_fleet_writer;
+DROP POLICY car_inserts ON fleet_scenes;
+DROP POLICY car_inserts ON fleet_recommendations;
+DROP POLICY car_inserts ON fleet_decisions;
+DROP POLICY car_inserts ON fleet_commands;
 
 -- Version 2's append becomes the owner's insert; the cars' fleet_append
 -- checks the vehicles first, then calls it.

@@ -97,6 +97,13 @@ class FleetDbTest : public ::testing::Test {
     o.migrate = false;  // the car's role may not; the fixture migrated
     return o;
   }
+  // A replicator draining `source` (nullptr, and a test failure, if Create fails).
+  std::unique_ptr<FleetReplicator> Replicator(std::unique_ptr<MemoryOutbox> source,
+                                              FleetReplicatorOptions o) {
+    auto r = FleetReplicator::Create(std::move(source), std::move(o));
+    EXPECT_TRUE(r.ok()) << r.status().ToString();
+    return r.ok() ? std::move(*r) : nullptr;
+  }
   // Waits until the replicator has acknowledged everything up to `seq`.
   bool WaitAcked(const FleetReplicator& r, long long seq,
                  std::chrono::milliseconds limit = std::chrono::milliseconds(20000)) {

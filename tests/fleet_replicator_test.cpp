@@ -28,13 +28,6 @@ class FleetReplicatorTest : public FleetDbTest {
     if (IsSkipped() || HasFatalFailure()) return;
     AddCarLogin();
   }
-  // The replicator and a raw pointer to its source (which it owns).
-  std::unique_ptr<FleetReplicator> Replicator(std::unique_ptr<InMemorySource> source,
-                                              FleetReplicatorOptions o) {
-    auto r = FleetReplicator::Create(std::move(source), std::move(o));
-    EXPECT_TRUE(r.ok()) << r.status().ToString();
-    return r.ok() ? std::move(*r) : nullptr;
-  }
 };
 
 TEST_F(FleetReplicatorTest, ThreeCarsReplicateEveryRowOnce) {

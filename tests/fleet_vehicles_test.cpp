@@ -27,28 +27,30 @@ class FleetVehiclesTest : public FleetDbTest {
                        ", \"local_id\": " + std::to_string(seq) +
                        ", \"driver\": \"alice\", \"edge\": \"e1\"}]"});
   }
-  std::unique_ptr<FleetReplicator> Replicator(std::unique_ptr<InMemorySource> source,
-                                              FleetReplicatorOptions o) {
-    auto r = FleetReplicator::Create(std::move(source), std::move(o));
-    EXPECT_TRUE(r.ok()) << r.status().ToString();
-    return r.ok() ? std::move(*r) : nullptr;
+  // The rows that append added; -1 when the fleet refused it.
+  static long long Added(PgConnection& conn, const std::string& vehicle, int seq) {
+    auto r = AppendScene(conn, vehicle, seq);
+    return r.ok() ? r->GetInt(0, 0) : -1;
   }
+  // car_a's and car_b's connections, both scadas_fleet_writer logins.
+  void LogInTwoCars() {
+    AddCarLogin("car_a");
+    AddCarLogin("car_b");
+    a_ = Login("car_a", kCarPassword);
+    b_ = Login("car_b", kCarPassword);
+    ASSERT_TRUE(a_ && b_);
+  }
+  std::unique_ptr<PgConnection> a_, b_;
 };
 
 TEST_F(FleetVehiclesTest, SecondLoginCannotAppendAVehicleTheFirstClaimed) {
   StartFleet();
-  AddCarLogin("car_a");
-  AddCarLogin("car_b");
-  auto a = Login("car_a", kCarPassword);
-  auto b = Login("car_b", kCarPassword);
-  ASSERT_TRUE(a && b);
-  auto first = AppendScene(*a, "va", 1);
-  ASSERT_TRUE(first.ok()) << first.status().ToString();
-  EXPECT_EQ(first->GetInt(0, 0), 1);
+  LogInTwoCars();
+  EXPECT_EQ(Added(*a_, "va", 1), 1);
   EXPECT_EQ(Count("SELECT count(*) FROM fleet_vehicles WHERE role_name = 'car_a' "
                   "AND vehicle = 'va'"),
             1);
-  auto forged = AppendScene(*b, "va", 2);
+  auto forged = AppendScene(*b_, "va", 2);
   ASSERT_FALSE(forged.ok());
   EXPECT_NE(forged.status().message().find("vehicle va"), std::string::npos)
       << forged.status().message();
@@ -56,8 +58,8 @@ TEST_F(FleetVehiclesTest, SecondLoginCannotAppendAVehicleTheFirstClaimed) {
       << forged.status().message();
   EXPECT_EQ(FleetRows("va"), 1);
   // A batch mixing its own vehicle with another's lands nothing.
-  EXPECT_TRUE(AppendScene(*b, "vb", 1).ok());
-  auto mixed = b->Query(
+  EXPECT_EQ(Added(*b_, "vb", 1), 1);
+  auto mixed = b_->Query(
       "SELECT fleet_append('scene', '[{\"vehicle\": \"vb\", \"seq\": 2, \"local_id\": 2, "
       "\"driver\": \"bob\"}, {\"vehicle\": \"va\", \"seq\": 3, \"local_id\": 3, "
       "\"driver\": \"bob\"}]')");
@@ -65,23 +67,22 @@ TEST_F(FleetVehiclesTest, SecondLoginCannotAppendAVehicleTheFirstClaimed) {
   EXPECT_EQ(FleetRows("vb"), 1);
   EXPECT_EQ(FleetRows("va"), 1);
   // The owner (operators' tools, bulk loads) is not bound and claims nothing.
-  ASSERT_TRUE(AppendScene(*admin_, "va", 4).ok());
-  ASSERT_TRUE(AppendScene(*admin_, "vc", 1).ok());
+  EXPECT_EQ(Added(*admin_, "va", 4), 1);
+  EXPECT_EQ(Added(*admin_, "vc", 1), 1);
   EXPECT_EQ(Count("SELECT count(*) FROM fleet_vehicles WHERE vehicle = 'vc'"), 0);
   // An operator's mapping lets a second login write the vehicle.
   ASSERT_TRUE(admin_->Exec("INSERT INTO fleet_vehicles (role_name, vehicle) "
                            "VALUES ('car_b', 'va')")
                   .ok());
-  EXPECT_TRUE(AppendScene(*b, "va", 5).ok());
+  EXPECT_EQ(Added(*b_, "va", 5), 1);
   EXPECT_EQ(FleetRows("va"), 3);
   // A car reads no one's mapping.
-  EXPECT_FALSE(a->Query("SELECT * FROM fleet_vehicles").ok());
+  EXPECT_FALSE(a_->Query("SELECT * FROM fleet_vehicles").ok());
 }
 
 TEST_F(FleetVehiclesTest, ReplicatorRefusedAnotherVehicleKeepsItsRowsAndSaysWhy) {
   StartFleet();
-  AddCarLogin("car_a");
-  AddCarLogin("car_b");
+  LogInTwoCars();
   // Car B writes its vehicle first.
   auto b_source = std::make_unique<InMemorySource>("vb");
   for (int t = 0; t < 2; ++t) b_source->AppendTurn("bob", "e1", 30);
@@ -141,8 +142,7 @@ TEST_F(FleetVehiclesTest, ReplicatorRefusedAnotherVehicleKeepsItsRowsAndSaysWhy)
 
 TEST_F(FleetVehiclesTest, VersionTwoWithRowsMigratesAndItsVehiclesAreClaimedOnNextWrite) {
   StartFleet(2);
-  AddCarLogin("car_a");
-  AddCarLogin("car_b");
+  LogInTwoCars();
   ASSERT_TRUE(admin_
                   ->Exec("INSERT INTO fleet_scenes (vehicle, seq, local_id, driver, edge) "
                          "VALUES ('va', 1, 1, 'alice', 'e1'), ('vb', 1, 1, 'bob', 'e1');"
@@ -155,20 +155,15 @@ TEST_F(FleetVehiclesTest, VersionTwoWithRowsMigratesAndItsVehiclesAreClaimedOnNe
   EXPECT_EQ(FleetRows("va"), 2);
   EXPECT_EQ(FleetRows("vb"), 1);
   EXPECT_EQ(Count("SELECT count(*) FROM fleet_vehicles"), 0);
-  auto a = Login("car_a", kCarPassword);
-  auto b = Login("car_b", kCarPassword);
-  ASSERT_TRUE(a && b);
   // The idempotent append still ignores a row the fleet has, and claims.
-  auto again = AppendScene(*a, "va", 1);
-  ASSERT_TRUE(again.ok()) << again.status().ToString();
-  EXPECT_EQ(again->GetInt(0, 0), 0);
-  EXPECT_TRUE(AppendScene(*a, "va", 3).ok());
-  EXPECT_FALSE(AppendScene(*b, "va", 4).ok());
-  EXPECT_TRUE(AppendScene(*b, "vb", 2).ok());
+  EXPECT_EQ(Added(*a_, "va", 1), 0);
+  EXPECT_EQ(Added(*a_, "va", 3), 1);
+  EXPECT_EQ(Added(*b_, "va", 4), -1);
+  EXPECT_EQ(Added(*b_, "vb", 2), 1);
   EXPECT_EQ(FleetRows("va"), 3);
   EXPECT_EQ(FleetRows("vb"), 2);
   // Version 2's direct INSERT for cars is gone.
-  EXPECT_FALSE(a->Exec("INSERT INTO fleet_scenes (vehicle, seq, local_id, driver) "
+  EXPECT_FALSE(a_->Exec("INSERT INTO fleet_scenes (vehicle, seq, local_id, driver) "
                        "VALUES ('vb', 9, 9, 'x')")
                    .ok());
 }
