@@ -96,6 +96,8 @@ class SqliteMemoryOutbox final : public MemoryOutbox {
     return QueryInt(db_, "SELECT COALESCE(MAX(seq), 0) FROM outbox", "reading the outbox", path_);
   }
 
+  // One row an edge (schema 6's scene_edges, kept by a trigger), not a scan
+  // of every scene: this runs on the replicator's thread every pull.
   Result<std::vector<std::string>> KnownEdges(int limit) override {
     Stmt st(db_,
             "SELECT edge FROM scene_edges ORDER BY last_scene_id DESC LIMIT ?");

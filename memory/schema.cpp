@@ -126,11 +126,13 @@ CREATE TABLE fleet_summaries(
 // Version 6: the edges this car has stored scenes on, each with its newest
 // scene, kept by a trigger on every scene insert (scenes are never deleted
 // and their edge never changes). MemoryOutbox::KnownEdges ("the car's route,
-// most recent first") reads the `limit` newest from the index instead of
-// grouping every scene: at 1M scenes that was a scan of the whole table.
+// most recent first") sorts this table, one row an edge, instead of grouping
+// every scene (at 1M scenes: 0.15 ms for 2,000 edges against 260-410 ms). No
+// index on last_scene_id: it would make the sort free but cost every scene
+// insert, on the turn's path, ~30 us (25% of a bare insert); without it the
+// trigger adds ~8 us.
 constexpr const char* kMigrateV5toV6 = R"sql(
 CREATE TABLE scene_edges(edge TEXT PRIMARY KEY, last_scene_id INTEGER NOT NULL) WITHOUT ROWID;
-CREATE INDEX scene_edges_recent ON scene_edges(last_scene_id);
 INSERT INTO scene_edges(edge, last_scene_id)
   SELECT edge, MAX(id) FROM scenes WHERE edge <> '' GROUP BY edge;
 CREATE TRIGGER scenes_edge_seen AFTER INSERT ON scenes WHEN new.edge <> ''
