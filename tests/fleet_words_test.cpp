@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include "test_fixtures.hpp"
+
 namespace scadas {
 namespace {
 
@@ -17,16 +19,7 @@ SceneFacts Fog() {
 }
 
 FleetPlaceSummary SevenDriversChoose30() {
-  FleetPlaceSummary f;
-  f.edge = "hw_north";
-  f.pos_bucket = 6;
-  f.weather = Weather::kFog;
-  f.light = Light::kDay;
-  f.drivers = 7;
-  f.median_mph = 30;
-  f.p25_mph = 30;
-  f.p75_mph = 35;
-  return f;
+  return testing::SevenDriversChoose30InFogAt("hw_north", 300);  // bucket 6
 }
 
 SpeedRecommendation Policy(double mph, Units units = Units::kImperial) {

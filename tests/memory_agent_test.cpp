@@ -21,6 +21,7 @@ namespace scadas {
 namespace {
 
 namespace fs = std::filesystem;
+using testing::SevenDriversChoose30InFogAt;
 using testing::TempDir;
 
 SceneFacts Facts(Weather w, double visibility_m, RoadType road = RoadType::kUrban) {
@@ -333,21 +334,6 @@ TEST(AgentMemory, TwoDriversOfOneCarEachGetTheirOwnRevisitAndTheirOwnHistory) {
   }
 }
 
-
-// What the fleet knows, pulled down into this car's memory: seven drivers
-// usually choose 30 in this fog bank.
-FleetPlaceSummary SevenDriversChoose30InFogAt(const std::string& edge, double pos_m) {
-  FleetPlaceSummary f;
-  f.edge = edge;
-  f.pos_bucket = static_cast<long long>(pos_m / kPositionBucketM);
-  f.weather = Weather::kFog;
-  f.light = Light::kDay;
-  f.drivers = 7;
-  f.median_mph = 30;
-  f.p25_mph = 30;
-  f.p75_mph = 35;
-  return f;
-}
 
 void StoreFleetKnowledge(const std::string& db, const std::vector<FleetPlaceSummary>& known) {
   Result<std::unique_ptr<MemoryOutbox>> outbox = MemoryOutbox::Open(db);

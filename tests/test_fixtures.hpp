@@ -1,5 +1,6 @@
 // What many test files need: a scratch folder, the downtown telemetry and
-// the rainy scene the examples use, whole-file reads and writes. Header-only,
+// the rainy scene the examples use, a fleet summary, whole-file reads and
+// writes. Header-only,
 // included as "test_fixtures.hpp" from tests/*.cpp.
 #pragma once
 
@@ -11,6 +12,8 @@
 #include <string>
 
 #include "scadas/core/scene.hpp"
+#include "scadas/memory/memory_outbox.hpp"
+#include "scadas/memory/scene_memory.hpp"
 
 namespace scadas::testing {
 
@@ -56,6 +59,22 @@ inline SceneFacts RainScene() {
   s.traffic = Traffic::kModerate;
   s.light = Light::kDay;
   return s;
+}
+
+// What the fleet knows about the place at `pos_m` on `edge`, as pulled down
+// into a car's memory: seven drivers usually choose 30 mph there in fog by
+// day (quartiles 30 and 35).
+inline FleetPlaceSummary SevenDriversChoose30InFogAt(const std::string& edge, double pos_m) {
+  FleetPlaceSummary f;
+  f.edge = edge;
+  f.pos_bucket = static_cast<long long>(pos_m / kPositionBucketM);
+  f.weather = Weather::kFog;
+  f.light = Light::kDay;
+  f.drivers = 7;
+  f.median_mph = 30;
+  f.p25_mph = 30;
+  f.p75_mph = 35;
+  return f;
 }
 
 inline std::string ReadAll(const std::string& path) {
