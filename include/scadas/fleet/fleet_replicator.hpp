@@ -8,7 +8,11 @@
 // INSERT ... ON CONFLICT (vehicle, seq) DO NOTHING, committed, and only then
 // marked replicated in the outbox: a crash or a cut link anywhere re-sends
 // rows the fleet ignores, so nothing is lost and nothing is doubled. On any
-// error it backs off (bounded exponential), reconnects and resumes.
+// error it backs off (bounded exponential), reconnects and resumes. A batch
+// the fleet refuses (this login may not write the rows' vehicle, fleet
+// schema 3) stays in the outbox, unacknowledged: it is logged once as an
+// error that will not pass by itself, and retried at max_backoff, so an
+// operator's fix needs no restart.
 #pragma once
 
 #include <chrono>
