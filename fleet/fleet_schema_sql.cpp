@@ -1,5 +1,6 @@
 // The fleet schema, one SQL script a version (applied in order by
-// fleet_schema.cpp, each inside the migration's transaction).
+// fleet_schema.cpp, each inside the migration's transaction); version 3 is
+// in fleet_schema_v3_sql.cpp.
 #include "fleet_schema.hpp"
 
 namespace scadas {
@@ -209,7 +210,7 @@ GRANT EXECUTE ON FUNCTION fleet_place_summaries(text[], int) TO scadas_fleet_wri
 }  // namespace
 
 const std::vector<const char*>& FleetMigrations() {
-  static const std::vector<const char*> kSteps = {kVersion1, kVersion2};
+  static const std::vector<const char*> kSteps = {kVersion1, kVersion2, FleetSchemaV3Sql()};
   return kSteps;
 }
 
