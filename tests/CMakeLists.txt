@@ -104,7 +104,8 @@ add_dependencies(demo_test scadas)
 scadas_test(sim_cli_test sim_cli_test.cpp)
 target_link_libraries(sim_cli_test PRIVATE scadas_sim)
 add_dependencies(sim_cli_test scadas)
-# SIGINT/SIGTERM to sim, serve, demo and chat: exit 0, final output, no sumo left.
+# SIGINT/SIGTERM to sim, serve, demo and chat: exit 0, final output, no sumo left;
+# to fleet sync: exit 1 and the rows that wait.
 scadas_test(signal_stop_test signal_stop_test.cpp TIMEOUT 300)
 target_link_libraries(signal_stop_test PRIVATE scadas_sim)
 add_dependencies(signal_stop_test scadas)

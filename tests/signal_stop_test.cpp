@@ -279,5 +279,29 @@ TEST(SignalStop, ChatAttachedToABridgeStopsOnSigintAndSigterm) {
   EXPECT_FALSE(sim.SumoLeft());
 }
 
+// A car back online whose fleet does not answer: `fleet sync` keeps trying
+// until its timeout, and Ctrl-C ends it at once with the tally of what waits.
+TEST(SignalStop, FleetSyncStopsOnSigintAndSaysWhatWaits) {
+  const fs::path memory =
+      fs::temp_directory_path() / ("scadas-signal-sync-" + std::to_string(getpid()) + ".db");
+  Command replay(
+      {"--memory", memory.string(), "replay", SCADAS_SOURCE_DIR "/data/sessions/demo.jsonl"});
+  ASSERT_EQ(replay.Wait(60), 0) << replay.err();
+  Command sync({"--memory", memory.string(), "--fleet",
+                "postgresql://car@127.0.0.1:" + std::to_string(*FreeLocalPort()) + "/fleet",
+                "fleet", "sync", "--timeout", "60"});
+  ASSERT_TRUE(sync.WaitForOutput("retrying in the background", 20)) << sync.err();
+  sync.Signal(SIGINT);
+  EXPECT_EQ(sync.Wait(10), 1) << "not all rows got through\n" << sync.err();
+  EXPECT_NE(sync.err().find("scadas fleet sync: stopped by SIGINT"), std::string::npos)
+      << sync.err();
+  EXPECT_NE(sync.out().find("waiting"), std::string::npos) << sync.out();
+  EXPECT_EQ(sync.out().find(", 0 waiting"), std::string::npos) << sync.out();
+  std::error_code ignored;
+  for (const char* suffix : {"", "-wal", "-shm", ".faiss"}) {
+    fs::remove(memory.string() + suffix, ignored);
+  }
+}
+
 }  // namespace
 }  // namespace scadas

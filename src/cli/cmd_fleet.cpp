@@ -14,6 +14,7 @@
 #include "scadas/fleet/fleet_replicator.hpp"
 #include "scadas/fleet/fleet_url.hpp"
 #include "scadas/memory/memory_outbox.hpp"
+#include "stop_signals.hpp"
 
 namespace scadas::cli {
 namespace {
@@ -213,6 +214,9 @@ int RunFleetSync(const GlobalOptions& g, const std::string& url, double timeout_
   Result<std::unique_ptr<FleetReplicator>> r =
       FleetReplicator::Create(std::move(*outbox), std::move(options));
   if (!r.ok()) return Fail(r.status().message());
+  // Ctrl-C ends the wait like the timeout does: what got through stays
+  // acknowledged, the rest waits in the outbox, and the summary says so.
+  InstallStopSignals();
   (*r)->Start();
   const auto deadline = std::chrono::steady_clock::now() +
                         std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
@@ -220,9 +224,10 @@ int RunFleetSync(const GlobalOptions& g, const std::string& url, double timeout_
   while (std::chrono::steady_clock::now() < deadline) {
     p = (*r)->Progress();
     if (p.lag_rows == 0 && p.summary_pulls > 0) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    if (WaitForStop(std::chrono::milliseconds(50))) break;
   }
   (*r)->Stop();
+  if (StopRequested()) std::cerr << "scadas fleet sync: stopped by " << StopSignalName() << "\n";
   p = (*r)->Progress();
   const bool synced = p.lag_rows == 0 && p.summary_pulls > 0;
   if (g.json) {
