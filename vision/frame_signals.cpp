@@ -50,11 +50,12 @@ WorkFrame MeasurePhotometry(const cv::Mat& src, int H, SceneSignals* s) {
   WorkFrame w;
   cv::resize(src, w.bgr, cv::Size(W, H), 0, 0, src.cols > W ? cv::INTER_AREA : cv::INTER_LINEAR);
   cv::cvtColor(w.bgr, w.gray, cv::COLOR_BGR2GRAY);
+  // Blue sky and vegetation are read on the colours as they came (the
+  // balance can tint a grey veil blue).
+  cv::cvtColor(w.bgr, w.raw_hsv, cv::COLOR_BGR2HSV);
   // The colour cues (saturation, the dark channel, the airlight) assume a
   // grey haze; sodium street light or dusk tints fog orange. Balancing the
   // channels first makes fog read as fog whatever its colour.
-  // Blue sky is read before the balance, which can tint a grey veil blue.
-  cv::cvtColor(w.bgr, w.raw_hsv, cv::COLOR_BGR2HSV);
   BalanceColour(&w.bgr);
   cv::cvtColor(w.bgr, w.hsv, cv::COLOR_BGR2HSV);
   cv::Scalar mean, stddev;
