@@ -168,7 +168,9 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
     }
   }
   // Emissive: lit windows and tail lights (brake-light red, brighter at night).
-  const cv::Mat3f unlit = v.night ? img.clone() : cv::Mat3f();
+  // Lit night fog haloes the emissive light alone: keep the frame without it.
+  const bool lit_fog = v.night && weather == Weather::kFog;
+  const cv::Mat3f unlit = lit_fog ? img.clone() : cv::Mat3f();
   for (const Window& w : windows) {
     if (v.night && w.lit) {
       FillPoly(img, depth, w.quad, Bgr(90, 200, 250),
@@ -180,7 +182,7 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
   }
   if (wet) MirrorOnWetRoad(c, l, img, depth);
 
-  if (v.night && weather == Weather::kFog) {
+  if (lit_fog) {
     ApplyFog(depth, beta, NightFogAirlight(rng), false, img);
     AddHalos(cv::Mat3f(cv::max(img - unlit, 0.0)), beta, img);
   } else {

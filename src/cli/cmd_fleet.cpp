@@ -6,7 +6,6 @@
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <thread>
 
 #include "cli_common.hpp"
 #include "scadas/fleet/fleet_audit.hpp"
