@@ -22,10 +22,10 @@ class FleetVehiclesTest : public FleetDbTest {
  protected:
   // fleet_append of one scene row of `vehicle` at `seq`, as `conn`.
   static Result<PgResult> AppendScene(PgConnection& conn, const std::string& vehicle, int seq) {
-    return conn.Query("SELECT fleet_append('scene', $1::jsonb)",
-                      {"[{\"vehicle\": \"" + vehicle + "\", \"seq\": " + std::to_string(seq) +
-                       ", \"local_id\": " + std::to_string(seq) +
-                       ", \"driver\": \"alice\", \"edge\": \"e1\"}]"});
+    return conn.Query(
+        "SELECT fleet_append('scene', $1::jsonb)",
+        {"[{\"vehicle\": \"" + vehicle + "\", \"seq\": " + std::to_string(seq) +
+         ", \"local_id\": " + std::to_string(seq) + ", \"driver\": \"alice\", \"edge\": \"e1\"}]"});
   }
   // The rows that append added; -1 when the fleet refused it.
   static long long Added(PgConnection& conn, const std::string& vehicle, int seq) {
@@ -71,8 +71,9 @@ TEST_F(FleetVehiclesTest, SecondLoginCannotAppendAVehicleTheFirstClaimed) {
   EXPECT_EQ(Added(*admin_, "vc", 1), 1);
   EXPECT_EQ(Count("SELECT count(*) FROM fleet_vehicles WHERE vehicle = 'vc'"), 0);
   // An operator's mapping lets a second login write the vehicle.
-  ASSERT_TRUE(admin_->Exec("INSERT INTO fleet_vehicles (role_name, vehicle) "
-                           "VALUES ('car_b', 'va')")
+  ASSERT_TRUE(admin_
+                  ->Exec("INSERT INTO fleet_vehicles (role_name, vehicle) "
+                         "VALUES ('car_b', 'va')")
                   .ok());
   EXPECT_EQ(Added(*b_, "va", 5), 1);
   EXPECT_EQ(FleetRows("va"), 3);
@@ -164,7 +165,7 @@ TEST_F(FleetVehiclesTest, VersionTwoWithRowsMigratesAndItsVehiclesAreClaimedOnNe
   EXPECT_EQ(FleetRows("vb"), 2);
   // Version 2's direct INSERT for cars is gone.
   EXPECT_FALSE(a_->Exec("INSERT INTO fleet_scenes (vehicle, seq, local_id, driver) "
-                       "VALUES ('vb', 9, 9, 'x')")
+                        "VALUES ('vb', 9, 9, 'x')")
                    .ok());
 }
 

@@ -1,7 +1,6 @@
 // What many test files need: a scratch folder, the downtown telemetry and
 // the rainy scene the examples use, a fleet summary, whole-file reads and
-// writes. Header-only,
-// included as "test_fixtures.hpp" from tests/*.cpp.
+// writes. Header-only, included as "test_fixtures.hpp" from tests/*.cpp.
 #pragma once
 
 #include <stdlib.h>
