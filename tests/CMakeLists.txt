@@ -217,3 +217,6 @@ fleet_test(fleet_car_test)
 # What the fleet's knowledge of a route costs the car (docs/fleet.md).
 add_executable(fleet_knowledge_bench fleet_knowledge_bench.cpp)
 target_link_libraries(fleet_knowledge_bench PRIVATE scadas_core scadas_memory nlohmann_json::nlohmann_json scadas_warnings)
+
+scadas_test(real_photo_plan_test real_photo_plan_test.cpp)
+target_link_libraries(real_photo_plan_test PRIVATE scadas_vision)

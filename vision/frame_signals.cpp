@@ -209,6 +209,19 @@ void MeasureHalos(const WorkFrame& w, SceneSignals* s) {
   s->light_halo = std::clamp((around - background) / (core - background), -1.0, 1.0);
 }
 
+// Contrast into the distance: rain and fog add the same scattered light to
+// everything far away, so the band just around the horizon loses its
+// contrast ((p90 - p10) / (p90 + p10)); in clear air distant hills, trees and
+// skyline stand out against the sky.
+void MeasureFarContrast(const WorkFrame& w, int yh, SceneSignals* s) {
+  const int H = w.gray.rows;
+  const int b0 = std::max(0, yh - H / 10), b1 = std::min(H, yh + H / 20);
+  if (b1 - b0 < 2) return;
+  const cv::Mat band = w.gray.rowRange(b0, b1);
+  const double lo = Percentile8(band, 0.1), hi = Percentile8(band, 0.9);
+  s->far_contrast = hi + lo > 0 ? (hi - lo) / (hi + lo) : 0;
+}
+
 // Rain streaks at kHogWidth: thin bright lines leaning like the rain. The
 // same count for the mirrored lean measures vertical structure (window
 // edges, poles), which responds to both. Returns the kHogWidth gray frame.
@@ -328,6 +341,7 @@ Result<FrameSignals> ExtractFrameSignals(const std::string& image,
   MeasureAboveHorizon(w, yh, s);
   MeasureWetRoad(w, yh, s);
   MeasureHalos(w, s);
+  MeasureFarContrast(w, yh, s);
   const cv::Mat g640 = MeasureSlantedStreaks(src, aspect, s);
   ScoreHandSetCues(s);
   if (!s->featureless) CountOnTheRoad(src, g640, w, cam, options, &fs);

@@ -58,6 +58,8 @@ Result<SceneAnalysis> AnalyzeFrame(const std::string& image,
   *s = signals->scene;
   s->night = call.analysis.facts.light == Light::kNight;
   s->weather_novelty = call.weather_novelty;
+  s->dry_evidence = call.dry_evidence;
+  s->open_air = call.open_air;
   s->ms = Now() - t0;
   return std::move(call.analysis);
 }

@@ -68,6 +68,8 @@ SceneClassification ClassifyScene(const FrameSignals& fs) {
   out.analysis.unsure = call.unsure;
   out.analysis.description = Describe(f);
   out.weather_novelty = call.novelty;
+  out.dry_evidence = call.clear_air.dry;
+  out.open_air = call.clear_air.open_air;
   return out;
 }
 

@@ -25,6 +25,7 @@ Light ClassifyLight(const SceneSignals& s);
 struct SceneClassification {
   SceneAnalysis analysis;      // facts, confidence, weather_p, unsure, description
   double weather_novelty = 0;  // how unlike the model's training frames (SceneSignals)
+  double dry_evidence = 0, open_air = 0;  // what held the call (ClearAirEvidence)
 };
 
 // The whole call for one frame: light, weather (the calibrated model of

@@ -160,8 +160,14 @@ WeatherCall ClassifyWeather(const WeatherModel& m, const SceneSignals& s, bool f
   const std::array<double, kWeatherClasses> p =
       RawProbabilities(m, x, m.temperature * (1 + excess) * (1 + excess));
   c.p = ToProbabilities(p);
-  const int best = static_cast<int>(std::max_element(p.begin(), p.end()) - p.begin());
   c.unsure = s.truncated || c.novelty > m.max_novelty;
+  // By day a clear call must be backed by what only clear air shows; the
+  // rendered night frames are the model's own, and a night photo has no sky
+  // colour to read.
+  if (!c.unsure && !s.night) {
+    c.clear_air = MeasureClearAir(s);
+    c.p = HoldToClearAir(c.p, c.clear_air);
+  }
   if (c.unsure) {
     // Keep a trace of the evidence, but close to flat: the belief downstream
     // should not move much on this frame.
@@ -172,10 +178,42 @@ WeatherCall ClassifyWeather(const WeatherModel& m, const SceneSignals& s, bool f
     c.weather = Weather::kUnknown;
     c.confidence = 0.2;
   } else {
-    c.weather = WeatherOfClass(best);
-    c.confidence = p[best];
+    const std::array<double, kWeatherClasses> held{c.p.clear, c.p.rain, c.p.fog};
+    const int top = static_cast<int>(std::max_element(held.begin(), held.end()) - held.begin());
+    c.weather = WeatherOfClass(top);
+    c.confidence = held[top];
   }
   return c;
+}
+
+namespace {
+double Ramp(double x, double lo, double hi) { return std::clamp((x - lo) / (hi - lo), 0.0, 1.0); }
+}  // namespace
+
+ClearAirEvidence MeasureClearAir(const SceneSignals& s, const ClearAirParams& k) {
+  const double blue = Ramp(s.blue_sky, k.blue_lo, k.blue_hi);
+  const double colour = Ramp(s.saturation, k.colour_lo, k.colour_hi);
+  ClearAirEvidence e;
+  e.dry = std::max(blue, colour);
+  e.open_air = std::min(blue, Ramp(s.far_contrast, k.contrast_lo, k.contrast_hi));
+  return e;
+}
+
+WeatherProbabilities HoldToClearAir(const WeatherProbabilities& p, const ClearAirEvidence& e,
+                                    const ClearAirParams& k) {
+  WeatherProbabilities q = p;
+  const double fog_taken = q.fog * k.fog_cut * e.open_air;
+  q.fog -= fog_taken;
+  q.clear += fog_taken;
+  if (e.dry < 1) {
+    const double most = 1 / (1 - e.dry);  // clear : rain at most
+    if (q.clear > most * q.rain) {
+      const double both = q.clear + q.rain;
+      q.rain = both / (1 + most);
+      q.clear = both - q.rain;
+    }
+  }
+  return q;
 }
 
 Result<WeatherModel> WeatherModel::FromJson(const nlohmann::json& j) {
@@ -331,8 +369,9 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
   std::vector<double> nov;
   for (const WeatherSample& s : train) nov.push_back(Novelty(m, s.x));
   m.soft_novelty = std::max(1.0, Quantile(nov, 0.95));
-  // Unsure from 3x the 95th percentile, and never on a frame it was fitted on.
-  m.max_novelty = std::max(3 * m.soft_novelty, 1.1 * *std::max_element(nov.begin(), nov.end()));
+  // Unsure from 2.5x the 95th percentile (a colour chart is 2.7x), and never
+  // on a frame it was fitted on.
+  m.max_novelty = std::max(2.5 * m.soft_novelty, 1.1 * *std::max_element(nov.begin(), nov.end()));
   m.provenance = {{"train_samples", train.size()},
                   {"calibration_samples", calibration.size()},
                   {"calibration_log_loss", best_loss},

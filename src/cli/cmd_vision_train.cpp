@@ -17,7 +17,6 @@ namespace scadas::cli {
 namespace {
 
 constexpr int kTrainDay = 2000, kTrainNight = 2500, kCalDay = 3000, kCalNight = 3500;
-constexpr double kRealWeight = 3;  // a real photo counts for this many rendered frames
 
 // Rendered frames of both scenarios and the three weathers, indexes
 // [start, start + n).
@@ -66,7 +65,7 @@ CLI::App* AddVisionTrain(CLI::App* vision, const std::shared_ptr<TrainCli>& o) {
       "train",
       "Fit the weather model on rendered frames (fixed index ranges) and the 'tune' part of the "
       "real photos, write it as JSON (rebuild to compile it in)");
-  train->add_option("--labels", o->labels, "Real photos' labels CSV")
+  train->add_option("--labels", o->labels, "Real photos' labels CSV (one or more)")
       ->required()
       ->check(CLI::ExistingFile);
   train->add_option("--split", o->split, "Split CSV (file,part); its 'tune' part is trained on")
@@ -74,6 +73,10 @@ CLI::App* AddVisionTrain(CLI::App* vision, const std::shared_ptr<TrainCli>& o) {
       ->check(CLI::ExistingFile);
   train->add_option("--out", o->out, "Model file to write (data/vision/weather_model.json)")
       ->required();
+  train->add_option("--real-weight", o->real_weight,
+                    "How many rendered frames one real photo (and each jittered copy) counts for")
+      ->check(CLI::Range(0.1, 20.0))
+      ->capture_default_str();
   train->add_option("--per-cell", o->per_cell, "Rendered day frames per scenario and weather")
       ->check(CLI::Range(4, 400))
       ->capture_default_str();
@@ -81,9 +84,15 @@ CLI::App* AddVisionTrain(CLI::App* vision, const std::shared_ptr<TrainCli>& o) {
 }
 
 int RunVisionTrain(const GlobalOptions& g, const TrainCli& o) {
-  Result<std::vector<LabelledFrame>> photos = ReadLabelsCsv(o.labels);
-  if (!photos.ok()) return Fail(photos.status().message());
-  Result<std::vector<LabelledFrame>> tune = SelectSplitPart(*photos, o.split, "tune");
+  std::vector<LabelledFrame> photos;
+  std::string labels_words;
+  for (const std::string& csv : o.labels) {
+    Result<std::vector<LabelledFrame>> some = ReadLabelsCsv(csv);
+    if (!some.ok()) return Fail(some.status().message());
+    photos.insert(photos.end(), some->begin(), some->end());
+    labels_words += " " + csv;
+  }
+  Result<std::vector<LabelledFrame>> tune = SelectSplitPart(photos, o.split, "tune");
   if (!tune.ok()) return Fail(tune.status().message());
   int skipped = 0;
   std::vector<vision::WeatherSample> train, cal;
@@ -92,7 +101,7 @@ int RunVisionTrain(const GlobalOptions& g, const TrainCli& o) {
                                            "rendered:train", 1, 1, 1, &skipped));
   Append(&train, vision::SamplesFromFrames(RenderRange(kTrainNight, n_night, true),
                                            "rendered:train-night", 1, 1, 2, &skipped));
-  Append(&train, vision::SamplesFromFrames(*tune, "real:tune", 4, kRealWeight, 3, &skipped));
+  Append(&train, vision::SamplesFromFrames(*tune, "real:tune", 4, o.real_weight, 3, &skipped));
   Append(&cal, vision::SamplesFromFrames(RenderRange(kCalDay, o.per_cell / 2, false),
                                          "rendered:calibration", 1, 1, 4, &skipped));
   Append(&cal, vision::SamplesFromFrames(RenderRange(kCalNight, std::max(1, n_night / 2), true),
@@ -100,14 +109,15 @@ int RunVisionTrain(const GlobalOptions& g, const TrainCli& o) {
   // Real photos for the temperature: other jittered copies of the tune part
   // (the held-out part stays unseen).
   std::vector<vision::WeatherSample> real_cal =
-      vision::SamplesFromFrames(*tune, "real:tune", 4, kRealWeight, 6, &skipped);
+      vision::SamplesFromFrames(*tune, "real:tune", 4, o.real_weight, 6, &skipped);
   for (vision::WeatherSample& s : real_cal) {
     if (s.source.find("jittered") != std::string::npos) cal.push_back(std::move(s));
   }
   Result<vision::WeatherModel> m = vision::TrainWeatherModel(train, cal);
   if (!m.ok()) return Fail(m.status().message());
-  m->provenance["command"] = "scadas vision train --labels " + o.labels + " --split " + o.split +
-                             " --out " + o.out + " --per-cell " + std::to_string(o.per_cell);
+  m->provenance["command"] = "scadas vision train --labels" + labels_words + " --split " + o.split +
+                             " --out " + o.out + " --per-cell " + std::to_string(o.per_cell) +
+                             " --real-weight " + std::to_string(o.real_weight);
   m->provenance["rendered_train"] = {{"day_indexes", {kTrainDay, kTrainDay + o.per_cell - 1}},
                                      {"night_indexes", {kTrainNight, kTrainNight + n_night - 1}},
                                      {"jittered_copies", 1}};
@@ -118,7 +128,7 @@ int RunVisionTrain(const GlobalOptions& g, const TrainCli& o) {
       {"split", "tune part of " + std::filesystem::path(o.split).filename().string()},
       {"photos", tune->size()},
       {"jittered_copies", 4},
-      {"weight", kRealWeight}};
+      {"weight", o.real_weight}};
   m->provenance["train_score"] = Score(*m, train);
   m->provenance["calibration_score"] = Score(*m, cal);
   m->provenance["skipped_frames"] = skipped;

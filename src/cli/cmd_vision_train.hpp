@@ -4,16 +4,18 @@
 #include <CLI/CLI.hpp>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cli_common.hpp"
 
 namespace scadas::cli {
 
 struct TrainCli {
-  std::string labels;  // real photos' LABELS.csv
+  std::vector<std::string> labels;  // real photos' LABELS.csv files
   std::string split;   // data/vision/real_split.csv: its "tune" part is trained on
   std::string out;
   int per_cell = 40;   // rendered day frames per scenario x weather
+  double real_weight = 3;  // a real photo counts for this many rendered frames
 };
 
 CLI::App* AddVisionTrain(CLI::App* vision, const std::shared_ptr<TrainCli>& o);

@@ -85,10 +85,12 @@ struct SceneSignals {
   double fine_detail = 0;    // mean |Laplacian| / RMS contrast: low when blurred
   double sky_luma_std = 0;   // luma spread above the horizon / 255: low under flat grey
   double light_halo = 0;     // ring around the brightest pixels against them: high in fog
+  double far_contrast = 0;  // (p90 - p10) / (p90 + p10) of the band at the horizon: a veil lowers it
   bool night = false;
   bool featureless = false;
   // The weather classifier's view (vision/weather_model.hpp).
   double weather_novelty = 0;
+  double dry_evidence = 0, open_air = 0;  // ClearAirEvidence (weather_model.hpp)
   double fog_score = 0, rain_score = 0, urban_score = 0;
   int marking_lines = 0;
   int vehicle_blobs = 0;

@@ -49,12 +49,42 @@ struct WeatherModel {
 // The model compiled into the binary (data/vision/weather_model.json).
 const WeatherModel& DefaultWeatherModel();
 
+// What a camera must show before its "clear" may mean a dry road in open
+// air. Rain and fog both put a veil of scattered white light before the
+// scene: it washes the colours out and hides the blue of the sky. A frame
+// with neither colour nor blue sky cannot tell a dry overcast road from a
+// wet one, whatever the classifier learned, so it may not prefer clear over
+// rain by more than this evidence allows; and fog, which would veil the
+// distance and the sky, is unlikely where both show (issue 25).
+struct ClearAirEvidence {
+  double dry = 0;       // 0..1: colour or blue sky (sun-lit, unveiled)
+  double open_air = 0;  // 0..1: blue sky and a horizon that keeps its contrast
+};
+
+// Where each cue starts and stops counting (ramps from lo to hi). Chosen on
+// physics with margins on both real folders and the rendered matrix
+// (docs/vision.md, "Clear-air evidence"); one place, read by everything.
+struct ClearAirParams {
+  double blue_lo = 0.03, blue_hi = 0.08;          // blue_sky share above the horizon
+  double colour_lo = 0.15, colour_hi = 0.22;      // mean saturation (balanced)
+  double contrast_lo = 0.25, contrast_hi = 0.45;  // far_contrast at the horizon
+  double fog_cut = 0.9;  // share of fog's probability open air takes away at most
+};
+
+ClearAirEvidence MeasureClearAir(const SceneSignals& s, const ClearAirParams& params = {});
+// The classifier's probabilities held to the evidence: clear at most
+// 1 / (1 - dry) times as likely as rain (no bound at dry = 1), and fog cut by
+// open air. Mass taken from clear goes to rain, mass taken from fog to clear.
+WeatherProbabilities HoldToClearAir(const WeatherProbabilities& p, const ClearAirEvidence& e,
+                                    const ClearAirParams& params = {});
+
 struct WeatherCall {
   WeatherProbabilities p;
   Weather weather = Weather::kUnknown;
   double confidence = 0;  // p of the call; when unsure, how little any call is worth
   double novelty = 0;
   bool unsure = false;
+  ClearAirEvidence clear_air;  // not applied at night, nor to unsure frames
 };
 
 // Probabilities before novelty and frame-quality handling (for training).
