@@ -1,5 +1,6 @@
 // Section 5 of the report: vision accuracy on rendered frames and photos.
 #include "eval_context.hpp"
+#include "scadas/agent/frame_plan.hpp"
 #include "scadas/core/realdata.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
 #include "scadas/vision/vision_eval.hpp"
@@ -13,6 +14,18 @@ void WriteReliability(Ctx& c, const std::string& name, const WeatherCalibration&
   dat << "# mean_confidence accuracy frames (bins of 0.1 on the top weather probability)\n";
   for (const ReliabilityBin& b : cal.bins) {
     if (b.frames > 0) dat << b.mean_confidence << " " << b.accuracy << " " << b.frames << "\n";
+  }
+}
+
+// The coverage curve's confidence sweep: coverage, accuracy, dangerous misses.
+void WriteCoverage(Ctx& c, const std::string& name, const VisionEval& ev) {
+  std::ofstream dat = c.Csv(name);
+  dat << "# confidence_floor coverage accuracy dangerous_misses clear_plan_kept_share\n";
+  for (const CoveragePoint& p : ev.coverage) {
+    if (p.by != "confidence") continue;
+    dat << p.threshold << " " << p.Coverage() << " " << p.Accuracy() << " " << p.dangerous_misses
+        << " " << (p.clear_frames > 0 ? static_cast<double>(p.clear_kept) / p.clear_frames : 0)
+        << "\n";
   }
 }
 
@@ -36,23 +49,60 @@ void VisionAccuracy(Ctx& c) {
     real = dir ? (*dir / "images").string() : std::string("(") + kNoRealData + ")";
   }
   fs::path labels = fs::path(real) / "LABELS.csv";
-  c.md << "### Real photos (" << labels.string() << ")\n\n";
+  // The MWD street photos beside it (images-mwd/), when they are there.
+  const fs::path mwd = fs::path(real).parent_path() / "images-mwd" / "LABELS.csv";
+  c.md << "### Real photos (" << labels.string() << (fs::exists(mwd) ? ", " + mwd.string() : "")
+       << ")\n\n";
+  bool coverage_series = false;
   if (!fs::exists(labels)) {
     c.Note("no labelled photos at " + labels.string() + ": real-photo accuracy skipped.");
   } else if (c.o.quick) {
     c.Note("--quick: real-photo accuracy skipped.");
   } else {
     Result<std::vector<LabelledFrame>> frames = ReadLabelsCsv(labels.string());
+    if (frames.ok() && fs::exists(mwd)) {
+      Result<std::vector<LabelledFrame>> more = ReadLabelsCsv(mwd.string());
+      if (!more.ok()) {
+        frames = more.status();
+      } else {
+        frames->insert(frames->end(), more->begin(), more->end());
+      }
+    }
     if (!frames.ok()) {
       c.Note("labels: " + frames.status().message());
     } else {
-      VisionEval r = EvaluateFrames(*frames, *vision, /*include_flagged=*/false);
+      VisionEvalOptions options;
+      options.include_flagged = false;
+      options.plan = OneFramePlanner();
+      options.plan_note = kOneFramePlanNote;
+      VisionEval r = EvaluateFramesLocal(*frames, LocalSceneAnalyzerOptions{}, options);
       c.md << r.Markdown() << "\n";
       std::ofstream j = c.Csv("vision_real.json");
       j << r.ToJson().dump(2) << "\n";
+      std::ofstream per_image = c.Csv("vision_real_images.csv");
+      per_image << r.PerImageCsv();
       WriteReliability(c, "reliability_real.dat", r.calibration);
+      WriteCoverage(c, "coverage_real.dat", r);
       real_series = r.calibration.frames > 0;
+      coverage_series = !r.coverage.empty() && r.coverage.front().frames > 0;
     }
+  }
+  if (coverage_series) {
+    c.md << "### Coverage curve on the real photos\n\n"
+         << "Frames whose confidence is below a floor would be unsure (no weather evidence, so the "
+            "belief keeps a wet road possible): as the floor rises, fewer frames are kept "
+            "(coverage), those kept are more often right (accuracy), and fewer clear photos keep "
+            "the clear plan. Floor 0 is the analyser as shipped.\n\n";
+    c.PlotOrNote("vision_coverage",
+                 "set title 'Real photos: accuracy and cost against coverage'\n"
+                 "set xlabel 'coverage (share of frames not unsure)'\nset ylabel 'share'\n"
+                 "set xrange [0:1.02]\nset yrange [0:1.05]\nset grid\nset key bottom left\n"
+                 "plot 'coverage_real.dat' using 2:3 title 'accuracy of the kept frames' with "
+                 "linespoints pt 7 lc rgb '#1f77b4', "
+                 "'coverage_real.dat' using 2:5 title 'clear photos keeping the clear plan' with "
+                 "linespoints pt 5 lc rgb '#2ca02c', "
+                 "'coverage_real.dat' using 2:3:(sprintf('%.2f', $1)) notitle with labels "
+                 "offset 0,1 font ',8'\n");
   }
   c.md << "### Reliability of the weather probabilities\n\n"
        << "Frames binned by their top weather probability: a calibrated analyser's points lie on "

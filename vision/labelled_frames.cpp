@@ -47,16 +47,26 @@ std::vector<std::string> SplitCsv(const std::string& line) {
 }
 
 // A note doubts the weather label when it says the frame looks like
-// something else (rain, spray, snow) or is too dark to tell.
-bool NoteDoubtsWeather(const std::string& note) {
+// something else (rain, spray, snow) or is too dark to tell. A rain photo's
+// note that says "heavy rain" or "spray" confirms its label.
+bool NoteDoubtsWeather(const std::string& note, Weather label) {
   const std::string n = Lower(note);
   for (const char* w : {"rain", "spray", "snow", "dark", "dusk", "night"}) {
+    const bool rainy = std::string_view(w) == "rain" || std::string_view(w) == "spray";
+    if (rainy && label == Weather::kRain) continue;
     if (n.find(w) != std::string::npos) return true;
   }
   return false;
 }
 
 }  // namespace
+
+std::string SourceName(const std::string& dir) {
+  std::error_code ec;
+  fs::path p = fs::absolute(dir, ec).lexically_normal();
+  if (p.filename().empty()) p = p.parent_path();  // "dir/" names dir
+  return p.filename().string();
+}
 
 Result<std::vector<LabelledFrame>> ReadRenderedFrames(const std::string& dir) {
   std::error_code ec;
@@ -94,6 +104,8 @@ Result<std::vector<LabelledFrame>> ReadRenderedFrames(const std::string& dir) {
     }
     lf.lanes = f.lanes;
     lf.vehicles_ahead = f.vehicles_ahead;
+    lf.label = std::string(ToString(f.weather));
+    lf.source = SourceName(dir);
     lf.group = std::string(ToString(f.road_type)) + "-" + std::string(ToString(f.weather));
     if (f.light == Light::kNight) lf.group += "-night";
     out.push_back(std::move(lf));
@@ -120,6 +132,8 @@ Result<std::vector<LabelledFrame>> ReadLabelsCsv(const std::string& csv_path) {
     return Status::InvalidArgument(csv_path + ": needs the columns file and weather");
   }
   const fs::path base = fs::path(csv_path).parent_path();
+  // The source is the CSV's folder ("images", "images-mwd").
+  const std::string source = SourceName(base.empty() ? "." : base.string());
   std::vector<LabelledFrame> out;
   int line_no = 1;
   while (std::getline(in, line)) {
@@ -129,13 +143,19 @@ Result<std::vector<LabelledFrame>> ReadLabelsCsv(const std::string& csv_path) {
     auto get = [&f](int c) { return c >= 0 && c < static_cast<int>(f.size()) ? f[c] : ""; };
     LabelledFrame lf;
     lf.file = (base / get(c_file)).string();
-    Weather w;
-    if (!ParseWeather(Lower(get(c_weather)), &w)) {
-      return Status::InvalidArgument(csv_path + ":" + std::to_string(line_no) +
-                                     ": unknown weather '" + get(c_weather) + "'");
+    lf.source = source;
+    if (get(c_file).empty()) {
+      return Status::InvalidArgument(csv_path + ":" + std::to_string(line_no) + ": no file");
     }
-    lf.weather = w;
-    lf.group = std::string(ToString(w));
+    // A weather the analyser does not know (snow, night, ...) is kept, unscored.
+    Weather w = Weather::kUnknown;
+    lf.label = get(c_weather);
+    if (ParseWeather(Lower(lf.label), &w) && w != Weather::kUnknown) {
+      lf.weather = w;
+      lf.group = std::string(ToString(w));
+    } else {
+      lf.group = "unscored";
+    }
     const std::string road = Lower(get(c_road));
     if (road.rfind("urban", 0) == 0) {
       lf.road_type = RoadType::kUrban;
@@ -143,7 +163,7 @@ Result<std::vector<LabelledFrame>> ReadLabelsCsv(const std::string& csv_path) {
       lf.road_type = RoadType::kHighway;
     }
     lf.note = get(c_note);
-    lf.flagged = NoteDoubtsWeather(lf.note);
+    lf.flagged = NoteDoubtsWeather(lf.note, w);
     out.push_back(std::move(lf));
   }
   return out;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <set>
 #include <sstream>
 
@@ -155,33 +156,112 @@ nlohmann::json WeatherCalibration::ToJson() const {
           {"bins", bs}};
 }
 
-VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyzer& analyzer,
-                          bool include_flagged) {
+namespace {
+
+// Analyses one frame's bytes; sets *novelty when the analyser gives one.
+using AnalyzeFn =
+    std::function<Result<SceneAnalysis>(const std::string& bytes, std::optional<double>* novelty)>;
+
+// The coverage curve: for each threshold, which frames would stay sure.
+void AddCoverage(const std::vector<ImageResult>& images, const std::string& by,
+                 const std::vector<double>& thresholds, std::vector<CoveragePoint>* out) {
+  for (double th : thresholds) {
+    CoveragePoint c;
+    c.by = by;
+    c.threshold = th;
+    for (const ImageResult& r : images) {
+      if (!r.scored) continue;
+      ++c.frames;
+      if (r.truth == "clear") ++c.clear_frames;
+      bool keep = r.error.empty() && !r.unsure;
+      if (by == "confidence") keep = keep && r.confidence >= th;
+      if (by == "novelty") keep = keep && r.novelty && *r.novelty <= th;
+      if (!keep) continue;  // unsure: no weather evidence, so a wet road stays possible
+      ++c.kept;
+      if (r.answer == r.truth) ++c.correct;
+      if (r.dangerous_miss) ++c.dangerous_misses;
+      if (r.clear_kept) ++c.clear_kept;
+    }
+    out->push_back(c);
+  }
+}
+
+VisionEval Evaluate(const std::vector<LabelledFrame>& frames, const AnalyzeFn& analyze,
+                    const VisionEvalOptions& options) {
   VisionEval ev;
+  ev.planned = static_cast<bool>(options.plan);
+  ev.plan_note = options.plan_note;
   CalibrationCounter calibration;
   std::vector<double> ratios, confidences;
   for (const LabelledFrame& lf : frames) {
-    if (lf.flagged && !include_flagged) continue;
+    if (lf.flagged && !options.include_flagged) continue;
     ++ev.frames;
+    ImageResult img;
+    img.file = lf.file;
+    img.source = lf.source;
+    img.time_s = lf.time_s;
+    img.truth = lf.weather ? std::string(ToString(*lf.weather)) : lf.label;
+    img.scored = lf.weather.has_value();
+    img.flagged = lf.flagged;
+    SourceSummary& src = ev.by_source[lf.source];
+    ++src.frames;
+    if (img.scored) {
+      ++src.scored;
+      if (*lf.weather == Weather::kClear) {
+        ++src.clear_frames;
+        ++ev.clear_frames;
+      } else {
+        ++src.wet_frames;
+        ++ev.wet_frames;
+      }
+    } else {
+      ++src.unscored;
+      ++ev.unscored;
+      ++ev.unscored_labels[lf.label];
+    }
     std::string bytes = lf.bytes;
     if (bytes.empty()) {
       Result<std::string> b = ReadFileBytes(lf.file);
       if (b.ok()) bytes = std::move(*b);
     }
-    Result<SceneAnalysis> a = analyzer.Analyze(bytes);
+    Result<SceneAnalysis> a = analyze(bytes, &img.novelty);
     if (!a.ok()) {
       ++ev.errors;
+      ++src.errors;
+      img.answer = "error";
+      img.error = a.status().message();
+      ev.images.push_back(std::move(img));
       // An error counts as a wrong answer everywhere.
       if (lf.weather) ev.weather.Add(ToString(*lf.weather), "error");
       if (lf.road_type) ev.road_type.Add(ToString(*lf.road_type), "error");
       continue;
     }
     const SceneFacts& f = a->facts;
+    img.answer = std::string(ToString(f.weather));
+    img.weather_p = a->weather_p;
+    img.confidence = a->confidence;
+    img.unsure = a->unsure;
+    if (a->unsure) ++src.unsure;
+    if (options.plan) {
+      img.plan = options.plan(*a);
+      if (img.scored && img.plan->dry_and_clear) {
+        if (*lf.weather == Weather::kClear) {
+          img.clear_kept = true;
+          ++ev.clear_kept;
+          ++src.clear_kept;
+        } else {
+          img.dangerous_miss = true;
+          ++ev.dangerous_misses;
+          ++src.dangerous_misses;
+        }
+      }
+    }
     confidences.push_back(a->confidence);
     if (lf.weather) {
+      if (f.weather == *lf.weather) ++src.correct;
       ev.weather.Add(ToString(*lf.weather), ToString(f.weather));
       ev.weather_by_group[lf.group].Add(ToString(*lf.weather), ToString(f.weather));
-      if (*lf.weather != Weather::kUnknown) calibration.Add(*a, *lf.weather);
+      calibration.Add(*a, *lf.weather);
     }
     if (lf.road_type) ev.road_type.Add(ToString(*lf.road_type), ToString(f.road_type));
     if (lf.light) ev.light.Add(ToString(*lf.light), ToString(f.light));
@@ -199,6 +279,7 @@ VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyze
       ratios.push_back(r);
       if (r >= 1 / 1.5 && r <= 1.5) ++ev.fog_visibility_within_1_5;
     }
+    ev.images.push_back(std::move(img));
   }
   auto median = [](std::vector<double> v) {
     if (v.empty()) return 0.0;
@@ -212,7 +293,213 @@ VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyze
   ev.fog_visibility_ratio_median = median(ratios);
   ev.median_confidence = median(confidences);
   ev.calibration = calibration.Finish();
+  // The curve: as shipped (threshold 0), then stricter confidence floors;
+  // with novelties, ceilings at their quantiles (keep the most familiar).
+  AddCoverage(ev.images, "confidence", {0, 0.5, 0.6, 0.7, 0.8, 0.9, 0.95}, &ev.coverage);
+  std::vector<double> novelties;
+  for (const ImageResult& r : ev.images) {
+    if (r.scored && r.novelty) novelties.push_back(*r.novelty);
+  }
+  if (!novelties.empty()) {
+    std::sort(novelties.begin(), novelties.end());
+    std::vector<double> ths;
+    for (double q : {1.0, 0.9, 0.8, 0.7, 0.6, 0.5}) {
+      const size_t k = static_cast<size_t>(std::ceil(q * novelties.size())) - 1;
+      ths.push_back(novelties[std::min(k, novelties.size() - 1)]);
+    }
+    AddCoverage(ev.images, "novelty", ths, &ev.coverage);
+  }
   return ev;
+}
+
+}  // namespace
+
+VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyzer& analyzer,
+                          bool include_flagged) {
+  VisionEvalOptions o;
+  o.include_flagged = include_flagged;
+  return EvaluateFrames(frames, analyzer, o);
+}
+
+VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyzer& analyzer,
+                          const VisionEvalOptions& options) {
+  return Evaluate(
+      frames,
+      [&analyzer](const std::string& bytes, std::optional<double>*) {
+        return analyzer.Analyze(bytes);
+      },
+      options);
+}
+
+VisionEval EvaluateFramesLocal(const std::vector<LabelledFrame>& frames,
+                               const LocalSceneAnalyzerOptions& analyzer,
+                               const VisionEvalOptions& options) {
+  return Evaluate(
+      frames,
+      [&analyzer](const std::string& bytes, std::optional<double>* novelty) {
+        SceneSignals signals;
+        Result<SceneAnalysis> a = AnalyzeFrame(bytes, analyzer, &signals);
+        if (a.ok()) *novelty = signals.weather_novelty;
+        return a;
+      },
+      options);
+}
+
+namespace {
+
+nlohmann::json PlanJson(const FramePlan& p) {
+  return {{"weather", ToString(p.weather)},
+          {"visibility_m", p.visibility_m ? nlohmann::json(*p.visibility_m) : nlohmann::json()},
+          {"speed_mph", p.speed_mph},
+          {"dry_and_clear", p.dry_and_clear}};
+}
+
+nlohmann::json PlanJson(const VisionEval& ev) {
+  if (!ev.planned) return nullptr;
+  nlohmann::json misses = nlohmann::json::array();
+  for (const ImageResult& r : ev.images) {
+    if (r.dangerous_miss) misses.push_back(r.file);
+  }
+  return {{"how", ev.plan_note},
+          {"wet_frames", ev.wet_frames},
+          {"dangerous_misses", ev.dangerous_misses},
+          {"dangerous_miss_files", misses},
+          {"clear_frames", ev.clear_frames},
+          {"clear_kept", ev.clear_kept}};
+}
+
+// RFC 4180: quoted when it holds a comma, a quote or a line break.
+std::string CsvField(const std::string& v) {
+  if (v.find_first_of(",\"\n\r") == std::string::npos) return v;
+  std::string q = "\"";
+  for (char c : v) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+std::string Num(double v, int digits = 3) {
+  std::ostringstream o;
+  o.setf(std::ios::fixed);
+  o.precision(digits);
+  o << v;
+  return o.str();
+}
+
+
+// The unscored labels, the dangerous misses, the sources and the coverage curve.
+std::string PlanMarkdown(const VisionEval& ev) {
+  std::ostringstream o;
+  if (ev.unscored > 0) {
+    o << "unscored: " << ev.unscored
+      << " frame(s) without a clear/rain/fog label (not in the tables above):";
+    for (const auto& [label, n] : ev.unscored_labels) {
+      o << " " << (label.empty() ? "(unlabelled)" : label) << " " << n;
+    }
+    o << "\n";
+    int listed = 0;
+    for (const ImageResult& r : ev.images) {
+      if (r.scored || r.truth.empty() || ++listed > 20) continue;
+      o << "- " << r.file << ": " << r.truth << ", read " << r.answer << "\n";
+    }
+    o << "\n";
+  }
+  if (ev.planned) {
+    o << "plan after one frame (" << ev.plan_note << "):\n\n";
+    o << "- dangerous misses (truth rain or fog, plan dry and clear): " << ev.dangerous_misses
+      << " of " << ev.wet_frames << " wet or foggy frames";
+    std::string sep = ": ";
+    for (const ImageResult& r : ev.images) {
+      if (!r.dangerous_miss) continue;
+      o << sep << r.file << " (" << r.truth << ", read " << r.answer << " at "
+        << Num(r.confidence, 2) << ")";
+      sep = ", ";
+    }
+    o << "\n- clear photos that keep the clear plan: " << Pct(ev.clear_kept, ev.clear_frames)
+      << "\n\n";
+  }
+  if (ev.by_source.size() > 1 || ev.planned) {
+    o << "| source | frames | weather | unsure | dangerous misses | clear plan kept | unscored |"
+         "\n|---|---:|---:|---:|---:|---:|---:|\n";
+    for (const auto& [name, s] : ev.by_source) {
+      o << "| " << (name.empty() ? "(none)" : name) << " | " << s.frames << " | "
+        << Pct(s.correct, s.scored) << " | " << s.unsure << " | ";
+      if (ev.planned) {
+        o << s.dangerous_misses << "/" << s.wet_frames << " | " << s.clear_kept << "/"
+          << s.clear_frames;
+      } else {
+        o << "- | -";
+      }
+      o << " | " << s.unscored << " |\n";
+    }
+    o << "\n";
+  }
+  if (!ev.coverage.empty() && ev.coverage.front().frames > 0) {
+    o << "coverage curve (frames kept as sure, and their accuracy; threshold 0 is as shipped):\n\n"
+      << "| keep | coverage | accuracy |" << (ev.planned ? " dangerous misses | clear plan kept |" : "")
+      << "\n|---|---:|---:|" << (ev.planned ? "---:|---:|" : "") << "\n";
+    for (const CoveragePoint& c : ev.coverage) {
+      o << "| " << c.by << (c.by == "novelty" ? " <= " : " >= ") << Num(c.threshold, 2) << " | "
+        << Pct(c.kept, c.frames) << " | " << Pct(c.correct, c.kept) << " |";
+      if (ev.planned) {
+        o << " " << c.dangerous_misses << " | " << c.clear_kept << "/" << c.clear_frames << " |";
+      }
+      o << "\n";
+    }
+    o << "\n";
+  }
+  return o.str();
+}
+}  // namespace
+
+nlohmann::json ImageResult::ToJson() const {
+  nlohmann::json j{{"file", file},
+                   {"source", source},
+                   {"truth", truth},
+                   {"scored", scored},
+                   {"answer", answer},
+                   {"flagged", flagged}};
+  if (time_s) j["time_s"] = *time_s;
+  if (!error.empty()) {
+    j["error"] = error;
+    return j;
+  }
+  j["weather_p"] = {{"clear", weather_p.clear}, {"rain", weather_p.rain}, {"fog", weather_p.fog}};
+  j["confidence"] = confidence;
+  j["novelty"] = novelty ? nlohmann::json(*novelty) : nlohmann::json();
+  j["unsure"] = unsure;
+  if (plan) {
+    j["plan"] = PlanJson(*plan);
+    j["dangerous_miss"] = dangerous_miss;
+    j["clear_kept"] = clear_kept;
+  }
+  return j;
+}
+
+std::string VisionEval::PerImageCsv() const {
+  std::ostringstream o;
+  o << "source,file,time_s,truth,scored,answer,p_clear,p_rain,p_fog,confidence,novelty,unsure,"
+       "plan_weather,plan_visibility_m,plan_speed_mph,dangerous_miss,clear_kept,flagged,error\n";
+  for (const ImageResult& r : images) {
+    const bool ok = r.error.empty();
+    o << CsvField(r.source) << "," << CsvField(r.file) << "," << (r.time_s ? Num(*r.time_s, 2) : "")
+      << "," << CsvField(r.truth) << "," << (r.scored ? 1 : 0) << "," << r.answer << ",";
+    if (ok) {
+      o << Num(r.weather_p.clear) << "," << Num(r.weather_p.rain) << "," << Num(r.weather_p.fog)
+        << "," << Num(r.confidence) << "," << (r.novelty ? Num(*r.novelty) : "") << ","
+        << (r.unsure ? 1 : 0) << ",";
+    } else {
+      o << ",,,,,,";
+    }
+    if (ok && r.plan) {
+      o << ToString(r.plan->weather) << ","
+        << (r.plan->visibility_m ? Num(*r.plan->visibility_m, 0) : "") << ","
+        << Num(r.plan->speed_mph, 0) << "," << (r.dangerous_miss ? 1 : 0) << ","
+        << (r.clear_kept ? 1 : 0) << ",";
+    } else {
+      o << ",,,,,";
+    }
+    o << (r.flagged ? 1 : 0) << "," << CsvField(r.error) << "\n";
+  }
+  return o.str();
 }
 
 nlohmann::json VisionEval::ToJson() const {
@@ -224,6 +511,33 @@ nlohmann::json VisionEval::ToJson() const {
   };
   nlohmann::json groups = nlohmann::json::object();
   for (const auto& [g, c] : weather_by_group) groups[g] = conf(c);
+  nlohmann::json sources = nlohmann::json::object();
+  for (const auto& [name, s] : by_source) {
+    sources[name] = {{"frames", s.frames},
+                     {"errors", s.errors},
+                     {"scored", s.scored},
+                     {"correct", s.correct},
+                     {"unscored", s.unscored},
+                     {"unsure", s.unsure},
+                     {"wet_frames", s.wet_frames},
+                     {"dangerous_misses", s.dangerous_misses},
+                     {"clear_frames", s.clear_frames},
+                     {"clear_kept", s.clear_kept}};
+  }
+  nlohmann::json curve = nlohmann::json::array();
+  for (const CoveragePoint& c : coverage) {
+    nlohmann::json p{{"by", c.by},         {"threshold", c.threshold}, {"frames", c.frames},
+                     {"kept", c.kept},     {"coverage", c.Coverage()}, {"correct", c.correct},
+                     {"accuracy", c.Accuracy()}};
+    if (planned) {
+      p["dangerous_misses"] = c.dangerous_misses;
+      p["clear_frames"] = c.clear_frames;
+      p["clear_kept"] = c.clear_kept;
+    }
+    curve.push_back(std::move(p));
+  }
+  nlohmann::json imgs = nlohmann::json::array();
+  for (const ImageResult& r : images) imgs.push_back(r.ToJson());
   return {{"frames", frames},
           {"errors", errors},
           {"weather", conf(weather)},
@@ -241,7 +555,12 @@ nlohmann::json VisionEval::ToJson() const {
             {"within_1_5", fog_visibility_within_1_5},
             {"median_ratio", fog_visibility_ratio_median}}},
           {"median_confidence", median_confidence},
-          {"calibration", calibration.ToJson()}};
+          {"calibration", calibration.ToJson()},
+          {"unscored", {{"frames", unscored}, {"labels", unscored_labels}}},
+          {"plan", PlanJson(*this)},
+          {"by_source", sources},
+          {"coverage", curve},
+          {"images", imgs}};
 }
 
 std::string VisionEval::Markdown() const {
@@ -272,6 +591,7 @@ std::string VisionEval::Markdown() const {
       << Pct(fog_visibility_within_1_5, fog_frames_with_truth) << ", median estimate/truth "
       << fog_visibility_ratio_median << "\n\n";
   }
+  o << PlanMarkdown(*this);
   if (weather_by_group.size() > 1) {
     o << "| group | weather accuracy |\n|---|---:|\n";
     for (const auto& [g, c] : weather_by_group) {

@@ -8,8 +8,10 @@ add_library(scadas_agent STATIC
   scene_belief.cpp
   belief_words.cpp
   fleet_words.cpp
+  frame_plan.cpp
+  recorded_drive.cpp
   session_runner.cpp
 )
 target_link_libraries(scadas_agent
   PUBLIC scadas_core scadas_memory scadas_backend_local
-  PRIVATE scadas_backend_openai scadas_sim spdlog::spdlog scadas_warnings)
+  PRIVATE scadas_backend_openai scadas_sim scadas_vision spdlog::spdlog scadas_warnings)

@@ -46,7 +46,11 @@ void RegisterReplay(CLI::App& app, const GlobalOptions& g, Runner* run) {
   auto opts = std::make_shared<ReplayOptions>();
   CLI::App* sub = app.add_subcommand(
       "replay", "Run a scripted session from a JSONL file (one turn a line) and print each turn");
-  sub->add_option("file", opts->file, "Replay file: {\"utterance\", \"telemetry\"?, \"scene\"?, \"frame\"?} per line")
+  sub->add_option("file", opts->file,
+                  "Replay file: {\"utterance\", \"telemetry\"?, \"scene\"?, \"frame\"?, "
+                  "\"recording\"?, \"at_s\"?} per line; \"recording\" (a video or a folder of "
+                  "frames, or {\"path\", \"telemetry\"?, \"fps\"?, \"sample_hz\"?}) plays a "
+                  "recorded drive, its turns at \"at_s\" seconds into it (docs/architecture.md)")
       ->required();
   sub->add_option("--scenario", opts->scenario,
                   "Start the virtual vehicle from a road preset: highway or downtown")

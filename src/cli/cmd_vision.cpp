@@ -1,15 +1,22 @@
-// scadas vision describe IMAGE... : SceneFacts and description per image.
+// scadas vision describe IMAGE|VIDEO|DIR... : SceneFacts and description per
+//   image (a recorded drive: per frame, with its time).
+// scadas vision eval --labels CSV... | --rendered DIR... | --recording R... :
+//   accuracy, calibration, the plan after each frame, per-image results.
 // scadas vision bench IMAGE|DIR... : cost per frame (decode + analysis).
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <iomanip>
 #include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli_common.hpp"
 #include "cmd_vision_train.hpp"
+#include "scadas/agent/frame_plan.hpp"
 #include "scadas/core/file_bytes.hpp"
+#include "scadas/vision/drive_recording.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
 #include "scadas/vision/vision_eval.hpp"
 
@@ -20,13 +27,18 @@ struct DescribeOptions {
   std::vector<std::string> files;
   bool signals = false;
   bool no_pedestrians = false;
+  DriveRecordingOptions recording;
 };
 
 struct EvalOptions {
   std::vector<std::string> rendered;
-  std::string labels;
+  std::vector<std::string> labels;
+  std::vector<std::string> recordings;
+  std::string truth;  // the weather of every --recording frame without its own
   std::string split, part;
+  std::string per_image;  // CSV path
   bool no_flagged = false;
+  DriveRecordingOptions recording;
 };
 
 struct BenchOptions {
@@ -81,44 +93,81 @@ Result<std::string> ReadImageFile(const std::string& path) {
   return ReadFileBytes(path);
 }
 
+// One line of `vision describe`: an image, or a frame of a recorded drive.
+struct DescribeInput {
+  std::string file;
+  std::optional<double> time_s;
+  Result<std::string> bytes = Status::Internal("not read");
+};
+
+// Prints one input's analysis; true when it could be analysed.
+bool DescribeOne(const GlobalOptions& g, const DescribeOptions& o,
+                 const LocalSceneAnalyzerOptions& options, const DescribeInput& in) {
+  nlohmann::json line{{"file", in.file}};
+  if (in.time_s) line["time_s"] = *in.time_s;
+  SceneSignals signals;
+  Result<SceneAnalysis> a = in.bytes.ok() ? AnalyzeFrame(*in.bytes, options, &signals)
+                                          : Result<SceneAnalysis>(in.bytes.status());
+  if (a.ok()) {
+    line["facts"] = a->facts;
+    line["confidence"] = a->confidence;
+    line["weather_p"] = {{"clear", a->weather_p.clear},
+                         {"rain", a->weather_p.rain},
+                         {"fog", a->weather_p.fog}};
+    line["unsure"] = a->unsure;
+    line["description"] = a->description;
+    if (o.signals) line["signals"] = SignalsJson(signals);
+  } else {
+    line["error"] = a.status().message();
+  }
+  std::ostringstream at;
+  if (in.time_s) at << " at " << std::fixed << std::setprecision(2) << *in.time_s << " s";
+  if (g.json) {
+    std::cout << line.dump() << "\n";
+  } else if (a.ok()) {
+    std::cout << in.file << at.str() << ": " << a->description << " (confidence " << std::fixed
+              << std::setprecision(2) << a->confidence << "; clear " << a->weather_p.clear
+              << ", rain " << a->weather_p.rain << ", fog " << a->weather_p.fog
+              << (a->unsure ? "; unsure" : "") << ")\n";
+    if (o.signals) std::cout << "  signals " << line["signals"].dump() << "\n";
+  } else {
+    std::cout << in.file << at.str() << ": error: " << a.status().message() << "\n";
+  }
+  return a.ok();
+}
+
 int RunDescribe(const GlobalOptions& g, const DescribeOptions& o) {
   LocalSceneAnalyzerOptions options;
   options.detect_pedestrians = !o.no_pedestrians;
-  int ok = 0;
+  int ok = 0, inputs = 0;
   for (const std::string& file : o.files) {
-    nlohmann::json line{{"file", file}};
-    Result<std::string> bytes = ReadImageFile(file);
-    SceneSignals signals;
-    Result<SceneAnalysis> a = bytes.ok() ? AnalyzeFrame(*bytes, options, &signals)
-                                         : Result<SceneAnalysis>(bytes.status());
-    if (a.ok()) {
-      ++ok;
-      line["facts"] = a->facts;
-      line["confidence"] = a->confidence;
-      line["weather_p"] = {{"clear", a->weather_p.clear},
-                           {"rain", a->weather_p.rain},
-                           {"fog", a->weather_p.fog}};
-      line["unsure"] = a->unsure;
-      line["description"] = a->description;
-      if (o.signals) line["signals"] = SignalsJson(signals);
-    } else {
-      line["error"] = a.status().message();
+    if (!LooksLikeRecording(file)) {
+      ++inputs;
+      ok += DescribeOne(g, o, options, {file, std::nullopt, ReadImageFile(file)}) ? 1 : 0;
+      continue;
     }
-    if (g.json) {
-      std::cout << line.dump() << "\n";
-    } else if (a.ok()) {
-      std::cout << file << ": " << a->description << " (confidence " << std::fixed
-                << std::setprecision(2) << a->confidence << "; clear " << a->weather_p.clear
-                << ", rain " << a->weather_p.rain << ", fog " << a->weather_p.fog
-                << (a->unsure ? "; unsure" : "") << ")\n";
-      if (o.signals) std::cout << "  signals " << line["signals"].dump() << "\n";
-    } else {
-      std::cout << file << ": error: " << a.status().message() << "\n";
+    // A recorded drive: one line a frame, with its time.
+    Result<std::unique_ptr<DriveRecording>> rec = DriveRecording::Open(file, o.recording);
+    if (!rec.ok()) {
+      ++inputs;
+      DescribeOne(g, o, options, {file, std::nullopt, rec.status()});
+      continue;
+    }
+    while (true) {
+      Result<std::optional<RecordedFrame>> f = (*rec)->Next();
+      if (!f.ok()) {
+        ++inputs;
+        DescribeOne(g, o, options, {file, std::nullopt, f.status()});
+        break;
+      }
+      if (!*f) break;
+      ++inputs;
+      ok += DescribeOne(g, o, options, {(*f)->name, (*f)->time_s, std::move((*f)->jpeg)}) ? 1 : 0;
     }
   }
   std::cout.flush();
   if (ok == 0) {
-    std::cerr << "scadas: error: none of the " << o.files.size() << " input(s) could be analysed\n";
+    std::cerr << "scadas: error: none of the " << inputs << " input(s) could be analysed\n";
     return kExitBadInput;
   }
   return kExitOk;
@@ -173,19 +222,54 @@ int RunBench(const GlobalOptions& g, const BenchOptions& o) {
   return kExitOk;
 }
 
+// The frames of a recorded drive as labelled frames: the truth from the
+// folder's index.csv, else `truth` ("" leaves them unscored).
+Status AddRecording(const std::string& path, const DriveRecordingOptions& options,
+                    const std::string& truth, std::vector<LabelledFrame>* out) {
+  Result<std::unique_ptr<DriveRecording>> rec = DriveRecording::Open(path, options);
+  if (!rec.ok()) return rec.status();
+  Weather given = Weather::kUnknown;
+  if (!truth.empty() && (!ParseWeather(truth, &given) || given == Weather::kUnknown)) {
+    return Status::InvalidArgument("--truth must be clear, rain or fog, got '" + truth + "'");
+  }
+  const std::string source = std::filesystem::path(path).filename().string().empty()
+                                 ? SourceName(path)
+                                 : std::filesystem::path(path).filename().string();
+  while (true) {
+    Result<std::optional<RecordedFrame>> f = (*rec)->Next();
+    if (!f.ok()) return f.status();
+    if (!*f) return Status::Ok();
+    LabelledFrame lf;
+    lf.file = (*f)->name;
+    lf.bytes = std::move((*f)->jpeg);
+    lf.source = source;
+    lf.time_s = (*f)->time_s;
+    lf.label = (*f)->truth_label.empty() ? truth : (*f)->truth_label;
+    if ((*f)->truth) {
+      lf.weather = (*f)->truth;
+    } else if ((*f)->truth_label.empty() && given != Weather::kUnknown) {
+      lf.weather = given;
+    }
+    lf.group = lf.weather ? std::string(ToString(*lf.weather)) : "unscored";
+    if (lf.bytes.empty()) lf.bytes = " ";  // never read `file`: it names a frame, not a path
+    out->push_back(std::move(lf));
+  }
+}
+
 int RunEval(const GlobalOptions& g, const EvalOptions& o) {
-  if (o.rendered.empty() && o.labels.empty()) {
-    return Fail("vision eval: give --rendered DIR and/or --labels CSV");
+  if (o.rendered.empty() && o.labels.empty() && o.recordings.empty()) {
+    return Fail("vision eval: give --rendered DIR, --labels CSV and/or --recording VIDEO|DIR");
   }
   if (o.split.empty() != o.part.empty()) return Fail("vision eval: give --split and --part together");
+  if (!o.truth.empty() && o.recordings.empty()) return Fail("vision eval: --truth is for --recording");
   std::vector<LabelledFrame> frames;
   for (const std::string& dir : o.rendered) {
     Result<std::vector<LabelledFrame>> r = ReadRenderedFrames(dir);
     if (!r.ok()) return Fail(r.status().message());
     frames.insert(frames.end(), r->begin(), r->end());
   }
-  if (!o.labels.empty()) {
-    Result<std::vector<LabelledFrame>> r = ReadLabelsCsv(o.labels);
+  for (const std::string& csv : o.labels) {
+    Result<std::vector<LabelledFrame>> r = ReadLabelsCsv(csv);
     if (!r.ok()) return Fail(r.status().message());
     if (!o.split.empty()) {
       r = SelectSplitPart(*r, o.split, o.part);
@@ -193,14 +277,41 @@ int RunEval(const GlobalOptions& g, const EvalOptions& o) {
     }
     frames.insert(frames.end(), r->begin(), r->end());
   }
-  std::unique_ptr<SceneAnalyzer> analyzer = MakeLocalSceneAnalyzer();
-  VisionEval ev = EvaluateFrames(frames, *analyzer, !o.no_flagged);
+  for (const std::string& rec : o.recordings) {
+    if (Status s = AddRecording(rec, o.recording, o.truth, &frames); !s.ok()) {
+      return Fail(s.message());
+    }
+  }
+  VisionEvalOptions options;
+  options.include_flagged = !o.no_flagged;
+  options.plan = OneFramePlanner();
+  options.plan_note = kOneFramePlanNote;
+  const VisionEval ev = EvaluateFramesLocal(frames, LocalSceneAnalyzerOptions{}, options);
+  if (!o.per_image.empty()) {
+    std::ofstream csv(o.per_image, std::ios::binary);
+    csv << ev.PerImageCsv();
+    if (!csv) return Fail("vision eval: cannot write " + o.per_image);
+  }
   if (g.json) {
     std::cout << ev.ToJson().dump() << "\n";
   } else {
     std::cout << ev.Markdown();
+    if (!o.per_image.empty()) std::cout << "per-image results: " << o.per_image << "\n";
   }
   return kExitOk;
+}
+
+}  // namespace
+
+namespace {
+
+void AddRecordingFlags(CLI::App* app, DriveRecordingOptions* o) {
+  app->add_option("--fps", o->fps, "A folder of frames without index.csv: frames a second")
+      ->check(CLI::Range(0.001, 1000.0))
+      ->capture_default_str();
+  app->add_option("--sample-hz", o->sample_hz, "A video: frames a second read from it")
+      ->check(CLI::Range(0.001, 1000.0))
+      ->capture_default_str();
 }
 
 }  // namespace
@@ -212,10 +323,15 @@ void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run) {
   auto d = std::make_shared<DescribeOptions>();
   CLI::App* describe = vision->add_subcommand(
       "describe",
-      "Print SceneFacts, confidence and description per image; with --json one line each, "
-      "{\"file\",\"facts\",\"confidence\",\"description\"} or {\"file\",\"error\"}. Exits 2 only "
-      "when no image could be analysed");
-  describe->add_option("images", d->files, "JPEG/PNG/BMP files")->required();
+      "Print SceneFacts, confidence and description per image, or per frame of a video or a "
+      "folder of frames (with its time); with --json one line each, "
+      "{\"file\",\"time_s\"?,\"facts\",\"confidence\",\"weather_p\",\"unsure\",\"description\"} "
+      "or {\"file\",\"error\"}. Exits 2 only when nothing could be analysed");
+  describe->add_option("images", d->files,
+                       "JPEG/PNG/BMP files, videos (.avi, .mp4, ...) or folders of frames "
+                       "(index.csv time_s,file, else name order at --fps)")
+      ->required();
+  AddRecordingFlags(describe, &d->recording);
   describe->add_flag("--signals", d->signals, "Also print the raw measurements behind each answer");
   describe->add_flag("--no-pedestrians", d->no_pedestrians, "Skip the HOG people detector");
 
@@ -237,11 +353,26 @@ void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run) {
   auto e = std::make_shared<EvalOptions>();
   CLI::App* eval = vision->add_subcommand(
       "eval",
-      "Score the analyser on rendered frames (NNNN.jpg + NNNN.json) or labelled photos: "
-      "accuracy tables, and the weather probabilities' reliability (bins, ECE)");
+      "Score the analyser on rendered frames (NNNN.jpg + NNNN.json), labelled photos or "
+      "recorded drives: accuracy tables, the weather probabilities' reliability (bins, ECE), "
+      "the plan after each frame (dangerous misses: rain or fog planned as a dry, clear road; "
+      "clear photos that keep the clear plan), the coverage curve and results by source. "
+      "Labels other than clear/rain/fog (snow, night) are counted as unscored");
   eval->add_option("--rendered", e->rendered,
                    "Directory written by `scadas sim render` (repeatable)");
-  eval->add_option("--labels", e->labels, "Labels CSV (file,weather,road_type,...,note)");
+  eval->add_option("--labels", e->labels,
+                   "Labels CSV (file,weather,road_type,...,note), files relative to it; "
+                   "repeatable, results by source (the CSV's folder)");
+  eval->add_option("--recording", e->recordings,
+                   "A video or a folder of frames, every frame scored (repeatable)");
+  eval->add_option("--truth", e->truth,
+                   "The weather of every --recording frame (clear, rain or fog) unless the "
+                   "folder's index.csv has a weather column; without it they are unscored");
+  eval->add_option("--per-image", e->per_image,
+                   "Also write one CSV row a frame here (file, truth, answer, p_clear/rain/fog, "
+                   "confidence, novelty, unsure, the plan, dangerous_miss...); --json has them "
+                   "as \"images\"");
+  AddRecordingFlags(eval, &e->recording);
   eval->add_option("--split", e->split, "Split CSV (file,part) over the labels' photos");
   eval->add_option("--part", e->part, "Score only this part of --split (e.g. heldout)");
   eval->add_flag("--no-flagged", e->no_flagged,

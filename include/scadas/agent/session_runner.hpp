@@ -1,5 +1,6 @@
 // A scripted session: the turns of a replay file run one by one through a
-// fresh agent over a virtual vehicle. `scadas replay` and the evaluation
+// fresh agent over a virtual vehicle (with a recorded drive playing on it for
+// the lines that give a "recording": agent/recorded_drive.hpp). `scadas replay` and the evaluation
 // (revisits, consistency, recording) both run sessions through this, so a
 // recording is replayed by exactly the code path that made it.
 #pragma once
@@ -27,8 +28,9 @@ struct ScriptedSessionOptions {
 };
 
 // Runs `turns` (read from `file`, which names the errors) in order and
-// returns their traces. Every frame is read before the first turn runs, so a
-// missing frame runs nothing; the error is "FILE:LINE: frame: ...". A
+// returns their traces. Every frame is read, and every recording and its
+// telemetry track opened, before the first turn runs, so a missing one runs
+// nothing; the error is "FILE:LINE: frame: ..." or "FILE:LINE: recording: ...". A
 // telemetry line the vehicle refuses ends the session with "FILE:LINE: ...".
 // `vision` may be null (no camera analysis); it must outlive the call.
 Result<std::vector<TurnTrace>> RunScriptedSession(const std::string& file,

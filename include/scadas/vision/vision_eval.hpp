@@ -4,8 +4,16 @@
 //
 // Used by `scadas vision eval` and by the vision accuracy tests. Not
 // thread-safe (it drives one analyser).
+//
+// Besides the tables it keeps every frame's result (ImageResult: the
+// per-image CSV and JSON), counts labels outside clear/rain/fog as unscored,
+// and, given a planner, scores what the speed policy would plan after each
+// frame: the dangerous misses (a wet or foggy road planned as dry and clear)
+// and the clear photos that keep the clear plan, with the coverage curve
+// (accuracy against the share of frames not unsure).
 #pragma once
 
+#include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -15,6 +23,7 @@
 #include "scadas/core/scene.hpp"
 #include "scadas/core/scene_analyzer.hpp"
 #include "scadas/core/status.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 
 namespace scadas {
 
@@ -22,7 +31,10 @@ struct LabelledFrame {
   std::string file;                // where the image is (also its name in reports)
   std::string bytes;               // encoded image; empty: read `file`
   std::string group;               // e.g. "highway-fog": reports count per group too
-  std::optional<Weather> weather;  // unset: not scored
+  std::string source;              // the folder it came from (a CSV's, a render's, a recording)
+  std::optional<double> time_s;    // its time in a recording
+  std::optional<Weather> weather;  // clear, rain or fog; unset: not scored
+  std::string label;               // the weather label as written ("snow" is unscored)
   std::optional<RoadType> road_type;
   std::optional<Light> light;
   std::optional<Traffic> traffic;
@@ -33,15 +45,20 @@ struct LabelledFrame {
   std::string note;
 };
 
+// What reports call a folder: its own name ("images" for .../images/).
+std::string SourceName(const std::string& dir);
+
 // DIR/NNNN.jpg with DIR/NNNN.json ({"facts": SceneFacts, "visibility_m", ...}).
 // The group is "<road>-<weather>" from the truth. Missing dir: kNotFound.
 Result<std::vector<LabelledFrame>> ReadRenderedFrames(const std::string& dir);
 
-// CSV with a header holding at least `file` and `weather`; optional
+// CSV with a header holding at least `file` and `weather` (a weather other
+// than clear/rain/fog, e.g. "snow" or "night", is kept unscored); optional
 // `road_type` (free text: "urban..." and "highway..." are scored, anything
 // else is not) and `note` (non-empty marks the frame flagged, except notes
 // that only say it duplicates another frame or describe the whole source).
-// Files are relative to the CSV's folder. The group is the weather label.
+// Files are relative to the CSV's folder, and the source is that folder's
+// name. The group is the weather label.
 Result<std::vector<LabelledFrame>> ReadLabelsCsv(const std::string& csv_path);
 
 // A split file (data/vision/real_split.csv): a header `file,part`, files
@@ -82,6 +99,63 @@ struct WeatherCalibration {
   nlohmann::json ToJson() const;
 };
 
+// What the speed policy plans after one frame: the scene belief (above this
+// module) fed that frame alone, then its worst plausible reading. The caller
+// hands the planner in (agent/frame_plan.hpp: OneFramePlanner).
+struct FramePlan {
+  Weather weather = Weather::kUnknown;
+  std::optional<double> visibility_m;
+  double speed_mph = 0;
+  // A dry road whose visibility does not lower the speed: the plan a wet or
+  // foggy road must never get.
+  bool dry_and_clear = false;
+};
+using FramePlanner = std::function<FramePlan(const SceneAnalysis&)>;
+
+// One frame's result, as the per-image CSV and JSON give it.
+struct ImageResult {
+  std::string file, source;
+  std::optional<double> time_s;
+  std::string truth;     // the label as written ("" unlabelled)
+  bool scored = false;   // truth is clear, rain or fog
+  bool flagged = false;
+  std::string answer;    // the weather call, or "error"
+  std::string error;
+  WeatherProbabilities weather_p;
+  double confidence = 0;
+  std::optional<double> novelty;  // the weather model's novelty (local analyser)
+  bool unsure = false;
+  std::optional<FramePlan> plan;
+  bool dangerous_miss = false;  // truth rain or fog, plan dry and clear
+  bool clear_kept = false;      // truth clear, plan dry and clear
+  nlohmann::json ToJson() const;
+};
+
+// One point of the coverage curve: frames not unsure and past `threshold`
+// are kept (the rest would be unsure: no weather evidence, so never a dry
+// plan); accuracy is over the kept frames.
+struct CoveragePoint {
+  std::string by;  // "confidence" (keep >= threshold) or "novelty" (keep <= threshold)
+  double threshold = 0;
+  int frames = 0, kept = 0, correct = 0;
+  int dangerous_misses = 0, clear_frames = 0, clear_kept = 0;  // with a planner
+  double Coverage() const { return frames > 0 ? static_cast<double>(kept) / frames : 0; }
+  double Accuracy() const { return kept > 0 ? static_cast<double>(correct) / kept : 0; }
+};
+
+// The headline figures of one source (a CSV's folder, a render, a recording).
+struct SourceSummary {
+  int frames = 0, errors = 0, scored = 0, correct = 0, unscored = 0, unsure = 0;
+  int wet_frames = 0, dangerous_misses = 0;  // truth rain or fog
+  int clear_frames = 0, clear_kept = 0;      // truth clear
+};
+
+struct VisionEvalOptions {
+  bool include_flagged = true;
+  FramePlanner plan;      // empty: no plans, no dangerous-miss line
+  std::string plan_note;  // how the plan was made, for the report
+};
+
 struct VisionEval {
   Confusion weather, road_type, light, traffic, lanes;
   int vehicle_frames = 0;
@@ -93,12 +167,32 @@ struct VisionEval {
   double median_confidence = 0;
   std::map<std::string, Confusion> weather_by_group;
   WeatherCalibration calibration;
-  nlohmann::json ToJson() const;
-  std::string Markdown() const;  // the tables the README shows
+  std::vector<ImageResult> images;
+  std::map<std::string, int> unscored_labels;  // label -> frames ("" unlabelled)
+  int unscored = 0;
+  bool planned = false;
+  std::string plan_note;
+  int wet_frames = 0, dangerous_misses = 0, clear_frames = 0, clear_kept = 0;
+  std::map<std::string, SourceSummary> by_source;
+  std::vector<CoveragePoint> coverage;
+  nlohmann::json ToJson() const;   // with "images", one object a frame
+  std::string Markdown() const;    // the tables the README shows
+  // One row a frame (header first), for a spreadsheet: source, file, time_s,
+  // truth, scored, answer, p_clear, p_rain, p_fog, confidence, novelty,
+  // unsure, plan_weather, plan_visibility_m, plan_speed_mph, dangerous_miss,
+  // clear_kept, flagged, error.
+  std::string PerImageCsv() const;
 };
 
 // Runs `analyzer` on every frame (flagged ones only if include_flagged).
 VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyzer& analyzer,
                           bool include_flagged = true);
+VisionEval EvaluateFrames(const std::vector<LabelledFrame>& frames, SceneAnalyzer& analyzer,
+                          const VisionEvalOptions& options);
+// The local analyser, with its novelty in the results and the novelty sweep
+// in the coverage curve.
+VisionEval EvaluateFramesLocal(const std::vector<LabelledFrame>& frames,
+                               const LocalSceneAnalyzerOptions& analyzer,
+                               const VisionEvalOptions& options);
 
 }  // namespace scadas
