@@ -39,12 +39,12 @@ std::string FogFrame(double visibility_m, int seed) {
   return f.ok() ? f->jpeg : "";
 }
 
-struct Run {
+struct CliResult {
   int code;
   std::string out;
 };
 
-Run Scadas(const std::string& args) {
+CliResult Scadas(const std::string& args) {
   const fs::path out = fs::temp_directory_path() / ("scadas_drive_" + std::to_string(getpid()));
   const std::string cmd = std::string(SCADAS_BINARY) + " " + args + " > " + out.string() + " 2>&1";
   const int status = std::system(cmd.c_str());
@@ -96,35 +96,42 @@ class RecordedDrive : public ::testing::Test {
     return fs::exists(path) && fs::file_size(path) > 0;
   }
 
-  // Two recommendations in the recording, at 5 s and at the end.
+  // Three recommendations in the recording: at 3 s, 5 s and near the end.
   fs::path Replay(const std::string& recording) {
     const fs::path p = dir_ / "replay.jsonl";
-    std::ofstream(p)
-        << "{\"utterance\": \"Could you recommend a safe speed for this road?\", \"telemetry\": "
-           "{\"speed_mph\": 60, \"speed_limit_mph\": 65, \"road_type\": \"highway\", \"edge\": "
-           "\"hw_north\"}, \"recording\": " << recording << ", \"at_s\": 5}\n"
-        << "{\"utterance\": \"Could you recommend a safe speed for this road?\", \"at_s\": 11.5}\n";
+    const std::string ask = "{\"utterance\": \"Could you recommend a safe speed for this road?\"";
+    std::ofstream(p) << ask
+                     << ", \"telemetry\": {\"speed_mph\": 60, \"speed_limit_mph\": 65, "
+                        "\"road_type\": \"highway\", \"edge\": \"hw_north\"}, \"recording\": "
+                     << recording << ", \"at_s\": 3}\n"
+                     << ask << ", \"at_s\": 5}\n"
+                     << ask << ", \"at_s\": 11.5}\n";
     return p;
   }
 
   // The turns rest on the recording's frames, and the belief follows the fog lifting.
-  void ExpectBeliefFollowsTheRecording(const Run& r) {
+  void ExpectBeliefFollowsTheRecording(const CliResult& r) {
     ASSERT_EQ(r.code, 0) << r.out;
     std::vector<nlohmann::json> t = JsonLines(r.out);
-    ASSERT_EQ(t.size(), 2u) << r.out;
-    const nlohmann::json& b1 = t[0]["context"]["belief"];
-    const nlohmann::json& b2 = t[1]["context"]["belief"];
-    EXPECT_EQ(t[0]["context"]["scene_source"], "vision") << t[0].dump();
-    EXPECT_GT(b1["frames"].get<int>(), 1) << b1.dump();
-    EXPECT_GT(b1["span_s"].get<double>(), 1.0) << b1.dump();
-    EXPECT_GT(b2["frames"].get<int>(), b1["frames"].get<int>()) << b2.dump();
-    EXPECT_GT(b2["span_s"].get<double>(), 6.0) << b2.dump();
-    EXPECT_DOUBLE_EQ(t[0]["context"]["telemetry"]["time_s"].get<double>(), 5);
-    EXPECT_DOUBLE_EQ(t[1]["context"]["telemetry"]["time_s"].get<double>(), 11.5);
-    // Thinner fog at the end: the belief's visibility rises, and the speed with it.
-    ASSERT_TRUE(b1.contains("visibility_mid_m")) << b1.dump();
-    EXPECT_GT(b2["visibility_mid_m"].get<double>(), b1["visibility_mid_m"].get<double>() * 1.3)
-        << b1.dump() << "\n" << b2.dump();
+    ASSERT_EQ(t.size(), 3u) << r.out;
+    std::vector<nlohmann::json> b;
+    for (const nlohmann::json& turn : t) {
+      EXPECT_EQ(turn["context"]["scene_source"], "vision") << turn.dump();
+      b.push_back(turn["context"]["belief"]);
+      EXPECT_GT(b.back()["frames"].get<int>(), 1) << b.back().dump();
+      EXPECT_GT(b.back()["span_s"].get<double>(), 1.0) << b.back().dump();
+      ASSERT_TRUE(b.back()["visibility_m"].is_object()) << b.back().dump();
+    }
+    // Between the first two turns the view barely changes: the belief keeps
+    // the first turn's frames and adds those that arrived since.
+    EXPECT_GT(b[1]["frames"].get<int>(), b[0]["frames"].get<int>()) << b[1].dump();
+    EXPECT_GT(b[1]["span_s"].get<double>(), b[0]["span_s"].get<double>()) << b[1].dump();
+    EXPECT_DOUBLE_EQ(t[0]["context"]["telemetry"]["time_s"].get<double>(), 3);
+    EXPECT_DOUBLE_EQ(t[2]["context"]["telemetry"]["time_s"].get<double>(), 11.5);
+    // Thinner fog at the end: the belief's visibility rises.
+    EXPECT_GT(b[2]["visibility_m"]["mid_m"].get<double>(),
+              b[0]["visibility_m"]["mid_m"].get<double>() * 1.3)
+        << b[0].dump() << "\n" << b[2].dump();
     bool noted = false;
     for (const auto& n : t[0]["notes"]) noted |= n.get<std::string>().find("recording") == 0;
     EXPECT_TRUE(noted) << t[0]["notes"].dump();
@@ -166,7 +173,7 @@ TEST_F(RecordedDrive, Mp4IsReadWhenThisOpenCVCanWriteOne) {
 
 TEST_F(RecordedDrive, DescribeAndEvalGiveOneLineAFrameWithItsTime) {
   ASSERT_TRUE(WriteVideo(dir_ / "drive.avi", "MJPG"));
-  Run d = Scadas("vision describe --json --no-pedestrians " + (dir_ / "drive.avi").string());
+  CliResult d = Scadas("vision describe --json --no-pedestrians " + (dir_ / "drive.avi").string());
   ASSERT_EQ(d.code, 0) << d.out;
   std::vector<nlohmann::json> lines = JsonLines(d.out);
   ASSERT_EQ(lines.size(), static_cast<size_t>(kFrames)) << d.out;
@@ -174,7 +181,7 @@ TEST_F(RecordedDrive, DescribeAndEvalGiveOneLineAFrameWithItsTime) {
   EXPECT_EQ(lines[0]["facts"]["weather"], "fog") << lines[0].dump();
 
   const fs::path csv = dir_ / "per_image.csv";
-  Run e = Scadas("vision eval --json --recording " + (dir_ / "drive").string() +
+  CliResult e = Scadas("vision eval --json --recording " + (dir_ / "drive").string() +
                  " --truth fog --per-image " + csv.string());
   ASSERT_EQ(e.code, 0) << e.out;
   nlohmann::json j = nlohmann::json::parse(e.out);
@@ -213,7 +220,7 @@ TEST(RecordedDriveFormat, ReplayLinesPlaceTurnsAndOldFilesStayValid) {
 }
 
 TEST_F(RecordedDrive, AMissingRecordingIsNamedAndRunsNothing) {
-  Run r = Scadas("replay --json --no-memory " + Replay("\"" + (dir_ / "nothing.avi").string() + "\"").string());
+  CliResult r = Scadas("replay --json --no-memory " + Replay("\"" + (dir_ / "nothing.avi").string() + "\"").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("replay.jsonl:1: recording:"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("\"turn\""), std::string::npos) << r.out;

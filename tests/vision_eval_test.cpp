@@ -22,12 +22,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Run {
+struct CliResult {
   int code;
   std::string out;
 };
 
-Run Scadas(const std::string& args, const std::string& cwd = "") {
+CliResult Scadas(const std::string& args, const std::string& cwd = "") {
   const fs::path out = fs::temp_directory_path() / ("scadas_veval_" + std::to_string(getpid()));
   std::string cmd = std::string(SCADAS_BINARY) + " " + args + " > " + out.string() + " 2>&1";
   if (!cwd.empty()) cmd = "cd '" + cwd + "' && " + cmd;
@@ -67,7 +67,7 @@ class VisionEvalCli : public ::testing::Test {
 
 TEST_F(VisionEvalCli, ASnowRowIsUnscoredAndEveryImageIsWritten) {
   const fs::path csv = dir_ / "out.csv";
-  Run r = Scadas("vision eval --json --labels " + (dir_ / "mine" / "LABELS.csv").string() +
+  CliResult r = Scadas("vision eval --json --labels " + (dir_ / "mine" / "LABELS.csv").string() +
                  " --per-image " + csv.string());
   ASSERT_EQ(r.code, 0) << r.out;
   nlohmann::json j = nlohmann::json::parse(r.out);
@@ -100,7 +100,7 @@ TEST_F(VisionEvalCli, ASnowRowIsUnscoredAndEveryImageIsWritten) {
       << rows[0];
   EXPECT_NE(rows[3].find(",snow,0,"), std::string::npos) << rows[3];
 
-  Run text = Scadas("vision eval --labels " + (dir_ / "mine" / "LABELS.csv").string());
+  CliResult text = Scadas("vision eval --labels " + (dir_ / "mine" / "LABELS.csv").string());
   ASSERT_EQ(text.code, 0) << text.out;
   EXPECT_NE(text.out.find("unscored: 1"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("c.jpg: snow"), std::string::npos) << text.out;
@@ -109,7 +109,7 @@ TEST_F(VisionEvalCli, ASnowRowIsUnscoredAndEveryImageIsWritten) {
 
 TEST_F(VisionEvalCli, ABadLabelsFileIsStillAnError) {
   std::ofstream(dir_ / "bad.csv") << "name,label\na.jpg,clear\n";
-  Run r = Scadas("vision eval --labels " + (dir_ / "bad.csv").string());
+  CliResult r = Scadas("vision eval --labels " + (dir_ / "bad.csv").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("needs the columns file and weather"), std::string::npos) << r.out;
 }
@@ -152,7 +152,7 @@ TEST(VisionEvalRealData, BothFoldersGiveResultsBySource) {
   const std::optional<fs::path> real = RealDataDir();
   if (!real || !fs::exists(*real / "images-mwd" / "LABELS.csv")) GTEST_SKIP() << kNoRealData;
   const std::string base = real->filename().string();
-  Run r = Scadas("vision eval --json --labels " + base + "/images/LABELS.csv --labels " + base +
+  CliResult r = Scadas("vision eval --json --labels " + base + "/images/LABELS.csv --labels " + base +
                      "/images-mwd/LABELS.csv",
                  real->parent_path().string());
   ASSERT_EQ(r.code, 0) << r.out;
