@@ -110,9 +110,10 @@ class RecordedDrive : public ::testing::Test {
   }
 
   // The turns rest on the recording's frames, and the belief follows the fog lifting.
-  void ExpectBeliefFollowsTheRecording(const CliResult& r) {
+  void ExpectBeliefFollowsTheRecording(const CliResult& r, std::vector<nlohmann::json>* traces) {
     ASSERT_EQ(r.code, 0) << r.out;
-    std::vector<nlohmann::json> t = JsonLines(r.out);
+    std::vector<nlohmann::json>& t = *traces;
+    t = JsonLines(r.out);
     ASSERT_EQ(t.size(), 3u) << r.out;
     std::vector<nlohmann::json> b;
     for (const nlohmann::json& turn : t) {
@@ -142,15 +143,40 @@ class RecordedDrive : public ::testing::Test {
 };
 
 TEST_F(RecordedDrive, ReplayFromAFolderOfFramesFeedsTheBelief) {
+  // With a telemetry track: the car speeds up at 8 s on a faster road.
+  std::ofstream(dir_ / "track.jsonl") << "{\"time_s\": 0, \"speed_mph\": 40}\n"
+                                         "# the road opens up\n"
+                                         "{\"time_s\": 8, \"speed_mph\": 52, \"speed_limit_mph\": 70}\n";
+  std::vector<nlohmann::json> t;
   ExpectBeliefFollowsTheRecording(
-      Scadas("replay --json --no-memory " + Replay("\"" + (dir_ / "drive").string() + "\"").string()));
+      Scadas("replay --json --no-memory " +
+             Replay("{\"path\": \"" + (dir_ / "drive").string() + "\", \"telemetry\": \"" +
+                    (dir_ / "track.jsonl").string() + "\"}")
+                 .string()),
+      &t);
+  ASSERT_EQ(t.size(), 3u);
+  // The line's own telemetry wins at its turn; the track's record at 8 s holds at 11.5 s.
+  EXPECT_DOUBLE_EQ(t[0]["context"]["telemetry"]["speed_mph"].get<double>(), 60);
+  EXPECT_DOUBLE_EQ(t[2]["context"]["telemetry"]["speed_mph"].get<double>(), 52);
+  EXPECT_DOUBLE_EQ(t[2]["context"]["telemetry"]["speed_limit_mph"].get<double>(), 70);
+
+  std::ofstream(dir_ / "bad_track.jsonl") << "{\"time_s\": 0, \"speed_mph\": -3}\n";
+  CliResult bad = Scadas("replay --json --no-memory " +
+                         Replay("{\"path\": \"" + (dir_ / "drive").string() +
+                                "\", \"telemetry\": \"" + (dir_ / "bad_track.jsonl").string() + "\"}")
+                             .string());
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.out.find("bad_track.jsonl:1:"), std::string::npos) << bad.out;
 }
 
 TEST_F(RecordedDrive, ReplayFromAVideoFeedsTheBelief) {
   ASSERT_TRUE(WriteVideo(dir_ / "drive.avi", "MJPG")) << "OpenCV cannot write MJPG .avi here";
-  ExpectBeliefFollowsTheRecording(Scadas(
-      "replay --json --no-memory " +
-      Replay("{\"path\": \"" + (dir_ / "drive.avi").string() + "\", \"sample_hz\": 2}").string()));
+  std::vector<nlohmann::json> t;
+  ExpectBeliefFollowsTheRecording(
+      Scadas("replay --json --no-memory " +
+             Replay("{\"path\": \"" + (dir_ / "drive.avi").string() + "\", \"sample_hz\": 2}")
+                 .string()),
+      &t);
 }
 
 TEST_F(RecordedDrive, Mp4IsReadWhenThisOpenCVCanWriteOne) {
