@@ -26,7 +26,9 @@ namespace {
 namespace fs = std::filesystem;
 
 // Fog lifting: visibility from 45 m to 220 m over the frames.
-double VisibilityAt(int i, int n) { return 45 * std::pow(220.0 / 45, static_cast<double>(i) / (n - 1)); }
+double VisibilityAt(int i, int n) {
+  return 45 * std::pow(220.0 / 45, static_cast<double>(i) / (n - 1));
+}
 
 std::string FogFrame(double visibility_m, int seed) {
   CameraView v;
@@ -84,8 +86,9 @@ class RecordedDrive : public ::testing::Test {
 
   // The same frames as a video at 4 fps (each frame twice): read at 2 Hz.
   bool WriteVideo(const fs::path& path, const char fourcc[4]) {
-    cv::VideoWriter w(path.string(), cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]),
-                      4, cv::Size(640, 360));
+    cv::VideoWriter w(path.string(),
+                      cv::VideoWriter::fourcc(fourcc[0], fourcc[1], fourcc[2], fourcc[3]), 4,
+                      cv::Size(640, 360));
     if (!w.isOpened()) return false;
     for (const std::string& j : jpegs_) {
       cv::Mat img = cv::imdecode(std::vector<uchar>(j.begin(), j.end()), cv::IMREAD_COLOR);
@@ -132,7 +135,8 @@ class RecordedDrive : public ::testing::Test {
     // Thinner fog at the end: the belief's visibility rises.
     EXPECT_GT(b[2]["visibility_m"]["mid_m"].get<double>(),
               b[0]["visibility_m"]["mid_m"].get<double>() * 1.3)
-        << b[0].dump() << "\n" << b[2].dump();
+        << b[0].dump() << "\n"
+        << b[2].dump();
     bool noted = false;
     for (const auto& n : t[0]["notes"]) noted |= n.get<std::string>().find("recording") == 0;
     EXPECT_TRUE(noted) << t[0]["notes"].dump();
@@ -144,9 +148,10 @@ class RecordedDrive : public ::testing::Test {
 
 TEST_F(RecordedDrive, ReplayFromAFolderOfFramesFeedsTheBelief) {
   // With a telemetry track: the car speeds up at 8 s on a faster road.
-  std::ofstream(dir_ / "track.jsonl") << "{\"time_s\": 0, \"speed_mph\": 40}\n"
-                                         "# the road opens up\n"
-                                         "{\"time_s\": 8, \"speed_mph\": 52, \"speed_limit_mph\": 70}\n";
+  std::ofstream(dir_ / "track.jsonl")
+      << "{\"time_s\": 0, \"speed_mph\": 40}\n"
+         "# the road opens up\n"
+         "{\"time_s\": 8, \"speed_mph\": 52, \"speed_limit_mph\": 70}\n";
   std::vector<nlohmann::json> t;
   ExpectBeliefFollowsTheRecording(
       Scadas("replay --json --no-memory " +
@@ -161,10 +166,11 @@ TEST_F(RecordedDrive, ReplayFromAFolderOfFramesFeedsTheBelief) {
   EXPECT_DOUBLE_EQ(t[2]["context"]["telemetry"]["speed_limit_mph"].get<double>(), 70);
 
   std::ofstream(dir_ / "bad_track.jsonl") << "{\"time_s\": 0, \"speed_mph\": -3}\n";
-  CliResult bad = Scadas("replay --json --no-memory " +
-                         Replay("{\"path\": \"" + (dir_ / "drive").string() +
-                                "\", \"telemetry\": \"" + (dir_ / "bad_track.jsonl").string() + "\"}")
-                             .string());
+  CliResult bad =
+      Scadas("replay --json --no-memory " +
+             Replay("{\"path\": \"" + (dir_ / "drive").string() + "\", \"telemetry\": \"" +
+                    (dir_ / "bad_track.jsonl").string() + "\"}")
+                 .string());
   EXPECT_EQ(bad.code, 2);
   EXPECT_NE(bad.out.find("bad_track.jsonl:1:"), std::string::npos) << bad.out;
 }
@@ -208,7 +214,7 @@ TEST_F(RecordedDrive, DescribeAndEvalGiveOneLineAFrameWithItsTime) {
 
   const fs::path csv = dir_ / "per_image.csv";
   CliResult e = Scadas("vision eval --json --recording " + (dir_ / "drive").string() +
-                 " --truth fog --per-image " + csv.string());
+                       " --truth fog --per-image " + csv.string());
   ASSERT_EQ(e.code, 0) << e.out;
   nlohmann::json j = nlohmann::json::parse(e.out);
   ASSERT_EQ(j["images"].size(), static_cast<size_t>(kFrames));
@@ -224,7 +230,8 @@ TEST_F(RecordedDrive, DescribeAndEvalGiveOneLineAFrameWithItsTime) {
 TEST(RecordedDriveFormat, ReplayLinesPlaceTurnsAndOldFilesStayValid) {
   Result<std::vector<ReplayTurn>> t = ParseReplay(
       "{\"utterance\": \"a\", \"frame\": \"x.jpg\"}\n"
-      "{\"utterance\": \"b\", \"recording\": {\"path\": \"d.avi\", \"telemetry\": \"t.jsonl\"}, \"at_s\": 3}\n"
+      "{\"utterance\": \"b\", \"recording\": {\"path\": \"d.avi\", \"telemetry\": \"t.jsonl\"}, "
+      "\"at_s\": 3}\n"
       "{\"utterance\": \"c\"}\n"
       "{\"utterance\": \"d\", \"frame\": \"y.jpg\"}\n",
       "r.jsonl", "");
@@ -235,7 +242,7 @@ TEST(RecordedDriveFormat, ReplayLinesPlaceTurnsAndOldFilesStayValid) {
   EXPECT_EQ((*t)[1].recording->telemetry_path, "t.jsonl");
   EXPECT_DOUBLE_EQ(*(*t)[1].at_s, 3);
   EXPECT_DOUBLE_EQ(*(*t)[2].at_s, 3 + kTurnSpacingS);  // carried, a turn's pace later
-  EXPECT_FALSE((*t)[3].recording);  // a frame ends it
+  EXPECT_FALSE((*t)[3].recording);                     // a frame ends it
   for (const char* bad : {"{\"utterance\": \"a\", \"at_s\": 3}",
                           "{\"utterance\": \"a\", \"recording\": \"d\", \"frame\": \"x.jpg\"}",
                           "{\"utterance\": \"a\", \"recording\": {\"path\": \"d\", \"fps\": 0}}",
@@ -246,7 +253,8 @@ TEST(RecordedDriveFormat, ReplayLinesPlaceTurnsAndOldFilesStayValid) {
 }
 
 TEST_F(RecordedDrive, AMissingRecordingIsNamedAndRunsNothing) {
-  CliResult r = Scadas("replay --json --no-memory " + Replay("\"" + (dir_ / "nothing.avi").string() + "\"").string());
+  CliResult r = Scadas("replay --json --no-memory " +
+                       Replay("\"" + (dir_ / "nothing.avi").string() + "\"").string());
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.out.find("replay.jsonl:1: recording:"), std::string::npos) << r.out;
   EXPECT_EQ(r.out.find("\"turn\""), std::string::npos) << r.out;

@@ -53,13 +53,16 @@ class VisionEvalCli : public ::testing::Test {
     dir_ = fs::temp_directory_path() / ("scadas_vision_eval_" + std::to_string(getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_ / "mine");
-    std::ofstream(dir_ / "mine" / "a.jpg", std::ios::binary) << Rendered("highway", Weather::kClear, 3);
-    std::ofstream(dir_ / "mine" / "b.jpg", std::ios::binary) << Rendered("highway", Weather::kFog, 4);
-    std::ofstream(dir_ / "mine" / "c.jpg", std::ios::binary) << Rendered("downtown", Weather::kClear, 5);
+    std::ofstream(dir_ / "mine" / "a.jpg", std::ios::binary)
+        << Rendered("highway", Weather::kClear, 3);
+    std::ofstream(dir_ / "mine" / "b.jpg", std::ios::binary)
+        << Rendered("highway", Weather::kFog, 4);
+    std::ofstream(dir_ / "mine" / "c.jpg", std::ios::binary)
+        << Rendered("downtown", Weather::kClear, 5);
     std::ofstream(dir_ / "mine" / "LABELS.csv") << "file,weather,note\n"
-                                                    "a.jpg,clear,\n"
-                                                    "b.jpg,fog,\n"
-                                                    "c.jpg,snow,\"a white road, \"\"snow\"\"\"\n";
+                                                   "a.jpg,clear,\n"
+                                                   "b.jpg,fog,\n"
+                                                   "c.jpg,snow,\"a white road, \"\"snow\"\"\"\n";
   }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
@@ -68,7 +71,7 @@ class VisionEvalCli : public ::testing::Test {
 TEST_F(VisionEvalCli, ASnowRowIsUnscoredAndEveryImageIsWritten) {
   const fs::path csv = dir_ / "out.csv";
   CliResult r = Scadas("vision eval --json --labels " + (dir_ / "mine" / "LABELS.csv").string() +
-                 " --per-image " + csv.string());
+                       " --per-image " + csv.string());
   ASSERT_EQ(r.code, 0) << r.out;
   nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["frames"], 3);
@@ -81,7 +84,8 @@ TEST_F(VisionEvalCli, ASnowRowIsUnscoredAndEveryImageIsWritten) {
   EXPECT_FALSE(snow["scored"].get<bool>());
   EXPECT_EQ(snow["source"], "mine");
   for (const auto& img : j["images"]) {
-    for (const char* k : {"file", "answer", "weather_p", "confidence", "novelty", "unsure", "plan"}) {
+    for (const char* k :
+         {"file", "answer", "weather_p", "confidence", "novelty", "unsure", "plan"}) {
       EXPECT_TRUE(img.contains(k)) << k << " in " << img.dump();
     }
   }
@@ -118,7 +122,7 @@ SceneAnalysis Reading(double clear, double rain, double fog, bool unsure = false
   SceneAnalysis a;
   a.weather_p = {clear, rain, fog};
   a.unsure = unsure;
-  a.facts.weather = unsure ? Weather::kUnknown
+  a.facts.weather = unsure                          ? Weather::kUnknown
                     : clear >= rain && clear >= fog ? Weather::kClear
                     : rain >= fog                   ? Weather::kRain
                                                     : Weather::kFog;
@@ -152,9 +156,9 @@ TEST(VisionEvalRealData, BothFoldersGiveResultsBySource) {
   const std::optional<fs::path> real = RealDataDir();
   if (!real || !fs::exists(*real / "images-mwd" / "LABELS.csv")) GTEST_SKIP() << kNoRealData;
   const std::string base = real->filename().string();
-  CliResult r = Scadas("vision eval --json --labels " + base + "/images/LABELS.csv --labels " + base +
-                     "/images-mwd/LABELS.csv",
-                 real->parent_path().string());
+  CliResult r = Scadas("vision eval --json --labels " + base + "/images/LABELS.csv --labels " +
+                           base + "/images-mwd/LABELS.csv",
+                       real->parent_path().string());
   ASSERT_EQ(r.code, 0) << r.out;
   nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["errors"], 0);

@@ -110,7 +110,8 @@ Result<std::vector<FolderEntry>> ReadIndex(const fs::path& dir, const fs::path& 
       t = std::stod(get(c_time), &used);
       if (used != get(c_time).size() || !std::isfinite(t) || t < 0) throw std::invalid_argument("");
     } catch (const std::exception&) {
-      return Status::InvalidArgument(where + "time_s '" + get(c_time) + "' is not a time in seconds");
+      return Status::InvalidArgument(where + "time_s '" + get(c_time) +
+                                     "' is not a time in seconds");
     }
     if (!out.empty() && t < out.back().time_s) {
       return Status::InvalidArgument(where + "time_s goes back in time");
@@ -170,7 +171,8 @@ class VideoRecording final : public DriveRecording {
       std::vector<unsigned char> jpeg;
       try {
         if (!cv::imencode(".jpg", frame, jpeg, {cv::IMWRITE_JPEG_QUALITY, 90})) {
-          return Status::Internal(path() + ": cannot encode the frame at " + std::to_string(t) + " s");
+          return Status::Internal(path() + ": cannot encode the frame at " + std::to_string(t) +
+                                  " s");
         }
       } catch (const cv::Exception& e) {
         return Status::Internal(path() + ": " + e.what());
@@ -205,7 +207,8 @@ Result<std::unique_ptr<DriveRecording>> OpenVideo(const std::string& path,
   if (!std::isfinite(fps) || fps <= 0 || fps > 1000) {
     return Status::InvalidArgument(path + ": the video gives no frame rate");
   }
-  return std::unique_ptr<DriveRecording>(new VideoRecording(path, std::move(cap), fps, o.sample_hz));
+  return std::unique_ptr<DriveRecording>(
+      new VideoRecording(path, std::move(cap), fps, o.sample_hz));
 }
 
 }  // namespace

@@ -384,7 +384,6 @@ std::string Num(double v, int digits = 3) {
   return o.str();
 }
 
-
 // The unscored labels, the dangerous misses, the sources and the coverage curve.
 std::string PlanMarkdown(const VisionEval& ev) {
   std::ostringstream o;
@@ -434,8 +433,9 @@ std::string PlanMarkdown(const VisionEval& ev) {
   }
   if (!ev.coverage.empty() && ev.coverage.front().frames > 0) {
     o << "coverage curve (frames kept as sure, and their accuracy; threshold 0 is as shipped):\n\n"
-      << "| keep | coverage | accuracy |" << (ev.planned ? " dangerous misses | clear plan kept |" : "")
-      << "\n|---|---:|---:|" << (ev.planned ? "---:|---:|" : "") << "\n";
+      << "| keep | coverage | accuracy |"
+      << (ev.planned ? " dangerous misses | clear plan kept |" : "") << "\n|---|---:|---:|"
+      << (ev.planned ? "---:|---:|" : "") << "\n";
     for (const CoveragePoint& c : ev.coverage) {
       o << "| " << c.by << (c.by == "novelty" ? " <= " : " >= ") << Num(c.threshold, 2) << " | "
         << Pct(c.kept, c.frames) << " | " << Pct(c.correct, c.kept) << " |";
@@ -451,12 +451,8 @@ std::string PlanMarkdown(const VisionEval& ev) {
 }  // namespace
 
 nlohmann::json ImageResult::ToJson() const {
-  nlohmann::json j{{"file", file},
-                   {"source", source},
-                   {"truth", truth},
-                   {"scored", scored},
-                   {"answer", answer},
-                   {"flagged", flagged}};
+  nlohmann::json j{{"file", file},     {"source", source}, {"truth", truth},
+                   {"scored", scored}, {"answer", answer}, {"flagged", flagged}};
   if (time_s) j["time_s"] = *time_s;
   if (!error.empty()) {
     j["error"] = error;
@@ -526,8 +522,12 @@ nlohmann::json VisionEval::ToJson() const {
   }
   nlohmann::json curve = nlohmann::json::array();
   for (const CoveragePoint& c : coverage) {
-    nlohmann::json p{{"by", c.by},         {"threshold", c.threshold}, {"frames", c.frames},
-                     {"kept", c.kept},     {"coverage", c.Coverage()}, {"correct", c.correct},
+    nlohmann::json p{{"by", c.by},
+                     {"threshold", c.threshold},
+                     {"frames", c.frames},
+                     {"kept", c.kept},
+                     {"coverage", c.Coverage()},
+                     {"correct", c.correct},
                      {"accuracy", c.Accuracy()}};
     if (planned) {
       p["dangerous_misses"] = c.dangerous_misses;

@@ -1,5 +1,6 @@
 #include "scadas/agent/session_runner.hpp"
 
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -57,8 +58,8 @@ Result<std::map<int, OpenedRecording>> OpenRecordings(const std::string& file,
     if (r.telemetry_path) {
       Result<std::vector<nlohmann::json>> track = ReadTelemetryTrack(*r.telemetry_path);
       if (!track.ok()) {
-        return Status::InvalidArgument(Where(file, t) + "recording telemetry: " +
-                                       track.status().message());
+        return Status::InvalidArgument(Where(file, t) +
+                                       "recording telemetry: " + track.status().message());
       }
       opened.track = std::move(*track);
     }
@@ -68,10 +69,12 @@ Result<std::map<int, OpenedRecording>> OpenRecordings(const std::string& file,
 }
 
 // What the trace says of the recording at this turn.
-std::string RecordingNote(const ReplayTurn& t, int arrived, const RecordedDriveVehicle& v) {
+std::string RecordingNote(const ReplayTurn& t, int arrived, const RecordedDriveVehicle& v,
+                          int belief_frames) {
   std::ostringstream o;
   o << "recording " << t.recording->path << " at " << *t.at_s << " s: " << arrived
     << " frame(s) since the last turn";
+  if (arrived > belief_frames) o << " (the belief reads the newest " << belief_frames << ")";
   if (v.ended() && *t.at_s > v.last_frame_s()) o << " (it ends at " << v.last_frame_s() << " s)";
   return o.str();
 }
@@ -114,7 +117,7 @@ Result<std::vector<TurnTrace>> RunScriptedSession(const std::string& file,
       if (!arrived.ok()) {
         return Status::InvalidArgument(Where(file, t) + "recording: " + arrived.status().message());
       }
-      note = RecordingNote(t, *arrived, vehicle);
+      note = RecordingNote(t, *arrived, vehicle, std::max(1, options.agent.belief_frames));
     } else if (vehicle.playing()) {
       vehicle.Stop();
       playing_line = 0;

@@ -111,9 +111,8 @@ bool DescribeOne(const GlobalOptions& g, const DescribeOptions& o,
   if (a.ok()) {
     line["facts"] = a->facts;
     line["confidence"] = a->confidence;
-    line["weather_p"] = {{"clear", a->weather_p.clear},
-                         {"rain", a->weather_p.rain},
-                         {"fog", a->weather_p.fog}};
+    line["weather_p"] = {
+        {"clear", a->weather_p.clear}, {"rain", a->weather_p.rain}, {"fog", a->weather_p.fog}};
     line["unsure"] = a->unsure;
     line["description"] = a->description;
     if (o.signals) line["signals"] = SignalsJson(signals);
@@ -261,7 +260,8 @@ int RunEval(const GlobalOptions& g, const EvalOptions& o) {
     return Fail("vision eval: give --rendered DIR, --labels CSV and/or --recording VIDEO|DIR");
   }
   if (o.split.empty() != o.part.empty()) return Fail("vision eval: give --split and --part together");
-  if (!o.truth.empty() && o.recordings.empty()) return Fail("vision eval: --truth is for --recording");
+  if (!o.truth.empty() && o.recordings.empty())
+    return Fail("vision eval: --truth is for --recording");
   std::vector<LabelledFrame> frames;
   for (const std::string& dir : o.rendered) {
     Result<std::vector<LabelledFrame>> r = ReadRenderedFrames(dir);
@@ -327,9 +327,10 @@ void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run) {
       "folder of frames (with its time); with --json one line each, "
       "{\"file\",\"time_s\"?,\"facts\",\"confidence\",\"weather_p\",\"unsure\",\"description\"} "
       "or {\"file\",\"error\"}. Exits 2 only when nothing could be analysed");
-  describe->add_option("images", d->files,
-                       "JPEG/PNG/BMP files, videos (.avi, .mp4, ...) or folders of frames "
-                       "(index.csv time_s,file, else name order at --fps)")
+  describe
+      ->add_option("images", d->files,
+                   "JPEG/PNG/BMP files, videos (.avi, .mp4, ...) or folders of frames "
+                   "(index.csv time_s,file, else name order at --fps)")
       ->required();
   AddRecordingFlags(describe, &d->recording);
   describe->add_flag("--signals", d->signals, "Also print the raw measurements behind each answer");

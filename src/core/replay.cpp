@@ -1,5 +1,4 @@
 #include "scadas/core/replay.hpp"
-#include "scadas/core/file_bytes.hpp"
 
 #include <cerrno>
 #include <cmath>
@@ -9,12 +8,14 @@
 #include <functional>
 #include <sstream>
 
+#include "scadas/core/file_bytes.hpp"
+
 namespace scadas {
 namespace {
 
 // "recording": "PATH" or {"path", "telemetry"?, "fps"?, "sample_hz"?}.
-Result<ReplayRecording> ParseRecording(const nlohmann::json& j,
-                                       const std::function<std::string(const std::string&)>& resolve) {
+Result<ReplayRecording> ParseRecording(
+    const nlohmann::json& j, const std::function<std::string(const std::string&)>& resolve) {
   ReplayRecording r;
   if (j.is_string()) {
     r.path = resolve(j.get<std::string>());
@@ -57,9 +58,11 @@ Result<std::vector<nlohmann::json>> ReadTelemetryTrack(const std::string& path) 
     const size_t first = line.find_first_not_of(" \t\r");
     if (first == std::string::npos || line[first] == '#') continue;
     nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
-    if (j.is_discarded() || !j.is_object()) return Status::InvalidArgument(where + "not a JSON object");
+    if (j.is_discarded() || !j.is_object())
+      return Status::InvalidArgument(where + "not a JSON object");
     if (!j.contains("time_s") || !j["time_s"].is_number()) {
-      return Status::InvalidArgument(where + "missing number field 'time_s' (seconds into the recording)");
+      return Status::InvalidArgument(where +
+                                     "missing number field 'time_s' (seconds into the recording)");
     }
     Telemetry probe;
     if (Status s = TelemetryFromJson(j, &probe); !s.ok()) {
@@ -163,7 +166,8 @@ Result<std::vector<ReplayTurn>> ParseReplay(const std::string& text, const std::
       }
       const double at = j["at_s"].get<double>();
       if (at_s && at < *at_s) {
-        return fail("'at_s' " + j["at_s"].dump() + " goes back in the recording (the turn before was at " +
+        return fail("'at_s' " + j["at_s"].dump() +
+                    " goes back in the recording (the turn before was at " +
                     nlohmann::json(*at_s).dump() + ")");
       }
       at_s = at;

@@ -33,8 +33,8 @@ struct ReplayRecording {
   int line = 0;      // the line that started it: another line starts another
   std::string path;  // video or folder of frames, resolved
   std::optional<std::string> telemetry_path;  // the telemetry track, resolved
-  double fps = 1;        // a folder without index.csv: frames a second
-  double sample_hz = 2;  // a video: frames a second read
+  double fps = 1;                             // a folder without index.csv: frames a second
+  double sample_hz = 2;                       // a video: frames a second read
 };
 
 struct ReplayTurn {

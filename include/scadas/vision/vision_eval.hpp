@@ -116,10 +116,10 @@ using FramePlanner = std::function<FramePlan(const SceneAnalysis&)>;
 struct ImageResult {
   std::string file, source;
   std::optional<double> time_s;
-  std::string truth;     // the label as written ("" unlabelled)
-  bool scored = false;   // truth is clear, rain or fog
+  std::string truth;    // the label as written ("" unlabelled)
+  bool scored = false;  // truth is clear, rain or fog
   bool flagged = false;
-  std::string answer;    // the weather call, or "error"
+  std::string answer;  // the weather call, or "error"
   std::string error;
   WeatherProbabilities weather_p;
   double confidence = 0;
@@ -175,8 +175,8 @@ struct VisionEval {
   int wet_frames = 0, dangerous_misses = 0, clear_frames = 0, clear_kept = 0;
   std::map<std::string, SourceSummary> by_source;
   std::vector<CoveragePoint> coverage;
-  nlohmann::json ToJson() const;   // with "images", one object a frame
-  std::string Markdown() const;    // the tables the README shows
+  nlohmann::json ToJson() const;  // with "images", one object a frame
+  std::string Markdown() const;   // the tables the README shows
   // One row a frame (header first), for a spreadsheet: source, file, time_s,
   // truth, scored, answer, p_clear, p_rain, p_fog, confidence, novelty,
   // unsure, plan_weather, plan_visibility_m, plan_speed_mph, dangerous_miss,
