@@ -196,18 +196,21 @@ VisionEval Evaluate(const std::vector<LabelledFrame>& frames, const AnalyzeFn& a
   for (const LabelledFrame& lf : frames) {
     if (lf.flagged && !options.include_flagged) continue;
     ++ev.frames;
+    // Only clear, rain and fog are scored; an unknown truth is no truth.
+    const std::optional<Weather> truth =
+        lf.weather == Weather::kUnknown ? std::nullopt : lf.weather;
     ImageResult img;
     img.file = lf.file;
     img.source = lf.source;
     img.time_s = lf.time_s;
-    img.truth = lf.weather ? std::string(ToString(*lf.weather)) : lf.label;
-    img.scored = lf.weather.has_value();
+    img.truth = truth ? std::string(ToString(*truth)) : lf.label;
+    img.scored = truth.has_value();
     img.flagged = lf.flagged;
     SourceSummary& src = ev.by_source[lf.source];
     ++src.frames;
     if (img.scored) {
       ++src.scored;
-      if (*lf.weather == Weather::kClear) {
+      if (*truth == Weather::kClear) {
         ++src.clear_frames;
         ++ev.clear_frames;
       } else {
@@ -232,7 +235,7 @@ VisionEval Evaluate(const std::vector<LabelledFrame>& frames, const AnalyzeFn& a
       img.error = a.status().message();
       ev.images.push_back(std::move(img));
       // An error counts as a wrong answer everywhere.
-      if (lf.weather) ev.weather.Add(ToString(*lf.weather), "error");
+      if (truth) ev.weather.Add(ToString(*truth), "error");
       if (lf.road_type) ev.road_type.Add(ToString(*lf.road_type), "error");
       continue;
     }
@@ -245,7 +248,7 @@ VisionEval Evaluate(const std::vector<LabelledFrame>& frames, const AnalyzeFn& a
     if (options.plan) {
       img.plan = options.plan(*a);
       if (img.scored && img.plan->dry_and_clear) {
-        if (*lf.weather == Weather::kClear) {
+        if (*truth == Weather::kClear) {
           img.clear_kept = true;
           ++ev.clear_kept;
           ++src.clear_kept;
@@ -257,11 +260,11 @@ VisionEval Evaluate(const std::vector<LabelledFrame>& frames, const AnalyzeFn& a
       }
     }
     confidences.push_back(a->confidence);
-    if (lf.weather) {
-      if (f.weather == *lf.weather) ++src.correct;
-      ev.weather.Add(ToString(*lf.weather), ToString(f.weather));
-      ev.weather_by_group[lf.group].Add(ToString(*lf.weather), ToString(f.weather));
-      calibration.Add(*a, *lf.weather);
+    if (truth) {
+      if (f.weather == *truth) ++src.correct;
+      ev.weather.Add(ToString(*truth), ToString(f.weather));
+      ev.weather_by_group[lf.group].Add(ToString(*truth), ToString(f.weather));
+      calibration.Add(*a, *truth);
     }
     if (lf.road_type) ev.road_type.Add(ToString(*lf.road_type), ToString(f.road_type));
     if (lf.light) ev.light.Add(ToString(*lf.light), ToString(f.light));
@@ -273,7 +276,7 @@ VisionEval Evaluate(const std::vector<LabelledFrame>& frames, const AnalyzeFn& a
       ev.vehicles_mean_error += err;
       ev.vehicles_mean_abs_error += std::abs(err);
     }
-    if (lf.weather == Weather::kFog && lf.visibility_m && *lf.visibility_m > 0) {
+    if (truth == Weather::kFog && lf.visibility_m && *lf.visibility_m > 0) {
       ++ev.fog_frames_with_truth;
       double r = f.visibility_m ? *f.visibility_m / *lf.visibility_m : 0;
       ratios.push_back(r);
