@@ -179,7 +179,9 @@ WeatherCall ClassifyWeather(const WeatherModel& m, const SceneSignals& s, bool f
     c.confidence = 0.2;
   } else {
     const std::array<double, kWeatherClasses> held{c.p.clear, c.p.rain, c.p.fog};
-    const int top = static_cast<int>(std::max_element(held.begin(), held.end()) - held.begin());
+    int top = static_cast<int>(std::max_element(held.begin(), held.end()) - held.begin());
+    // Held level with rain for want of evidence: say the wet one.
+    if (top == 0 && held[1] >= held[0] - 1e-9) top = 1;
     c.weather = WeatherOfClass(top);
     c.confidence = held[top];
   }
