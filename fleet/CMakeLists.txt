@@ -16,6 +16,7 @@ add_library(scadas_fleet STATIC
   fleet_connect.cpp
   fleet_audit.cpp
   fleet_bench.cpp
+  fleet_init.cpp
 )
 target_include_directories(scadas_fleet PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(scadas_fleet

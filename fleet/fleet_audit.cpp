@@ -39,6 +39,7 @@ Result<std::vector<FleetPlaceAudit>> AuditFleetPlace(const std::string& url,
                                                      const FleetAuditQuery& q) {
   Result<std::unique_ptr<PgConnection>> conn = ConnectFleet(url);
   if (!conn.ok()) return conn.status();
+  if (Status s = RequireOperatorSchema(**conn); !s.ok()) return s;
   const long long bucket = static_cast<long long>(std::floor(q.pos_m / kPositionBucketM));
   const PgParams params = {q.edge, std::to_string(bucket), Text(q.weather), Text(q.light)};
   const std::string where =
@@ -94,13 +95,10 @@ Result<FleetStats> ReadFleetStats(const std::string& url) {
   Result<std::unique_ptr<PgConnection>> conn = ConnectFleet(url);
   if (!conn.ok()) return conn.status();
   FleetStats st;
-  Result<int> version = FleetSchemaVersion(**conn);
-  if (!version.ok()) return version.status();
-  st.schema_version = *version;
   // The counts read version 2's tables and view (3 only binds logins to
   // vehicles), so an operator's newer scadas still counts a fleet its cars
   // have not migrated yet.
-  if (*version < 2) return st;
+  if (Status s = RequireOperatorSchema(**conn, &st.schema_version); !s.ok()) return s;
   Result<PgResult> counts = (*conn)->Query(
       "SELECT (SELECT count(*) FROM fleet_scenes), (SELECT count(*) FROM fleet_recommendations), "
       "(SELECT count(*) FROM fleet_decisions), (SELECT count(*) FROM fleet_commands), "

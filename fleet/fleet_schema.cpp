@@ -52,6 +52,18 @@ Result<int> FleetSchemaVersion(PgConnection& conn) {
   return static_cast<int>(v->GetInt(0, 0));
 }
 
+Status RequireOperatorSchema(PgConnection& conn, int* version) {
+  Result<int> v = FleetSchemaVersion(conn);
+  if (!v.ok()) return v.status();
+  if (version != nullptr) *version = *v;
+  if (*v >= 2) return Status::Ok();
+  return Status::FailedPrecondition(
+      (*v == 0 ? std::string("this database has no fleet schema yet")
+               : "this database's fleet schema is at version " + std::to_string(*v) +
+                     ", too old to read") +
+      ": run `scadas --fleet URL fleet init` as its owner (docs/fleet.md)");
+}
+
 Status MigrateFleetSchema(PgConnection& conn, int target) {
   if (target < 1 || target > kFleetSchemaVersion) {
     return Status::InvalidArgument("no fleet schema version " + std::to_string(target));
@@ -68,6 +80,14 @@ Status MigrateFleetSchema(PgConnection& conn, int target) {
   Status s = Migrate(conn, target);
   if (!s.ok()) {
     conn.Exec("ROLLBACK");  // best effort: a broken link rolls back by itself
+    // A login without the rights (a car's) gets the same answer every time:
+    // say who can fix it.
+    if (s.message().find("[SQLSTATE 42501]") != std::string::npos) {
+      return Status::FailedPrecondition(
+          "the fleet database is at schema version " + std::to_string(*current) +
+          " and this login may not migrate it to " + std::to_string(target) +
+          ": the database's owner runs `scadas fleet init` (docs/fleet.md); " + s.message());
+    }
     return s;
   }
   return conn.Exec("COMMIT");

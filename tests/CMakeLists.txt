@@ -213,6 +213,9 @@ fleet_test(fleet_replicator_test)
 fleet_test(fleet_audit_test)
 fleet_test(fleet_cli_test)
 add_dependencies(fleet_cli_test scadas)
+# fleet init, and docs/fleet.md's recipe as written (the binary, psql, a demo car).
+fleet_test(fleet_init_test)
+add_dependencies(fleet_init_test scadas)
 fleet_test(fleet_car_test)
 # What the fleet's knowledge of a route costs the car (docs/fleet.md).
 add_executable(fleet_knowledge_bench fleet_knowledge_bench.cpp)

@@ -1,4 +1,4 @@
-// scadas fleet audit|stats|bench|sync: the operator's view of the fleet database
+// scadas fleet init|audit|stats|bench|sync: the operator's view of the fleet database
 // (--fleet URL or SCADAS_FLEET_URL; the password from PGPASSWORD, PGPASSFILE
 // or SCADAS_FLEET_PASSWORD_FILE, never printed).
 #include <chrono>
@@ -10,6 +10,7 @@
 #include "cli_common.hpp"
 #include "scadas/fleet/fleet_audit.hpp"
 #include "scadas/fleet/fleet_bench.hpp"
+#include "scadas/fleet/fleet_init.hpp"
 #include "scadas/fleet/fleet_replicator.hpp"
 #include "scadas/fleet/fleet_url.hpp"
 #include "scadas/memory/memory_outbox.hpp"
@@ -159,6 +160,51 @@ int RunFleetStats(const GlobalOptions& g, const std::string& url) {
   return kExitOk;
 }
 
+// `scadas fleet init`: stdout is SQL (what is not a statement is a comment),
+// so the logins can go straight to psql.
+int RunFleetInit(const GlobalOptions& g, const std::string& url, const FleetInitOptions& o) {
+  Result<FleetInitReport> r = InitFleet(url, o);
+  if (!r.ok()) return Fail(r.status().message());
+  const FleetInitReport& f = *r;
+  if (g.json) {
+    json logins = json::array();
+    for (const FleetLogin& l : f.logins) {
+      logins.push_back({{"kind", l.kind},
+                        {"login", l.login},
+                        {"group", l.group},
+                        {"exists", l.exists},
+                        {"sql", l.sql}});
+    }
+    std::cout << json{{"target", FleetTarget(url)},
+                      {"user", f.user},
+                      {"version_before", f.version_before},
+                      {"schema_version", f.version},
+                      {"up_to_date", f.up_to_date()},
+                      {"logins", logins}}
+                     .dump()
+              << "\n";
+    return kExitOk;
+  }
+  std::cout << "-- " << FleetTarget(url) << ": ";
+  if (f.up_to_date()) {
+    std::cout << "the fleet schema is up to date (version " << f.version << "); nothing changed\n";
+  } else if (f.version_before == 0) {
+    std::cout << "fleet schema created at version " << f.version << " (as " << f.user << ")\n";
+  } else {
+    std::cout << "fleet schema migrated from version " << f.version_before << " to "
+              << f.version << " (as " << f.user << ")\n";
+  }
+  std::cout << "-- A login per car, driver and operator: run these as a superuser (or a role\n"
+               "-- with CREATEROLE), e.g. in sudo -u postgres psql. The passwords are new\n"
+               "-- each run; --car, --driver and --operator name the logins.\n";
+  for (const FleetLogin& l : f.logins) {
+    std::cout << "-- " << l.what << "\n";
+    if (l.exists) std::cout << "--   " << l.login << " is there already, in " << l.group << "\n";
+    for (const std::string& line : l.sql) std::cout << line << "\n";
+  }
+  return kExitOk;
+}
+
 int RunFleetBenchCommand(const GlobalOptions& g, const std::string& url,
                          const FleetBenchOptions& o) {
   std::cerr << "fleet bench: " << o.vehicles << " vehicles x " << o.drivers
@@ -252,7 +298,8 @@ int RunFleetSync(const GlobalOptions& g, const std::string& url, double timeout_
 void RegisterFleet(CLI::App& app, const GlobalOptions& g,
                    std::vector<std::pair<CLI::App*, Runner>>* runners) {
   CLI::App* fleet = app.add_subcommand(
-      "fleet", "The operator's view of the fleet database (--fleet URL or SCADAS_FLEET_URL)");
+      "fleet",
+      "Set up the fleet database and the operator's view of it (--fleet URL or SCADAS_FLEET_URL)");
   fleet->require_subcommand(1);
   fleet->fallthrough();  // --fleet after audit|stats|bench too
   // --fleet is a global option (main.cpp): the car's commands replicate to it.
@@ -263,6 +310,20 @@ void RegisterFleet(CLI::App& app, const GlobalOptions& g,
       return body(*url);
     };
   };
+
+  auto init = std::make_shared<FleetInitOptions>();
+  CLI::App* i = fleet->add_subcommand(
+      "init",
+      "Create or migrate the fleet schema (as the database's owner) and print the SQL that "
+      "creates a car's, a driver's and an operator's login");
+  i->add_option("--car", init->car, "The car's login in the printed SQL")->capture_default_str();
+  i->add_option("--driver", init->driver,
+                "The driver's login, mapped to the driver id of that name (the car's --driver)")
+      ->capture_default_str();
+  i->add_option("--operator", init->operator_login, "The operator's login")
+      ->capture_default_str();
+  runners->emplace_back(
+      i, with_url([&g, init](const std::string& u) { return RunFleetInit(g, u, *init); }));
 
   auto audit = std::make_shared<FleetAuditArgs>();
   CLI::App* a = fleet->add_subcommand(

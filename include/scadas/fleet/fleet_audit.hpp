@@ -38,6 +38,8 @@ struct FleetPlaceAudit {
   double recommended_min_mph = 0, recommended_max_mph = 0;
 };
 
+// Both below: kFailedPrecondition, saying to run `scadas fleet init`, on a
+// database without the fleet schema (or with version 1's).
 Result<std::vector<FleetPlaceAudit>> AuditFleetPlace(const std::string& url,
                                                      const FleetAuditQuery& query);
 
