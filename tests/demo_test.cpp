@@ -87,6 +87,18 @@ TEST(ClassifySettling, SettledLeaderLimitedAndStoppedAreTold) {
   EXPECT_FALSE(c.settled);
   EXPECT_FALSE(c.leader_limited);
   EXPECT_DOUBLE_EQ(c.reached_mph, 31);
+  EXPECT_EQ(c.state, SettleState::kAccelerating);
+  // The bound came at 58.8 on the way to 65, the road clear: still accelerating, not "reached".
+  SettleOutcome d = ClassifySettling({{0, 20, {}, {}}, {8, 55, {}, {}}, {29, 58.8, {}, {}}}, 65);
+  EXPECT_EQ(d.state, SettleState::kAccelerating);
+  EXPECT_DOUBLE_EQ(d.speed_mph, 58.8);
+  SettleOutcome e = ClassifySettling({{0, 65, {}, {}}, {12, 24, {}, {}}}, 20);
+  EXPECT_EQ(e.state, SettleState::kBraking);
+  EXPECT_EQ(b.state, SettleState::kLeaderLimited);
+  EXPECT_EQ(a.state, SettleState::kReached);
+  // The wait covers the ego's ACC (2.0 m/s^2) even at 1.5 m/s^2, with room for the last mph.
+  EXPECT_GE(SettleBoundS(20, 65), (65 - 20) * 0.44704 / 1.5 + 5);
+  EXPECT_GE(SettleBoundS(65, 20), SettleBoundS(20, 25));
 }
 
 TEST(Demo, OneHighwayLapAcknowledgesEveryCommandAndReachesTheSetSpeeds) {
@@ -104,9 +116,13 @@ TEST(Demo, OneHighwayLapAcknowledgesEveryCommandAndReachesTheSetSpeeds) {
   for (const DemoCommand& c : s->commands) {
     EXPECT_TRUE(c.ok) << c.error;
     if (c.call.name == "set_speed") {
-      ASSERT_TRUE(c.reached_mph.has_value());
+      // Waited for, before the next place: reached within 1 mph (or held back
+      // by a slower leader, as a real ACC is), never left on the way.
+      ASSERT_TRUE(c.settle.has_value());
+      ASSERT_TRUE(c.reached_mph.has_value()) << SettleWords(c);
       if (!c.leader_limited) {
-        EXPECT_NEAR(*c.reached_mph, c.call.arguments["speed"].get<double>(), 2);
+        EXPECT_EQ(*c.settle, SettleState::kReached) << SettleWords(c);
+        EXPECT_NEAR(*c.reached_mph, c.call.arguments["speed"].get<double>(), 1);
       }
     }
   }
@@ -119,6 +135,9 @@ TEST(Demo, OneHighwayLapAcknowledgesEveryCommandAndReachesTheSetSpeeds) {
   }
   EXPECT_TRUE(j["commands"][0].contains("reached_mph"));
   EXPECT_TRUE(j["commands"][0].contains("leader_limited"));
+  EXPECT_GE(s->set_speeds, 2);  // 65 on the clear stretch, the driver's 20 in the fog
+  EXPECT_EQ(j["set_speeds"], s->set_speeds);
+  EXPECT_TRUE(j["commands"][0].contains("settle"));
   EXPECT_NE(dialogue.str().find("you>"), std::string::npos);
 }
 

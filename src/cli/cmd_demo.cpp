@@ -88,9 +88,12 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
     for (const DemoCommand& d : s->commands) {
       std::cout << "  " << d.call.name << " " << d.call.arguments.dump() << ": "
                 << (d.ok ? "acknowledged" : "failed: " + d.error);
-      if (d.reached_mph) std::cout << ", reached " << *d.reached_mph << " mph";
-      if (d.leader_limited) std::cout << " (held back by a slower leader)";
+      if (d.settle) std::cout << ", " << SettleWords(d);
       std::cout << "\n";
+    }
+    if (s->set_speeds > 0) {
+      std::cout << "  set speeds reached: " << s->set_speeds_reached << " of " << s->set_speeds
+                << "\n";
     }
     for (const DemoRevisit& r : s->revisits) {
       std::cout << "  " << r.place << " (" << r.weather << "): recommended";

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <ostream>
 #include <thread>
@@ -118,14 +119,17 @@ class Driver {
   Status error;
 
  private:
-  // After an acknowledged set_speed: watch the ego settle in SUMO.
+  // After an acknowledged set_speed: wait for the ego to hold it in SUMO
+  // (the car keeps driving), at most SettleBoundS, so the next place comes
+  // after the speed, not before.
   void Record(const CommandResult& c) {
-    DemoCommand d{c.call, c.ok, c.error, std::nullopt, false};
+    DemoCommand d{c.call, c.ok, c.error, std::nullopt, false, std::nullopt, std::nullopt, 0, 0};
     if (const std::optional<double> set = c.ok ? SpeedArgument(c.call) : std::nullopt) {
       const double target = *set;
       Result<Telemetry> start = vehicle_->ReadTelemetry();
       if (start.ok()) {
         const double t0 = start->time_s;
+        const double bound = SettleBoundS(start->speed_mph, target) + o_.extra_settle_s;
         std::vector<SpeedSample> samples{
             {start->time_s, start->speed_mph, std::nullopt, std::nullopt}};
         double since = -1;
@@ -143,19 +147,24 @@ class Driver {
               } else if (since < 0) {
                 since = t.time_s;
               }
-              return (since >= 0 && t.time_s - since >= 3) || t.time_s - t0 >= o_.settle_s;
+              // Held for 2 s: reached, not passed through on an overshoot.
+              return (since >= 0 && t.time_s - since >= 2) || t.time_s - t0 >= bound;
             },
-            o_.settle_s / std::max(1.0, o_.pace) * 4 + 5);
+            bound / std::max(1.0, o_.pace) * 4 + 5);
         if (end.ok()) {
           SettleOutcome out = ClassifySettling(samples, target);
-          d.reached_mph = out.reached_mph;
+          if (out.settled || out.leader_limited) d.reached_mph = out.reached_mph;
           d.leader_limited = out.leader_limited;
+          d.settle = out.state;
+          d.speed_mph = out.speed_mph;
+          d.settle_s = std::round((samples.back().time_s - t0) * 10) / 10;
+          d.settle_bound_s = std::round(bound * 10) / 10;
+          ++s_->set_speeds;
+          if (out.state == SettleState::kReached) ++s_->set_speeds_reached;
         } else {
           error = end.status();
         }
-        progress_ << "  set_speed " << target << " mph: reached "
-                  << (d.reached_mph ? std::to_string(*d.reached_mph).substr(0, 5) : "?") << " mph"
-                  << (d.leader_limited ? " (held back by a slower leader)" : "") << "\n";
+        progress_ << "  set_speed " << target << " mph: " << SettleWords(d) << "\n";
       }
     }
     s_->commands.push_back(d);
@@ -171,11 +180,54 @@ class Driver {
 
 }  // namespace
 
+const char* ToString(SettleState s) {
+  switch (s) {
+    case SettleState::kReached:
+      return "reached";
+    case SettleState::kAccelerating:
+      return "still_accelerating";
+    case SettleState::kBraking:
+      return "still_braking";
+    case SettleState::kLeaderLimited:
+      return "leader_limited";
+  }
+  return "?";
+}
+
+std::string SettleWords(const DemoCommand& d) {
+  auto mph = [](double v) {
+    char b[32];
+    std::snprintf(b, sizeof b, "%.1f mph", v);
+    return std::string(b);
+  };
+  if (!d.settle) return "not watched";
+  const std::string after = " after " + std::to_string(static_cast<int>(d.settle_s)) + " s";
+  switch (*d.settle) {
+    case SettleState::kReached:
+      return "reached " + mph(*d.reached_mph) + " in " +
+             std::to_string(static_cast<int>(d.settle_s)) + " s";
+    case SettleState::kLeaderLimited:
+      return "held back by a slower leader at " + mph(*d.speed_mph) + after;
+    case SettleState::kAccelerating:
+      return "still accelerating, at " + mph(*d.speed_mph) + after + " (the wait's bound)";
+    case SettleState::kBraking:
+      return "still braking, at " + mph(*d.speed_mph) + after + " (the wait's bound)";
+  }
+  return "?";
+}
+
+double SettleBoundS(double from_mph, double to_mph) {
+  constexpr double kGentleAccelMps2 = 1.0, kApproachS = 10;
+  const double mps_per_mph = kKmhPerMph / 3.6;
+  return std::abs(to_mph - from_mph) * mps_per_mph / kGentleAccelMps2 + kApproachS;
+}
+
 SettleOutcome ClassifySettling(const std::vector<SpeedSample>& samples, double target_mph) {
   SettleOutcome o;
   if (samples.empty()) return o;
   const SpeedSample& last = samples.back();
   const double start = samples.front().speed_mph;
+  o.speed_mph = std::round(last.speed_mph * 10) / 10;
   o.settled = std::abs(last.speed_mph - target_mph) < 1;
   double best = start;
   for (const SpeedSample& x : samples) best = std::max(best, x.speed_mph);
@@ -185,6 +237,10 @@ SettleOutcome ClassifySettling(const std::vector<SpeedSample>& samples, double t
   const bool slow_leader = last.leader_gap_m && *last.leader_gap_m < 80 && last.leader_speed_mph &&
                            *last.leader_speed_mph < target_mph - 1;
   o.leader_limited = !o.settled && slow_leader && o.reached_mph < target_mph - 1;
+  o.state = o.settled          ? SettleState::kReached
+            : o.leader_limited ? SettleState::kLeaderLimited
+            : last.speed_mph < target_mph ? SettleState::kAccelerating
+                                          : SettleState::kBraking;
   return o;
 }
 
@@ -194,6 +250,12 @@ void to_json(nlohmann::json& j, const DemoSummary& s) {
     nlohmann::json x{{"name", c.call.name}, {"arguments", c.call.arguments}, {"ok", c.ok}};
     x["reached_mph"] = c.reached_mph ? nlohmann::json(*c.reached_mph) : nlohmann::json();
     x["leader_limited"] = c.leader_limited;
+    if (c.settle) {
+      x["settle"] = ToString(*c.settle);
+      x["speed_mph"] = c.speed_mph ? nlohmann::json(*c.speed_mph) : nlohmann::json();
+      x["settle_s"] = c.settle_s;
+      x["settle_bound_s"] = c.settle_bound_s;
+    }
     if (!c.ok) x["error"] = c.error;
     commands.push_back(x);
   }
@@ -209,6 +271,7 @@ void to_json(nlohmann::json& j, const DemoSummary& s) {
        {"turns", s.turns},       {"commands", commands},
        {"revisits", revisits},   {"max_revisit_spread_mph", s.max_revisit_spread_mph},
        {"max_over_truth_mph", s.max_over_truth_mph}, {"recommendations", s.recommendations},
+       {"set_speeds", s.set_speeds}, {"set_speeds_reached", s.set_speeds_reached},
        {"wall_s", s.wall_s},     {"bridge", s.bridge},
        {"scene_sources", s.scene_sources}};
   if (!s.error.empty()) j["error"] = s.error;

@@ -5,8 +5,10 @@
 // modules, and drives `laps` laps of the scenario's loop. At fixed places on
 // every lap the driver asks for a speed recommendation, confirms it (and on
 // the first lap at one place modifies it), and asks scene and status
-// questions. After each confirmed set_speed it watches the ego settle in SUMO
-// and records the speed reached and whether a slower leader held it back.
+// questions. After each confirmed set_speed it waits, before driving on to the
+// next place, until the ego holds the set speed (within 1 mph) in SUMO, for at
+// most SettleBoundS; it records the speed reached or, when the bound came
+// first, that the car was still accelerating or braking, or held back.
 // The scene the agent sees is the camera renderer's ground truth for the
 // newest frame (no vision module is involved).
 #pragma once
@@ -37,7 +39,9 @@ struct DemoOptions {
   std::optional<Weather> weather;  // whole run; default: the scenario's schedule
   double pace = 30;                // simulated seconds per wall second
   double timeout_s = 110;          // wall-clock limit for the whole run
-  double settle_s = 30;            // simulated seconds to watch a set_speed settle
+  // Simulated seconds added to every set_speed's SettleBoundS (a test's
+  // slack; 0 for the demo).
+  double extra_settle_s = 0;
   Units units = Units::kImperial;
   std::string sumo_binary = "sumo";
   // The scene memory the agent recalls and records in (borrowed; null: none).
@@ -54,13 +58,33 @@ struct DemoOptions {
   const Clock* clock = &Clock::Real();
 };
 
+// How a set_speed's wait ended.
+enum class SettleState {
+  kReached,          // within 1 mph of the set speed, held
+  kAccelerating,     // the bound came first, below the set speed, the road clear
+  kBraking,          // the bound came first, above the set speed
+  kLeaderLimited,    // the bound came first behind a slower vehicle
+};
+const char* ToString(SettleState s);  // "reached", "still_accelerating", ...
+
 struct DemoCommand {
   FunctionCall call;
   bool ok = false;
   std::string error;
-  std::optional<double> reached_mph;  // set_speed only
+  // set_speed only: the speed reached, when it was (or a slower leader
+  // capped it, as a real ACC would); nullopt while still on the way.
+  std::optional<double> reached_mph;
   bool leader_limited = false;
+  std::optional<SettleState> settle;  // set_speed only
+  std::optional<double> speed_mph;    // when the wait ended
+  double settle_s = 0;                // simulated seconds waited
+  double settle_bound_s = 0;          // and the most it would have waited
 };
+
+// How a set_speed's wait ended, in words: "reached 65.0 mph in 14 s", "still
+// accelerating, at 56.9 mph after 30 s (the wait's bound)", ... (the progress
+// line and the summary).
+std::string SettleWords(const DemoCommand& d);
 
 struct DemoRevisit {
   std::string place;  // "edge@pos"
@@ -84,6 +108,8 @@ struct DemoSummary {
   // on the renderer's true facts (0: never faster than the truth allows).
   double max_over_truth_mph = 0;
   int recommendations = 0;  // recommendations compared with the truth
+  int set_speeds = 0;         // acknowledged set_speed commands
+  int set_speeds_reached = 0;  // of those, settle == kReached
   // Where the scenes of the turns came from: "vision", "memory" (a view seen
   // here before, vision skipped) or "truth" (no vision configured).
   std::map<std::string, int> scene_sources;
@@ -103,10 +129,18 @@ struct SpeedSample {
 };
 struct SettleOutcome {
   double reached_mph = 0;  // last speed if settled (within 1 mph), else the best toward the target
+  double speed_mph = 0;    // the last sample's
   bool settled = false;
   bool leader_limited = false;  // not settled, and a slower leader within 80 m at the end
+  SettleState state = SettleState::kAccelerating;
 };
 SettleOutcome ClassifySettling(const std::vector<SpeedSample>& samples, double target_mph);
+
+// The most simulated seconds the demo waits for the ego to go from
+// `from_mph` to `to_mph`: the change at a gentle 1.0 m/s^2 (the ego's ACC
+// pulls at most 2.0 m/s^2 and eases off near the set speed), plus 10 s for
+// the last mph and traffic. 20 -> 65 mph: 30 s; a 5 mph change: 12 s.
+double SettleBoundS(double from_mph, double to_mph);
 
 // The DESIGN.md `scadas demo --json` object (plus "wall_s", "bridge" and,
 // on failure, "error").
