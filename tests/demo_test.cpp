@@ -87,11 +87,15 @@ TEST(ClassifySettling, SettledLeaderLimitedAndStoppedAreTold) {
   EXPECT_FALSE(c.settled);
   EXPECT_FALSE(c.leader_limited);
   EXPECT_DOUBLE_EQ(c.reached_mph, 31);
-  EXPECT_EQ(c.state, SettleState::kAccelerating);
+  EXPECT_EQ(c.state, SettleState::kHeldBelow);  // stopped, not gaining
   // The bound came at 58.8 on the way to 65, the road clear: still accelerating, not "reached".
-  SettleOutcome d = ClassifySettling({{0, 20, {}, {}}, {8, 55, {}, {}}, {29, 58.8, {}, {}}}, 65);
+  SettleOutcome d = ClassifySettling({{0, 20, {}, {}}, {20, 52, {}, {}}, {29, 58.8, {}, {}}}, 65);
   EXPECT_EQ(d.state, SettleState::kAccelerating);
   EXPECT_DOUBLE_EQ(d.speed_mph, 58.8);
+  // At 56.7 for the last 20 s with nobody in sight: held below, not "accelerating".
+  SettleOutcome f = ClassifySettling(
+      {{0, 20, {}, {}}, {8, 56.6, {}, {}}, {20, 56.8, {}, {}}, {30, 56.7, {}, {}}}, 65);
+  EXPECT_EQ(f.state, SettleState::kHeldBelow);
   SettleOutcome e = ClassifySettling({{0, 65, {}, {}}, {12, 24, {}, {}}}, 20);
   EXPECT_EQ(e.state, SettleState::kBraking);
   EXPECT_EQ(b.state, SettleState::kLeaderLimited);

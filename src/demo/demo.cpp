@@ -190,6 +190,8 @@ const char* ToString(SettleState s) {
       return "still_braking";
     case SettleState::kLeaderLimited:
       return "leader_limited";
+    case SettleState::kHeldBelow:
+      return "held_below";
   }
   return "?";
 }
@@ -212,6 +214,9 @@ std::string SettleWords(const DemoCommand& d) {
       return "still accelerating, at " + mph(*d.speed_mph) + after + " (the wait's bound)";
     case SettleState::kBraking:
       return "still braking, at " + mph(*d.speed_mph) + after + " (the wait's bound)";
+    case SettleState::kHeldBelow:
+      return "held below it, at " + mph(*d.speed_mph) + " and no longer gaining" + after +
+             " (the wait's bound; traffic beyond the 150 m the car reports?)";
   }
   return "?";
 }
@@ -237,10 +242,19 @@ SettleOutcome ClassifySettling(const std::vector<SpeedSample>& samples, double t
   const bool slow_leader = last.leader_gap_m && *last.leader_gap_m < 80 && last.leader_speed_mph &&
                            *last.leader_speed_mph < target_mph - 1;
   o.leader_limited = !o.settled && slow_leader && o.reached_mph < target_mph - 1;
-  o.state = o.settled          ? SettleState::kReached
-            : o.leader_limited ? SettleState::kLeaderLimited
-            : last.speed_mph < target_mph ? SettleState::kAccelerating
-                                          : SettleState::kBraking;
+  // Below the set speed: still gaining over the last 5 s, or held there.
+  // (The lowest since the last sample 5 s or more before the end.)
+  double low5 = last.speed_mph;
+  for (const SpeedSample& x : samples) {
+    if (x.time_s <= last.time_s - 5) low5 = x.speed_mph;
+    low5 = std::min(low5, x.speed_mph);
+  }
+  const bool gaining = last.speed_mph - low5 >= 0.5 || last.time_s - samples.front().time_s < 5;
+  o.state = o.settled                     ? SettleState::kReached
+            : o.leader_limited            ? SettleState::kLeaderLimited
+            : last.speed_mph >= target_mph ? SettleState::kBraking
+            : gaining                     ? SettleState::kAccelerating
+                                          : SettleState::kHeldBelow;
   return o;
 }
 

@@ -64,8 +64,11 @@ enum class SettleState {
   kAccelerating,     // the bound came first, below the set speed, the road clear
   kBraking,          // the bound came first, above the set speed
   kLeaderLimited,    // the bound came first behind a slower vehicle
+  kHeldBelow,        // the bound came first below the set speed, no longer gaining, and no
+                     // slower leader in sight (SUMO's ACC following traffic beyond it)
 };
-const char* ToString(SettleState s);  // "reached", "still_accelerating", ...
+// "reached", "still_accelerating", "still_braking", "leader_limited", "held_below"
+const char* ToString(SettleState s);
 
 struct DemoCommand {
   FunctionCall call;
