@@ -188,10 +188,15 @@ TEST_F(FleetInitTest, ACarOnAFleetWithoutASchemaIsToldWhoSetsItUp) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     error = r->Progress().last_error;
   }
-  r->Stop();
   EXPECT_NE(error.find("the database's owner runs `scadas fleet init`"), std::string::npos)
       << error;
   EXPECT_GT(r->Progress().lag_rows, 0);  // the rows wait in the outbox
+  // The owner sets the fleet up and makes the login a car: the rows go, no restart.
+  ASSERT_TRUE(MigrateFleetSchema(*admin_).ok());
+  ASSERT_TRUE(admin_->Exec("GRANT scadas_fleet_writer TO car").ok());
+  EXPECT_TRUE(WaitAcked(*r, 3)) << r->Progress().last_error;
+  r->Stop();
+  ExpectExactlyOnce("va", 3);
 }
 
 class FleetInitOnVersion2Test : public FleetInitTest {
