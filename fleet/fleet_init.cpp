@@ -39,8 +39,8 @@ Result<FleetLogin> PlanLogin(PgConnection& conn, const FleetRoleGroup& g,
   const bool role = r->Get(0, 0) == "t", member = r->Get(0, 1) == "t";
   const bool mapped = r->Get(0, 2) == "t";
   if (!role) {
-    l.sql.push_back("CREATE ROLE " + login + " LOGIN PASSWORD '" + FreshPassword() +
-                    "' IN ROLE " + g.role + ";");
+    l.sql.push_back("CREATE ROLE " + login + " LOGIN PASSWORD '" + FreshPassword() + "' IN ROLE " +
+                    g.role + ";");
   } else if (!member) {
     l.sql.push_back("GRANT " + std::string(g.role) + " TO " + login + ";");
   }
@@ -80,9 +80,10 @@ Result<FleetInitReport> InitFleet(const std::string& url, const FleetInitOptions
   // A car's login on a current schema would otherwise hear "up to date" and
   // then fail on the owner's tables: say who runs this.
   if (user->Get(0, 1) != "t") {
-    return Status::FailedPrecondition("scadas fleet init runs as the fleet database's owner or a "
-                                      "superuser; the login " +
-                                      report.user + " is neither");
+    return Status::FailedPrecondition(
+        "scadas fleet init runs as the fleet database's owner or a "
+        "superuser; the login " +
+        report.user + " is neither");
   }
   if (Status s = MigrateFleetSchema(**conn); !s.ok()) return s;
   Result<int> after = FleetSchemaVersion(**conn);

@@ -66,8 +66,7 @@ class FleetInitTest : public FleetDbTest {
   }
   // scadas as the owner, over the socket (what `sudo -u postgres` gives on Debian).
   std::string Owner(const std::string& args, int* code) {
-    return Bash("PGUSER=postgres build/scadas --fleet postgresql:///postgres " + args + "\n",
-                code);
+    return Bash("PGUSER=postgres build/scadas --fleet postgresql:///postgres " + args + "\n", code);
   }
 
   std::string dir_;
@@ -135,7 +134,8 @@ TEST_F(FleetInitTest, ThePrintedLoginsWorkAndASecondRunIsUpToDate) {
       const std::string line = sql.get<std::string>();
       ASSERT_TRUE(admin_->Exec(line).ok()) << line;
       if (size_t at = line.find("PASSWORD '"); at != std::string::npos) {
-        password[l["login"].get<std::string>()] = line.substr(at + 10, line.find('\'', at + 10) - at - 10);
+        password[l["login"].get<std::string>()] =
+            line.substr(at + 10, line.find('\'', at + 10) - at - 10);
       }
     }
   }
@@ -175,7 +175,8 @@ TEST_F(FleetInitTest, ThePrintedLoginsWorkAndASecondRunIsUpToDate) {
 
 TEST_F(FleetInitTest, ACarOnAFleetWithoutASchemaIsToldWhoSetsItUp) {
   // A login in no group yet: what an operator has before fleet init.
-  ASSERT_TRUE(admin_->Exec("CREATE ROLE car LOGIN PASSWORD '" + std::string(kCarPassword) + "'").ok());
+  ASSERT_TRUE(
+      admin_->Exec("CREATE ROLE car LOGIN PASSWORD '" + std::string(kCarPassword) + "'").ok());
   auto source = std::make_unique<InMemorySource>("va");
   source->AppendTurn("d1", "e1", 30);
   FleetReplicatorOptions o = CarOptions();

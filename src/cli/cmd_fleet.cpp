@@ -175,12 +175,9 @@ int RunFleetInit(const GlobalOptions& g, const std::string& url, const FleetInit
                         {"exists", l.exists},
                         {"sql", l.sql}});
     }
-    std::cout << json{{"target", FleetTarget(url)},
-                      {"user", f.user},
-                      {"version_before", f.version_before},
-                      {"schema_version", f.version},
-                      {"up_to_date", f.up_to_date()},
-                      {"logins", logins}}
+    std::cout << json{{"target", FleetTarget(url)},         {"user", f.user},
+                      {"version_before", f.version_before}, {"schema_version", f.version},
+                      {"up_to_date", f.up_to_date()},       {"logins", logins}}
                      .dump()
               << "\n";
     return kExitOk;
@@ -191,8 +188,8 @@ int RunFleetInit(const GlobalOptions& g, const std::string& url, const FleetInit
   } else if (f.version_before == 0) {
     std::cout << "fleet schema created at version " << f.version << " (as " << f.user << ")\n";
   } else {
-    std::cout << "fleet schema migrated from version " << f.version_before << " to "
-              << f.version << " (as " << f.user << ")\n";
+    std::cout << "fleet schema migrated from version " << f.version_before << " to " << f.version
+              << " (as " << f.user << ")\n";
   }
   std::cout << "-- A login per car, driver and operator: run these as a superuser (or a role\n"
                "-- with CREATEROLE), e.g. in sudo -u postgres psql. The passwords are new\n"
@@ -320,8 +317,7 @@ void RegisterFleet(CLI::App& app, const GlobalOptions& g,
   i->add_option("--driver", init->driver,
                 "The driver's login, mapped to the driver id of that name (the car's --driver)")
       ->capture_default_str();
-  i->add_option("--operator", init->operator_login, "The operator's login")
-      ->capture_default_str();
+  i->add_option("--operator", init->operator_login, "The operator's login")->capture_default_str();
   runners->emplace_back(
       i, with_url([&g, init](const std::string& u) { return RunFleetInit(g, u, *init); }));
 

@@ -250,11 +250,11 @@ SettleOutcome ClassifySettling(const std::vector<SpeedSample>& samples, double t
     low5 = std::min(low5, x.speed_mph);
   }
   const bool gaining = last.speed_mph - low5 >= 0.5 || last.time_s - samples.front().time_s < 5;
-  o.state = o.settled                     ? SettleState::kReached
-            : o.leader_limited            ? SettleState::kLeaderLimited
+  o.state = o.settled                      ? SettleState::kReached
+            : o.leader_limited             ? SettleState::kLeaderLimited
             : last.speed_mph >= target_mph ? SettleState::kBraking
-            : gaining                     ? SettleState::kAccelerating
-                                          : SettleState::kHeldBelow;
+            : gaining                      ? SettleState::kAccelerating
+                                           : SettleState::kHeldBelow;
   return o;
 }
 
@@ -281,12 +281,18 @@ void to_json(nlohmann::json& j, const DemoSummary& s) {
                         {"truth_mph", r.truth_mph},
                         {"over_truth_mph", r.over_truth_mph}});
   }
-  j = {{"scenario", s.scenario}, {"laps", s.laps},
-       {"turns", s.turns},       {"commands", commands},
-       {"revisits", revisits},   {"max_revisit_spread_mph", s.max_revisit_spread_mph},
-       {"max_over_truth_mph", s.max_over_truth_mph}, {"recommendations", s.recommendations},
-       {"set_speeds", s.set_speeds}, {"set_speeds_reached", s.set_speeds_reached},
-       {"wall_s", s.wall_s},     {"bridge", s.bridge},
+  j = {{"scenario", s.scenario},
+       {"laps", s.laps},
+       {"turns", s.turns},
+       {"commands", commands},
+       {"revisits", revisits},
+       {"max_revisit_spread_mph", s.max_revisit_spread_mph},
+       {"max_over_truth_mph", s.max_over_truth_mph},
+       {"recommendations", s.recommendations},
+       {"set_speeds", s.set_speeds},
+       {"set_speeds_reached", s.set_speeds_reached},
+       {"wall_s", s.wall_s},
+       {"bridge", s.bridge},
        {"scene_sources", s.scene_sources}};
   if (!s.error.empty()) j["error"] = s.error;
   j["stopped"] = s.stopped;

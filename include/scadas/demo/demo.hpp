@@ -60,12 +60,12 @@ struct DemoOptions {
 
 // How a set_speed's wait ended.
 enum class SettleState {
-  kReached,          // within 1 mph of the set speed, held
-  kAccelerating,     // the bound came first, below the set speed, the road clear
-  kBraking,          // the bound came first, above the set speed
-  kLeaderLimited,    // the bound came first behind a slower vehicle
-  kHeldBelow,        // the bound came first below the set speed, no longer gaining, and no
-                     // slower leader in sight (SUMO's ACC following traffic beyond it)
+  kReached,        // within 1 mph of the set speed, held
+  kAccelerating,   // the bound came first, below the set speed, the road clear
+  kBraking,        // the bound came first, above the set speed
+  kLeaderLimited,  // the bound came first behind a slower vehicle
+  kHeldBelow,      // the bound came first below the set speed, no longer gaining, and no
+                   // slower leader in sight (SUMO's ACC following traffic beyond it)
 };
 // "reached", "still_accelerating", "still_braking", "leader_limited", "held_below"
 const char* ToString(SettleState s);
@@ -111,7 +111,7 @@ struct DemoSummary {
   // on the renderer's true facts (0: never faster than the truth allows).
   double max_over_truth_mph = 0;
   int recommendations = 0;  // recommendations compared with the truth
-  int set_speeds = 0;         // acknowledged set_speed commands
+  int set_speeds = 0;       // acknowledged set_speed commands
   int set_speeds_reached = 0;  // of those, settle == kReached
   // Where the scenes of the turns came from: "vision", "memory" (a view seen
   // here before, vision skipped) or "truth" (no vision configured).

@@ -37,9 +37,9 @@ struct FleetLogin {
 };
 
 struct FleetInitReport {
-  int version_before = 0;  // 0: the database had no fleet schema
-  int version = 0;         // after: kFleetSchemaVersion
-  std::string user;        // the role that ran it (current_user)
+  int version_before = 0;          // 0: the database had no fleet schema
+  int version = 0;                 // after: kFleetSchemaVersion
+  std::string user;                // the role that ran it (current_user)
   std::vector<FleetLogin> logins;  // car, driver, operator
   bool up_to_date() const { return version == version_before; }
 };
