@@ -70,13 +70,20 @@ void RunScript(const Script& s, const std::string& db) {
 }
 
 TEST(BeliefAgent, FogLiftingAtAPlaceChangesTheRecommendationAndSaysWhy) {
-  for (const auto& [scenario, road] : {std::pair{"highway", RoadType::kHighway},
-                                       std::pair{"downtown", RoadType::kUrban}}) {
+  // On the highway fog thinning from 80 to 400 m raises the speed. Downtown
+  // (35 mph) fog at 400 m still wets the road, and the wet cap gives the same
+  // 20 as fog at 80 m (the policy on the true facts too), so there the fog
+  // lifts altogether.
+  {
     TempDir dir;
-    RunScript({scenario, "place_1", road, View(road, Weather::kFog, 80),
-               View(road, Weather::kFog, 400), "visibility is"},
+    RunScript({"highway", "place_1", RoadType::kHighway, View(RoadType::kHighway, Weather::kFog, 80),
+               View(RoadType::kHighway, Weather::kFog, 400), "visibility is"},
               dir.file("memory.db"));
   }
+  TempDir dir;
+  RunScript({"downtown", "place_1", RoadType::kUrban, View(RoadType::kUrban, Weather::kFog, 80),
+             View(RoadType::kUrban, Weather::kClear, 0), "visibility is"},
+            dir.file("memory.db"));
 }
 
 TEST(BeliefAgent, RainStartingAtAPlaceChangesTheRecommendationAndSaysWhy) {
