@@ -197,8 +197,8 @@ VisionEval Evaluate(const std::vector<LabelledFrame>& frames, const AnalyzeFn& a
     if (lf.flagged && !options.include_flagged) continue;
     ++ev.frames;
     // Only clear, rain and fog are scored; an unknown truth is no truth.
-    const std::optional<Weather> truth =
-        lf.weather == Weather::kUnknown ? std::nullopt : lf.weather;
+    std::optional<Weather> truth;
+    if (lf.weather && *lf.weather != Weather::kUnknown) truth = *lf.weather;
     ImageResult img;
     img.file = lf.file;
     img.source = lf.source;
@@ -276,7 +276,7 @@ VisionEval Evaluate(const std::vector<LabelledFrame>& frames, const AnalyzeFn& a
       ev.vehicles_mean_error += err;
       ev.vehicles_mean_abs_error += std::abs(err);
     }
-    if (truth == Weather::kFog && lf.visibility_m && *lf.visibility_m > 0) {
+    if (truth && *truth == Weather::kFog && lf.visibility_m && *lf.visibility_m > 0) {
       ++ev.fog_frames_with_truth;
       double r = f.visibility_m ? *f.visibility_m / *lf.visibility_m : 0;
       ratios.push_back(r);
