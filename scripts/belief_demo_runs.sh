@@ -12,7 +12,7 @@ out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 for scenario in highway downtown; do
   for i in $(seq 1 "$n"); do
-    "$scadas" demo --vision --json --scenario "$scenario" >"$out/$scenario-$i.json" 2>/dev/null ||
+    "$scadas" demo --vision --json --scenario "$scenario" --driver-seed "$i" >"$out/$scenario-$i.json" 2>/dev/null ||
       echo "run $scenario $i failed (exit $?)" >&2
   done
 done

@@ -17,6 +17,7 @@ add_library(scadas_sim STATIC
   sim_bridge.cpp
   sumo_vehicle.cpp
   virtual_vehicle.cpp
+  simulated_driver.cpp
 )
 target_include_directories(scadas_sim PUBLIC ${PROJECT_SOURCE_DIR}/include
                            PRIVATE ${OpenCV_INCLUDE_DIRS})

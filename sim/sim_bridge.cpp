@@ -19,6 +19,7 @@
 #include "scadas/core/adas_function.hpp"
 #include "scadas/core/bridge_messages.hpp"
 #include "scadas/sim/camera_renderer.hpp"
+#include "scadas/sim/simulated_driver.hpp"
 #include "traci_client.hpp"
 #include "traci_constants.hpp"
 
@@ -151,6 +152,7 @@ struct SimBridge::Impl {
   Telemetry last;
   nlohmann::json last_leader;  // null or {"id","gap_m","speed_mph"}
   std::optional<SceneFacts> last_facts;
+  std::optional<SimulatedDriver> driver;  // works the wipers and lights
   long seq = 0;
   mutable std::mutex stats_mu;
   BridgeStats st;
@@ -241,6 +243,10 @@ struct SimBridge::Impl {
     t.lane_keeping = lane_keeping;
     t.time_s = now;
     t.valid = true;
+    // The driver's wipers and lights, for the weather where the ego is now.
+    if (!driver) driver.emplace(o.driver_seed);
+    const WeatherSpec w = WeatherAt(t.edge);
+    t.signals = driver->Update(now, w.weather, w.visibility_m, o.night);
     last = t;
     Result<std::optional<sim::Leader>> leader = c().GetLeader(o.ego_id, 150);
     last_leader = nullptr;
@@ -253,10 +259,11 @@ struct SimBridge::Impl {
     return Status::Ok();
   }
 
-  WeatherSpec CurrentWeather() const {
+  WeatherSpec WeatherAt(const std::string& edge) const {
     if (o.weather) return {*o.weather, o.visibility_m};
-    return schedule.For(last.edge);
+    return schedule.For(edge);
   }
+  WeatherSpec CurrentWeather() const { return WeatherAt(last.edge); }
 
   void PublishTelemetry() {
     nlohmann::json j = last;

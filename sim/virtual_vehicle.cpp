@@ -11,12 +11,31 @@ constexpr double kMpsPerMph = 0.44704;
 }
 
 VirtualVehicle::VirtualVehicle(Telemetry initial, VirtualVehicleOptions options)
-    : state_(std::move(initial)), options_(options) {}
+    : state_(std::move(initial)), options_(options) {
+  if (options_.weather) {
+    driver_.emplace(options_.driver_seed);
+    state_.signals =
+        driver_->Update(state_.time_s, *options_.weather, options_.visibility_m, options_.night);
+  }
+}
+
+Status VirtualVehicle::SetSignals(const nlohmann::json& fields) {
+  CarSignals next = state_.signals;
+  if (Status s = CarSignalsFromJson(fields, &next); !s.ok()) return s;
+  state_.signals = next;
+  driver_.reset();  // a person works them now
+  return Status::Ok();
+}
 
 Status VirtualVehicle::Override(const nlohmann::json& fields) {
   Telemetry next = state_;
   if (Status s = TelemetryFromJson(fields, &next); !s.ok()) return s;
   state_ = next;
+  // Signals given on a replay line are the recording's: no driver of ours.
+  if (next.signals != state_.signals || fields.contains("wipers") || fields.contains("headlights") ||
+      fields.contains("fog_lights")) {
+    driver_.reset();
+  }
   return Status::Ok();
 }
 
@@ -37,6 +56,10 @@ CommandResult VirtualVehicle::Apply(const FunctionCall& call) {
 
 void VirtualVehicle::AdvanceBetweenTurns() {
   state_.time_s += options_.seconds_per_turn;
+  if (driver_) {
+    state_.signals =
+        driver_->Update(state_.time_s, *options_.weather, options_.visibility_m, options_.night);
+  }
   if (!state_.set_speed_mph) return;
   double target = *state_.set_speed_mph;
   double max_change = options_.accel_mps2 * options_.seconds_per_turn / kMpsPerMph;

@@ -114,5 +114,78 @@ TEST(BeliefAgent, TheDriversWeatherAnswerIsAFactTheTurnUsesAndMemoryKeeps) {
   EXPECT_FALSE(rows->empty()) << "the driver's word is stored for this place and time";
 }
 
+// A camera whose analyser reads every frame clear at 0.95, as the local
+// analyser reads some real rain photos (issue 25): the seam where the test
+// puts a confident wrong reading, so what is under test is the fusion.
+class ConfidentlyClear final : public SceneAnalyzer {
+ public:
+  Result<SceneAnalysis> Analyze(const std::string&) override {
+    SceneAnalysis a;
+    a.facts.road_type = RoadType::kHighway;
+    a.facts.weather = Weather::kClear;
+    a.facts.light = Light::kDay;
+    a.facts.traffic = Traffic::kLight;
+    a.confidence = 0.95;
+    a.weather_p = {0.95, 0.03, 0.02};
+    a.description = Describe(a.facts);
+    return a;
+  }
+};
+
+TEST(BeliefAgent, WipersRunningOutweighACameraReadingClearAt095AndTheReplySaysWhy) {
+  Result<Telemetry> start = PresetTelemetry("highway");
+  ASSERT_TRUE(start.ok());
+  ConfidentlyClear vision;
+  const SpeedPolicyParams policy;
+  SceneFacts wet;
+  wet.road_type = RoadType::kHighway;
+  wet.weather = Weather::kRain;
+  wet.light = Light::kDay;
+  const int wet_mph = RecommendSpeed(wet, *start, policy).speed_mph;
+  for (const char* wipers : {"off", "low"}) {
+    CameraCar car(*start);
+    ASSERT_TRUE(car.SetSignals({{"wipers", wipers}, {"fog_lights", false}}).ok());
+    Agent agent(MakeLocalModules(), &car, &vision, AgentOptions{});
+    car.Drive("hw_south", 300, View(RoadType::kHighway, Weather::kRain, 0), 8);
+    TurnTrace t = agent.RunTurn({kAsk, std::nullopt, std::nullopt});
+    ASSERT_TRUE(t.belief.has_value());
+    EXPECT_GT(t.belief->camera_weather.clear, 0.95) << "the camera's own reading is shown";
+    nlohmann::json j = t;
+    EXPECT_EQ(j["context"]["belief"]["signals"]["wipers"], wipers) << j["context"]["belief"].dump();
+    if (std::string(wipers) == "off") {
+      // Off proves nothing, so the camera's dry reading stands: the dry plan.
+      EXPECT_GT(Recommended(t), wet_mph) << t.response;
+      EXPECT_EQ(t.response.find("wipers"), std::string::npos) << t.response;
+      continue;
+    }
+    ASSERT_TRUE(t.planned_scene.has_value());
+    EXPECT_TRUE(WetsTheRoad(t.planned_scene->weather)) << t.response;
+    EXPECT_EQ(Recommended(t), wet_mph) << t.response;
+    EXPECT_NE(t.response.find("our wipers are on, so I'm assuming a wet road"), std::string::npos)
+        << t.response;
+    EXPECT_FALSE(j["context"]["belief"]["signals_likelihood"].is_null());
+  }
+}
+
+TEST(BeliefAgent, WipersOffInFogTheCamerasFogStillCounts) {
+  Result<Telemetry> start = PresetTelemetry("highway");
+  ASSERT_TRUE(start.ok());
+  CameraCar car(*start);
+  ASSERT_TRUE(car.SetSignals({{"wipers", "off"}, {"fog_lights", false}, {"headlights", false}}).ok());
+  std::unique_ptr<SceneAnalyzer> vision = MakeLocalSceneAnalyzer();
+  Agent agent(MakeLocalModules(), &car, vision.get(), AgentOptions{});
+  car.Drive("hw_north", 300, View(RoadType::kHighway, Weather::kFog, 80), 8);
+  TurnTrace t = agent.RunTurn({kAsk, std::nullopt, std::nullopt});
+  ASSERT_TRUE(t.belief && t.planned_scene);
+  EXPECT_FALSE(t.belief->signals_likelihood) << "nothing on: the camera's belief as it is";
+  EXPECT_EQ(t.planned_scene->weather, Weather::kFog) << t.response;
+  ASSERT_TRUE(t.planned_scene->visibility_m);
+  EXPECT_LT(*t.planned_scene->visibility_m, 120) << t.response;
+  EXPECT_EQ(Recommended(t), RecommendSpeed(*t.planned_scene, *start).speed_mph) << t.response;
+  EXPECT_LE(Recommended(t), 35) << t.response;  // fog at 80 m, not the wet road's 40
+  EXPECT_EQ(t.response.find("wipers"), std::string::npos) << t.response;
+  EXPECT_EQ(t.response.find("fog lights"), std::string::npos) << t.response;
+}
+
 }  // namespace
 }  // namespace scadas

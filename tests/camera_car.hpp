@@ -3,6 +3,7 @@
 // Header-only, included as "camera_car.hpp" from tests/.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,7 @@ class CameraCar final : public Vehicle {
     return recent_.back().jpeg;
   }
   std::vector<CameraFrame> RecentFrames() override { return recent_; }
+  Status SetSignals(const nlohmann::json& fields) override { return car_.SetSignals(fields); }
 
  private:
   VirtualVehicle car_;

@@ -192,5 +192,154 @@ TEST(SceneBelief, HearsTheDriversWeatherAnswerAndNothingElse) {
   EXPECT_EQ(HeardWeatherFact("set the speed to 40"), std::nullopt);
 }
 
+// ---- The car's own signals as evidence ----
+
+CarSignals Wiping(Wipers w) {
+  CarSignals s;
+  s.wipers = w;
+  s.wipers_auto = false;
+  s.fog_lights = false;
+  s.headlights = false;
+  return s;
+}
+
+TEST(SceneBelief, WipersOnOutweighAConfidentClearCameraAndSayWhy) {
+  SceneBelief b;
+  for (int i = 0; i < 12; ++i) b.Observe(Frame(i * 0.5, Weather::kClear, 0.95, std::nullopt));
+  ASSERT_EQ(b.WorstPlausible(Highway()).weather, Weather::kClear);  // the camera alone: dry
+  b.ObserveSignals(Wiping(Wipers::kLow));
+  const BeliefSnapshot s = b.Snapshot();
+  EXPECT_GT(s.camera_weather.clear, 0.95);  // the camera's own reading is kept and shown
+  ASSERT_TRUE(s.signals_likelihood);
+  EXPECT_GT(s.signals_likelihood->rain, 0.8);
+  EXPECT_GE(s.weather.rain, b.params().plausible);
+  const SceneFacts planned = b.WorstPlausible(Highway());
+  EXPECT_EQ(planned.weather, Weather::kRain);
+  EXPECT_LT(RecommendSpeed(planned, Highway()).speed_mph,
+            RecommendSpeed(Truth(Weather::kClear, 1000), Highway()).speed_mph);
+  EXPECT_EQ(b.DoubtClause(),
+            "your wipers are on, so I'm assuming a wet road although the camera sees a dry one");
+  const std::string words = DoubtWords(b, Highway());
+  EXPECT_EQ(words.find("Is it raining?"), std::string::npos) << words;  // the wipers answered
+  EXPECT_EQ(words.find("I can't tell"), std::string::npos) << words;
+}
+
+TEST(SceneBelief, FasterWipersAreStrongerEvidence) {
+  double rain[4];
+  const Wipers speeds[] = {Wipers::kOff, Wipers::kIntermittent, Wipers::kLow, Wipers::kHigh};
+  for (int k = 0; k < 4; ++k) {
+    SceneBelief b;
+    for (int i = 0; i < 6; ++i) b.Observe(Frame(i * 0.5, Weather::kClear, 0.95, std::nullopt));
+    b.ObserveSignals(Wiping(speeds[k]));
+    rain[k] = b.Snapshot().weather.rain;
+  }
+  EXPECT_LT(rain[0], 0.05);  // off: the camera's reading, untouched
+  EXPECT_GE(rain[1], 0.15);  // even intermittent wiping makes rain a real possibility
+  EXPECT_LT(rain[1], rain[2]);
+  EXPECT_LT(rain[2], rain[3]);
+}
+
+TEST(SceneBelief, WipersOffProveNothing) {
+  // A rain frame the camera reads at 0.7: with the wipers off, exactly the
+  // camera's belief, as with no signals reported at all.
+  SceneBelief off, unknown;
+  for (int i = 0; i < 4; ++i) {
+    off.Observe(Frame(i * 0.5, Weather::kRain, 0.7, std::nullopt));
+    unknown.Observe(Frame(i * 0.5, Weather::kRain, 0.7, std::nullopt));
+  }
+  off.ObserveSignals(Wiping(Wipers::kOff));
+  EXPECT_DOUBLE_EQ(off.Snapshot().weather.rain, unknown.Snapshot().weather.rain);
+  EXPECT_FALSE(off.Snapshot().signals_likelihood);
+  EXPECT_EQ(off.WorstPlausible(Highway()).weather, Weather::kRain);
+}
+
+TEST(SceneBelief, RepeatedFramesNeitherWashOutNorCompoundTheWipers) {
+  SceneBelief b;
+  b.ObserveSignals(Wiping(Wipers::kIntermittent));
+  std::vector<double> rain;
+  for (int i = 0; i < 120; ++i) {  // a minute of confident "clear" frames, the wipers on throughout
+    b.Observe(Frame(i * 0.5, Weather::kClear, 0.95, std::nullopt));
+    b.ObserveSignals(Wiping(Wipers::kIntermittent));  // the turn passes the state again and again
+    rain.push_back(b.Snapshot().weather.rain);
+  }
+  // Weighed once on the camera's belief of now: it settles, neither
+  // falling under "plausible" as clear frames pile up nor climbing to certainty.
+  EXPECT_GE(rain.back(), b.params().plausible);
+  EXPECT_LT(rain.back(), 0.6);
+  EXPECT_NEAR(rain[20], rain.back(), 0.01);
+  // And the other way: rain frames with the wipers on do not run to 1.0.
+  SceneBelief wet;
+  for (int i = 0; i < 120; ++i) {
+    wet.Observe(Frame(i * 0.5, Weather::kRain, 0.9, std::nullopt));
+    wet.ObserveSignals(Wiping(Wipers::kHigh));
+  }
+  EXPECT_LT(wet.Snapshot().weather.clear + wet.Snapshot().weather.fog, 0.05);
+  EXPECT_GT(wet.Snapshot().weather.clear, 0.0);
+}
+
+TEST(SceneBelief, FogLightsMakeFogLikelyAndTheCameraFogCountsWithWipersOff) {
+  SceneBelief b;
+  for (int i = 0; i < 8; ++i) b.Observe(Frame(i * 0.5, Weather::kClear, 0.95, std::nullopt));
+  CarSignals s = Wiping(Wipers::kOff);
+  s.fog_lights = true;
+  b.ObserveSignals(s);
+  EXPECT_GE(b.Snapshot().weather.fog, b.params().plausible);
+  EXPECT_TRUE(WetsTheRoad(b.WorstPlausible(Highway()).weather));
+  EXPECT_EQ(DoubtWords(b, Highway()), "Your fog lights are on, so I'm allowing for fog.");
+  // Fog on the camera, wipers off, fog lights off: the fog plan, and no word on the signals.
+  SceneBelief fog;
+  for (int i = 0; i < 8; ++i) fog.Observe(Frame(i * 0.5, Weather::kFog, 0.9, 80 * Wander(i)));
+  fog.ObserveSignals(Wiping(Wipers::kOff));
+  EXPECT_EQ(fog.WorstPlausible(Highway()).weather, Weather::kFog);
+  const std::string words = DoubtWords(fog, Highway());
+  EXPECT_EQ(words.find("wipers"), std::string::npos) << words;
+  EXPECT_EQ(words.find("fog lights"), std::string::npos) << words;
+}
+
+TEST(SceneBelief, HeadlightsByDaySayLittleAndAtNightNothing) {
+  SceneBelief day;
+  for (int i = 0; i < 8; ++i) day.Observe(Frame(i * 0.5, Weather::kClear, 0.95, std::nullopt));
+  CarSignals s = Wiping(Wipers::kOff);
+  s.headlights = true;
+  day.ObserveSignals(s);
+  EXPECT_EQ(day.WorstPlausible(Highway()).weather, Weather::kClear);  // not enough for a wet plan
+  EXPECT_EQ(DoubtWords(day, Highway()), "");
+  SceneBelief night;
+  for (int i = 0; i < 8; ++i) {
+    night.Observe(Frame(i * 0.5, Weather::kClear, 0.95, std::nullopt, Light::kNight));
+  }
+  const double before = night.Snapshot().weather.clear;
+  night.ObserveSignals(s);
+  EXPECT_NEAR(night.Snapshot().weather.clear, before, 0.01);
+}
+
+TEST(SceneBelief, TheDriversWordAndGivenFactsOverrideTheSignals) {
+  SceneBelief b;
+  for (int i = 0; i < 4; ++i) b.Observe(Frame(i * 0.5, Weather::kClear, 0.95, std::nullopt));
+  b.ObserveSignals(Wiping(Wipers::kHigh));
+  ASSERT_EQ(b.WorstPlausible(Highway()).weather, Weather::kRain);
+  b.TellWeather(Weather::kClear, 3);  // "it's dry" (the washer was on)
+  EXPECT_EQ(b.WorstPlausible(Highway()).weather, Weather::kClear);
+  EXPECT_EQ(DoubtWords(b, Highway()), "");
+  SceneBelief given;
+  given.ObserveSignals(Wiping(Wipers::kHigh));
+  given.Observe(FrameEvidence::FromFacts(Truth(Weather::kClear, 1000), 0, "hw_north", 1, "replay"));
+  EXPECT_EQ(given.WorstPlausible(Highway()).weather, Weather::kClear);
+}
+
+TEST(SceneBelief, SignalsAloneSpeakWithoutACamera) {
+  SceneBelief b;
+  EXPECT_TRUE(b.empty());
+  b.ObserveSignals(Wiping(Wipers::kOff));
+  EXPECT_TRUE(b.empty());  // nothing on: nothing to go by
+  b.ObserveSignals(Wiping(Wipers::kLow));
+  EXPECT_FALSE(b.empty());
+  EXPECT_EQ(b.Snapshot().weather_call, Weather::kRain);
+  EXPECT_EQ(b.DoubtClause(), "your wipers are on, so I'm assuming a wet road");
+  // A reset (another road) keeps them: they are the car's, not the view's.
+  b.Reset("another road");
+  EXPECT_EQ(b.Snapshot().weather_call, Weather::kRain);
+}
+
 }  // namespace
 }  // namespace scadas

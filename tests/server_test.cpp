@@ -92,6 +92,26 @@ TEST_F(ServerTest, BadHttpInputGetsOneErrorShapeAndTheSessionKeepsWorking) {
   EXPECT_EQ(ok.status, 200) << ok.body;
 }
 
+TEST_F(ServerTest, TheVirtualCarsSignalsAreSetAndReadOverTheApi) {
+  StartServer();
+  json state = Get("/api/state").Json();
+  EXPECT_FALSE(state["telemetry"].contains("wipers")) << "unknown until told: not \"off\"";
+  HttpResult r = Post("/api/signals", json{{"wipers", "high"}, {"fog_lights", true},
+                                          {"outside_temp_c", 3.5}}.dump());
+  ASSERT_EQ(r.status, 200) << r.body;
+  EXPECT_EQ(r.Json()["telemetry"]["wipers"], "high") << r.body;
+  state = Get("/api/state").Json();
+  EXPECT_EQ(state["telemetry"]["wipers"], "high");
+  EXPECT_EQ(state["telemetry"]["fog_lights"], true);
+  EXPECT_EQ(state["telemetry"]["outside_temp_c"], 3.5);
+  // The turn's trace carries them too.
+  json t = Post("/api/turn", json{{"utterance", kAsk}}.dump()).Json();
+  EXPECT_EQ(t["context"]["telemetry"]["wipers"], "high") << t.dump();
+  ExpectErrorShape(Post("/api/signals", R"({"wipers": "sideways"})"), 400, "invalid_request_error");
+  ExpectErrorShape(Post("/api/signals", R"({"fog_lights": 1})"), 400, "invalid_request_error");
+  EXPECT_EQ(Get("/api/state").Json()["telemetry"]["wipers"], "high");  // nothing stored is lost
+}
+
 TEST_F(ServerTest, ConfirmingAProposalThatIsNoLongerPendingIsRefused) {
   StartServer();
   ASSERT_EQ(Post("/api/turn", json{{"utterance", kAsk}}.dump()).status, 200);

@@ -9,6 +9,7 @@
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
+#include "scadas/sim/simulated_driver.hpp"
 #include "scadas/sim/sumo_vehicle.hpp"
 
 namespace scadas {
@@ -25,11 +26,15 @@ struct Running {
   }
 };
 
-std::unique_ptr<Running> StartBridge(const std::string& scenario, double pace = 0) {
+std::unique_ptr<Running> StartBridge(const std::string& scenario, double pace = 0,
+                                     std::optional<Weather> weather = std::nullopt,
+                                     std::uint32_t driver_seed = 1) {
   auto r = std::make_unique<Running>();
   BridgeOptions o;
   o.scenario = scenario;
   o.pace = pace;
+  o.weather = weather;
+  o.driver_seed = driver_seed;
   o.frame_hz = 1;
   r->pub = "tcp://127.0.0.1:" + std::to_string(*FreeLocalPort());
   r->rep = "tcp://127.0.0.1:" + std::to_string(*FreeLocalPort());
@@ -138,6 +143,40 @@ TEST(SimBridge, ConfirmedSetSpeedSettlesInSumoAndShowsInTelemetry) {
   EXPECT_NEAR(settled->speed_mph, 40, 2);
   EXPECT_TRUE(v->LatestFrameJpeg().has_value());
   EXPECT_TRUE(v->LatestSceneTruth().has_value());
+}
+
+TEST(SimBridge, TheSimulatedDriverSwitchesTheWipersOnSecondsIntoTheRain) {
+  // A driver without a rain sensor who does not forget this shower (found
+  // with the same model the bridge runs, so the seed is the bridge's driver).
+  std::uint32_t seed = 1;
+  for (; seed < 100; ++seed) {
+    SimulatedDriver d(seed);
+    d.Update(0, Weather::kRain, 300, false);
+    if (!d.habits().auto_wipers && d.Update(30, Weather::kRain, 300, false).wipers != Wipers::kOff)
+      break;
+  }
+  const DriverHabits habits = DriverHabits::FromSeed(seed);
+  auto r = StartBridge("highway", /*pace=*/5, Weather::kRain, seed);
+  ASSERT_TRUE(r);
+  auto v = VehicleOn(*r);
+  std::optional<double> first_s, off_s, on_s;
+  Result<Telemetry> t = v->WaitFor(
+      [&](const Telemetry& x) {
+        if (!first_s) first_s = x.time_s;
+        if (!x.signals.wipers) return false;
+        if (*x.signals.wipers == Wipers::kOff && !on_s) off_s = x.time_s;
+        if (*x.signals.wipers != Wipers::kOff && !on_s) on_s = x.time_s;
+        return on_s.has_value();
+      },
+      30);
+  ASSERT_TRUE(t.ok()) << t.status().ToString();
+  ASSERT_TRUE(first_s && on_s);
+  EXPECT_TRUE(off_s.has_value()) << "the wipers were on from the first message";
+  EXPECT_LE(*on_s - *first_s, habits.wipers_delay_s + 1);
+  EXPECT_EQ(t->signals.wipers, Wipers::kLow);  // 300 m visibility: a steady rain
+  EXPECT_EQ(t->signals.wipers_auto, false);
+  EXPECT_EQ(t->signals.fog_lights, false);
+  EXPECT_EQ(t->signals.outside_temp_c, OutsideTemperatureC(Weather::kRain, false));
 }
 
 TEST(SimBridge, DeadSumoMakesTheVehicleUnavailableAndActuatesNothing) {

@@ -624,6 +624,9 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   tr.metadata = q.metadata;
   tr.service = ServiceType(q.metadata);
 
+  // The car's own signals (wipers, lights) as they are now: the belief weighs
+  // them on the camera's reading whenever a turn reads it.
+  belief_.ObserveSignals(t.signals);
   ReadScene(in, t, q.metadata, &early, &tr);
   if (early.future.valid()) early.future.wait();  // started for nothing: the refiner said no
 

@@ -16,7 +16,10 @@ std::string DoubtWords(const SceneBelief& belief, const Telemetry& t,
   const BeliefSnapshot s = belief.Snapshot();
   // Ask only when the answer matters: rain is in doubt and planning for it
   // costs 10 mph or more against the likeliest reading.
-  const bool rain_in_doubt = !s.driver_weather && s.weather.rain >= belief.params().plausible &&
+  // Not while the wipers run: the driver has answered already.
+  const bool wipers_on = s.signals.wipers && *s.signals.wipers != Wipers::kOff;
+  const bool rain_in_doubt = !s.driver_weather && !wipers_on &&
+                             s.weather.rain >= belief.params().plausible &&
                              s.weather_call != Weather::kRain;
   if (rain_in_doubt) {
     SceneFacts likely = belief.MostLikely();
@@ -27,6 +30,22 @@ std::string DoubtWords(const SceneBelief& belief, const Telemetry& t,
     if (std::abs(dry_mph - wet_mph) >= 10) out += " " + SceneBelief::WeatherQuestion();
   }
   return out;
+}
+
+SignalWords SignalClauses(const BeliefSnapshot& s, const BeliefParams& params, bool wet_planned) {
+  SignalWords w;
+  if (s.driver_weather || !s.signals_likelihood) return w;  // the driver's word, or no signal on
+  const bool wipers_on = s.signals.wipers && *s.signals.wipers != Wipers::kOff;
+  if (wipers_on && wet_planned) {
+    w.wipers = "your wipers are on, so I'm assuming a wet road";
+    // Said only when the camera had its own say (frames), not a flat start.
+    if (s.frames > 0 && s.camera_weather.clear >= 0.5) w.wipers += " although the camera sees a dry one";
+  }
+  const bool camera_fog = s.frames > 0 && s.camera_weather.fog >= params.plausible;
+  if (s.signals.fog_lights.value_or(false) && s.weather.fog >= params.plausible && !camera_fog) {
+    w.fog_lights = "your fog lights are on, so I'm allowing for fog";
+  }
+  return w;
 }
 
 std::optional<Weather> HeardWeatherFact(const std::string& utterance) {

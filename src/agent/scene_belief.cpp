@@ -64,14 +64,70 @@ SceneBelief::SceneBelief(BeliefParams params) : params_(params) {}
 
 void SceneBelief::Reset(const std::string& why) {
   const int resets = resets_ + 1;
+  const CarSignals signals = signals_;  // the car's, not the view's
   *this = SceneBelief(params_);
   resets_ = resets;
   last_reset_ = why;
+  signals_ = signals;
+  Recombine();
+}
+
+void SceneBelief::ObserveSignals(const CarSignals& s) {
+  signals_ = s;
+  Recombine();
+}
+
+bool SceneBelief::SignalEvidence() const {
+  if (driver_weather_ || exact_) return false;
+  double l[3];
+  SignalLikelihood(l);
+  // Evidence only when the signals tell the weathers apart (headlights at
+  // night do not): a near-flat likelihood leaves the camera's belief as it is.
+  const double hi = std::max({l[0], l[1], l[2]}), lo = std::min({l[0], l[1], l[2]});
+  return lo > 0 && hi / lo >= params_.signal_min_ratio;
+}
+
+void SceneBelief::SignalLikelihood(double* l) const {
+  for (int i = 0; i < 3; ++i) l[i] = 1;
+  const BeliefParams& b = params_;
+  const CarSignals& s = signals_;
+  // Off (or unknown) is no evidence: only what is on multiplies in.
+  if (s.wipers && *s.wipers != Wipers::kOff) {
+    const double* row = *s.wipers == Wipers::kHigh  ? b.wipers_high
+                        : *s.wipers == Wipers::kLow ? b.wipers_low
+                                                    : b.wipers_intermittent;
+    for (int i = 0; i < 3; ++i) l[i] *= row[i];
+    if (s.wipers_auto.value_or(false)) l[0] *= b.wipers_auto_dry_factor;
+  }
+  if (s.fog_lights.value_or(false)) {
+    for (int i = 0; i < 3; ++i) l[i] *= b.fog_lights_on[i];
+  }
+  if (s.headlights.value_or(false)) {
+    // By day a little evidence, at night none (everyone has them on).
+    for (int i = 0; i < 3; ++i) l[i] *= (1 - p_night_) * b.headlights_on_day[i] + p_night_;
+  }
+}
+
+void SceneBelief::Recombine() {
+  double l[3];
+  SignalLikelihood(l);
+  const bool weigh = SignalEvidence();  // else the camera's belief as it is
+  // Wipers or fog lights are direct evidence the camera may have missed:
+  // its confidence does not veto them. Headlights by day only nudge it.
+  const bool direct = (signals_.wipers && *signals_.wipers != Wipers::kOff) ||
+                      signals_.fog_lights.value_or(false);
+  const double trust = direct ? std::clamp(params_.camera_trust, 0.0, 1.0) : 1.0;
+  for (int i = 0; i < 3; ++i) {
+    // The signal is a state of now, weighed once on the camera's belief of
+    // now: it neither compounds frame by frame nor fades while it holds.
+    p_[i] = weigh ? (trust * cam_[i] + (1 - trust) / 3) * l[i] : cam_[i];
+  }
+  Normalise(p_, 3);
 }
 
 void SceneBelief::Widen(const std::string& why) {
   const double w = params_.widen;
-  for (double& p : p_) p = (1 - w) * p + w / 3;
+  for (double& p : cam_) p = (1 - w) * p + w / 3;
   p_night_ = (1 - w) * p_night_ + w / 2;
   vis_.clear();
   frames_ = 0;
@@ -79,6 +135,7 @@ void SceneBelief::Widen(const std::string& why) {
   driver_weather_.reset();
   ++resets_;
   last_reset_ = why;
+  Recombine();
 }
 
 std::optional<double> SceneBelief::Median() const {
@@ -112,7 +169,7 @@ void SceneBelief::Observe(const FrameEvidence& e) {
   const double hop = 1 - std::exp(-dt / std::max(1e-6, params_.weather_persistence_s));
   // Sticky transitions: a change is possible but rare between two frames.
   double prior[3];
-  for (int i = 0; i < 3; ++i) prior[i] = p_[i] * (1 - hop) + (1 - p_[i]) * hop / 2;
+  for (int i = 0; i < 3; ++i) prior[i] = cam_[i] * (1 - hop) + (1 - cam_[i]) * hop / 2;
   const double flat = 1.0 / 3;
   const bool evidence = !e.unsure && !(std::abs(e.weather_p.clear - flat) < 1e-9 &&
                                        std::abs(e.weather_p.rain - flat) < 1e-9);
@@ -120,9 +177,9 @@ void SceneBelief::Observe(const FrameEvidence& e) {
     // An exact reading (the truth given) is certain; a frame never is.
     const double q = e.exact ? e.weather_p.Of(kWeathers[i])
                              : std::max(params_.frame_floor, e.weather_p.Of(kWeathers[i]));
-    p_[i] = prior[i] * (evidence ? (e.exact ? q : std::pow(q, params_.frame_weight)) : 1.0);
+    cam_[i] = prior[i] * (evidence ? (e.exact ? q : std::pow(q, params_.frame_weight)) : 1.0);
   }
-  Normalise(p_, 3);
+  Normalise(cam_, 3);
 
   double night = p_night_ * (1 - hop) + (1 - p_night_) * hop;
   if (e.exact && e.light != Light::kUnknown) {
@@ -149,6 +206,7 @@ void SceneBelief::Observe(const FrameEvidence& e) {
   if (e.road_type != RoadType::kUnknown) newest_.road_type = e.road_type;
   source_ = e.source;
   exact_ = e.exact;
+  Recombine();
 }
 
 bool SceneBelief::WetPossible() const {
@@ -159,8 +217,9 @@ bool SceneBelief::WetPossible() const {
 void SceneBelief::TellWeather(Weather w, double time_s) {
   if (w == Weather::kUnknown) return;
   driver_weather_ = w;
-  for (int i = 0; i < 3; ++i) p_[i] = kWeathers[i] == w ? 0.98 : 0.01;
+  for (int i = 0; i < 3; ++i) cam_[i] = kWeathers[i] == w ? 0.98 : 0.01;
   if (!last_time_) last_time_ = time_s;
+  Recombine();  // the driver's word: the signals no longer weigh in
 }
 
 BeliefSnapshot SceneBelief::Snapshot() const {
@@ -168,9 +227,19 @@ BeliefSnapshot SceneBelief::Snapshot() const {
   s.weather.clear = p_[0];
   s.weather.rain = p_[1];
   s.weather.fog = p_[2];
+  s.camera_weather.clear = cam_[0];
+  s.camera_weather.rain = cam_[1];
+  s.camera_weather.fog = cam_[2];
+  s.signals = signals_;
+  if (SignalEvidence()) {
+    double l[3];
+    SignalLikelihood(l);
+    Normalise(l, 3);
+    s.signals_likelihood = WeatherProbabilities{l[0], l[1], l[2]};
+  }
   if (driver_weather_) {
     s.weather_call = *driver_weather_;
-  } else if (frames_ > 0 || resets_ > 0) {
+  } else if (frames_ > 0 || resets_ > 0 || SignalEvidence()) {
     const int best = static_cast<int>(std::max_element(p_, p_ + 3) - p_);
     // A near-flat belief names no weather.
     if (p_[best] >= 0.4) s.weather_call = kWeathers[best];
@@ -270,10 +339,16 @@ std::string SceneBelief::DoubtClause() const {
   if (driver_weather_) return "";
   const BeliefSnapshot s = Snapshot();
   std::vector<std::string> parts;  // each clause says what is assumed and why
-  // Rain is possible but not what the camera mostly sees.
-  if (p_[1] >= params_.plausible && s.weather_call != Weather::kRain) {
+  // The car's own signals first: they say why more plainly than a doubt.
+  const SignalWords signal = SignalClauses(s, params_, WetPossible());
+  if (!signal.wipers.empty()) parts.push_back(signal.wipers);
+  if (!signal.fog_lights.empty()) parts.push_back(signal.fog_lights);
+  if (!signal.wipers.empty()) {
+    // The wipers already say why the road is taken as wet.
+  } else if (p_[1] >= params_.plausible && s.weather_call != Weather::kRain) {
+    // Rain is possible but not what the camera mostly sees.
     parts.push_back("I can't tell for sure whether it's raining, so I'm assuming a wet road");
-  } else if (s.assumes_wet) {
+  } else if (s.assumes_wet && signal.fog_lights.empty()) {
     parts.push_back("I can't tell for sure whether the road is dry, so I'm assuming a wet one");
   }
   if (s.visibility_low_m && s.visibility_mid_m && Error() > 1.05 &&

@@ -136,7 +136,11 @@ int RunChat(const GlobalOptions& g, const ChatOptions& o) {
   if (!memory.ok()) return Fail(memory.status().message());
   Result<FleetReplication> fleet = StartFleetReplication(g, memory->get(), g.MemoryPath());
   if (!fleet.ok()) return Fail(fleet.status().message());
-  VirtualVehicle vehicle(*start);
+  // The car's wipers and lights as a driver works them in that weather.
+  VirtualVehicleOptions car;
+  if (scene.weather != Weather::kUnknown) car.weather = scene.weather;
+  car.visibility_m = scene.visibility_m;
+  VirtualVehicle vehicle(*start, car);
   AgentOptions options = g.AgentOptionsWith(memory->get());
   Agent agent(std::move(backend->modules), &vehicle, backend->vision.get(), options);
   bool first = true;

@@ -20,6 +20,7 @@ struct DemoCli {
   double pace = 30;
   double timeout_s = 110;
   bool vision = false;
+  std::uint32_t driver_seed = 1;
 };
 
 int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
@@ -29,6 +30,7 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
   o.laps = c.laps;
   o.pace = c.pace;
   o.timeout_s = c.timeout_s;
+  o.driver_seed = c.driver_seed;
   o.units = g.ParsedUnits();
   o.reuse_remembered_views = !g.always_look;
   // Ctrl-C / SIGTERM end the drive at the next place: the summary of the laps
@@ -137,6 +139,10 @@ void RegisterDemo(CLI::App& app, const GlobalOptions& g, Runner* run) {
       ->capture_default_str();
   sub->add_option("--timeout", c->timeout_s, "Give up after this many wall seconds")
       ->check(CLI::Range(5.0, 3600.0))
+      ->capture_default_str();
+  sub->add_option("--driver-seed", c->driver_seed,
+                  "Which simulated driver works the wipers and lights (their habits, the "
+                  "showers they forget the wipers in); the same seed, the same signals")
       ->capture_default_str();
   sub->add_flag("--vision", c->vision,
                 "Read the scene from the camera frames with the vision module instead of taking "

@@ -68,7 +68,10 @@ Result<VirtualCar> MakeVirtualCar(const std::string& scenario, std::optional<Wea
   scene.traffic = Traffic::kModerate;
   scene.visibility_m = TypicalVisibility(scene.weather);
   VirtualCar car;
-  car.vehicle = std::make_unique<VirtualVehicle>(*start);
+  VirtualVehicleOptions signals;  // the wipers and lights as a driver works them in that weather
+  signals.weather = scene.weather;
+  signals.visibility_m = scene.visibility_m;
+  car.vehicle = std::make_unique<VirtualVehicle>(*start, signals);
   car.make_input = [scene](const std::string& u) { return TurnInput{u, scene, std::nullopt}; };
   return car;
 }

@@ -81,6 +81,7 @@ struct BridgeCli {
   double frame_hz = 2;
   double pace = 1;
   double duration_s = 0;
+  std::uint32_t driver_seed = 1;
 };
 
 int RunBridge(const GlobalOptions& g, const BridgeCli& o) {
@@ -97,6 +98,7 @@ int RunBridge(const GlobalOptions& g, const BridgeCli& o) {
     return Fail("--visibility needs --weather");
   }
   b.night = o.night;
+  b.driver_seed = o.driver_seed;
   b.pub_endpoint = o.pub;
   b.rep_endpoint = o.rep;
   b.telemetry_hz = o.telemetry_hz;
@@ -166,6 +168,9 @@ void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run) {
   sim->add_option("--visibility", bo->visibility_m, "Visibility in metres, with --weather")
       ->check(CLI::Range(1.0, 100000.0));
   sim->add_flag("--night", bo->night, "Render the camera at night");
+  sim->add_option("--driver-seed", bo->driver_seed,
+                  "Which simulated driver works the wipers and lights (same seed, same signals)")
+      ->capture_default_str();
   sim->add_option("--sumocfg", bo->sumocfg, "Your own SUMO config instead of a built-in scenario")
       ->check(CLI::ExistingFile);
   sim->add_option("--ego", bo->ego, "Id of the vehicle to drive (with --sumocfg)")

@@ -31,6 +31,11 @@ constexpr Spelling<Traffic> kTrafficWords[] = {
     {"light", Traffic::kLight},       {"none", Traffic::kLight},      {"free", Traffic::kLight},
     {"moderate", Traffic::kModerate}, {"medium", Traffic::kModerate}, {"heavy", Traffic::kHeavy},
     {"dense", Traffic::kHeavy},       {"unknown", Traffic::kUnknown}};
+constexpr Spelling<Wipers> kWiperWords[] = {
+    {"off", Wipers::kOff},   {"intermittent", Wipers::kIntermittent},
+    {"int", Wipers::kIntermittent}, {"auto", Wipers::kIntermittent},
+    {"low", Wipers::kLow},   {"high", Wipers::kHigh},
+    {"fast", Wipers::kHigh}};
 
 template <typename E, size_t N>
 bool ParseWord(const Spelling<E> (&table)[N], std::string_view s, E* out) {
@@ -84,7 +89,11 @@ Status ReadInt(const nlohmann::json& j, const char* key, int lo, int hi, std::op
 }
 
 Status ReadBool(const nlohmann::json& j, const char* key, std::optional<bool>* out) {
-  if (!j.contains(key) || j.at(key).is_null()) return Status::Ok();
+  if (!j.contains(key)) return Status::Ok();
+  if (j.at(key).is_null()) {
+    out->reset();
+    return Status::Ok();
+  }
   if (!j.at(key).is_boolean()) {
     return Status::InvalidArgument(std::string("field '") + key + "' must be true or false");
   }
@@ -138,6 +147,20 @@ std::string_view ToString(Traffic v) {
       return "unknown";
   }
 }
+
+std::string_view ToString(Wipers v) {
+  switch (v) {
+    case Wipers::kIntermittent:
+      return "intermittent";
+    case Wipers::kLow:
+      return "low";
+    case Wipers::kHigh:
+      return "high";
+    default:
+      return "off";
+  }
+}
+bool ParseWipers(std::string_view s, Wipers* out) { return ParseWord(kWiperWords, s, out); }
 
 bool ParseRoadType(std::string_view s, RoadType* out) { return ParseWord(kRoadWords, s, out); }
 bool ParseWeather(std::string_view s, Weather* out) { return ParseWord(kWeatherWords, s, out); }
@@ -215,6 +238,38 @@ void to_json(nlohmann::json& j, const Telemetry& t) {
                      {"valid", t.valid}};
   j["set_speed_mph"] = t.set_speed_mph ? nlohmann::json(*t.set_speed_mph) : nlohmann::json();
   j["speed_limit_mph"] = t.speed_limit_mph ? nlohmann::json(*t.speed_limit_mph) : nlohmann::json();
+  AddSignalsJson(t.signals, &j);
+}
+
+void AddSignalsJson(const CarSignals& s, nlohmann::json* j) {
+  if (s.wipers) (*j)["wipers"] = ToString(*s.wipers);
+  if (s.wipers_auto) (*j)["wipers_auto"] = *s.wipers_auto;
+  if (s.headlights) (*j)["headlights"] = *s.headlights;
+  if (s.fog_lights) (*j)["fog_lights"] = *s.fog_lights;
+  if (s.outside_temp_c) (*j)["outside_temp_c"] = *s.outside_temp_c;
+}
+
+Status CarSignalsFromJson(const nlohmann::json& j, CarSignals* c) {
+  if (!j.is_object()) return Status::InvalidArgument("the car's signals must be a JSON object");
+  Status s;
+  if (j.contains("wipers")) {
+    const nlohmann::json& v = j["wipers"];
+    Wipers w;
+    if (v.is_null()) {
+      c->wipers.reset();
+    } else if (!v.is_string() || !ParseWipers(v.get_ref<const std::string&>(), &w)) {
+      return Status::InvalidArgument("field 'wipers' has an unknown value " + v.dump() +
+                                     " (expected off, intermittent, low or high)");
+    } else {
+      c->wipers = w;
+    }
+  }
+  if (s = ReadBool(j, "wipers_auto", &c->wipers_auto); !s.ok()) return s;
+  if (s = ReadBool(j, "headlights", &c->headlights); !s.ok()) return s;
+  if (s = ReadBool(j, "fog_lights", &c->fog_lights); !s.ok()) return s;
+  // The coldest and hottest air a car's thermometer reads on Earth's roads.
+  if (s = ReadNumber(j, "outside_temp_c", -60, 60, &c->outside_temp_c); !s.ok()) return s;
+  return Status::Ok();
 }
 
 Status SceneFactsFromJson(const nlohmann::json& j, SceneFacts* f) {
@@ -260,7 +315,7 @@ Status TelemetryFromJson(const nlohmann::json& j, Telemetry* t) {
   std::optional<bool> b;
   if (s = ReadBool(j, "lane_keeping", &b); !s.ok()) return s;
   if (b) t->lane_keeping = *b;
-  return Status::Ok();
+  return CarSignalsFromJson(j, &t->signals);
 }
 
 }  // namespace scadas

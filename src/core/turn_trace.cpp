@@ -85,6 +85,16 @@ void to_json(nlohmann::json& j, const BeliefSnapshot& s) {
   if (!s.last_reset.empty()) j["last_reset"] = s.last_reset;
   if (s.driver_weather) j["driver_said"] = ToString(*s.driver_weather);
   j["assumes_wet"] = s.assumes_wet;
+  // How the camera and the car's signals were weighed.
+  auto probs = [](const WeatherProbabilities& p) {
+    return nlohmann::json{{"clear", p.clear}, {"rain", p.rain}, {"fog", p.fog}};
+  };
+  j["camera_weather_p"] = probs(s.camera_weather);
+  nlohmann::json signals = nlohmann::json::object();
+  AddSignalsJson(s.signals, &signals);
+  j["signals"] = signals;
+  j["signals_likelihood"] =
+      s.signals_likelihood ? probs(*s.signals_likelihood) : nlohmann::json();
 }
 
 }  // namespace scadas

@@ -229,6 +229,7 @@ Result<DemoSummary> RunDemo(const DemoOptions& o, std::ostream& dialogue, std::o
   BridgeOptions b;
   b.scenario = o.scenario;
   b.weather = o.weather;
+  b.driver_seed = o.driver_seed;
   b.pace = o.pace;
   b.frame_hz = 0.5;
   b.sumo_binary = o.sumo_binary;

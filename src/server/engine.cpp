@@ -226,6 +226,12 @@ nlohmann::json Engine::State(int clients) const {
   return j;
 }
 
+Result<nlohmann::json> Engine::SetSignals(const nlohmann::json& fields) {
+  if (Status s = s_.vehicle->SetSignals(fields); !s.ok()) return s;
+  Tick(true);  // every page sees the new signals at once
+  return TelemetryMessage();
+}
+
 Result<nlohmann::json> Engine::Audit(const AuditFilter& filter) {
   if (s_.memory == nullptr)
     return Status::Unavailable("the scene memory is off (started with --no-memory)");

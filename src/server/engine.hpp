@@ -46,6 +46,10 @@ class Engine {
                               std::optional<int> expected_turn, const nlohmann::json& request_id,
                               int client);
   nlohmann::json State(int clients) const;
+  // Sets the car's signals (Vehicle::SetSignals) and answers, and
+  // broadcasts, the telemetry with them; kFailedPrecondition on the
+  // simulator, whose driver works them.
+  Result<nlohmann::json> SetSignals(const nlohmann::json& fields);
   Result<nlohmann::json> Audit(const AuditFilter& filter);
   std::shared_ptr<const std::string> LatestFrame() const { return last_frame_; }
 

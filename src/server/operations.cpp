@@ -79,6 +79,19 @@ Result<Work> ReadAudit(const OperationInput& in) {
   });
 }
 
+// The car's own signals set by hand (the virtual car): {"wipers", "wipers_auto",
+// "headlights", "fog_lights", "outside_temp_c"}, any of them; checked here,
+// so bad values are a 400 before the engine sees them.
+Result<Work> ReadSignals(const OperationInput& in) {
+  CarSignals probe;
+  if (Status s = CarSignalsFromJson(in.fields, &probe); !s.ok()) return s;
+  return Work([fields = in.fields](const EngineContext& c) -> Result<Answer> {
+    Result<nlohmann::json> t = c.engine.SetSignals(fields);
+    if (!t.ok()) return t.status();
+    return JsonAnswer(*t);
+  });
+}
+
 // For an operation that takes no input.
 ReadInput Always(Work work) {
   return [work = std::move(work)](const OperationInput&) -> Result<Work> { return work; };
@@ -109,6 +122,7 @@ std::vector<Operation> MakeOperations() {
       TurnOperation("confirm", "/api/confirm", ButtonPress::kConfirm),
       TurnOperation("cancel", "/api/cancel", ButtonPress::kCancel),
       {"state", "GET", "/api/state", Always(State)},
+      {"signals", "POST", "/api/signals", ReadSignals, /*on_engine=*/true},
       {"ping", nullptr, nullptr, ReadPing, /*on_engine=*/false},
       {nullptr, "GET", "/api/memory/audit", ReadAudit},
       {nullptr, "GET", "/api/frame.jpg", Always(Frame)},

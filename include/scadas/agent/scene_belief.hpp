@@ -12,6 +12,10 @@
 //   - visibility: a robust interval over the last seconds (the median of the
 //     frames, widened by the estimator's measured error);
 //   - light: day or night, the same filter with two states.
+//   - the car's own signals (wipers, fog lights, headlights): the newest
+//     state, weighed on the camera's belief when it is read, never folded
+//     into the filter (a state seen at every frame is one witness, not one a
+//     frame); a signal that is off is no evidence (a driver forgets).
 // The belief starts again on another road, and widens (weather toward flat,
 // the visibility window restarted) when the view changes sharply: a frame far
 // outside the interval twice in a row (a tunnel, fog lifting). A driver's answer ("it is
@@ -66,6 +70,37 @@ struct BeliefParams {
   // A sharp view change widens the weather belief by mixing this much of a
   // flat distribution into it.
   double widen = 0.5;
+
+  // The car's own signals: P(signal | clear, rain, fog), the chance that a
+  // driver has it so in each weather. Only a signal that is on is evidence:
+  // wipers off or fog lights off prove nothing (a driver forgets, a drizzle
+  // does not call for wipers yet), so "off" weighs every weather alike.
+  // Wipers: how fast they run. In dry weather they run only for a washer
+  // squirt or a truck's spray, rarer the faster; in fog the screen mists and
+  // some drivers wipe it now and then; in rain they run, faster in harder rain.
+  double wipers_intermittent[3] = {0.04, 0.30, 0.12};
+  double wipers_low[3] = {0.015, 0.35, 0.05};
+  double wipers_high[3] = {0.005, 0.20, 0.01};
+  // A rain sensor wipes only for water on the glass: a dry-weather wipe is
+  // this much rarer than a driver's.
+  double wipers_auto_dry_factor = 0.3;
+  // Fog lights: used by about half the drivers in fog (the law: visibility
+  // under 100 m), by some in heavy rain, almost never in clear weather.
+  double fog_lights_on[3] = {0.02, 0.08, 0.45};
+  // Headlights on by day: many drivers always drive with them (habit, a
+  // car's automatic lights come on under a dark sky), a few more in rain and
+  // fog: little evidence, a nudge on the camera's belief that never
+  // overrules it. At night everyone has them on: none.
+  double headlights_on_day[3] = {0.50, 0.60, 0.65};
+  // When wipers or fog lights are on, the camera's weather belief is
+  // trusted up to this much (the rest flat) before they weigh in: a camera
+  // reads real photos confidently wrong (issue 25: 16 of 84 wrong at
+  // confidence >= 0.8), wipers are water on the glass. With 0.8 no weather
+  // is below 0.067 before the signals.
+  double camera_trust = 0.8;
+  // The signals weigh in only when they tell the weathers apart by at least
+  // this ratio (headlights at night do not: everyone has them on).
+  double signal_min_ratio = 1.1;
 };
 
 // One frame's reading, as the belief takes it.
@@ -95,12 +130,17 @@ class SceneBelief {
   explicit SceneBelief(BeliefParams params = {});
 
   void Observe(const FrameEvidence& e);
+  // The car's signals now (from the turn's telemetry): they replace the
+  // previous ones and are weighed on the camera's belief whenever it is read.
+  // They are about the car, not the view: a reset keeps them.
+  void ObserveSignals(const CarSignals& s);
   // The driver said what the weather is (a fact here and now): it overrides
   // the camera until the view changes sharply.
   void TellWeather(Weather w, double time_s);
   void Reset(const std::string& why);
 
-  bool empty() const { return frames_ == 0 && !driver_weather_; }
+  // Nothing to go by: no frame, no word from the driver, no signal that is on.
+  bool empty() const { return frames_ == 0 && !driver_weather_ && !SignalEvidence(); }
   BeliefSnapshot Snapshot() const;
   // What the agent says it sees: the likeliest weather and light, the middle
   // of the visibility interval, the newest frame's other facts.
@@ -137,9 +177,20 @@ class SceneBelief {
   std::optional<double> Median() const;
   double Error() const { return exact_ ? 1.0 : params_.visibility_error; }
   bool WetPossible() const;
+  // A signal that is on (and not given facts, not the driver's word, which
+  // override it): the signals then weigh in.
+  bool SignalEvidence() const;
+  // The signals' likelihood of clear / rain / fog (all 1 when none is on).
+  void SignalLikelihood(double* l) const;
+  // p_ from the camera's filter and the signals.
+  void Recombine();
 
   BeliefParams params_;
-  double p_[3] = {1.0 / 3, 1.0 / 3, 1.0 / 3};  // clear, rain, fog
+  // clear, rain, fog: the camera's filter over its frames, and the belief
+  // (the camera's weighed with the car's signals) that every read uses.
+  double cam_[3] = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+  double p_[3] = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+  CarSignals signals_;
   double p_night_ = 0.5;
   std::deque<VisSample> vis_;
   std::optional<double> last_time_;
@@ -161,6 +212,18 @@ class SceneBelief {
 // the speed by 10 mph or more. "" when the belief is sure.
 std::string DoubtWords(const SceneBelief& belief, const Telemetry& t,
                        const SpeedPolicyParams& policy = {});
+
+// What the car's own signals made the belief assume, as clauses of the
+// doubt (belief_words.cpp); each "" when that signal is off, unknown or
+// changed nothing. `wet_planned`: the policy plans a wet road.
+//   wipers: "your wipers are on, so I'm assuming a wet road" (and "although
+//           the camera sees a dry one" when the camera alone reads it dry)
+//   fog_lights: "your fog lights are on, so I'm allowing for fog" (only when
+//           the camera alone would not have: otherwise it has said so)
+struct SignalWords {
+  std::string wipers, fog_lights;
+};
+SignalWords SignalClauses(const BeliefSnapshot& s, const BeliefParams& params, bool wet_planned);
 
 // A driver's statement of the weather ("it's raining", "it is dry", "yes
 // it's foggy"), the answer to WeatherQuestion(); nullopt for anything else.

@@ -12,7 +12,12 @@
 namespace scadas {
 
 struct BeliefSnapshot {
-  WeatherProbabilities weather;
+  WeatherProbabilities weather;  // what the belief holds: the camera weighed with the signals
+  WeatherProbabilities camera_weather;  // the camera's frames alone
+  CarSignals signals;                   // the car's signals the belief saw last
+  // The signals' likelihood of each weather, normalised; set when a signal
+  // that is on weighed in (else the belief is the camera's).
+  std::optional<WeatherProbabilities> signals_likelihood;
   Weather weather_call = Weather::kUnknown;  // the most probable, kUnknown when flat
   double p_night = 0.5;
   Light light = Light::kUnknown;

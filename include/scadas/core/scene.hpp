@@ -59,6 +59,26 @@ std::string Describe(const SceneFacts& facts);
 // 1 km, else 100 m) so small estimate jitter does not change what is said.
 std::string VisibilityWords(double metres);
 
+// The car's own signals: how the driver (or the car) set the wipers and the
+// lights, and the outside thermometer. Each is optional: absent means the
+// car does not report it (unknown), never "off". The scene belief takes them
+// as evidence on the weather (agent/scene_belief.hpp, docs/belief.md).
+enum class Wipers { kOff, kIntermittent, kLow, kHigh };  // how fast they wipe
+std::string_view ToString(Wipers v);
+// "off", "intermittent" (also "int", "auto": the slowest setting, or a rain
+// sensor's), "low", "high" (also "fast"); false for other words.
+bool ParseWipers(std::string_view s, Wipers* out);
+
+struct CarSignals {
+  std::optional<Wipers> wipers;        // what the wipers are doing now
+  std::optional<bool> wipers_auto;     // a rain sensor runs them (no driver to forget)
+  std::optional<bool> headlights;      // dipped or main beam on (not daytime running lights)
+  std::optional<bool> fog_lights;      // front or rear fog lights on
+  std::optional<double> outside_temp_c;  // outside air temperature, deg C
+  bool Any() const { return wipers || wipers_auto || headlights || fog_lights || outside_temp_c; }
+  bool operator==(const CarSignals&) const = default;
+};
+
 struct Telemetry {
   double speed_mph = 0;                   // current speed
   std::optional<double> set_speed_mph;    // ACC set speed, when ACC is engaged
@@ -71,16 +91,23 @@ struct Telemetry {
   bool lane_keeping = true;
   double time_s = 0;  // simulation / session time
   bool valid = true;  // false when the source is stale or dead
+  CarSignals signals;  // the car's own signals; JSON: flat fields, each omitted when unknown
   bool operator==(const Telemetry&) const = default;
 };
 
 void to_json(nlohmann::json& j, const SceneFacts& f);
 void to_json(nlohmann::json& j, const Telemetry& t);
+// Writes the known signals into j (an object): "wipers", "wipers_auto",
+// "headlights", "fog_lights", "outside_temp_c"; unknown ones are left out.
+void AddSignalsJson(const CarSignals& s, nlohmann::json* j);
 
 // Parse JSON into facts, starting from *base (fields absent in j keep their
 // value in base: the replay "carries over" semantics). Unknown enum words,
 // wrong types or out-of-range numbers give kInvalidArgument naming the field.
 Status SceneFactsFromJson(const nlohmann::json& j, SceneFacts* base);
+// The car's signals ride in the telemetry's own object (a null field makes
+// that signal unknown again).
 Status TelemetryFromJson(const nlohmann::json& j, Telemetry* base);
+Status CarSignalsFromJson(const nlohmann::json& j, CarSignals* base);
 
 }  // namespace scadas

@@ -40,6 +40,12 @@ class Vehicle {
   virtual std::vector<CameraFrame> RecentFrames() { return {}; }
   // Lets time pass between turns (the virtual vehicle integrates its speed).
   virtual void AdvanceBetweenTurns() {}
+  // Sets the car's own signals (wipers, lights, outside_temp_c: the fields
+  // of CarSignalsFromJson) where a person works them by hand (the virtual
+  // car); kFailedPrecondition where the car reports its own (the simulator).
+  virtual Status SetSignals(const nlohmann::json& /*fields*/) {
+    return Status::FailedPrecondition("this car reports its own signals; they cannot be set");
+  }
 };
 
 }  // namespace scadas

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <iosfwd>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -35,6 +36,7 @@ struct DemoOptions {
   std::string scenario = "highway";  // highway or downtown
   int laps = 3;
   std::optional<Weather> weather;  // whole run; default: the scenario's schedule
+  std::uint32_t driver_seed = 1;   // the simulated driver's wipers and lights (BridgeOptions)
   double pace = 30;                // simulated seconds per wall second
   double timeout_s = 110;          // wall-clock limit for the whole run
   double settle_s = 30;            // simulated seconds to watch a set_speed settle

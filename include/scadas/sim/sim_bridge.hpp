@@ -8,6 +8,8 @@
 //   {"id", "name", "arguments"} -> {"id", "ok", "applied"} or {"id", "ok": false, "error"}
 // set_speed sets the ego's desired (ACC set) speed, set_following_distance its
 // time headway, set_lane_keeping whether it may change lanes on its own.
+// Telemetry carries the car's signals (wipers, headlights, fog lights,
+// outside_temp_c) as a simulated driver sets them in the scenario's weather.
 // Every message carries "mono_time_s" (CLOCK_MONOTONIC seconds, comparable
 // between processes on one machine), "sim_time_s" and "valid".
 //
@@ -19,6 +21,7 @@
 #include <sys/types.h>
 
 #include <atomic>
+#include <cstdint>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -43,6 +46,10 @@ struct BridgeOptions {
   std::optional<Weather> weather;
   std::optional<double> visibility_m;  // with `weather`: overrides its default
   bool night = false;
+  // The simulated driver who works the wipers and lights (their habits and
+  // which showers they forget the wipers in): the same seed, the same
+  // signals (simulated_driver.hpp).
+  std::uint32_t driver_seed = 1;
   std::string pub_endpoint = kDefaultTelemetryEndpoint;
   std::string rep_endpoint = kDefaultCommandEndpoint;
   double telemetry_hz = 10;  // per simulated second
