@@ -81,8 +81,8 @@ bool SceneBelief::SignalEvidence() const {
   if (driver_weather_ || exact_) return false;
   double l[3];
   SignalLikelihood(l);
-  // Evidence only when the signals tell the weathers apart (headlights at
-  // night do not): a near-flat likelihood leaves the camera's belief as it is.
+  // Evidence only when the signals tell the weathers apart: a near-flat
+  // likelihood leaves the camera's belief as it is.
   const double hi = std::max({l[0], l[1], l[2]}), lo = std::min({l[0], l[1], l[2]});
   return lo > 0 && hi / lo >= params_.signal_min_ratio;
 }
@@ -102,10 +102,12 @@ void SceneBelief::SignalLikelihood(double* l) const {
   if (s.fog_lights.value_or(false)) {
     for (int i = 0; i < 3; ++i) l[i] *= b.fog_lights_on[i];
   }
-  if (s.headlights.value_or(false)) {
-    // By day a little evidence, at night none (everyone has them on).
-    for (int i = 0; i < 3; ++i) l[i] *= (1 - p_night_) * b.headlights_on_day[i] + p_night_;
-  }
+  // Headlights are not weighed: at night everyone has them on, by day many
+  // drive with them always (habit, lights that come on under a dark sky), so
+  // they tell rain or fog from clear by a factor of 1.2-1.3 at most. Even
+  // that nudge, on a belief resting on one remembered view, made fog
+  // "plausible" on a clear road (demo downtown, driver 3, lap 3: 15 mph
+  // instead of 25): too little to know, enough to wander.
 }
 
 void SceneBelief::Recombine() {
@@ -113,10 +115,8 @@ void SceneBelief::Recombine() {
   SignalLikelihood(l);
   const bool weigh = SignalEvidence();  // else the camera's belief as it is
   // Wipers or fog lights are direct evidence the camera may have missed:
-  // its confidence does not veto them. Headlights by day only nudge it.
-  const bool direct = (signals_.wipers && *signals_.wipers != Wipers::kOff) ||
-                      signals_.fog_lights.value_or(false);
-  const double trust = direct ? std::clamp(params_.camera_trust, 0.0, 1.0) : 1.0;
+  // its confidence does not veto them.
+  const double trust = std::clamp(params_.camera_trust, 0.0, 1.0);
   for (int i = 0; i < 3; ++i) {
     // The signal is a state of now, weighed once on the camera's belief of
     // now: it neither compounds frame by frame nor fades while it holds.
