@@ -296,21 +296,23 @@ TEST(SceneBelief, FogLightsMakeFogLikelyAndTheCameraFogCountsWithWipersOff) {
   EXPECT_EQ(words.find("fog lights"), std::string::npos) << words;
 }
 
-TEST(SceneBelief, HeadlightsByDaySayLittleAndAtNightNothing) {
-  SceneBelief day;
-  for (int i = 0; i < 8; ++i) day.Observe(Frame(i * 0.5, Weather::kClear, 0.95, std::nullopt));
-  CarSignals s = Wiping(Wipers::kOff);
-  s.headlights = true;
-  day.ObserveSignals(s);
-  EXPECT_EQ(day.WorstPlausible(Highway()).weather, Weather::kClear);  // not enough for a wet plan
-  EXPECT_EQ(DoubtWords(day, Highway()), "");
-  SceneBelief night;
-  for (int i = 0; i < 8; ++i) {
-    night.Observe(Frame(i * 0.5, Weather::kClear, 0.95, std::nullopt, Light::kNight));
+TEST(SceneBelief, HeadlightsAreCarriedButNotWeighed) {
+  // By day many drive with them always, at night everyone does: the
+  // camera's belief stays exactly as it is, by day and by night.
+  for (Light light : {Light::kDay, Light::kNight}) {
+    SceneBelief with, without;
+    for (int i = 0; i < 2; ++i) {  // two frames: a thin belief, easy to tip
+      with.Observe(Frame(i * 0.5, Weather::kClear, 0.8, std::nullopt, light));
+      without.Observe(Frame(i * 0.5, Weather::kClear, 0.8, std::nullopt, light));
+    }
+    CarSignals s = Wiping(Wipers::kOff);
+    s.headlights = true;
+    with.ObserveSignals(s);
+    EXPECT_DOUBLE_EQ(with.Snapshot().weather.fog, without.Snapshot().weather.fog);
+    EXPECT_FALSE(with.Snapshot().signals_likelihood);
+    EXPECT_EQ(with.Snapshot().signals.headlights, true);  // shown all the same
+    EXPECT_EQ(with.WorstPlausible(Highway()).weather, without.WorstPlausible(Highway()).weather);
   }
-  const double before = night.Snapshot().weather.clear;
-  night.ObserveSignals(s);
-  EXPECT_NEAR(night.Snapshot().weather.clear, before, 0.01);
 }
 
 TEST(SceneBelief, TheDriversWordAndGivenFactsOverrideTheSignals) {

@@ -12,7 +12,7 @@
 //   - visibility: a robust interval over the last seconds (the median of the
 //     frames, widened by the estimator's measured error);
 //   - light: day or night, the same filter with two states.
-//   - the car's own signals (wipers, fog lights, headlights): the newest
+//   - the car's own signals (wipers, fog lights): the newest
 //     state, weighed on the camera's belief when it is read, never folded
 //     into the filter (a state seen at every frame is one witness, not one a
 //     frame); a signal that is off is no evidence (a driver forgets).
@@ -87,11 +87,11 @@ struct BeliefParams {
   // Fog lights: used by about half the drivers in fog (the law: visibility
   // under 100 m), by some in heavy rain, almost never in clear weather.
   double fog_lights_on[3] = {0.02, 0.08, 0.45};
-  // Headlights on by day: many drivers always drive with them (habit, a
-  // car's automatic lights come on under a dark sky), a few more in rain and
-  // fog: little evidence, a nudge on the camera's belief that never
-  // overrules it. At night everyone has them on: none.
-  double headlights_on_day[3] = {0.50, 0.60, 0.65};
+  // Headlights are carried but not weighed: at night everyone has them on,
+  // by day many drive with them always (habit, automatic lights under a
+  // dark sky): at most a 1.2-1.3 nudge toward rain or fog, which on a
+  // belief resting on one remembered view made fog "plausible" on a clear
+  // road (docs/belief.md). Too little to know, enough to wander.
   // When wipers or fog lights are on, the camera's weather belief is
   // trusted up to this much (the rest flat) before they weigh in: a camera
   // reads real photos confidently wrong (issue 25: 16 of 84 wrong at
@@ -99,7 +99,7 @@ struct BeliefParams {
   // is below 0.067 before the signals.
   double camera_trust = 0.8;
   // The signals weigh in only when they tell the weathers apart by at least
-  // this ratio (headlights at night do not: everyone has them on).
+  // this ratio.
   double signal_min_ratio = 1.1;
 };
 
