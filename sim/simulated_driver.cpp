@@ -45,8 +45,8 @@ CarSignals SimulatedDriver::Update(double t, Weather w, std::optional<double> vi
       // Each shower is its own draw, from the seed and its number: the same
       // run forgets the same showers.
       std::mt19937 rng(seed_ * 7919u + static_cast<std::uint32_t>(++showers_) * 104729u);
-      forgot_ = !habits_.auto_wipers && std::uniform_real_distribution<double>(0, 1)(rng) <
-                                            habits_.forget_chance;
+      forgot_ = !habits_.auto_wipers &&
+                std::uniform_real_distribution<double>(0, 1)(rng) < habits_.forget_chance;
       stop_at_ = -1;
     } else if (was_rain && wiping_) {
       stop_at_ = t;
@@ -68,7 +68,8 @@ CarSignals SimulatedDriver::Update(double t, Weather w, std::optional<double> vi
   CarSignals s;
   s.wipers = wiping_ ? speed_ : Wipers::kOff;
   s.wipers_auto = habits_.auto_wipers;
-  const bool fog_lights = habits_.uses_fog_lights && w == Weather::kFog && in >= habits_.fog_lights_delay_s;
+  const bool fog_lights =
+      habits_.uses_fog_lights && w == Weather::kFog && in >= habits_.fog_lights_delay_s;
   s.fog_lights = fog_lights;
   s.headlights = night || habits_.headlights_by_day || fog_lights;
   s.outside_temp_c = OutsideTemperatureC(w, night);

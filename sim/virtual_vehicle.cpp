@@ -32,9 +32,8 @@ Status VirtualVehicle::Override(const nlohmann::json& fields) {
   if (Status s = TelemetryFromJson(fields, &next); !s.ok()) return s;
   state_ = next;
   // Signals given on a replay line are the recording's: no driver of ours.
-  if (next.signals != state_.signals || fields.contains("wipers") || fields.contains("headlights") ||
-      fields.contains("fog_lights")) {
-    driver_.reset();
+  for (const char* key : {"wipers", "wipers_auto", "headlights", "fog_lights", "outside_temp_c"}) {
+    if (fields.contains(key)) driver_.reset();
   }
   return Status::Ok();
 }

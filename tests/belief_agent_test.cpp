@@ -171,7 +171,8 @@ TEST(BeliefAgent, WipersOffInFogTheCamerasFogStillCounts) {
   Result<Telemetry> start = PresetTelemetry("highway");
   ASSERT_TRUE(start.ok());
   CameraCar car(*start);
-  ASSERT_TRUE(car.SetSignals({{"wipers", "off"}, {"fog_lights", false}, {"headlights", false}}).ok());
+  ASSERT_TRUE(
+      car.SetSignals({{"wipers", "off"}, {"fog_lights", false}, {"headlights", false}}).ok());
   std::unique_ptr<SceneAnalyzer> vision = MakeLocalSceneAnalyzer();
   Agent agent(MakeLocalModules(), &car, vision.get(), AgentOptions{});
   car.Drive("hw_north", 300, View(RoadType::kHighway, Weather::kFog, 80), 8);

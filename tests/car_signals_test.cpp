@@ -51,7 +51,8 @@ TEST(CarSignals, AbsentMeansUnknownNeverOff) {
   EXPECT_FALSE(back.signals.Any());
   // Carried over until changed; null makes a signal unknown again.
   Telemetry carried = WithSignals();
-  ASSERT_TRUE(TelemetryFromJson(nlohmann::json{{"wipers", nullptr}, {"speed_mph", 20}}, &carried).ok());
+  ASSERT_TRUE(
+      TelemetryFromJson(nlohmann::json{{"wipers", nullptr}, {"speed_mph", 20}}, &carried).ok());
   EXPECT_FALSE(carried.signals.wipers.has_value());
   EXPECT_EQ(carried.signals.headlights, true);
 }

@@ -96,8 +96,9 @@ TEST_F(ServerTest, TheVirtualCarsSignalsAreSetAndReadOverTheApi) {
   StartServer();
   json state = Get("/api/state").Json();
   EXPECT_FALSE(state["telemetry"].contains("wipers")) << "unknown until told: not \"off\"";
-  HttpResult r = Post("/api/signals", json{{"wipers", "high"}, {"fog_lights", true},
-                                          {"outside_temp_c", 3.5}}.dump());
+  HttpResult r =
+      Post("/api/signals",
+           json{{"wipers", "high"}, {"fog_lights", true}, {"outside_temp_c", 3.5}}.dump());
   ASSERT_EQ(r.status, 200) << r.body;
   EXPECT_EQ(r.Json()["telemetry"]["wipers"], "high") << r.body;
   state = Get("/api/state").Json();

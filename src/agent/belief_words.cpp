@@ -39,7 +39,8 @@ SignalWords SignalClauses(const BeliefSnapshot& s, const BeliefParams& params, b
   if (wipers_on && wet_planned) {
     w.wipers = "your wipers are on, so I'm assuming a wet road";
     // Said only when the camera had its own say (frames), not a flat start.
-    if (s.frames > 0 && s.camera_weather.clear >= 0.5) w.wipers += " although the camera sees a dry one";
+    if (s.frames > 0 && s.camera_weather.clear >= 0.5)
+      w.wipers += " although the camera sees a dry one";
   }
   const bool camera_fog = s.frames > 0 && s.camera_weather.fog >= params.plausible;
   if (s.signals.fog_lights.value_or(false) && s.weather.fog >= params.plausible && !camera_fog) {

@@ -32,9 +32,9 @@ constexpr Spelling<Traffic> kTrafficWords[] = {
     {"moderate", Traffic::kModerate}, {"medium", Traffic::kModerate}, {"heavy", Traffic::kHeavy},
     {"dense", Traffic::kHeavy},       {"unknown", Traffic::kUnknown}};
 constexpr Spelling<Wipers> kWiperWords[] = {
-    {"off", Wipers::kOff},   {"intermittent", Wipers::kIntermittent},
+    {"off", Wipers::kOff},          {"intermittent", Wipers::kIntermittent},
     {"int", Wipers::kIntermittent}, {"auto", Wipers::kIntermittent},
-    {"low", Wipers::kLow},   {"high", Wipers::kHigh},
+    {"low", Wipers::kLow},          {"high", Wipers::kHigh},
     {"fast", Wipers::kHigh}};
 
 template <typename E, size_t N>

@@ -70,10 +70,10 @@ std::string_view ToString(Wipers v);
 bool ParseWipers(std::string_view s, Wipers* out);
 
 struct CarSignals {
-  std::optional<Wipers> wipers;        // what the wipers are doing now
-  std::optional<bool> wipers_auto;     // a rain sensor runs them (no driver to forget)
-  std::optional<bool> headlights;      // dipped or main beam on (not daytime running lights)
-  std::optional<bool> fog_lights;      // front or rear fog lights on
+  std::optional<Wipers> wipers;          // what the wipers are doing now
+  std::optional<bool> wipers_auto;       // a rain sensor runs them (no driver to forget)
+  std::optional<bool> headlights;        // dipped or main beam on (not daytime running lights)
+  std::optional<bool> fog_lights;        // front or rear fog lights on
   std::optional<double> outside_temp_c;  // outside air temperature, deg C
   bool Any() const { return wipers || wipers_auto || headlights || fog_lights || outside_temp_c; }
   bool operator==(const CarSignals&) const = default;
@@ -91,7 +91,8 @@ struct Telemetry {
   bool lane_keeping = true;
   double time_s = 0;  // simulation / session time
   bool valid = true;  // false when the source is stale or dead
-  CarSignals signals;  // the car's own signals; JSON: flat fields, each omitted when unknown
+  // The car's own signals; JSON: flat fields, each omitted when unknown.
+  CarSignals signals;
   bool operator==(const Telemetry&) const = default;
 };
 

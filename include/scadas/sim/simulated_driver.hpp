@@ -39,7 +39,8 @@ struct DriverHabits {
 
 class SimulatedDriver {
  public:
-  explicit SimulatedDriver(std::uint32_t seed) : SimulatedDriver(DriverHabits::FromSeed(seed), seed) {}
+  explicit SimulatedDriver(std::uint32_t seed)
+      : SimulatedDriver(DriverHabits::FromSeed(seed), seed) {}
   SimulatedDriver(DriverHabits habits, std::uint32_t seed);
 
   // The signals at `time_s` (seconds, not decreasing between calls) in
@@ -52,11 +53,11 @@ class SimulatedDriver {
   DriverHabits habits_;
   std::uint32_t seed_;
   Weather weather_ = Weather::kUnknown;
-  double since_s_ = 0;    // when the current weather began
-  int showers_ = 0;       // rain spells so far (each draws its own "forgot")
-  bool forgot_ = false;   // this shower
+  double since_s_ = 0;   // when the current weather began
+  int showers_ = 0;      // rain spells so far (each draws its own "forgot")
+  bool forgot_ = false;  // this shower
   bool wiping_ = false;
-  double stop_at_ = -1;   // the rain stopped at, while the wipers still run
+  double stop_at_ = -1;  // the rain stopped at, while the wipers still run
   Wipers speed_ = Wipers::kOff;
 };
 
