@@ -14,6 +14,7 @@
 #pragma once
 
 #include <atomic>
+#include <cstdint>
 #include <iosfwd>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -37,6 +38,7 @@ struct DemoOptions {
   std::string scenario = "highway";  // highway or downtown
   int laps = 3;
   std::optional<Weather> weather;  // whole run; default: the scenario's schedule
+  std::uint32_t driver_seed = 1;   // the simulated driver's wipers and lights (BridgeOptions)
   double pace = 30;                // simulated seconds per wall second
   double timeout_s = 110;          // wall-clock limit for the whole run
   // Simulated seconds added to every set_speed's SettleBoundS (a test's
