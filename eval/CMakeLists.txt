@@ -28,6 +28,7 @@ add_library(scadas_eval STATIC
   section_vision.cpp
   section_adequacy.cpp
   section_streaming.cpp
+  section_deadline.cpp
   consistency.cpp
   recording.cpp
   session_runner.cpp

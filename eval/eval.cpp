@@ -33,6 +33,7 @@ const std::vector<SectionEntry>& Sections() {
       {"adequacy", "adequacy guard", Adequacy, [](const EvalOptions&) { return kAdequacySteps; }},
       {"first-word", "time to first word", Streaming,
        [](const EvalOptions&) { return kStreamingSteps; }},
+      {"deadline", "turn deadline", Deadline, [](const EvalOptions&) { return kDeadlineSteps; }},
   };
   return kSections;
 }

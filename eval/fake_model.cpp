@@ -139,6 +139,8 @@ OpenAiBackendOptions FakeBackendOptions(const testing::ChatTestServer& server, H
   o.config.timeout_ms = static_cast<long>(max_delay_s * 1000 * 3 + 5000);
   o.config.sleep = [](double) {};
   o.history = mode;
+  // The sections measure the model, not the deadline (section 7 and 8 set it).
+  o.turn_deadline_s = 0;
   return o;
 }
 

@@ -80,6 +80,7 @@ void Streaming(Ctx& c) {
         OpenAiBackendOptions o = FakeBackendOptions(server, HistoryMode::kBounded, 5);
         o.config.stream = m.stream;
         o.refiner_use = m.refiner;
+        o.turn_deadline_s = OpenAiBackendOptions{}.turn_deadline_s;  // the command line's
         Result<OpenAiBackend> b = MakeOpenAiBackend(o);
         if (!b.ok()) {
           c.Note("first word: " + b.status().message());

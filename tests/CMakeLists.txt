@@ -52,6 +52,8 @@ target_link_libraries(doctor_test PRIVATE scadas_test_support scadas_vision scad
 add_dependencies(doctor_test scadas)
 scadas_test(streaming_test streaming_test.cpp)
 target_link_libraries(streaming_test PRIVATE scadas_test_support)
+scadas_test(deadline_test deadline_test.cpp)
+target_link_libraries(deadline_test PRIVATE scadas_test_support scadas_memory)
 scadas_test(llm_revisit_test llm_revisit_test.cpp)
 target_link_libraries(llm_revisit_test PRIVATE scadas_test_support scadas_memory scadas_sim)
 scadas_test(prompt_builder_test prompt_builder_test.cpp)

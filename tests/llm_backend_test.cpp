@@ -184,7 +184,7 @@ TEST(OpenAiBackend, ValueTheDriverTurnedDownHereIsNotOfferedAgain) {
   ChatTestServer server(std::ref(model));
   Result<Response> r = TurnedDown().Respond(server);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
-  EXPECT_FALSE(r->usage.fallback.has_value()) << *r->usage.fallback;
+  EXPECT_FALSE(r->usage.fallback.has_value()) << r->usage.fallback->detail;
   EXPECT_FALSE(r->proposal.has_value()) << r->proposal->arguments.dump();
   ASSERT_EQ(server.requests().size(), 1u);
   EXPECT_NE(server.requests()[0].body.find("you_turned_down_here_mph"), std::string::npos);
@@ -202,7 +202,7 @@ TEST(OpenAiBackend, ModelReofferingATurnedDownValueIsRefused) {
   Result<Response> r = TurnedDown().Respond(server);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_TRUE(r->usage.fallback.has_value());
-  EXPECT_NE(r->usage.fallback->find("turned down here"), std::string::npos) << *r->usage.fallback;
+  EXPECT_NE(r->usage.fallback->detail.find("turned down here"), std::string::npos) << r->usage.fallback->detail;
   EXPECT_FALSE(r->proposal.has_value()) << r->proposal->arguments.dump();  // the local answer
 }
 

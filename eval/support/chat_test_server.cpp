@@ -78,6 +78,29 @@ struct ChatTestServer::Impl {
     return !ec;
   }
 
+  // Waits `s` seconds; false when the server is stopping meanwhile.
+  bool Sleep(double s) {
+    auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(s);
+    while (std::chrono::steady_clock::now() < until) {
+      if (stopping) return false;
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    return true;
+  }
+
+  // A model that never answers: the request is held until the client
+  // closes the connection (or the server stops).
+  void WaitForHangUp(tcp::socket& socket) {
+    beast::error_code ec;
+    socket.non_blocking(true, ec);
+    char byte;
+    while (!stopping) {
+      socket.read_some(boost::asio::buffer(&byte, 1), ec);
+      if (ec && ec != boost::asio::error::would_block) return;  // closed
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
+
   void Serve(tcp::socket socket) {
     beast::error_code ec;
     beast::flat_buffer buffer;
@@ -99,9 +122,11 @@ struct ChatTestServer::Impl {
         received.push_back(r);
       }
       CannedReply reply = handler(r);
-      if (reply.delay_s > 0) {
-        std::this_thread::sleep_for(std::chrono::duration<double>(reply.delay_s));
+      if (reply.delay_s < 0) {
+        WaitForHangUp(socket);
+        return;
       }
+      if (reply.delay_s > 0 && !Sleep(reply.delay_s)) return;
       if (reply.hang_up) {
         socket.shutdown(tcp::socket::shutdown_both, ec);
         return;

@@ -27,7 +27,7 @@ struct CannedReply {
   int status = 200;
   std::string body;
   std::vector<std::pair<std::string, std::string>> headers;
-  double delay_s = 0;    // answer after this long (a slow model)
+  double delay_s = 0;    // answer after this long (a slow model); < 0: never answer
   bool hang_up = false;  // close the connection without answering
   // When set, the body is sent in these pieces (chunked transfer), each
   // after its delay in seconds: a model streaming tokens at its own pace.

@@ -2,12 +2,51 @@
 
 #include <algorithm>
 #include <cctype>
+#include <optional>
 
 namespace scadas::testing {
 namespace {
 
-const std::vector<std::string> kNames = {"full",        "no-tools",     "ignores-format",
-                                         "no-images",   "no-streaming", "no-usage"};
+const std::vector<std::string> kNames = {
+    "full",     "no-tools", "ignores-format", "no-images", "no-streaming",
+    "no-usage", "slow",     "never",          "nonsense",  "context-2048"};
+
+// A weak model's answers: well-formed, and no use to the driver.
+std::optional<CannedReply> Nonsense(const std::string& module) {
+  if (module == "refiner") return TextReply(R"({"intent":"unknown","slots":{},"refined":"?"})");
+  if (module == "responder") return TextReply(R"({"reply":"It's a spect.","proposal":null})");
+  if (module == "actuator") return TextReply(R"({"reply":"It's a spect."})");
+  return TextReply(R"({"weather":"spect","confidence":2})");
+}
+
+// llama.cpp's answer to a prompt beyond its context.
+CannedReply ContextError(int prompt_tokens) {
+  nlohmann::json j = {{"error",
+                       {{"code", 400},
+                        {"message", "the request exceeds the available context size, try "
+                                    "increasing it"},
+                        {"type", "exceed_context_size_error"},
+                        {"n_prompt_tokens", prompt_tokens},
+                        {"n_ctx", kSmallContextTokens}}}};
+  return {400, j.dump(), {}, 0, false, {}};
+}
+
+// llama.cpp's /props and /tokenize (GET and POST at the root, not /v1).
+std::optional<CannedReply> LlamaCppEndpoints(const ReceivedRequest& req) {
+  if (req.target == "/props") {
+    nlohmann::json j = {{"default_generation_settings", {{"n_ctx", kSmallContextTokens}}},
+                        {"total_slots", 1}};
+    return CannedReply{200, j.dump(), {}, 0, false, {}};
+  }
+  if (req.target == "/tokenize" && req.method == "POST") {
+    nlohmann::json body = req.Json();
+    std::string content = body.is_object() ? body.value("content", "") : "";
+    nlohmann::json tokens = nlohmann::json::array();
+    for (int i = 0, n = SmallVocabTokens(content); i < n; ++i) tokens.push_back(i % 512);
+    return CannedReply{200, nlohmann::json({{"tokens", tokens}}).dump(), {}, 0, false, {}};
+  }
+  return std::nullopt;
+}
 
 // llama.cpp's error shape: the code is a number, not OpenAI's string.
 CannedReply LlamaCppError(const std::string& message) {
@@ -48,6 +87,25 @@ std::string ContentOf(const CannedReply& r) {
 
 std::vector<std::string> ServerVariantNames() { return kNames; }
 
+int SmallVocabTokens(const std::string& text) { return static_cast<int>((text.size() + 1) / 2); }
+
+int SmallVocabPromptTokens(const nlohmann::json& body) {
+  int n = 0;
+  for (const auto& m : body["messages"]) {
+    n += 4;
+    if (!m.contains("content")) continue;
+    if (m["content"].is_string()) n += SmallVocabTokens(m["content"].get<std::string>());
+    if (m["content"].is_array()) {
+      for (const auto& part : m["content"]) {
+        if (part.value("type", "") == "text") n += SmallVocabTokens(part.value("text", ""));
+        if (part.value("type", "") == "image_url") n += 256;
+      }
+    }
+  }
+  if (body.contains("tools")) n += SmallVocabTokens(body["tools"].dump());
+  return n;
+}
+
 Result<ServerVariant> ParseServerVariant(const std::string& name) {
   for (size_t i = 0; i < kNames.size(); ++i) {
     if (kNames[i] == name) return static_cast<ServerVariant>(i);
@@ -82,6 +140,9 @@ std::string SseBody(const std::string& content, const nlohmann::json& usage,
 
 ChatTestServer::Handler VariantHandler(ServerVariant v, std::shared_ptr<ScriptedChatModel> model) {
   return [v, model](const ReceivedRequest& req) -> CannedReply {
+    if (v == ServerVariant::kContext2048) {
+      if (std::optional<CannedReply> r = LlamaCppEndpoints(req)) return *r;
+    }
     if (req.method == "GET") {
       if (req.target.find("/models") == std::string::npos) return ErrorReply(404, "not found");
       std::string id = v == ServerVariant::kFull ? "gpt-4o" : "qwen2.5-3b-instruct-q4_k_m.gguf";
@@ -101,13 +162,26 @@ ChatTestServer::Handler VariantHandler(ServerVariant v, std::shared_ptr<Scripted
           "image input is not supported - hint: if this is unexpected, you may need to provide "
           "the mmproj");
     }
-    CannedReply reply = FromTheAgent(body) ? (*model)(req) : ProbeAnswer(body);
+    const bool agent = FromTheAgent(body);
+    int small_prompt = 0;
+    if (v == ServerVariant::kContext2048) {
+      small_prompt = SmallVocabPromptTokens(body);
+      if (small_prompt >= kSmallContextTokens) return ContextError(small_prompt);
+    }
+    CannedReply reply = agent ? (*model)(req) : ProbeAnswer(body);
+    if (agent && v == ServerVariant::kNonsense) reply = *Nonsense(ModuleOf(body));
+    if (agent && v == ServerVariant::kSlow) reply.delay_s = kSlowAnswerS;
+    if (agent && v == ServerVariant::kNever) reply.delay_s = -1;
     if (v == ServerVariant::kIgnoresFormat && body.contains("response_format")) {
       reply = TextReply("Sure! I think that's fine, let me know if you need anything else.", 50, 14);
     }
     nlohmann::json j = nlohmann::json::parse(reply.body, nullptr, false);
     if (v == ServerVariant::kNoUsage && j.is_object()) {
       j.erase("usage");
+      reply.body = j.dump();
+    }
+    if (v == ServerVariant::kContext2048 && j.is_object() && j.contains("usage")) {
+      j["usage"]["prompt_tokens"] = small_prompt;
       reply.body = j.dump();
     }
     bool stream = body.value("stream", false) && v != ServerVariant::kNoStreaming;

@@ -9,6 +9,15 @@
 //   no-images       refuses image input (HTTP 500: no multimodal projector)
 //   no-streaming    ignores "stream": true and answers in one piece
 //   no-usage        sends no "usage"
+//   slow            answers the agent's requests well, after kSlowAnswerS
+//   never           takes the agent's requests and never answers them
+//   nonsense        answers the agent's requests with well-formed, useless
+//                   JSON (a weak model: the refiner "unknown", the responder
+//                   "It's a spect.")
+//   context-2048    llama.cpp with a 2,048-token context and a small
+//                   vocabulary (about 2 characters a token): /props gives
+//                   n_ctx, /tokenize counts, and a prompt beyond the context
+//                   is HTTP 400 "exceeds the available context size"
 #pragma once
 
 #include <memory>
@@ -21,7 +30,26 @@
 
 namespace scadas::testing {
 
-enum class ServerVariant { kFull, kNoTools, kIgnoresFormat, kNoImages, kNoStreaming, kNoUsage };
+enum class ServerVariant {
+  kFull,
+  kNoTools,
+  kIgnoresFormat,
+  kNoImages,
+  kNoStreaming,
+  kNoUsage,
+  kSlow,
+  kNever,
+  kNonsense,
+  kContext2048,
+};
+
+constexpr double kSlowAnswerS = 5.0;
+constexpr int kSmallContextTokens = 2048;
+
+// The context-2048 server's tokenizer: about 2 characters a token.
+int SmallVocabTokens(const std::string& text);
+// What it counts for a request: each message's text plus 4 for its template.
+int SmallVocabPromptTokens(const nlohmann::json& body);
 
 std::vector<std::string> ServerVariantNames();
 Result<ServerVariant> ParseServerVariant(const std::string& name);

@@ -16,7 +16,7 @@
 namespace scadas {
 namespace {
 
-// Copies a module's usage into the trace; a fallback becomes a note.
+// Copies a module's usage into the trace; a fallback becomes a note and a reason.
 void Account(const char* module, const ModuleUsage& u, TurnTrace* tr) {
   ModuleTiming& m = tr->modules[module];
   m.calls += u.calls;
@@ -25,46 +25,53 @@ void Account(const char* module, const ModuleUsage& u, TurnTrace* tr) {
   if (u.fallback) {
     tr->fell_back = true;
     m.fallbacks += 1;
-    tr->notes.push_back(std::string(module) + ": " + *u.fallback);
+    tr->fallbacks.push_back({module, u.fallback->reason});
+    tr->notes.push_back(std::string(module) + ": " + u.fallback->detail);
   }
 }
 
-bool AnyNote(const TurnTrace& tr, const char* part) {
-  for (const auto& n : tr.notes) {
-    if (n.find(part) != std::string::npos) return true;
+// What the driver is told about the model, one short line at most a turn:
+// which part was done on board and why, by the module's typed reason. A
+// reply the model wrote is not "answered on board" because the refiner fell
+// back; a model set aside is not mentioned at all (it was said once).
+std::string LineFor(const std::string& module, FallbackReason r) {
+  const bool camera = module == "vision";
+  const bool reading = module == "refiner" || module == "actuator";
+  switch (r) {
+    case FallbackReason::kSetAside:
+      return "";
+    case FallbackReason::kUnreachable:
+      return "I can't reach the model right now, so I'm answering on board.";
+    case FallbackReason::kNoTools:
+      return "The model server can't call functions, so I apply changes on board.";
+    case FallbackReason::kNoImages:
+      return "The model server takes no images, so I read the camera on board.";
+    case FallbackReason::kTooSlow:
+      return camera    ? "The model was slow to read the camera, so I read it on board."
+             : reading ? "The model was slow, so I worked out the request on board."
+                       : "The model was slow to answer, so I'm answering on board.";
+    case FallbackReason::kUnusable:
+      return camera    ? "The model's view of the camera couldn't be used, so I read it on board."
+             : reading ? "The model misread that, so I worked out the request on board."
+                       : "The model's answer couldn't be used, so I'm answering on board.";
   }
-  return false;
+  return "";
 }
 
-bool FellBack(const TurnTrace& tr, const char* module) {
-  auto it = tr.modules.find(module);
-  return it != tr.modules.end() && it->second.fallbacks > 0;
-}
+constexpr const char* kSetAsideLine =
+    "The model isn't answering well, so I'm answering on board for now.";
 
-// What the driver is told when a module's model answer was not used: which
-// part was done on board, and only that (a reply the model wrote is not
-// "answered on board" because the refiner fell back). The lead of the
-// modules before the responder is known before the reply starts.
-std::string LeadBeforeReply(const TurnTrace& tr) {
-  if (AnyNote(tr, "server is unavailable"))
-    return "I can't reach the model right now, so I'm answering on board. ";
-  std::string lead;
-  if (FellBack(tr, "vision")) {
-    lead += AnyNote(tr, "takes no images")
-                ? "The model server takes no images, so I read the camera on board. "
-                : "The model's view of the camera couldn't be used, so I read it on board. ";
+// The line for this turn's fallbacks so far ("" for none): the set-aside
+// news when this turn set the model aside, else an unreachable server, else
+// the first module's.
+std::string ModelLine(const TurnTrace& tr, const ModelHealth* model) {
+  if (model && model->Report().set_aside_this_turn) return kSetAsideLine;
+  std::string first;
+  for (const TurnTrace::Fallback& f : tr.fallbacks) {
+    if (f.reason == FallbackReason::kUnreachable) return LineFor(f.module, f.reason);
+    if (first.empty()) first = LineFor(f.module, f.reason);
   }
-  if (FellBack(tr, "actuator") && AnyNote(tr, "takes no tools")) {
-    lead += "The model server can't call functions, so I apply changes on board. ";
-  } else if (FellBack(tr, "refiner") || FellBack(tr, "actuator")) {
-    lead += "The model misread that, so I worked out the request on board. ";
-  }
-  return lead;
-}
-
-std::string ResponderLead(const TurnTrace& tr) {
-  if (!FellBack(tr, "responder") || AnyNote(tr, "server is unavailable")) return "";
-  return "The model's answer couldn't be used, so I'm answering on board. ";
+  return first;
 }
 
 // The reply passed on sentence by sentence (TurnInput::on_sentence): what
@@ -208,6 +215,12 @@ std::vector<Agent::FrameReading> Agent::ReadFrames(std::vector<CameraFrame> fram
   for (CameraFrame& f : frames) {
     FrameReading r;
     r.analysis = vision_->Analyze(f.jpeg);
+    // The model may still read it after the turn has moved on (FuseLateReadings).
+    if (r.analysis.ok() && r.analysis->usage.fallback &&
+        r.analysis->usage.fallback->reason == FallbackReason::kTooSlow) {
+      if (late_frames_.size() >= kLateFramesKept) late_frames_.erase(late_frames_.begin());
+      late_frames_.push_back(f);
+    }
     r.frame = std::move(f);
     out.push_back(std::move(r));
   }
@@ -278,6 +291,38 @@ void Agent::ReadScene(const TurnInput& in, const Telemetry& t, const Metadata& m
   scene_description_ = Describe(scene_);
   scene_source_ = "vision";
   tr->scene_read = true;
+}
+
+void Agent::FuseLateReadings(TurnTrace* tr) {
+  if (vision_ == nullptr) return;
+  for (SceneAnalyzer::LateReading& late : vision_->TakeLateReadings()) {
+    for (const CameraFrame& f : late_frames_) {
+      if (f.jpeg != late.image) continue;
+      belief_.Observe(FrameEvidence::From(late.analysis, f.time_s, f.edge));
+      tr->notes.push_back("vision: the model's late reading of the frame at " +
+                          std::to_string(f.time_s) + " s fed the belief");
+      break;
+    }
+  }
+}
+
+std::string Agent::TakeModelLine(const TurnTrace& tr) {
+  std::string line = ModelLine(tr, modules_.model.get());
+  if (line.empty() && set_aside_owed_) line = kSetAsideLine;
+  if (line == kSetAsideLine) set_aside_owed_ = false;
+  return line;
+}
+
+void Agent::EndModelTurn(const std::string& said, TurnTrace* tr) {
+  if (!modules_.model) return;
+  modules_.model->EndTurn();
+  tr->model = modules_.model->Report();
+  // A turn whose one line went on something else tells it next turn.
+  if (tr->model->set_aside_this_turn && said != kSetAsideLine) set_aside_owed_ = true;
+  if (tr->model->taken_back_this_turn)
+    tr->notes.push_back("model: it answered a background probe well and is in use again");
+  if (tr->model->standing == ModelStanding::kSetAside)
+    tr->notes.push_back("model: set aside (" + tr->model->last_trouble + ")");
 }
 
 void Agent::TakeWeatherFact(Weather w, const Telemetry& t, TurnTrace* tr) {
@@ -558,6 +603,8 @@ void Agent::NoteUnsaved(const Status& s, TurnTrace* tr) {
 }
 
 TurnTrace Agent::RunTurn(const TurnInput& in) {
+  // The driver has finished speaking: the turn's deadline runs from now.
+  if (modules_.model) modules_.model->BeginTurn();
   TurnTrace tr;
   SentenceOut out(in, *options_.clock, &tr);
   tr.turn = ++turn_;
@@ -579,6 +626,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   // The frame this turn looks at; facts given directly need none.
   frame_.reset();
   if (!in.scene) frame_ = in.frame ? in.frame : vehicle_->LatestFrameJpeg();
+  FuseLateReadings(&tr);
   // When the words already say the camera is needed, the scene is read
   // beside refinement (the paper ran them one after the other): from memory
   // when this place looked like this before, else by vision.
@@ -651,8 +699,12 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     if (withdrawn) RecordDecision(*withdrawn, Intent::kReject, std::nullopt, &tr);
   }
 
+  // The one line about the model this turn: said before the reply when the
+  // modules before the responder already called for it.
+  std::string model_line;
   if (out.on()) {
-    for (const std::string& s : SplitSentences(LeadBeforeReply(tr))) out.Say(s);
+    model_line = TakeModelLine(tr);
+    for (const std::string& s : SplitSentences(model_line)) out.Say(s);
     out.ReplyStarts();
     ctx.say = [&out](const std::string& s) { out.Say(s); };
   }
@@ -695,7 +747,9 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
       }
     }
   }
-  if (tr.fell_back) tr.response = LeadBeforeReply(tr) + ResponderLead(tr) + tr.response;
+  if (model_line.empty()) model_line = TakeModelLine(tr);
+  if (!model_line.empty()) tr.response = model_line + " " + tr.response;
+  EndModelTurn(model_line, &tr);
   // Said, not only noted: the page and the chat show no notes, and a driver
   // who thinks a choice was remembered expects it offered here next time.
   if (unsaved_) tr.response += " I couldn't save this in my memory: " + *unsaved_ + ".";

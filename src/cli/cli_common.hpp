@@ -37,6 +37,8 @@ struct GlobalOptions {
   // grammar anyway, so asking it costs the first word a second) or "always".
   std::string refiner_model = "when-unsure";
   LlmSettings llm;  // --model, --base-url (or their environment variables)
+  double turn_deadline_s = 2.0;  // openai: --turn-deadline
+  int context_tokens = 0;        // openai: --context-tokens (0: ask the server)
   Units ParsedUnits() const { return units == "metric" ? Units::kMetric : Units::kImperial; }
   std::string MemoryPath() const {
     return memory_path.empty() ? DefaultMemoryPath() : memory_path;

@@ -46,20 +46,22 @@ int ChatLoop(const GlobalOptions& g, Agent* agent, const std::string& where,
     if (line == "quit" || line == "exit") break;
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
     TurnInput in = input(line);
-    bool live = interactive && !g.json;
+    // The reply appears sentence by sentence as the guard clears each one,
+    // as on the page, on a terminal or not; --json prints the whole turn.
     bool said_any = false;
-    // On a terminal the reply appears sentence by sentence as it streams in.
-    if (live) {
+    if (!g.json) {
+      if (!interactive) std::cout << "you>    " << line << "\n";
       in.on_sentence = [&said_any](const std::string& sentence) {
         std::cout << (said_any ? " " : "scadas> ") << sentence << std::flush;
         said_any = true;
       };
     }
     TurnTrace t = agent->RunTurn(in);
-    if (live) {
-      std::cout << (said_any ? "" : "scadas> " + t.response) << "\n";
+    if (g.json) {
+      PrintTurn(t, true, std::cout);
     } else {
-      PrintTurn(t, g.json, std::cout);
+      std::cout << (said_any ? "" : "scadas> " + t.response) << "\n";
+      if (!interactive) PrintTurnDetails(t, std::cout);
     }
     std::cout << std::flush;
   }

@@ -45,6 +45,9 @@ Result<ReasoningBackend> MakeReasoningBackend(const GlobalOptions& g) {
   o.record_dir = g.record_dir;
   o.replay_dir = g.replay_llm_dir;
   o.units = g.ParsedUnits();
+  o.turn_deadline_s = g.turn_deadline_s;
+  o.context_tokens = g.context_tokens;
+  o.discover_context = true;
   o.local_vision = [] { return MakeLocalSceneAnalyzer(); };
   Result<OpenAiBackend> openai = MakeOpenAiBackend(o);
   if (!openai.ok()) return openai.status();
@@ -138,6 +141,17 @@ int main(int argc, char** argv) {
                  "openai backend: the Chat Completions server, /v1 included (default the public "
                  "OpenAI API; API keys are read from the environment only)")
       ->envname("OPENAI_BASE_URL");
+  app.add_option("--turn-deadline", g.turn_deadline_s,
+                 "openai backend: seconds from the end of the driver's words to the start of "
+                 "the answer; a module whose model has not answered by then is answered on "
+                 "board (0: no deadline)")
+      ->check(CLI::Range(0.0, 600.0))
+      ->capture_default_str();
+  app.add_option("--context-tokens", g.context_tokens,
+                 "openai backend: the server's context size in tokens; prompts are fitted to it "
+                 "(0: ask the server, llama.cpp's /props or Ollama's /api/show)")
+      ->check(CLI::Range(0, 10000000))
+      ->capture_default_str();
   app.add_option("--log-level", g.log_level, "Log level on stderr")
       ->check(CLI::IsMember({"trace", "debug", "info", "warn", "error", "off"}))
       ->capture_default_str();

@@ -12,6 +12,10 @@ void PrintTurn(const TurnTrace& t, bool json, std::ostream& out) {
   }
   out << "you>    " << t.utterance << "\n";
   out << "scadas> " << t.response << "\n";
+  PrintTurnDetails(t, out);
+}
+
+void PrintTurnDetails(const TurnTrace& t, std::ostream& out) {
   // Reusing stored facts instead of looking is worth seeing: it is what a
   // driver would question if the weather had changed.
   if (t.scene_read && t.scene_source == "memory")

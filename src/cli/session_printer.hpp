@@ -8,6 +8,8 @@
 namespace scadas::cli {
 
 // One TurnTrace JSON line when json, else "you> ..." / "scadas> ..." lines.
+// The bracketed lines under a reply (memory, pending, command).
+void PrintTurnDetails(const TurnTrace& t, std::ostream& out);
 void PrintTurn(const TurnTrace& trace, bool json, std::ostream& out);
 
 }  // namespace scadas::cli

@@ -32,6 +32,7 @@ add_library(scadas_core STATIC
   process_tuning.cpp
   replay.cpp
   clock.cpp
+  model_health.cpp
 )
 target_include_directories(scadas_core PUBLIC ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(scadas_core PUBLIC nlohmann_json::nlohmann_json PRIVATE scadas_warnings)

@@ -22,6 +22,9 @@ std::string Status::ToString() const {
     case Code::kUnavailable:
       name = "unavailable";
       break;
+    case Code::kDeadlineExceeded:
+      name = "deadline exceeded";
+      break;
     case Code::kIOError:
       name = "I/O error";
       break;

@@ -61,6 +61,9 @@ void to_json(nlohmann::json& j, const TurnTrace& t) {
   j["command"] = t.command ? nlohmann::json(*t.command) : nlohmann::json();
   if (!t.notes.empty()) j["notes"] = t.notes;
   if (t.fell_back) j["fell_back"] = true;
+  for (const TurnTrace::Fallback& f : t.fallbacks)
+    j["fallback_reasons"].push_back({{"module", f.module}, {"reason", ToString(f.reason)}});
+  if (t.model) j["model"] = *t.model;
   if (t.first_sentence_ms) {
     j["first_sentence_ms"] = std::round(*t.first_sentence_ms * 10) / 10;
     j["streamed_sentences"] = t.streamed_sentences;

@@ -102,6 +102,13 @@ class Agent {
   std::vector<FrameReading> ReadFrames(std::vector<CameraFrame> frames);
   // Fuses the readings into the belief; false when none could be read.
   bool Fuse(std::vector<FrameReading> readings, TurnTrace* trace);
+  // The model's readings of earlier frames that came after their turn had
+  // read them on board: evidence for the belief now.
+  void FuseLateReadings(TurnTrace* trace);
+  // The one line about the model this turn may carry ("" for none), and the
+  // model's standing at the end of the turn (`said`: the line it carried).
+  std::string TakeModelLine(const TurnTrace& trace);
+  void EndModelTurn(const std::string& said, TurnTrace* trace);
   // The driver said what the weather is: a fact for the belief and memory.
   void TakeWeatherFact(Weather w, const Telemetry& t, TurnTrace* trace);
   // SceneMemory::RecallSameView for this turn's frame (nullopt without a
@@ -155,6 +162,11 @@ class Agent {
   SceneBelief belief_;
   double fused_until_s_ = -1e300;  // time of the newest frame fused
   int turn_ = 0;
+  // Frames vision read on board because the model was too slow; its late
+  // reading of one of them still feeds the belief.
+  static constexpr size_t kLateFramesKept = 8;
+  std::vector<CameraFrame> late_frames_;
+  bool set_aside_owed_ = false;  // the set-aside news waits for a turn with no other line
   std::optional<std::string> unsaved_;  // this turn's first failed memory write
 };
 

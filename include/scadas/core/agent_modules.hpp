@@ -6,6 +6,7 @@
 #include <string>
 
 #include "scadas/core/actuator.hpp"
+#include "scadas/core/model_health.hpp"
 #include "scadas/core/refiner.hpp"
 #include "scadas/core/responder.hpp"
 #include "scadas/core/scene_analyzer.hpp"
@@ -17,6 +18,8 @@ struct AgentModules {
   std::unique_ptr<Responder> responder;
   std::unique_ptr<Actuator> actuator;
   std::string backend = "local";
+  // The model's health and the turn deadline (null: no model, the local backend).
+  std::shared_ptr<ModelHealth> model;
 };
 
 // What --backend selects: the modules the agent owns, and the scene analyser

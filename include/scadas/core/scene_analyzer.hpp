@@ -3,6 +3,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "scadas/core/module_usage.hpp"
 #include "scadas/core/scene.hpp"
@@ -54,6 +55,16 @@ class SceneAnalyzer {
   // `image` holds encoded bytes (JPEG/PNG). Undecodable input is
   // kInvalidArgument; the analyser never crashes on odd images.
   virtual Result<SceneAnalysis> Analyze(const std::string& image) = 0;
+
+  // A model's reading that came after the turn had answered on board: too
+  // late to be spoken, still evidence for the belief of the turns after.
+  // `image` is the frame it read, to find its time and place.
+  struct LateReading {
+    std::string image;
+    SceneAnalysis analysis;
+  };
+  // The late readings since the last call (none for an analyser that answers in time).
+  virtual std::vector<LateReading> TakeLateReadings() { return {}; }
 };
 
 }  // namespace scadas

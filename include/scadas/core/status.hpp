@@ -23,6 +23,7 @@ class Status {
     kFailedPrecondition,  // e.g. "yes" with nothing pending
     kOutOfRange,          // a value outside the road's or the schema's bounds
     kUnavailable,         // a peer (simulator, LLM endpoint) is down or silent
+    kDeadlineExceeded,    // a peer did not answer in the time the caller had
     kIOError,             // disk, socket
     kUnimplemented,       // not built yet
     kInternal,
@@ -37,6 +38,9 @@ class Status {
   }
   static Status OutOfRange(std::string m) { return {Code::kOutOfRange, std::move(m)}; }
   static Status Unavailable(std::string m) { return {Code::kUnavailable, std::move(m)}; }
+  static Status DeadlineExceeded(std::string m) {
+    return {Code::kDeadlineExceeded, std::move(m)};
+  }
   static Status IOError(std::string m) { return {Code::kIOError, std::move(m)}; }
   static Status Unimplemented(std::string m) { return {Code::kUnimplemented, std::move(m)}; }
   static Status Internal(std::string m) { return {Code::kInternal, std::move(m)}; }

@@ -11,6 +11,8 @@
 #include "scadas/core/belief_snapshot.hpp"
 #include "scadas/core/memory_hit.hpp"
 #include "scadas/core/metadata.hpp"
+#include "scadas/core/model_health.hpp"
+#include "scadas/core/module_usage.hpp"
 #include "scadas/core/scene.hpp"
 
 namespace scadas {
@@ -49,6 +51,15 @@ struct TurnTrace {
   std::string backend = "local";
   std::vector<std::string> notes;     // fallbacks and refusals worth logging
   bool fell_back = false;             // a model answer was unusable; the local backend answered
+  // Why each module's model answer was not used, in the order they fell back
+  // (the words are in `notes`).
+  struct Fallback {
+    std::string module;
+    FallbackReason reason;
+  };
+  std::vector<Fallback> fallbacks;
+  // The model's standing after this turn (null on the local backend).
+  std::optional<ModelHealthReport> model;
   // With TurnInput::on_sentence: when the first sentence was passed on (ms
   // from the turn's start) and how many went out while the reply streamed.
   std::optional<double> first_sentence_ms;

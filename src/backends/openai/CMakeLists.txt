@@ -11,6 +11,7 @@ add_library(scadas_backend_openai STATIC
   http_llm_client.cpp
   http_transport.cpp
   server_probe.cpp
+  server_context.cpp
   streaming.cpp
   recording_llm_client.cpp
   llm_session.cpp
@@ -19,6 +20,7 @@ add_library(scadas_backend_openai STATIC
   llm_actuator.cpp
   llm_scene_analyzer.cpp
   llm_fallback.cpp
+  model_watch.cpp
   llm_modules.cpp
 )
 target_include_directories(scadas_backend_openai PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})

@@ -57,6 +57,14 @@ std::string ServerError(const http::Reply& r) {
     message = "error code " + j["error"]["code"].dump();
   }
   if (message.empty()) message = r.body.substr(0, 200);
+  // llama.cpp's context error carries the sizes beside its message.
+  if (!j.is_discarded() && j.is_object() && j.contains("error") && j["error"].is_object()) {
+    const auto& e = j["error"];
+    if (e.contains("n_ctx") && e["n_ctx"].is_number_integer()) {
+      message += " (n_prompt_tokens " + e.value("n_prompt_tokens", nlohmann::json(0)).dump() +
+                 ", n_ctx " + e["n_ctx"].dump() + ")";
+    }
+  }
   return "the model server answered HTTP " + std::to_string(r.status) + ": " + message;
 }
 
@@ -79,6 +87,10 @@ std::optional<std::string> Lacks(const ChatRequest& request, const http::Reply& 
   if (image && Mentions(error, {"image", "multimodal", "vision", "mmproj"})) return "images";
   return std::nullopt;
 }
+
+bool Cancelled(const ChatRequest& r) { return r.cancel && r.cancel->load(); }
+
+constexpr double kSleepSliceS = 0.05;
 
 class HttpLlmClient final : public LlmClient {
  public:
@@ -106,9 +118,15 @@ class HttpLlmClient final : public LlmClient {
             reader.Feed(piece);
         };
       }
+      const long timeout_ms = request.timeout_ms > 0
+                                  ? std::min(request.timeout_ms, config_.timeout_ms)
+                                  : config_.timeout_ms;
       http::Reply r = http::Exchange(ChatCompletionsUrl(c), RequestHeaders(c),
-                                     BuildRequestBody(c, request).dump(), config_.timeout_ms,
-                                     on_body);
+                                     BuildRequestBody(c, request).dump(), timeout_ms, on_body,
+                                     request.cancel.get());
+      if (Cancelled(request)) {
+        return Status::DeadlineExceeded("the turn stopped waiting for the model server");
+      }
       if (r.curl == CURLE_OK && r.status == 200) {
         bool streamed = c.stream && r.content_type.find("event-stream") != std::string::npos;
         Result<ChatResponse> parsed = streamed ? reader.Finish() : ParseChatResponse(r.body);
@@ -151,7 +169,7 @@ class HttpLlmClient final : public LlmClient {
       if (!Retryable(r) || attempt > config_.max_retries) {
         if (r.curl != CURLE_OK) {
           std::string what = r.curl == CURLE_OPERATION_TIMEDOUT
-                                 ? "timed out after " + std::to_string(config_.timeout_ms) + " ms"
+                                 ? "timed out after " + std::to_string(timeout_ms) + " ms"
                                  : r.curl_error;
           return Status::Unavailable("cannot reach the model server at " + ChatCompletionsUrl(c) +
                                      ": " + what + " (" + std::to_string(attempt) + " attempts)");
@@ -166,7 +184,15 @@ class HttpLlmClient final : public LlmClient {
       wait = std::clamp(wait, 0.0, config_.backoff_max_s);
       spdlog::info("{}: retry {} in {:.2f} s ({})", request.module, attempt, wait,
                    r.curl != CURLE_OK ? r.curl_error : "HTTP " + std::to_string(r.status));
-      config_.sleep(wait);
+      // A call a turn may stop waiting for waits in slices, so it stops then.
+      if (!request.cancel) config_.sleep(wait);
+      for (double left = request.cancel ? wait : 0; left > 0 && !Cancelled(request);
+           left -= kSleepSliceS) {
+        config_.sleep(std::min(left, kSleepSliceS));
+      }
+      if (Cancelled(request)) {
+        return Status::DeadlineExceeded("the turn stopped waiting for the model server");
+      }
       backoff = std::min(backoff * 2, config_.backoff_max_s);
     }
   }

@@ -49,6 +49,13 @@ size_t OnHeader(char* data, size_t size, size_t n, void* user) {
   return size * n;
 }
 
+// Called by libcurl while the exchange runs (often while bytes flow, about
+// once a second while it waits): non-zero aborts it.
+int OnProgress(void* user, curl_off_t, curl_off_t, curl_off_t, curl_off_t) {
+  const auto* cancel = static_cast<const std::atomic<bool>*>(user);
+  return cancel->load() ? 1 : 0;
+}
+
 }  // namespace
 
 void GlobalInit() {
@@ -57,7 +64,8 @@ void GlobalInit() {
 }
 
 Reply Exchange(const std::string& url, const std::vector<std::string>& headers,
-               const std::optional<std::string>& body, long timeout_ms, const BodyPiece& on_body) {
+               const std::optional<std::string>& body, long timeout_ms, const BodyPiece& on_body,
+               const std::atomic<bool>* cancel) {
   GlobalInit();
   Reply reply;
   auto t0 = std::chrono::steady_clock::now();
@@ -85,6 +93,11 @@ Reply Exchange(const std::string& url, const std::vector<std::string>& headers,
   curl_easy_setopt(curl, CURLOPT_HEADERFUNCTION, OnHeader);
   curl_easy_setopt(curl, CURLOPT_HEADERDATA, &reply);
   curl_easy_setopt(curl, CURLOPT_ERRORBUFFER, error);
+  if (cancel != nullptr) {
+    curl_easy_setopt(curl, CURLOPT_NOPROGRESS, 0L);
+    curl_easy_setopt(curl, CURLOPT_XFERINFOFUNCTION, OnProgress);
+    curl_easy_setopt(curl, CURLOPT_XFERINFODATA, const_cast<std::atomic<bool>*>(cancel));
+  }
   reply.curl = curl_easy_perform(curl);
   if (reply.curl == CURLE_OK) {
     curl_easy_getinfo(curl, CURLINFO_RESPONSE_CODE, &reply.status);

@@ -4,6 +4,7 @@
 
 #include <curl/curl.h>
 
+#include <atomic>
 #include <functional>
 #include <optional>
 #include <string>
@@ -27,10 +28,12 @@ struct Reply {
 // `on_body`, when set, sees each piece of the body as it arrives, with the
 // reply's status and headers so far (a stream is read while it comes); the
 // whole body is in Reply::body either way.
+// `cancel`, when set and true, ends the exchange as a timeout does (the
+// connection is closed, which tells a server to stop generating).
 using BodyPiece = std::function<void(std::string_view piece, const Reply& so_far)>;
 Reply Exchange(const std::string& url, const std::vector<std::string>& headers,
                const std::optional<std::string>& body, long timeout_ms,
-               const BodyPiece& on_body = nullptr);
+               const BodyPiece& on_body = nullptr, const std::atomic<bool>* cancel = nullptr);
 
 // curl_global_init is not thread-safe; every caller goes through this once.
 void GlobalInit();

@@ -10,8 +10,10 @@
 #include "llm_responder.hpp"
 #include "llm_scene_analyzer.hpp"
 #include "llm_session.hpp"
+#include "scadas/backends/openai/adequacy_guard.hpp"
 #include "scadas/backends/openai/llm_backend.hpp"
 #include "scadas/backends/openai/prompt_library.hpp"
+#include "scadas/backends/openai/server_context.hpp"
 
 namespace scadas {
 namespace {
@@ -25,6 +27,44 @@ using llm::LlmRefiner;
 using llm::LlmResponder;
 using llm::LlmSceneAnalyzer;
 using llm::LlmSession;
+
+// What a set-aside model is asked in the background: a state question as a
+// turn asks it ("what is my set speed", set at 40), which it must answer
+// within the turn deadline and doing its job as the local answer does. It
+// holds the session weakly: the session owns the watch that runs it.
+llm::ModelWatch::Probe MakeProbe(const std::shared_ptr<LlmSession>& session,
+                                 const OpenAiBackendOptions& o) {
+  std::weak_ptr<LlmSession> weak = session;
+  std::shared_ptr<Responder> local(o.local_modules(o.policy).responder.release());
+  std::shared_ptr<Refiner> grammar(o.local_modules(o.policy).refiner.release());
+  const SpeedPolicyParams policy = o.policy;
+  const double deadline_s = o.turn_deadline_s > 0 ? o.turn_deadline_s : 30;
+  return [weak, local, grammar, policy, deadline_s](std::string* why) {
+    std::shared_ptr<LlmSession> s = weak.lock();
+    if (!s) return false;
+    Result<RefinedQuery> q = grammar->Refine("what is my set speed", {});
+    if (!q.ok()) return false;
+    TurnContext c;
+    c.telemetry.valid = true;
+    c.telemetry.speed_mph = 40;
+    c.telemetry.set_speed_mph = 40;
+    c.units = s->units;
+    c.memory_enabled = false;
+    LlmResponder model(s, policy);
+    auto by = std::chrono::steady_clock::now() +
+              std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                  std::chrono::duration<double>(deadline_s));
+    Result<Response> r = [&] {
+      llm::DeadlineCall<Response> call;
+      return call.Run([&](const llm::DeadlineCall<Response>::Say&) { return model.Respond(*q, c); },
+                      by, by);
+    }();
+    Result<Response> l = local->Respond(*q, c);
+    Status st = !r.ok() ? r.status() : l.ok() ? CheckReplyDoesItsJob(*q, c, *r, *l) : Status::Ok();
+    if (!st.ok()) *why = "probe: " + st.message();
+    return st.ok();
+  };
+}
 
 }  // namespace
 
@@ -63,8 +103,24 @@ Result<OpenAiBackend> MakeOpenAiBackend(const OpenAiBackendOptions& o,
 
   AgentModules local = o.local_modules(o.policy);
   OpenAiBackend b;
+  session->config = o.config;
+  session->watch = std::make_shared<llm::ModelWatch>(
+      llm::ModelWatchOptions{o.turn_deadline_s, o.set_aside_after, o.reprobe_every_s});
+  session->watch->SetProbe(MakeProbe(session, o));
+  b.modules.model = session->watch;
+  if (o.context_tokens > 0) {
+    session->context_tokens = o.context_tokens;
+    session->watch->SetContext(o.context_tokens, "setting");
+  } else if (o.discover_context && o.replay_dir.empty()) {
+    ContextSize cs = DiscoverContextSize(o.config);
+    if (cs.tokens > 0) {
+      session->context_tokens = cs.tokens;
+      session->watch->SetContext(cs.tokens, cs.source);
+      session->server_tokenizes = cs.source == "/props";  // llama.cpp counts at /tokenize
+    }
+  }
   b.modules.refiner = std::make_unique<FallbackRefiner>(
-      std::make_unique<LlmRefiner>(session), std::move(local.refiner),
+      session, std::make_unique<LlmRefiner>(session), std::move(local.refiner),
       o.refiner_use == OpenAiBackendOptions::RefinerUse::kAlways);
   b.modules.responder = std::make_unique<FallbackResponder>(
       session, std::make_unique<LlmResponder>(session, o.policy), std::move(local.responder));

@@ -81,9 +81,14 @@ Result<Response> LlmResponder::Respond(const RefinedQuery& q, const TurnContext&
   if (a.proposed) data["proposed_action"] = *a.proposed;
   if (a.refusal) data["refused_because"] = *a.refusal;
   if (q.metadata.clarification) data["clarifying_question"] = *q.metadata.clarification;
-  auto system = PromptLibrary::Fill(
-      s_->Template("responder.txt"),
-      {{"units", c.units == Units::kMetric ? "km/h" : "MPH"}, {"data", data.dump()}});
+  auto fill = [&](size_t memories) {
+    data["memory"] = MemoryJson(std::vector<MemoryHit>(
+        c.memory.begin(), c.memory.begin() + static_cast<long>(std::min(memories, c.memory.size()))));
+    return PromptLibrary::Fill(
+        s_->Template("responder.txt"),
+        {{"units", c.units == Units::kMetric ? "km/h" : "MPH"}, {"data", data.dump()}});
+  };
+  Result<std::string> system = fill(c.memory.size());
   if (!system.ok()) return system.status();
   ChatRequest req;
   req.module = "responder";
@@ -114,6 +119,16 @@ Result<Response> LlmResponder::Respond(const RefinedQuery& q, const TurnContext&
     };
   }
   Result<ChatResponse> r = s_->Call(req, *system, q.utterance, &out.usage);
+  // A prompt too big for the server's context: the recalled scenes (best
+  // first) are what can give, halved until it fits.
+  for (size_t keep = c.memory.size() / 2;
+       !r.ok() && r.status().code() == Status::Code::kOutOfRange && !c.memory.empty();
+       keep /= 2) {
+    system = fill(keep);
+    if (!system.ok()) return system.status();
+    r = s_->Call(req, *system, q.utterance, &out.usage);
+    if (keep == 0) break;
+  }
   if (!r.ok()) return r.status();
   Result<nlohmann::json> j = JsonObjectIn(r->content, "responder");
   if (!j.ok()) return j.status();

@@ -3,7 +3,21 @@
 
 #include <algorithm>
 
+#include "deadline_call.hpp"
+#include "scadas/backends/openai/server_context.hpp"
+
 namespace scadas::llm {
+namespace {
+
+thread_local std::shared_ptr<const std::atomic<bool>> current_cancel;
+
+}  // namespace
+
+std::shared_ptr<const std::atomic<bool>> CurrentCancel() { return current_cancel; }
+
+namespace detail {
+void SetCurrentCancel(std::shared_ptr<const std::atomic<bool>> c) { current_cancel = std::move(c); }
+}  // namespace detail
 
 Result<ChatResponse> LlmSession::Call(ChatRequest req, const std::string& system,
                                       const nlohmann::json& user, ModuleUsage* usage) {
@@ -17,14 +31,20 @@ Result<ChatResponse> LlmSession::Call(ChatRequest req, const std::string& system
     }
   }
   PromptStats stats;
-  {
-    std::lock_guard<std::mutex> lock(mu);
-    if (req.module != "refiner" && req.module != "vision") FoldUsageReports();
-    req.messages = builder.Build(req.module, system, history, user, req.tools, &stats);
-    prompt_log->push_back(stats);
+  Result<ChatResponse> r = Status::Internal("not called");
+  for (int attempt = 0;; ++attempt) {
+    if (Status fit = Fit(&req, system, user, &stats); !fit.ok()) return fit;
+    req.cancel = CurrentCancel();
+    r = client->Complete(req);
+    usage->calls += 1;
+    // A server that names its context in a context-length error: fitted to
+    // it from now on, and this prompt built again once.
+    if (r.ok() || attempt > 0 || r.status().code() != Status::Code::kInvalidArgument) break;
+    const int named = ContextFromError(r.status().message());
+    if (named <= 0 || named == context_tokens.load()) break;
+    context_tokens = named;
+    watch->SetContext(named, "error");
   }
-  Result<ChatResponse> r = client->Complete(req);
-  usage->calls += 1;
   if (!r.ok()) {
     if (r.status().code() == Status::Code::kUnavailable) {
       std::lock_guard<std::mutex> lock(mu);
@@ -44,6 +64,72 @@ Result<ChatResponse> LlmSession::Call(ChatRequest req, const std::string& system
     unreconciled.push_back({req.module, stats.estimated_tokens, r->usage.prompt_tokens});
   }
   return r;
+}
+
+namespace {
+
+// Room kept beside the messages for the chat template's own tokens.
+constexpr int kTemplateTokens = 32;
+
+std::string TextOf(const nlohmann::json& messages, const nlohmann::json& tools) {
+  std::string text;
+  for (const auto& m : messages) {
+    if (!m.contains("content")) continue;
+    if (m["content"].is_string()) text += m["content"].get<std::string>() + "\n";
+    if (m["content"].is_array()) {
+      for (const auto& part : m["content"]) {
+        if (part.value("type", "") == "text") text += part.value("text", "") + "\n";
+      }
+    }
+  }
+  if (!tools.is_null()) text += tools.dump();
+  return text;
+}
+
+}  // namespace
+
+int LlmSession::Count(const nlohmann::json& messages, const nlohmann::json& tools,
+                      int estimate) {
+  if (!server_tokenizes) return estimate;
+  std::optional<int> n = ServerTokenCount(config, TextOf(messages, tools));
+  if (!n) {
+    server_tokenizes = false;  // it has no /tokenize after all
+    return estimate;
+  }
+  // The chat template's tokens per message, and images as the estimate counts them.
+  return *n + 4 * static_cast<int>(messages.size());
+}
+
+Status LlmSession::Fit(ChatRequest* req, const std::string& system, const nlohmann::json& user,
+                       PromptStats* stats) {
+  const int context = context_tokens.load();
+  int limit = context > 0 ? context - req->max_tokens - kTemplateTokens : 0;
+  for (int pass = 0; pass < 3; ++pass) {
+    {
+      std::lock_guard<std::mutex> lock(mu);
+      if (pass == 0 && req->module != "refiner" && req->module != "vision") FoldUsageReports();
+      req->messages = builder.Build(req->module, system, history, user, req->tools, stats, limit);
+    }
+    if (context <= 0) break;
+    const int counted = Count(req->messages, req->tools, stats->estimated_tokens);
+    if (counted != stats->estimated_tokens) {
+      std::lock_guard<std::mutex> lock(mu);
+      counter.Reconcile(stats->estimated_tokens, counted);
+    }
+    stats->estimated_tokens = counted;
+    const int room = context - req->max_tokens - kTemplateTokens;
+    if (counted <= room) break;
+    if (pass == 2 || limit <= 0) {
+      return Status::OutOfRange(req->module + ": the prompt is " + std::to_string(counted) +
+                                " tokens, more than the server's context of " +
+                                std::to_string(context) + " leaves beside the reply");
+    }
+    // Counted by the server, the estimate was short: ask for less history.
+    limit = static_cast<int>(static_cast<long long>(limit) * room / counted);
+  }
+  std::lock_guard<std::mutex> lock(mu);
+  prompt_log->push_back(*stats);
+  return Status::Ok();
 }
 
 void LlmSession::FoldUsageReports() {

@@ -15,6 +15,7 @@
 
 #include "scadas/backends/openai/llm_backend.hpp"
 #include "scadas/backends/openai/prompt_library.hpp"
+#include "model_watch.hpp"
 
 namespace scadas::llm {
 
@@ -51,6 +52,14 @@ struct LlmSession {
   // module then answers on board without asking, said once.
   std::atomic<bool> no_tools{false};
   std::atomic<bool> no_images{false};
+  // The server's context size (0: not known): each prompt is fitted to it
+  // with room for the reply. Where the server counts tokens (/tokenize), a
+  // prompt near the limit is counted by it; `config` is how to ask.
+  std::atomic<int> context_tokens{0};
+  std::atomic<bool> server_tokenizes{false};
+  LlmConfig config;
+  // The turn deadline and the model's standing (never null once built).
+  std::shared_ptr<ModelWatch> watch = std::make_shared<ModelWatch>(ModelWatchOptions{});
 
   std::string Template(const std::string& name) { return prompts.Get(name).value(); }
 
@@ -60,6 +69,13 @@ struct LlmSession {
 
   // Requires mu.
   void FoldUsageReports();
+  // Builds req's messages inside the module's budget and the server's
+  // context (with room for req->max_tokens); kOutOfRange when even the
+  // parts that always go in do not fit.
+  Status Fit(ChatRequest* req, const std::string& system, const nlohmann::json& user,
+             PromptStats* stats);
+  // The prompt's tokens as the server counts them where it can, else `estimate`.
+  int Count(const nlohmann::json& messages, const nlohmann::json& tools, int estimate);
 };
 
 // The JSON object inside a model's text: models sometimes wrap it in ```json

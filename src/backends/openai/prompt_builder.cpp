@@ -1,5 +1,6 @@
 #include "scadas/backends/openai/prompt_builder.hpp"
 
+#include <algorithm>
 #include <cctype>
 #include <cmath>
 
@@ -135,7 +136,7 @@ std::string SummariseTurns(const std::vector<ConversationTurn>& turns) {
 nlohmann::json PromptBuilder::Build(const std::string& module, const std::string& system,
                                     const std::vector<ConversationTurn>& history,
                                     const nlohmann::json& user, const nlohmann::json& tools,
-                                    PromptStats* stats) const {
+                                    PromptStats* stats, int limit) const {
   using nlohmann::json;
   json head = json::array({{{"role", "system"}, {"content", system}}});
   json tail = json::array({{{"role", "user"}, {"content", user}}});
@@ -149,6 +150,7 @@ nlohmann::json PromptBuilder::Build(const std::string& module, const std::string
     verbatim = history.size();
   } else {
     int budget = budget_.ForModule(module);
+    if (limit > 0) budget = std::min(budget, limit);
     int used = counter_->CountMessages(head) + counter_->CountMessages(tail) +
                counter_->CountTools(tools) - kReplyPriming;
     int room = budget - used - kSummaryReserve;

@@ -47,8 +47,25 @@ struct OpenAiBackendOptions {
   // a call's first token and its whole JSON before the reply can start.
   enum class RefinerUse { kAlways, kWhenGrammarUnsure };
   RefinerUse refiner_use = RefinerUse::kAlways;
+  // The turn deadline (`--turn-deadline`): the driver hears the start of an
+  // answer within this many seconds of finishing speaking; a module whose
+  // model has not answered by then is answered on board. 0: no deadline.
+  double turn_deadline_s = 2.0;
+  // A model that fails or is too slow on this many turns in a row is set
+  // aside, and probed every `reprobe_every_s` until it answers well again.
+  int set_aside_after = 3;
+  double reprobe_every_s = 5;
+  // The server's context size in tokens (`--context-tokens`); 0: ask the
+  // server (llama.cpp's /props, Ollama's /api/show), else learn it from a
+  // context-length error.
+  int context_tokens = 0;
+  // Ask the server for its context size when the backend is made (the
+  // command line does; a test double that counts its requests need not).
+  bool discover_context = false;
 };
 
+// The modules' model health (the turn deadline, the set-aside state) is
+// modules.model.
 struct OpenAiBackend : ReasoningBackend {
   // Per-call prompt sizes, newest last (for the token evaluation).
   std::shared_ptr<const std::vector<PromptStats>> prompt_log;

@@ -7,6 +7,7 @@
 // Errors come back as Status with the server's own message quoted.
 #pragma once
 
+#include <atomic>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -34,6 +35,11 @@ struct ChatRequest {
   // arrives; Complete still returns the whole response. A server that
   // answers in one piece is passed its whole text once.
   std::function<void(std::string_view)> on_content = {};
+  // When set and true, the call is not wanted any more (the turn answered
+  // on board): the exchange is closed and no retry is made.
+  std::shared_ptr<const std::atomic<bool>> cancel = {};
+  // Per attempt, when shorter than the config's (0: the config's).
+  long timeout_ms = 0;
 };
 
 struct ChatUsage {

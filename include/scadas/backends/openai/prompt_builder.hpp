@@ -68,9 +68,11 @@ class PromptBuilder {
   // Messages for one call: [system, (summary), history..., user]. The system
   // text already carries the pinned state; `user` is the request's content
   // (a string, or a content array with an image).
+  // `limit` (> 0) lowers the module's budget: what the server's context
+  // leaves beside the reply.
   nlohmann::json Build(const std::string& module, const std::string& system,
                        const std::vector<ConversationTurn>& history, const nlohmann::json& user,
-                       const nlohmann::json& tools, PromptStats* stats) const;
+                       const nlohmann::json& tools, PromptStats* stats, int limit = 0) const;
 
   HistoryMode mode() const { return mode_; }
 
