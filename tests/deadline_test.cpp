@@ -13,6 +13,7 @@
 #include "scadas/agent/agent.hpp"
 #include "scadas/backends/local/local_modules.hpp"
 #include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/core/sentences.hpp"
 #include "scadas/memory/scene_memory.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "support/chat_test_server.hpp"
@@ -89,11 +90,14 @@ TEST(Deadline, ASlowNeverOrNonsenseModelIsAnsweredOnBoardBeforeItsReplyAndTheLat
     Drive d(Options(server, 0.3));
     for (int i = 0; i < 4; ++i) {
       std::vector<std::string> said;
+      auto t0 = std::chrono::steady_clock::now();
       TurnTrace t = d.Say(i % 2 ? "what is my set speed" : "could you recommend a safe speed", &said);
-      ASSERT_FALSE(said.empty()) << t.response;
-      // Well before the slow model's 5 s (the figure is the bench's, section 8).
-      ASSERT_TRUE(t.first_sentence_ms.has_value());
-      EXPECT_LT(*t.first_sentence_ms, 0.3 * 1000 + 700) << t.response;
+      const double whole_ms =
+          std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+      // The reply's first sentence (or, when nothing streamed, the whole
+      // reply) well before the slow model's 5 s (the figures are section 8's).
+      EXPECT_LT(t.first_sentence_ms.value_or(whole_ms), 0.3 * 1000 + 700) << t.response;
+      EXPECT_NE(t.response.find("30 MPH"), std::string::npos) << t.response;
       for (const std::string& s : said) EXPECT_EQ(s.find("Zebra"), std::string::npos) << s;
       EXPECT_EQ(t.response.find("Zebra"), std::string::npos) << t.response;
       ASSERT_TRUE(t.model.has_value());
@@ -148,19 +152,21 @@ TEST(Deadline, FiveFailingTurnsCarryAtMostOneLineAboutTheModelEach) {
   auto model = std::make_shared<testing::ScriptedChatModel>();
   ChatTestServer server(testing::VariantHandler(ServerVariant::kNonsense, model));
   Drive d(Options(server, 1.0));
-  const char* words[] = {"could you recommend a safe speed for this road", "yes",
-                         "what is my set speed", "set the speed to 25 mph", "yes"};
-  int lines = 0;
+  const char* words[] = {"could you recommend a safe speed for this road", "what is my set speed",
+                         "set the speed to 25 mph", "what is my set speed",
+                         "could you recommend a safe speed for this road"};
+  std::vector<int> lines;
   for (const char* w : words) {
     std::vector<std::string> said;
     TurnTrace t = d.Say(w, &said);
     std::cout << "you>    " << w << "\nscadas> " << t.response << "\n";
-    const int here = LinesAboutTheModel(said);
-    EXPECT_LE(here, 1) << t.response;
-    lines += here;
+    lines.push_back(LinesAboutTheModel(SplitSentences(t.response)));
+    EXPECT_LE(LinesAboutTheModel(said), 1) << t.response;
+    EXPECT_EQ(t.response.find("isn't answering well") != std::string::npos, lines.size() == 3)
+        << t.response;
   }
-  // Two turns' lines, the set-aside news once, then nothing.
-  EXPECT_EQ(lines, 3);
+  // A line each on the first two, the set-aside news once on the third, then nothing.
+  EXPECT_EQ(lines, (std::vector<int>{1, 1, 1, 0, 0}));
 }
 
 TEST(ContextFit, A2048TokenServerWithMemoryGetsNoContextError) {

@@ -39,9 +39,9 @@ llm::ModelWatch::Probe MakeProbe(const std::shared_ptr<LlmSession>& session,
   std::shared_ptr<Refiner> grammar(o.local_modules(o.policy).refiner.release());
   const SpeedPolicyParams policy = o.policy;
   const double deadline_s = o.turn_deadline_s > 0 ? o.turn_deadline_s : 30;
-  return [weak, local, grammar, policy, deadline_s](std::string* why) {
+  return [weak, local, grammar, policy, deadline_s](std::string* why) -> std::optional<bool> {
     std::shared_ptr<LlmSession> s = weak.lock();
-    if (!s) return false;
+    if (!s) return std::nullopt;
     Result<RefinedQuery> q = grammar->Refine("what is my set speed", {});
     if (!q.ok()) return false;
     TurnContext c;

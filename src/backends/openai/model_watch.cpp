@@ -28,7 +28,7 @@ ModelWatch::~ModelWatch() {
     stopping_ = true;
   }
   cv_.notify_all();
-  // The prober may hold the last reference to the session that owns this.
+  // The prober holds a reference while it runs: this runs on it, or after it.
   if (prober_.joinable() && prober_.get_id() == std::this_thread::get_id()) {
     prober_.detach();
   } else if (prober_.joinable()) {
@@ -111,7 +111,7 @@ void ModelWatch::SetAsideLocked() {
   r_.set_aside_this_turn = true;
   r_.probes = 0;
   if (prober_.joinable()) prober_.join();  // a prober that took it back has ended
-  if (probe_) prober_ = std::thread([this] { ProbeLoop(); });
+  if (probe_) prober_ = std::thread([self = shared_from_this()] { self->ProbeLoop(); });
 }
 
 void ModelWatch::ProbeLoop() {
@@ -120,10 +120,11 @@ void ModelWatch::ProbeLoop() {
     if (cv_.wait_for(lock, Secs(o_.reprobe_every_s), [this] { return stopping_; })) return;
     lock.unlock();
     std::string why;
-    const bool well = probe_(&why);
+    const std::optional<bool> well = probe_(&why);
     lock.lock();
+    if (!well) return;
     ++r_.probes;
-    if (well) {
+    if (*well) {
       spdlog::warn("the model answered a probe well: taken back");
       r_.standing = ModelStanding::kInUse;
       r_.bad_turns_in_a_row = 0;

@@ -9,6 +9,8 @@
 #include <chrono>
 #include <condition_variable>
 #include <functional>
+#include <memory>
+#include <optional>
 #include <mutex>
 #include <string>
 #include <string_view>
@@ -24,12 +26,15 @@ struct ModelWatchOptions {
   double reprobe_every_s = 5;
 };
 
-class ModelWatch final : public ModelHealth {
+// Made with std::make_shared: the prober thread holds the watch while it
+// runs, and ends when the probe says there is nothing left to probe.
+class ModelWatch final : public ModelHealth, public std::enable_shared_from_this<ModelWatch> {
  public:
   using Time = std::chrono::steady_clock::time_point;
   // `probe`: one request like a turn's, run on the prober thread; true when
-  // the model answered well and in time, else false with why.
-  using Probe = std::function<bool(std::string* why)>;
+  // the model answered well and in time, false (with why) when not, nullopt
+  // when there is no model left to probe (the backend is gone).
+  using Probe = std::function<std::optional<bool>(std::string* why)>;
   explicit ModelWatch(ModelWatchOptions o) : o_(o) {}
   ~ModelWatch() override;
   void SetProbe(Probe p) { probe_ = std::move(p); }
