@@ -185,7 +185,10 @@ TEST(ContextFit, A2048TokenServerWithMemoryGetsNoContextError) {
   o.discover_context = true;
   Drive d(o, memory->get());
   int model_replies = 0;
-  for (int i = 0; i < 8; ++i) {
+  // Fourteen turns at one place: the recalled scenes and the history grow
+  // past 2,048 of this vocabulary's tokens (unfitted, from the sixth
+  // recommendation on, `--context-tokens 1000000` shows the server's 400s).
+  for (int i = 0; i < 14; ++i) {
     TurnTrace t = d.Say(i % 2 ? "yes" : "could you recommend a safe speed for this road");
     for (const std::string& n : t.notes) EXPECT_EQ(n.find("context size"), std::string::npos) << n;
     model_replies += t.modules["responder"].fallbacks == 0;
@@ -194,7 +197,7 @@ TEST(ContextFit, A2048TokenServerWithMemoryGetsNoContextError) {
     EXPECT_EQ(t.model->context_source, "/props");
   }
   EXPECT_EQ(refused.load(), 0);
-  EXPECT_GT(model_replies, 4);
+  EXPECT_GT(model_replies, 10);
   // The prompts were counted by the server's own tokenizer.
   bool tokenized = false;
   for (const auto& r : server.requests()) tokenized |= r.target == "/tokenize";

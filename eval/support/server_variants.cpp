@@ -87,7 +87,11 @@ std::string ContentOf(const CannedReply& r) {
 
 std::vector<std::string> ServerVariantNames() { return kNames; }
 
-int SmallVocabTokens(const std::string& text) { return static_cast<int>((text.size() + 1) / 2); }
+// A 512-token vocabulary is letters and their commonest pairs: about 1.5
+// characters a token, where o200k's words make about 4.
+int SmallVocabTokens(const std::string& text) {
+  return static_cast<int>((text.size() * 2 + 2) / 3);
+}
 
 int SmallVocabPromptTokens(const nlohmann::json& body) {
   int n = 0;

@@ -15,7 +15,7 @@
 //                   JSON (a weak model: the refiner "unknown", the responder
 //                   "It's a spect.")
 //   context-2048    llama.cpp with a 2,048-token context and a small
-//                   vocabulary (about 2 characters a token): /props gives
+//                   vocabulary (about 1.5 characters a token): /props gives
 //                   n_ctx, /tokenize counts, and a prompt beyond the context
 //                   is HTTP 400 "exceeds the available context size"
 #pragma once
@@ -46,7 +46,7 @@ enum class ServerVariant {
 constexpr double kSlowAnswerS = 5.0;
 constexpr int kSmallContextTokens = 2048;
 
-// The context-2048 server's tokenizer: about 2 characters a token.
+// The context-2048 server's tokenizer: about 1.5 characters a token.
 int SmallVocabTokens(const std::string& text);
 // What it counts for a request: each message's text plus 4 for its template.
 int SmallVocabPromptTokens(const nlohmann::json& body);

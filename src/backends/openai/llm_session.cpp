@@ -103,29 +103,39 @@ int LlmSession::Count(const nlohmann::json& messages, const nlohmann::json& tool
 Status LlmSession::Fit(ChatRequest* req, const std::string& system, const nlohmann::json& user,
                        PromptStats* stats) {
   const int context = context_tokens.load();
-  int limit = context > 0 ? context - req->max_tokens - kTemplateTokens : 0;
-  for (int pass = 0; pass < 3; ++pass) {
+  const int room = context - req->max_tokens - kTemplateTokens;
+  int limit = context > 0 ? std::min(room, builder.budget(req->module)) : 0;
+  for (int pass = 0; pass < 4; ++pass) {
     {
       std::lock_guard<std::mutex> lock(mu);
       if (pass == 0 && req->module != "refiner" && req->module != "vision") FoldUsageReports();
       req->messages = builder.Build(req->module, system, history, user, req->tools, stats, limit);
     }
     if (context <= 0) break;
-    const int counted = Count(req->messages, req->tools, stats->estimated_tokens);
-    if (counted != stats->estimated_tokens) {
+    const int estimated = stats->estimated_tokens;
+    const int counted = Count(req->messages, req->tools, estimated);
+    if (counted != estimated) {
       std::lock_guard<std::mutex> lock(mu);
-      counter.Reconcile(stats->estimated_tokens, counted);
+      counter.Reconcile(estimated, counted);
     }
     stats->estimated_tokens = counted;
-    const int room = context - req->max_tokens - kTemplateTokens;
     if (counted <= room) break;
-    if (pass == 2 || limit <= 0) {
+    // A little over: the reply's room may give up to 2/5 of itself (the
+    // replies are far shorter than max_tokens).
+    const int reply_room = context - counted - kTemplateTokens;
+    if (reply_room >= req->max_tokens * 3 / 5) {
+      req->max_tokens = reply_room;
+      break;
+    }
+    if (pass == 3 || limit <= 0 || stats->turns_verbatim + stats->turns_summarised == 0) {
       return Status::OutOfRange(req->module + ": the prompt is " + std::to_string(counted) +
                                 " tokens, more than the server's context of " +
                                 std::to_string(context) + " leaves beside the reply");
     }
-    // Counted by the server, the estimate was short: ask for less history.
-    limit = static_cast<int>(static_cast<long long>(limit) * room / counted);
+    // Counted by the server, the estimate was short: ask for as much less
+    // history as the excess is, in the estimate's units, and a little more.
+    const long long excess = static_cast<long long>(counted - room) * estimated / counted;
+    limit = std::min(limit, estimated) - std::max(static_cast<int>(excess) + 8, estimated / 10);
   }
   std::lock_guard<std::mutex> lock(mu);
   prompt_log->push_back(*stats);

@@ -75,6 +75,7 @@ class PromptBuilder {
                        const nlohmann::json& tools, PromptStats* stats, int limit = 0) const;
 
   HistoryMode mode() const { return mode_; }
+  int budget(const std::string& module) const { return budget_.ForModule(module); }
 
  private:
   const TokenCounter* counter_;
