@@ -73,6 +73,7 @@ TEST(OpenAiRevisit, AMemoryHitTurnTakesUnderAQuarterOfThePaperChain) {
   o.config.max_retries = 0;
   o.config.timeout_ms = 30'000;
   o.config.sleep = [](double) {};
+  o.turn_deadline_s = 0;  // the model's own latency is measured, not the deadline's
   Result<OpenAiBackend> backend = MakeOpenAiBackend(o);
   ASSERT_TRUE(backend.ok()) << backend.status().ToString();
 

@@ -63,15 +63,16 @@ constexpr const char* kSetAsideLine =
 
 // The line for this turn's fallbacks so far ("" for none): the set-aside
 // news when this turn set the model aside, else an unreachable server, else
-// the first module's.
+// the responder's (the whole reply is on board), else the first module's.
 std::string ModelLine(const TurnTrace& tr, const ModelHealth* model) {
   if (model && model->Report().set_aside_this_turn) return kSetAsideLine;
-  std::string first;
+  std::string first, reply;
   for (const TurnTrace::Fallback& f : tr.fallbacks) {
     if (f.reason == FallbackReason::kUnreachable) return LineFor(f.module, f.reason);
+    if (f.module == "responder") reply = LineFor(f.module, f.reason);
     if (first.empty()) first = LineFor(f.module, f.reason);
   }
-  return first;
+  return reply.empty() ? first : reply;
 }
 
 // The reply passed on sentence by sentence (TurnInput::on_sentence): what

@@ -1,5 +1,6 @@
 // scadas doctor: probe the configured model server once and say what works
 // and what the agent will do about what does not.
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <optional>
@@ -56,8 +57,12 @@ TurnsSeen RunTurns(const GlobalOptions& g, const LlmConfig& config, const Contex
   for (int i = 0; i < turns; ++i) {
     TurnInput in{"what is my set speed", std::nullopt, std::nullopt};
     in.on_sentence = [](const std::string&) {};
+    auto t0 = std::chrono::steady_clock::now();
     TurnTrace tr = agent.RunTurn(in);
-    seen.first_s.push_back(tr.first_sentence_ms.value_or(0) / 1000);
+    // Nothing streamed (an on-board answer): the whole reply is the first sentence.
+    const double whole_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    seen.first_s.push_back(tr.first_sentence_ms ? *tr.first_sentence_ms / 1000 : whole_s);
     seen.model = tr.model;
   }
   return seen;

@@ -3,6 +3,9 @@
 
 #include <algorithm>
 
+#include <cstdlib>
+#include <regex>
+
 #include "deadline_call.hpp"
 #include "scadas/backends/openai/server_context.hpp"
 
@@ -10,6 +13,13 @@ namespace scadas::llm {
 namespace {
 
 thread_local std::shared_ptr<const std::atomic<bool>> current_cancel;
+
+// "n_prompt_tokens 2182" as ServerError quotes llama.cpp's context error; 0 if none.
+int PromptTokensFromError(const std::string& message) {
+  static const std::regex kPrompt(R"(n_prompt_tokens (\d+))");
+  std::smatch m;
+  return std::regex_search(message, m, kPrompt) ? std::atoi(m[1].str().c_str()) : 0;
+}
 
 }  // namespace
 
@@ -41,9 +51,18 @@ Result<ChatResponse> LlmSession::Call(ChatRequest req, const std::string& system
     // it from now on, and this prompt built again once.
     if (r.ok() || attempt > 0 || r.status().code() != Status::Code::kInvalidArgument) break;
     const int named = ContextFromError(r.status().message());
-    if (named <= 0 || named == context_tokens.load()) break;
-    context_tokens = named;
-    watch->SetContext(named, "error");
+    if (named <= 0) break;
+    if (named != context_tokens.load()) {
+      context_tokens = named;
+      watch->SetContext(named, "error");
+      server_tokenizes = true;  // tried at the next count; off again if it has no /tokenize
+    }
+    // The server's count of this prompt, when the error gives it, corrects
+    // the estimate at once.
+    if (const int counted = PromptTokensFromError(r.status().message()); counted > 0) {
+      std::lock_guard<std::mutex> lock(mu);
+      counter.Rescale(stats.estimated_tokens, counted);
+    }
   }
   if (!r.ok()) {
     if (r.status().code() == Status::Code::kUnavailable) {

@@ -109,6 +109,11 @@ void TokenCounter::Reconcile(int estimated, int reported) {
   correction_ = 0.7 * correction_ + 0.3 * ratio;
 }
 
+void TokenCounter::Rescale(int estimated, int reported) {
+  if (estimated <= 0 || reported <= 0) return;
+  correction_ = reported / (estimated / correction_);
+}
+
 int PromptBudget::ForModule(const std::string& module) const {
   if (module == "refiner") return refiner;
   if (module == "vision") return vision;

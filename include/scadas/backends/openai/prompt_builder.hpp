@@ -31,6 +31,9 @@ class TokenCounter {
   int Estimate(const nlohmann::json& messages, const nlohmann::json& tools) const;
   // Feed back the server's prompt_tokens for a request we estimated.
   void Reconcile(int estimated, int reported);
+  // The same at once, unsmoothed: for a count the server gave with an error
+  // (a prompt that did not fit), where the next estimate must be right.
+  void Rescale(int estimated, int reported);
   double correction() const { return correction_; }
 
  private:
