@@ -31,6 +31,9 @@ class TokenCounter {
   int Estimate(const nlohmann::json& messages, const nlohmann::json& tools) const;
   // Feed back the server's prompt_tokens for a request we estimated.
   void Reconcile(int estimated, int reported);
+  // The same at once, unsmoothed: for a count the server gave with an error
+  // (a prompt that did not fit), where the next estimate must be right.
+  void Rescale(int estimated, int reported);
   double correction() const { return correction_; }
 
  private:
@@ -68,11 +71,14 @@ class PromptBuilder {
   // Messages for one call: [system, (summary), history..., user]. The system
   // text already carries the pinned state; `user` is the request's content
   // (a string, or a content array with an image).
+  // `limit` (> 0) lowers the module's budget: what the server's context
+  // leaves beside the reply.
   nlohmann::json Build(const std::string& module, const std::string& system,
                        const std::vector<ConversationTurn>& history, const nlohmann::json& user,
-                       const nlohmann::json& tools, PromptStats* stats) const;
+                       const nlohmann::json& tools, PromptStats* stats, int limit = 0) const;
 
   HistoryMode mode() const { return mode_; }
+  int budget(const std::string& module) const { return budget_.ForModule(module); }
 
  private:
   const TokenCounter* counter_;
