@@ -33,6 +33,14 @@ std::string LastUser(const nlohmann::json& body) {
 
 CannedReply ScriptedChatModel::operator()(const ReceivedRequest& req) {
   nlohmann::json body = req.Json();
+  // Not a chat request (a GET /props, /api/show or /tokenize the server does
+  // not have, or a body that is not JSON): what a server without the
+  // endpoint answers, never a crash of the whole server.
+  if (!body.is_object() || !body.contains("messages") || !body["messages"].is_array() ||
+      body["messages"].empty()) {
+    return CannedReply{404, R"({"error":{"message":"not found","type":"invalid_request_error"}})",
+                       {}, 0, false, {}};
+  }
   std::string module = ModuleOf(body);
   int prompt_tokens = counter.CountMessages(body["messages"]) +
                       counter.CountTools(body.value("tools", nlohmann::json()));

@@ -25,8 +25,10 @@ const fail = (message) => { throw new Error(message); };
 try {
   const baseUrl = await model.url;
   log('test model at', baseUrl);
+  // No turn deadline: this test is about streaming at the paper's pace, which
+  // the default 2 s deadline answers on board instead.
   server = startScadas(scadas, ['--backend', 'openai', '--base-url', baseUrl, '--no-memory',
-    'serve', '--port', '0', '--no-sim'], /listening on (http:\/\/\S+)/);
+    '--turn-deadline', '0', 'serve', '--port', '0', '--no-sim'], /listening on (http:\/\/\S+)/);
   const url = await server.url;
   context = await launch(path.join(tmp, 'profile'));
   const page = await context.newPage();
