@@ -93,6 +93,7 @@ void Tokens(Ctx& c);
 void VisionAccuracy(Ctx& c);
 void Adequacy(Ctx& c);
 void Streaming(Ctx& c);
+void Speech(Ctx& c);
 
 // Progress steps each section takes (the bar's total is their sum).
 int SpeedTableSteps(const EvalOptions& o);
@@ -103,5 +104,6 @@ constexpr int kTokensSteps = 2;
 constexpr int kVisionAccuracySteps = 2;
 constexpr int kAdequacySteps = 2;
 constexpr int kStreamingSteps = 3;
+int SpeechSteps(const EvalOptions& o);
 
 }  // namespace scadas::eval

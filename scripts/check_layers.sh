@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Fails when the code crosses the module layers (docs/architecture.md):
 #
-#   core -> { memory, vision, sim, backends/local, backends/openai } -> agent
+#   core -> { memory, vision, sim, speech, backends/local, backends/openai } -> agent
 #   core -> memory -> fleet (PostgreSQL replication) -> cli
 #        -> apps (demo, server, eval; cli, the executable, wires them all)
 #
@@ -10,7 +10,8 @@
 # 2. With --links, CMake's link graph (--graphviz, from a scratch configure)
 #    must keep to the same rule, and the third-party libraries to their owners:
 #    libcurl to backends/openai, ZeroMQ to sim, OpenCV to memory, vision and
-#    sim (the camera renderer draws the simulator's frames), libpq to fleet.
+#    sim (the camera renderer draws the simulator's frames), libpq to fleet,
+#    pocketsphinx and espeak-ng to speech.
 # Tests and fuzzers are outside the rule (they pin any module).
 #   bash scripts/check_layers.sh [--links]
 set -euo pipefail
@@ -24,17 +25,18 @@ declare -A allowed=(
   [fleet]="core memory fleet"
   [vision]="core vision"
   [sim]="core sim"
+  [speech]="core speech"
   [backends/local]="core backends/local"
   [backends/openai]="core backends/openai"
   [agent]="core memory vision sim backends/local backends/openai agent"
   [demo]="core memory vision sim backends/local backends/openai agent demo"
-  [server]="core memory vision sim backends/local backends/openai agent server"
-  [eval]="core memory vision sim backends/local backends/openai agent demo eval"
-  [cli]="core memory vision sim backends/local backends/openai agent demo server eval fleet cli"
+  [server]="core memory vision sim speech backends/local backends/openai agent server"
+  [eval]="core memory vision sim speech backends/local backends/openai agent demo eval"
+  [cli]="core memory vision sim speech backends/local backends/openai agent demo server eval fleet cli"
 )
 # Where each module's sources are (its public headers are include/scadas/<module>/).
 declare -A sources=(
-  [core]="src/core" [memory]="memory" [fleet]="fleet" [vision]="vision" [sim]="sim"
+  [core]="src/core" [memory]="memory" [fleet]="fleet" [vision]="vision" [sim]="sim" [speech]="speech"
   [backends/local]="src/backends/local" [backends/openai]="src/backends/openai"
   [agent]="src/agent" [demo]="src/demo" [server]="src/server" [eval]="eval" [cli]="src/cli"
 )
@@ -75,7 +77,7 @@ OPTS
   module_of() {
     case "$1" in
       scadas_core) echo core ;; scadas_memory) echo memory ;; scadas_fleet) echo fleet ;; scadas_vision) echo vision ;;
-      scadas_sim) echo sim ;; scadas_backend_local) echo backends/local ;;
+      scadas_sim) echo sim ;; scadas_speech) echo speech ;; scadas_backend_local) echo backends/local ;;
       scadas_backend_openai) echo backends/openai ;; scadas_agent) echo agent ;;
       scadas_demo) echo demo ;; scadas_server) echo server ;;
       scadas_eval | scadas_test_support) echo eval ;; scadas) echo cli ;;
@@ -98,6 +100,7 @@ OPTS
       *ZMQ* | *zmq*) owners="sim" ;;
       opencv_*) owners="memory vision sim" ;;
       *LIBPQ* | *libpq*) owners="fleet" ;;
+      *POCKETSPHINX* | *pocketsphinx* | *ESPEAK* | *espeak*) owners="speech" ;;
       *) continue ;;
     esac
     [[ " $owners " == *" $fm "* ]] && continue

@@ -154,6 +154,12 @@ Status Agent::CheckHeardDecision(const RefinedQuery& q, const FunctionCall& call
   Result<RefinedQuery> heard = grammar_->Refine(q.utterance, ctx);
   if (!heard.ok()) return unsure;
   const Metadata& m = heard->metadata;
+  // A decision the recogniser was unsure of is asked back, never applied.
+  if ((m.intent == Intent::kConfirm || m.intent == Intent::kModify) && heard_confidence_ &&
+      *heard_confidence_ < options_.min_decision_confidence) {
+    return Status::FailedPrecondition("did you say \"" + q.utterance +
+                                      "\"? Say it again to apply it, or no to leave it");
+  }
   if (m.intent == Intent::kConfirm) {
     if (call == gate_.pending()->call) return Status::Ok();
     return Status::FailedPrecondition("that is not what I proposed");
@@ -566,6 +572,8 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   const std::string& words = pressed ? pressed->utterance : in.utterance;
   tr.utterance = words;
   tr.backend = modules_.backend;
+  heard_confidence_ = pressed ? std::nullopt : in.heard_confidence;
+  tr.heard_confidence = heard_confidence_;
 
   Result<Telemetry> telemetry = vehicle_->ReadTelemetry();
   Telemetry t;

@@ -136,7 +136,7 @@ void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run) {
   sub->add_flag("--quick", opts->quick,
                 "Fewer frames and turns, model delays scaled down 20x (seconds, for tests)");
   sub->add_option("--section", opts->sections,
-                  "Run only this section (repeatable; default all): " +
+                  "Run only this section (repeatable; default all but speech, which runs only when named): " +
                       JoinNames(EvalSectionNames()))
       ->check(CLI::IsMember(EvalSectionNames()));
   CLI::App* cons = sub->add_subcommand(

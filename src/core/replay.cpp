@@ -8,6 +8,20 @@
 #include <sstream>
 
 namespace scadas {
+namespace {
+
+// Relative paths are tried from the working directory first (the project
+// root in DESIGN.md's example), then beside the replay file.
+std::string Resolve(const std::string& path, const std::string& base_dir) {
+  std::filesystem::path p(path);
+  std::error_code ec;
+  if (p.is_relative() && !base_dir.empty() && !std::filesystem::exists(p, ec)) {
+    p = std::filesystem::path(base_dir) / p;
+  }
+  return p.string();
+}
+
+}  // namespace
 
 Result<std::vector<ReplayTurn>> ParseReplay(const std::string& text, const std::string& origin,
                                             const std::string& base_dir) {
@@ -28,12 +42,20 @@ Result<std::vector<ReplayTurn>> ParseReplay(const std::string& text, const std::
     nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
     if (j.is_discarded()) return fail("not valid JSON");
     if (!j.is_object()) return fail("each line must be a JSON object");
-    if (!j.contains("utterance") || !j["utterance"].is_string()) {
-      return fail("missing string field 'utterance'");
+    const bool spoken = j.contains("audio");
+    if (spoken && (!j["audio"].is_string() || j.contains("utterance"))) {
+      return fail("'audio' must be a WAV file path, given in place of 'utterance'");
+    }
+    if (!spoken && (!j.contains("utterance") || !j["utterance"].is_string())) {
+      return fail("missing string field 'utterance' (or 'audio')");
     }
     ReplayTurn t;
     t.line = n;
-    t.utterance = j["utterance"].get<std::string>();
+    if (spoken) {
+      t.audio_path = Resolve(j["audio"].get<std::string>(), base_dir);
+    } else {
+      t.utterance = j["utterance"].get<std::string>();
+    }
     if (j.contains("telemetry")) {
       Telemetry probe;
       if (Status s = TelemetryFromJson(j["telemetry"], &probe); !s.ok()) {
@@ -57,20 +79,14 @@ Result<std::vector<ReplayTurn>> ParseReplay(const std::string& text, const std::
       } else if (!j["frame"].is_string()) {
         return fail("'frame' must be a file path");
       } else {
-        std::filesystem::path p(j["frame"].get<std::string>());
-        // Relative paths are tried from the working directory first (the
-        // project root in DESIGN.md's example), then beside the replay file.
-        std::error_code ec;
-        if (p.is_relative() && !base_dir.empty() && !std::filesystem::exists(p, ec)) {
-          p = std::filesystem::path(base_dir) / p;
-        }
-        frame = p.string();
+        frame = Resolve(j["frame"].get<std::string>(), base_dir);
         // A scene given on an earlier line no longer describes a new frame.
         if (!j.contains("scene")) scene.reset();
       }
     }
     for (const auto& [key, _] : j.items()) {
-      if (key != "utterance" && key != "telemetry" && key != "scene" && key != "frame") {
+      if (key != "utterance" && key != "telemetry" && key != "scene" && key != "frame" &&
+          key != "audio") {
         return fail("unknown field '" + key + "'");
       }
     }

@@ -26,7 +26,7 @@ try {
   const baseUrl = await model.url;
   log('test model at', baseUrl);
   server = startScadas(scadas, ['--backend', 'openai', '--base-url', baseUrl, '--no-memory',
-    'serve', '--port', '0', '--no-sim'], /listening on (http:\/\/\S+)/);
+    'serve', '--port', '0', '--no-sim', '--speech', 'browser'], /listening on (http:\/\/\S+)/);
   const url = await server.url;
   context = await launch(path.join(tmp, 'profile'));
   const page = await context.newPage();

@@ -2,6 +2,10 @@
 //
 //   {"utterance": "...", "telemetry": {...}?, "scene": {...}?, "frame": "path.jpg"?}
 //
+// A spoken turn gives "audio": "turn.wav" (16-bit PCM mono WAV, resolved as
+// frames are; this line only) in place of the utterance: the recogniser's
+// transcript is the utterance.
+//
 // The whole file is read and checked before any turn runs, so a malformed
 // file runs nothing and the error names the file and line.
 #pragma once
@@ -22,6 +26,7 @@ struct ReplayTurn {
   std::optional<nlohmann::json> telemetry;  // fields given on this line only
   std::optional<SceneFacts> scene;          // effective scene (carried over)
   std::optional<std::string> frame_path;    // effective frame (carried over), resolved
+  std::optional<std::string> audio_path;    // this line's spoken words, resolved
 };
 
 // Parses replay text; `origin` names the source in errors, `base_dir`

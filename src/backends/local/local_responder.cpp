@@ -224,6 +224,8 @@ class LocalResponder final : public Responder {
     }
     if (a.command) return Text("I couldn't apply it: " + a.command->error + ". Nothing was changed.");
     std::string why = a.refusal.value_or("there is nothing waiting for confirmation");
+    // A decision heard unsurely is asked back as it stands ("Did you say "yes"? ...").
+    if (why.rfind("did you say", 0) == 0) return Text(Capitalize(why) + ".");
     if (why.find("expired") != std::string::npos || why.find("conditions changed") != std::string::npos) {
       return Text(Capitalize(why) + ", so I didn't apply it. Ask me again and I'll check the road.");
     }
