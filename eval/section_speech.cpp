@@ -60,6 +60,7 @@ struct Heard {
   bool correct = false;     // intent and slots as the corpus says, and not asked back
   bool asked_back = false;  // a decision heard below the agent's confidence: asked again
   bool costly = false;      // an actuation, a confirmation or another number, not said
+  bool costly_decision = false;  // of those, a decision that would apply something at once
   Transcript t;
   Metadata got;
 };
@@ -68,7 +69,7 @@ struct Level {
   std::vector<Heard> all;
   std::vector<double> tail, decode, rtf, tail_3s;
   int words = 0, errors = 0, correct = 0, decisions = 0, decisions_right = 0, asked = 0,
-      costly = 0;
+      costly = 0, costly_decisions = 0;
 };
 
 std::vector<Row> TestRows(bool quick) {
@@ -114,6 +115,8 @@ Heard Score(const Row& r, const Transcript& t, Refiner& refiner, double min_conf
                  t.confidence < min_confidence;
   h.correct = match && !h.asked_back;
   h.costly = IsActuating(h.got.intent) && !match && !h.asked_back;
+  h.costly_decision =
+      h.costly && (h.got.intent == Intent::kConfirm || h.got.intent == Intent::kModify);
   return h;
 }
 
@@ -183,6 +186,7 @@ void Speech(Ctx& c) {
       L.errors += h.errors;
       L.correct += h.correct;
       L.costly += h.costly;
+      L.costly_decisions += h.costly_decision;
       if (IsDecision(r.gold.intent)) {
         ++L.decisions;
         L.decisions_right += h.correct;
@@ -222,12 +226,14 @@ void Speech(Ctx& c) {
        << Fixed(min_conf, 2)
        << "), repeated to the driver and never applied. *Costly*: an actuation, a confirmation "
           "or another number heard where none was said (asked-back ones excluded: they apply "
-          "nothing). Latency: from the end of the audio to the transcript, the audio fed in 100 "
+          "nothing); *of them decisions*: a confirmation or modification heard where none was said, which "
+          "would apply at once (the others are requests, which the agent answers with a proposal "
+          "that states the heard value and waits for a yes). Latency: from the end of the audio to the transcript, the audio fed in 100 "
           "ms chunks as a microphone delivers it; *3 s*: the utterances of 2.5-3.5 s. RTF: "
           "decode time over audio length (below 1 keeps up with the microphone).\n\n";
-  c.md << "| SNR | utterances | WER | intent + slots | decisions | asked back | costly | tail p50 "
-          "| tail p99 | tail p99 (3 s) | decode p99 | RTF p99 |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  c.md << "| SNR | utterances | WER | intent + slots | decisions | asked back | costly | of them "
+          "decisions | tail p50 | tail p99 | tail p99 (3 s) | decode p99 | RTF p99 |\n"
+          "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
   std::ofstream dat = c.Csv("speech_by_snr.dat");
   dat << "# snr_db(clean=30) wer intent_pct decisions_pct costly tail_p50 tail_p99 decode_p99\n";
   for (double snr : kSnrs) {
@@ -236,7 +242,8 @@ void Speech(Ctx& c) {
     const double wer = L.words ? 100.0 * L.errors / L.words : 0;
     c.md << "| " << SnrName(snr) << " | " << n << " | " << Fixed(wer, 1) << " % | "
          << Pct(L.correct, n) << " | " << Pct(L.decisions_right, L.decisions) << " | " << L.asked
-         << " | " << L.costly << " | " << Fixed(Percentile(L.tail, 0.5), 0) << " ms | "
+         << " | " << L.costly << " | " << L.costly_decisions << " | "
+         << Fixed(Percentile(L.tail, 0.5), 0) << " ms | "
          << Fixed(Percentile(L.tail, 0.99), 0) << " ms | " << Fixed(Percentile(L.tail_3s, 0.99), 0)
          << " ms | " << Fixed(Percentile(L.decode, 0.99), 0) << " ms | "
          << Fixed(Percentile(L.rtf, 0.99), 2) << " |\n";
@@ -245,6 +252,8 @@ void Speech(Ctx& c) {
         << Percentile(L.tail, 0.5) << " " << Percentile(L.tail, 0.99) << " "
         << Percentile(L.decode, 0.99) << "\n";
   }
+  dat.close();  // gnuplot reads it next
+  csv.close();
   c.md << "\nTargets (issue 28): intent + slots >= 90 % at 10 dB; decisions >= 99 %; 0 costly "
           "misreads; tail p99 <= 300 ms for a 3 s utterance. Every utterance, its transcript and "
           "scores: speech_utterances.csv.\n\n";

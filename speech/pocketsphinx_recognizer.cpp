@@ -44,9 +44,27 @@ class Decoder {
   Decoder(const Decoder&) = delete;
   Decoder& operator=(const Decoder&) = delete;
 
-  // Feeds the audio as a microphone would, 100 ms at a time, and reads the
-  // words and their confidence.
+  // Feeds the audio as a microphone would and reads the words. A fresh
+  // decoder's cepstral mean normalisation starts from the acoustic model's
+  // initial guess and adapts during its first utterance, which is heard
+  // badly for it ("turn on lane keeping" -> "uh on lane keeping"): that one
+  // is decoded twice, and its timing says so (both passes count).
   Result<Transcript> Decode(const Pcm& audio) {
+    if (adapted_) return DecodeOnce(audio);
+    Result<Transcript> first = DecodeOnce(audio);
+    if (!first.ok()) return first;
+    adapted_ = true;
+    Result<Transcript> t = DecodeOnce(audio);
+    if (t.ok()) {
+      t->decode_ms += first->decode_ms;
+      t->tail_ms += first->decode_ms;
+    }
+    return t;
+  }
+
+ private:
+  // 100 ms at a time, as a microphone delivers it.
+  Result<Transcript> DecodeOnce(const Pcm& audio) {
     Transcript t;
     t.audio_s = audio.seconds();
     const auto t0 = SteadyClock::now();
@@ -70,7 +88,6 @@ class Decoder {
     return t;
   }
 
- private:
   explicit Decoder(ps_decoder_t* ps) : ps_(ps) {}
 
   // The lowest posterior of a word in the best path (fillers and silences
@@ -91,6 +108,7 @@ class Decoder {
   }
 
   ps_decoder_t* ps_;
+  bool adapted_ = false;  // an utterance has been heard: the normalisation has adapted
 };
 
 class PocketSphinxRecognizer : public SpeechRecognizer {

@@ -196,14 +196,14 @@ TEST(Replay, ABadAudioLineRunsNothingAndNamesTheLine) {
   EXPECT_FALSE(ParseReplay("{\"audio\": \"a.wav\", \"utterance\": \"yes\"}\n", "r", "").ok());
 }
 
-struct Run {
+struct CliRun {
   int code = -1;
   std::string out, err;
 };
-Run Scadas(const std::string& args, const TempDir& dir) {
+CliRun Scadas(const std::string& args, const TempDir& dir) {
   const std::string err = dir.file("stderr.txt");
   FILE* p = popen((std::string(SCADAS_BINARY) + " " + args + " 2> " + err).c_str(), "r");
-  Run r;
+  CliRun r;
   char buf[4096];
   for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) r.out.append(buf, n);
   const int status = pclose(p);
@@ -215,7 +215,7 @@ Run Scadas(const std::string& args, const TempDir& dir) {
 TEST(ListenCli, PrintsEachTranscriptWithConfidenceAndTiming) {
   TempDir dir;
   std::ofstream(dir.file("gap.wav"), std::ios::binary) << EncodeWav(Say("turn on lane keeping"));
-  Run r = Scadas("listen --json " + dir.file("gap.wav"), dir);
+  CliRun r = Scadas("listen --json " + dir.file("gap.wav"), dir);
   ASSERT_EQ(r.code, 0) << r.err;
   nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["text"], "turn on lane keeping");
@@ -227,12 +227,12 @@ TEST(ListenCli, PrintsEachTranscriptWithConfidenceAndTiming) {
 TEST(ListenCli, ABadFileIsOneErrorLineNamingItAndTheFormat) {
   TempDir dir;
   std::ofstream(dir.file("stereo.wav"), std::ios::binary) << WavHeader(2, 16, 44100);
-  Run r = Scadas("listen " + dir.file("stereo.wav"), dir);
+  CliRun r = Scadas("listen " + dir.file("stereo.wav"), dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.out, "");
   EXPECT_EQ(r.err, "scadas: error: " + dir.file("stereo.wav") +
                        ": it has 2 channels (expected " + kExpectedWav + ")\n");
-  Run missing = Scadas("listen " + dir.file("none.wav"), dir);
+  CliRun missing = Scadas("listen " + dir.file("none.wav"), dir);
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("none.wav"), std::string::npos);
 }
