@@ -299,7 +299,9 @@
     capture = {};
     const c = capture;
     try {
-      c.stream = await navigator.mediaDevices.getUserMedia({ audio: { channelCount: 1, echoCancellation: true, noiseSuppression: true } });
+      // The raw microphone: the browser's echo cancelling, noise suppression
+      // and gain control reshape speech in ways the recogniser was not trained on.
+      c.stream = await navigator.mediaDevices.getUserMedia({ audio: { channelCount: 1, echoCancellation: false, noiseSuppression: false, autoGainControl: false } });
       c.ctx = new AudioContext({ sampleRate: 16000 });
       await c.ctx.audioWorklet.addModule('mic-worklet.js');
       c.node = new AudioWorkletNode(c.ctx, 'mic-capture');

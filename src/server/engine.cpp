@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <random>
 
+#include "scadas/core/sentences.hpp"
 #include "scadas/core/turn_trace.hpp"
 
 namespace scadas::server {
@@ -209,14 +210,16 @@ Result<nlohmann::json> Engine::Turn(ButtonPress button, const std::string& text,
   // Each sentence of the reply as soon as the agent passes it on (streamed
   // and cleared by the guard): the page shows and speaks it before the turn
   // ends. The "turn" message below still carries the whole reply.
-  in.on_sentence = [this, &request_id, client](const std::string& sentence) {
+  bool streamed = false;  // sentences went out (and were spoken) while the reply streamed
+  in.on_sentence = [this, &request_id, client, &streamed](const std::string& sentence) {
+    streamed = true;
     broadcast_(Shared({{"type", "sentence"},
                        {"text", sentence},
                        {"turn", turns_ + 1},
                        {"id", request_id},
                        {"client", client}}),
                false);
-    Speak(sentence, request_id, client);
+    Speak(sentence, turns_ + 1, request_id, client);
   };
   const auto start = Clock::now();
   TurnTrace trace = s_.agent->RunTurn(in);
@@ -242,6 +245,11 @@ Result<nlohmann::json> Engine::Turn(ButtonPress button, const std::string& text,
                                 : heard_confidence               ? "audio"
                                                                  : "utterance"}};
   broadcast_(Shared(m), false);
+  // A reply that did not stream (the local backend) is spoken whole, after
+  // the turn's text is on the pages.
+  if (!streamed) {
+    for (const std::string& s : SplitSentences(trace.response)) Speak(s, trace.turn, request_id, client);
+  }
   Tick(true);  // the command's effect, at once
   return j;
 }
@@ -263,7 +271,8 @@ nlohmann::json Engine::State(int clients) const {
   return j;
 }
 
-void Engine::Speak(const std::string& sentence, const nlohmann::json& request_id, int client) {
+void Engine::Speak(const std::string& sentence, int turn, const nlohmann::json& request_id,
+                   int client) {
   if (s_.synthesizer == nullptr) return;
   Result<Pcm> pcm = s_.synthesizer->Synthesize(sentence, s_.voice);
   if (!pcm.ok()) {
@@ -273,7 +282,7 @@ void Engine::Speak(const std::string& sentence, const nlohmann::json& request_id
   auto wav = std::make_shared<const std::string>(EncodeWav(*pcm));
   broadcast_(Shared({{"type", "speech"},
                      {"text", sentence},
-                     {"turn", turns_ + 1},
+                     {"turn", turn},
                      {"id", request_id},
                      {"client", client},
                      {"bytes", wav->size()}}),

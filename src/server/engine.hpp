@@ -60,7 +60,7 @@ class Engine {
   nlohmann::json PendingJson() const;
   nlohmann::json TelemetryMessage();
   // On-board speech out: a "speech" message and the sentence's WAV.
-  void Speak(const std::string& sentence, const nlohmann::json& request_id, int client);
+  void Speak(const std::string& sentence, int turn, const nlohmann::json& request_id, int client);
 
   DriveSession s_;
   ServerOptions o_;

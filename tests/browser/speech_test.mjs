@@ -23,7 +23,9 @@ function fail(message) { throw new Error(message); }
 // The words each tablet's microphone hears, and how long (s) to hold the button.
 function say(name, words) {
   const wav = path.join(tmp, name + '.wav');
-  const seconds = parseFloat(execFileSync(speak, [wav, words, 'en-us+f3']).toString());
+  // 1.5 s of silence first: the page opens the microphone (and the fake one
+  // starts its file) when the button goes down, and its capture takes a moment.
+  const seconds = parseFloat(execFileSync(speak, [wav, words, 'en-us+f3', '1.5']).toString());
   return { wav, seconds };
 }
 const request = say('request', 'set the speed to sixty');
@@ -73,7 +75,8 @@ try {
   await hold(a, request.seconds);
   for (const [name, page] of [['A', a], ['B', b]]) {
     await page.waitForFunction(() => !document.getElementById('proposal').hidden, null, { timeout: 20000 })
-      .catch(() => fail(`tablet ${name}: no proposal after push-to-talk`));
+      .catch(async () => fail(`tablet ${name}: no proposal after push-to-talk (voice: "${await page.textContent('#voice')}", ` +
+        `dialogue: ${JSON.stringify(await page.$$eval('.msg .bubble', (els) => els.map((e) => e.textContent)))})`));
     const said = await youSaid(page);
     log(name, 'driver turn:', JSON.stringify(said), 'proposal:', await page.textContent('#proposal-text'));
     if (!said.some((s) => /speed.*sixty/.test(s))) fail(`tablet ${name}: transcript missing, got ${JSON.stringify(said)}`);
