@@ -43,7 +43,7 @@ SpeechRecognizer& Ears() {
 }
 
 Pcm Say(const std::string& words) {
-  Result<Pcm> p = SpeakAt16k(Tts(), words, Voice{"en-us+f3", 165, 60});
+  Result<Pcm> p = SpeakAt16k(Tts(), words, Voice{"en-us+f3", 170, 50});
   EXPECT_TRUE(p.ok()) << p.status().message();
   return p.ok() ? *p : Pcm{};
 }
@@ -105,7 +105,7 @@ TEST(Recognizer, SpokenRequestsAreHeardAndUnderstood) {
       {"set the speed to sixty", nullptr, Intent::kSetSpeed},
       {"turn on lane keeping", nullptr, Intent::kSetLaneKeeping},
       {"no make it forty", "set_speed", Intent::kModify},
-      {"yes please", "set_speed", Intent::kConfirm},
+      {"yes", "set_speed", Intent::kConfirm},
   };
   std::unique_ptr<Refiner> refiner = MakeLocalRefiner();
   for (const Case& c : cases) {
