@@ -167,7 +167,11 @@ TEST(Replay, SpokenLinesAreHeardAndRun) {
   ASSERT_TRUE(turns.ok()) << turns.status().message();
   ScriptedSessionOptions o;
   o.start = testing::DowntownTelemetry();
-  o.recognizer = &Ears();
+  // A recogniser of its own, as `scadas replay` has: what it hears depends
+  // on what it heard before (its normalisation adapts), docs/speech.md.
+  Result<std::unique_ptr<SpeechRecognizer>> ears = MakePocketSphinxRecognizer();
+  ASSERT_TRUE(ears.ok()) << ears.status().message();
+  o.recognizer = ears->get();
   Result<std::vector<TurnTrace>> traces =
       RunScriptedSession("spoken.jsonl", *turns, MakeLocalModules(), nullptr, o);
   ASSERT_TRUE(traces.ok()) << traces.status().message();
