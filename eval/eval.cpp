@@ -24,7 +24,8 @@ const std::vector<SectionEntry>& Sections() {
   static const std::vector<SectionEntry> kSections = {
       {"speed", "speed table", SpeedTable, SpeedTableSteps},
       {"revisits", "revisit consistency", Revisits, RevisitsSteps},
-      {"latency", "latency (local)", LocalLatency, [](const EvalOptions&) { return kLocalLatencySteps; }},
+      {"latency", "latency (local)", LocalLatency,
+       [](const EvalOptions&) { return kLocalLatencySteps; }},
       {"model-latency", "latency (fake model)", ModelLatency,
        [](const EvalOptions&) { return kModelLatencySteps; }},
       {"tokens", "tokens", Tokens, [](const EvalOptions&) { return kTokensSteps; }},

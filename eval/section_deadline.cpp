@@ -110,7 +110,8 @@ void Deadline(Ctx& c) {
       row.lines += about > 0;
       row.model_calls += t.llm_calls();
       const bool aside = t.model && t.model->standing == ModelStanding::kSetAside;
-      if (t.model && t.model->set_aside_this_turn && row.set_aside_at == 0) row.set_aside_at = i + 1;
+      if (t.model && t.model->set_aside_this_turn && row.set_aside_at == 0)
+        row.set_aside_at = i + 1;
       csv << "\"" << s.label << "\"," << i + 1 << "," << Fixed(first.back(), 3) << "," << about
           << "," << (aside ? "set_aside" : "in_use") << "\n";
     }

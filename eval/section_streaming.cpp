@@ -51,7 +51,8 @@ void Streaming(Ctx& c) {
   std::optional<RenderedScenario> shot = RenderScenario(c, "highway", Weather::kFog);
   // The paper's chain first, then each change on its own, then both (the default).
   const Mode modes[] = {
-      {"whole, refiner always (the paper's chain)", false, OpenAiBackendOptions::RefinerUse::kAlways},
+      {"whole, refiner always (the paper's chain)", false,
+       OpenAiBackendOptions::RefinerUse::kAlways},
       {"streamed, refiner always", true, OpenAiBackendOptions::RefinerUse::kAlways},
       {"whole, refiner when unsure", false, OpenAiBackendOptions::RefinerUse::kWhenGrammarUnsure},
       {"streamed, refiner when unsure (the default)", true,
@@ -65,7 +66,8 @@ void Streaming(Ctx& c) {
   };
   std::ofstream csv = c.Csv("first_word.csv");
   csv << "mode,turn,first_sentence_s,turn_s,model_calls\n";
-  c.md << "| turn | mode | first word (s) | whole turn (s) | model calls |\n|---|---|---|---|---|\n";
+  c.md
+      << "| turn | mode | first word (s) | whole turn (s) | model calls |\n|---|---|---|---|---|\n";
   std::ofstream dat(c.out / "first_word.dat");
   dat << "# case whole streamed whole_unsure streamed_unsure paper\n";
   std::map<std::string, std::map<std::string, double>> medians;
@@ -122,16 +124,17 @@ void Streaming(Ctx& c) {
   }
   dat.close();
   c.Wrote((c.out / "first_word.dat").string());
-  c.PlotOrNote("first_word",
-               "set title 'Time to the first spoken word (model at 0.5 s + 30 tokens/s)'\n"
-               "set style data histograms\nset style histogram clustered gap 1\n"
-               "set style fill solid 0.85 border -1\nset ylabel 'seconds'\nset grid ytics\n"
-               "set key outside below horizontal maxrows 3 font ',9'\nset yrange [0:*]\n"
-               "set xtics nomirror\n"
-               "plot 'first_word.dat' using 3:xtic(2) title 'whole, refiner always (paper chain)', "
-               "'' using 4 title 'streamed, refiner always', '' using 5 title 'whole, refiner when unsure', "
-               "'' using 6 title 'streamed, refiner when unsure (default)', "
-               "'' using 7 title 'paper (conversational)'");
+  c.PlotOrNote(
+      "first_word",
+      "set title 'Time to the first spoken word (model at 0.5 s + 30 tokens/s)'\n"
+      "set style data histograms\nset style histogram clustered gap 1\n"
+      "set style fill solid 0.85 border -1\nset ylabel 'seconds'\nset grid ytics\n"
+      "set key outside below horizontal maxrows 3 font ',9'\nset yrange [0:*]\n"
+      "set xtics nomirror\n"
+      "plot 'first_word.dat' using 3:xtic(2) title 'whole, refiner always (paper chain)', "
+      "'' using 4 title 'streamed, refiner always', '' using 5 title 'whole, refiner when unsure', "
+      "'' using 6 title 'streamed, refiner when unsure (default)', "
+      "'' using 7 title 'paper (conversational)'");
 }
 
 }  // namespace scadas::eval

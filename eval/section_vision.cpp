@@ -117,8 +117,9 @@ void VisionAccuracy(Ctx& c) {
       "'reliability_rendered.dat' using 1:2:(0.8 + sqrt($3)/3) title 'rendered' with points pt 7 "
       "ps variable lc rgb '#1f77b4'";
   if (real_series) {
-    plot += ", 'reliability_real.dat' using 1:2:(0.8 + sqrt($3)/3) title 'real photos' with points "
-            "pt 5 ps variable lc rgb '#d62728'";
+    plot +=
+        ", 'reliability_real.dat' using 1:2:(0.8 + sqrt($3)/3) title 'real photos' with points "
+        "pt 5 ps variable lc rgb '#d62728'";
   }
   c.PlotOrNote("vision_reliability", plot + "\n");
   c.progress->Step("vision: real photos");

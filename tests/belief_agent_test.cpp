@@ -7,11 +7,11 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "camera_car.hpp"
 #include "scadas/agent/agent.hpp"
 #include "scadas/memory/scene_memory.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
-#include "camera_car.hpp"
 #include "test_fixtures.hpp"
 
 namespace scadas {
@@ -76,9 +76,10 @@ TEST(BeliefAgent, FogLiftingAtAPlaceChangesTheRecommendationAndSaysWhy) {
   // lifts altogether.
   {
     TempDir dir;
-    RunScript({"highway", "place_1", RoadType::kHighway, View(RoadType::kHighway, Weather::kFog, 80),
-               View(RoadType::kHighway, Weather::kFog, 400), "visibility is"},
-              dir.file("memory.db"));
+    RunScript(
+        {"highway", "place_1", RoadType::kHighway, View(RoadType::kHighway, Weather::kFog, 80),
+         View(RoadType::kHighway, Weather::kFog, 400), "visibility is"},
+        dir.file("memory.db"));
   }
   TempDir dir;
   RunScript({"downtown", "place_1", RoadType::kUrban, View(RoadType::kUrban, Weather::kFog, 80),
@@ -87,8 +88,8 @@ TEST(BeliefAgent, FogLiftingAtAPlaceChangesTheRecommendationAndSaysWhy) {
 }
 
 TEST(BeliefAgent, RainStartingAtAPlaceChangesTheRecommendationAndSaysWhy) {
-  for (const auto& [scenario, road] : {std::pair{"highway", RoadType::kHighway},
-                                       std::pair{"downtown", RoadType::kUrban}}) {
+  for (const auto& [scenario, road] :
+       {std::pair{"highway", RoadType::kHighway}, std::pair{"downtown", RoadType::kUrban}}) {
     TempDir dir;
     RunScript({scenario, "place_1", road, View(road, Weather::kClear, 0),
                View(road, Weather::kRain, 0), "it is raining"},

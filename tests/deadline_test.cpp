@@ -77,7 +77,8 @@ int LinesAboutTheModel(const std::vector<std::string>& said) {
   }));
 }
 
-TEST(Deadline, ASlowNeverOrNonsenseModelIsAnsweredOnBoardBeforeItsReplyAndTheLateReplyIsNeverSpoken) {
+TEST(Deadline,
+     ASlowNeverOrNonsenseModelIsAnsweredOnBoardBeforeItsReplyAndTheLateReplyIsNeverSpoken) {
   // The slow model's reply carries a word the on-board answer never says.
   for (ServerVariant v : {ServerVariant::kSlow, ServerVariant::kNever, ServerVariant::kNonsense}) {
     auto model = std::make_shared<testing::ScriptedChatModel>();
@@ -91,7 +92,8 @@ TEST(Deadline, ASlowNeverOrNonsenseModelIsAnsweredOnBoardBeforeItsReplyAndTheLat
     for (int i = 0; i < 4; ++i) {
       std::vector<std::string> said;
       auto t0 = std::chrono::steady_clock::now();
-      TurnTrace t = d.Say(i % 2 ? "what is my set speed" : "could you recommend a safe speed", &said);
+      TurnTrace t =
+          d.Say(i % 2 ? "what is my set speed" : "could you recommend a safe speed", &said);
       const double whole_ms =
           std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
       // The reply's first sentence (or, when nothing streamed, the whole

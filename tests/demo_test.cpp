@@ -1,6 +1,5 @@
 // The agent driving real SUMO through the bridge, and the demo end to end.
 #include "scadas/demo/demo.hpp"
-#include "scadas/vision/local_scene_analyzer.hpp"
 
 #include <fcntl.h>
 #include <gtest/gtest.h>
@@ -20,6 +19,7 @@
 #include "scadas/memory/scene_memory.hpp"
 #include "scadas/sim/sim_bridge.hpp"
 #include "scadas/sim/sumo_vehicle.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 
 extern char** environ;
 

@@ -1,6 +1,5 @@
 // The openai backend end to end: the agent, a virtual vehicle, and a scripted
 // model behind a real HTTP test server.
-#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/backends/openai/llm_backend.hpp"
 
 #include <gtest/gtest.h>
@@ -11,6 +10,7 @@
 #include <filesystem>
 
 #include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "support/chat_test_server.hpp"
 #include "support/scripted_chat_model.hpp"
@@ -202,7 +202,8 @@ TEST(OpenAiBackend, ModelReofferingATurnedDownValueIsRefused) {
   Result<Response> r = TurnedDown().Respond(server);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   ASSERT_TRUE(r->usage.fallback.has_value());
-  EXPECT_NE(r->usage.fallback->detail.find("turned down here"), std::string::npos) << r->usage.fallback->detail;
+  EXPECT_NE(r->usage.fallback->detail.find("turned down here"), std::string::npos)
+      << r->usage.fallback->detail;
   EXPECT_FALSE(r->proposal.has_value()) << r->proposal->arguments.dump();  // the local answer
 }
 
@@ -324,7 +325,8 @@ std::vector<int> TokensPerTurn(HistoryMode mode, const char* module, int turns) 
   const char* script[] = {"recommend a safe speed", "make it 25 instead", "what is my set speed",
                           "keep more distance", "nah leave it"};
   for (int i = 0; i < turns; ++i) {
-    TurnTrace t = h.Say(script[i % 5], i == 0 ? std::optional<SceneFacts>(RainScene()) : std::nullopt);
+    TurnTrace t =
+        h.Say(script[i % 5], i == 0 ? std::optional<SceneFacts>(RainScene()) : std::nullopt);
     tokens.push_back(t.modules[module].tokens_in);
   }
   return tokens;

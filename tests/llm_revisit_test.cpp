@@ -29,15 +29,16 @@ using testing::ChatTestServer;
 using testing::ModuleOf;
 using testing::ReceivedRequest;
 
-constexpr double kTextDelayS = 1.5;   // the paper's text modules took 1-3 s
-constexpr double kVisionDelayS = 8;   // and its vision call 8-17 s
+constexpr double kTextDelayS = 1.5;  // the paper's text modules took 1-3 s
+constexpr double kVisionDelayS = 8;  // and its vision call 8-17 s
 
 double SecondsSince(Clock::time_point t0) {
   return std::chrono::duration<double>(Clock::now() - t0).count();
 }
 
 // Sends `requests` one after another, as the paper's chain ran its modules.
-double PaperChainSeconds(const std::string& base_url, const std::vector<ReceivedRequest>& requests) {
+double PaperChainSeconds(const std::string& base_url,
+                         const std::vector<ReceivedRequest>& requests) {
   LlmConfig c;
   c.base_url = base_url;
   c.api_key = "test-double";
@@ -112,22 +113,27 @@ TEST(OpenAiRevisit, AMemoryHitTurnTakesUnderAQuarterOfThePaperChain) {
   ASSERT_TRUE(decided.command->ok);
 
   // Around the loop and back to the same spot.
-  ASSERT_TRUE(vehicle.Override({{"edge", place->ego.edge}, {"lane", place->ego.lane},
-                                {"pos_m", place->ego.pos_m}}).ok());
+  ASSERT_TRUE(
+      vehicle
+          .Override(
+              {{"edge", place->ego.edge}, {"lane", place->ego.lane}, {"pos_m", place->ego.pos_m}})
+          .ok());
   size_t before = server.requests().size();
   t0 = Clock::now();
   TurnTrace revisit = agent.RunTurn({ask, std::nullopt, again->jpeg});
   double revisit_s = SecondsSince(t0);
   std::vector<ReceivedRequest> all = server.requests();
   int revisit_vision_calls = 0;
-  for (size_t i = before; i < all.size(); ++i) revisit_vision_calls += ModuleOf(all[i].Json()) == "vision";
+  for (size_t i = before; i < all.size(); ++i)
+    revisit_vision_calls += ModuleOf(all[i].Json()) == "vision";
 
   // The paper's chain for the same question: every module's call, in turn.
   double chain_s = PaperChainSeconds(server.base_url(), first_requests);
-  std::printf("[ figures  ] first visit %.2f s (%zu calls), revisit %.2f s (%zu calls, vision %d), "
-              "paper-style sequential chain %.2f s; revisit / chain = %.2f\n",
-              first_s, first_requests.size(), revisit_s, all.size() - before,
-              revisit_vision_calls, chain_s, revisit_s / chain_s);
+  std::printf(
+      "[ figures  ] first visit %.2f s (%zu calls), revisit %.2f s (%zu calls, vision %d), "
+      "paper-style sequential chain %.2f s; revisit / chain = %.2f\n",
+      first_s, first_requests.size(), revisit_s, all.size() - before, revisit_vision_calls, chain_s,
+      revisit_s / chain_s);
 
   EXPECT_EQ(revisit.scene_source, "memory");
   EXPECT_EQ(revisit_vision_calls, 0);

@@ -69,8 +69,8 @@ TEST(RealPhotoPlan, NoRainOrFogPhotoIsPlannedAsADryClearRoadAndMostClearOnesAre)
       clear_kept += DryAndClear(p.plan);
     } else {
       ++wet_photos;
-      EXPECT_FALSE(DryAndClear(p.plan)) << p.file << " (" << ToString(p.truth)
-                                        << ") is planned as a dry, clear road";
+      EXPECT_FALSE(DryAndClear(p.plan))
+          << p.file << " (" << ToString(p.truth) << ") is planned as a dry, clear road";
     }
   }
   EXPECT_GT(wet_photos, 0);

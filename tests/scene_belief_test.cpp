@@ -127,8 +127,7 @@ TEST(SceneBelief, NightFallingIsAChange) {
   SceneBelief b;
   for (int i = 0; i < 8; ++i) b.Observe(Frame(i * 0.5, Weather::kClear, 0.9, 1000));
   const SceneFacts day = b.MostLikely();
-  for (int i = 8; i < 16; ++i)
-    b.Observe(Frame(i * 0.5, Weather::kClear, 0.9, 1000, Light::kNight));
+  for (int i = 8; i < 16; ++i) b.Observe(Frame(i * 0.5, Weather::kClear, 0.9, 1000, Light::kNight));
   EXPECT_EQ(b.MostLikely().light, Light::kNight);
   EXPECT_FALSE(b.SameConditions(day));
 }

@@ -1,7 +1,6 @@
 // scadas serve over real loopback sockets: the HTTP API, WebSocket messages,
 // bad input, size limits, two clients seeing one vehicle, Origin and token.
 #include "scadas/server/server.hpp"
-#include "scadas/sim/virtual_vehicle.hpp"
 
 #include <gtest/gtest.h>
 #include <signal.h>
@@ -13,6 +12,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "scadas/sim/virtual_vehicle.hpp"
 #include "server_fixture.hpp"
 
 namespace {

@@ -14,9 +14,9 @@
 
 #include "frame_signals.hpp"
 #include "image_decode.hpp"
-#include "scene_classification.hpp"
 #include "scadas/core/clock.hpp"
 #include "scadas/core/process_tuning.hpp"
+#include "scene_classification.hpp"
 
 namespace scadas {
 namespace {

@@ -23,8 +23,8 @@ RoadType ClassifyRoad(const SceneSignals& s);
 Light ClassifyLight(const SceneSignals& s);
 
 struct SceneClassification {
-  SceneAnalysis analysis;      // facts, confidence, weather_p, unsure, description
-  double weather_novelty = 0;  // how unlike the model's training frames (SceneSignals)
+  SceneAnalysis analysis;                 // facts, confidence, weather_p, unsure, description
+  double weather_novelty = 0;             // how unlike the model's training frames (SceneSignals)
   double dry_evidence = 0, open_air = 0;  // what held the call (ClearAirEvidence)
 };
 

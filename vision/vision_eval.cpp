@@ -130,8 +130,9 @@ std::string Fixed3(double v) {
 std::string WeatherCalibration::Markdown() const {
   std::ostringstream o;
   o << "weather calibration over " << frames << " frames: ECE " << Fixed3(ece) << ", Brier "
-    << Fixed3(brier) << ", log loss " << Fixed3(log_loss) << "; wrong weather at confidence >= 0.8: "
-    << confident_wrong << "; unsure: " << unsure << "\n\n";
+    << Fixed3(brier) << ", log loss " << Fixed3(log_loss)
+    << "; wrong weather at confidence >= 0.8: " << confident_wrong << "; unsure: " << unsure
+    << "\n\n";
   o << "| confidence | frames | mean confidence | accuracy |\n|---|---:|---:|---:|\n";
   for (const ReliabilityBin& b : bins) {
     if (b.frames == 0) continue;
@@ -150,9 +151,12 @@ nlohmann::json WeatherCalibration::ToJson() const {
                   {"mean_confidence", b.mean_confidence},
                   {"accuracy", b.accuracy}});
   }
-  return {{"frames", frames},     {"ece", ece},
-          {"brier", brier},       {"log_loss", log_loss},
-          {"confident_wrong", confident_wrong}, {"unsure", unsure},
+  return {{"frames", frames},
+          {"ece", ece},
+          {"brier", brier},
+          {"log_loss", log_loss},
+          {"confident_wrong", confident_wrong},
+          {"unsure", unsure},
           {"bins", bs}};
 }
 

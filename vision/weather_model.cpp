@@ -81,10 +81,14 @@ Weather WeatherOfClass(int k) {
 
 int ClassOfWeather(Weather w) {
   switch (w) {
-    case Weather::kClear: return 0;
-    case Weather::kRain: return 1;
-    case Weather::kFog: return 2;
-    default: return -1;
+    case Weather::kClear:
+      return 0;
+    case Weather::kRain:
+      return 1;
+    case Weather::kFog:
+      return 2;
+    default:
+      return -1;
   }
 }
 
@@ -99,27 +103,12 @@ const std::vector<std::string>& WeatherFeatureNames() {
 
 std::vector<double> WeatherFeatures(const SceneSignals& s) {
   const double vis = 3.912 / std::max(s.haze_beta, 1e-5);
-  return {s.sky_saturation,
-          s.blue_sky,
-          s.saturation,
-          s.dark_channel,
-          s.airlight,
-          s.contrast,
-          std::log10(std::clamp(vis, 5.0, 1e4)),
-          100 * std::abs(s.streaks_slant - s.streaks_mirror),
-          s.road_vertical,
-          s.mirror_corr,
-          s.road_glare,
-          s.fine_detail,
-          s.sky_luma_std,
-          s.light_halo,
-          s.mean_luma / 255,
-          s.top_luma / 255,
-          s.edge_density,
-          s.night ? 1.0 : 0.0,
+  return {s.sky_saturation, s.blue_sky, s.saturation, s.dark_channel, s.airlight, s.contrast,
+          std::log10(std::clamp(vis, 5.0, 1e4)), 100 * std::abs(s.streaks_slant - s.streaks_mirror),
+          s.road_vertical, s.mirror_corr, s.road_glare, s.fine_detail, s.sky_luma_std, s.light_halo,
+          s.mean_luma / 255, s.top_luma / 255, s.edge_density, s.night ? 1.0 : 0.0,
           // The hand-set scores of earlier versions: thresholds in one number.
-          std::clamp(s.rain_score, -10.0, 10.0),
-          std::clamp(s.fog_score, -10.0, 10.0)};
+          std::clamp(s.rain_score, -10.0, 10.0), std::clamp(s.fog_score, -10.0, 10.0)};
 }
 
 std::array<double, kWeatherClasses> RawProbabilities(const WeatherModel& m,
@@ -264,10 +253,14 @@ nlohmann::json WeatherModel::ToJson() const {
                        {"novelty_mean", class_mean[k]},
                        {"novelty_scale", class_scale[k]}});
   }
-  return {{"features", features},       {"mean", mean},
-          {"scale", scale},             {"temperature", temperature},
-          {"soft_novelty", soft_novelty}, {"max_novelty", max_novelty},
-          {"classes", classes},         {"provenance", provenance}};
+  return {{"features", features},
+          {"mean", mean},
+          {"scale", scale},
+          {"temperature", temperature},
+          {"soft_novelty", soft_novelty},
+          {"max_novelty", max_novelty},
+          {"classes", classes},
+          {"provenance", provenance}};
 }
 
 const WeatherModel& DefaultWeatherModel() {
@@ -357,8 +350,9 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
       ws += train[i].weight;
       for (size_t j = 0; j < n; ++j) mu[j] += train[i].weight * z[i][j];
     }
-    if (ws <= 0) return Status::InvalidArgument("no training sample of " +
-                                                std::string(ToString(WeatherOfClass(k))));
+    if (ws <= 0)
+      return Status::InvalidArgument("no training sample of " +
+                                     std::string(ToString(WeatherOfClass(k))));
     for (double& v : mu) v /= ws;
     for (size_t i = 0; i < train.size(); ++i) {
       if (train[i].label != k) continue;
@@ -366,7 +360,8 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
     }
     m.class_mean[k] = mu;
     m.class_scale[k].resize(n);
-    for (size_t j = 0; j < n; ++j) m.class_scale[k][j] = std::max(std::sqrt(var[j]), kClassScaleFloor);
+    for (size_t j = 0; j < n; ++j)
+      m.class_scale[k][j] = std::max(std::sqrt(var[j]), kClassScaleFloor);
   }
   std::vector<double> nov;
   for (const WeatherSample& s : train) nov.push_back(Novelty(m, s.x));

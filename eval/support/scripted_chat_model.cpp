@@ -38,8 +38,9 @@ CannedReply ScriptedChatModel::operator()(const ReceivedRequest& req) {
   // endpoint answers, never a crash of the whole server.
   if (!body.is_object() || !body.contains("messages") || !body["messages"].is_array() ||
       body["messages"].empty()) {
-    return CannedReply{404, R"({"error":{"message":"not found","type":"invalid_request_error"}})",
-                       {}, 0, false, {}};
+    return CannedReply{404,   R"({"error":{"message":"not found","type":"invalid_request_error"}})",
+                       {},    0,
+                       false, {}};
   }
   std::string module = ModuleOf(body);
   int prompt_tokens = counter.CountMessages(body["messages"]) +
@@ -122,8 +123,8 @@ CannedReply ScriptedChatModel::operator()(const ReceivedRequest& req) {
     } else if (name == "set_following_distance") {
       reply["reply"] = "Following distance has been set to " + args["gap"].dump() + " of 4.";
     } else if (name == "set_lane_keeping") {
-      reply["reply"] = std::string("Lane keeping is now ") +
-                       (args.value("enabled", false) ? "on." : "off.");
+      reply["reply"] =
+          std::string("Lane keeping is now ") + (args.value("enabled", false) ? "on." : "off.");
     } else {
       reply["reply"] = "Speed has been set to " + args["speed"].dump() + " MPH.";
     }

@@ -23,8 +23,9 @@ std::optional<CannedReply> Nonsense(const std::string& module) {
 CannedReply ContextError(int prompt_tokens) {
   nlohmann::json j = {{"error",
                        {{"code", 400},
-                        {"message", "the request exceeds the available context size, try "
-                                    "increasing it"},
+                        {"message",
+                         "the request exceeds the available context size, try "
+                         "increasing it"},
                         {"type", "exceed_context_size_error"},
                         {"n_prompt_tokens", prompt_tokens},
                         {"n_ctx", kSmallContextTokens}}}};
@@ -122,9 +123,10 @@ Result<ServerVariant> ParseServerVariant(const std::string& name) {
 std::string SseBody(const std::string& content, const nlohmann::json& usage,
                     size_t chars_per_chunk) {
   auto event = [](const nlohmann::json& delta, const nlohmann::json& finish) {
-    nlohmann::json chunk = {{"id", "chatcmpl-test"},
-                            {"object", "chat.completion.chunk"},
-                            {"choices", {{{"index", 0}, {"delta", delta}, {"finish_reason", finish}}}}};
+    nlohmann::json chunk = {
+        {"id", "chatcmpl-test"},
+        {"object", "chat.completion.chunk"},
+        {"choices", {{{"index", 0}, {"delta", delta}, {"finish_reason", finish}}}}};
     return "data: " + chunk.dump() + "\n\n";
   };
   std::string out = event({{"role", "assistant"}, {"content", ""}}, nullptr);
@@ -177,7 +179,8 @@ ChatTestServer::Handler VariantHandler(ServerVariant v, std::shared_ptr<Scripted
     if (agent && v == ServerVariant::kSlow) reply.delay_s = kSlowAnswerS;
     if (agent && v == ServerVariant::kNever) reply.delay_s = -1;
     if (v == ServerVariant::kIgnoresFormat && body.contains("response_format")) {
-      reply = TextReply("Sure! I think that's fine, let me know if you need anything else.", 50, 14);
+      reply =
+          TextReply("Sure! I think that's fine, let me know if you need anything else.", 50, 14);
     }
     nlohmann::json j = nlohmann::json::parse(reply.body, nullptr, false);
     if (v == ServerVariant::kNoUsage && j.is_object()) {
@@ -242,9 +245,10 @@ ChatTestServer::Handler PacedHandler(std::shared_ptr<ScriptedChatModel> model, P
       return reply;
     }
     auto event = [](const nlohmann::json& delta, const nlohmann::json& finish) {
-      nlohmann::json chunk = {{"id", "chatcmpl-paced"},
-                              {"object", "chat.completion.chunk"},
-                              {"choices", {{{"index", 0}, {"delta", delta}, {"finish_reason", finish}}}}};
+      nlohmann::json chunk = {
+          {"id", "chatcmpl-paced"},
+          {"object", "chat.completion.chunk"},
+          {"choices", {{{"index", 0}, {"delta", delta}, {"finish_reason", finish}}}}};
       return "data: " + chunk.dump() + "\n\n";
     };
     CannedReply paced;

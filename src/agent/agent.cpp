@@ -180,7 +180,8 @@ Status Agent::CheckHeardDecision(const RefinedQuery& q, const FunctionCall& call
 }
 
 std::optional<RememberedView> Agent::RememberView(const Telemetry& t, TurnTrace* tr) {
-  if (options_.memory == nullptr || !options_.reuse_remembered_views || !frame_) return std::nullopt;
+  if (options_.memory == nullptr || !options_.reuse_remembered_views || !frame_)
+    return std::nullopt;
   if (!t.valid || t.edge.empty()) return std::nullopt;  // no map anchor: no "here"
   Stopwatch sw(*options_.clock);
   Result<std::optional<RememberedView>> v = options_.memory->RecallSameView(t, *frame_);
@@ -337,15 +338,16 @@ void Agent::TakeWeatherFact(Weather w, const Telemetry& t, TurnTrace* tr) {
   o.telemetry = t;
   o.facts = f;
   o.description = "the driver said: " + std::string(ToString(w));
-  if (Result<long long> id = options_.memory->RecordScene(o); !id.ok()) NoteUnsaved(id.status(), tr);
+  if (Result<long long> id = options_.memory->RecordScene(o); !id.ok())
+    NoteUnsaved(id.status(), tr);
 }
 
 ActuationOutcome Agent::Actuate(const RefinedQuery& q, bool pressed, const Telemetry& t,
                                 TurnTrace* tr) {
   ActuationOutcome out;
   Stopwatch sw(*options_.clock);
-  Result<ActuatorDecision> d = pressed ? PressedConfirm(gate_.pending())
-                                       : modules_.actuator->Decide(q, gate_.pending(), t);
+  Result<ActuatorDecision> d =
+      pressed ? PressedConfirm(gate_.pending()) : modules_.actuator->Decide(q, gate_.pending(), t);
   if (!pressed) tr->modules["actuator"].ms = sw.ms();
   if (d.ok()) Account("actuator", d->usage, tr);
   if (!d.ok()) {
@@ -449,8 +451,7 @@ void SayBeforeTheQuestion(const std::string& sentence, std::string* reply) {
 
 }  // namespace
 
-void Agent::Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
-                   TurnTrace* tr) {
+void Agent::Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx, TurnTrace* tr) {
   const Metadata& m = q.metadata;
   if (options_.memory == nullptr) return;
   if (m.intent != Intent::kRecommendSpeed && m.intent != Intent::kAuditHistory) return;
@@ -537,7 +538,6 @@ bool Agent::AddDecisions(const AuditFilter& f, const Telemetry& t, TurnContext* 
   return true;
 }
 
-
 std::string Agent::FleetSentence(const Telemetry& t, const TurnContext& ctx,
                                  const SpeedRecommendation& policy, TurnTrace* tr) {
   if (options_.memory == nullptr || t.edge.empty()) return "";
@@ -554,13 +554,13 @@ std::string Agent::FleetSentence(const Telemetry& t, const TurnContext& ctx,
   if (!*fleet) return "";
   std::string words = FleetWords(**fleet, ctx.scene, policy, kFleetMinDrivers);
   tr->notes.push_back("fleet: " + std::to_string((*fleet)->drivers) + " drivers here, median " +
-                      std::to_string(static_cast<int>(std::round((*fleet)->median_mph))) +
-                      " mph" + (words.empty() ? " (not said)" : ""));
+                      std::to_string(static_cast<int>(std::round((*fleet)->median_mph))) + " mph" +
+                      (words.empty() ? " (not said)" : ""));
   return words;
 }
 
-std::optional<long long> Agent::RecordRecommendation(const Telemetry& t,
-                                                     const Response& r, TurnTrace* tr) {
+std::optional<long long> Agent::RecordRecommendation(const Telemetry& t, const Response& r,
+                                                     TurnTrace* tr) {
   if (options_.memory == nullptr) return std::nullopt;
   Result<long long> scene =
       options_.memory->RecordScene(Observation(frame_, t, scene_, scene_description_));
@@ -768,7 +768,8 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
     if (recommending) tr.planned_scene = ctx.scene;
   }
   if (tr.command) {
-    spdlog::info("turn {}: {} -> {}", tr.turn, tr.command->call.name, tr.command->ok ? "ok" : tr.command->error);
+    spdlog::info("turn {}: {} -> {}", tr.turn, tr.command->call.name,
+                 tr.command->ok ? "ok" : tr.command->error);
   }
   vehicle_->AdvanceBetweenTurns();
   return tr;

@@ -53,9 +53,12 @@ std::optional<Weather> HeardWeatherFact(const std::string& utterance) {
   std::string u;
   for (char c : utterance) {
     const unsigned char uc = static_cast<unsigned char>(c);
-    if (std::isalpha(uc) || c == ' ') u += static_cast<char>(std::tolower(uc));
-    else if (c == '\'') continue;  // "it's" -> "its"
-    else u += ' ';
+    if (std::isalpha(uc) || c == ' ')
+      u += static_cast<char>(std::tolower(uc));
+    else if (c == '\'')
+      continue;  // "it's" -> "its"
+    else
+      u += ' ';
   }
   // Collapse spaces and trim.
   std::string t;

@@ -245,7 +245,8 @@ BeliefSnapshot SceneBelief::Snapshot() const {
     if (p_[best] >= 0.4) s.weather_call = kWeathers[best];
   }
   s.p_night = p_night_;
-  if (frames_ > 0 && std::abs(p_night_ - 0.5) > 0.1) s.light = p_night_ > 0.5 ? Light::kNight : Light::kDay;
+  if (frames_ > 0 && std::abs(p_night_ - 0.5) > 0.1)
+    s.light = p_night_ > 0.5 ? Light::kNight : Light::kDay;
   if (std::optional<double> mid = Median()) {
     s.visibility_mid_m = *mid;
     s.visibility_low_m = *mid / Error();
@@ -257,7 +258,8 @@ BeliefSnapshot SceneBelief::Snapshot() const {
   s.last_reset = last_reset_;
   s.driver_weather = driver_weather_;
   s.source = source_;
-  s.assumes_wet = WetPossible() && s.weather_call != Weather::kRain && s.weather_call != Weather::kFog;
+  s.assumes_wet =
+      WetPossible() && s.weather_call != Weather::kRain && s.weather_call != Weather::kFog;
   return s;
 }
 
@@ -351,8 +353,7 @@ std::string SceneBelief::DoubtClause() const {
   } else if (s.assumes_wet && signal.fog_lights.empty()) {
     parts.push_back("I can't tell for sure whether the road is dry, so I'm assuming a wet one");
   }
-  if (s.visibility_low_m && s.visibility_mid_m && Error() > 1.05 &&
-      *s.visibility_mid_m < 1000) {
+  if (s.visibility_low_m && s.visibility_mid_m && Error() > 1.05 && *s.visibility_mid_m < 1000) {
     parts.push_back("visibility looks like " + VisibilityWords(*s.visibility_mid_m) +
                     ", but I can't measure it exactly, so I'm planning for " +
                     VisibilityWords(*s.visibility_low_m));

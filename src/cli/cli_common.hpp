@@ -24,7 +24,7 @@ struct GlobalOptions {
   bool no_memory = false;
   std::string driver = kDefaultDriver;  // whose rows are written and answered for
   std::string vehicle;                  // "" = the memory database's own vehicle id
-  std::string fleet_url;  // --fleet / SCADAS_FLEET_URL: "" = no fleet (never logged as given)
+  std::string fleet_url;     // --fleet / SCADAS_FLEET_URL: "" = no fleet (never logged as given)
   bool always_look = false;  // never reuse a remembered view instead of vision
   std::string units = "imperial";
   std::string log_level = "warn";
@@ -36,13 +36,11 @@ struct GlobalOptions {
   // openai: "when-unsure" (the default: the guard holds the model to a sure
   // grammar anyway, so asking it costs the first word a second) or "always".
   std::string refiner_model = "when-unsure";
-  LlmSettings llm;  // --model, --base-url (or their environment variables)
+  LlmSettings llm;               // --model, --base-url (or their environment variables)
   double turn_deadline_s = 2.0;  // openai: --turn-deadline
   int context_tokens = 0;        // openai: --context-tokens (0: ask the server)
   Units ParsedUnits() const { return units == "metric" ? Units::kMetric : Units::kImperial; }
-  std::string MemoryPath() const {
-    return memory_path.empty() ? DefaultMemoryPath() : memory_path;
-  }
+  std::string MemoryPath() const { return memory_path.empty() ? DefaultMemoryPath() : memory_path; }
   // The scene memory's options these flags ask for (--driver, --vehicle).
   SceneMemoryOptions MemoryOptions(const std::string& session = "") const {
     SceneMemoryOptions o;

@@ -23,7 +23,7 @@ struct ChatOptions {
   std::string weather = "clear";
   double visibility_m = 0;  // 0: a typical value for the weather
   std::string traffic = "moderate";
-  std::string frame;  // camera image analysed on turns that need vision
+  std::string frame;   // camera image analysed on turns that need vision
   bool truth = false;  // on the simulator: the renderer's ground truth instead of vision
   std::string pub = kDefaultTelemetryEndpoint;
   std::string rep = kDefaultCommandEndpoint;
@@ -104,9 +104,12 @@ int RunChatOnSim(const GlobalOptions& g, const ChatOptions& o, ReasoningBackend 
 
 double TypicalVisibility(Weather w) {
   switch (w) {
-    case Weather::kFog: return 60;
-    case Weather::kRain: return 300;
-    default: return 1000;
+    case Weather::kFog:
+      return 60;
+    case Weather::kRain:
+      return 300;
+    default:
+      return 1000;
   }
 }
 
@@ -146,13 +149,13 @@ int RunChat(const GlobalOptions& g, const ChatOptions& o) {
   AgentOptions options = g.AgentOptionsWith(memory->get());
   Agent agent(std::move(backend->modules), &vehicle, backend->vision.get(), options);
   bool first = true;
-  return ChatLoop(g, &agent, o.scenario + ", " + o.weather + ", no simulator",
-                  [&](const std::string& line) {
-                    TurnInput in{line, first && !frame ? std::optional<SceneFacts>(scene) : std::nullopt,
-                                 frame};
-                    first = false;
-                    return in;
-                  });
+  return ChatLoop(
+      g, &agent, o.scenario + ", " + o.weather + ", no simulator", [&](const std::string& line) {
+        TurnInput in{line, first && !frame ? std::optional<SceneFacts>(scene) : std::nullopt,
+                     frame};
+        first = false;
+        return in;
+      });
 }
 
 }  // namespace
@@ -161,13 +164,15 @@ void RegisterChat(CLI::App& app, const GlobalOptions& g, Runner* run) {
   auto opts = std::make_shared<ChatOptions>();
   CLI::App* sub = app.add_subcommand("chat", "Type to the agent, one line a turn (stdin)");
   sub->add_flag("--no-sim", opts->no_sim, "Drive a virtual vehicle instead of the simulator");
-  sub->add_option("--scenario", opts->scenario, "Road preset: highway (65 mph) or downtown (35 mph)")
+  sub->add_option("--scenario", opts->scenario,
+                  "Road preset: highway (65 mph) or downtown (35 mph)")
       ->check(CLI::IsMember({"highway", "downtown"}))
       ->capture_default_str();
   sub->add_option("--weather", opts->weather, "Weather of the virtual scene")
       ->check(CLI::IsMember({"clear", "rain", "fog"}))
       ->capture_default_str();
-  sub->add_option("--visibility", opts->visibility_m, "Visibility in metres (default: typical for the weather)")
+  sub->add_option("--visibility", opts->visibility_m,
+                  "Visibility in metres (default: typical for the weather)")
       ->check(CLI::Range(1.0, 100000.0));
   sub->add_option("--traffic", opts->traffic, "Traffic of the virtual scene")
       ->check(CLI::IsMember({"light", "moderate", "heavy"}))
@@ -175,8 +180,9 @@ void RegisterChat(CLI::App& app, const GlobalOptions& g, Runner* run) {
   sub->add_option("--frame", opts->frame,
                   "Camera image the vision module analyses on every turn that needs it "
                   "(replaces --weather/--visibility/--traffic)");
-  sub->add_flag("--truth", opts->truth,
-                "On the simulator: use the renderer's ground-truth scene instead of the vision module");
+  sub->add_flag(
+      "--truth", opts->truth,
+      "On the simulator: use the renderer's ground-truth scene instead of the vision module");
   sub->add_option("--pub", opts->pub, "The simulator bridge's telemetry endpoint")
       ->capture_default_str();
   sub->add_option("--rep", opts->rep, "The simulator bridge's command endpoint")

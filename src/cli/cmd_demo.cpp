@@ -24,7 +24,8 @@ struct DemoCli {
 };
 
 int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
-  if (g.backend != "local") return Fail("scadas demo drives the local backend only; use --backend local");
+  if (g.backend != "local")
+    return Fail("scadas demo drives the local backend only; use --backend local");
   DemoOptions o;
   o.scenario = c.scenario;
   o.laps = c.laps;
@@ -61,7 +62,8 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
     std::string path = g.memory_path;
     if (path.empty()) {
       char dir[] = "/tmp/scadas-demo-XXXXXX";
-      if (mkdtemp(dir) == nullptr) return Fail("cannot create a scratch folder for the demo's memory");
+      if (mkdtemp(dir) == nullptr)
+        return Fail("cannot create a scratch folder for the demo's memory");
       scratch = dir;
       path = scratch + "/memory.db";
     }
@@ -104,8 +106,8 @@ int RunDemoCli(const GlobalOptions& g, const DemoCli& c) {
     }
     std::cout << "  max revisit spread: " << s->max_revisit_spread_mph << " mph\n";
     if (s->recommendations > 0) {
-      std::cout << "  most over the policy on the true scene: " << s->max_over_truth_mph
-                << " mph (" << s->recommendations << " recommendations)\n";
+      std::cout << "  most over the policy on the true scene: " << s->max_over_truth_mph << " mph ("
+                << s->recommendations << " recommendations)\n";
     }
   }
   if (!s->error.empty()) {

@@ -3,8 +3,8 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "cli_common.hpp"
 #include "scadas/agent/agent.hpp"
@@ -76,11 +76,12 @@ std::string Secs(double s) {
 
 int RunDoctor(const GlobalOptions& g, const DoctorOptions& o) {
   if (g.backend != "openai") {
-    std::string msg = "the local backend uses no model server; nothing to probe "
-                      "(scadas doctor --backend openai probes the configured one)";
+    std::string msg =
+        "the local backend uses no model server; nothing to probe "
+        "(scadas doctor --backend openai probes the configured one)";
     if (g.json) {
-      std::cout << nlohmann::json({{"backend", g.backend}, {"checks", nlohmann::json::array()},
-                                   {"note", msg}})
+      std::cout << nlohmann::json(
+                       {{"backend", g.backend}, {"checks", nlohmann::json::array()}, {"note", msg}})
                        .dump()
                 << "\n";
     } else {
@@ -133,13 +134,12 @@ int RunDoctor(const GlobalOptions& g, const DoctorOptions& o) {
     if (turns.model) {
       const ModelHealthReport& m = *turns.model;
       if (m.standing == ModelStanding::kSetAside) {
-        std::cout << "  model        SET ASIDE after " << turns.first_s.size()
-                  << " bad turns (" << m.last_trouble
+        std::cout << "  model        SET ASIDE after " << turns.first_s.size() << " bad turns ("
+                  << m.last_trouble
                   << ")\n               -> answered on board, probed in the background, taken "
                      "back when it answers well\n";
       } else {
-        std::cout << "  model        in use (" << m.bad_turns_in_a_row
-                  << " bad turns in a row)\n";
+        std::cout << "  model        in use (" << m.bad_turns_in_a_row << " bad turns in a row)\n";
       }
     }
     if (!turns.error.empty()) std::cout << "  turns        " << turns.error << "\n";

@@ -273,18 +273,18 @@ int RunFleetSync(const GlobalOptions& g, const std::string& url, double timeout_
   p = (*r)->Progress();
   const bool synced = p.lag_rows == 0 && p.summary_pulls > 0;
   if (g.json) {
-    std::cout << json{{"synced", synced},          {"target", FleetTarget(url)},
-                      {"acked_seq", p.acked_seq},  {"last_seq", p.last_seq},
+    std::cout << json{{"synced", synced},           {"target", FleetTarget(url)},
+                      {"acked_seq", p.acked_seq},   {"last_seq", p.last_seq},
                       {"waiting_rows", p.lag_rows}, {"rows_sent", p.rows_sent},
                       {"rows_added", p.rows_added}, {"summary_pulls", p.summary_pulls},
                       {"error", p.last_error}}
                      .dump()
               << "\n";
   } else {
-    std::printf("fleet sync to %s: %lld rows sent (%lld new to the fleet), %lld waiting%s\n",
-                FleetTarget(url).c_str(), p.rows_sent, p.rows_added, p.lag_rows,
-                p.summary_pulls > 0 ? "; the fleet's summaries of this car's places pulled down"
-                                    : "");
+    std::printf(
+        "fleet sync to %s: %lld rows sent (%lld new to the fleet), %lld waiting%s\n",
+        FleetTarget(url).c_str(), p.rows_sent, p.rows_added, p.lag_rows,
+        p.summary_pulls > 0 ? "; the fleet's summaries of this car's places pulled down" : "");
     if (!synced && !p.last_error.empty()) std::printf("last error: %s\n", p.last_error.c_str());
   }
   return synced ? kExitOk : 1;

@@ -166,8 +166,10 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
       if (truth) in.scene = sumo->LatestSceneTruth();
       return in;
     };
-    session.info = {{"mode", "sim"},   {"scenario", o.scenario},
-                    {"camera", true},  {"pace", o.pace},
+    session.info = {{"mode", "sim"},
+                    {"scenario", o.scenario},
+                    {"camera", true},
+                    {"pace", o.pace},
                     {"scene", o.truth ? "truth" : "vision"}};
   }
 

@@ -262,7 +262,8 @@ int RunEval(const GlobalOptions& g, const EvalOptions& o) {
   if (o.rendered.empty() && o.labels.empty() && o.recordings.empty()) {
     return Fail("vision eval: give --rendered DIR, --labels CSV and/or --recording VIDEO|DIR");
   }
-  if (o.split.empty() != o.part.empty()) return Fail("vision eval: give --split and --part together");
+  if (o.split.empty() != o.part.empty())
+    return Fail("vision eval: give --split and --part together");
   if (!o.truth.empty() && o.recordings.empty())
     return Fail("vision eval: --truth is for --recording");
   std::vector<LabelledFrame> frames;

@@ -73,8 +73,9 @@ CLI::App* AddVisionTrain(CLI::App* vision, const std::shared_ptr<TrainCli>& o) {
       ->check(CLI::ExistingFile);
   train->add_option("--out", o->out, "Model file to write (data/vision/weather_model.json)")
       ->required();
-  train->add_option("--real-weight", o->real_weight,
-                    "How many rendered frames one real photo (and each jittered copy) counts for")
+  train
+      ->add_option("--real-weight", o->real_weight,
+                   "How many rendered frames one real photo (and each jittered copy) counts for")
       ->check(CLI::Range(0.1, 20.0))
       ->capture_default_str();
   train->add_option("--per-cell", o->per_cell, "Rendered day frames per scenario and weather")

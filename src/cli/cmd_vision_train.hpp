@@ -12,9 +12,9 @@ namespace scadas::cli {
 
 struct TrainCli {
   std::vector<std::string> labels;  // real photos' LABELS.csv files
-  std::string split;   // data/vision/real_split.csv: its "tune" part is trained on
+  std::string split;                // data/vision/real_split.csv: its "tune" part is trained on
   std::string out;
-  int per_cell = 40;   // rendered day frames per scenario x weather
+  int per_cell = 40;       // rendered day frames per scenario x weather
   double real_weight = 3;  // a real photo counts for this many rendered frames
 };
 

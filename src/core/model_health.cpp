@@ -10,12 +10,18 @@ namespace scadas {
 
 std::string_view ToString(FallbackReason r) {
   switch (r) {
-    case FallbackReason::kUnreachable: return "unreachable";
-    case FallbackReason::kTooSlow: return "too_slow";
-    case FallbackReason::kUnusable: return "unusable";
-    case FallbackReason::kNoTools: return "no_tools";
-    case FallbackReason::kNoImages: return "no_images";
-    case FallbackReason::kSetAside: return "set_aside";
+    case FallbackReason::kUnreachable:
+      return "unreachable";
+    case FallbackReason::kTooSlow:
+      return "too_slow";
+    case FallbackReason::kUnusable:
+      return "unusable";
+    case FallbackReason::kNoTools:
+      return "no_tools";
+    case FallbackReason::kNoImages:
+      return "no_images";
+    case FallbackReason::kSetAside:
+      return "set_aside";
   }
   return "unusable";
 }

@@ -47,16 +47,11 @@ void to_json(nlohmann::json& j, const TurnTrace& t) {
   context["scene_read"] = t.scene_read;
   if (t.belief) context["belief"] = *t.belief;
   if (t.planned_scene) context["planned_scene"] = *t.planned_scene;
-  j = nlohmann::json{{"turn", t.turn},
-                     {"utterance", t.utterance},
-                     {"refined", t.refined},
-                     {"metadata", t.metadata},
-                     {"context", context},
-                     {"response", t.response},
-                     {"service", t.service},
-                     {"modules", modules},
-                     {"backend", t.backend},
-                     {"llm_calls", t.llm_calls()}};
+  j = nlohmann::json{{"turn", t.turn},       {"utterance", t.utterance},
+                     {"refined", t.refined}, {"metadata", t.metadata},
+                     {"context", context},   {"response", t.response},
+                     {"service", t.service}, {"modules", modules},
+                     {"backend", t.backend}, {"llm_calls", t.llm_calls()}};
   j["proposal"] = t.proposal ? nlohmann::json(*t.proposal) : nlohmann::json();
   j["command"] = t.command ? nlohmann::json(*t.command) : nlohmann::json();
   if (!t.notes.empty()) j["notes"] = t.notes;
@@ -71,17 +66,19 @@ void to_json(nlohmann::json& j, const TurnTrace& t) {
 }
 
 void to_json(nlohmann::json& j, const BeliefSnapshot& s) {
-  j = {{"weather_p", {{"clear", s.weather.clear}, {"rain", s.weather.rain}, {"fog", s.weather.fog}}},
-       {"weather", ToString(s.weather_call)},
-       {"p_night", s.p_night},
-       {"light", ToString(s.light)},
-       {"frames", s.frames},
-       {"span_s", s.span_s},
-       {"resets", s.resets},
-       {"source", s.source}};
+  j = {
+      {"weather_p", {{"clear", s.weather.clear}, {"rain", s.weather.rain}, {"fog", s.weather.fog}}},
+      {"weather", ToString(s.weather_call)},
+      {"p_night", s.p_night},
+      {"light", ToString(s.light)},
+      {"frames", s.frames},
+      {"span_s", s.span_s},
+      {"resets", s.resets},
+      {"source", s.source}};
   nlohmann::json vis = nullptr;
   if (s.visibility_mid_m) {
-    vis = {{"low_m", *s.visibility_low_m}, {"mid_m", *s.visibility_mid_m},
+    vis = {{"low_m", *s.visibility_low_m},
+           {"mid_m", *s.visibility_mid_m},
            {"high_m", *s.visibility_high_m}};
   }
   j["visibility_m"] = vis;
@@ -96,8 +93,7 @@ void to_json(nlohmann::json& j, const BeliefSnapshot& s) {
   nlohmann::json signals = nlohmann::json::object();
   AddSignalsJson(s.signals, &signals);
   j["signals"] = signals;
-  j["signals_likelihood"] =
-      s.signals_likelihood ? probs(*s.signals_likelihood) : nlohmann::json();
+  j["signals_likelihood"] = s.signals_likelihood ? probs(*s.signals_likelihood) : nlohmann::json();
 }
 
 }  // namespace scadas

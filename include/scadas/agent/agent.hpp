@@ -7,8 +7,8 @@
 // one turn at a time (a server serialises turns onto one agent).
 #pragma once
 
-#include <future>
 #include <functional>
+#include <future>
 #include <memory>
 #include <optional>
 #include <string>
@@ -59,7 +59,7 @@ struct AgentOptions {
 enum class ButtonPress { kNone, kConfirm, kCancel };
 
 struct TurnInput {
-  std::string utterance;  // ignored when `button` is pressed
+  std::string utterance;             // ignored when `button` is pressed
   std::optional<SceneFacts> scene;   // facts given directly: vision is skipped
   std::optional<std::string> frame;  // encoded camera image for the vision module
   // When set, the reply is passed on here sentence by sentence: on the
@@ -123,13 +123,12 @@ class Agent {
   // `call` carries out, as the deterministic grammar hears them.
   Status CheckHeardDecision(const RefinedQuery& q, const FunctionCall& call);
   // Scene memory (no-ops without one); a memory failure is a note, never a failed turn.
-  void Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx,
-              TurnTrace* trace);
+  void Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx, TurnTrace* trace);
   // Adds the driver's decisions `f` selects to ctx->memory (scenes already
   // there are kept as recalled); false, with a note, when memory failed.
   bool AddDecisions(const AuditFilter& f, const Telemetry& t, TurnContext* ctx, TurnTrace* trace);
-  std::optional<long long> RecordRecommendation(const Telemetry& t,
-                                                const Response& r, TurnTrace* trace);
+  std::optional<long long> RecordRecommendation(const Telemetry& t, const Response& r,
+                                                TurnTrace* trace);
   // What the fleet's drivers usually choose here in these conditions, as a
   // sentence ("" unless this driver has no decision of their own here and the
   // fleet's summary passes FleetWords' rules).
@@ -166,7 +165,7 @@ class Agent {
   // reading of one of them still feeds the belief.
   static constexpr size_t kLateFramesKept = 8;
   std::vector<CameraFrame> late_frames_;
-  bool set_aside_owed_ = false;  // the set-aside news waits for a turn with no other line
+  bool set_aside_owed_ = false;         // the set-aside news waits for a turn with no other line
   std::optional<std::string> unsaved_;  // this turn's first failed memory write
 };
 

@@ -105,14 +105,14 @@ struct BeliefParams {
 
 // One frame's reading, as the belief takes it.
 struct FrameEvidence {
-  double time_s = 0;     // the frame's time (simulated or session seconds)
-  std::string road;      // map anchor of the frame (SUMO edge), "" if unknown
+  double time_s = 0;  // the frame's time (simulated or session seconds)
+  std::string road;   // map anchor of the frame (SUMO edge), "" if unknown
   WeatherProbabilities weather_p;
-  bool unsure = false;   // the analyser does not know this picture: no weather evidence
+  bool unsure = false;  // the analyser does not know this picture: no weather evidence
   std::optional<double> visibility_m;
   Light light = Light::kUnknown;
   RoadType road_type = RoadType::kUnknown;
-  SceneFacts facts;      // the rest (traffic, lanes...), taken from the newest frame
+  SceneFacts facts;               // the rest (traffic, lanes...), taken from the newest frame
   std::string source = "vision";  // "vision", "memory" (a stored view) or "replay"
   // The facts are the truth, not an estimate (a replay line's scene): no
   // estimator error on the visibility, and the weather call is certain.

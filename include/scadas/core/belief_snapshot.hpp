@@ -22,15 +22,14 @@ struct BeliefSnapshot {
   double p_night = 0.5;
   Light light = Light::kUnknown;
   std::optional<double> visibility_low_m, visibility_mid_m, visibility_high_m;
-  int frames = 0;      // frames fused since the last reset
-  double span_s = 0;   // seconds between the oldest and newest of them
-  int resets = 0;      // view changes so far
-  std::string last_reset;  // why the last one happened
+  int frames = 0;                         // frames fused since the last reset
+  double span_s = 0;                      // seconds between the oldest and newest of them
+  int resets = 0;                         // view changes so far
+  std::string last_reset;                 // why the last one happened
   std::optional<Weather> driver_weather;  // the driver said so (overrides the camera)
   bool assumes_wet = false;  // the policy plans a wet road though the likeliest weather is clear
-  std::string source;  // where the newest reading came from
+  std::string source;        // where the newest reading came from
 };
 void to_json(nlohmann::json& j, const BeliefSnapshot& s);
-
 
 }  // namespace scadas

@@ -18,13 +18,13 @@ enum class ModelStanding { kInUse, kSetAside };
 struct ModelHealthReport {
   ModelStanding standing = ModelStanding::kInUse;
   int bad_turns_in_a_row = 0;
-  std::string last_trouble;          // why the newest bad turn was bad ("" if none)
-  bool set_aside_this_turn = false;  // this turn set it aside (the driver is told once)
-  bool taken_back_this_turn = false; // a probe took it back since the last turn
-  int probes = 0;                    // background probes since it was set aside
-  double deadline_s = 0;             // the turn deadline (0: none)
-  int context_tokens = 0;            // the server's context size (0: not known)
-  std::string context_source;        // "/props", "/api/show", "error", "setting", ""
+  std::string last_trouble;           // why the newest bad turn was bad ("" if none)
+  bool set_aside_this_turn = false;   // this turn set it aside (the driver is told once)
+  bool taken_back_this_turn = false;  // a probe took it back since the last turn
+  int probes = 0;                     // background probes since it was set aside
+  double deadline_s = 0;              // the turn deadline (0: none)
+  int context_tokens = 0;             // the server's context size (0: not known)
+  std::string context_source;         // "/props", "/api/show", "error", "setting", ""
 };
 
 void to_json(nlohmann::json& j, const ModelHealthReport& r);

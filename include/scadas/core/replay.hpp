@@ -40,9 +40,9 @@ struct ReplayRecording {
 struct ReplayTurn {
   int line = 0;  // 1-based line in the file
   std::string utterance;
-  std::optional<nlohmann::json> telemetry;  // fields given on this line only
-  std::optional<SceneFacts> scene;          // effective scene (carried over)
-  std::optional<std::string> frame_path;    // effective frame (carried over), resolved
+  std::optional<nlohmann::json> telemetry;   // fields given on this line only
+  std::optional<SceneFacts> scene;           // effective scene (carried over)
+  std::optional<std::string> frame_path;     // effective frame (carried over), resolved
   std::optional<ReplayRecording> recording;  // effective recording (carried over)
   std::optional<double> at_s;                // the turn's time in it (set with a recording)
 };

@@ -18,10 +18,14 @@ struct WeatherProbabilities {
 
   double Of(Weather w) const {
     switch (w) {
-      case Weather::kClear: return clear;
-      case Weather::kRain: return rain;
-      case Weather::kFog: return fog;
-      default: return 0;
+      case Weather::kClear:
+        return clear;
+      case Weather::kRain:
+        return rain;
+      case Weather::kFog:
+        return fog;
+      default:
+        return 0;
     }
   }
   // For an analyser that gives only a call and a confidence: the call gets
@@ -40,12 +44,12 @@ struct WeatherProbabilities {
 
 struct SceneAnalysis {
   SceneFacts facts;
-  double confidence = 0;     // 0..1: how sure the analyser is of the weather call
+  double confidence = 0;           // 0..1: how sure the analyser is of the weather call
   WeatherProbabilities weather_p;  // per-frame probabilities behind the call
   // The picture is unlike what the analyser knows: its call is not to be
   // trusted (facts.weather is then kUnknown and weather_p near flat).
   bool unsure = false;
-  std::string description;   // Describe(facts) for the local analyser
+  std::string description;  // Describe(facts) for the local analyser
   ModuleUsage usage;
 };
 

@@ -33,10 +33,10 @@ struct TurnTrace {
   std::string refined;
   Metadata metadata;
   Telemetry telemetry;
-  std::optional<SceneFacts> scene;    // null when nothing about the road is known
+  std::optional<SceneFacts> scene;  // null when nothing about the road is known
   std::string scene_description;
-  std::string scene_source;           // "replay", "vision", "memory" or ""
-  bool scene_read = false;  // this turn read the scene; false: an earlier turn's carried over
+  std::string scene_source;  // "replay", "vision", "memory" or ""
+  bool scene_read = false;   // this turn read the scene; false: an earlier turn's carried over
   // What the scene rests on: the belief's probabilities, visibility interval,
   // frames and seconds (null before any scene was read).
   std::optional<BeliefSnapshot> belief;
@@ -46,11 +46,11 @@ struct TurnTrace {
   std::string response;
   std::optional<FunctionCall> proposal;
   std::optional<CommandResult> command;
-  std::string service;                // conversational | conversational_adas | scene_aware
+  std::string service;  // conversational | conversational_adas | scene_aware
   std::map<std::string, ModuleTiming> modules;
   std::string backend = "local";
-  std::vector<std::string> notes;     // fallbacks and refusals worth logging
-  bool fell_back = false;             // a model answer was unusable; the local backend answered
+  std::vector<std::string> notes;  // fallbacks and refusals worth logging
+  bool fell_back = false;          // a model answer was unusable; the local backend answered
   // Why each module's model answer was not used, in the order they fell back
   // (the words are in `notes`).
   struct Fallback {

@@ -112,15 +112,15 @@ struct DemoSummary {
   // The largest amount by which a recommendation exceeded the speed policy
   // on the renderer's true facts (0: never faster than the truth allows).
   double max_over_truth_mph = 0;
-  int recommendations = 0;  // recommendations compared with the truth
-  int set_speeds = 0;       // acknowledged set_speed commands
+  int recommendations = 0;     // recommendations compared with the truth
+  int set_speeds = 0;          // acknowledged set_speed commands
   int set_speeds_reached = 0;  // of those, settle == kReached
   // Where the scenes of the turns came from: "vision", "memory" (a view seen
   // here before, vision skipped) or "truth" (no vision configured).
   std::map<std::string, int> scene_sources;
   BridgeStats bridge;
   double wall_s = 0;
-  std::string error;  // set when the run ended early (e.g. SUMO died)
+  std::string error;     // set when the run ended early (e.g. SUMO died)
   bool stopped = false;  // DemoOptions::stop ended the run (not an error)
 };
 

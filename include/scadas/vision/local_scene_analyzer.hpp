@@ -85,7 +85,8 @@ struct SceneSignals {
   double fine_detail = 0;    // mean |Laplacian| / RMS contrast: low when blurred
   double sky_luma_std = 0;   // luma spread above the horizon / 255: low under flat grey
   double light_halo = 0;     // ring around the brightest pixels against them: high in fog
-  double far_contrast = 0;  // (p90 - p10) / (p90 + p10) of the band at the horizon: a veil lowers it
+  double far_contrast =
+      0;  // (p90 - p10) / (p90 + p10) of the band at the horizon: a veil lowers it
   bool night = false;
   bool featureless = false;
   // The weather classifier's view (vision/weather_model.hpp).

@@ -88,11 +88,11 @@ struct ReliabilityBin {
   double mean_confidence = 0, accuracy = 0;
 };
 struct WeatherCalibration {
-  int frames = 0;  // frames with a weather truth and an analysis
+  int frames = 0;                    // frames with a weather truth and an analysis
   std::vector<ReliabilityBin> bins;  // 10 bins of 0.1; empty bins included
-  double ece = 0;       // expected calibration error: sum of |accuracy - confidence| by share
-  double brier = 0;     // mean squared error of the three probabilities
-  double log_loss = 0;  // mean -ln p(truth)
+  double ece = 0;           // expected calibration error: sum of |accuracy - confidence| by share
+  double brier = 0;         // mean squared error of the three probabilities
+  double log_loss = 0;      // mean -ln p(truth)
   int confident_wrong = 0;  // a wrong weather called at confidence >= 0.8
   int unsure = 0;           // frames the analyser called unsure
   std::string Markdown() const;

@@ -106,7 +106,7 @@ struct WeatherSample {
 };
 
 struct TrainOptions {
-  double l2 = 0.002;    // ridge penalty on the (standardised) weights
+  double l2 = 0.002;  // ridge penalty on the (standardised) weights
   int iterations = 6000;
   double learning_rate = 0.5;
 };

@@ -18,7 +18,8 @@ size_t OnBody(char* data, size_t size, size_t n, void* user) {
   auto* sink = static_cast<BodySink*>(user);
   sink->reply->body.append(data, size * n);
   if (*sink->on_body) {
-    if (sink->reply->status == 0) curl_easy_getinfo(sink->curl, CURLINFO_RESPONSE_CODE, &sink->reply->status);
+    if (sink->reply->status == 0)
+      curl_easy_getinfo(sink->curl, CURLINFO_RESPONSE_CODE, &sink->reply->status);
     (*sink->on_body)(std::string_view(data, size * n), *sink->reply);
   }
   return size * n;

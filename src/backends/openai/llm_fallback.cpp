@@ -17,7 +17,8 @@ using Say = std::function<void(const std::string&)>;
 ModuleFallback Why(const Status& s, FallbackReason lack) {
   switch (s.code()) {
     case Status::Code::kUnavailable:
-      return {FallbackReason::kUnreachable, "the model server is unavailable (" + s.message() + ")"};
+      return {FallbackReason::kUnreachable,
+              "the model server is unavailable (" + s.message() + ")"};
     case Status::Code::kDeadlineExceeded:
       return {FallbackReason::kTooSlow, "the model was too slow: " + s.message()};
     case Status::Code::kUnimplemented:
@@ -61,8 +62,8 @@ Result<T> WithFallback(ModelWatch& w, const char* module, SteadyTime by, Primary
   }
   if (std::chrono::steady_clock::now() >= by) {
     // Not the model's fault: the modules before it used the turn's time.
-    return OnBoard<T>(local, {FallbackReason::kTooSlow,
-                              "no time was left in the turn to ask the model"});
+    return OnBoard<T>(local,
+                      {FallbackReason::kTooSlow, "no time was left in the turn to ask the model"});
   }
   Result<T> r = primary();
   Result<T> l = local();
@@ -184,12 +185,13 @@ Result<SceneAnalysis> FallbackSceneAnalyzer::Analyze(const std::string& image) {
   // The local analyser reads only when the model's reading is not used
   // (it costs milliseconds a frame, not microseconds).
   if (w.set_aside()) {
-    return OnBoard<SceneAnalysis>(local, {FallbackReason::kSetAside,
-                                          "the model is set aside; read on board without asking it"});
+    return OnBoard<SceneAnalysis>(
+        local,
+        {FallbackReason::kSetAside, "the model is set aside; read on board without asking it"});
   }
   if (std::chrono::steady_clock::now() >= by) {
-    return OnBoard<SceneAnalysis>(local, {FallbackReason::kTooSlow,
-                                          "no time was left in the turn to ask the model"});
+    return OnBoard<SceneAnalysis>(
+        local, {FallbackReason::kTooSlow, "no time was left in the turn to ask the model"});
   }
   Result<SceneAnalysis> r = Ask<SceneAnalysis>(
       call_, w, by,

@@ -72,7 +72,8 @@ Result<OpenAiBackend> MakeOpenAiBackend(const OpenAiBackendOptions& o,
                                         std::unique_ptr<LlmClient> client) {
   if (!o.local_modules) {
     return Status::InvalidArgument(
-        "the openai backend needs the modules it falls back to (OpenAiBackendOptions::local_modules)");
+        "the openai backend needs the modules it falls back to "
+        "(OpenAiBackendOptions::local_modules)");
   }
   auto session = std::make_shared<LlmSession>();
   Result<PromptLibrary> prompts = PromptLibrary::Load(o.prompts_dir);
@@ -129,8 +130,8 @@ Result<OpenAiBackend> MakeOpenAiBackend(const OpenAiBackendOptions& o,
   b.modules.backend = "openai";
   b.vision = std::make_unique<LlmSceneAnalyzer>(session);
   if (o.local_vision) {
-    b.vision = std::make_unique<FallbackSceneAnalyzer>(session, std::move(b.vision),
-                                                       o.local_vision());
+    b.vision =
+        std::make_unique<FallbackSceneAnalyzer>(session, std::move(b.vision), o.local_vision());
   }
   b.prompt_log = session->prompt_log;
   return b;

@@ -17,8 +17,8 @@ namespace {
 nlohmann::json MemoryJson(const std::vector<MemoryHit>& hits) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& h : hits) {
-    nlohmann::json road = h.road_offset_m ? nlohmann::json(std::round(*h.road_offset_m))
-                                          : nlohmann::json();
+    nlohmann::json road =
+        h.road_offset_m ? nlohmann::json(std::round(*h.road_offset_m)) : nlohmann::json();
     a.push_back(
         // Two decimals: all a model needs, and the embedding's last bits
         // (OpenCV, faiss builds) then cannot change the prompt between
@@ -40,7 +40,6 @@ nlohmann::json MemoryJson(const std::vector<MemoryHit>& hits) {
 
 }  // namespace
 
-
 Result<Response> LlmResponder::Respond(const RefinedQuery& q, const TurnContext& c) {
   SpeedPolicyParams policy = policy_;
   policy.units = c.units;  // the ceiling in the driver's steps, as the local answer has it
@@ -49,8 +48,8 @@ Result<Response> LlmResponder::Respond(const RefinedQuery& q, const TurnContext&
   // offered again, up to what was recommended here then.
   std::optional<double> offer_again;
   if (c.revisit && c.revisit->confirmed_speed_mph) {
-    offer_again = RevisitOfferMph(*c.revisit->confirmed_speed_mph,
-                                  c.revisit->recommended_speed_mph, safe.speed_mph, c.units);
+    offer_again = RevisitOfferMph(*c.revisit->confirmed_speed_mph, c.revisit->recommended_speed_mph,
+                                  safe.speed_mph, c.units);
   }
   const double bound = std::max(safe.speed_mph, offer_again.value_or(0.0));
   nlohmann::json data = {
@@ -83,7 +82,8 @@ Result<Response> LlmResponder::Respond(const RefinedQuery& q, const TurnContext&
   if (q.metadata.clarification) data["clarifying_question"] = *q.metadata.clarification;
   auto fill = [&](size_t memories) {
     data["memory"] = MemoryJson(std::vector<MemoryHit>(
-        c.memory.begin(), c.memory.begin() + static_cast<long>(std::min(memories, c.memory.size()))));
+        c.memory.begin(),
+        c.memory.begin() + static_cast<long>(std::min(memories, c.memory.size()))));
     return PromptLibrary::Fill(
         s_->Template("responder.txt"),
         {{"units", c.units == Units::kMetric ? "km/h" : "MPH"}, {"data", data.dump()}});
@@ -122,8 +122,7 @@ Result<Response> LlmResponder::Respond(const RefinedQuery& q, const TurnContext&
   // A prompt too big for the server's context: the recalled scenes (best
   // first) are what can give, halved until it fits.
   for (size_t keep = c.memory.size() / 2;
-       !r.ok() && r.status().code() == Status::Code::kOutOfRange && !c.memory.empty();
-       keep /= 2) {
+       !r.ok() && r.status().code() == Status::Code::kOutOfRange && !c.memory.empty(); keep /= 2) {
     system = fill(keep);
     if (!system.ok()) return system.status();
     r = s_->Call(req, *system, q.utterance, &out.usage);
@@ -137,8 +136,8 @@ Result<Response> LlmResponder::Respond(const RefinedQuery& q, const TurnContext&
     return Status::InvalidArgument("responder: the model's reply has no text");
   }
   out.text = (*j)["reply"].get<std::string>();
-  if (Status st = CheckReplyText({out.text, s_->Template("responder.txt"), r->finish_reason}, q,
-                                 c.units);
+  if (Status st =
+          CheckReplyText({out.text, s_->Template("responder.txt"), r->finish_reason}, q, c.units);
       !st.ok()) {
     return st;
   }
@@ -159,8 +158,7 @@ Result<Response> LlmResponder::Respond(const RefinedQuery& q, const TurnContext&
                                      st.message());
     }
     if (p->Is(AdasFunction::kSetSpeed) && p->arguments["speed"].get<double>() > bound + 1e-9) {
-      return Status::OutOfRange("responder: the model recommended " +
-                                p->arguments["speed"].dump() +
+      return Status::OutOfRange("responder: the model recommended " + p->arguments["speed"].dump() +
                                 " MPH, above the safe-speed policy's " +
                                 std::to_string(static_cast<int>(bound)) + " MPH");
     }

@@ -2,7 +2,6 @@
 #include "llm_session.hpp"
 
 #include <algorithm>
-
 #include <cstdlib>
 #include <regex>
 
@@ -107,8 +106,7 @@ std::string TextOf(const nlohmann::json& messages, const nlohmann::json& tools) 
 
 }  // namespace
 
-int LlmSession::Count(const nlohmann::json& messages, const nlohmann::json& tools,
-                      int estimate) {
+int LlmSession::Count(const nlohmann::json& messages, const nlohmann::json& tools, int estimate) {
   if (!server_tokenizes) return estimate;
   std::optional<int> n = ServerTokenCount(config, TextOf(messages, tools));
   if (!n) {

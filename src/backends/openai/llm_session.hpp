@@ -13,9 +13,9 @@
 #include <string>
 #include <vector>
 
+#include "model_watch.hpp"
 #include "scadas/backends/openai/llm_backend.hpp"
 #include "scadas/backends/openai/prompt_library.hpp"
-#include "model_watch.hpp"
 
 namespace scadas::llm {
 

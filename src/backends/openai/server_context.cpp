@@ -21,7 +21,8 @@ int PositiveInt(const nlohmann::json& j) {
 std::string ServerRoot(const LlmConfig& c) {
   std::string base = c.base_url;
   while (!base.empty() && base.back() == '/') base.pop_back();
-  if (base.size() >= 3 && base.compare(base.size() - 3, 3, "/v1") == 0) base.resize(base.size() - 3);
+  if (base.size() >= 3 && base.compare(base.size() - 3, 3, "/v1") == 0)
+    base.resize(base.size() - 3);
   return base;
 }
 
@@ -50,7 +51,8 @@ ContextSize DiscoverContextSize(const LlmConfig& c, long timeout_ms) {
       std::smatch m;
       const std::string params = j.value("parameters", "");
       static const std::regex kNumCtx(R"(num_ctx\s+(\d+))");
-      if (std::regex_search(params, m, kNumCtx)) return {std::atoi(m[1].str().c_str()), "/api/show"};
+      if (std::regex_search(params, m, kNumCtx))
+        return {std::atoi(m[1].str().c_str()), "/api/show"};
       if (j.contains("model_info")) return {4096, "/api/show"};
     }
   }

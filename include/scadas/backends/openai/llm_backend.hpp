@@ -13,9 +13,9 @@
 #include <memory>
 #include <string>
 
-#include "scadas/core/agent_modules.hpp"
 #include "scadas/backends/openai/llm_client.hpp"
 #include "scadas/backends/openai/prompt_builder.hpp"
+#include "scadas/core/agent_modules.hpp"
 #include "scadas/core/scene_analyzer.hpp"
 #include "scadas/core/speed_policy.hpp"
 
