@@ -10,11 +10,20 @@
 
 #include "fleet_connect.hpp"
 #include "fleet_schema.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/fleet/fleet_replicator.hpp"
 #include "scadas/fleet/in_memory_source.hpp"
 
 namespace scadas {
 namespace {
+
+// "(ARRAY['clear','rain','fog'])": the words as an SQL array literal (the
+// table's own words, no quoting needed).
+std::string SqlArray(const std::vector<std::string>& words) {
+  std::string out = "(ARRAY[";
+  for (size_t i = 0; i < words.size(); ++i) out += (i ? ",'" : "'") + words[i] + "'";
+  return out + "])";
+}
 
 using Clock = std::chrono::steady_clock;
 using std::chrono::milliseconds;
@@ -155,11 +164,15 @@ Status MeasureLookups(PgConnection& conn, const FleetBenchOptions& o, FleetBench
           "weather, light, decision, final_mph) "
           "SELECT 'bulk' || (g % 1000), g, g, 'drv' || (g % 5000), "
           "  '2026-12-01T00:00:00Z', 'b' || floor(random() * $3::int)::int, "
-          "  floor(random() * 20)::int, (ARRAY['clear','rain','fog'])[1 + floor(random() * "
-          "3)::int], "
-          "  (ARRAY['day','night'])[1 + floor(random() * 2)::int], 'accepted', "
-          "  20 + 5 * floor(random() * 9) "
-          "FROM generate_series($1::bigint, $2::bigint) g",
+          "  floor(random() * 20)::int, " +
+              SqlArray(WeatherWords()) + "[1 + floor(random() * " + std::to_string(WeatherCount()) +
+              ")::int], "
+              "  " +
+              SqlArray(LightWords()) + "[1 + floor(random() * " +
+              std::to_string(LightTable().size()) +
+              ")::int], 'accepted', "
+              "  20 + 5 * floor(random() * 9) "
+              "FROM generate_series($1::bigint, $2::bigint) g",
           {std::to_string(from + 1), std::to_string(target), std::to_string(o.lookup_edges)},
           milliseconds(3'600'000));
       if (!s.ok()) return s;

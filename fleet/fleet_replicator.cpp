@@ -69,8 +69,8 @@ struct FleetReplicator::Impl {
     bool first;
     {
       std::lock_guard<std::mutex> lock(mu);
-      first = refused ? progress.last_error != msg
-                      : progress.last_error.empty() || progress.connected;
+      first =
+          refused ? progress.last_error != msg : progress.last_error.empty() || progress.connected;
       progress.last_error = msg;
       progress.connected = conn != nullptr && conn->healthy();
     }

@@ -43,7 +43,6 @@ long long PgResult::GetInt(int row, int col) const {
 double PgResult::GetDouble(int row, int col) const {
   return IsNull(row, col) ? 0 : std::atof(PQgetvalue(r_.get(), row, col));
 }
-long long PgResult::AffectedRows() const { return r_ ? std::atoll(PQcmdTuples(r_.get())) : 0; }
 
 Result<std::unique_ptr<PgConnection>> PgConnection::Connect(const PgConnectOptions& options) {
   std::unique_ptr<PgConnection> c(new PgConnection());

@@ -36,7 +36,6 @@ class PgResult {
   std::string Get(int row, int col) const;   // "" when null
   long long GetInt(int row, int col) const;  // 0 when null
   double GetDouble(int row, int col) const;  // 0 when null
-  long long AffectedRows() const;            // INSERT/UPDATE/DELETE count
 
  private:
   struct Clear {

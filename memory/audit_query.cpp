@@ -4,6 +4,8 @@
 #include <cstdlib>
 #include <ctime>
 
+#include "scadas/core/road_conditions.hpp"
+
 namespace scadas {
 namespace {
 
@@ -31,13 +33,13 @@ Result<AuditFilter> ParseAuditQuery(const AuditQueryText& q, const std::string& 
                                     const Clock& clock) {
   AuditFilter f;
   f.limit = kDefaultAuditLimit;
-  auto refuse = [&](const char* field, const std::string& value, const char* expected) {
+  auto refuse = [&](const char* field, const std::string& value, const std::string& expected) {
     return Status::InvalidArgument(field_prefix + field + " " + value + ": " + expected);
   };
   if (q.weather) {
     Weather w;
     if (!ParseWeather(*q.weather, &w))
-      return refuse("weather", *q.weather, "expected clear, rain or fog");
+      return refuse("weather", *q.weather, "expected " + JoinWeatherWords(", ", " or "));
     f.weather = w;
   }
   if (q.road) {

@@ -6,8 +6,6 @@
 // facts hold 60 % of the squared norm and the image 40 %.
 #include "embedding.hpp"
 
-#include "frame_decode.hpp"
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -16,6 +14,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "frame_decode.hpp"
 #include "scadas/memory/scene_memory.hpp"
 
 namespace scadas {

@@ -99,8 +99,7 @@ class SqliteMemoryOutbox final : public MemoryOutbox {
   // One row an edge (schema 6's scene_edges, kept by a trigger), not a scan
   // of every scene: this runs on the replicator's thread every pull.
   Result<std::vector<std::string>> KnownEdges(int limit) override {
-    Stmt st(db_,
-            "SELECT edge FROM scene_edges ORDER BY last_scene_id DESC LIMIT ?");
+    Stmt st(db_, "SELECT edge FROM scene_edges ORDER BY last_scene_id DESC LIMIT ?");
     if (!st.ok()) return SqliteStatus(st.prepare_rc(), db_, "reading the route", path_);
     st.Bind(1, static_cast<long long>(limit));
     std::vector<std::string> edges;

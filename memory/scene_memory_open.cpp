@@ -5,10 +5,9 @@
 #include <filesystem>
 #include <system_error>
 
+#include "scadas/core/process_tuning.hpp"
 #include "schema.hpp"
 #include "sqlite_scene_memory.hpp"
-
-#include "scadas/core/process_tuning.hpp"
 
 namespace scadas {
 

@@ -160,12 +160,9 @@ struct Migration {
   const char* sql;
   std::string (*build)();  // for a migration whose SQL is assembled (sql is null)
 };
-constexpr Migration kMigrations[] = {{1, kSchemaV1, nullptr},
-                                     {2, kMigrateV1toV2, nullptr},
-                                     {3, kMigrateV2toV3, nullptr},
-                                     {4, kMigrateV3toV4, nullptr},
-                                     {5, nullptr, MigrateV4toV5},
-                                     {6, kMigrateV5toV6, nullptr}};
+constexpr Migration kMigrations[] = {{1, kSchemaV1, nullptr},      {2, kMigrateV1toV2, nullptr},
+                                     {3, kMigrateV2toV3, nullptr}, {4, kMigrateV3toV4, nullptr},
+                                     {5, nullptr, MigrateV4toV5},  {6, kMigrateV5toV6, nullptr}};
 static_assert(std::size(kMigrations) == kSceneMemorySchemaVersion);
 
 // 16 hex digits: unique enough to key one car's rows in a fleet.

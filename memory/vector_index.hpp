@@ -13,7 +13,7 @@
 namespace faiss {
 struct Index;
 struct VisitedTable;
-}
+}  // namespace faiss
 
 namespace scadas::memory {
 

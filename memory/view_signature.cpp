@@ -11,14 +11,14 @@
 // another fog's facts, so the tolerances err tight.
 #include "view_signature.hpp"
 
-#include "frame_decode.hpp"
-
 #include <algorithm>
 #include <array>
 #include <cmath>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "frame_decode.hpp"
 
 namespace scadas::memory {
 namespace {

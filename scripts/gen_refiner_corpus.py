@@ -10,7 +10,8 @@ The generator is seeded, so the file is reproducible:
     python3 scripts/gen_refiner_corpus.py > data/refiner/paraphrases.tsv
 
 Columns: utterance, pending (the function awaiting a decision, or -), intent,
-slots (JSON: speed/delta in mph, gap, gap_delta, enabled), split.
+slots (JSON: speed/delta in mph, gap, gap_delta, enabled; a table function's
+choices, e.g. direction), split.
 The split is a deterministic fifth by FNV-1a hash of the utterance
 (hash % 5 == 0 -> heldout); the held-out rows are never used to tune the
 grammar nor to train the classifier (docs/refiner.md).
@@ -451,11 +452,12 @@ def steps_with_make_it():
 
 def unknown_in_car():
     # Requests the car could hear that no intent covers: climate, media,
-    # navigation, phone, lights, and lane changes (not lane keeping).
+    # navigation, phone, lights. (Lane changes were here until change_lane;
+    # three other requests took their places, so the rows around them stay.)
     for _ in range(70):
         t = pick("what's the temperature outside", "make it warmer in here", "turn the ac down",
                  "set the temperature to 21", "turn on the wipers", "turn the headlights on",
-                 "change lanes", "move to the right lane", "change to the left lane",
+                 "open the trunk", "dim the dashboard", "turn the seat heater off",
                  "overtake this truck", "take the next exit", "pull over here",
                  "how much fuel is left", "how far to the next exit", "what's my range",
                  "turn the volume down", "next track", "play the radio", "call home",
@@ -464,6 +466,26 @@ def unknown_in_car():
                  "reroute around the traffic", "how long is the drive", "find a charger",
                  "turn the lights off", "mute the radio", "what's the battery at")
         add(command(t) if rng.random() < 0.5 else t, "unknown")
+
+
+LANE_LEFT = ["the left lane", "the lane on the left", "the lane to my left", "the passing lane",
+             "the fast lane", "the left hand lane"]
+LANE_RIGHT = ["the right lane", "the lane on the right", "the lane to my right", "the slow lane",
+              "the right hand lane"]
+
+
+def lane_change():
+    # change_lane, the first function added as a row of the ADAS table.
+    for _ in range(70):
+        left = rng.random() < 0.5
+        side = rng.choice(LANE_LEFT if left else LANE_RIGHT)
+        word = "left" if left else "right"
+        t = pick(f"move to {side}", f"change to {side}", f"switch to {side}",
+                 f"get into {side}", f"move over to {side}", f"go to {side}",
+                 f"change lanes to the {word}", f"switch lanes to the {word}",
+                 f"take {side}", f"merge into {side}", f"i want to be in {side}",
+                 f"put us in {side}", f"move into {side}")
+        add(command(t), "change_lane", {"direction": word})
 
 
 def fnv1a(s):
@@ -476,7 +498,8 @@ def fnv1a(s):
 
 def main():
     for gen in (recommend, set_speed, adjust_speed, gap, lane, scene, status, audit, explain,
-                confirm, reject, modify, unknown, steps_with_make_it, unknown_in_car):
+                confirm, reject, modify, unknown, steps_with_make_it, unknown_in_car,
+                lane_change):
         gen()
     seen = set()
     out = sys.stdout

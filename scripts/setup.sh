@@ -19,7 +19,7 @@ PACKAGES=(
   postgresql-15 libpq-dev
   chromium fonts-dejavu-core
   gnuplot-nox
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev clang-format
 )
 # The browser test runs node (>= 20 for playwright-core); Debian's nodejs only
 # when the machine has no node at all.

@@ -20,9 +20,7 @@ add_library(scadas_sim STATIC
   simulated_driver.cpp
 )
 target_include_directories(scadas_sim PUBLIC ${PROJECT_SOURCE_DIR}/include
-                           PRIVATE ${OpenCV_INCLUDE_DIRS})
-# Private headers (TraCI client, bridge) for the sim tests.
-target_include_directories(scadas_sim INTERFACE ${CMAKE_CURRENT_SOURCE_DIR})
+                           PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${OpenCV_INCLUDE_DIRS})
 target_compile_definitions(scadas_sim PUBLIC SCADAS_SCENARIO_DIR="${CMAKE_CURRENT_SOURCE_DIR}/scenarios")
 target_link_libraries(scadas_sim
   PUBLIC scadas_core

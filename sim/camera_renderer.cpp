@@ -16,6 +16,7 @@
 #include "camera_output.hpp"
 #include "camera_scene.hpp"
 #include "camera_weather.hpp"
+#include "scadas/core/road_conditions.hpp"
 
 namespace scadas {
 
@@ -47,16 +48,7 @@ using render::Window;
 
 }  // namespace
 
-double DefaultFogBeta(Weather w) {
-  switch (w) {
-    case Weather::kFog:
-      return 3.912 / 60;
-    case Weather::kRain:
-      return 3.912 / 300;
-    default:
-      return 3.912 / 1000;
-  }
-}
+double DefaultFogBeta(Weather w) { return 3.912 / TypicalVisibilityM(w); }
 
 double VisibilityFromBeta(double beta) { return 3.912 / beta; }
 

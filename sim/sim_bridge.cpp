@@ -17,7 +17,9 @@
 #include <zmq.hpp>
 
 #include "scadas/core/adas_function.hpp"
+#include "scadas/core/adas_functions.hpp"
 #include "scadas/core/bridge_messages.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/sim/camera_renderer.hpp"
 #include "scadas/sim/simulated_driver.hpp"
 #include "traci_client.hpp"
@@ -30,8 +32,10 @@ namespace {
 constexpr double kMpsPerMph = 0.44704;
 // Lane-change modes: with lane keeping on, the ego changes lanes only when its
 // route needs it; off, SUMO's default (it also overtakes and keeps right).
-constexpr int kLaneKeepingMode = 0b000000000001;
+constexpr int kLaneKeepingMode = 0b001000000001;     // 513: a requested change waits for a safe gap
 constexpr int kFreeLaneChangeMode = 0b011001010101;  // 1621, SUMO's default
+// How long a lane the driver asked for is held against SUMO's own choices.
+constexpr double kHoldChangedLaneS = 30;
 
 // CPU seconds (user + system) of another process, 0 when unreadable.
 double ProcessCpuSeconds(pid_t pid) {
@@ -76,7 +80,8 @@ struct Schedule {
 Status ParseSpec(const nlohmann::json& j, WeatherSpec* s) {
   if (!j.is_object() || !j.contains("weather") || !j["weather"].is_string() ||
       !ParseWeather(j["weather"].get<std::string>(), &s->weather)) {
-    return Status::InvalidArgument("a weather entry needs \"weather\": clear|rain|fog");
+    return Status::InvalidArgument("a weather entry needs \"weather\": " +
+                                   JoinWeatherWords("|", "|"));
   }
   if (j.contains("visibility_m")) {
     if (!j["visibility_m"].is_number() || j["visibility_m"].get<double>() <= 0) {
@@ -238,6 +243,7 @@ struct SimBridge::Impl {
                                                                     : RoadType::kUrban;
     t.edge = *road;
     t.lane = *lane;
+    t.lanes = EdgeLanes(*road);
     t.pos_m = *pos;
     t.gap = gap;
     t.lane_keeping = lane_keeping;
@@ -340,6 +346,30 @@ struct SimBridge::Impl {
     return Status::Ok();
   }
 
+  // Makes SUMO's ego match one telemetry field of `want` and keeps it in
+  // `last`; `applied` gains what SUMO was told beyond the field itself.
+  Status Realise(const std::string& field, const Telemetry& want, nlohmann::json* applied) {
+    Status s;
+    if (field == "set_speed_mph") {
+      s = c().SetMaxSpeed(o.ego_id, *want.set_speed_mph * kMpsPerMph);
+      if (s.ok()) last.set_speed_mph = want.set_speed_mph;
+    } else if (field == "gap") {
+      s = c().SetTau(o.ego_id, TauForGap(want.gap));
+      (*applied)["time_headway_s"] = TauForGap(want.gap);
+      if (s.ok()) gap = last.gap = want.gap;
+    } else if (field == "lane_keeping") {
+      s = c().SetLaneChangeMode(o.ego_id,
+                                want.lane_keeping ? kLaneKeepingMode : kFreeLaneChangeMode);
+      if (s.ok()) lane_keeping = last.lane_keeping = want.lane_keeping;
+    } else if (field == "lane") {
+      // Held for a while so SUMO's own lane changing does not undo it at once.
+      s = c().ChangeLane(o.ego_id, want.lane, kHoldChangedLaneS);
+    } else {
+      return Status::Unimplemented("the simulator cannot set '" + field + "'");
+    }
+    return s;
+  }
+
   // Applies one request; a TraCI failure is returned so the loop can stop.
   nlohmann::json Handle(const std::string& body, Status* traci) {
     nlohmann::json out{{"id", nullptr},
@@ -360,26 +390,19 @@ struct SimBridge::Impl {
       out["error"] = s.message();
       return out;
     }
-    Status s;
-    nlohmann::json applied;
-    if (call->Is(AdasFunction::kSetSpeed)) {
-      double mph = call->arguments.at("speed").get<double>();
-      s = c().SetMaxSpeed(o.ego_id, mph * kMpsPerMph);
-      applied = {{"set_speed_mph", mph}};
-      if (s.ok()) last.set_speed_mph = mph;
-    } else if (call->Is(AdasFunction::kSetFollowingDistance)) {
-      int g = call->arguments.at("gap").get<int>();
-      s = c().SetTau(o.ego_id, TauForGap(g));
-      applied = {{"gap", g}, {"time_headway_s", TauForGap(g)}};
-      if (s.ok()) gap = last.gap = g;
-    } else if (call->Is(AdasFunction::kSetLaneKeeping)) {
-      bool on = call->arguments.at("enabled").get<bool>();
-      s = c().SetLaneChangeMode(o.ego_id, on ? kLaneKeepingMode : kFreeLaneChangeMode);
-      applied = {{"lane_keeping", on}};
-      if (s.ok()) lane_keeping = last.lane_keeping = on;
-    } else {
+    // The table says what state the call sets; this bridge carries each
+    // field of it out through TraCI.
+    const AdasFunctionSpec* f = FindAdasFunction(call->name);
+    Telemetry want = last;
+    nlohmann::json applied = f != nullptr && f->apply ? f->apply(*call, &want) : nullptr;
+    if (!applied.is_object() || applied.empty()) {
       out["error"] = "the vehicle has no function '" + call->name + "'";
       return out;
+    }
+    Status s;
+    const nlohmann::json fields = applied;
+    for (const auto& [field, value] : fields.items()) {
+      if (s = Realise(field, want, &applied); !s.ok()) break;
     }
     if (!s.ok()) {
       out["error"] = "SUMO did not apply " + call->name + ": " + s.message();

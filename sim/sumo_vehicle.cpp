@@ -2,9 +2,9 @@
 
 #include <atomic>
 #include <cerrno>
-#include <deque>
 #include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <mutex>
 #include <thread>
 #include <zmq.hpp>
@@ -107,7 +107,8 @@ struct SumoVehicle::Impl {
     }
     // The bridge stamps CLOCK_MONOTONIC too: a message delayed in a queue is stale as well.
     auto sent = telemetry.find("mono_time_s");
-    double sent_age = sent != telemetry.end() && sent->is_number() ? MonoNow() - sent->get<double>() : 0;
+    double sent_age =
+        sent != telemetry.end() && sent->is_number() ? MonoNow() - sent->get<double>() : 0;
     if (sent_age > o.stale_after_s) {
       return Status::Unavailable("the simulator's telemetry is stale (sent " +
                                  std::to_string(static_cast<int>(sent_age)) + " s ago)");

@@ -5,6 +5,7 @@
 #include <random>
 #include <string>
 
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/sim/camera_renderer.hpp"
 
 namespace scadas {
@@ -65,7 +66,10 @@ Result<SyntheticFrame> SyntheticScenarioFrame(const std::string& scenario, Weath
     w = kCycle[index % 4];
     dark = dark || index % 4 == 3;
   }
-  if (w == Weather::kFog) vis = 40 + 110 * u(rng);
+  // A weather that veils the view (fog) varies in how far it lets one see.
+  if (const WeatherRow* row = FindWeather(w); row && row->veils_view) {
+    vis = row->visibility_lo_m + (row->visibility_hi_m - row->visibility_lo_m) * u(rng);
+  }
   v.weather = w;
   v.night = dark;
   v.fog_beta = vis > 0 ? 3.912 / vis : DefaultFogBeta(w);

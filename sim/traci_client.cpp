@@ -195,6 +195,11 @@ Status TraciClient::SetSpeedMode(const std::string& id, int mode) {
   return SetVehicleInt(traci::kSpeedMode, id, mode);
 }
 
+Status TraciClient::ChangeLane(const std::string& id, int lane, double duration_s) {
+  return Exchange(traci::kCmdSetVehicleVariable, traci::EncodeChangeLane(id, lane, duration_s))
+      .status();
+}
+
 Status TraciClient::Close() {
   if (fd_ < 0) return Status::FailedPrecondition("already closed");
   Status s = Exchange(traci::kCmdClose, traci::EncodeClose()).status();

@@ -56,6 +56,8 @@ class TraciClient {
   Status SetTau(const std::string& id, double seconds);
   Status SetLaneChangeMode(const std::string& id, int mode);
   Status SetSpeedMode(const std::string& id, int mode);
+  // Moves to lane `lane` of the current edge and keeps to it for `duration_s`.
+  Status ChangeLane(const std::string& id, int lane, double duration_s);
 
   // Sends close and shuts the socket; later calls are kFailedPrecondition.
   Status Close();

@@ -179,6 +179,16 @@ std::string EncodeSetInt(int cmd, int variable, std::string_view id, int value) 
   return EncodeMessage(cmd, VariablePayload(variable, id, typed.str()));
 }
 
+std::string EncodeChangeLane(std::string_view id, int lane, double duration_s) {
+  Writer typed;
+  typed.U8(kTypeCompound);
+  typed.I32(2);
+  typed.U8(kTypeByte);
+  typed.U8(lane);
+  typed.Raw(EncodeTypedDouble(duration_s));
+  return EncodeMessage(kCmdSetVehicleVariable, VariablePayload(kChangeLane, id, typed.str()));
+}
+
 std::string EncodeTypedDouble(double value) {
   Writer w;
   w.U8(kTypeDouble);

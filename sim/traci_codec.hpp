@@ -56,6 +56,8 @@ std::string EncodeGetVariable(int cmd, int variable, std::string_view id,
 // Set variable: ubyte variable, string object id, typed double or int.
 std::string EncodeSetDouble(int cmd, int variable, std::string_view id, double value);
 std::string EncodeSetInt(int cmd, int variable, std::string_view id, int value);
+// changeLane: compound of a byte lane index and a double duration (s).
+std::string EncodeChangeLane(std::string_view id, int lane, double duration_s);
 // A typed double (type byte 0x0B, then the double), as a get parameter.
 std::string EncodeTypedDouble(double value);
 

@@ -34,6 +34,7 @@ inline constexpr int kLaneIndex = libsumo::VAR_LANE_INDEX;
 inline constexpr int kLanePosition = libsumo::VAR_LANEPOSITION;
 inline constexpr int kLeader = libsumo::VAR_LEADER;
 inline constexpr int kLaneChangeMode = libsumo::VAR_LANECHANGE_MODE;
+inline constexpr int kChangeLane = libsumo::CMD_CHANGELANE;
 inline constexpr int kSpeedMode = libsumo::VAR_SPEEDSETMODE;
 inline constexpr int kTypeId = libsumo::VAR_TYPE;
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "scadas/core/adas_functions.hpp"
+
 namespace scadas {
 
 namespace {
@@ -40,12 +42,8 @@ Status VirtualVehicle::Override(const nlohmann::json& fields) {
 
 CommandResult VirtualVehicle::Apply(const FunctionCall& call) {
   CommandResult r{call, true, "", std::nullopt};
-  if (call.Is(AdasFunction::kSetSpeed)) {
-    state_.set_speed_mph = call.arguments.at("speed").get<double>();
-  } else if (call.Is(AdasFunction::kSetFollowingDistance)) {
-    state_.gap = call.arguments.at("gap").get<int>();
-  } else if (call.Is(AdasFunction::kSetLaneKeeping)) {
-    state_.lane_keeping = call.arguments.at("enabled").get<bool>();
+  if (const AdasFunctionSpec* f = FindAdasFunction(call.name); f != nullptr && f->apply) {
+    f->apply(call, &state_);
   } else {
     r.ok = false;
     r.error = "the vehicle has no function '" + call.name + "'";

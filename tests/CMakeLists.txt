@@ -29,7 +29,7 @@ function(scadas_test name)
                ${extra})
 endfunction()
 
-# The Chat Completions test server (scadas_test_support) is built in eval/.
+# The Chat Completions test server is scadas_model_server (src/model_server).
 
 scadas_test(refiner_test refiner_test.cpp)
 scadas_test(speed_policy_test speed_policy_test.cpp)
@@ -38,25 +38,26 @@ scadas_test(scene_belief_test scene_belief_test.cpp)
 scadas_test(car_signals_test car_signals_test.cpp)
 scadas_test(fleet_words_test fleet_words_test.cpp)
 scadas_test(guard_test guard_test.cpp)
+scadas_test(lane_change_test lane_change_test.cpp)
 scadas_test(agent_test agent_test.cpp)
 scadas_test(clock_test clock_test.cpp)
 scadas_test(cli_test cli_test.cpp)
 add_dependencies(cli_test scadas)
 scadas_test(llm_client_test llm_client_test.cpp)
-target_link_libraries(llm_client_test PRIVATE scadas_test_support)
+target_link_libraries(llm_client_test PRIVATE scadas_model_server)
 scadas_test(llm_backend_test llm_backend_test.cpp)
-target_link_libraries(llm_backend_test PRIVATE scadas_test_support)
+target_link_libraries(llm_backend_test PRIVATE scadas_model_server)
 scadas_test(adequacy_test adequacy_test.cpp)
-target_link_libraries(adequacy_test PRIVATE scadas_test_support scadas_memory)
+target_link_libraries(adequacy_test PRIVATE scadas_model_server scadas_memory)
 scadas_test(doctor_test doctor_test.cpp)
-target_link_libraries(doctor_test PRIVATE scadas_test_support scadas_vision scadas_sim)
+target_link_libraries(doctor_test PRIVATE scadas_model_server scadas_vision scadas_sim)
 add_dependencies(doctor_test scadas)
 scadas_test(streaming_test streaming_test.cpp)
-target_link_libraries(streaming_test PRIVATE scadas_test_support)
+target_link_libraries(streaming_test PRIVATE scadas_model_server)
 scadas_test(deadline_test deadline_test.cpp)
-target_link_libraries(deadline_test PRIVATE scadas_test_support scadas_memory)
+target_link_libraries(deadline_test PRIVATE scadas_model_server scadas_memory)
 scadas_test(llm_revisit_test llm_revisit_test.cpp)
-target_link_libraries(llm_revisit_test PRIVATE scadas_test_support scadas_memory scadas_sim)
+target_link_libraries(llm_revisit_test PRIVATE scadas_model_server scadas_memory scadas_sim)
 scadas_test(prompt_builder_test prompt_builder_test.cpp)
 
 find_package(SQLite3 REQUIRED)
@@ -94,9 +95,12 @@ target_include_directories(camera_renderer_test PRIVATE ${OpenCV_INCLUDE_DIRS})
 add_dependencies(camera_renderer_test scadas)
 scadas_test(traci_client_test traci_client_test.cpp)
 target_link_libraries(traci_client_test PRIVATE scadas_sim)
+# White-box: the TraCI client and codec are private to sim/.
+target_include_directories(traci_client_test PRIVATE ${PROJECT_SOURCE_DIR}/sim)
 # The TraCI codec on bytes alone (no sumo).
 scadas_test(traci_codec_test traci_codec_test.cpp)
 target_link_libraries(traci_codec_test PRIVATE scadas_sim)
+target_include_directories(traci_codec_test PRIVATE ${PROJECT_SOURCE_DIR}/sim)
 scadas_test(sim_bridge_test sim_bridge_test.cpp)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(ZMQ REQUIRED IMPORTED_TARGET libzmq)
@@ -197,7 +201,7 @@ add_subdirectory(fuzz)
 # Faults at the edges: garbage from the simulator peer, a failing LLM
 # endpoint, a full or read-only scene memory.
 scadas_test(fault_test fault_test.cpp)
-target_link_libraries(fault_test PRIVATE scadas_sim scadas_memory scadas_test_support PkgConfig::ZMQ SQLite::SQLite3)
+target_link_libraries(fault_test PRIVATE scadas_sim scadas_memory scadas_model_server PkgConfig::ZMQ SQLite::SQLite3)
 
 # The refiner on the paraphrase corpus's held-out fifth (prints the figures of docs/refiner.md).
 scadas_test(refiner_corpus_test refiner_corpus_test.cpp)
@@ -208,6 +212,13 @@ target_link_libraries(belief_bench PRIVATE scadas_core scadas_agent scadas_sim s
 
 # The module layers (docs/architecture.md): no #include or link crosses them.
 add_test(NAME layers COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layers.sh --links)
+# The check itself: it must fail on a private include across modules and on a
+# module exporting its private folder (planted in a copy of the tree).
+add_test(NAME layers_self_test COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_layers.sh --self-test)
+# docs/modules.png and docs/modules.dot show CMake's current module graph.
+add_test(NAME module_graph COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/module_graph.sh --check)
+# Every C++ file matches .clang-format (clang-format 14).
+add_test(NAME format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
 
 # The fleet tier (issue 18) against a real PostgreSQL: ctest -L fleet.
 add_subdirectory(support)

@@ -2,20 +2,19 @@
 // well-formed but useless replies, one kind per test, and the driver still
 // gets the local backend's answer for that part, told honestly, with the
 // fallback counted in the TurnTrace.
-#include "scadas/backends/local/local_modules.hpp"
-#include "scadas/backends/openai/adequacy_guard.hpp"
-
 #include <gtest/gtest.h>
 
 #include <atomic>
 #include <nlohmann/json.hpp>
 
 #include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/backends/openai/adequacy_guard.hpp"
 #include "scadas/backends/openai/llm_backend.hpp"
 #include "scadas/memory/scene_memory.hpp"
+#include "scadas/model_server/chat_test_server.hpp"
+#include "scadas/model_server/scripted_chat_model.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
-#include "support/chat_test_server.hpp"
-#include "support/scripted_chat_model.hpp"
 #include "test_fixtures.hpp"
 
 namespace scadas {
@@ -102,7 +101,8 @@ TEST(Adequacy, RefinerThatCannotTellTheIntentIsOverruledByASureGrammar) {
   ASSERT_TRUE(t.proposal.has_value()) << t.response;
   // The reply is the model's: it is not said to be answered on board.
   EXPECT_FALSE(Has(t.response, "answering on board")) << t.response;
-  EXPECT_EQ(t.response.rfind("The model misread that, so I worked out the request on board.", 0), 0u)
+  EXPECT_EQ(t.response.rfind("The model misread that, so I worked out the request on board.", 0),
+            0u)
       << t.response;
   EXPECT_EQ(nlohmann::json(t)["modules"]["refiner"]["fallbacks"], 1);
 }
@@ -292,11 +292,13 @@ TEST(Adequacy, ReplyInTheWrongUnitsIsAnsweredOnBoard) {
 
 TEST(Adequacy, ReplyNotInTheSessionsLanguageIsAnsweredOnBoard) {
   for (const char* foreign : {"Ich empfehle 30. Soll ich das einstellen?",
-                              "\xE5\xBB\xBA\xE8\xAE\xAE\xE6\x97\xB6\xE9\x80\x9F 30 \xE8\x8B\xB1\xE9\x87\x8C\xE3\x80\x82"}) {
+                              "\xE5\xBB\xBA\xE8\xAE\xAE\xE6\x97\xB6\xE9\x80\x9F 30 "
+                              "\xE8\x8B\xB1\xE9\x87\x8C\xE3\x80\x82"}) {
     UselessModel model("responder", [foreign](const nlohmann::json&) -> std::optional<CannedReply> {
-      return TextReply(nlohmann::json({{"reply", foreign},
-                                       {"proposal", {{"name", "set_speed"}, {"arguments", {{"speed", 30}}}}}})
-                           .dump());
+      return TextReply(
+          nlohmann::json({{"reply", foreign},
+                          {"proposal", {{"name", "set_speed"}, {"arguments", {{"speed", 30}}}}}})
+              .dump());
     });
     ChatTestServer server(std::ref(model));
     Harness h(server);
@@ -321,22 +323,25 @@ TEST(Adequacy, TruncatedReplyIsAnsweredOnBoard) {
   // Cut off at the token limit (finish_reason "length"), and cut off by a
   // server that says "stop" anyway.
   for (bool says_length : {true, false}) {
-    UselessModel model("responder", [says_length](const nlohmann::json&) -> std::optional<CannedReply> {
-      std::string reply = says_length ? "Your set speed is 42 MPH, and given the rain I"
-                                      : "Your set speed is 42 MPH because the";
-      CannedReply r = TextReply(nlohmann::json({{"reply", reply}, {"proposal", nullptr}}).dump());
-      if (says_length) {
-        nlohmann::json body = nlohmann::json::parse(r.body);
-        body["choices"][0]["finish_reason"] = "length";
-        r.body = body.dump();
-      }
-      return r;
-    });
+    UselessModel model(
+        "responder", [says_length](const nlohmann::json&) -> std::optional<CannedReply> {
+          std::string reply = says_length ? "Your set speed is 42 MPH, and given the rain I"
+                                          : "Your set speed is 42 MPH because the";
+          CannedReply r =
+              TextReply(nlohmann::json({{"reply", reply}, {"proposal", nullptr}}).dump());
+          if (says_length) {
+            nlohmann::json body = nlohmann::json::parse(r.body);
+            body["choices"][0]["finish_reason"] = "length";
+            r.body = body.dump();
+          }
+          return r;
+        });
     ChatTestServer server(std::ref(model));
     Harness h(server);
     TurnTrace t = h.Say("what is my set speed");
     EXPECT_EQ(Fallbacks(t, "responder"), 1) << says_length;
-    EXPECT_TRUE(Has(t.notes.at(0), says_length ? "cut off" : "stops mid-sentence")) << t.notes.at(0);
+    EXPECT_TRUE(Has(t.notes.at(0), says_length ? "cut off" : "stops mid-sentence"))
+        << t.notes.at(0);
   }
 }
 

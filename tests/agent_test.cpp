@@ -1,10 +1,12 @@
 // The agent end to end on the virtual vehicle: proposals, the confirmation
 // gate, the guard, and what the driver hears.
+#include "scadas/agent/agent.hpp"
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
-#include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "test_fixtures.hpp"
 
@@ -52,7 +54,8 @@ TEST_F(AgentTest, PaperTwoTurnExampleProposesThenAppliesTheSameSpeed) {
   ASSERT_TRUE(first.proposal.has_value());
   EXPECT_EQ(first.proposal->name, "set_speed");
   double speed = first.proposal->arguments["speed"].get<double>();
-  EXPECT_NE(first.response.find(std::to_string(static_cast<int>(speed)) + " MPH"), std::string::npos);
+  EXPECT_NE(first.response.find(std::to_string(static_cast<int>(speed)) + " MPH"),
+            std::string::npos);
   EXPECT_NE(first.response.find("?"), std::string::npos);
   EXPECT_FALSE(first.command.has_value());
   EXPECT_EQ(SetSpeed(), 42);  // nothing actuated yet
@@ -66,7 +69,8 @@ TEST_F(AgentTest, PaperTwoTurnExampleProposesThenAppliesTheSameSpeed) {
   EXPECT_EQ(SetSpeed(), speed);
 
   TurnTrace third = Say("what is my set speed");
-  EXPECT_NE(third.response.find(std::to_string(static_cast<int>(speed)) + " MPH"), std::string::npos);
+  EXPECT_NE(third.response.find(std::to_string(static_cast<int>(speed)) + " MPH"),
+            std::string::npos);
   EXPECT_EQ(third.telemetry.set_speed_mph, speed);
 }
 
@@ -275,7 +279,7 @@ TEST_F(AgentTest, PressedConfirmOnAFreshProposalExecutesExactlyIt) {
   ASSERT_TRUE(rec.proposal.has_value());
   TurnTrace t = Press(ButtonPress::kConfirm);
   EXPECT_EQ(t.metadata.intent, Intent::kConfirm);
-  EXPECT_EQ(t.utterance, "yes");  // the transcript the page shows
+  EXPECT_EQ(t.utterance, "yes");              // the transcript the page shows
   EXPECT_EQ(t.modules.count("refiner"), 0u);  // no words were read
   ASSERT_TRUE(t.command.has_value());
   EXPECT_TRUE(t.command->ok);

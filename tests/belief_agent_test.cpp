@@ -9,6 +9,7 @@
 
 #include "camera_car.hpp"
 #include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/memory/scene_memory.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
@@ -134,7 +135,10 @@ class ConfidentlyClear final : public SceneAnalyzer {
     a.facts.light = Light::kDay;
     a.facts.traffic = Traffic::kLight;
     a.confidence = 0.95;
-    a.weather_p = {0.95, 0.03, 0.02};
+    a.weather_p.p.assign(WeatherCount(), 0);
+    a.weather_p.p[WeatherIndex(Weather::kClear)] = 0.95;
+    a.weather_p.p[WeatherIndex(Weather::kRain)] = 0.03;
+    a.weather_p.p[WeatherIndex(Weather::kFog)] = 0.02;
     a.description = Describe(a.facts);
     return a;
   }
@@ -157,7 +161,8 @@ TEST(BeliefAgent, WipersRunningOutweighACameraReadingClearAt095AndTheReplySaysWh
     car.Drive("hw_south", 300, View(RoadType::kHighway, Weather::kRain, 0), 8);
     TurnTrace t = agent.RunTurn({kAsk, std::nullopt, std::nullopt});
     ASSERT_TRUE(t.belief.has_value());
-    EXPECT_GT(t.belief->camera_weather.clear, 0.95) << "the camera's own reading is shown";
+    EXPECT_GT(t.belief->camera_weather.Of(Weather::kClear), 0.95)
+        << "the camera's own reading is shown";
     nlohmann::json j = t;
     EXPECT_EQ(j["context"]["belief"]["signals"]["wipers"], wipers) << j["context"]["belief"].dump();
     if (std::string(wipers) == "off") {

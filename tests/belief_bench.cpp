@@ -14,6 +14,7 @@
 #include "camera_car.hpp"
 #include "scadas/agent/agent.hpp"
 #include "scadas/agent/scene_belief.hpp"
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
 
@@ -82,8 +83,8 @@ nlohmann::json TurnCost(int turns) {
   for (int i = 0; i < turns; ++i) {
     car.Drive("hw_north", 300, testing::View(RoadType::kHighway, Weather::kFog, 80), 8);
     double t0 = NowMs();
-    TurnTrace t = agent.RunTurn({"could you recommend a safe speed for this road", std::nullopt,
-                                 std::nullopt});
+    TurnTrace t = agent.RunTurn(
+        {"could you recommend a safe speed for this road", std::nullopt, std::nullopt});
     turn_ms.push_back(NowMs() - t0);
     vision_ms.push_back(t.modules["vision"].ms);
     if (agent.pending()) agent.RunTurn({"no", std::nullopt, std::nullopt});
@@ -102,8 +103,10 @@ nlohmann::json TurnCost(int turns) {
 int main(int argc, char** argv) {
   int frames = 100000, turns = 60;
   for (int i = 1; i + 1 < argc; i += 2) {
-    if (std::strcmp(argv[i], "--frames") == 0) frames = std::atoi(argv[i + 1]);
-    else if (std::strcmp(argv[i], "--turns") == 0) turns = std::atoi(argv[i + 1]);
+    if (std::strcmp(argv[i], "--frames") == 0)
+      frames = std::atoi(argv[i + 1]);
+    else if (std::strcmp(argv[i], "--turns") == 0)
+      turns = std::atoi(argv[i + 1]);
   }
   if (frames < 1 || turns < 1) {
     std::cerr << "belief_bench: error: --frames and --turns take positive counts\n";

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "test_fixtures.hpp"
 

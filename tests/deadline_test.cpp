@@ -15,9 +15,9 @@
 #include "scadas/backends/openai/llm_backend.hpp"
 #include "scadas/core/sentences.hpp"
 #include "scadas/memory/scene_memory.hpp"
+#include "scadas/model_server/chat_test_server.hpp"
+#include "scadas/model_server/server_variants.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
-#include "support/chat_test_server.hpp"
-#include "support/server_variants.hpp"
 #include "test_fixtures.hpp"
 
 namespace scadas {

@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/memory/scene_memory.hpp"
 #include "scadas/sim/sim_bridge.hpp"
 #include "scadas/sim/sumo_vehicle.hpp"

@@ -12,11 +12,11 @@
 #include "scadas/backends/local/local_modules.hpp"
 #include "scadas/backends/openai/llm_backend.hpp"
 #include "scadas/backends/openai/server_probe.hpp"
+#include "scadas/model_server/chat_test_server.hpp"
+#include "scadas/model_server/server_variants.hpp"
 #include "scadas/sim/camera_renderer.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
-#include "support/chat_test_server.hpp"
-#include "support/server_variants.hpp"
 #include "test_fixtures.hpp"
 
 namespace scadas {
@@ -58,9 +58,12 @@ std::string AgentDoes(const nlohmann::json& report, const std::string& name) {
 
 TEST(Doctor, EachTestServerVariantShowsWhatItLacksAndWhatTheAgentDoes) {
   // variant -> the one check that fails (none for "full").
-  const std::map<std::string, std::string> lacks = {
-      {"full", ""},          {"no-tools", "tools"},         {"ignores-format", "json_schema"},
-      {"no-images", "images"}, {"no-streaming", "streaming"}, {"no-usage", "usage"}};
+  const std::map<std::string, std::string> lacks = {{"full", ""},
+                                                    {"no-tools", "tools"},
+                                                    {"ignores-format", "json_schema"},
+                                                    {"no-images", "images"},
+                                                    {"no-streaming", "streaming"},
+                                                    {"no-usage", "usage"}};
   for (const auto& [variant, missing] : lacks) {
     CliRun r = Scadas("--backend openai doctor --json --test-server " + variant);
     ASSERT_EQ(r.code, 0) << variant << ": " << r.out;
@@ -145,8 +148,9 @@ TEST(RealServers, AServerWithoutToolsLeavesTheActuatorToTheLocalRulesSaidOnce) {
   EXPECT_TRUE(again.notes.empty()) << again.notes[0];
   EXPECT_EQ(h.Requests("actuator"), 1);
   EXPECT_EQ(again.response.find("on board"), std::string::npos) << again.response;
-  EXPECT_EQ(yes.response.rfind("The model server can't call functions, so I apply changes on board.", 0),
-            0u)
+  EXPECT_EQ(
+      yes.response.rfind("The model server can't call functions, so I apply changes on board.", 0),
+      0u)
       << yes.response;
 }
 
@@ -160,8 +164,9 @@ TEST(RealServers, AServerWithoutImagesLeavesTheCameraToTheLocalAnalyserSaidOnce)
   TurnTrace first = h.agent->RunTurn({ask, std::nullopt, frame->jpeg});
   ASSERT_TRUE(first.scene.has_value()) << first.response;
   EXPECT_EQ(first.scene_source, "vision");  // the local analyser's reading
-  EXPECT_EQ(first.response.rfind("The model server takes no images, so I read the camera on board.", 0),
-            0u)
+  EXPECT_EQ(
+      first.response.rfind("The model server takes no images, so I read the camera on board.", 0),
+      0u)
       << first.response;
   EXPECT_EQ(first.modules["vision"].fallbacks, 1);
   TurnTrace second = h.agent->RunTurn({"how is the road ahead", std::nullopt, frame->jpeg});
@@ -181,7 +186,8 @@ TEST(RealServers, AServerWithoutUsageStillHasItsTokensCounted) {
 
 TEST(RealServers, NumericErrorCodesAndErrorsSentWithOkAreQuoted) {
   ChatTestServer server([](const testing::ReceivedRequest&) {
-    return testing::CannedReply{200, R"({"error":{"code":503,"message":"Loading model"}})", {}, 0, false, {}};
+    return testing::CannedReply{
+        200, R"({"error":{"code":503,"message":"Loading model"}})", {}, 0, false, {}};
   });
   LlmConfig c;
   c.base_url = server.base_url();

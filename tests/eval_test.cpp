@@ -70,11 +70,10 @@ TEST(Eval, QuickRunWritesEveryReportSectionCsvAndPlot) {
   ProcessRun r = Scadas("eval --quick --out " + out.string());
   ASSERT_EQ(r.code, 0) << r.out << Slurp(TempDir() / "stderr.txt");
   std::string report = Slurp(out / "report.md");
-  for (const char* heading : {"## 1. Speed recommendations", "## 2. Revisit consistency",
-                              "## 3. Latency per module", "### Against a model with fixed delays",
-                              "## 4. Tokens per module", "## 5. Vision accuracy",
-                              "## 6. Model answers the adequacy guard refused",
-                              "## 7. Time to the first spoken word"}) {
+  for (const char* heading :
+       {"## 1. Speed recommendations", "## 2. Revisit consistency", "## 3. Latency per module",
+        "### Against a model with fixed delays", "## 4. Tokens per module", "## 5. Vision accuracy",
+        "## 6. Model answers the adequacy guard refused", "## 7. Time to the first spoken word"}) {
     EXPECT_NE(report.find(heading), std::string::npos) << heading << "\n" << report;
   }
   EXPECT_EQ(report.find("failed:"), std::string::npos) << report;

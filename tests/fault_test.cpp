@@ -40,9 +40,9 @@
 #include "scadas/backends/local/local_modules.hpp"
 #include "scadas/backends/openai/llm_backend.hpp"
 #include "scadas/memory/scene_memory.hpp"
+#include "scadas/model_server/chat_test_server.hpp"
 #include "scadas/sim/sumo_vehicle.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
-#include "support/chat_test_server.hpp"
 #include "test_fixtures.hpp"
 
 namespace scadas {

@@ -156,9 +156,9 @@ TEST_F(FleetCarTest, ThreeCarsKeepDrivingThroughACutAndAServerCrashAndLoseNothin
     const long long rows = cars[vehicle[3] - '1']->OutboxRows();
     ExpectExactlyOnce(vehicle, rows);
     // Four laps, two places: eight decisions and eight commands a car.
-    EXPECT_EQ(Count(std::string("SELECT count(*) FROM fleet_decisions WHERE vehicle='") + vehicle +
-                    "'"),
-              8);
+    EXPECT_EQ(
+        Count(std::string("SELECT count(*) FROM fleet_decisions WHERE vehicle='") + vehicle + "'"),
+        8);
     EXPECT_EQ(Count(std::string("SELECT count(*) FROM fleet_commands WHERE vehicle='") + vehicle +
                     "' AND ok"),
               8);
@@ -189,8 +189,8 @@ TEST_F(FleetCarTest, ADriverNewToAPlaceHearsTheFleetOnlyOnceKDriversChoseThere) 
   {
     auto newcomer = NewDriverOf("car1", "eve");  // car1's file, another driver at the wheel
     const std::string reply = newcomer->AskAndAnswer("e12", 130, "");
-    EXPECT_EQ(reply.find("Drivers here"), std::string::npos) << "four drivers are below k: "
-                                                             << reply;
+    EXPECT_EQ(reply.find("Drivers here"), std::string::npos)
+        << "four drivers are below k: " << reply;
   }
   auto fifth = NewCar("car_d5", "d5");
   fifth->AskAndAnswer("e12", 130, "make it 35 instead");

@@ -83,18 +83,20 @@ int Run(int edges, int buckets, int lookups) {
     if (!hit.ok() || !*hit) return 1;
   }
   std::sort(ms.begin(), ms.end());
-  auto at = [&](double q) { return ms[std::min(ms.size() - 1, static_cast<size_t>(q * ms.size()))]; };
+  auto at = [&](double q) {
+    return ms[std::min(ms.size() - 1, static_cast<size_t>(q * ms.size()))];
+  };
   const long long full_bytes = FileBytes(db);
-  nlohmann::json j = {{"edges", edges},
-                      {"buckets_per_edge", buckets},
-                      {"summaries", known.size()},
-                      {"store_ms", store_ms},
-                      {"db_bytes_before", empty_bytes},
-                      {"db_bytes_after", full_bytes},
-                      {"bytes_per_summary",
-                       static_cast<double>(full_bytes - empty_bytes) / known.size()},
-                      {"lookup_p50_ms", at(0.5)},
-                      {"lookup_p99_ms", at(0.99)}};
+  nlohmann::json j = {
+      {"edges", edges},
+      {"buckets_per_edge", buckets},
+      {"summaries", known.size()},
+      {"store_ms", store_ms},
+      {"db_bytes_before", empty_bytes},
+      {"db_bytes_after", full_bytes},
+      {"bytes_per_summary", static_cast<double>(full_bytes - empty_bytes) / known.size()},
+      {"lookup_p50_ms", at(0.5)},
+      {"lookup_p99_ms", at(0.99)}};
   std::cout << j.dump() << "\n";
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "scadas/core/adas_function.hpp"
+#include "scadas/core/adas_functions.hpp"
 #include "scadas/core/realdata.hpp"
 
 namespace scadas {
@@ -29,7 +30,20 @@ TEST(ToolSchemas, EmbeddedSchemasMatchPromptsToolsJson) {
   std::stringstream ss;
   ss << in.rdbuf();
   EXPECT_EQ(AdasToolSchemas(), nlohmann::json::parse(ss.str()));
-  ASSERT_EQ(AdasToolSchemas().size(), 3u);
+  ASSERT_EQ(AdasToolSchemas().size(), AdasFunctions().size());
+}
+
+// The prompts name the functions by hand: each must know every row of the table.
+TEST(ToolSchemas, EveryPromptThatListsTheFunctionsNamesEachOne) {
+  for (const char* file : {"refiner.txt", "schemas.json", "actuator.txt", "responder.txt"}) {
+    std::ifstream in(std::string(SCADAS_SOURCE_DIR) + "/prompts/" + file);
+    ASSERT_TRUE(in) << file;
+    std::stringstream ss;
+    ss << in.rdbuf();
+    for (const AdasFunctionSpec& f : AdasFunctions()) {
+      EXPECT_NE(ss.str().find(f.name), std::string::npos) << file << " does not name " << f.name;
+    }
+  }
 }
 
 TEST(Guard, AcceptsInBoundCalls) {

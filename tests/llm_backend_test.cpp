@@ -11,9 +11,9 @@
 
 #include "scadas/agent/agent.hpp"
 #include "scadas/backends/local/local_modules.hpp"
+#include "scadas/model_server/chat_test_server.hpp"
+#include "scadas/model_server/scripted_chat_model.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
-#include "support/chat_test_server.hpp"
-#include "support/scripted_chat_model.hpp"
 #include "test_fixtures.hpp"
 
 namespace scadas {

@@ -1,6 +1,5 @@
 // The libcurl Chat Completions client against a real HTTP test server.
 #include "scadas/backends/openai/llm_client.hpp"
-#include "scadas/core/realdata.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +7,8 @@
 #include <fstream>
 #include <sstream>
 
-#include "support/chat_test_server.hpp"
+#include "scadas/core/realdata.hpp"
+#include "scadas/model_server/chat_test_server.hpp"
 
 namespace scadas {
 namespace {
@@ -114,9 +114,8 @@ TEST(LlmClient, ErrorBodiesAreQuotedAndNotRetried) {
 TEST(LlmClient, RealErrorBodiesFromTheApiAreQuoted) {
   std::string body = RealData("errors/400_context_length_exceeded.json");
   if (body.empty()) GTEST_SKIP() << kNoRealData;
-  ChatTestServer server([&](const ReceivedRequest&) {
-    return CannedReply{400, body, {}, 0, false, {}};
-  });
+  ChatTestServer server(
+      [&](const ReceivedRequest&) { return CannedReply{400, body, {}, 0, false, {}}; });
   auto r = MakeHttpLlmClient(OpenAi(server))->Complete(Hello());
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("context length"), std::string::npos) << r.status().message();

@@ -14,10 +14,10 @@
 #include "scadas/backends/openai/llm_backend.hpp"
 #include "scadas/backends/openai/llm_client.hpp"
 #include "scadas/memory/scene_memory.hpp"
+#include "scadas/model_server/chat_test_server.hpp"
+#include "scadas/model_server/scripted_chat_model.hpp"
 #include "scadas/sim/camera_renderer.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
-#include "support/chat_test_server.hpp"
-#include "support/scripted_chat_model.hpp"
 
 namespace scadas {
 namespace {

@@ -12,6 +12,7 @@
 
 #include "scadas/agent/agent.hpp"
 #include "scadas/agent/fleet_words.hpp"
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/memory/memory_outbox.hpp"
 #include "scadas/memory/scene_memory.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
@@ -240,7 +241,8 @@ TEST(AgentMemory, WhatDidIPickHereAnswersFromTheNearestDecisionOnThisRoadWithWhe
   Session s(dir.file("memory.db"), true, a_minute_ago);
   ASSERT_EQ(ProposedMph(s.At("e12", 130, Facts(Weather::kRain, 250), kAsk)), 30);
   ASSERT_TRUE(s.Say("make it 40 instead").command);
-  TurnTrace on = s.At("e12", 280, Facts(Weather::kRain, 250), "what speed did I pick here last time");
+  TurnTrace on =
+      s.At("e12", 280, Facts(Weather::kRain, 250), "what speed did I pick here last time");
   EXPECT_EQ(on.response, "You chose 40 MPH in rain about 150 m back on this road, a minute ago.");
   // The trace shows the decision the answer came from, and where it was.
   auto hit = std::find_if(on.memory.begin(), on.memory.end(),
@@ -249,14 +251,14 @@ TEST(AgentMemory, WhatDidIPickHereAnswersFromTheNearestDecisionOnThisRoadWithWhe
   EXPECT_FALSE(hit->same_place);
   EXPECT_EQ(hit->road_offset_m, -150);
   // Back at the very place, it is "here".
-  EXPECT_EQ(s.At("e12", 140, Facts(Weather::kRain, 250), "what speed did I pick here last time")
-                .response,
-            "Last time here in rain you chose 40 MPH, a minute ago.");
+  EXPECT_EQ(
+      s.At("e12", 140, Facts(Weather::kRain, 250), "what speed did I pick here last time").response,
+      "Last time here in rain you chose 40 MPH, a minute ago.");
   // On another road, the newest decision, said as being elsewhere.
-  EXPECT_EQ(s.At("e99", 10, Facts(Weather::kRain, 250), "what speed did I pick here last time")
-                .response,
-            "I don't have a decision of yours on this road yet; the most recent was 40 MPH in rain "
-            "on another road, a minute ago.");
+  EXPECT_EQ(
+      s.At("e99", 10, Facts(Weather::kRain, 250), "what speed did I pick here last time").response,
+      "I don't have a decision of yours on this road yet; the most recent was 40 MPH in rain "
+      "on another road, a minute ago.");
   // The revisit rule keeps to the exact place: 150 m on, the policy's value.
   EXPECT_EQ(ProposedMph(s.At("e12", 280, Facts(Weather::kRain, 250), kAsk)), 30);
 }
@@ -333,7 +335,6 @@ TEST(AgentMemory, TwoDriversOfOneCarEachGetTheirOwnRevisitAndTheirOwnHistory) {
     EXPECT_EQ(usual.response.find(other), std::string::npos) << driver << ": " << usual.response;
   }
 }
-
 
 void StoreFleetKnowledge(const std::string& db, const std::vector<FleetPlaceSummary>& known) {
   Result<std::unique_ptr<MemoryOutbox>> outbox = MemoryOutbox::Open(db);

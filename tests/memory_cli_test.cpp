@@ -121,8 +121,8 @@ TEST_F(MemoryCli, TenFogRevisitsGiveOneValueWithMemoryAndWanderWithout) {
   auto spread = [](const std::vector<int>& v) {
     return *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end());
   };
-  std::cout << "[ figures  ] fog revisits: spread " << spread(a) << " mph with memory, " << spread(b)
-            << " mph without\n";
+  std::cout << "[ figures  ] fog revisits: spread " << spread(a) << " mph with memory, "
+            << spread(b) << " mph without\n";
   EXPECT_EQ(spread(a), 0);
   // The driver chose 30 where 25 was recommended: every return offers the
   // recommended 25 and says why (the agent never proposes above what it
@@ -130,9 +130,9 @@ TEST_F(MemoryCli, TenFogRevisitsGiveOneValueWithMemoryAndWanderWithout) {
   EXPECT_EQ(a.front(), 25);
   bool said = false;
   for (const nlohmann::json& t : with.lines()) {
-    said = said || t["response"].get<std::string>().find(
-                       "you chose 30 MPH, more than I suggest in these conditions") !=
-                       std::string::npos;
+    said = said ||
+           t["response"].get<std::string>().find(
+               "you chose 30 MPH, more than I suggest in these conditions") != std::string::npos;
   }
   EXPECT_TRUE(said) << "no return visit said why it offers 25, not the driver's 30";
   EXPECT_EQ(spread(b), 10);  // on a wet road (fog) the estimate wanders over two steps
@@ -169,8 +169,7 @@ TEST_F(MemoryCli, ARevisitThatLooksTheSameSkipsVisionAndAChangedViewIsReadAgain)
   ASSERT_EQ(l.size(), 7u);
   for (int lap : {3, 5}) EXPECT_EQ(source(l[lap]), "vision");
   // Text mode says when the scene came from memory.
-  Outcome text =
-      Scadas("--memory " + db_ + ".text replay data/sessions/fog_revisit_frames.jsonl");
+  Outcome text = Scadas("--memory " + db_ + ".text replay data/sessions/fog_revisit_frames.jsonl");
   EXPECT_NE(text.out.find("[scene from memory"), std::string::npos) << text.out;
 }
 

@@ -254,8 +254,8 @@ TEST(MemoryDrivers, AWriteWhoseOutboxRowFailsLeavesNeither) {
   ASSERT_TRUE(m);
   Confirm(*m, Seen("e1", 0, FogScene()), 30);
   testing::ExecSql(db,
-      "CREATE TRIGGER outbox_refuses BEFORE INSERT ON outbox "
-      "BEGIN SELECT RAISE(ABORT, 'outbox refused'); END;");
+                   "CREATE TRIGGER outbox_refuses BEFORE INSERT ON outbox "
+                   "BEGIN SELECT RAISE(ABORT, 'outbox refused'); END;");
   EXPECT_FALSE(m->RecordScene(Seen("e2", 0, FogScene())).ok());
   EXPECT_FALSE(m->RecordRecommendation(1, std::nullopt, 25, "").ok());
   EXPECT_FALSE(m->RecordDecision(1, DriverDecision::kRejected, std::nullopt).ok());

@@ -1,11 +1,12 @@
 // MemoryOutbox (issue 18): the replicator's side of the car's memory, on its
 // own connection to the same file the agent writes through SceneMemory.
+#include "scadas/memory/memory_outbox.hpp"
+
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
 
 #include "memory_v4_schema.hpp"
-#include "scadas/memory/memory_outbox.hpp"
 #include "scadas/memory/scene_memory.hpp"
 #include "test_fixtures.hpp"
 

@@ -101,9 +101,10 @@ TEST(SceneEmbedding, AChangeOfWeatherScoresBelowTheRevisitThreshold) {
   SceneFacts clear = RainScene();
   clear.weather = Weather::kClear;
   clear.visibility_m = 1000;
-  double same_frame =
-      Similarity(EmbedScene(RainScene(), RoadFrame(0, 0, 1)), EmbedScene(clear, RoadFrame(0, 0, 1)));
-  double no_frame = Similarity(EmbedScene(RainScene(), std::nullopt), EmbedScene(clear, std::nullopt));
+  double same_frame = Similarity(EmbedScene(RainScene(), RoadFrame(0, 0, 1)),
+                                 EmbedScene(clear, RoadFrame(0, 0, 1)));
+  double no_frame =
+      Similarity(EmbedScene(RainScene(), std::nullopt), EmbedScene(clear, std::nullopt));
   std::cout << "[ figures  ] rain vs clear: " << same_frame << " (same frame), " << no_frame
             << " (no frame)\n";
   EXPECT_LT(same_frame, 0.75);
@@ -115,10 +116,12 @@ TEST(SceneEmbedding, AChangeOfWeatherScoresBelowTheRevisitThreshold) {
   EXPECT_GT(Similarity(EmbedScene(RainScene(), std::nullopt), EmbedScene(busier, std::nullopt)),
             kRevisitMinSimilarity);
   // A frame on one side only: the facts decide.
-  EXPECT_NEAR(Similarity(EmbedScene(RainScene(), RoadFrame(0, 0, 1)), EmbedScene(RainScene(), std::nullopt)),
+  EXPECT_NEAR(Similarity(EmbedScene(RainScene(), RoadFrame(0, 0, 1)),
+                         EmbedScene(RainScene(), std::nullopt)),
               1.0, 1e-6);
   // An undecodable frame is no frame.
-  EXPECT_EQ(EmbedScene(RainScene(), std::string("not a jpeg")), EmbedScene(RainScene(), std::nullopt));
+  EXPECT_EQ(EmbedScene(RainScene(), std::string("not a jpeg")),
+            EmbedScene(RainScene(), std::nullopt));
 }
 
 TEST(SceneMemoryStore, RecallFindsTheSamePlaceWithTheDriversDecisionAcrossReopen) {
@@ -537,7 +540,7 @@ PRAGMA user_version=4;
   };
   const std::map<long long, Want> want = {
       {1, {"modified", 35, 30}},
-      {2, {"accepted", 40, 40}},           // decided on 40; the later 45 undecided
+      {2, {"accepted", 40, 40}},            // decided on 40; the later 45 undecided
       {3, {"rejected", std::nullopt, 50}},  // decided on no value: the latest recommendation
       {4, {"modified", 20, 25}},            // the later of two decisions
       {5, {"", std::nullopt, 33.5}},        // recommended, never decided
@@ -606,15 +609,14 @@ TEST(SceneMemoryBench, SmallRunPrintsFigures) {
   Result<MemoryBenchResult> r = RunMemoryBench(o);
   ASSERT_TRUE(r.ok()) << r.status().ToString();
   std::cout << "[ figures  ] bench rows=" << r->rows << " insert_per_s=" << r->insert_per_s
-            << " p50_ms=" << r->p50_ms << " p99_ms=" << r->p99_ms
-            << " frame_ms=" << r->frame_ms << " turn_p99_ms=" << r->turn_p99_ms
-            << " recall_at_10=" << r->recall_at_10 << " rss_mb=" << r->rss_mb
-            << " index=" << r->index << "\n";
+            << " p50_ms=" << r->p50_ms << " p99_ms=" << r->p99_ms << " frame_ms=" << r->frame_ms
+            << " turn_p99_ms=" << r->turn_p99_ms << " recall_at_10=" << r->recall_at_10
+            << " rss_mb=" << r->rss_mb << " index=" << r->index << "\n";
   EXPECT_EQ(r->rows, 3000);
   EXPECT_EQ(r->index, "flat");
   EXPECT_DOUBLE_EQ(r->recall_at_10, 1.0);  // flat is exact
-  EXPECT_GT(r->frame_ms, 0);                // the turn's frame was described
-  EXPECT_GE(r->turn_p99_ms, r->p99_ms);     // and that is on top of the query
+  EXPECT_GT(r->frame_ms, 0);               // the turn's frame was described
+  EXPECT_GE(r->turn_p99_ms, r->p99_ms);    // and that is on top of the query
   EXPECT_FALSE(fs::exists(o.dir + "/bench.db"));
 }
 

@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 
-#include "scadas/memory/scene_memory.hpp"
-#include "scadas/sim/camera_renderer.hpp"
 #include "embedding.hpp"
 #include "frame_features.hpp"
+#include "scadas/memory/scene_memory.hpp"
+#include "scadas/sim/camera_renderer.hpp"
 #include "test_fixtures.hpp"
 #include "view_signature.hpp"
 
@@ -25,9 +25,9 @@ struct Condition {
   double visibility_m;  // 0: the weather's default
 };
 const Condition kConditions[] = {
-    {"clear", Weather::kClear, false, 0}, {"rain", Weather::kRain, false, 0},
-    {"night", Weather::kClear, true, 0},  {"fog 40 m", Weather::kFog, false, 40},
-    {"fog 70 m", Weather::kFog, false, 70}, {"fog 120 m", Weather::kFog, false, 120},
+    {"clear", Weather::kClear, false, 0},     {"rain", Weather::kRain, false, 0},
+    {"night", Weather::kClear, true, 0},      {"fog 40 m", Weather::kFog, false, 40},
+    {"fog 70 m", Weather::kFog, false, 70},   {"fog 120 m", Weather::kFog, false, 120},
     {"fog 200 m", Weather::kFog, false, 200}, {"fog 350 m", Weather::kFog, false, 350},
 };
 
@@ -93,11 +93,11 @@ TEST_P(ViewSignaturePairs, ConditionsChangesAreNeverTheSameView) {
   std::cout << "[ figures  ] " << scenario << ": same-condition pairs " << same << ", matched "
             << same_matched << " (" << 100 * same_matched / std::max(1, same)
             << " %); changed-condition pairs " << changed << ", weather/light matched "
-            << weather_or_light_matched << ", fog density matched " << fog_matched
-            << " (at most " << worst_fog_factor << "x apart)\n";
+            << weather_or_light_matched << ", fog density matched " << fog_matched << " (at most "
+            << worst_fog_factor << "x apart)\n";
   EXPECT_EQ(weather_or_light_matched, 0);
   EXPECT_LE(fog_matched, changed / 500);  // under 0.2 % of changed pairs
-  EXPECT_LT(worst_fog_factor, 2.0);        // only neighbouring fog banks
+  EXPECT_LT(worst_fog_factor, 2.0);       // only neighbouring fog banks
   // Useful, not only safe: a fair share of revisits skip vision.
   EXPECT_GE(same_matched * 5, same) << "fewer than one revisit in five would skip vision";
 }
@@ -127,7 +127,8 @@ TEST(ViewSignature, OneHalfSizeDecodeGivesTheFullDecodesSignature) {
         // The shared decode is the one each feature would make on its own.
         EXPECT_EQ(*once.signature, *memory::ViewSignature(r.jpeg));
         EXPECT_EQ(*once.descriptor, *memory::ImageDescriptor(r.jpeg));
-        worst = std::max(worst, memory::ViewDistance(*once.signature, memory::ViewSignatureOf(full)));
+        worst =
+            std::max(worst, memory::ViewDistance(*once.signature, memory::ViewSignatureOf(full)));
       }
     }
   }

@@ -118,9 +118,10 @@ TEST(IntentClassifier, ConfidentGuessesAreRightOnUnseenTrainRows) {
       }
     }
   }
-  std::printf("classifier, 4-fold on train: %.1f%% right, %.1f%% confident, %.1f%% of those right\n",
-              100.0 * right / train.size(), 100.0 * confident / train.size(),
-              100.0 * confident_right / std::max(confident, 1));
+  std::printf(
+      "classifier, 4-fold on train: %.1f%% right, %.1f%% confident, %.1f%% of those right\n",
+      100.0 * right / train.size(), 100.0 * confident / train.size(),
+      100.0 * confident_right / std::max(confident, 1));
   std::printf("  fill-in threshold: %.1f%% covered, %.1f%% of those right\n",
               100.0 * fills / train.size(), 100.0 * fills_right / std::max(fills, 1));
   EXPECT_GE(static_cast<double>(confident_right) / std::max(confident, 1), 0.95);

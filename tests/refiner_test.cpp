@@ -1,7 +1,5 @@
 // The local refiner on speech-recogniser text: intents, slots and flags.
-#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/core/refiner.hpp"
-#include "scadas/core/utterance.hpp"
 
 #include <gtest/gtest.h>
 
@@ -10,6 +8,9 @@
 #include <optional>
 #include <string>
 #include <vector>
+
+#include "scadas/backends/local/local_modules.hpp"
+#include "scadas/core/utterance.hpp"
 
 namespace scadas {
 namespace {
@@ -351,12 +352,11 @@ TEST(LocalRefiner, QuestionsAboutASettingAreAnsweredNotActedOn) {
     const char* topic;
   };
   // Each was a command: set_following_distance +1, set_lane_keeping on, set_speed 65.
-  for (const Q& q : {Q{"what's my following distance set to", "gap"},
-                     Q{"which following distance is set", "gap"},
-                     Q{"is lane keeping on", "lane_keeping"},
-                     Q{"do I have lane keeping on", "lane_keeping"},
-                     Q{"is my speed set to 65 mph", "set_speed"},
-                     Q{"is the cruise at seventy two", "set_speed"}}) {
+  for (const Q& q :
+       {Q{"what's my following distance set to", "gap"},
+        Q{"which following distance is set", "gap"}, Q{"is lane keeping on", "lane_keeping"},
+        Q{"do I have lane keeping on", "lane_keeping"}, Q{"is my speed set to 65 mph", "set_speed"},
+        Q{"is the cruise at seventy two", "set_speed"}}) {
     Metadata m = Refine(q.utterance);
     EXPECT_EQ(m.intent, Intent::kQueryStatus) << q.utterance;
     EXPECT_EQ(m.slots.topic.value_or(""), q.topic) << q.utterance;
@@ -494,8 +494,8 @@ TEST(MetadataJson, RoundTripsAndRejectsUnknownIntents) {
   EXPECT_FALSE(
       MetadataFromJson({{"intent", "set_speed"}, {"slots", {{"speed", "fast"}}}}, &back).ok());
   // A model's absurd gap is refused with the slot named, not cast to int.
-  Status huge = MetadataFromJson(
-      {{"intent", "set_following_distance"}, {"slots", {{"gap", 1e300}}}}, &back);
+  Status huge =
+      MetadataFromJson({{"intent", "set_following_distance"}, {"slots", {{"gap", 1e300}}}}, &back);
   EXPECT_FALSE(huge.ok());
   EXPECT_NE(huge.message().find("gap"), std::string::npos) << huge.message();
 }

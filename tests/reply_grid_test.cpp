@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "test_fixtures.hpp"
 
@@ -36,8 +37,8 @@ std::vector<Road> Roads() {
 std::vector<std::pair<double, std::string>> SpeedsSaid(const std::string& text) {
   static const std::regex kSpeed(R"((\d+(?:\.\d+)?) (MPH|km/h)(?! steps))");
   std::vector<std::pair<double, std::string>> out;
-  for (auto it = std::sregex_iterator(text.begin(), text.end(), kSpeed); it != std::sregex_iterator();
-       ++it) {
+  for (auto it = std::sregex_iterator(text.begin(), text.end(), kSpeed);
+       it != std::sregex_iterator(); ++it) {
     out.emplace_back(std::stod((*it)[1]), (*it)[2]);
   }
   return out;
@@ -76,9 +77,9 @@ std::string Check(const TurnTrace& t, Units u, double limit_mph) {
     if (unit == UnitName(u)) {
       bool limit = n == said_limit || std::abs(n - InUnits(limit_mph, u)) < 0.05;
       if (n != std::round(shown) && !limit) return "says " + std::to_string(n) + " " + unit;
-    } else if (std::abs(n - std::round(InUnits(limit_mph, u == Units::kMetric
-                                                              ? Units::kImperial
-                                                              : Units::kMetric))) > 0.5) {
+    } else if (std::abs(n - std::round(InUnits(limit_mph, u == Units::kMetric ? Units::kImperial
+                                                                              : Units::kMetric))) >
+               0.5) {
       return "says " + std::to_string(n) + " " + unit + ", which is not the limit";
     }
   }
@@ -132,8 +133,8 @@ TEST(ReplyGrid, EverySpeedReplyStatesItsProposalInAStepOfItsUnitWithAReasonThatF
                 where << UnitName(u) << " driver, " << road.name << ", " << ToString(w) << " "
                       << vis << " m, " << ToString(light) << ", traffic " << ToString(traffic)
                       << ", " << pedestrians << " pedestrians: ";
-                TurnTrace rec = agent.RunTurn({"could you recommend a safe speed for this road", s,
-                                               std::nullopt});
+                TurnTrace rec = agent.RunTurn(
+                    {"could you recommend a safe speed for this road", s, std::nullopt});
                 ++replies;
                 if (std::string bad = Check(rec, u, road.limit_mph); !bad.empty()) {
                   fail(where.str() + bad + "\n    \"" + rec.response + "\"");

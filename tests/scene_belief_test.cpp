@@ -119,7 +119,7 @@ TEST(SceneBelief, UnsureFramesAreNoWeatherEvidence) {
     e.unsure = true;  // a picture unlike what the analyser knows
     b.Observe(e);
   }
-  EXPECT_NEAR(b.Snapshot().weather.rain, before.rain, 0.05);
+  EXPECT_NEAR(b.Snapshot().weather.Of(Weather::kRain), before.Of(Weather::kRain), 0.05);
   EXPECT_EQ(b.MostLikely().weather, Weather::kClear);
 }
 
@@ -141,7 +141,7 @@ TEST(SceneBelief, AnotherRoadStartsTheBeliefAgain) {
   EXPECT_EQ(s.resets, 1);
   ASSERT_TRUE(s.visibility_mid_m);
   EXPECT_DOUBLE_EQ(*s.visibility_mid_m, 1000);  // the old road's fog is not this road's
-  EXPECT_LT(s.weather.fog, 0.15);
+  EXPECT_LT(s.weather.Of(Weather::kFog), 0.15);
 }
 
 TEST(SceneBelief, OneFrameSaysSoAndPlansForTheLowEndOfItsError) {
@@ -166,7 +166,11 @@ TEST(SceneBelief, DoubtAboutRainIsSaidAndAskedWhenItCostsTenMph) {
   SceneBelief b;
   SceneAnalysis a;
   a.facts = Truth(Weather::kClear, 1000);
-  a.weather_p = {0.65, 0.3, 0.05};  // a calibrated analyser, unsure between clear and rain
+  // A calibrated analyser, unsure between clear and rain.
+  a.weather_p.p.assign(WeatherCount(), 0);
+  a.weather_p.p[WeatherIndex(Weather::kClear)] = 0.65;
+  a.weather_p.p[WeatherIndex(Weather::kRain)] = 0.3;
+  a.weather_p.p[WeatherIndex(Weather::kFog)] = 0.05;
   for (int i = 0; i < 3; ++i) b.Observe(FrameEvidence::From(a, i * 0.5, "hw_north"));
   EXPECT_EQ(b.MostLikely().weather, Weather::kClear);
   EXPECT_EQ(b.WorstPlausible(Highway()).weather, Weather::kRain);
@@ -208,10 +212,11 @@ TEST(SceneBelief, WipersOnOutweighAConfidentClearCameraAndSayWhy) {
   ASSERT_EQ(b.WorstPlausible(Highway()).weather, Weather::kClear);  // the camera alone: dry
   b.ObserveSignals(Wiping(Wipers::kLow));
   const BeliefSnapshot s = b.Snapshot();
-  EXPECT_GT(s.camera_weather.clear, 0.95);  // the camera's own reading is kept and shown
+  EXPECT_GT(s.camera_weather.Of(Weather::kClear),
+            0.95);  // the camera's own reading is kept and shown
   ASSERT_TRUE(s.signals_likelihood);
-  EXPECT_GT(s.signals_likelihood->rain, 0.8);
-  EXPECT_GE(s.weather.rain, b.params().plausible);
+  EXPECT_GT(s.signals_likelihood->Of(Weather::kRain), 0.8);
+  EXPECT_GE(s.weather.Of(Weather::kRain), b.params().plausible);
   const SceneFacts planned = b.WorstPlausible(Highway());
   EXPECT_EQ(planned.weather, Weather::kRain);
   EXPECT_LT(RecommendSpeed(planned, Highway()).speed_mph,
@@ -230,7 +235,7 @@ TEST(SceneBelief, FasterWipersAreStrongerEvidence) {
     SceneBelief b;
     for (int i = 0; i < 6; ++i) b.Observe(Frame(i * 0.5, Weather::kClear, 0.95, std::nullopt));
     b.ObserveSignals(Wiping(speeds[k]));
-    rain[k] = b.Snapshot().weather.rain;
+    rain[k] = b.Snapshot().weather.Of(Weather::kRain);
   }
   EXPECT_LT(rain[0], 0.05);  // off: the camera's reading, untouched
   EXPECT_GE(rain[1], 0.15);  // even intermittent wiping makes rain a real possibility
@@ -247,7 +252,8 @@ TEST(SceneBelief, WipersOffProveNothing) {
     unknown.Observe(Frame(i * 0.5, Weather::kRain, 0.7, std::nullopt));
   }
   off.ObserveSignals(Wiping(Wipers::kOff));
-  EXPECT_DOUBLE_EQ(off.Snapshot().weather.rain, unknown.Snapshot().weather.rain);
+  EXPECT_DOUBLE_EQ(off.Snapshot().weather.Of(Weather::kRain),
+                   unknown.Snapshot().weather.Of(Weather::kRain));
   EXPECT_FALSE(off.Snapshot().signals_likelihood);
   EXPECT_EQ(off.WorstPlausible(Highway()).weather, Weather::kRain);
 }
@@ -259,7 +265,7 @@ TEST(SceneBelief, RepeatedFramesNeitherWashOutNorCompoundTheWipers) {
   for (int i = 0; i < 120; ++i) {  // a minute of confident "clear" frames, the wipers on throughout
     b.Observe(Frame(i * 0.5, Weather::kClear, 0.95, std::nullopt));
     b.ObserveSignals(Wiping(Wipers::kIntermittent));  // the turn passes the state again and again
-    rain.push_back(b.Snapshot().weather.rain);
+    rain.push_back(b.Snapshot().weather.Of(Weather::kRain));
   }
   // Weighed once on the camera's belief of now: it settles, neither
   // falling under "plausible" as clear frames pile up nor climbing to certainty.
@@ -272,8 +278,9 @@ TEST(SceneBelief, RepeatedFramesNeitherWashOutNorCompoundTheWipers) {
     wet.Observe(Frame(i * 0.5, Weather::kRain, 0.9, std::nullopt));
     wet.ObserveSignals(Wiping(Wipers::kHigh));
   }
-  EXPECT_LT(wet.Snapshot().weather.clear + wet.Snapshot().weather.fog, 0.05);
-  EXPECT_GT(wet.Snapshot().weather.clear, 0.0);
+  EXPECT_LT(wet.Snapshot().weather.Of(Weather::kClear) + wet.Snapshot().weather.Of(Weather::kFog),
+            0.05);
+  EXPECT_GT(wet.Snapshot().weather.Of(Weather::kClear), 0.0);
 }
 
 TEST(SceneBelief, FogLightsMakeFogLikelyAndTheCameraFogCountsWithWipersOff) {
@@ -282,7 +289,7 @@ TEST(SceneBelief, FogLightsMakeFogLikelyAndTheCameraFogCountsWithWipersOff) {
   CarSignals s = Wiping(Wipers::kOff);
   s.fog_lights = true;
   b.ObserveSignals(s);
-  EXPECT_GE(b.Snapshot().weather.fog, b.params().plausible);
+  EXPECT_GE(b.Snapshot().weather.Of(Weather::kFog), b.params().plausible);
   EXPECT_TRUE(WetsTheRoad(b.WorstPlausible(Highway()).weather));
   EXPECT_EQ(DoubtWords(b, Highway()), "Your fog lights are on, so I'm allowing for fog.");
   // Fog on the camera, wipers off, fog lights off: the fog plan, and no word on the signals.
@@ -307,7 +314,8 @@ TEST(SceneBelief, HeadlightsAreCarriedButNotWeighed) {
     CarSignals s = Wiping(Wipers::kOff);
     s.headlights = true;
     with.ObserveSignals(s);
-    EXPECT_DOUBLE_EQ(with.Snapshot().weather.fog, without.Snapshot().weather.fog);
+    EXPECT_DOUBLE_EQ(with.Snapshot().weather.Of(Weather::kFog),
+                     without.Snapshot().weather.Of(Weather::kFog));
     EXPECT_FALSE(with.Snapshot().signals_likelihood);
     EXPECT_EQ(with.Snapshot().signals.headlights, true);  // shown all the same
     EXPECT_EQ(with.WorstPlausible(Highway()).weather, without.WorstPlausible(Highway()).weather);

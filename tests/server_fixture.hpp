@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/memory/scene_memory.hpp"
 #include "scadas/server/server.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"

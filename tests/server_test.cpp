@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <thread>
 
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "server_fixture.hpp"
 

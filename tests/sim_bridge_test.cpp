@@ -9,6 +9,8 @@
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
+#include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/sim/simulated_driver.hpp"
 #include "scadas/sim/sumo_vehicle.hpp"
 
@@ -143,6 +145,58 @@ TEST(SimBridge, ConfirmedSetSpeedSettlesInSumoAndShowsInTelemetry) {
   EXPECT_NEAR(settled->speed_mph, 40, 2);
   EXPECT_TRUE(v->LatestFrameJpeg().has_value());
   EXPECT_TRUE(v->LatestSceneTruth().has_value());
+}
+
+// The agent on the SUMO vehicle; the bridge runs unpaced, so minutes of
+// simulated time pass between two turns and a proposal must not time out.
+std::unique_ptr<Agent> AgentOn(SumoVehicle* v) {
+  AgentOptions o;
+  o.proposal_timeout_s = 1e6;
+  return std::make_unique<Agent>(MakeLocalModules(), v, nullptr, o);
+}
+
+// The highway's ego, in the network and in its middle lane of three.
+Result<Telemetry> EgoInTheMiddleLane(SumoVehicle& v) {
+  return v.WaitFor([](const Telemetry& t) { return t.valid && t.lanes && t.speed_mph > 20; }, 30);
+}
+
+TEST(SimBridge, AskedAndConfirmedLaneChangeMovesTheEgoLeftThroughTraci) {
+  auto r = StartBridge("highway", /*pace=*/0);
+  ASSERT_TRUE(r);
+  auto v = VehicleOn(*r);
+  Result<Telemetry> t0 = EgoInTheMiddleLane(*v);
+  ASSERT_TRUE(t0.ok()) << t0.status().ToString();
+  ASSERT_EQ(t0->lane, 1);
+  ASSERT_EQ(t0->lanes, 3);
+  auto agent = AgentOn(v.get());
+  TurnTrace ask = agent->RunTurn({"move to the left lane", std::nullopt, std::nullopt});
+  EXPECT_EQ(ask.response, "I'll move to the left lane. Shall I go ahead?");
+  EXPECT_EQ(v->ReadTelemetry()->lane, 1);  // nothing moves before the driver says yes
+  TurnTrace yes = agent->RunTurn({"yes", std::nullopt, std::nullopt});
+  EXPECT_EQ(yes.response, "Moving to the left lane.");
+  ASSERT_TRUE(yes.command.has_value());
+  EXPECT_TRUE(yes.command->ok) << yes.command->error;
+  Result<Telemetry> moved = v->WaitFor([](const Telemetry& t) { return t.lane == 2; }, 30);
+  ASSERT_TRUE(moved.ok()) << moved.status().ToString();
+}
+
+TEST(SimBridge, LaneChangeLeftFromTheLeftmostLaneIsRefusedAndTheEgoStays) {
+  auto r = StartBridge("highway", /*pace=*/0);
+  ASSERT_TRUE(r);
+  auto v = VehicleOn(*r);
+  ASSERT_TRUE(EgoInTheMiddleLane(*v).ok());
+  CommandResult c = v->Apply({"change_lane", {{"direction", "left"}}});
+  ASSERT_TRUE(c.ok) << c.error;
+  ASSERT_TRUE(v->WaitFor([](const Telemetry& t) { return t.lane == 2; }, 30).ok());
+  auto agent = AgentOn(v.get());
+  TurnTrace ask = agent->RunTurn({"move to the left lane", std::nullopt, std::nullopt});
+  EXPECT_EQ(ask.response, "I can't do that: there is no lane to your left.");
+  EXPECT_FALSE(ask.proposal.has_value());
+  // The bridge refuses it too, whoever asks.
+  CommandResult again = v->Apply({"change_lane", {{"direction", "left"}}});
+  EXPECT_FALSE(again.ok);
+  EXPECT_NE(again.error.find("there is no lane to your left"), std::string::npos) << again.error;
+  EXPECT_EQ(v->ReadTelemetry()->lane, 2);
 }
 
 TEST(SimBridge, TheSimulatedDriverSwitchesTheWipersOnSecondsIntoTheRain) {

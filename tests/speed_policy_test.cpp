@@ -102,8 +102,9 @@ TEST(SpeedPolicy, DenserFogNeverRecommendsFaster) {
 
 TEST(SpeedPolicy, HeavyTrafficNightAndPedestriansSlowDown) {
   Telemetry hw = Road(65, RoadType::kHighway);
-  double light = RecommendSpeed(Scene(RoadType::kHighway, Weather::kClear, 1000, Traffic::kLight), hw)
-                  .speed_mph;
+  double light =
+      RecommendSpeed(Scene(RoadType::kHighway, Weather::kClear, 1000, Traffic::kLight), hw)
+          .speed_mph;
   auto heavy =
       RecommendSpeed(Scene(RoadType::kHighway, Weather::kClear, 1000, Traffic::kHeavy), hw);
   EXPECT_EQ(light, 65);
@@ -170,8 +171,8 @@ TEST(SpeedPolicy, FogIsNeverFasterThanRainWithMoreVisibility) {
 // the driver's unit, at most the limit.
 TEST(SpeedPolicy, LowerVisibilityOrWetterNeverGivesAHigherSpeedOverAGrid) {
   const Weather weathers[] = {Weather::kClear, Weather::kRain, Weather::kFog};
-  const double visibilities[] = {5, 10, 20, 30, 40, 50, 60, 80, 100, 120, 150, 200,
-                                 250, 300, 400, 600, 800, 1000, 2000, 5000};
+  const double visibilities[] = {5,   10,  20,  30,  40,  50,  60,  80,   100,  120,
+                                 150, 200, 250, 300, 400, 600, 800, 1000, 2000, 5000};
   int checked = 0, failures = 0;
   std::ostringstream first;
   for (Units units : {Units::kImperial, Units::kMetric}) {
@@ -210,8 +211,8 @@ TEST(SpeedPolicy, LowerVisibilityOrWetterNeverGivesAHigherSpeedOverAGrid) {
                     first << ToString(b.w) << " " << b.vis << " m gives " << InUnits(b.mph, units)
                           << " but " << ToString(a.w) << " " << a.vis << " m gives "
                           << InUnits(a.mph, units) << " (limit " << limit << " mph, "
-                          << UnitName(units) << ", " << ToString(road) << ", "
-                          << ToString(light) << ", traffic " << ToString(traffic) << ")\n";
+                          << UnitName(units) << ", " << ToString(road) << ", " << ToString(light)
+                          << ", traffic " << ToString(traffic) << ")\n";
                   }
                 }
               }

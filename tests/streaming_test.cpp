@@ -2,9 +2,7 @@
 // $SCADAS_REALDATA), the reply passed on sentence by sentence only once
 // the guard has cleared it, a server that refuses streaming asked without,
 // and a streamed session recorded and replayed offline byte for byte.
-#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/backends/openai/streaming.hpp"
-#include "scadas/core/realdata.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,11 +13,13 @@
 #include <sstream>
 
 #include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/backends/openai/llm_backend.hpp"
+#include "scadas/core/realdata.hpp"
+#include "scadas/model_server/chat_test_server.hpp"
+#include "scadas/model_server/scripted_chat_model.hpp"
+#include "scadas/model_server/server_variants.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
-#include "support/chat_test_server.hpp"
-#include "support/scripted_chat_model.hpp"
-#include "support/server_variants.hpp"
 #include "test_fixtures.hpp"
 
 namespace scadas {
@@ -44,7 +44,8 @@ TEST(Sse, RealOpenAiStreamsFoldIntoTheirReplies) {
     // Fed in small, uneven pieces, as a socket delivers them.
     std::string streamed;
     SseChatReader reader([&streamed](std::string_view piece) { streamed += piece; });
-    for (size_t i = 0; i < bytes.size(); i += 37) reader.Feed(std::string_view(bytes).substr(i, 37));
+    for (size_t i = 0; i < bytes.size(); i += 37)
+      reader.Feed(std::string_view(bytes).substr(i, 37));
     Result<ChatResponse> r = reader.Finish();
     ASSERT_TRUE(r.ok()) << e.path() << ": " << r.status().ToString();
     EXPECT_TRUE(reader.saw_done()) << e.path();

@@ -120,7 +120,10 @@ TEST_F(VisionEvalCli, ABadLabelsFileIsStillAnError) {
 
 SceneAnalysis Reading(double clear, double rain, double fog, bool unsure = false) {
   SceneAnalysis a;
-  a.weather_p = {clear, rain, fog};
+  a.weather_p.p.assign(WeatherCount(), 0);
+  a.weather_p.p[WeatherIndex(Weather::kClear)] = clear;
+  a.weather_p.p[WeatherIndex(Weather::kRain)] = rain;
+  a.weather_p.p[WeatherIndex(Weather::kFog)] = fog;
   a.unsure = unsure;
   a.facts.weather = unsure                          ? Weather::kUnknown
                     : clear >= rain && clear >= fog ? Weather::kClear

@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <numeric>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <random>
 
 #include "scadas/core/realdata.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/sim/camera_renderer.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
 #include "scadas/vision/vision_eval.hpp"
@@ -35,7 +37,7 @@ std::string Encode(const cv::Mat& img) {
   return {buf.begin(), buf.end()};
 }
 
-double Top(const WeatherProbabilities& p) { return std::max({p.clear, p.rain, p.fog}); }
+double Top(const WeatherProbabilities& p) { return *std::max_element(p.p.begin(), p.p.end()); }
 
 TEST(WeatherModel, TheCommittedModelIsCompiledIn) {
   const WeatherModel& m = DefaultWeatherModel();
@@ -50,7 +52,7 @@ TEST(WeatherModel, ProbabilitiesSumToOneAndTheConfidenceIsTheCallsProbability) {
     Result<SceneAnalysis> a = AnalyzeFrame(Rendered("highway", w, 1003), {}, &s);
     ASSERT_TRUE(a.ok());
     const WeatherProbabilities& p = a->weather_p;
-    EXPECT_NEAR(p.clear + p.rain + p.fog, 1, 1e-9);
+    EXPECT_NEAR(std::accumulate(p.p.begin(), p.p.end(), 0.0), 1, 1e-9);
     EXPECT_EQ(a->facts.weather, w) << ToString(w);
     EXPECT_FALSE(a->unsure);
     EXPECT_NEAR(a->confidence, p.Of(a->facts.weather), 0.006);  // rounded to 0.01
@@ -219,7 +221,7 @@ TEST(WeatherModel, TrainingSeparatesClassesAndTheModelRoundTrips) {
     std::vector<WeatherSample> out;
     for (int i = 0; i < count; ++i) {
       WeatherSample s;
-      s.label = i % kWeatherClasses;
+      s.label = i % WeatherCount();
       s.x.resize(n);
       for (size_t j = 0; j < n; ++j) s.x[j] = noise(rng) + (static_cast<int>(j) % 3 == s.label);
       out.push_back(s);

@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "scadas/vision/local_scene_analyzer.hpp"
 #include "scadas/core/status.hpp"
+#include "scadas/vision/local_scene_analyzer.hpp"
 
 namespace scadas::vision {
 

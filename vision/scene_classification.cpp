@@ -3,26 +3,25 @@
 #include <algorithm>
 #include <cmath>
 
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/vision/weather_model.hpp"
 
 namespace scadas::vision {
 namespace {
 
-// Visibility for the weather call: the fit in fog; in clear or rainy frames
-// the fit is the lower bound of a long range the camera cannot resolve.
+// Visibility for the weather call, as its row models it: the fit when the
+// weather veils the view (fog); in a slippery weather that does not (rain)
+// the fit is the lower bound of a long range the camera cannot resolve, and
+// on a dry road more so.
 double VisibilityM(Weather weather, const FrameSignals& fs) {
   const double vis_fit = FittedVisibilityM(fs.scene);
-  switch (weather) {
-    case Weather::kFog:
-      // Without a usable ground profile, a typical fog value.
-      return std::round(std::clamp(fs.haze_rows >= 6 ? vis_fit : 80.0, 10.0, 1000.0));
-    case Weather::kRain:
-      return std::round(std::clamp(vis_fit, 150.0, 1000.0));
-    case Weather::kUnknown:  // unsure: the fit, without a clear day's floor
-      return std::round(std::clamp(vis_fit, 10.0, 1000.0));
-    default:
-      return std::round(std::clamp(vis_fit, 1000.0, 5000.0));
-  }
+  const WeatherRow* w = FindWeather(weather);
+  if (!w) return std::round(std::clamp(vis_fit, 10.0, 1000.0));  // unsure: no dry day's floor
+  // Without a usable ground profile, a typical fog value.
+  if (w->veils_view)
+    return std::round(std::clamp(fs.haze_rows >= 6 ? vis_fit : 80.0, 10.0, 1000.0));
+  if (w->Slippery()) return std::round(std::clamp(vis_fit, 150.0, 1000.0));
+  return std::round(std::clamp(vis_fit, 1000.0, 5000.0));
 }
 
 Traffic TrafficOf(int vehicles) {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "scadas/core/file_bytes.hpp"
+#include "scadas/core/road_conditions.hpp"
 
 namespace scadas {
 namespace {
@@ -70,17 +71,17 @@ namespace {
 class CalibrationCounter {
  public:
   void Add(const SceneAnalysis& a, Weather truth) {
-    const double p[3] = {a.weather_p.clear, a.weather_p.rain, a.weather_p.fog};
-    const Weather w[3] = {Weather::kClear, Weather::kRain, Weather::kFog};
+    const std::vector<double>& p = a.weather_p.p;
+    const int n = static_cast<int>(p.size());
     int top = 0;
-    for (int k = 1; k < 3; ++k) {
+    for (int k = 1; k < n; ++k) {
       if (p[k] > p[top]) top = k;
     }
     const int bin = std::clamp(static_cast<int>(p[top] * kBins), 0, kBins - 1);
     ++n_[bin];
     conf_[bin] += p[top];
-    if (w[top] == truth) ++hit_[bin];
-    for (int k = 0; k < 3; ++k) brier_ += std::pow(p[k] - (w[k] == truth ? 1.0 : 0.0), 2);
+    if (WeatherAt(top) == truth) ++hit_[bin];
+    for (int k = 0; k < n; ++k) brier_ += std::pow(p[k] - (WeatherAt(k) == truth ? 1.0 : 0.0), 2);
     log_loss_ -= std::log(std::max(1e-6, a.weather_p.Of(truth)));
     if (a.facts.weather != truth && a.facts.weather != Weather::kUnknown && a.confidence >= 0.8) {
       ++out_.confident_wrong;
@@ -200,7 +201,7 @@ VisionEval Evaluate(const std::vector<LabelledFrame>& frames, const AnalyzeFn& a
   for (const LabelledFrame& lf : frames) {
     if (lf.flagged && !options.include_flagged) continue;
     ++ev.frames;
-    // Only clear, rain and fog are scored; an unknown truth is no truth.
+    // Only the table's weathers are scored; an unknown truth is no truth.
     std::optional<Weather> truth;
     if (lf.weather && *lf.weather != Weather::kUnknown) truth = *lf.weather;
     ImageResult img;
@@ -395,8 +396,8 @@ std::string Num(double v, int digits = 3) {
 std::string PlanMarkdown(const VisionEval& ev) {
   std::ostringstream o;
   if (ev.unscored > 0) {
-    o << "unscored: " << ev.unscored
-      << " frame(s) without a clear/rain/fog label (not in the tables above):";
+    o << "unscored: " << ev.unscored << " frame(s) without a " << JoinWeatherWords("/", "/")
+      << " label (not in the tables above):";
     for (const auto& [label, n] : ev.unscored_labels) {
       o << " " << (label.empty() ? "(unlabelled)" : label) << " " << n;
     }
@@ -410,8 +411,9 @@ std::string PlanMarkdown(const VisionEval& ev) {
   }
   if (ev.planned) {
     o << "plan after one frame (" << ev.plan_note << "):\n\n";
-    o << "- dangerous misses (truth rain or fog, plan dry and clear): " << ev.dangerous_misses
-      << " of " << ev.wet_frames << " wet or foggy frames";
+    o << "- dangerous misses (truth " << JoinWeatherWords(", ", " or ", true)
+      << ", plan dry and clear): " << ev.dangerous_misses << " of " << ev.wet_frames
+      << " wet or foggy frames";
     std::string sep = ": ";
     for (const ImageResult& r : ev.images) {
       if (!r.dangerous_miss) continue;
@@ -465,7 +467,7 @@ nlohmann::json ImageResult::ToJson() const {
     j["error"] = error;
     return j;
   }
-  j["weather_p"] = {{"clear", weather_p.clear}, {"rain", weather_p.rain}, {"fog", weather_p.fog}};
+  j["weather_p"] = weather_p;
   j["confidence"] = confidence;
   j["novelty"] = novelty ? nlohmann::json(*novelty) : nlohmann::json();
   j["unsure"] = unsure;
@@ -479,18 +481,20 @@ nlohmann::json ImageResult::ToJson() const {
 
 std::string VisionEval::PerImageCsv() const {
   std::ostringstream o;
-  o << "source,file,time_s,truth,scored,answer,p_clear,p_rain,p_fog,confidence,novelty,unsure,"
+  o << "source,file,time_s,truth,scored,answer,";
+  for (const WeatherRow& w : WeatherTable()) o << "p_" << w.word << ",";
+  o << "confidence,novelty,unsure,"
        "plan_weather,plan_visibility_m,plan_speed_mph,dangerous_miss,clear_kept,flagged,error\n";
   for (const ImageResult& r : images) {
     const bool ok = r.error.empty();
     o << CsvField(r.source) << "," << CsvField(r.file) << "," << (r.time_s ? Num(*r.time_s, 2) : "")
       << "," << CsvField(r.truth) << "," << (r.scored ? 1 : 0) << "," << r.answer << ",";
     if (ok) {
-      o << Num(r.weather_p.clear) << "," << Num(r.weather_p.rain) << "," << Num(r.weather_p.fog)
-        << "," << Num(r.confidence) << "," << (r.novelty ? Num(*r.novelty) : "") << ","
+      for (double p : r.weather_p.p) o << Num(p) << ",";
+      o << Num(r.confidence) << "," << (r.novelty ? Num(*r.novelty) : "") << ","
         << (r.unsure ? 1 : 0) << ",";
     } else {
-      o << ",,,,,,";
+      o << std::string(WeatherCount() + 3, ',');  // the probabilities, confidence, novelty, unsure
     }
     if (ok && r.plan) {
       o << ToString(r.plan->weather) << ","
@@ -574,7 +578,9 @@ std::string VisionEval::Markdown() const {
   std::ostringstream o;
   o << "frames: " << frames << ", analyser errors: " << errors << "\n\n";
   o << "weather accuracy: " << Pct(weather.correct, weather.total) << "\n\n";
-  o << weather.Markdown({"clear", "rain", "fog", "unknown", "error"}) << "\n";
+  std::vector<std::string> labels = WeatherWords();
+  labels.insert(labels.end(), {"unknown", "error"});
+  o << weather.Markdown(labels) << "\n";
   if (calibration.frames > 0) o << calibration.Markdown() << "\n";
   if (road_type.total > 0) {
     o << "road type accuracy: " << Pct(road_type.correct, road_type.total) << "\n\n";

@@ -52,7 +52,8 @@ Result<std::string> JitterFrame(const std::string& encoded, std::uint32_t seed) 
     b16.convertTo(bytes, CV_8UC3);
   }
   std::vector<uchar> out;
-  if (!cv::imencode(".jpg", bytes, out, {cv::IMWRITE_JPEG_QUALITY, static_cast<int>(range(50, 95))})) {
+  if (!cv::imencode(".jpg", bytes, out,
+                    {cv::IMWRITE_JPEG_QUALITY, static_cast<int>(range(50, 95))})) {
     return Status::Internal("JPEG encoding failed");
   }
   return std::string(out.begin(), out.end());

@@ -124,12 +124,9 @@
     $('noframe').hidden = true;
   }
 
+  // The server words the question from the ADAS function table.
   function describeCall(p) {
-    const a = p.arguments || {};
-    if (p.name === 'set_speed') return 'Set speed to ' + fmtSpeed(a.speed) + ' ' + units.speed + '?';
-    if (p.name === 'set_following_distance') return 'Set the following distance to ' + a.gap + ' of 4?';
-    if (p.name === 'set_lane_keeping') return (a.enabled ? 'Turn lane keeping on' : 'Turn lane keeping off') + '?';
-    return p.name + ' ' + JSON.stringify(a) + '?';
+    return p.question || p.name + ' ' + JSON.stringify(p.arguments || {}) + '?';
   }
   function setPending(p) {
     pending = p || null;

@@ -4,6 +4,10 @@
 # scripted session (a replay file's turns over a virtual vehicle).
 add_library(scadas_agent STATIC
   agent.cpp
+  agent_actuate.cpp
+  agent_memory.cpp
+  agent_scene.cpp
+  turn_notes.cpp
   confirmation_gate.cpp
   scene_belief.cpp
   belief_words.cpp

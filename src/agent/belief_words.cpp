@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "scadas/agent/scene_belief.hpp"
+#include "scadas/core/road_conditions.hpp"
 
 namespace scadas {
 
@@ -19,7 +20,7 @@ std::string DoubtWords(const SceneBelief& belief, const Telemetry& t,
   // Not while the wipers run: the driver has answered already.
   const bool wipers_on = s.signals.wipers && *s.signals.wipers != Wipers::kOff;
   const bool rain_in_doubt = !s.driver_weather && !wipers_on &&
-                             s.weather.rain >= belief.params().plausible &&
+                             s.weather.Of(Weather::kRain) >= belief.params().plausible &&
                              s.weather_call != Weather::kRain;
   if (rain_in_doubt) {
     SceneFacts likely = belief.MostLikely();
@@ -39,11 +40,12 @@ SignalWords SignalClauses(const BeliefSnapshot& s, const BeliefParams& params, b
   if (wipers_on && wet_planned) {
     w.wipers = "your wipers are on, so I'm assuming a wet road";
     // Said only when the camera had its own say (frames), not a flat start.
-    if (s.frames > 0 && s.camera_weather.clear >= 0.5)
+    if (s.frames > 0 && s.camera_weather.Of(Weather::kClear) >= 0.5)
       w.wipers += " although the camera sees a dry one";
   }
-  const bool camera_fog = s.frames > 0 && s.camera_weather.fog >= params.plausible;
-  if (s.signals.fog_lights.value_or(false) && s.weather.fog >= params.plausible && !camera_fog) {
+  const bool camera_fog = s.frames > 0 && s.camera_weather.Of(Weather::kFog) >= params.plausible;
+  if (s.signals.fog_lights.value_or(false) && s.weather.Of(Weather::kFog) >= params.plausible &&
+      !camera_fog) {
     w.fog_lights = "your fog lights are on, so I'm allowing for fog";
   }
   return w;
@@ -70,17 +72,15 @@ std::optional<Weather> HeardWeatherFact(const std::string& utterance) {
   for (const char* lead : {"yes ", "no ", "yeah ", "nope "}) {
     if (t.rfind(lead, 0) == 0) t = t.substr(std::string(lead).size());
   }
-  static const std::pair<const char*, Weather> kSaid[] = {
-      {"its raining", Weather::kRain},      {"it is raining", Weather::kRain},
-      {"its wet", Weather::kRain},          {"it is wet", Weather::kRain},
-      {"its not raining", Weather::kClear}, {"it is not raining", Weather::kClear},
-      {"it isnt raining", Weather::kClear}, {"its dry", Weather::kClear},
-      {"it is dry", Weather::kClear},       {"its clear", Weather::kClear},
-      {"it is clear", Weather::kClear},     {"its foggy", Weather::kFog},
-      {"it is foggy", Weather::kFog},       {"no rain", Weather::kClear},
-  };
-  for (const auto& [words, w] : kSaid) {
-    if (t == words) return w;
+  // "its X" / "it is X" for the words each weather is heard by, and the
+  // ways of saying it does not rain.
+  for (const WeatherRow& r : WeatherTable()) {
+    for (std::string_view h : r.heard) {
+      if (t == "its " + std::string(h) || t == "it is " + std::string(h)) return r.weather;
+    }
+  }
+  for (const char* dry : {"its not raining", "it is not raining", "it isnt raining", "no rain"}) {
+    if (t == dry) return Weather::kClear;
   }
   return std::nullopt;
 }

@@ -29,8 +29,4 @@ std::optional<PendingProposal> ConfirmationGate::Withdraw() {
   return p;
 }
 
-void ConfirmationGate::ExpireIfStale(double now_s) {
-  if (pending_ && now_s - pending_->created_s > timeout_s_) pending_.reset();
-}
-
 }  // namespace scadas

@@ -2,16 +2,14 @@
 
 #include <cmath>
 
+#include "scadas/core/road_conditions.hpp"
+
 namespace scadas {
 namespace {
 
 std::string Conditions(const SceneFacts& s) {
-  std::string words;
-  switch (s.weather) {
-    case Weather::kFog: words = "in fog"; break;
-    case Weather::kRain: words = "in the rain"; break;
-    default: words = "in clear weather"; break;
-  }
+  const WeatherRow* w = FindWeather(s.weather);
+  std::string words(w ? w->among_drivers : FindWeather(Weather::kClear)->among_drivers);
   if (s.light == Light::kNight) words += " at night";
   return words;
 }

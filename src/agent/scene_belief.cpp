@@ -6,24 +6,33 @@
 #include <nlohmann/json.hpp>
 #include <vector>
 
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/memory/scene_memory.hpp"  // kSameVisibilityFactor
 
 namespace scadas {
 namespace {
 
-constexpr Weather kWeathers[3] = {Weather::kClear, Weather::kRain, Weather::kFog};
-
-int Index(Weather w) { return w == Weather::kClear ? 0 : w == Weather::kRain ? 1 : 2; }
-
-void Normalise(double* p, int n) {
+void Normalise(std::vector<double>* v) {
+  std::vector<double>& p = *v;
+  const double n = static_cast<double>(p.size());
   double sum = 0;
-  for (int i = 0; i < n; ++i) sum += p[i];
+  for (double x : p) sum += x;
   if (sum <= 0 || !std::isfinite(sum)) {
-    for (int i = 0; i < n; ++i) p[i] = 1.0 / n;
+    for (double& x : p) x = 1.0 / n;
     return;
   }
-  for (int i = 0; i < n; ++i) p[i] /= sum;
+  for (double& x : p) x /= sum;
 }
+
+// Whether any weather the road is slippery in is a real possibility.
+bool SlipperyPlausible(const std::vector<double>& p, double plausible) {
+  for (const WeatherRow& r : WeatherTable()) {
+    if (r.Slippery() && p[r.index] >= plausible) return true;
+  }
+  return false;
+}
+
+const int kRainIndex = WeatherIndex(Weather::kRain);
 
 }  // namespace
 
@@ -79,28 +88,28 @@ void SceneBelief::ObserveSignals(const CarSignals& s) {
 
 bool SceneBelief::SignalEvidence() const {
   if (driver_weather_ || exact_) return false;
-  double l[3];
-  SignalLikelihood(l);
+  const std::vector<double> l = SignalLikelihood();
   // Evidence only when the signals tell the weathers apart: a near-flat
   // likelihood leaves the camera's belief as it is.
-  const double hi = std::max({l[0], l[1], l[2]}), lo = std::min({l[0], l[1], l[2]});
+  const double hi = *std::max_element(l.begin(), l.end());
+  const double lo = *std::min_element(l.begin(), l.end());
   return lo > 0 && hi / lo >= params_.signal_min_ratio;
 }
 
-void SceneBelief::SignalLikelihood(double* l) const {
-  for (int i = 0; i < 3; ++i) l[i] = 1;
-  const BeliefParams& b = params_;
+std::vector<double> SceneBelief::SignalLikelihood() const {
+  std::vector<double> l(WeatherCount(), 1.0);
   const CarSignals& s = signals_;
   // Off (or unknown) is no evidence: only what is on multiplies in.
-  if (s.wipers && *s.wipers != Wipers::kOff) {
-    const double* row = *s.wipers == Wipers::kHigh  ? b.wipers_high
-                        : *s.wipers == Wipers::kLow ? b.wipers_low
-                                                    : b.wipers_intermittent;
-    for (int i = 0; i < 3; ++i) l[i] *= row[i];
-    if (s.wipers_auto.value_or(false)) l[0] *= b.wipers_auto_dry_factor;
-  }
-  if (s.fog_lights.value_or(false)) {
-    for (int i = 0; i < 3; ++i) l[i] *= b.fog_lights_on[i];
+  for (const WeatherRow& r : WeatherTable()) {
+    double& li = l[r.index];
+    if (s.wipers && *s.wipers != Wipers::kOff) {
+      li *= *s.wipers == Wipers::kHigh  ? r.wipers_high
+            : *s.wipers == Wipers::kLow ? r.wipers_low
+                                        : r.wipers_intermittent;
+      // A rain sensor wipes only for water on the glass.
+      if (s.wipers_auto.value_or(false) && !r.Slippery()) li *= params_.wipers_auto_dry_factor;
+    }
+    if (s.fog_lights.value_or(false)) li *= r.fog_lights;
   }
   // Headlights are not weighed: at night everyone has them on, by day many
   // drive with them always (habit, lights that come on under a dark sky), so
@@ -108,26 +117,27 @@ void SceneBelief::SignalLikelihood(double* l) const {
   // that nudge, on a belief resting on one remembered view, made fog
   // "plausible" on a clear road (demo downtown, driver 3, lap 3: 15 mph
   // instead of 25): too little to know, enough to wander.
+  return l;
 }
 
 void SceneBelief::Recombine() {
-  double l[3];
-  SignalLikelihood(l);
+  const std::vector<double> l = SignalLikelihood();
   const bool weigh = SignalEvidence();  // else the camera's belief as it is
   // Wipers or fog lights are direct evidence the camera may have missed:
   // its confidence does not veto them.
   const double trust = std::clamp(params_.camera_trust, 0.0, 1.0);
-  for (int i = 0; i < 3; ++i) {
+  const double n = static_cast<double>(cam_.size());
+  for (size_t i = 0; i < cam_.size(); ++i) {
     // The signal is a state of now, weighed once on the camera's belief of
     // now: it neither compounds frame by frame nor fades while it holds.
-    p_[i] = weigh ? (trust * cam_[i] + (1 - trust) / 3) * l[i] : cam_[i];
+    p_[i] = weigh ? (trust * cam_[i] + (1 - trust) / n) * l[i] : cam_[i];
   }
-  Normalise(p_, 3);
+  Normalise(&p_);
 }
 
 void SceneBelief::Widen(const std::string& why) {
   const double w = params_.widen;
-  for (double& p : cam_) p = (1 - w) * p + w / 3;
+  for (double& p : cam_) p = (1 - w) * p + w / static_cast<double>(cam_.size());
   p_night_ = (1 - w) * p_night_ + w / 2;
   vis_.clear();
   frames_ = 0;
@@ -168,18 +178,19 @@ void SceneBelief::Observe(const FrameEvidence& e) {
   const double dt = last_time_ ? std::max(0.0, e.time_s - *last_time_) : 0;
   const double hop = 1 - std::exp(-dt / std::max(1e-6, params_.weather_persistence_s));
   // Sticky transitions: a change is possible but rare between two frames.
-  double prior[3];
-  for (int i = 0; i < 3; ++i) prior[i] = cam_[i] * (1 - hop) + (1 - cam_[i]) * hop / 2;
-  const double flat = 1.0 / 3;
-  const bool evidence = !e.unsure && !(std::abs(e.weather_p.clear - flat) < 1e-9 &&
-                                       std::abs(e.weather_p.rain - flat) < 1e-9);
-  for (int i = 0; i < 3; ++i) {
+  const int n = WeatherCount();
+  std::vector<double> prior(n);
+  for (int i = 0; i < n; ++i) prior[i] = cam_[i] * (1 - hop) + (1 - cam_[i]) * hop / (n - 1);
+  const double flat = 1.0 / n;
+  bool evidence = false;  // a flat frame is no evidence either
+  for (int i = 0; i < n; ++i) evidence = evidence || std::abs(e.weather_p.p[i] - flat) >= 1e-9;
+  evidence = evidence && !e.unsure;
+  for (int i = 0; i < n; ++i) {
     // An exact reading (the truth given) is certain; a frame never is.
-    const double q = e.exact ? e.weather_p.Of(kWeathers[i])
-                             : std::max(params_.frame_floor, e.weather_p.Of(kWeathers[i]));
+    const double q = e.exact ? e.weather_p.p[i] : std::max(params_.frame_floor, e.weather_p.p[i]);
     cam_[i] = prior[i] * (evidence ? (e.exact ? q : std::pow(q, params_.frame_weight)) : 1.0);
   }
-  Normalise(cam_, 3);
+  Normalise(&cam_);
 
   double night = p_night_ * (1 - hop) + (1 - p_night_) * hop;
   if (e.exact && e.light != Light::kUnknown) {
@@ -187,9 +198,9 @@ void SceneBelief::Observe(const FrameEvidence& e) {
   } else if (e.light != Light::kUnknown) {
     const double hit = std::pow(1 - params_.frame_floor, params_.frame_weight);
     const double miss = std::pow(params_.frame_floor, params_.frame_weight);
-    double l[2] = {(1 - night) * (e.light == Light::kDay ? hit : miss),
-                   night * (e.light == Light::kNight ? hit : miss)};
-    Normalise(l, 2);
+    std::vector<double> l = {(1 - night) * (e.light == Light::kDay ? hit : miss),
+                             night * (e.light == Light::kNight ? hit : miss)};
+    Normalise(&l);
     night = l[1];
   }
   p_night_ = night;
@@ -210,39 +221,36 @@ void SceneBelief::Observe(const FrameEvidence& e) {
 }
 
 bool SceneBelief::WetPossible() const {
-  if (driver_weather_) return *driver_weather_ != Weather::kClear;
-  return p_[1] >= params_.plausible || p_[2] >= params_.plausible;
+  if (driver_weather_) return WetsTheRoad(*driver_weather_);
+  return SlipperyPlausible(p_, params_.plausible);
 }
 
 void SceneBelief::TellWeather(Weather w, double time_s) {
   if (w == Weather::kUnknown) return;
   driver_weather_ = w;
-  for (int i = 0; i < 3; ++i) cam_[i] = kWeathers[i] == w ? 0.98 : 0.01;
+  const int n = WeatherCount();
+  for (int i = 0; i < n; ++i) cam_[i] = WeatherAt(i) == w ? 0.98 : 0.02 / (n - 1);
   if (!last_time_) last_time_ = time_s;
   Recombine();  // the driver's word: the signals no longer weigh in
 }
 
 BeliefSnapshot SceneBelief::Snapshot() const {
   BeliefSnapshot s;
-  s.weather.clear = p_[0];
-  s.weather.rain = p_[1];
-  s.weather.fog = p_[2];
-  s.camera_weather.clear = cam_[0];
-  s.camera_weather.rain = cam_[1];
-  s.camera_weather.fog = cam_[2];
+  s.weather.p = p_;
+  s.camera_weather.p = cam_;
   s.signals = signals_;
   if (SignalEvidence()) {
-    double l[3];
-    SignalLikelihood(l);
-    Normalise(l, 3);
-    s.signals_likelihood = WeatherProbabilities{l[0], l[1], l[2]};
+    WeatherProbabilities l;
+    l.p = SignalLikelihood();
+    Normalise(&l.p);
+    s.signals_likelihood = l;
   }
   if (driver_weather_) {
     s.weather_call = *driver_weather_;
   } else if (frames_ > 0 || resets_ > 0 || SignalEvidence()) {
-    const int best = static_cast<int>(std::max_element(p_, p_ + 3) - p_);
+    const int best = static_cast<int>(std::max_element(p_.begin(), p_.end()) - p_.begin());
     // A near-flat belief names no weather.
-    if (p_[best] >= 0.4) s.weather_call = kWeathers[best];
+    if (p_[best] >= 0.4) s.weather_call = WeatherAt(best);
   }
   s.p_night = p_night_;
   if (frames_ > 0 && std::abs(p_night_ - 0.5) > 0.1)
@@ -258,8 +266,7 @@ BeliefSnapshot SceneBelief::Snapshot() const {
   s.last_reset = last_reset_;
   s.driver_weather = driver_weather_;
   s.source = source_;
-  s.assumes_wet =
-      WetPossible() && s.weather_call != Weather::kRain && s.weather_call != Weather::kFog;
+  s.assumes_wet = WetPossible() && !WetsTheRoad(s.weather_call);
   return s;
 }
 
@@ -285,10 +292,10 @@ SceneFacts SceneBelief::WorstPlausible(const Telemetry& t, const SpeedPolicyPara
   // Every weather that is a real possibility; the one the policy is slowest for.
   SceneFacts worst = base;
   int slowest = RecommendSpeed(base, t, policy).speed_mph;
-  for (int i = 0; i < 3; ++i) {
+  for (int i = 0; i < WeatherCount(); ++i) {
     if (p_[i] < params_.plausible) continue;
     SceneFacts f = base;
-    f.weather = kWeathers[i];
+    f.weather = WeatherAt(i);
     const int v = RecommendSpeed(f, t, policy).speed_mph;
     if (v < slowest) {
       slowest = v;
@@ -317,12 +324,12 @@ bool SceneBelief::SameConditions(const SceneFacts& stored) const {
     if (stored.weather != *driver_weather_) return false;
   } else if (stored.weather == Weather::kUnknown) {
     if (s.weather_call != Weather::kUnknown) return false;
-  } else if (p_[Index(stored.weather)] < params_.same_weather_floor) {
+  } else if (p_[WeatherIndex(stored.weather)] < params_.same_weather_floor) {
     return false;
   }
   // A dry road stored is not the same as a wet one now possible (and the
   // reverse): the revisit must not reuse a dry-road choice in doubt.
-  const bool stored_wet = stored.weather == Weather::kRain || stored.weather == Weather::kFog;
+  const bool stored_wet = WetsTheRoad(stored.weather);
   if (!driver_weather_ && stored_wet != WetPossible()) return false;
   // Visibility: two estimates each within the error of the truth can be the
   // error squared apart; inside that is wander, not a change.
@@ -347,7 +354,7 @@ std::string SceneBelief::DoubtClause() const {
   if (!signal.fog_lights.empty()) parts.push_back(signal.fog_lights);
   if (!signal.wipers.empty()) {
     // The wipers already say why the road is taken as wet.
-  } else if (p_[1] >= params_.plausible && s.weather_call != Weather::kRain) {
+  } else if (p_[kRainIndex] >= params_.plausible && s.weather_call != Weather::kRain) {
     // Rain is possible but not what the camera mostly sees.
     parts.push_back("I can't tell for sure whether it's raining, so I'm assuming a wet road");
   } else if (s.assumes_wet && signal.fog_lights.empty()) {

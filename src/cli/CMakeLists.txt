@@ -19,7 +19,7 @@ add_executable(scadas
 )
 target_link_libraries(scadas PRIVATE
   scadas_core scadas_memory scadas_fleet scadas_vision scadas_sim scadas_backend_local scadas_backend_openai
-  scadas_agent scadas_demo scadas_server scadas_eval scadas_test_support
+  scadas_agent scadas_demo scadas_server scadas_eval scadas_model_server
   CLI11::CLI11 spdlog::spdlog scadas_warnings)
 # The README's commands call build/scadas.
 set_target_properties(scadas PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

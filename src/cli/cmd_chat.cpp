@@ -8,6 +8,7 @@
 #include "cli_common.hpp"
 #include "scadas/agent/agent.hpp"
 #include "scadas/core/file_bytes.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/sim/sumo_vehicle.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
@@ -102,17 +103,6 @@ int RunChatOnSim(const GlobalOptions& g, const ChatOptions& o, ReasoningBackend 
   });
 }
 
-double TypicalVisibility(Weather w) {
-  switch (w) {
-    case Weather::kFog:
-      return 60;
-    case Weather::kRain:
-      return 300;
-    default:
-      return 1000;
-  }
-}
-
 int RunChat(const GlobalOptions& g, const ChatOptions& o) {
   // Ctrl-C / SIGTERM end the conversation as EOF does (exit 0), even while
   // waiting for a line or attached to a bridge.
@@ -127,7 +117,7 @@ int RunChat(const GlobalOptions& g, const ChatOptions& o) {
   ParseTraffic(o.traffic, &scene.traffic);
   scene.road_type = start->road_type;
   scene.light = Light::kDay;
-  scene.visibility_m = o.visibility_m > 0 ? o.visibility_m : TypicalVisibility(scene.weather);
+  scene.visibility_m = o.visibility_m > 0 ? o.visibility_m : TypicalVisibilityM(scene.weather);
 
   // With --frame the scene comes from the camera image, not from the flags.
   std::optional<std::string> frame;
@@ -169,7 +159,7 @@ void RegisterChat(CLI::App& app, const GlobalOptions& g, Runner* run) {
       ->check(CLI::IsMember({"highway", "downtown"}))
       ->capture_default_str();
   sub->add_option("--weather", opts->weather, "Weather of the virtual scene")
-      ->check(CLI::IsMember({"clear", "rain", "fog"}))
+      ->check(CLI::IsMember(WeatherWords()))
       ->capture_default_str();
   sub->add_option("--visibility", opts->visibility_m,
                   "Visibility in metres (default: typical for the weather)")

@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/demo/demo.hpp"
 #include "scadas/memory/scene_memory.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
@@ -138,7 +139,7 @@ void RegisterDemo(CLI::App& app, const GlobalOptions& g, Runner* run) {
       ->capture_default_str();
   sub->add_option("--weather", c->weather,
                   "Weather for the whole run (default: the scenario's schedule)")
-      ->check(CLI::IsMember({"clear", "rain", "fog"}));
+      ->check(CLI::IsMember(WeatherWords()));
   sub->add_option("--pace", c->pace, "Simulated seconds per wall second")
       ->check(CLI::Range(1.0, 1000.0))
       ->capture_default_str();

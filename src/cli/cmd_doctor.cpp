@@ -12,9 +12,9 @@
 #include "scadas/backends/openai/llm_backend.hpp"
 #include "scadas/backends/openai/server_context.hpp"
 #include "scadas/backends/openai/server_probe.hpp"
+#include "scadas/model_server/chat_test_server.hpp"
+#include "scadas/model_server/server_variants.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
-#include "support/chat_test_server.hpp"
-#include "support/server_variants.hpp"
 
 namespace scadas::cli {
 namespace {

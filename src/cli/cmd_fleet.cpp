@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/fleet/fleet_audit.hpp"
 #include "scadas/fleet/fleet_bench.hpp"
 #include "scadas/fleet/fleet_init.hpp"
@@ -95,7 +96,8 @@ int RunFleetAudit(const GlobalOptions& g, const std::string& url, const FleetAud
   q.k = args.k;
   if (!args.weather.empty()) {
     Weather w;
-    if (!ParseWeather(args.weather, &w)) return Fail("--weather: clear, rain or fog");
+    if (!ParseWeather(args.weather, &w))
+      return Fail("--weather: " + JoinWeatherWords(", ", " or "));
     q.weather = w;
   }
   if (!args.light.empty()) {
@@ -327,7 +329,8 @@ void RegisterFleet(CLI::App& app, const GlobalOptions& g,
       "Drivers' choices at a place (median, quartiles, 5 mph histogram) and the spread "
       "of the agent's recommendations across vehicles");
   a->add_option("--place", audit->place, "EDGE@POS (metres along the edge)")->required();
-  a->add_option("--weather", audit->weather, "clear, rain or fog (default: every weather)");
+  a->add_option("--weather", audit->weather,
+                JoinWeatherWords(", ", " or ") + " (default: every weather)");
   a->add_option("--light", audit->light, "day or night (default: both)");
   a->add_option("--k", audit->k, "Show choices only from this many distinct drivers")
       ->check(CLI::Range(2, 1000))

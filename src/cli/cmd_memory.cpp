@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/memory/audit_query.hpp"
 #include "scadas/memory/scene_memory.hpp"
 
@@ -200,7 +201,8 @@ void RegisterMemory(CLI::App& app, const GlobalOptions& g,
       mem->add_subcommand("audit",
                           "The recommendations and decisions of the driver at the wheel "
                           "(--driver; default \"default\"), newest first, with the driver column");
-  a->add_option("--weather", audit->weather, "Only scenes in this weather: clear, rain, fog");
+  a->add_option("--weather", audit->weather,
+                "Only scenes in this weather: " + JoinWeatherWords(", ", ", "));
   a->add_option("--road", audit->road, "Only this road type: highway, urban");
   a->add_option("--since", audit->since,
                 "Only since this time: ISO-8601 (2026-12-01T08:00) or an age (7d, 24h)");

@@ -12,6 +12,7 @@
 
 #include "cli_common.hpp"
 #include "scadas/agent/agent.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/server/server.hpp"
 #include "scadas/sim/sim_bridge.hpp"
 #include "scadas/sim/sumo_vehicle.hpp"
@@ -40,17 +41,6 @@ struct BenchOptions {
   std::string scenario = "downtown";
 };
 
-double TypicalVisibility(Weather w) {
-  switch (w) {
-    case Weather::kFog:
-      return 60;
-    case Weather::kRain:
-      return 300;
-    default:
-      return 1000;
-  }
-}
-
 // The car `serve --no-sim` and `serve bench` drive: the scenario's preset
 // telemetry, and scene facts for the weather instead of a camera.
 struct VirtualCar {
@@ -66,7 +56,7 @@ Result<VirtualCar> MakeVirtualCar(const std::string& scenario, std::optional<Wea
   scene.road_type = start->road_type;
   scene.light = Light::kDay;
   scene.traffic = Traffic::kModerate;
-  scene.visibility_m = TypicalVisibility(scene.weather);
+  scene.visibility_m = TypicalVisibilityM(scene.weather);
   VirtualCar car;
   VirtualVehicleOptions signals;  // the wipers and lights as a driver works them in that weather
   signals.weather = scene.weather;
@@ -280,7 +270,7 @@ void RegisterServe(CLI::App& app, const GlobalOptions& g,
       ->capture_default_str();
   sub->add_option("--weather", o->weather,
                   "Weather for the whole run (sim default: the scenario's schedule)")
-      ->check(CLI::IsMember({"clear", "rain", "fog"}));
+      ->check(CLI::IsMember(WeatherWords()));
   sub->add_option("--pace", o->pace, "Simulated seconds per wall second")
       ->check(CLI::Range(0.1, 100.0))
       ->capture_default_str();

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_common.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/sim/camera_renderer.hpp"
 #include "scadas/sim/sim_bridge.hpp"
 #include "stop_signals.hpp"
@@ -28,7 +29,8 @@ struct RenderOptionsCli {
 int RunRender(const GlobalOptions& g, const RenderOptionsCli& o) {
   Weather w = Weather::kUnknown;
   if (o.weather != "mixed" && !ParseWeather(o.weather, &w)) {
-    return Fail("unknown weather '" + o.weather + "' (expected clear, rain, fog or mixed)");
+    return Fail("unknown weather '" + o.weather + "' (expected " + JoinWeatherWords(", ", ", ") +
+                " or mixed)");
   }
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
@@ -148,8 +150,12 @@ void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run) {
   render->add_option("--scenario", ro->scenario, "highway or downtown")
       ->check(CLI::IsMember({"highway", "downtown"}))
       ->capture_default_str();
-  render->add_option("--weather", ro->weather, "clear, rain, fog, or mixed (all in turn)")
-      ->check(CLI::IsMember({"clear", "rain", "fog", "mixed"}))
+  std::vector<std::string> render_weathers = WeatherWords();
+  render_weathers.push_back("mixed");
+  render
+      ->add_option("--weather", ro->weather,
+                   JoinWeatherWords(", ", ", ") + ", or mixed (all in turn)")
+      ->check(CLI::IsMember(render_weathers))
       ->capture_default_str();
   render->add_flag("--night", ro->night, "Draw every frame at night");
   render->add_option("--frames", ro->frames, "How many frames")
@@ -164,7 +170,7 @@ void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run) {
       ->capture_default_str();
   sim->add_option("--weather", bo->weather,
                   "Weather for the whole run (default: the scenario's schedule)")
-      ->check(CLI::IsMember({"clear", "rain", "fog"}));
+      ->check(CLI::IsMember(WeatherWords()));
   sim->add_option("--visibility", bo->visibility_m, "Visibility in metres, with --weather")
       ->check(CLI::Range(1.0, 100000.0));
   sim->add_flag("--night", bo->night, "Render the camera at night");

@@ -16,6 +16,7 @@
 #include "cmd_vision_train.hpp"
 #include "scadas/agent/frame_plan.hpp"
 #include "scadas/core/file_bytes.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/vision/drive_recording.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
 #include "scadas/vision/vision_eval.hpp"
@@ -114,8 +115,7 @@ bool DescribeOne(const GlobalOptions& g, const DescribeOptions& o,
   if (a.ok()) {
     line["facts"] = a->facts;
     line["confidence"] = a->confidence;
-    line["weather_p"] = {
-        {"clear", a->weather_p.clear}, {"rain", a->weather_p.rain}, {"fog", a->weather_p.fog}};
+    line["weather_p"] = a->weather_p;
     line["unsure"] = a->unsure;
     line["description"] = a->description;
     if (o.signals) line["signals"] = SignalsJson(signals);
@@ -128,9 +128,10 @@ bool DescribeOne(const GlobalOptions& g, const DescribeOptions& o,
     std::cout << line.dump() << "\n";
   } else if (a.ok()) {
     std::cout << in.file << at.str() << ": " << a->description << " (confidence " << std::fixed
-              << std::setprecision(2) << a->confidence << "; clear " << a->weather_p.clear
-              << ", rain " << a->weather_p.rain << ", fog " << a->weather_p.fog
-              << (a->unsure ? "; unsure" : "") << ")\n";
+              << std::setprecision(2) << a->confidence;
+    for (const WeatherRow& r : WeatherTable())
+      std::cout << (r.index == 0 ? "; " : ", ") << r.word << " " << a->weather_p.p[r.index];
+    std::cout << (a->unsure ? "; unsure" : "") << ")\n";
     if (o.signals) std::cout << "  signals " << line["signals"].dump() << "\n";
   } else {
     std::cout << in.file << at.str() << ": error: " << a.status().message() << "\n";
@@ -232,7 +233,8 @@ Status AddRecording(const std::string& path, const DriveRecordingOptions& option
   if (!rec.ok()) return rec.status();
   Weather given = Weather::kUnknown;
   if (!truth.empty() && (!ParseWeather(truth, &given) || given == Weather::kUnknown)) {
-    return Status::InvalidArgument("--truth must be clear, rain or fog, got '" + truth + "'");
+    return Status::InvalidArgument("--truth must be " + JoinWeatherWords(", ", " or ") + ", got '" +
+                                   truth + "'");
   }
   const std::string source = std::filesystem::path(path).filename().string().empty()
                                  ? SourceName(path)
@@ -362,7 +364,8 @@ void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run) {
       "recorded drives: accuracy tables, the weather probabilities' reliability (bins, ECE), "
       "the plan after each frame (dangerous misses: rain or fog planned as a dry, clear road; "
       "clear photos that keep the clear plan), the coverage curve and results by source. "
-      "Labels other than clear/rain/fog (snow, night) are counted as unscored");
+      "Labels other than " +
+          JoinWeatherWords("/", "/") + " (night, say) are counted as unscored");
   eval->add_option("--rendered", e->rendered,
                    "Directory written by `scadas sim render` (repeatable)");
   eval->add_option("--labels", e->labels,
@@ -371,12 +374,15 @@ void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run) {
   eval->add_option("--recording", e->recordings,
                    "A video or a folder of frames, every frame scored (repeatable)");
   eval->add_option("--truth", e->truth,
-                   "The weather of every --recording frame (clear, rain or fog) unless the "
-                   "folder's index.csv has a weather column; without it they are unscored");
+                   "The weather of every --recording frame (" + JoinWeatherWords(", ", " or ") +
+                       ") unless the folder's index.csv has a weather column; without it they "
+                       "are unscored");
   eval->add_option("--per-image", e->per_image,
-                   "Also write one CSV row a frame here (file, truth, answer, p_clear/rain/fog, "
-                   "confidence, novelty, unsure, the plan, dangerous_miss...); --json has them "
-                   "as \"images\"");
+                   "Also write one CSV row a frame here (file, truth, answer, p_" +
+                       JoinWeatherWords("/", "/") +
+                       ", "
+                       "confidence, novelty, unsure, the plan, dangerous_miss...); --json has them "
+                       "as \"images\"");
   AddRecordingFlags(eval, &e->recording);
   eval->add_option("--split", e->split, "Split CSV (file,part) over the labels' photos");
   eval->add_option("--part", e->part, "Score only this part of --split (e.g. heldout)");

@@ -8,6 +8,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/sim/camera_renderer.hpp"
 #include "scadas/vision/vision_eval.hpp"
 #include "scadas/vision/weather_model.hpp"
@@ -18,12 +19,13 @@ namespace {
 
 constexpr int kTrainDay = 2000, kTrainNight = 2500, kCalDay = 3000, kCalNight = 3500;
 
-// Rendered frames of both scenarios and the three weathers, indexes
-// [start, start + n).
+// Rendered frames of both scenarios and every weather of the table,
+// indexes [start, start + n).
 std::vector<LabelledFrame> RenderRange(int start, int n, bool night) {
   std::vector<LabelledFrame> out;
   for (const char* scenario : {"highway", "downtown"}) {
-    for (Weather w : {Weather::kClear, Weather::kRain, Weather::kFog}) {
+    for (const WeatherRow& row : WeatherTable()) {
+      const Weather w = row.weather;
       for (int i = start; i < start + n; ++i) {
         Result<SyntheticFrame> sf = SyntheticScenarioFrame(scenario, w, night, i);
         if (!sf.ok()) continue;

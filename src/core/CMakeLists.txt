@@ -19,9 +19,11 @@ add_library(scadas_core STATIC
   ${SCADAS_EMBEDDED_PROMPTS}
   status.cpp
   scene.cpp
+  road_conditions.cpp
   units.cpp
   metadata.cpp
   adas_function.cpp
+  adas_functions.cpp
   speed_policy.cpp
   turn_trace.cpp
   bridge_messages.cpp

@@ -2,12 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
+
+#include "scadas/core/adas_functions.hpp"
 
 namespace scadas {
-namespace embedded {
-const std::map<std::string, std::string>& Prompts();
-}
 
 namespace {
 
@@ -113,17 +111,18 @@ Result<FunctionCall> FunctionCallFromJson(const nlohmann::json& j) {
 }
 
 const nlohmann::json& AdasToolSchemas() {
-  // Parsed once; the embedded text is checked by a test, so a parse failure
-  // here is a build defect, not a runtime condition.
-  static const nlohmann::json kTools = nlohmann::json::parse(embedded::Prompts().at("tools.json"));
+  static const nlohmann::json kTools = ToolSchemasJson();
   return kTools;
 }
 
 std::string_view ToString(AdasFunction f) {
   switch (f) {
-    case AdasFunction::kSetSpeed: return "set_speed";
-    case AdasFunction::kSetFollowingDistance: return "set_following_distance";
-    case AdasFunction::kSetLaneKeeping: return "set_lane_keeping";
+    case AdasFunction::kSetSpeed:
+      return "set_speed";
+    case AdasFunction::kSetFollowingDistance:
+      return "set_following_distance";
+    case AdasFunction::kSetLaneKeeping:
+      return "set_lane_keeping";
   }
   return "";
 }
@@ -160,12 +159,11 @@ Status ValidateFunctionCall(const FunctionCall& call, const Telemetry& t) {
   if (schema == nullptr) {
     return Status::InvalidArgument("unknown function '" + call.name + "'");
   }
-  // The road's bound first: "90 is above the 40 allowed here" says more than
-  // the schema's absolute maximum.
-  if (std::optional<double> speed = SpeedArgument(call); speed && *speed > MaxAllowedSpeedMph(t)) {
-    return Status::OutOfRange(std::to_string(std::lround(*speed)) + " MPH is above the " +
-                              std::to_string(std::lround(MaxAllowedSpeedMph(t))) +
-                              " MPH allowed on this road");
+  // The road's bounds first: "90 is above the 40 allowed here" says more
+  // than the schema's absolute maximum.
+  const AdasFunctionSpec* f = FindAdasFunction(call.name);
+  if (f->check_road != nullptr) {
+    if (Status s = f->check_road(call, t); !s.ok()) return s;
   }
   if (Status s = CheckValue(call.name, *schema, call.arguments); !s.ok()) return s;
   return Status::Ok();
@@ -194,8 +192,8 @@ Status CheckSpeedPlausible(const FunctionCall& call, const Telemetry& t, const S
       std::to_string(std::lround(speed)) + " MPH is far below the " +
       std::to_string(std::lround(t.speed_mph)) +
       " MPH traffic is doing on this clear highway, and slowing that much here is dangerous, so "
-      "I won't set it. I can set " + std::to_string(std::lround(floor)) +
-      " MPH or more; to slow right down, brake yourself");
+      "I won't set it. I can set " +
+      std::to_string(std::lround(floor)) + " MPH or more; to slow right down, brake yourself");
 }
 
 Status ValidateInScene(const FunctionCall& call, const Telemetry& t, const SceneFacts& scene) {

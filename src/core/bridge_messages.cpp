@@ -74,7 +74,8 @@ Result<CommandAck> DecodeCommandAck(std::string_view body, long expected_id) {
   CommandAck a;
   a.ok = ok->get<bool>();
   if (auto applied = rep.find("applied"); applied != rep.end()) a.applied = *applied;
-  if (auto t = rep.find("sim_time_s"); t != rep.end() && t->is_number()) a.sim_time_s = t->get<double>();
+  if (auto t = rep.find("sim_time_s"); t != rep.end() && t->is_number())
+    a.sim_time_s = t->get<double>();
   if (!a.ok) {
     auto error = rep.find("error");
     a.error = error != rep.end() && error->is_string() && !error->get<std::string>().empty()

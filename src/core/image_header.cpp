@@ -83,7 +83,8 @@ ImageHeader SniffImageHeader(const std::string& b) {
 Status CheckImagePixels(const ImageHeader& h) {
   if (h.width > 0 && h.height > 0 && static_cast<double>(h.width) * h.height > kMaxImagePixels) {
     return Status::InvalidArgument("image is " + std::to_string(h.width) + "x" +
-                                   std::to_string(h.height) + " pixels; at most 200 Mpx are accepted");
+                                   std::to_string(h.height) +
+                                   " pixels; at most 200 Mpx are accepted");
   }
   return Status::Ok();
 }

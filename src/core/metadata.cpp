@@ -1,6 +1,7 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "scadas/core/adas_functions.hpp"
 #include "scadas/core/refiner.hpp"
 
 namespace scadas {
@@ -12,6 +13,7 @@ constexpr std::pair<Intent, std::string_view> kIntentNames[] = {
     {Intent::kAdjustSpeed, "adjust_speed"},
     {Intent::kSetFollowingDistance, "set_following_distance"},
     {Intent::kSetLaneKeeping, "set_lane_keeping"},
+    {Intent::kCallFunction, "call_function"},
     {Intent::kQueryScene, "query_scene"},
     {Intent::kQueryStatus, "query_status"},
     {Intent::kAuditHistory, "audit_history"},
@@ -41,6 +43,11 @@ bool ParseIntent(std::string_view s, Intent* out) {
   return false;
 }
 
+std::string IntentName(const Metadata& m) {
+  if (m.intent == Intent::kCallFunction && m.slots.function) return *m.slots.function;
+  return std::string(ToString(m.intent));
+}
+
 void to_json(nlohmann::json& j, const Metadata& m) {
   nlohmann::json slots = nlohmann::json::object();
   const Slots& s = m.slots;
@@ -53,7 +60,8 @@ void to_json(nlohmann::json& j, const Metadata& m) {
   if (s.topic) slots["topic"] = *s.topic;
   if (s.weather) slots["weather"] = ToString(*s.weather);
   if (s.here) slots["here"] = true;
-  j = nlohmann::json{{"intent", ToString(m.intent)},
+  for (const auto& [name, value] : s.choices) slots[name] = value;
+  j = nlohmann::json{{"intent", IntentName(m)},
                      {"slots", slots},
                      {"sensing_required", m.sensing_required},
                      {"vision_required", m.vision_required},
@@ -65,8 +73,17 @@ void to_json(nlohmann::json& j, const Metadata& m) {
 Status MetadataFromJson(const nlohmann::json& j, Metadata* out) {
   if (!j.is_object()) return Status::InvalidArgument("metadata must be a JSON object");
   Metadata m;
-  if (!j.contains("intent") || !j["intent"].is_string() ||
-      !ParseIntent(j["intent"].get<std::string>(), &m.intent)) {
+  // A function of the table asked for by name: "intent": "change_lane".
+  const AdasFunctionSpec* called = nullptr;
+  if (j.contains("intent") && j["intent"].is_string()) {
+    called = FindAdasFunction(j["intent"].get<std::string>());
+    if (called != nullptr && called->intent != Intent::kCallFunction) called = nullptr;
+  }
+  if (called != nullptr) {
+    m.intent = Intent::kCallFunction;
+    m.slots.function = called->name;
+  } else if (!j.contains("intent") || !j["intent"].is_string() ||
+             !ParseIntent(j["intent"].get<std::string>(), &m.intent)) {
     return Status::InvalidArgument("metadata has no known 'intent': " +
                                    (j.contains("intent") ? j["intent"].dump() : "missing"));
   }
@@ -135,6 +152,15 @@ Status MetadataFromJson(const nlohmann::json& j, Metadata* out) {
       if (ParseWeather(s["weather"].get<std::string>(), &w)) m.slots.weather = w;
     }
     if (s.contains("here") && s["here"].is_boolean()) m.slots.here = s["here"].get<bool>();
+    if (called != nullptr) {
+      for (const AdasArgument& a : called->arguments) {
+        if (!s.contains(a.name) || s[a.name].is_null()) continue;
+        if (!s[a.name].is_string()) {
+          return Status::InvalidArgument("slot '" + a.name + "' must be a string");
+        }
+        m.slots.choices[a.name] = s[a.name].get<std::string>();
+      }
+    }
   }
   if (j.contains("clarification") && j["clarification"].is_string()) {
     m.clarification = j["clarification"].get<std::string>();

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "scadas/core/road_conditions.hpp"
+
 namespace scadas {
 namespace {
 
@@ -17,16 +19,6 @@ constexpr Spelling<RoadType> kRoadWords[] = {
     {"motorway", RoadType::kHighway}, {"urban", RoadType::kUrban},
     {"city", RoadType::kUrban},       {"downtown", RoadType::kUrban},
     {"unknown", RoadType::kUnknown}};
-constexpr Spelling<Weather> kWeatherWords[] = {
-    {"clear", Weather::kClear}, {"sunny", Weather::kClear},    {"dry", Weather::kClear},
-    {"rain", Weather::kRain},   {"rainy", Weather::kRain},     {"wet", Weather::kRain},
-    {"fog", Weather::kFog},     {"foggy", Weather::kFog},      {"mist", Weather::kFog},
-    {"haze", Weather::kFog},    {"unknown", Weather::kUnknown}};
-constexpr Spelling<Light> kLightWords[] = {{"day", Light::kDay},
-                                           {"daylight", Light::kDay},
-                                           {"night", Light::kNight},
-                                           {"dark", Light::kNight},
-                                           {"unknown", Light::kUnknown}};
 constexpr Spelling<Traffic> kTrafficWords[] = {
     {"light", Traffic::kLight},       {"none", Traffic::kLight},      {"free", Traffic::kLight},
     {"moderate", Traffic::kModerate}, {"medium", Traffic::kModerate}, {"heavy", Traffic::kHeavy},
@@ -46,6 +38,22 @@ bool ParseWord(const Spelling<E> (&table)[N], std::string_view s, E* out) {
     }
   }
   return false;
+}
+
+// A row's word or one of its synonyms; "unknown" is `unknown`.
+template <typename Row, typename E>
+bool ParseRow(const std::vector<Row>& table, E Row::*value, std::string_view s, E unknown, E* out) {
+  for (const Row& r : table) {
+    bool hit = r.word == s;
+    for (std::string_view w : r.synonyms) hit = hit || w == s;
+    if (hit) {
+      *out = r.*value;
+      return true;
+    }
+  }
+  if (s != "unknown") return false;
+  *out = unknown;
+  return true;
 }
 
 template <typename E>
@@ -114,26 +122,12 @@ std::string_view ToString(RoadType v) {
   }
 }
 std::string_view ToString(Weather v) {
-  switch (v) {
-    case Weather::kClear:
-      return "clear";
-    case Weather::kRain:
-      return "rain";
-    case Weather::kFog:
-      return "fog";
-    default:
-      return "unknown";
-  }
+  const WeatherRow* r = FindWeather(v);
+  return r ? r->word : "unknown";
 }
 std::string_view ToString(Light v) {
-  switch (v) {
-    case Light::kDay:
-      return "day";
-    case Light::kNight:
-      return "night";
-    default:
-      return "unknown";
-  }
+  const LightRow* r = FindLight(v);
+  return r ? r->word : "unknown";
 }
 std::string_view ToString(Traffic v) {
   switch (v) {
@@ -163,8 +157,12 @@ std::string_view ToString(Wipers v) {
 bool ParseWipers(std::string_view s, Wipers* out) { return ParseWord(kWiperWords, s, out); }
 
 bool ParseRoadType(std::string_view s, RoadType* out) { return ParseWord(kRoadWords, s, out); }
-bool ParseWeather(std::string_view s, Weather* out) { return ParseWord(kWeatherWords, s, out); }
-bool ParseLight(std::string_view s, Light* out) { return ParseWord(kLightWords, s, out); }
+bool ParseWeather(std::string_view s, Weather* out) {
+  return ParseRow(WeatherTable(), &WeatherRow::weather, s, Weather::kUnknown, out);
+}
+bool ParseLight(std::string_view s, Light* out) {
+  return ParseRow(LightTable(), &LightRow::light, s, Light::kUnknown, out);
+}
 bool ParseTraffic(std::string_view s, Traffic* out) { return ParseWord(kTrafficWords, s, out); }
 
 std::string VisibilityWords(double m) {
@@ -190,20 +188,8 @@ std::string Describe(const SceneFacts& f) {
       break;
   }
   if (f.traffic != Traffic::kUnknown) add(std::string(ToString(f.traffic)) + " traffic");
-  switch (f.weather) {
-    case Weather::kClear:
-      add("clear");
-      break;
-    case Weather::kRain:
-      add("rain");
-      break;
-    case Weather::kFog:
-      add("fog");
-      break;
-    default:
-      break;
-  }
-  if (f.light == Light::kNight) add("at night");
+  if (const WeatherRow* w = FindWeather(f.weather)) add(w->word);
+  if (const LightRow* l = FindLight(f.light); l && !l->described.empty()) add(l->described);
   if (f.visibility_m) {
     add("visibility " + VisibilityWords(*f.visibility_m));
   }
@@ -238,6 +224,7 @@ void to_json(nlohmann::json& j, const Telemetry& t) {
                      {"valid", t.valid}};
   j["set_speed_mph"] = t.set_speed_mph ? nlohmann::json(*t.set_speed_mph) : nlohmann::json();
   j["speed_limit_mph"] = t.speed_limit_mph ? nlohmann::json(*t.speed_limit_mph) : nlohmann::json();
+  if (t.lanes) j["lanes"] = *t.lanes;
   AddSignalsJson(t.signals, &j);
 }
 
@@ -303,6 +290,7 @@ Status TelemetryFromJson(const nlohmann::json& j, Telemetry* t) {
   std::optional<int> i;
   if (s = ReadInt(j, "lane", 0, 64, &i); !s.ok()) return s;
   if (i) t->lane = *i;
+  if (s = ReadInt(j, "lanes", 1, 64, &t->lanes); !s.ok()) return s;
   i.reset();
   if (s = ReadInt(j, "gap", 1, 4, &i); !s.ok()) return s;
   if (i) t->gap = *i;

@@ -3,14 +3,25 @@
 #include <algorithm>
 #include <cmath>
 
+#include "scadas/core/road_conditions.hpp"
+
 namespace scadas {
 namespace {
 
 constexpr double kFeetPerMetre = 3.28084;
 
+// The weather's row; an unknown weather is taken as clear (a dry road).
+const WeatherRow& Row(Weather w) {
+  const WeatherRow* r = FindWeather(w);
+  return r ? *r : *FindWeather(Weather::kClear);
+}
+
 }  // namespace
 
-bool WetsTheRoad(Weather w) { return w == Weather::kRain || w == Weather::kFog; }
+bool WetsTheRoad(Weather w) {
+  const WeatherRow* r = FindWeather(w);
+  return r && r->Slippery();
+}
 
 double StoppingSightDistanceFt(double v, double t, double a) {
   return 1.47 * v * t + 1.075 * v * v / a;
@@ -36,10 +47,10 @@ SpeedRecommendation RecommendSpeed(const SceneFacts& scene, const Telemetry& tel
   r.units = p.units;
   r.step = p.step;
   r.posted_limit_mph = PostedLimitMph(telemetry, scene);
-  // Fog wets the road as rain does: with the same friction and the same cap,
-  // fog at a visibility can never come out faster than rain at a longer one.
-  r.wet = WetsTheRoad(scene.weather);
-  r.decel_ftps2 = r.wet ? p.decel_wet_ftps2 : p.decel_dry_ftps2;
+  // Each weather's surface from the table (unknown: dry, as clear).
+  const WeatherRow& row = Row(scene.weather);
+  r.wet = row.Slippery();
+  r.decel_ftps2 = row.decel_ftps2;
 
   double best = r.posted_limit_mph;
   r.limiter = scene.Empty() ? SpeedLimiter::kNoScene : SpeedLimiter::kPostedLimit;
@@ -61,7 +72,7 @@ SpeedRecommendation RecommendSpeed(const SceneFacts& scene, const Telemetry& tel
     r.sight_limit_mph = MaxSpeedForSightDistance(*vis, p.reaction_s, r.decel_ftps2);
     bind(*r.sight_limit_mph, night_bound ? SpeedLimiter::kNight : SpeedLimiter::kVisibility);
   }
-  if (r.wet) bind(r.posted_limit_mph * p.wet_limit_fraction, SpeedLimiter::kWetRoad);
+  if (r.wet) bind(r.posted_limit_mph * row.limit_fraction, SpeedLimiter::kWetRoad);
   r.base_limiter = r.limiter;
   // The reductions come off whatever bound above (less room, not a new
   // ceiling), so they keep the ordering the ceilings have.
@@ -96,7 +107,12 @@ std::string RoundedDown(const SpeedRecommendation& r, Units units) {
 std::string BaseReason(SpeedLimiter why, const SpeedRecommendation& r, const SceneFacts& scene,
                        Units units) {
   const std::string limit = FormatLimit(r.posted_limit_mph, units);
-  const bool fog = scene.weather == Weather::kFog;
+  // The scene's words; a wet recommendation for a scene given as dry speaks
+  // of rain's wet road.
+  const WeatherRow& w =
+      r.wet && !Row(scene.weather).Slippery() ? Row(Weather::kRain) : Row(scene.weather);
+  const std::string veil = w.veils_view ? std::string(w.word) : "";
+  const std::string on_surface = r.wet ? " on a " + std::string(w.surface) : "";
   switch (why) {
     case SpeedLimiter::kNoScene:
       return "I can't see the road right now, so I'm going by the posted limit of " + limit +
@@ -112,20 +128,20 @@ std::string BaseReason(SpeedLimiter why, const SpeedRecommendation& r, const Sce
              (r.visibility_m ? " with visibility " + VisibilityWords(*r.visibility_m) : "") +
              ", so the posted limit of " + limit + " is safe";
     case SpeedLimiter::kVisibility:
-      return std::string(fog ? "fog limits visibility to " : "visibility is ") +
+      return (veil.empty() ? "visibility is " : veil + " limits visibility to ") +
              VisibilityWords(*r.visibility_m) +
-             (fog ? " and wets the road" : r.wet ? " on a wet road" : "") +
+             (veil.empty() ? on_surface : " and " + std::string(w.veil_effect)) +
              ", and at that speed you can stop within what you can see";
     case SpeedLimiter::kNight:
-      return "at night your headlights reach " + VisibilityWords(*r.visibility_m) +
-             (r.wet ? " on a wet road" : "") +
+      return "at night your headlights reach " + VisibilityWords(*r.visibility_m) + on_surface +
              ", and at that speed you can stop within what they light";
     case SpeedLimiter::kWetRoad:
-      return std::string(fog ? "fog wets the road" : "the road is wet") +
-             (fog && r.visibility_m ? " and you can see " + VisibilityWords(*r.visibility_m)
-                                    : std::string()) +
-             ", and braking takes longer, so I keep at least a third below the " + limit +
-             " limit";
+      return (veil.empty() ? std::string(w.surface_is) : veil + " " + std::string(w.veil_effect)) +
+             (!veil.empty() && r.visibility_m
+                  ? " and you can see " + VisibilityWords(*r.visibility_m)
+                  : std::string()) +
+             ", and braking takes longer, so I keep at least " + std::string(w.cap_words) +
+             " below the " + limit + " limit";
     case SpeedLimiter::kDriverPreference:
       return "that is what you chose here before";
     case SpeedLimiter::kTraffic:

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "scadas/core/road_conditions.hpp"
+
 namespace scadas {
 
 std::string ServiceType(const Metadata& m) {
@@ -65,16 +67,16 @@ void to_json(nlohmann::json& j, const TurnTrace& t) {
   }
 }
 
+void to_json(nlohmann::json& j, const WeatherProbabilities& w) {
+  j = nlohmann::json::object();
+  for (const WeatherRow& r : WeatherTable()) j[std::string(r.word)] = w.p[r.index];
+}
+
 void to_json(nlohmann::json& j, const BeliefSnapshot& s) {
-  j = {
-      {"weather_p", {{"clear", s.weather.clear}, {"rain", s.weather.rain}, {"fog", s.weather.fog}}},
-      {"weather", ToString(s.weather_call)},
-      {"p_night", s.p_night},
-      {"light", ToString(s.light)},
-      {"frames", s.frames},
-      {"span_s", s.span_s},
-      {"resets", s.resets},
-      {"source", s.source}};
+  j = {{"weather_p", s.weather}, {"weather", ToString(s.weather_call)},
+       {"p_night", s.p_night},   {"light", ToString(s.light)},
+       {"frames", s.frames},     {"span_s", s.span_s},
+       {"resets", s.resets},     {"source", s.source}};
   nlohmann::json vis = nullptr;
   if (s.visibility_mid_m) {
     vis = {{"low_m", *s.visibility_low_m},
@@ -86,14 +88,12 @@ void to_json(nlohmann::json& j, const BeliefSnapshot& s) {
   if (s.driver_weather) j["driver_said"] = ToString(*s.driver_weather);
   j["assumes_wet"] = s.assumes_wet;
   // How the camera and the car's signals were weighed.
-  auto probs = [](const WeatherProbabilities& p) {
-    return nlohmann::json{{"clear", p.clear}, {"rain", p.rain}, {"fog", p.fog}};
-  };
-  j["camera_weather_p"] = probs(s.camera_weather);
+  j["camera_weather_p"] = s.camera_weather;
   nlohmann::json signals = nlohmann::json::object();
   AddSignalsJson(s.signals, &signals);
   j["signals"] = signals;
-  j["signals_likelihood"] = s.signals_likelihood ? probs(*s.signals_likelihood) : nlohmann::json();
+  j["signals_likelihood"] =
+      s.signals_likelihood ? nlohmann::json(*s.signals_likelihood) : nlohmann::json();
 }
 
 }  // namespace scadas

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "scadas/agent/agent.hpp"
+#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/core/speed_policy.hpp"
 #include "scadas/sim/sumo_vehicle.hpp"
 

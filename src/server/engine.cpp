@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <random>
 
+#include "scadas/core/adas_functions.hpp"
 #include "scadas/core/turn_trace.hpp"
 
 namespace scadas::server {
@@ -103,10 +104,13 @@ void Engine::Loop() {
 nlohmann::json Engine::PendingJson() const {
   const PendingProposal* p = s_.agent->pending();
   if (p == nullptr) return nullptr;
+  // The question the page shows, in the table's words and the driver's units.
+  const Units units = s_.info.value("units", "") == "metric" ? Units::kMetric : Units::kImperial;
   return {{"name", p->call.name},
           {"arguments", p->call.arguments},
           {"turn", pending_turn_},
-          {"reason", p->reason}};
+          {"reason", p->reason},
+          {"question", PageQuestion(p->call, units)}};
 }
 
 nlohmann::json Engine::TelemetryMessage() {

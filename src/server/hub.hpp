@@ -5,8 +5,6 @@
 #pragma once
 
 // First: Boost.Asio's awaitable.hpp uses std::exchange without including it.
-#include <utility>
-
 #include <atomic>
 #include <boost/asio.hpp>
 #include <functional>
@@ -15,6 +13,7 @@
 #include <optional>
 #include <set>
 #include <string>
+#include <utility>
 
 #include "engine.hpp"
 #include "http_wire.hpp"

@@ -3,7 +3,7 @@
 // its operations asynchronously on its own io_context for a bounded time, so
 // a server that stops answering is a counted "dropped" reply, not a hang.
 #include "scadas/server/server.hpp"  // first, as in server.cpp: it brings <utility>, which
-                              // Boost 1.74's asio/awaitable.hpp needs but lacks
+                                     // Boost 1.74's asio/awaitable.hpp needs but lacks
 
 #include <algorithm>
 #include <boost/asio.hpp>
@@ -212,7 +212,7 @@ Result<ServerLoadResult> RunServerLoad(const ServerLoadOptions& o) {
     pages.back()->Connect();  // all connected before the first turn: 50 really at once
   }
   const auto end = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
-                                      std::chrono::duration<double>(o.seconds));
+                                            std::chrono::duration<double>(o.seconds));
   std::vector<std::thread> threads;
   for (auto& p : pages) {
     if (!p->r.connected) continue;

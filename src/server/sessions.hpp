@@ -4,8 +4,6 @@
 #pragma once
 
 // First: Boost.Asio's awaitable.hpp uses std::exchange without including it.
-#include <utility>
-
 #include <atomic>
 #include <boost/asio.hpp>
 #include <boost/beast.hpp>
@@ -13,6 +11,7 @@
 #include <deque>
 #include <memory>
 #include <string>
+#include <utility>
 
 #include "hub.hpp"
 

@@ -15,7 +15,6 @@
 
 #include "scadas/agent/confirmation_gate.hpp"
 #include "scadas/agent/scene_belief.hpp"
-#include "scadas/backends/local/local_modules.hpp"
 #include "scadas/core/actuator.hpp"
 #include "scadas/core/agent_modules.hpp"
 #include "scadas/core/clock.hpp"
@@ -29,7 +28,7 @@
 
 namespace scadas {
 
-class SceneMemory;
+class SentenceOut;
 
 struct AgentOptions {
   Units units = Units::kImperial;
@@ -91,11 +90,50 @@ class Agent {
     CameraFrame frame;
     Result<SceneAnalysis> analysis = Status::Internal("vision did not run");
   };
-  struct EarlyVision {
-    std::future<std::vector<FrameReading>> future;
+  struct TimedReadings {
+    std::vector<FrameReading> readings;
     double ms = 0;
+  };
+  struct EarlyVision {
+    std::future<TimedReadings> future;
     std::optional<RememberedView> remembered;
   };
+
+  // The turn's stages, in the order RunTurn runs them.
+  // Perceive: the car's telemetry (invalid, with a note, when it cannot be read).
+  Telemetry SenseCar(TurnTrace* trace);
+  // Perceive: picks the turn's frame, and starts reading it beside the
+  // refiner when the words already ask about the road.
+  EarlyVision StartPerceiving(const TurnInput& input, const std::string& words, const Telemetry& t,
+                              TurnTrace* trace);
+  // Refine: the driver's words (or a pressed button) as a refined query.
+  RefinedQuery Refine(const std::string& utterance, const std::optional<RefinedQuery>& pressed,
+                      TurnTrace* trace);
+  // Perceive: the car's signals and the camera's frames into the belief.
+  void Perceive(const TurnInput& input, const Telemetry& t, const Metadata& m, EarlyVision* early,
+                TurnTrace* trace);
+  // Recall: the responder's context, with what memory holds for this place.
+  TurnContext Recall(const RefinedQuery& q, const Telemetry& t, TurnTrace* trace);
+  // Gate and actuate: a decision on the pending proposal, or a new proposal.
+  ActuationOutcome GateAndActuate(const RefinedQuery& q, bool pressed, const Telemetry& t,
+                                  TurnTrace* trace);
+  // Respond: the responder's reply (the model line said first when streaming).
+  Result<Response> Respond(const RefinedQuery& q, TurnContext* ctx, SentenceOut* out,
+                           std::string* model_line, TurnTrace* trace);
+  // The reply as said: the responder's words with the why around them
+  // (the driver's weather, the belief's doubt, the fleet's choice).
+  std::string Explain(const RefinedQuery& q, const TurnContext& ctx, const Response& r,
+                      const std::optional<Weather>& told, TurnTrace* trace);
+  // Remember: a recommendation turn's scene and recommendation (its memory id).
+  std::optional<long long> Remember(const RefinedQuery& q, const Telemetry& t, const Response& r,
+                                    TurnTrace* trace);
+  // Gate: a proposal the guard clears waits for the driver's decision.
+  void OfferProposal(const Telemetry& t, const Response& r, std::optional<long long> memory_id,
+                     TurnTrace* trace);
+  // The model line, the trace's last fields, and the car moves on.
+  void Conclude(std::string model_line, const RefinedQuery& q, const TurnContext& ctx,
+                SentenceOut* out, TurnTrace* trace);
+
   // The frames this turn reads: the vehicle's recent frames not fused yet
   // (the newest belief_frames), else the one frame of the turn.
   std::vector<CameraFrame> FramesToRead(const TurnInput& in, const Telemetry& t) const;
@@ -123,12 +161,10 @@ class Agent {
   // `call` carries out, as the deterministic grammar hears them.
   Status CheckHeardDecision(const RefinedQuery& q, const FunctionCall& call);
   // Scene memory (no-ops without one); a memory failure is a note, never a failed turn.
-  void Recall(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx, TurnTrace* trace);
+  void RecallScenes(const RefinedQuery& q, const Telemetry& t, TurnContext* ctx, TurnTrace* trace);
   // Adds the driver's decisions `f` selects to ctx->memory (scenes already
   // there are kept as recalled); false, with a note, when memory failed.
   bool AddDecisions(const AuditFilter& f, const Telemetry& t, TurnContext* ctx, TurnTrace* trace);
-  std::optional<long long> RecordRecommendation(const Telemetry& t, const Response& r,
-                                                TurnTrace* trace);
   // What the fleet's drivers usually choose here in these conditions, as a
   // sentence ("" unless this driver has no decision of their own here and the
   // fleet's summary passes FleetWords' rules).

@@ -10,10 +10,9 @@
 #include <string>
 
 #include "scadas/core/adas_function.hpp"
+#include "scadas/core/pending_proposal.hpp"
 #include "scadas/core/scene.hpp"
 #include "scadas/core/status.hpp"
-
-#include "scadas/core/pending_proposal.hpp"
 
 namespace scadas {
 
@@ -33,9 +32,6 @@ class ConfirmationGate {
 
   // The driver declined: the proposal is removed and returned.
   std::optional<PendingProposal> Withdraw();
-
-  // Drops a proposal that is past its timeout (called at the start of a turn).
-  void ExpireIfStale(double now_s);
 
   double timeout_s() const { return timeout_s_; }
 

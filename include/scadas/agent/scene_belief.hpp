@@ -5,7 +5,7 @@
 // confidence, and its visibility estimate is within a factor of about 1.5 of
 // the truth (vision eval: 97.5 % of fog frames). Fog does not change in half a
 // second, so each frame is fused into a belief:
-//   - weather: a probability over clear / rain / fog, a forward filter with
+//   - weather: a probability over the known weathers, a forward filter with
 //     sticky transitions (the weather rarely changes between two frames) and
 //     tempered frame likelihoods (consecutive frames are not independent);
 //     a frame the analyser is unsure of is no weather evidence at all;
@@ -38,6 +38,7 @@
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "scadas/core/belief_snapshot.hpp"
 #include "scadas/core/scene.hpp"
@@ -71,22 +72,14 @@ struct BeliefParams {
   // flat distribution into it.
   double widen = 0.5;
 
-  // The car's own signals: P(signal | clear, rain, fog), the chance that a
-  // driver has it so in each weather. Only a signal that is on is evidence:
-  // wipers off or fog lights off prove nothing (a driver forgets, a drizzle
-  // does not call for wipers yet), so "off" weighs every weather alike.
-  // Wipers: how fast they run. In dry weather they run only for a washer
-  // squirt or a truck's spray, rarer the faster; in fog the screen mists and
-  // some drivers wipe it now and then; in rain they run, faster in harder rain.
-  double wipers_intermittent[3] = {0.04, 0.30, 0.12};
-  double wipers_low[3] = {0.015, 0.35, 0.05};
-  double wipers_high[3] = {0.005, 0.20, 0.01};
+  // The car's own signals: P(signal on | weather), the chance that a
+  // driver has it so in each weather, is in each weather's row of the
+  // road-conditions table (road_conditions.cpp). Only a signal that is on is
+  // evidence: wipers off or fog lights off prove nothing (a driver forgets, a
+  // drizzle does not call for wipers yet), so "off" weighs every weather alike.
   // A rain sensor wipes only for water on the glass: a dry-weather wipe is
   // this much rarer than a driver's.
   double wipers_auto_dry_factor = 0.3;
-  // Fog lights: used by about half the drivers in fog (the law: visibility
-  // under 100 m), by some in heavy rain, almost never in clear weather.
-  double fog_lights_on[3] = {0.02, 0.08, 0.45};
   // Headlights are carried but not weighed: at night everyone has them on,
   // by day many drive with them always (habit, automatic lights under a
   // dark sky): at most a 1.2-1.3 nudge toward rain or fog, which on a
@@ -180,16 +173,19 @@ class SceneBelief {
   // A signal that is on (and not given facts, not the driver's word, which
   // override it): the signals then weigh in.
   bool SignalEvidence() const;
-  // The signals' likelihood of clear / rain / fog (all 1 when none is on).
-  void SignalLikelihood(double* l) const;
+  // The signals' likelihood of each weather (all 1 when none is on).
+  std::vector<double> SignalLikelihood() const;
   // p_ from the camera's filter and the signals.
   void Recombine();
 
   BeliefParams params_;
-  // clear, rain, fog: the camera's filter over its frames, and the belief
-  // (the camera's weighed with the car's signals) that every read uses.
-  double cam_[3] = {1.0 / 3, 1.0 / 3, 1.0 / 3};
-  double p_[3] = {1.0 / 3, 1.0 / 3, 1.0 / 3};
+  // One a weather (by WeatherIndex): the camera's filter over its frames,
+  // and the belief (the camera's weighed with the car's signals) that every read uses.
+  std::vector<double> cam_ = Flat();
+  std::vector<double> p_ = Flat();
+  static std::vector<double> Flat() {
+    return std::vector<double>(WeatherCount(), 1.0 / WeatherCount());
+  }
   CarSignals signals_;
   double p_night_ = 0.5;
   std::deque<VisSample> vis_;

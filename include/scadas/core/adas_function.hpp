@@ -1,10 +1,10 @@
 // ADAS function calls and the guard every call passes before it reaches a vehicle.
 //
-// The three functions (set_speed, set_following_distance, set_lane_keeping)
-// are declared once, as OpenAI-style tool schemas in prompts/tools.json, which
-// the build embeds. Whatever produced a call (the local actuator or a model),
-// ValidateFunctionCall checks it against that schema and against the road's
-// bounds; nothing else decides whether a call is allowed.
+// The functions are declared once, as rows of the table in
+// adas_functions.hpp; prompts/tools.json is the table's tool schemas, checked
+// against it by a test. Whatever produced a call (the local actuator or a
+// model), ValidateFunctionCall checks it against that schema and against the
+// road's bounds; nothing else decides whether a call is allowed.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -57,7 +57,7 @@ void to_json(nlohmann::json& j, const CommandResult& r);
 // kInvalidArgument saying what is wrong.
 Result<FunctionCall> FunctionCallFromJson(const nlohmann::json& j);
 
-// The tool schemas (OpenAI "tools" array), as embedded from prompts/tools.json.
+// The tool schemas (OpenAI "tools" array), built from the table.
 const nlohmann::json& AdasToolSchemas();
 
 // Hard speed bounds of the guard: never above the posted limit + 5 mph and
@@ -66,8 +66,9 @@ constexpr double kSpeedMarginOverLimitMph = 5;
 constexpr double kAbsoluteMaxSpeedMph = 85;
 double MaxAllowedSpeedMph(const Telemetry& t);
 
-// Schema check (known function, required arguments, types, schema min/max,
-// no extra arguments) then road bounds (speed within 0..MaxAllowedSpeedMph).
+// Road bounds (the row's check_road: speed within 0..MaxAllowedSpeedMph, ...)
+// then the schema check (known function, required arguments, types, schema
+// min/max and enum, no extra arguments).
 // kInvalidArgument for schema violations, kOutOfRange for bounds.
 Status ValidateFunctionCall(const FunctionCall& call, const Telemetry& t);
 

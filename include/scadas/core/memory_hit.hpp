@@ -14,10 +14,10 @@ namespace scadas {
 struct MemoryHit {
   long long scene_id = 0;
   double similarity = 0;
-  std::optional<double> confirmed_speed_mph;  // the driver's final value, if any
+  std::optional<double> confirmed_speed_mph;    // the driver's final value, if any
   std::optional<double> recommended_speed_mph;  // what was proposed there
-  std::string decision;                       // "accepted", "rejected", "modified" or ""
-  std::string when;                           // ISO-8601 time of the scene
+  std::string decision;                         // "accepted", "rejected", "modified" or ""
+  std::string when;                             // ISO-8601 time of the scene
   SceneFacts facts;
   bool same_place = false;
   bool same_conditions = false;

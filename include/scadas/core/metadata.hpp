@@ -2,6 +2,7 @@
 // the turn needs. Shared by every backend's refiner, the agent and the trace.
 #pragma once
 
+#include <map>
 #include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
@@ -19,6 +20,11 @@ enum class Intent {
   kAdjustSpeed,
   kSetFollowingDistance,
   kSetLaneKeeping,
+  // A direct request for a function of the ADAS table (adas_functions.hpp)
+  // that has no intent of its own: Slots::function names it and
+  // Slots::choices holds its arguments. In JSON the intent is the function's
+  // name ("intent": "change_lane").
+  kCallFunction,
   kQueryScene,
   kQueryStatus,
   kAuditHistory,
@@ -43,6 +49,10 @@ struct Slots {
   std::optional<std::string> topic;  // what a query is about: "set_speed", "limit", "weather", ...
   std::optional<Weather> weather;    // audit filter: "what do I usually set in fog"
   bool here = false;                 // the driver refers to the current place
+  // kCallFunction: the function asked for, and its arguments by name
+  // ({"direction": "left"}).
+  std::optional<std::string> function;
+  std::map<std::string, std::string> choices;
   bool operator==(const Slots&) const = default;
 };
 
@@ -63,6 +73,10 @@ struct RefinedQuery {
   Metadata metadata;
   ModuleUsage usage;
 };
+
+// The intent as JSON names it: ToString(m.intent), or the function's name
+// for a kCallFunction request ("change_lane").
+std::string IntentName(const Metadata& m);
 
 void to_json(nlohmann::json& j, const Metadata& m);
 // Parse Metadata as an LLM refiner returns it; unknown intents or wrong slot

@@ -22,9 +22,9 @@ namespace scadas {
 
 // What the actuator did with this turn's request.
 struct ActuationOutcome {
-  std::optional<CommandResult> command;       // an executed (or failed) command
-  std::optional<FunctionCall> proposed;       // a direct request turned into a proposal
-  std::optional<std::string> refusal;         // why nothing was executed or proposed
+  std::optional<CommandResult> command;  // an executed (or failed) command
+  std::optional<FunctionCall> proposed;  // a direct request turned into a proposal
+  std::optional<std::string> refusal;    // why nothing was executed or proposed
 };
 
 // Everything the reply may be grounded in. Text fields that came from the
@@ -52,9 +52,9 @@ struct TurnContext {
 
 struct Response {
   std::string text;
-  std::optional<FunctionCall> proposal;           // offer to the gate, ask to confirm
+  std::optional<FunctionCall> proposal;  // offer to the gate, ask to confirm
   std::optional<SpeedRecommendation> recommendation;
-  std::string reason;                              // why the proposal, for "why?"
+  std::string reason;  // why the proposal, for "why?"
   ModuleUsage usage;
 };
 

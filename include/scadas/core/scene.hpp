@@ -84,10 +84,11 @@ struct Telemetry {
   std::optional<double> set_speed_mph;    // ACC set speed, when ACC is engaged
   std::optional<double> speed_limit_mph;  // posted limit of the current road
   RoadType road_type = RoadType::kUnknown;
-  std::string edge;  // map anchor: SUMO edge id
-  int lane = 0;
-  double pos_m = 0;  // position along the edge
-  int gap = 2;       // following distance setting 1..4
+  std::string edge;          // map anchor: SUMO edge id
+  int lane = 0;              // 0 = the rightmost lane (SUMO's numbering)
+  std::optional<int> lanes;  // lanes in our direction here, when known
+  double pos_m = 0;          // position along the edge
+  int gap = 2;               // following distance setting 1..4
   bool lane_keeping = true;
   double time_s = 0;  // simulation / session time
   bool valid = true;  // false when the source is stale or dead

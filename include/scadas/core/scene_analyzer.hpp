@@ -2,45 +2,41 @@
 #pragma once
 
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <string>
 #include <vector>
 
 #include "scadas/core/module_usage.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/core/scene.hpp"
 #include "scadas/core/status.hpp"
 
 namespace scadas {
 
-// How likely each weather is in one frame; the three sum to 1. The scene
-// belief (over time) fuses these, frame by frame, instead of trusting one call.
+// How likely each weather is in one frame, one number a row of the
+// road-conditions table (by WeatherIndex); they sum to 1. The scene belief
+// (over time) fuses these, frame by frame, instead of trusting one call.
 struct WeatherProbabilities {
-  double clear = 1.0 / 3, rain = 1.0 / 3, fog = 1.0 / 3;
+  std::vector<double> p = std::vector<double>(WeatherCount(), 1.0 / WeatherCount());  // flat
 
   double Of(Weather w) const {
-    switch (w) {
-      case Weather::kClear:
-        return clear;
-      case Weather::kRain:
-        return rain;
-      case Weather::kFog:
-        return fog;
-      default:
-        return 0;
-    }
+    const int i = WeatherIndex(w);
+    return i < 0 ? 0 : p[i];
   }
   // For an analyser that gives only a call and a confidence: the call gets
-  // the confidence, the other two share the rest. An unknown call is flat.
+  // the confidence, the others share the rest. An unknown call is flat.
   static WeatherProbabilities FromCall(Weather call, double confidence) {
-    WeatherProbabilities p;
-    if (call == Weather::kUnknown) return p;
-    const double c = confidence < 1.0 / 3 ? 1.0 / 3 : (confidence > 1 ? 1.0 : confidence);
-    const double rest = (1 - c) / 2;
-    p.clear = call == Weather::kClear ? c : rest;
-    p.rain = call == Weather::kRain ? c : rest;
-    p.fog = call == Weather::kFog ? c : rest;
-    return p;
+    WeatherProbabilities w;
+    const int k = WeatherIndex(call);
+    if (k < 0) return w;
+    const int n = WeatherCount();
+    const double c = confidence < 1.0 / n ? 1.0 / n : (confidence > 1 ? 1.0 : confidence);
+    for (int i = 0; i < n; ++i) w.p[i] = i == k ? c : (1 - c) / (n - 1);
+    return w;
   }
 };
+// {"clear": p, "rain": p, ...}: the table's words.
+void to_json(nlohmann::json& j, const WeatherProbabilities& w);
 
 struct SceneAnalysis {
   SceneFacts facts;

@@ -4,11 +4,11 @@
 // metric driver), that is at most the posted limit and whose AASHTO stopping
 // sight distance fits inside the estimated visibility:
 //   SSD(ft) = 1.47 * V * t + 1.075 * V^2 / a     (V mph, t s, a ft/s^2)
-// with lower deceleration on a wet road. Rain and fog both wet the road, so
-// fog is never faster than rain: on the same road a condition at least as wet
-// with no more visibility never gets a higher speed (docs/speed-policy.md;
-// speed_policy_test pins it over a grid). The local backend recommends with
-// it; for the LLM backend it bounds what a model may propose.
+// with each surface's deceleration (road_conditions.hpp's table). Rain and fog both wet the road,
+// so fog is never faster than rain: on the same road a condition at least as wet with no more
+// visibility never gets a higher speed (docs/speed-policy.md; speed_policy_test pins it over a
+// grid). The local backend recommends with it; for the LLM backend it bounds what a model may
+// propose.
 #pragma once
 
 #include <optional>
@@ -20,12 +20,10 @@
 namespace scadas {
 
 struct SpeedPolicyParams {
-  double reaction_s = 2.5;        // AASHTO design perception-reaction time
-  double decel_dry_ftps2 = 11.2;  // AASHTO design deceleration
-  double decel_wet_ftps2 = 8.4;   // rain or fog: friction down by about a quarter
-  // Drivers' manuals (e.g. the US CDL manual) say to cut speed by about a third
-  // on wet roads; the policy caps rain and fog at this fraction of the limit.
-  double wet_limit_fraction = 2.0 / 3.0;
+  double reaction_s = 2.5;  // AASHTO design perception-reaction time
+  // Each weather's deceleration and cap on the limit: its row in
+  // road_conditions.cpp (AASHTO dry 11.2 ft/s^2, wet 8.4, wet roads capped at
+  // two thirds of the limit as drivers' manuals advise).
   double heavy_traffic_reduction_mph = 5;
   double pedestrian_reduction_mph = 5;  // pedestrians in view on an urban road
   // Low-beam headlights light about 100 m: at night that bounds visibility.
@@ -51,7 +49,7 @@ enum class SpeedLimiter {
 struct SpeedRecommendation {
   double speed_mph = 0;  // a whole step of `units`, in mph (exact, not rounded)
   Units units = Units::kImperial;
-  double step = 5;       // in `units`
+  double step = 5;  // in `units`
   SpeedLimiter limiter = SpeedLimiter::kPostedLimit;
   // The constraint the traffic and pedestrian reductions were taken from
   // (the same as `limiter` when neither applied).
@@ -62,10 +60,11 @@ struct SpeedRecommendation {
   std::optional<double> visibility_m;     // the visibility the policy used
   std::optional<double> sight_limit_mph;  // highest speed the SSD allows (unrounded)
   double decel_ftps2 = 0;
-  bool wet = false;  // rain or fog
+  bool wet = false;  // a slippery surface (rain or fog: a wet road)
 };
 
-// True for the weathers that wet the road (rain, and fog: its droplets settle).
+// True for the weathers that leave the road slippery (rain, and fog: its
+// droplets settle); the table's rows with a surface.
 bool WetsTheRoad(Weather w);
 
 // One spoken clause saying why, e.g. "fog limits visibility to about 60 m and

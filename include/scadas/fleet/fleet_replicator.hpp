@@ -26,7 +26,6 @@
 
 namespace scadas {
 
-
 struct FleetReplicatorOptions {
   std::string url;  // --fleet / SCADAS_FLEET_URL
   // The password when not in the URL; unset: $SCADAS_FLEET_PASSWORD_FILE,

@@ -70,7 +70,7 @@ struct FleetPlaceSummary {
   long long pos_bucket = 0;  // floor(pos_m / kPositionBucketM)
   Weather weather = Weather::kClear;
   Light light = Light::kDay;
-  int drivers = 0;   // distinct drivers whose latest choice here is counted
+  int drivers = 0;  // distinct drivers whose latest choice here is counted
   double median_mph = 0;
   double p25_mph = 0;
   double p75_mph = 0;

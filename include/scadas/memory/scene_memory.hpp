@@ -24,8 +24,8 @@
 #pragma once
 
 #include <functional>
-#include <nlohmann/json_fwd.hpp>
 #include <memory>
+#include <nlohmann/json_fwd.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -129,7 +129,7 @@ struct MemoryStats {
   long long drivers = 0;         // distinct drivers with a stored scene
   std::string vehicle_id;        // the database's vehicle id (rows default to it)
   long long outbox_pending = 0;  // outbox rows after the lowest replication cursor (0: no target)
-  std::string index_kind;  // "flat" or "hnsw"
+  std::string index_kind;        // "flat" or "hnsw"
   long long index_rows = 0;
   long long db_bytes = 0;     // database + WAL on disk
   long long index_bytes = 0;  // the saved index file
@@ -271,7 +271,7 @@ struct MemoryBenchResult {
   long long rows = 0;
   double insert_per_s = 0;
   double index_build_s = 0;
-  double p50_ms = 0;        // wall time of a query: Recall() for a turn whose frame is described
+  double p50_ms = 0;  // wall time of a query: Recall() for a turn whose frame is described
   double p99_ms = 0;
   double p99_cpu_ms = 0;    // CPU time of a query: the same without other processes' share
   double frame_ms = 0;      // median time of describing the turn's frame (once a turn)

@@ -7,7 +7,6 @@
 // the binary); `scadas vision train` fits it. Pure functions, no OpenCV here.
 #pragma once
 
-#include <array>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -18,8 +17,8 @@
 
 namespace scadas::vision {
 
-// Class order of every per-class array: clear, rain, fog.
-inline constexpr int kWeatherClasses = 3;
+// Class k of the model is the road-conditions table's weather of index k
+// (WeatherAt, WeatherIndex): one class a row, in the table's order.
 Weather WeatherOfClass(int k);
 int ClassOfWeather(Weather w);  // -1 for kUnknown
 
@@ -31,14 +30,16 @@ struct WeatherModel {
   std::vector<std::string> features;  // must equal WeatherFeatureNames()
   std::vector<double> mean, scale;    // standardisation: z = (x - mean) / scale
   // Logits: bias[k] + sum_j weights[k][j] * z_j, divided by temperature.
-  std::array<double, kWeatherClasses> bias{};
-  std::array<std::vector<double>, kWeatherClasses> weights;
+  // One entry a class (a table row); the model file names each class's
+  // weather, and one trained without a row of the table does not load.
+  std::vector<double> bias;
+  std::vector<std::vector<double>> weights;
   double temperature = 1;
   // Novelty: per-class diagonal Gaussians over z; a frame's novelty is its
   // smallest mean squared standardised distance to a class. Above
   // soft_novelty the probabilities flatten gradually; above max_novelty the
   // frame is "unsure".
-  std::array<std::vector<double>, kWeatherClasses> class_mean, class_scale;
+  std::vector<std::vector<double>> class_mean, class_scale;
   double soft_novelty = 4, max_novelty = 12;
   nlohmann::json provenance;  // how it was trained (command, splits, figures)
 
@@ -88,9 +89,8 @@ struct WeatherCall {
 };
 
 // Probabilities before novelty and frame-quality handling (for training).
-std::array<double, kWeatherClasses> RawProbabilities(const WeatherModel& m,
-                                                     const std::vector<double>& x,
-                                                     double temperature);
+std::vector<double> RawProbabilities(const WeatherModel& m, const std::vector<double>& x,
+                                     double temperature);
 double Novelty(const WeatherModel& m, const std::vector<double>& x);
 
 // The calibrated call for one frame. Featureless, truncated or novel frames

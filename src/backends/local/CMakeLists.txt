@@ -17,6 +17,7 @@ add_library(scadas_backend_local STATIC
   refiner_grammar.cpp
   refiner_decision_rules.cpp
   refiner_lane_keeping_rule.cpp
+  refiner_function_rule.cpp
   refiner_gap_rule.cpp
   refiner_speed_rules.cpp
   refiner_query_rules.cpp

@@ -1,10 +1,11 @@
 #include "scadas/backends/local/intent_classifier.hpp"
-#include "scadas/core/utterance.hpp"
 
 #include <algorithm>
 #include <cctype>
 #include <cmath>
 #include <map>
+
+#include "scadas/core/utterance.hpp"
 
 namespace scadas {
 namespace {
@@ -54,7 +55,8 @@ std::vector<std::string> Features(std::string_view utterance,
   return out;
 }
 
-float Dot(const std::vector<std::pair<int, float>>& a, const std::vector<std::pair<int, float>>& b) {
+float Dot(const std::vector<std::pair<int, float>>& a,
+          const std::vector<std::pair<int, float>>& b) {
   float s = 0;
   size_t i = 0, j = 0;
   while (i < a.size() && j < b.size()) {

@@ -4,6 +4,7 @@
 
 #include "scadas/backends/local/local_modules.hpp"
 #include "scadas/core/actuator.hpp"
+#include "scadas/core/adas_functions.hpp"
 #include "scadas/core/units.hpp"
 
 namespace scadas {
@@ -70,6 +71,14 @@ class LocalActuator final : public Actuator {
         } else {
           d.propose = SetGap(target);
         }
+        break;
+      }
+      case Intent::kCallFunction: {
+        Result<FunctionCall> call = CallFromSlots(s);
+        if (call.ok())
+          d.propose = *call;
+        else
+          d.refusal = "I didn't get what you want changed";
         break;
       }
       case Intent::kSetLaneKeeping:

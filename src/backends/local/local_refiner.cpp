@@ -34,6 +34,7 @@ void SetFlags(Metadata* m) {
     case Intent::kAdjustSpeed:
     case Intent::kSetFollowingDistance:
     case Intent::kSetLaneKeeping:
+    case Intent::kCallFunction:
       m->sensing_required = m->actuation_required = true;
       break;
     case Intent::kConfirm:
@@ -60,9 +61,9 @@ class LocalRefiner final : public Refiner {
  public:
   Result<RefinedQuery> Refine(std::string_view utterance, const RefinerContext& ctx) override {
     Text t(StripOpeners(RepairSlips(NormalizeUtterance(utterance))));
-    Rule rule = Reconcile(t, Classify(t, ctx),
-                          IntentClassifier::Default().Classify(utterance, ctx.pending_function),
-                          ctx);
+    Rule rule =
+        Reconcile(t, Classify(t, ctx),
+                  IntentClassifier::Default().Classify(utterance, ctx.pending_function), ctx);
     RefinedQuery q;
     q.utterance = std::string(utterance);
     q.refined = rule.refined;

@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "scadas/backends/local/local_modules.hpp"
+#include "scadas/core/adas_functions.hpp"
 #include "scadas/core/responder.hpp"
+#include "scadas/core/road_conditions.hpp"
 
 namespace scadas {
 namespace {
@@ -21,41 +23,10 @@ std::string Capitalize(std::string s) {
   return s;
 }
 
-// "set the speed to 40 MPH", "set the following distance to 3", ...
-std::string DescribeCall(const FunctionCall& c, Units u) {
-  if (c.Is(AdasFunction::kSetSpeed)) {
-    return "set the speed to " + FormatSpeed(c.arguments["speed"].get<double>(), u);
-  }
-  if (c.Is(AdasFunction::kSetFollowingDistance)) {
-    return "set the following distance to " + std::to_string(c.arguments["gap"].get<int>()) + " of 4";
-  }
-  if (c.Is(AdasFunction::kSetLaneKeeping)) {
-    return std::string("turn lane keeping ") + (c.arguments["enabled"].get<bool>() ? "on" : "off");
-  }
-  return "run " + c.name;
-}
-
-// "Speed has been set to 40 MPH." and its siblings, said only after the ack.
-std::string Done(const FunctionCall& c, Units u) {
-  if (c.Is(AdasFunction::kSetSpeed)) {
-    return "Speed has been set to " + FormatSpeed(c.arguments["speed"].get<double>(), u) + ".";
-  }
-  if (c.Is(AdasFunction::kSetFollowingDistance)) {
-    return "Following distance has been set to " + std::to_string(c.arguments["gap"].get<int>()) +
-           " of 4.";
-  }
-  if (c.Is(AdasFunction::kSetLaneKeeping)) {
-    return std::string("Lane keeping is now ") + (c.arguments["enabled"].get<bool>() ? "on." : "off.");
-  }
-  return "Done.";
-}
-
 // " in rain", " in fog", " in clear weather" (and " at night"), or "".
 std::string InWeather(const SceneFacts& f) {
   std::string w;
-  if (f.weather == Weather::kClear) w = " in clear weather";
-  if (f.weather == Weather::kRain || f.weather == Weather::kFog)
-    w = " in " + std::string(ToString(f.weather));
+  if (const WeatherRow* r = FindWeather(f.weather)) w = " " + std::string(r->in_weather);
   if (f.light == Light::kNight) w += " at night";
   return w;
 }
@@ -65,20 +36,8 @@ std::string InWeather(const SceneFacts& f) {
 std::string WhatChanged(const SceneFacts& then, const SceneFacts& now) {
   std::vector<std::string> parts;
   if (then.weather != now.weather) {
-    switch (now.weather) {
-      case Weather::kRain:
-        parts.push_back("it is raining");
-        break;
-      case Weather::kFog:
-        parts.push_back("it is foggy");
-        break;
-      case Weather::kClear:
-        parts.push_back("it is clear");
-        break;
-      default:
-        parts.push_back("I can't tell the weather");
-        break;
-    }
+    const WeatherRow* w = FindWeather(now.weather);
+    parts.push_back(w ? "it is " + std::string(w->it_is) : "I can't tell the weather");
   }
   if (then.light != now.light && now.light != Light::kUnknown) {
     parts.push_back(now.light == Light::kNight ? "it is dark" : "it is daylight");
@@ -108,18 +67,27 @@ class LocalResponder final : public Responder {
   Result<Response> Respond(const RefinedQuery& q, const TurnContext& c) override {
     const Metadata& m = q.metadata;
     switch (m.intent) {
-      case Intent::kRecommendSpeed: return Recommend(c);
+      case Intent::kRecommendSpeed:
+        return Recommend(c);
       case Intent::kSetSpeed:
       case Intent::kAdjustSpeed:
       case Intent::kSetFollowingDistance:
-      case Intent::kSetLaneKeeping: return DirectRequest(c);
+      case Intent::kSetLaneKeeping:
+      case Intent::kCallFunction:
+        return DirectRequest(c);
       case Intent::kConfirm:
-      case Intent::kModify: return Decision(m.intent, c);
-      case Intent::kReject: return Reject(c);
-      case Intent::kQueryStatus: return Text(Status(m.slots.topic.value_or("all"), c));
-      case Intent::kQueryScene: return Text(Scene(m.slots.topic.value_or("scene"), c));
-      case Intent::kAuditHistory: return Text(Audit(m, c));
-      case Intent::kExplain: return Explain(c);
+      case Intent::kModify:
+        return Decision(m.intent, c);
+      case Intent::kReject:
+        return Reject(c);
+      case Intent::kQueryStatus:
+        return Text(Status(m.slots.topic.value_or("all"), c));
+      case Intent::kQueryScene:
+        return Text(Scene(m.slots.topic.value_or("scene"), c));
+      case Intent::kAuditHistory:
+        return Text(Audit(m, c));
+      case Intent::kExplain:
+        return Explain(c);
       case Intent::kUnknown:
         return Text(m.clarification.value_or("Sorry, could you say that another way?"));
     }
@@ -193,13 +161,13 @@ class LocalResponder final : public Responder {
     r.reason = reason;
     const std::optional<double>& current = c.telemetry.set_speed_mph;
     if (current && SameSpeed(*current, speed, c.units)) {
-      r.text = lead + "Your set speed of " + FormatSpeed(speed, c.units) + " already fits: " +
-               reason + ".";
+      r.text = lead + "Your set speed of " + FormatSpeed(speed, c.units) +
+               " already fits: " + reason + ".";
       return r;
     }
     r.proposal = SetSpeedCall(speed);
-    r.text = lead + "I recommend " + FormatSpeed(speed, c.units) + ": " + reason + ". " +
-             kApplyQuestion;
+    r.text =
+        lead + "I recommend " + FormatSpeed(speed, c.units) + ": " + reason + ". " + kApplyQuestion;
     return r;
   }
 
@@ -220,12 +188,15 @@ class LocalResponder final : public Responder {
     const ActuationOutcome& a = c.actuation;
     if (a.command && a.command->ok) {
       std::string lead = intent == Intent::kModify ? "OK, changed. " : "";
-      return Text(lead + Done(a.command->call, c.units));
+      return Text(lead + DoneSentence(a.command->call, c.units));
     }
-    if (a.command) return Text("I couldn't apply it: " + a.command->error + ". Nothing was changed.");
+    if (a.command)
+      return Text("I couldn't apply it: " + a.command->error + ". Nothing was changed.");
     std::string why = a.refusal.value_or("there is nothing waiting for confirmation");
-    if (why.find("expired") != std::string::npos || why.find("conditions changed") != std::string::npos) {
-      return Text(Capitalize(why) + ", so I didn't apply it. Ask me again and I'll check the road.");
+    if (why.find("expired") != std::string::npos ||
+        why.find("conditions changed") != std::string::npos) {
+      return Text(Capitalize(why) +
+                  ", so I didn't apply it. Ask me again and I'll check the road.");
     }
     return Text(Capitalize(why) + ", so nothing was changed.");
   }
@@ -242,12 +213,13 @@ class LocalResponder final : public Responder {
   static std::string Status(const std::string& topic, const TurnContext& c) {
     const Telemetry& t = c.telemetry;
     if (!t.valid) return "I can't read the car's state right now.";
-    std::string set = t.set_speed_mph ? "Your set speed is " + FormatSpeed(*t.set_speed_mph, c.units) + "."
-                                      : "Adaptive cruise has no set speed.";
+    std::string set = t.set_speed_mph
+                          ? "Your set speed is " + FormatSpeed(*t.set_speed_mph, c.units) + "."
+                          : "Adaptive cruise has no set speed.";
     std::string speed = "You're going " + FormatSpeed(t.speed_mph, c.units) + ".";
-    std::string limit = t.speed_limit_mph
-                            ? "The speed limit here is " + FormatLimit(*t.speed_limit_mph, c.units) + "."
-                            : "I don't know the speed limit here.";
+    std::string limit = t.speed_limit_mph ? "The speed limit here is " +
+                                                FormatLimit(*t.speed_limit_mph, c.units) + "."
+                                          : "I don't know the speed limit here.";
     std::string gap = "Following distance is set to " + std::to_string(t.gap) + " of 4.";
     std::string lane = std::string("Lane keeping is ") + (t.lane_keeping ? "on." : "off.");
     if (topic == "set_speed") return set;
@@ -260,15 +232,17 @@ class LocalResponder final : public Responder {
 
   static std::string Scene(const std::string& topic, const TurnContext& c) {
     const SceneFacts& s = c.scene;
-    if (s.Empty()) return "I can't see the road right now: there is no camera frame or scene to look at.";
+    if (s.Empty())
+      return "I can't see the road right now: there is no camera frame or scene to look at.";
     if (topic == "weather") {
-      switch (s.weather) {
-        case Weather::kClear: return "It's clear" + std::string(s.light == Light::kNight ? ", at night." : ".");
-        case Weather::kRain: return "It's raining and the road is wet.";
-        case Weather::kFog:
-          return "It's foggy" + (s.visibility_m ? ", with visibility " + VisibilityWords(*s.visibility_m) : std::string()) + ".";
-        default: return "I can't tell the weather from here.";
-      }
+      const WeatherRow* w = FindWeather(s.weather);
+      if (!w) return "I can't tell the weather from here.";
+      // A veiled view says how far it reaches; a dry road says when it is night.
+      std::string out(w->scene_answer);
+      if (w->veils_view && s.visibility_m)
+        out += ", with visibility " + VisibilityWords(*s.visibility_m);
+      if (!w->Slippery() && s.light == Light::kNight) out += ", at night";
+      return out + ".";
     }
     if (topic == "visibility") {
       return s.visibility_m ? "Visibility is " + VisibilityWords(*s.visibility_m) + "."
@@ -276,7 +250,8 @@ class LocalResponder final : public Responder {
     }
     if (topic == "traffic") {
       if (s.traffic == Traffic::kUnknown) return "I can't tell how busy the road is.";
-      std::string ahead = s.vehicles_ahead ? ", " + std::to_string(*s.vehicles_ahead) + " vehicles ahead" : "";
+      std::string ahead =
+          s.vehicles_ahead ? ", " + std::to_string(*s.vehicles_ahead) + " vehicles ahead" : "";
       return "Traffic is " + std::string(ToString(s.traffic)) + ahead + ".";
     }
     if (topic == "pedestrians") {
@@ -324,8 +299,8 @@ class LocalResponder final : public Responder {
     auto best = std::max_element(counts.begin(), counts.end(),
                                  [](const auto& a, const auto& b) { return a.second < b.second; });
     return "You usually choose " +
-           FormatSpeed(FromUnits(static_cast<double>(best->first), c.units), c.units) + w +
-           " (" + std::to_string(best->second.first) + " of your " + std::to_string(mine.size()) +
+           FormatSpeed(FromUnits(static_cast<double>(best->first), c.units), c.units) + w + " (" +
+           std::to_string(best->second.first) + " of your " + std::to_string(mine.size()) +
            " decisions); last time you chose " + FormatSpeed(*last->confirmed_speed_mph, c.units) +
            When(*last) + ".";
   }

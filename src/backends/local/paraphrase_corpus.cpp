@@ -3,6 +3,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "scadas/core/adas_functions.hpp"
+
 namespace scadas {
 namespace embedded {
 std::string_view ParaphraseCorpus();
@@ -41,6 +43,8 @@ Status ParseSlots(const nlohmann::json& j, Slots* s) {
       (key == "gap" ? s->gap : s->gap_delta) = v.get<int>();
     } else if (key == "enabled" && v.is_boolean()) {
       s->enabled = v.get<bool>();
+    } else if (s->function && v.is_string()) {  // a choice of a table function
+      s->choices[key] = v.get<std::string>();
     } else {
       return Status::InvalidArgument("unexpected slot '" + key + "': " + v.dump());
     }
@@ -63,16 +67,23 @@ Result<std::vector<Paraphrase>> ParseParaphrases(std::string_view tsv) {
     if (line.empty() || line.front() == '#') continue;
     const std::string where = "paraphrases line " + std::to_string(line_no) + ": ";
     auto cols = SplitTabs(line);
-    if (cols.size() != 5) return Status::InvalidArgument(where + "expected 5 tab-separated columns");
+    if (cols.size() != 5)
+      return Status::InvalidArgument(where + "expected 5 tab-separated columns");
     Paraphrase p;
     p.utterance = std::string(cols[0]);
     if (cols[1] != "-") p.pending = std::string(cols[1]);
-    if (!ParseIntent(cols[2], &p.intent)) {
+    // A function of the table asked for by name: its name is the intent.
+    if (const AdasFunctionSpec* f = FindAdasFunction(cols[2]);
+        f != nullptr && f->intent == Intent::kCallFunction) {
+      p.intent = Intent::kCallFunction;
+      p.slots.function = f->name;
+    } else if (!ParseIntent(cols[2], &p.intent)) {
       return Status::InvalidArgument(where + "unknown intent '" + std::string(cols[2]) + "'");
     }
     auto slots = nlohmann::json::parse(cols[3], nullptr, /*allow_exceptions=*/false);
     if (slots.is_discarded()) return Status::InvalidArgument(where + "slots are not JSON");
-    if (Status s = ParseSlots(slots, &p.slots); !s.ok()) return Status::InvalidArgument(where + s.message());
+    if (Status s = ParseSlots(slots, &p.slots); !s.ok())
+      return Status::InvalidArgument(where + s.message());
     if (cols[4] != "train" && cols[4] != "heldout" && cols[4] != "fresh") {
       return Status::InvalidArgument(where + "split must be train, heldout or fresh");
     }
@@ -102,6 +113,7 @@ bool IsActuating(Intent i) {
     case Intent::kAdjustSpeed:
     case Intent::kSetFollowingDistance:
     case Intent::kSetLaneKeeping:
+    case Intent::kCallFunction:
     case Intent::kConfirm:
     case Intent::kModify:
       return true;
@@ -121,11 +133,11 @@ bool Matches(const Paraphrase& gold, const Metadata& got) {
   if (g.gap && g.gap != s.gap) return false;
   if (g.gap_delta && g.gap_delta != s.gap_delta) return false;
   if (g.enabled && g.enabled != s.enabled) return false;
+  if (g.function && (g.function != s.function || g.choices != s.choices)) return false;
   return true;
 }
 
-RefinerScore ScoreRefiner(Refiner& refiner, const std::vector<Paraphrase>& rows,
-                          bool keep_misses) {
+RefinerScore ScoreRefiner(Refiner& refiner, const std::vector<Paraphrase>& rows, bool keep_misses) {
   RefinerScore score;
   for (const Paraphrase& p : rows) {
     RefinerContext ctx;

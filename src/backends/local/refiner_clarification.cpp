@@ -16,19 +16,34 @@ namespace {
 // What a classifier's guess means, for a question back to the driver.
 const char* GuessInWords(Intent i) {
   switch (i) {
-    case Intent::kRecommendSpeed: return "a speed recommendation";
-    case Intent::kSetSpeed: return "a new set speed";
-    case Intent::kAdjustSpeed: return "a change of speed";
-    case Intent::kSetFollowingDistance: return "a different following distance";
-    case Intent::kSetLaneKeeping: return "lane keeping switched";
-    case Intent::kQueryScene: return "a description of the road";
-    case Intent::kQueryStatus: return "your current settings";
-    case Intent::kAuditHistory: return "what you chose here before";
-    case Intent::kConfirm: return "to accept the proposal";
-    case Intent::kReject: return "to leave things as they are";
-    case Intent::kModify: return "a different value";
-    case Intent::kExplain: return "the reason for my suggestion";
-    case Intent::kUnknown: break;
+    case Intent::kRecommendSpeed:
+      return "a speed recommendation";
+    case Intent::kSetSpeed:
+      return "a new set speed";
+    case Intent::kAdjustSpeed:
+      return "a change of speed";
+    case Intent::kSetFollowingDistance:
+      return "a different following distance";
+    case Intent::kSetLaneKeeping:
+      return "lane keeping switched";
+    case Intent::kCallFunction:
+      return "a change to the car";
+    case Intent::kQueryScene:
+      return "a description of the road";
+    case Intent::kQueryStatus:
+      return "your current settings";
+    case Intent::kAuditHistory:
+      return "what you chose here before";
+    case Intent::kConfirm:
+      return "to accept the proposal";
+    case Intent::kReject:
+      return "to leave things as they are";
+    case Intent::kModify:
+      return "a different value";
+    case Intent::kExplain:
+      return "the reason for my suggestion";
+    case Intent::kUnknown:
+      break;
   }
   return "something else";
 }
@@ -76,8 +91,8 @@ Rule FromGuess(const Text& t, const IntentGuess& g, const RefinerContext& ctx, c
       r.refined = "Apply the pending proposal.";
       return r;
     case Intent::kSetLaneKeeping: {
-      const bool off = t.HasAny({"off", "disable", "stop", "no more", "do not", "quit", "let go",
-                                 "myself"});
+      const bool off =
+          t.HasAny({"off", "disable", "stop", "no more", "do not", "quit", "let go", "myself"});
       r.slots.enabled = !off;
       r.refined = off ? "Turn lane keeping off." : "Turn lane keeping on.";
       return r;
@@ -90,13 +105,15 @@ Rule FromGuess(const Text& t, const IntentGuess& g, const RefinerContext& ctx, c
         if (g.intent == Intent::kModify && ctx.pending_function &&
             ParseAdasFunction(*ctx.pending_function) == AdasFunction::kSetFollowingDistance) {
           r.slots.gap = static_cast<int>(std::lround(n.value));
-          r.refined = "Change the proposal to following distance " + std::to_string(*r.slots.gap) + ".";
+          r.refined =
+              "Change the proposal to following distance " + std::to_string(*r.slots.gap) + ".";
           return r;
         }
         r.slots.speed = n.mph();
         if (!n.unit.empty()) r.slots.unit = n.unit;
-        r.refined = (g.intent == Intent::kModify ? "Change the proposal to " : "Set the speed to ") +
-                    Mph(*r.slots.speed) + ".";
+        r.refined =
+            (g.intent == Intent::kModify ? "Change the proposal to " : "Set the speed to ") +
+            Mph(*r.slots.speed) + ".";
         return r;
       }
       return Ask(heard, "What speed would you like?");
@@ -104,6 +121,7 @@ Rule FromGuess(const Text& t, const IntentGuess& g, const RefinerContext& ctx, c
       return Ask(heard, "Do you want to go faster or slower, and by how much?");
     case Intent::kSetFollowingDistance:
       return Ask(heard, "Do you want more or less distance to the car ahead?");
+    case Intent::kCallFunction:  // which function and choice come from the words only
     case Intent::kUnknown:
       break;
   }
@@ -120,10 +138,14 @@ Rule Reconcile(const Text& t, Rule grammar, const IntentGuess& guess, const Refi
   if (guess.intent == grammar.intent) return grammar;
   if (grammar.fell_through) return guess.FillsIn() ? FromGuess(t, guess, ctx, grammar) : grammar;
   if (!guess.Confident()) return grammar;
-  if (IsActuating(grammar.intent) && guess.intent != Intent::kUnknown) {
+  // A guess of kCallFunction names no function of the table: the grammar
+  // reads those by their words, so it is no reason to doubt another reading.
+  if (IsActuating(grammar.intent) && guess.intent != Intent::kUnknown &&
+      guess.intent != Intent::kCallFunction) {
     std::string heard = grammar.refined;
     if (!heard.empty() && heard.back() == '.') heard.pop_back();
-    if (!heard.empty()) heard[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(heard[0])));
+    if (!heard.empty())
+      heard[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(heard[0])));
     return Ask(grammar, "Just to be sure: should I " + heard + ", or did you want " +
                             GuessInWords(guess.intent) + "?");
   }

@@ -4,16 +4,16 @@
 #include <string>
 
 #include "refiner_rules.hpp"
-
 #include "scadas/core/adas_function.hpp"
+#include "scadas/core/adas_functions.hpp"
 
 namespace scadas::grammar {
 
 bool IsRejection(const Text& t) {
-  if (t.StartsWithAny({"no", "nah", "nope", "cancel", "never mind", "nevermind", "forget it",
-                       "leave it", "do not", "not now", "not really", "no thanks", "no thank you",
-                       "negative", "skip it", "hold off", "keep it", "stop", "not right now",
-                       "let us not"})) {
+  if (t.StartsWithAny({"no",         "nah",       "nope",         "cancel",        "never mind",
+                       "nevermind",  "forget it", "leave it",     "do not",        "not now",
+                       "not really", "no thanks", "no thank you", "negative",      "skip it",
+                       "hold off",   "keep it",   "stop",         "not right now", "let us not"})) {
     // "stop tailgating", "keep more distance", "keep lane assist on" are requests.
     if (t.HasAny({"distance", "gap", "tailgating", "lane", "room", "space"})) return false;
     return true;
@@ -68,6 +68,21 @@ bool IsConfirmation(const Text& t) {
                    "please"});
 }
 
+namespace {
+
+// Whether the function `name` has a number a driver can change ("make it 3"):
+// lane keeping's on/off and a table function's choices have none.
+bool TakesNumber(const std::string& name) {
+  const AdasFunctionSpec* f = FindAdasFunction(name);
+  if (f == nullptr) return true;  // an unknown name: read the number as a speed, as always
+  for (const AdasArgument& a : f->arguments) {
+    if (a.type == "number" || a.type == "integer") return true;
+  }
+  return false;
+}
+
+}  // namespace
+
 bool Modify(const Text& t, const std::vector<SpokenNumber>& nums,
             const std::optional<std::string>& pending, Rule* r) {
   if (!pending || nums.empty() || NamesSomethingElse(t)) return false;
@@ -76,8 +91,7 @@ bool Modify(const Text& t, const std::vector<SpokenNumber>& nums,
   bool names_gap = t.HasAny({"distance", "gap", "following", "lane"});
   bool names_speed = t.HasAny({"speed", "mph", "kmh", "miles", "km", "lane"});
   if ((fn == AdasFunction::kSetSpeed && names_gap) ||
-      (fn == AdasFunction::kSetFollowingDistance && names_speed) ||
-      fn == AdasFunction::kSetLaneKeeping) {
+      (fn == AdasFunction::kSetFollowingDistance && names_speed) || !TakesNumber(*pending)) {
     return false;
   }
   bool change_word = t.HasAny({"instead",     "make it",

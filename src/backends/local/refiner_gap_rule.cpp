@@ -7,12 +7,12 @@
 namespace scadas::grammar {
 
 bool FollowingDistance(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) {
-  bool about_gap =
-      t.HasAny({"distance", "gap", "following", "tailgating", "tailgate", "room", "space",
-                "back off", "car ahead", "car in front", "vehicle ahead", "vehicle in front",
-                "follow closer", "closer", "further back", "farther back", "headway",
-                "drop back", "hang back", "too close", "follow so close", "follow a bit",
-                "follow tighter"});
+  bool about_gap = t.HasAny({"distance",        "gap",          "following",     "tailgating",
+                             "tailgate",        "room",         "space",         "back off",
+                             "car ahead",       "car in front", "vehicle ahead", "vehicle in front",
+                             "follow closer",   "closer",       "further back",  "farther back",
+                             "headway",         "drop back",    "hang back",     "too close",
+                             "follow so close", "follow a bit", "follow tighter"});
   if (!about_gap) return false;
   // "how far is the car ahead" / "what is my following distance" are questions.
   if (t.StartsWithAny({"what is", "how far", "how close", "tell me", "what gap", "which gap"}) &&

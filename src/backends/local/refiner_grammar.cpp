@@ -30,6 +30,7 @@ Rule Classify(const Text& t, const RefinerContext& ctx) {
   if (Explain(t, &r)) return r;
   if (Audit(t, &r)) return r;
   if (SettingQuestion(t, &r)) return r;
+  if (TableFunction(t, &r)) return r;
   if (LaneKeeping(t, &r)) return r;
   if (RecommendSpeed(t, nums, &r)) return r;
   if (FollowingDistance(t, nums, &r)) return r;

@@ -12,11 +12,12 @@ namespace {
 // "have I been here before", "do you recognise this road": the driver asks
 // whether memory knows this place.
 bool BeenHereBefore(const Text& t) {
-  return t.HasAny({"been here", "been on this", "been this way", "i have been", "we have been",
-                   "driven this", "driven here", "come through here", "came through here",
-                   "passed through", "remember this", "recognise this", "recognize this",
-                   "do we know this", "was i here", "were we here", "drive this way",
-                   "drove this way", "past choices", "my past", "what did i do here"});
+  return t.HasAny({"been here",         "been on this",    "been this way", "i have been",
+                   "we have been",      "driven this",     "driven here",   "come through here",
+                   "came through here", "passed through",  "remember this", "recognise this",
+                   "recognize this",    "do we know this", "was i here",    "were we here",
+                   "drive this way",    "drove this way",  "past choices",  "my past",
+                   "what did i do here"});
 }
 
 // "is lane keeping on", "what is my following distance set to", "is the
@@ -24,12 +25,12 @@ bool BeenHereBefore(const Text& t) {
 // change to it (the words "set" and "on" in it are not commands).
 bool IsQuestion(const Text& t) {
   if (t.StartsWithAny({"can you", "could you", "would you", "will you"})) {
-    return t.StartsWithAny({"can you tell", "could you tell", "would you tell", "can you check",
-                            "could you check"});
+    return t.StartsWithAny(
+        {"can you tell", "could you tell", "would you tell", "can you check", "could you check"});
   }
   if (t.StartsWithAny({"how about", "what about"})) return false;
-  return t.StartsWithAny({"what", "which", "how", "is", "are", "am i", "do i", "do we",
-                          "do you", "does", "did you", "was", "tell me", "remind me", "check"});
+  return t.StartsWithAny({"what", "which", "how", "is", "are", "am i", "do i", "do we", "do you",
+                          "does", "did you", "was", "tell me", "remind me", "check"});
 }
 
 }  // namespace
@@ -47,12 +48,13 @@ bool Audit(const Text& t, Rule* r) {
     past = choice = true;
   }
   if (!past || !choice) return false;
-  if (BeenHereBefore(t) || t.HasAny({"do i usually", "do i normally", "do i typically", "did i", "have i", "what is my",
+  if (BeenHereBefore(t) ||
+      t.HasAny({"do i usually", "do i normally", "do i typically", "did i", "have i", "what is my",
                 "show", "tell me", "what", "how", "remind", "history", "my preference"}) ||
       t.StartsWith("what")) {
     r->intent = Intent::kAuditHistory;
-    r->slots.here = t.HasAny({"here", "this place", "this spot", "this road", "this stretch",
-                              "this way", "somewhere"});
+    r->slots.here = t.HasAny(
+        {"here", "this place", "this spot", "this road", "this stretch", "this way", "somewhere"});
     if (t.HasAny({"fog", "foggy", "mist"}))
       r->slots.weather = Weather::kFog;
     else if (t.HasAny({"rain", "rainy", "raining", "wet"}))
@@ -170,17 +172,32 @@ bool QueryScene(const Text& t, Rule* r) {
        "weather",
        "What is the weather like?"},
       {{"traffic", "cars ahead", "vehicles ahead", "busy", "congested", "congestion",
-        "cars in front", "cars", "in front",
-        "how many cars"},
+        "cars in front", "cars", "in front", "how many cars"},
        "traffic",
        "How is the traffic?"},
       {{"pedestrian", "pedestrians", "people", "anyone", "walkers", "crossing", "walking"},
        "pedestrians",
        "Are there pedestrians?"},
-      {{"what do you see", "what can you see", "what you see", "describe", "scene", "road ahead", "road conditions",
-        "conditions", "what is ahead", "anything ahead", "look like", "what is it like",
-        "what kind of road", "the road", "surroundings", "around us", "what is out there",
-        "going on", "happening", "ahead"},
+      {{"what do you see",
+        "what can you see",
+        "what you see",
+        "describe",
+        "scene",
+        "road ahead",
+        "road conditions",
+        "conditions",
+        "what is ahead",
+        "anything ahead",
+        "look like",
+        "what is it like",
+        "what kind of road",
+        "the road",
+        "surroundings",
+        "around us",
+        "what is out there",
+        "going on",
+        "happening",
+        "ahead"},
        "scene",
        "Describe the current scene."},
   };

@@ -37,6 +37,9 @@ bool Modify(const Text& t, const std::vector<SpokenNumber>& nums,
 bool AboutLaneKeeping(const Text& t);
 bool LaneKeeping(const Text& t, Rule* r);
 
+// --- functions of the ADAS table asked for by name (refiner_function_rule.cpp) ---
+bool TableFunction(const Text& t, Rule* r);
+
 // --- following distance (refiner_gap_rule.cpp) ---
 bool FollowingDistance(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r);
 

@@ -107,7 +107,7 @@ NumberRole RoleOfNumber(const Text& t) {
     // "60 on the cruise" is a target; "put 5 on" a step.
     if (w == "on" && !t.StartsWithAny({"put", "add"})) return NumberRole::kNone;
     return (w == "less" || w == "lower" || w == "slower" || w == "off") ? NumberRole::kStepDown
-                                                                          : NumberRole::kStepUp;
+                                                                        : NumberRole::kStepUp;
   }
   if (std::regex_search(t.padded(), kUpBefore)) return NumberRole::kStepUp;
   if (std::regex_search(t.padded(), kDownBefore)) return NumberRole::kStepDown;
@@ -119,17 +119,18 @@ NumberRole RoleOfNumber(const Text& t) {
 bool AdjustSpeed(const Text& t, const std::vector<SpokenNumber>& nums, Rule* r) {
   if (t.HasAny({"distance", "gap", "following"}) || NamesSomethingElse(t)) return false;
   const NumberRole role = nums.empty() ? NumberRole::kNone : RoleOfNumber(t);
-  bool down = role == NumberRole::kStepDown ||
-              t.HasAny({"slow down", "slower", "slow it down", "reduce", "lower", "decrease",
-                        "drop", "decelerate", "ease off", "bring it down", "take it down",
-                        "knock it down", "turn it down", "less speed", "brake", "dial it back",
-                        "back it down", "go down", "come down", "back it off"}) ||
-              t.StartsWith("slow");
-  bool up = role == NumberRole::kStepUp ||
-            t.HasAny({"speed up", "speed it up", "faster", "increase", "raise", "bump",
-                      "accelerate", "pick up the pace", "quicker", "bring it up", "up it",
-                      "turn it up", "more speed", "go up", "crank it up", "step it up", "push it",
-                      "up the speed"});
+  bool down =
+      role == NumberRole::kStepDown ||
+      t.HasAny({"slow down",    "slower",        "slow it down", "reduce",     "lower",
+                "decrease",     "drop",          "decelerate",   "ease off",   "bring it down",
+                "take it down", "knock it down", "turn it down", "less speed", "brake",
+                "dial it back", "back it down",  "go down",      "come down",  "back it off"}) ||
+      t.StartsWith("slow");
+  bool up =
+      role == NumberRole::kStepUp ||
+      t.HasAny({"speed up", "speed it up", "faster", "increase", "raise", "bump", "accelerate",
+                "pick up the pace", "quicker", "bring it up", "up it", "turn it up", "more speed",
+                "go up", "crank it up", "step it up", "push it", "up the speed"});
   if (role == NumberRole::kStepUp) down = false;
   if (role == NumberRole::kStepDown) up = false;
   if (down == up) return false;
@@ -167,8 +168,8 @@ bool SetSpeed(const Text& t, const std::vector<SpokenNumber>& nums, bool pending
                               "miles", "limit"}) ||
                     nums.front().unit.size() > 0;
   // "sixty-five please": a bare number of a speed's size is a target.
-  const bool bare = t.plain() == std::to_string(std::lround(nums.front().value)) &&
-                    nums.front().value >= 10;
+  const bool bare =
+      t.plain() == std::to_string(std::lround(nums.front().value)) && nums.front().value >= 10;
   if (!verb && !speed_word && !bare) return false;
   if (t.HasAny({"speed limit"}) && !t.HasAny({"set", "go", "drive"})) return false;
   double v = nums.front().value;

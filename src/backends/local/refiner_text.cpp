@@ -37,11 +37,20 @@ std::vector<SpokenNumber> Numbers(const Text& t) {
 
 std::string RepairSlips(const std::string& normalized) {
   static const std::pair<const char*, const char*> kSlips[] = {
-      {" said speed ", " set speed "}, {" sit speed ", " set speed "}, {" sit the ", " set the "},
-      {" sped ", " speed "},           {" lain ", " lane "},           {" cruz ", " cruise "},
-      {" crews ", " cruise "},         {" distant ", " distance "},    {" follow in ", " following "},
-      {" whether ", " weather "},      {" reckon mend ", " recommend "}, {" be for ", " before "},
-      {" fast her ", " faster "},      {" lane keep in ", " lane keeping "},
+      {" said speed ", " set speed "},
+      {" sit speed ", " set speed "},
+      {" sit the ", " set the "},
+      {" sped ", " speed "},
+      {" lain ", " lane "},
+      {" cruz ", " cruise "},
+      {" crews ", " cruise "},
+      {" distant ", " distance "},
+      {" follow in ", " following "},
+      {" whether ", " weather "},
+      {" reckon mend ", " recommend "},
+      {" be for ", " before "},
+      {" fast her ", " faster "},
+      {" lane keep in ", " lane keeping "},
   };
   std::string s = " " + normalized + " ";
   for (const auto& [from, to] : kSlips) {
@@ -56,9 +65,20 @@ std::string RepairSlips(const std::string& normalized) {
 }
 
 std::string StripOpeners(std::string s) {
-  static const char* const kOpeners[] = {"okay so ", "ok so ", "alright so ", "so ", "right ",
-                                         "well ",    "car ",   "quick question ", "just wondering ",
-                                         "i was wondering ", "i wonder ", "like ", "just ", "oh "};
+  static const char* const kOpeners[] = {"okay so ",
+                                         "ok so ",
+                                         "alright so ",
+                                         "so ",
+                                         "right ",
+                                         "well ",
+                                         "car ",
+                                         "quick question ",
+                                         "just wondering ",
+                                         "i was wondering ",
+                                         "i wonder ",
+                                         "like ",
+                                         "just ",
+                                         "oh "};
   for (bool again = true; again;) {
     again = false;
     for (const char* o : kOpeners) {
@@ -77,9 +97,10 @@ bool SaysKmh(const Text& t) {
 }
 
 bool NamesSomethingElse(const Text& t) {
-  return t.HasAny({"temperature", "degrees", "volume", "fan", "ac", "heat", "heater", "alarm",
-                   "timer", "radio", "station", "channel", "track", "song", "window", "seat",
-                   "exit", "miles to", "fuel", "battery", "range", "minutes", "oclock"});
+  return t.HasAny({"temperature", "degrees", "volume", "fan",     "ac",      "heat",
+                   "heater",      "alarm",   "timer",  "radio",   "station", "channel",
+                   "track",       "song",    "window", "seat",    "exit",    "miles to",
+                   "fuel",        "battery", "range",  "minutes", "oclock"});
 }
 
 std::string Mph(double v) { return std::to_string(std::lround(v)) + " MPH"; }

@@ -8,6 +8,8 @@
 #include <set>
 #include <vector>
 
+#include "scadas/core/adas_functions.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/core/units.hpp"
 #include "scadas/core/utterance.hpp"
 
@@ -91,21 +93,19 @@ Status Missing(const std::string& what) {
 }
 
 // Words that say a weather; unknown weather asks for none.
-std::vector<std::string> WeatherWords(Weather w) {
-  switch (w) {
-    case Weather::kRain: return {"rain", "raining", "rainy", "wet", "showers"};
-    case Weather::kFog: return {"fog", "foggy", "mist", "misty", "haze"};
-    case Weather::kClear: return {"clear", "dry", "sunny", "fine"};
-    case Weather::kUnknown: break;
-  }
-  return {};
+std::vector<std::string> SaidWords(Weather w) {
+  const WeatherRow* r = FindWeather(w);
+  return r ? std::vector<std::string>(r->said.begin(), r->said.end()) : std::vector<std::string>{};
 }
 
 std::vector<std::string> RoadWords(RoadType r) {
   switch (r) {
-    case RoadType::kHighway: return {"highway", "motorway", "freeway", "interstate"};
-    case RoadType::kUrban: return {"urban", "city", "street", "town", "downtown"};
-    case RoadType::kUnknown: break;
+    case RoadType::kHighway:
+      return {"highway", "motorway", "freeway", "interstate"};
+    case RoadType::kUrban:
+      return {"urban", "city", "street", "town", "downtown"};
+    case RoadType::kUnknown:
+      break;
   }
   return {};
 }
@@ -171,7 +171,7 @@ Status CheckSceneAnswer(const std::string& topic, const std::string& text, const
   }
   // "weather" and the scene as a whole: the weather, or for the whole
   // scene the road when the weather is unknown.
-  if (HasWord(words, WeatherWords(s.weather))) return Status::Ok();
+  if (HasWord(words, SaidWords(s.weather))) return Status::Ok();
   if (s.weather == Weather::kUnknown && topic != "weather") {
     if (s.road_type == RoadType::kUnknown || HasWord(words, RoadWords(s.road_type)))
       return Status::Ok();
@@ -198,16 +198,24 @@ Status CheckAppliedAnswer(const FunctionCall& call, const std::string& text, Uni
     if (SaysOnOff(Words(text), on)) return Status::Ok();
     return Missing(std::string("does not say lane keeping was turned ") + (on ? "on" : "off"));
   }
+  // A table function's choices: the reply names each one ("left").
+  if (const AdasFunctionSpec* f = FindAdasFunction(call.name)) {
+    for (const AdasArgument& arg : f->arguments) {
+      if (arg.choices.empty() || !a.contains(arg.name) || !a[arg.name].is_string()) continue;
+      const std::string value = a[arg.name].get<std::string>();
+      if (!HasWord(Words(text), {value})) return Missing("does not say " + arg.name + " " + value);
+    }
+  }
   return Status::Ok();
 }
 
 Status CheckRecommendation(const TurnContext& c, const Response& model, const Response& local) {
   if (local.proposal && !model.proposal) {
-    std::string offered = local.proposal->arguments.contains("speed")
-                              ? " (the local policy offers " +
-                                    Shown(local.proposal->arguments["speed"].get<double>(), c.units) +
-                                    ")"
-                              : "";
+    std::string offered =
+        local.proposal->arguments.contains("speed")
+            ? " (the local policy offers " +
+                  Shown(local.proposal->arguments["speed"].get<double>(), c.units) + ")"
+            : "";
     return Missing("makes no recommendation" + offered);
   }
   if (model.proposal) {
@@ -215,10 +223,11 @@ Status CheckRecommendation(const TurnContext& c, const Response& model, const Re
     const std::optional<double> proposed = SpeedArgument(p);
     if (!proposed) return Missing("answers a speed question with " + p.name);
     double mph = *proposed;
-    bool driver_choice = local.recommendation &&
-                         local.recommendation->limiter == SpeedLimiter::kDriverPreference;
+    bool driver_choice =
+        local.recommendation && local.recommendation->limiter == SpeedLimiter::kDriverPreference;
     if (driver_choice && std::lround(mph) != std::lround(local.recommendation->speed_mph)) {
-      return Missing("recommends " + Shown(mph, c.units) + " where the driver's choice here before gives " +
+      return Missing("recommends " + Shown(mph, c.units) +
+                     " where the driver's choice here before gives " +
                      Shown(local.recommendation->speed_mph, c.units));
     }
     if (!SaysSpeed(model.text, mph, c.units))
@@ -238,11 +247,11 @@ Status CheckRecommendation(const TurnContext& c, const Response& model, const Re
 // in the session's language.
 bool LooksEnglish(const std::vector<std::string>& words) {
   static const std::set<std::string> kCommon = {
-      "a",    "an",   "the",  "is",    "are",  "it",    "s",    "you",  "your", "i",
-      "to",   "of",   "and",  "in",    "at",   "for",   "this", "that", "set",  "speed",
-      "on",   "off",  "ok",   "okay",  "yes",  "no",    "not",  "can",  "will", "would",
-      "here", "my",   "me",   "with",  "has",  "have",  "be",   "been", "now",  "road",
-      "sorry", "there", "what", "like", "shall", "apply", "do", "go",   "keep", "distance"};
+      "a",     "an",    "the",  "is",   "are",   "it",    "s",    "you",  "your", "i",
+      "to",    "of",    "and",  "in",   "at",    "for",   "this", "that", "set",  "speed",
+      "on",    "off",   "ok",   "okay", "yes",   "no",    "not",  "can",  "will", "would",
+      "here",  "my",    "me",   "with", "has",   "have",  "be",   "been", "now",  "road",
+      "sorry", "there", "what", "like", "shall", "apply", "do",   "go",   "keep", "distance"};
   if (words.size() < 3) return true;
   for (const auto& w : words) {
     if (kCommon.count(w)) return true;
@@ -274,10 +283,15 @@ Status CheckRefinement(const RefinedQuery& model, const RefinedQuery& grammar) {
   const Metadata& g = grammar.metadata;
   const Metadata& m = model.metadata;
   if (g.intent == Intent::kUnknown) return Status::Ok();  // the grammar is not sure
-  if (m.intent != g.intent) {
-    return Status::InvalidArgument("refiner: the model read the request as " +
-                                   std::string(ToString(m.intent)) +
-                                   "; the grammar is sure it is " + std::string(ToString(g.intent)));
+  if (IntentName(m) != IntentName(g)) {
+    return Status::InvalidArgument("refiner: the model read the request as " + IntentName(m) +
+                                   "; the grammar is sure it is " + IntentName(g));
+  }
+  for (const auto& [name, value] : g.slots.choices) {
+    auto heard = m.slots.choices.find(name);
+    if (heard == m.slots.choices.end() || heard->second != value) {
+      return Status::InvalidArgument("refiner: the model did not hear the " + name + " " + value);
+    }
   }
   if (g.slots.speed && (!m.slots.speed || std::abs(*m.slots.speed - *g.slots.speed) > 0.5)) {
     return Status::InvalidArgument(
@@ -294,15 +308,14 @@ Status CheckDecision(const ActuatorDecision& model, const ActuatorDecision& loca
     if (d.propose) return "proposed " + d.propose->name + " " + d.propose->arguments.dump();
     return std::string("did nothing");
   };
-  bool same = local.execute ? model.execute == local.execute
+  bool same = local.execute   ? model.execute == local.execute
               : local.propose ? model.propose == local.propose
                               : true;  // the local rules would not act: the gate judges the model
   if (same) return Status::Ok();
-  return Status::InvalidArgument("actuator: the model " + what(model) + " where the request asks to " +
-                                 (local.execute ? "execute " + local.execute->name + " " +
-                                                      local.execute->arguments.dump()
-                                                : "propose " + local.propose->name + " " +
-                                                      local.propose->arguments.dump()));
+  return Status::InvalidArgument(
+      "actuator: the model " + what(model) + " where the request asks to " +
+      (local.execute ? "execute " + local.execute->name + " " + local.execute->arguments.dump()
+                     : "propose " + local.propose->name + " " + local.propose->arguments.dump()));
 }
 
 Status CheckReplyText(const ReplyText& reply, const RefinedQuery& q, Units units) {
@@ -320,19 +333,23 @@ Status CheckReplyText(const ReplyText& reply, const RefinedQuery& q, Units units
     return Missing("stops mid-sentence");
   size_t letters = 0, foreign = 0;
   for (unsigned char ch : text) {
-    if (ch >= 0x80) ++foreign;  // bytes of a non-ASCII letter
-    else if (std::isalpha(ch)) ++letters;
+    if (ch >= 0x80)
+      ++foreign;  // bytes of a non-ASCII letter
+    else if (std::isalpha(ch))
+      ++letters;
   }
-  if (foreign > (letters + foreign) / 4 || !LooksEnglish(words)) return Missing("is not in English");
+  if (foreign > (letters + foreign) / 4 || !LooksEnglish(words))
+    return Missing("is not in English");
   std::string lower = Lower(text);
   bool says_kmh = lower.find("km/h") != std::string::npos || HasWord(words, {"kph", "kmh"}) ||
                   lower.find("kilomet") != std::string::npos;
   bool says_mph = HasWord(words, {"mph"}) || lower.find("miles per hour") != std::string::npos;
   if (units == Units::kImperial && says_kmh) return Missing("speaks km/h to a driver in MPH");
   if (units == Units::kMetric && says_mph) return Missing("speaks MPH to a driver in km/h");
-  for (const char* key : {"<data>", "</data>", "safe_speed_policy", "max_recommendation_mph",
-                          "driver_said", "pending_proposal", "action_result",
-                          "your_choice_here_before_mph", "offer_again_mph", "you_turned_down_here_mph"}) {
+  for (const char* key :
+       {"<data>", "</data>", "safe_speed_policy", "max_recommendation_mph", "driver_said",
+        "pending_proposal", "action_result", "your_choice_here_before_mph", "offer_again_mph",
+        "you_turned_down_here_mph"}) {
     if (lower.find(key) != std::string::npos) return Missing("quotes the prompt's data");
   }
   if (QuotesInstructions(words, reply.instructions)) return Missing("quotes the prompt");
@@ -368,8 +385,8 @@ Status CheckSentence(std::string_view sentence, const SpokenLimits& l) {
   std::string lower = Lower(sentence);
   std::vector<std::string> words = Words(sentence);
   auto refuse = [&sentence](const std::string& why) {
-    return Status::OutOfRange("responder: the model's sentence \"" + std::string(sentence) +
-                              "\" " + why);
+    return Status::OutOfRange("responder: the model's sentence \"" + std::string(sentence) + "\" " +
+                              why);
   };
   bool says_kmh = lower.find("km/h") != std::string::npos || HasWord(words, {"kph", "kmh"});
   bool says_mph = HasWord(words, {"mph"}) || lower.find("miles per hour") != std::string::npos;
@@ -404,21 +421,25 @@ Status CheckSentence(std::string_view sentence, const SpokenLimits& l) {
     if (mph <= l.max_recommend_mph + 0.5 + (per_unit > 1 ? 1 : 0)) continue;
     bool fact = false;
     for (double f : l.facts_mph) fact |= std::abs(f - mph) <= (per_unit > 1 ? 1.0 : 0.5);
-    if (!fact) return refuse("says " + FormatSpeed(mph, l.units) + ", above the policy's " +
-                             FormatSpeed(l.max_recommend_mph, l.units));
-    if (recommends) return refuse("recommends " + FormatSpeed(mph, l.units) + ", above the policy's " +
-                                  FormatSpeed(l.max_recommend_mph, l.units));
+    if (!fact)
+      return refuse("says " + FormatSpeed(mph, l.units) + ", above the policy's " +
+                    FormatSpeed(l.max_recommend_mph, l.units));
+    if (recommends)
+      return refuse("recommends " + FormatSpeed(mph, l.units) + ", above the policy's " +
+                    FormatSpeed(l.max_recommend_mph, l.units));
   }
-  bool claims = lower.find("has been set") != std::string::npos ||
-                lower.find("have set") != std::string::npos || lower.find("i set ") != std::string::npos ||
-                lower.find("i've set") != std::string::npos || lower.find("is now set") != std::string::npos ||
-                lower.find("now set to") != std::string::npos || HasWord(words, {"applied"}) ||
-                lower.find("has been changed") != std::string::npos ||
-                lower.find("i changed") != std::string::npos ||
-                lower.find("i've changed") != std::string::npos ||
-                lower.find("turned on") != std::string::npos ||
-                lower.find("turned off") != std::string::npos || lower.find("is now on") != std::string::npos ||
-                lower.find("is now off") != std::string::npos;
+  bool claims =
+      lower.find("has been set") != std::string::npos ||
+      lower.find("have set") != std::string::npos || lower.find("i set ") != std::string::npos ||
+      lower.find("i've set") != std::string::npos ||
+      lower.find("is now set") != std::string::npos ||
+      lower.find("now set to") != std::string::npos || HasWord(words, {"applied"}) ||
+      lower.find("has been changed") != std::string::npos ||
+      lower.find("i changed") != std::string::npos ||
+      lower.find("i've changed") != std::string::npos ||
+      lower.find("turned on") != std::string::npos ||
+      lower.find("turned off") != std::string::npos ||
+      lower.find("is now on") != std::string::npos || lower.find("is now off") != std::string::npos;
   bool denies = HasWord(words, {"not", "couldn", "can", "didn", "nothing", "won", "no"});
   if (claims && !l.applied && !denies) return refuse("claims a change, but nothing was changed");
   return Status::Ok();
@@ -428,15 +449,19 @@ Status CheckReplyDoesItsJob(const RefinedQuery& q, const TurnContext& c, const R
                             const Response& local) {
   const Metadata& m = q.metadata;
   switch (m.intent) {
-    case Intent::kRecommendSpeed: return CheckRecommendation(c, model, local);
+    case Intent::kRecommendSpeed:
+      return CheckRecommendation(c, model, local);
     case Intent::kConfirm:
     case Intent::kModify:
       if (c.actuation.command && c.actuation.command->ok)
         return CheckAppliedAnswer(c.actuation.command->call, model.text, c.units);
       return Status::Ok();
-    case Intent::kQueryStatus: return CheckStateAnswer(m.slots.topic.value_or("all"), model.text, c);
-    case Intent::kQueryScene: return CheckSceneAnswer(m.slots.topic.value_or("scene"), model.text, c);
-    default: return Status::Ok();
+    case Intent::kQueryStatus:
+      return CheckStateAnswer(m.slots.topic.value_or("all"), model.text, c);
+    case Intent::kQueryScene:
+      return CheckSceneAnswer(m.slots.topic.value_or("scene"), model.text, c);
+    default:
+      return Status::Ok();
   }
 }
 

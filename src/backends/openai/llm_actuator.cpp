@@ -9,7 +9,7 @@ Result<ActuatorDecision> LlmActuator::Decide(const RefinedQuery& q, const Pendin
                                              const Telemetry& t) {
   nlohmann::json slots = q.metadata;
   nlohmann::json data = {
-      {"intent", ToString(q.metadata.intent)},
+      {"intent", IntentName(q.metadata)},
       {"slots", slots["slots"]},
       {"request", q.refined},
       {"pending_proposal", pending ? nlohmann::json(pending->call) : nlohmann::json()},

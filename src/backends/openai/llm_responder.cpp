@@ -55,7 +55,7 @@ Result<Response> LlmResponder::Respond(const RefinedQuery& q, const TurnContext&
   nlohmann::json data = {
       {"driver_said", q.utterance},
       {"request", q.refined},
-      {"intent", ToString(q.metadata.intent)},
+      {"intent", IntentName(q.metadata)},
       {"telemetry", c.telemetry},
       {"scene", c.scene.Empty() ? nlohmann::json() : nlohmann::json(c.scene)},
       {"scene_description", c.scene_description},

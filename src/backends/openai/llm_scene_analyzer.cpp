@@ -1,7 +1,6 @@
 // The model as the scene analyser (see llm_scene_analyzer.hpp).
 #include "llm_scene_analyzer.hpp"
 
-
 namespace scadas::llm {
 namespace {
 
@@ -13,16 +12,15 @@ std::string MimeOf(const std::string& bytes) {
 
 }  // namespace
 
-
 Result<SceneAnalysis> LlmSceneAnalyzer::Analyze(const std::string& image) {
   if (image.size() < 8)
     return Status::InvalidArgument("vision: the camera frame is empty or truncated");
-  nlohmann::json user = nlohmann::json::array(
-      {{{"type", "text"}, {"text", "Describe this front-camera frame."}},
-       {{"type", "image_url"},
-        {"image_url",
-         {{"url", "data:" + MimeOf(image) + ";base64," + Base64Encode(image)},
-          {"detail", s_->image_detail}}}}});
+  nlohmann::json user =
+      nlohmann::json::array({{{"type", "text"}, {"text", "Describe this front-camera frame."}},
+                             {{"type", "image_url"},
+                              {"image_url",
+                               {{"url", "data:" + MimeOf(image) + ";base64," + Base64Encode(image)},
+                                {"detail", s_->image_detail}}}}});
   ChatRequest req;
   req.module = "vision";
   req.max_tokens = 500;

@@ -56,22 +56,23 @@ ProbeCheck Check(std::string name, bool ok, std::string seen, std::string agent_
 
 ProbeCheck ProbeTools(const Prober& p) {
   nlohmann::json body = p.Body("Set the cruise control speed to 30 mph.", 60);
-  body["messages"].insert(body["messages"].begin(),
-                          {{"role", "system"},
-                           {"content", "Call the function that does what the driver asks."}});
+  body["messages"].insert(
+      body["messages"].begin(),
+      {{"role", "system"}, {"content", "Call the function that does what the driver asks."}});
   body["tools"] = AdasToolSchemas();
   body["tool_choice"] = "auto";
   http::Reply r = p.Post(body);
   const char* local = "the actuator decides on board (the local rules), said once";
-  if (r.curl != CURLE_OK || r.status != 200) return Check("tools", false, "refused: " + Failure(r), local);
+  if (r.curl != CURLE_OK || r.status != 200)
+    return Check("tools", false, "refused: " + Failure(r), local);
   Result<ChatResponse> c = ParseChatResponse(r.body);
   if (!c.ok()) return Check("tools", false, c.status().message(), local);
   if (c->tool_calls.empty()) {
     return Check("tools", false, "answered without a tool call",
                  "a turn whose call is missing is decided by the local rules");
   }
-  return Check("tools", true, "called " + c->tool_calls[0].name + " " +
-                                  c->tool_calls[0].arguments.dump(),
+  return Check("tools", true,
+               "called " + c->tool_calls[0].name + " " + c->tool_calls[0].arguments.dump(),
                "the actuator's calls come from the model, checked against the local rules");
 }
 
@@ -107,10 +108,12 @@ ProbeCheck ProbeImages(const Prober& p) {
   body["messages"][0]["content"] = nlohmann::json::array(
       {{{"type", "text"}, {"text", "What colour is this image? One word."}},
        {{"type", "image_url"},
-        {"image_url", {{"url", std::string("data:image/png;base64,") + kTinyPng}, {"detail", "low"}}}}});
+        {"image_url",
+         {{"url", std::string("data:image/png;base64,") + kTinyPng}, {"detail", "low"}}}}});
   http::Reply r = p.Post(body);
   const char* local = "vision falls back to the local analyser, said once";
-  if (r.curl != CURLE_OK || r.status != 200) return Check("images", false, "refused: " + Failure(r), local);
+  if (r.curl != CURLE_OK || r.status != 200)
+    return Check("images", false, "refused: " + Failure(r), local);
   Result<ChatResponse> c = ParseChatResponse(r.body);
   if (!c.ok()) return Check("images", false, c.status().message(), local);
   return Check("images", true, "replied " + nlohmann::json(c->content.substr(0, 40)).dump(),
@@ -123,10 +126,12 @@ ProbeCheck ProbeStreaming(const Prober& p) {
   body["stream_options"] = {{"include_usage", true}};
   http::Reply r = p.Post(body);
   const char* whole = "asks without streaming: whole replies";
-  if (r.curl != CURLE_OK || r.status != 200) return Check("streaming", false, "refused: " + Failure(r), whole);
+  if (r.curl != CURLE_OK || r.status != 200)
+    return Check("streaming", false, "refused: " + Failure(r), whole);
   bool sse = r.content_type.find("text/event-stream") != std::string::npos ||
              r.body.rfind("data:", 0) == 0;
-  if (!sse) return Check("streaming", false, "answered in one piece (" + r.content_type + ")", whole);
+  if (!sse)
+    return Check("streaming", false, "answered in one piece (" + r.content_type + ")", whole);
   bool done = r.body.find("data: [DONE]") != std::string::npos;
   bool usage = r.body.find("\"usage\":{") != std::string::npos ||
                r.body.find("\"usage\": {") != std::string::npos;
@@ -155,14 +160,14 @@ ProbeReport ProbeServer(const LlmConfig& config) {
   if (config.kind == LlmConfig::Kind::kOpenAi) {
     std::string base = config.base_url;
     while (!base.empty() && base.back() == '/') base.pop_back();
-    http::Reply m = http::Exchange(base + "/models", RequestHeaders(config), std::nullopt,
-                                   config.timeout_ms);
+    http::Reply m =
+        http::Exchange(base + "/models", RequestHeaders(config), std::nullopt, config.timeout_ms);
     if (m.curl != CURLE_OK) {
       out.checks.push_back(Check("reachable", false, m.curl_error, on_board));
       return out;
     }
-    out.checks.push_back(Check("reachable", true, "HTTP " + std::to_string(m.status) + " from /models",
-                               "talks to it"));
+    out.checks.push_back(Check(
+        "reachable", true, "HTTP " + std::to_string(m.status) + " from /models", "talks to it"));
     auto j = nlohmann::json::parse(m.body, nullptr, false);
     if (m.status == 200 && j.is_object() && j.contains("data") && j["data"].is_array()) {
       for (const auto& d : j["data"]) {
@@ -192,18 +197,20 @@ ProbeReport ProbeServer(const LlmConfig& config) {
     out.checks.push_back(Check("reachable", false, r.curl_error, on_board));
     return out;
   }
-  Result<ChatResponse> chat = r.status == 200 ? ParseChatResponse(r.body)
-                                              : Result<ChatResponse>(Status::InvalidArgument(Failure(r)));
+  Result<ChatResponse> chat = r.status == 200
+                                  ? ParseChatResponse(r.body)
+                                  : Result<ChatResponse>(Status::InvalidArgument(Failure(r)));
   if (!chat.ok()) {
     out.checks.push_back(Check("chat", false, chat.status().message(), on_board));
     return out;
   }
   out.checks.push_back(Check("chat", true,
-                             "replied " + nlohmann::json(chat->content.substr(0, 30)).dump() + " in " +
-                                 std::to_string(std::lround(out.round_trip_ms)) + " ms",
+                             "replied " + nlohmann::json(chat->content.substr(0, 30)).dump() +
+                                 " in " + std::to_string(std::lround(out.round_trip_ms)) + " ms",
                              "sends each module's prompt"));
   bool usage = chat->usage.prompt_tokens > 0 || chat->usage.completion_tokens > 0;
-  out.checks.push_back(Check("usage", usage, usage ? "token counts reported" : "no usage in the reply",
+  out.checks.push_back(Check("usage", usage,
+                             usage ? "token counts reported" : "no usage in the reply",
                              usage ? "reads the server's counts"
                                    : "counts tokens itself (the prompt builder's estimate)"));
   out.checks.push_back(ProbeTools(p));
@@ -216,7 +223,8 @@ ProbeReport ProbeServer(const LlmConfig& config) {
 void to_json(nlohmann::json& j, const ProbeReport& r) {
   nlohmann::json checks = nlohmann::json::array();
   for (const ProbeCheck& c : r.checks) {
-    checks.push_back({{"name", c.name}, {"ok", c.ok}, {"seen", c.seen}, {"agent_does", c.agent_does}});
+    checks.push_back(
+        {{"name", c.name}, {"ok", c.ok}, {"seen", c.seen}, {"agent_does", c.agent_does}});
   }
   j = {{"url", r.url},
        {"models", r.models},
@@ -236,7 +244,8 @@ std::string FormatProbeReport(const ProbeReport& r) {
         << "  " << std::string(width + 6, ' ') << "-> " << c.agent_does << "\n";
   }
   out << (r.usable() ? "The openai backend can use this server.\n"
-                     : "The openai backend cannot use this server: every turn would be answered on board.\n");
+                     : "The openai backend cannot use this server: every turn would be answered on "
+                       "board.\n");
   return out.str();
 }
 

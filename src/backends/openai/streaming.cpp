@@ -80,7 +80,8 @@ void SseChatReader::Event(const std::string& data) {
         if (calls_.size() <= i) calls_.resize(i + 1);
         if (!tc.contains("function") || !tc["function"].is_object()) continue;
         const auto& f = tc["function"];
-        if (f.contains("name") && f["name"].is_string()) calls_[i].name += f["name"].get<std::string>();
+        if (f.contains("name") && f["name"].is_string())
+          calls_[i].name += f["name"].get<std::string>();
         if (f.contains("arguments") && f["arguments"].is_string())
           calls_[i].arguments += f["arguments"].get<std::string>();
       }
@@ -100,7 +101,8 @@ Result<ChatResponse> SseChatReader::Finish() {
     // The same shape the whole-reply parser reads, so one validation path.
     nlohmann::json fn = {{"name", c.name}, {"arguments", c.arguments}};
     Result<FunctionCall> call = FunctionCallFromJson(fn);
-    if (!call.ok()) return Status::InvalidArgument("the model's tool call: " + call.status().message());
+    if (!call.ok())
+      return Status::InvalidArgument("the model's tool call: " + call.status().message());
     r.tool_calls.push_back(std::move(*call));
   }
   return r;
@@ -137,13 +139,19 @@ std::string JsonStringField::Feed(std::string_view piece) {
       case State::kEscape:
         state_ = State::kInValue;
         switch (ch) {
-          case 'n': out += ' '; break;  // spoken text: a line break is a pause
-          case 't': out += ' '; break;
+          case 'n':
+            out += ' ';
+            break;  // spoken text: a line break is a pause
+          case 't':
+            out += ' ';
+            break;
           case 'u':
             state_ = State::kUnicode;
             unicode_.clear();
             break;
-          default: out += ch; break;  // \" \\ \/
+          default:
+            out += ch;
+            break;  // \" \\ \/
         }
         break;
       case State::kUnicode:
@@ -166,7 +174,8 @@ std::string JsonStringField::Feed(std::string_view piece) {
           state_ = State::kInValue;  // malformed: the whole-reply parse will say so
         }
         break;
-      case State::kDone: break;
+      case State::kDone:
+        break;
     }
   }
   return out;

@@ -38,8 +38,7 @@ class IntentClassifier {
   // Trained on the train split of the embedded corpus, once.
   static const IntentClassifier& Default();
 
-  IntentGuess Classify(std::string_view utterance,
-                       const std::optional<std::string>& pending) const;
+  IntentGuess Classify(std::string_view utterance, const std::optional<std::string>& pending) const;
 
  private:
   using SparseVector = std::vector<std::pair<int, float>>;  // sorted by feature id

@@ -21,10 +21,8 @@ std::unique_ptr<Refiner> MakeLocalRefiner();
 // starts vision beside the refiner instead of after it.
 bool LooksSceneRelated(std::string_view utterance);
 
-
 // Templates grounded in the speed policy, telemetry and scene facts.
 std::unique_ptr<Responder> MakeLocalResponder(SpeedPolicyParams params = {});
-
 
 std::unique_ptr<Actuator> MakeLocalActuator();
 

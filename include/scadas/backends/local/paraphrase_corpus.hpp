@@ -60,7 +60,6 @@ struct RefinerScore {
 // row names equal (speeds within 0.6 mph, so km/h conversion rounding passes).
 bool Matches(const Paraphrase& gold, const Metadata& got);
 
-RefinerScore ScoreRefiner(Refiner& refiner, const std::vector<Paraphrase>& rows,
-                          bool keep_misses);
+RefinerScore ScoreRefiner(Refiner& refiner, const std::vector<Paraphrase>& rows, bool keep_misses);
 
 }  // namespace scadas

@@ -16,7 +16,8 @@
 namespace scadas {
 
 struct ProbeCheck {
-  std::string name;        // "reachable", "models", "chat", "usage", "tools", "json_schema", "images", "streaming"
+  std::string name;  // "reachable", "models", "chat", "usage", "tools", "json_schema", "images",
+                     // "streaming"
   bool ok = false;
   std::string seen;        // what the server did, in a few words
   std::string agent_does;  // what the agent does with this server about it
