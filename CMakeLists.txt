@@ -21,6 +21,16 @@ option(SCADAS_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
 # builds every file from its own includes alone (a check that each file
 # includes what it uses).
 option(SCADAS_PCH "Precompile nlohmann/json, Boost.Beast, OpenCV, faiss, spdlog, CLI11, gtest" ON)
+# Unity builds: each library compiles its files in batches, one translation
+# unit a batch, so the headers every file includes (core's, the standard
+# library's, the PCH's) are read once a batch instead of once a file.
+# docs/build.md has the figures. OFF compiles every file on its own (what an
+# editor's one-file rebuild does; CI's format and layer checks do not need it).
+option(SCADAS_UNITY "Compile each library's files in batches (unity build)" ON)
+if(SCADAS_UNITY)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 option(SCADAS_BUILD_TESTS "Build the GoogleTest suites" ON)
 # libFuzzer targets (clang; scripts/fuzz.sh): such a build configures only the
 # libraries the targets need.

@@ -16,10 +16,11 @@
 #include <thread>
 #include <zmq.hpp>
 
-#include "scadas/core/adas_function.hpp"
 #include "scadas/core/adas_functions.hpp"
 #include "scadas/core/bridge_messages.hpp"
+#include "scadas/core/function_call.hpp"
 #include "scadas/core/road_conditions.hpp"
+#include "scadas/core/units.hpp"
 #include "scadas/sim/camera_renderer.hpp"
 #include "scadas/sim/simulated_driver.hpp"
 #include "traci_client.hpp"
@@ -27,9 +28,31 @@
 
 namespace scadas {
 
+// The scenario's weather by edge. Named, not in the anonymous namespace below:
+// SimBridge::Impl holds one, and a member's type must not have internal
+// linkage when this file is compiled as part of a unity batch.
+namespace bridge_weather {
+
+struct WeatherSpec {
+  Weather weather = Weather::kClear;
+  std::optional<double> visibility_m;
+};
+
+struct Schedule {
+  WeatherSpec fallback;
+  std::map<std::string, WeatherSpec> by_edge;
+  const WeatherSpec& For(const std::string& edge) const {
+    auto it = by_edge.find(edge);
+    return it == by_edge.end() ? fallback : it->second;
+  }
+};
+
+}  // namespace bridge_weather
+using bridge_weather::Schedule;
+using bridge_weather::WeatherSpec;
+
 namespace {
 
-constexpr double kMpsPerMph = 0.44704;
 // Lane-change modes: with lane keeping on, the ego changes lanes only when its
 // route needs it; off, SUMO's default (it also overtakes and keeps right).
 constexpr int kLaneKeepingMode = 0b001000000001;     // 513: a requested change waits for a safe gap
@@ -62,20 +85,6 @@ double CpuSeconds() {
 
 // Gap setting 1 (closest) .. 4 (farthest) as ACC time headway.
 double TauForGap(int gap) { return 0.5 + 0.5 * gap; }
-
-struct WeatherSpec {
-  Weather weather = Weather::kClear;
-  std::optional<double> visibility_m;
-};
-
-struct Schedule {
-  WeatherSpec fallback;
-  std::map<std::string, WeatherSpec> by_edge;
-  const WeatherSpec& For(const std::string& edge) const {
-    auto it = by_edge.find(edge);
-    return it == by_edge.end() ? fallback : it->second;
-  }
-};
 
 Status ParseSpec(const nlohmann::json& j, WeatherSpec* s) {
   if (!j.is_object() || !j.contains("weather") || !j["weather"].is_string() ||

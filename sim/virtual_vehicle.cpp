@@ -5,12 +5,9 @@
 #include <nlohmann/json.hpp>
 
 #include "scadas/core/adas_functions.hpp"
+#include "scadas/core/units.hpp"
 
 namespace scadas {
-
-namespace {
-constexpr double kMpsPerMph = 0.44704;
-}
 
 VirtualVehicle::VirtualVehicle(Telemetry initial, VirtualVehicleOptions options)
     : state_(std::move(initial)), options_(options) {

@@ -5,8 +5,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "scadas/core/adas_function.hpp"
 #include "scadas/core/adas_functions.hpp"
+#include "scadas/core/function_call.hpp"
 #include "scadas/core/realdata.hpp"
 
 namespace scadas {

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "scadas/core/adas_functions.hpp"
 #include "scadas/core/realdata.hpp"
 #include "scadas/model_server/chat_test_server.hpp"
 

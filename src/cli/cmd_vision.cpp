@@ -31,7 +31,7 @@ struct DescribeOptions {
   DriveRecordingOptions recording;
 };
 
-struct EvalOptions {
+struct VisionEvalFlags {
   std::vector<std::string> rendered;
   std::vector<std::string> labels;
   std::vector<std::string> recordings;
@@ -42,7 +42,7 @@ struct EvalOptions {
   DriveRecordingOptions recording;
 };
 
-struct BenchOptions {
+struct VisionBenchFlags {
   std::vector<std::string> inputs;
   int width = 640, height = 360, rounds = 5;
   bool no_pedestrians = false;
@@ -199,7 +199,7 @@ std::vector<std::string> ExpandInputs(const std::vector<std::string>& inputs) {
   return out;
 }
 
-int RunBench(const GlobalOptions& g, const BenchOptions& o) {
+int RunVisionBench(const GlobalOptions& g, const VisionBenchFlags& o) {
   std::vector<std::string> encoded;
   for (const std::string& f : ExpandInputs(o.inputs)) {
     Result<std::string> b = ReadFileBytes(f);
@@ -260,7 +260,7 @@ Status AddRecording(const std::string& path, const DriveRecordingOptions& option
   }
 }
 
-int RunEval(const GlobalOptions& g, const EvalOptions& o) {
+int RunVisionEval(const GlobalOptions& g, const VisionEvalFlags& o) {
   if (o.rendered.empty() && o.labels.empty() && o.recordings.empty()) {
     return Fail("vision eval: give --rendered DIR, --labels CSV and/or --recording VIDEO|DIR");
   }
@@ -342,7 +342,7 @@ void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run) {
   describe->add_flag("--signals", d->signals, "Also print the raw measurements behind each answer");
   describe->add_flag("--no-pedestrians", d->no_pedestrians, "Skip the HOG people detector");
 
-  auto b = std::make_shared<BenchOptions>();
+  auto b = std::make_shared<VisionBenchFlags>();
   CLI::App* bench = vision->add_subcommand(
       "bench", "Measure the cost per frame (decode + analysis) on images resized to WxH");
   bench->add_option("inputs", b->inputs, "Images, or directories of .jpg/.png")->required();
@@ -357,7 +357,7 @@ void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run) {
       ->capture_default_str();
   bench->add_flag("--no-pedestrians", b->no_pedestrians, "Skip the HOG people detector");
 
-  auto e = std::make_shared<EvalOptions>();
+  auto e = std::make_shared<VisionEvalFlags>();
   CLI::App* eval = vision->add_subcommand(
       "eval",
       "Score the analyser on rendered frames (NNNN.jpg + NNNN.json), labelled photos or "
@@ -395,8 +395,8 @@ void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run) {
   *run = [&g, d, b, e, t, describe, bench, eval, train] {
     if (describe->parsed()) return RunDescribe(g, *d);
     if (train->parsed()) return RunVisionTrain(g, *t);
-    if (eval->parsed()) return RunEval(g, *e);
-    if (bench->parsed()) return RunBench(g, *b);
+    if (eval->parsed()) return RunVisionEval(g, *e);
+    if (bench->parsed()) return RunVisionBench(g, *b);
     return Fail("vision: give a subcommand: describe, eval, bench or train");
   };
 }

@@ -22,7 +22,7 @@ add_library(scadas_core STATIC
   road_conditions.cpp
   units.cpp
   metadata.cpp
-  adas_function.cpp
+  function_call.cpp
   adas_functions.cpp
   speed_policy.cpp
   turn_trace.cpp

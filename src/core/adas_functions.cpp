@@ -193,15 +193,19 @@ const AdasFunctionSpec* FindAdasFunction(std::string_view name) {
   return nullptr;
 }
 
-nlohmann::json ToolSchemasJson() {
-  nlohmann::json tools = nlohmann::json::array();
-  for (const AdasFunctionSpec& f : AdasFunctions()) {
-    tools.push_back(
-        {{"type", "function"},
-         {"function",
-          {{"name", f.name}, {"description", f.description}, {"parameters", ParametersJson(f)}}}});
-  }
-  return tools;
+const nlohmann::json& AdasToolSchemas() {
+  static const nlohmann::json kTools = [] {
+    nlohmann::json tools = nlohmann::json::array();
+    for (const AdasFunctionSpec& f : AdasFunctions()) {
+      tools.push_back({{"type", "function"},
+                       {"function",
+                        {{"name", f.name},
+                         {"description", f.description},
+                         {"parameters", ParametersJson(f)}}}});
+    }
+    return tools;
+  }();
+  return kTools;
 }
 
 std::string DescribeCall(const FunctionCall& call, Units units) {

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "scadas/backends/openai/llm_client.hpp"
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/function_call.hpp"
 
 namespace {
 

@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/function_call.hpp"
 #include "scadas/core/pending_proposal.hpp"
 #include "scadas/core/scene.hpp"
 #include "scadas/core/status.hpp"

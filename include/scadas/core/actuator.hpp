@@ -11,7 +11,7 @@
 #include <optional>
 #include <string>
 
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/function_call.hpp"
 #include "scadas/core/module_usage.hpp"
 #include "scadas/core/pending_proposal.hpp"
 #include "scadas/core/refiner.hpp"

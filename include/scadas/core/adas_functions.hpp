@@ -11,7 +11,7 @@
 // Readers: the guard (ValidateFunctionCall), the refiners, both actuators,
 // both responders, the SUMO bridge and the virtual car, and the server, which
 // sends the page the question to show. prompts/tools.json is the table's
-// ToolSchemasJson(), checked by guard_test.
+// AdasToolSchemas(), checked by guard_test.
 #pragma once
 
 #include <map>
@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/function_call.hpp"
 #include "scadas/core/metadata.hpp"
 #include "scadas/core/scene.hpp"
 #include "scadas/core/status.hpp"
@@ -79,8 +79,9 @@ const std::vector<AdasFunctionSpec>& AdasFunctions();
 // The row of `name`, or nullptr for a function that does not exist.
 const AdasFunctionSpec* FindAdasFunction(std::string_view name);
 
-// The OpenAI "tools" array built from the table (what prompts/tools.json holds).
-nlohmann::json ToolSchemasJson();
+// The OpenAI "tools" array built from the table (what prompts/tools.json
+// holds), built once.
+const nlohmann::json& AdasToolSchemas();
 
 // The row's words for a call; a call of no known function gets the generic
 // "run NAME" / "Done." / "NAME {args}?".

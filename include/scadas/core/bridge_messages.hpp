@@ -15,7 +15,7 @@
 #include <string_view>
 #include <vector>
 
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/function_call.hpp"
 #include "scadas/core/scene.hpp"
 #include "scadas/core/status.hpp"
 

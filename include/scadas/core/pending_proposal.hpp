@@ -5,7 +5,7 @@
 #include <optional>
 #include <string>
 
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/function_call.hpp"
 #include "scadas/core/scene.hpp"
 
 namespace scadas {

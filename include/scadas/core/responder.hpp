@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/function_call.hpp"
 #include "scadas/core/memory_hit.hpp"
 #include "scadas/core/module_usage.hpp"
 #include "scadas/core/pending_proposal.hpp"

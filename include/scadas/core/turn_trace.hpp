@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "scadas/core/adas_function.hpp"
 #include "scadas/core/belief_snapshot.hpp"
+#include "scadas/core/function_call.hpp"
 #include "scadas/core/memory_hit.hpp"
 #include "scadas/core/metadata.hpp"
 #include "scadas/core/model_health.hpp"

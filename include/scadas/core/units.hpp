@@ -12,6 +12,8 @@ namespace scadas {
 enum class Units { kImperial, kMetric };
 
 constexpr double kKmhPerMph = 1.609344;
+// One mph in m/s: SUMO and TraCI speak m/s.
+constexpr double kMpsPerMph = 0.44704;
 
 // The value a driver in `units` reads for `mph` (mph or km/h), and back.
 double InUnits(double mph, Units units);

@@ -22,8 +22,8 @@
 #include <string>
 #include <vector>
 
-#include "scadas/core/adas_function.hpp"
 #include "scadas/core/clock.hpp"
+#include "scadas/core/function_call.hpp"
 #include "scadas/core/scene.hpp"
 #include "scadas/core/scene_analyzer.hpp"
 #include "scadas/core/status.hpp"

@@ -30,7 +30,7 @@
 #include <string>
 #include <vector>
 
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/function_call.hpp"
 #include "scadas/core/memory_hit.hpp"
 #include "scadas/core/scene.hpp"
 #include "scadas/core/status.hpp"

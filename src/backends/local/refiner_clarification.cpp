@@ -8,7 +8,7 @@
 #include <utility>
 
 #include "scadas/backends/local/paraphrase_corpus.hpp"
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/function_call.hpp"
 
 namespace scadas::grammar {
 namespace {

@@ -4,8 +4,8 @@
 #include <string>
 
 #include "refiner_rules.hpp"
-#include "scadas/core/adas_function.hpp"
 #include "scadas/core/adas_functions.hpp"
+#include "scadas/core/function_call.hpp"
 
 namespace scadas::grammar {
 

@@ -3,6 +3,8 @@
 
 #include <string>
 
+#include "scadas/core/adas_functions.hpp"
+
 namespace scadas::llm {
 
 Result<ActuatorDecision> LlmActuator::Decide(const RefinedQuery& q, const PendingProposal* pending,

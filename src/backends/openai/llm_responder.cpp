@@ -9,7 +9,7 @@
 
 #include "scadas/backends/openai/adequacy_guard.hpp"
 #include "scadas/backends/openai/streaming.hpp"
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/function_call.hpp"
 
 namespace scadas::llm {
 namespace {

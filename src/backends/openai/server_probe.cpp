@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "http_transport.hpp"
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/adas_functions.hpp"
 
 namespace scadas {
 namespace {

@@ -16,7 +16,7 @@
 #include <string_view>
 #include <vector>
 
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/function_call.hpp"
 #include "scadas/core/status.hpp"
 
 namespace scadas {

@@ -1,4 +1,4 @@
-#include "scadas/core/adas_function.hpp"
+#include "scadas/core/function_call.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -108,11 +108,6 @@ Result<FunctionCall> FunctionCallFromJson(const nlohmann::json& j) {
     }
   }
   return call;
-}
-
-const nlohmann::json& AdasToolSchemas() {
-  static const nlohmann::json kTools = ToolSchemasJson();
-  return kTools;
 }
 
 std::string_view ToString(AdasFunction f) {

@@ -57,9 +57,6 @@ void to_json(nlohmann::json& j, const CommandResult& r);
 // kInvalidArgument saying what is wrong.
 Result<FunctionCall> FunctionCallFromJson(const nlohmann::json& j);
 
-// The tool schemas (OpenAI "tools" array), built from the table.
-const nlohmann::json& AdasToolSchemas();
-
 // Hard speed bounds of the guard: never above the posted limit + 5 mph and
 // never above 85 mph; never negative.
 constexpr double kSpeedMarginOverLimitMph = 5;
