@@ -1,4 +1,9 @@
 cmake_minimum_required(VERSION 3.25)
+# The default build: optimised, with line tables (-g1: file, line and function
+# in a backtrace or a sanitizer report) rather than full debug info, which is
+# about a quarter of the compile time (docs/build.md). For a debugger's
+# variables: -DCMAKE_BUILD_TYPE=Debug, or -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g".
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO_INIT "-O2 -g1 -DNDEBUG")
 project(scadas VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
@@ -14,6 +19,14 @@ endif()
 find_program(SCADAS_CCACHE ccache)
 if(SCADAS_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${SCADAS_CCACHE}")
+endif()
+
+# GNU gold links the tests' executables in about a third of the default
+# linker's time (binutils has it; the toolchain's default is used without).
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=gold SCADAS_HAVE_GOLD)
+if(SCADAS_HAVE_GOLD)
+  add_link_options(-fuse-ld=gold)
 endif()
 
 option(SCADAS_WERROR "Treat compiler warnings as errors (on in CI)" OFF)

@@ -33,4 +33,6 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # 0x23ed-0x4000034ef", then "Tracer caught signal 11"). scadas runs no OpenCL
 # (no GPU), so the instrumented runs go without it.
 export OPENCV_OPENCL_RUNTIME=disabled
-ctest --test-dir build-asan --output-on-failure -j2 --timeout 1200 "$@"
+# The checks of the source tree (label "source": format, layers, the module
+# graph) ran in the plain suite; an instrumented build changes nothing in them.
+ctest --test-dir build-asan --output-on-failure -j2 --timeout 1200 -LE source "$@"

@@ -219,6 +219,9 @@ add_test(NAME layers_self_test COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_
 add_test(NAME module_graph COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/module_graph.sh --check)
 # Every C++ file matches .clang-format (clang-format 14).
 add_test(NAME format COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check_format.sh)
+# These four read the source tree, not the binaries: scripts/sanitize.sh leaves
+# them to the plain suite (ctest -LE source).
+set_tests_properties(layers layers_self_test module_graph format PROPERTIES LABELS source)
 
 # The fleet tier (issue 18) against a real PostgreSQL: ctest -L fleet.
 add_subdirectory(support)
