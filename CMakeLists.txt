@@ -3,7 +3,7 @@ cmake_minimum_required(VERSION 3.25)
 # in a backtrace or a sanitizer report) rather than full debug info, which is
 # about a quarter of the compile time (docs/build.md). For a debugger's
 # variables: -DCMAKE_BUILD_TYPE=Debug, or -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g".
-set(CMAKE_CXX_FLAGS_RELWITHDEBINFO_INIT "-O2 -g1 -DNDEBUG")
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG" CACHE STRING "Flags of the default build")
 project(scadas VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)

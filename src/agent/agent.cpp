@@ -27,11 +27,22 @@ std::optional<RefinedQuery> PressedQuery(ButtonPress b) {
   return q;
 }
 
-// Adds `sentence` to a reply before its closing question, so the driver
-// hears why, then is asked.
+// Adds `sentence` to a reply before its closing question (a recommendation
+// ends with one, kApplyQuestion or the model's own wording), so the driver
+// hears why, then is asked. A reply that ends otherwise gets it at the end.
 void SayBeforeTheQuestion(const std::string& sentence, std::string* reply) {
   if (sentence.empty()) return;
-  const size_t ask = reply->rfind(" Would you like");
+  size_t ask = std::string::npos;
+  if (!reply->empty() && reply->back() == '?') {
+    // The question starts after the last sentence end (". ", "! ", "? ") before it.
+    for (size_t i = reply->size() - 1; i-- > 1;) {
+      if ((*reply)[i] == ' ' &&
+          std::string_view(".!?").find((*reply)[i - 1]) != std::string::npos) {
+        ask = i;
+        break;
+      }
+    }
+  }
   if (ask == std::string::npos)
     *reply += " " + sentence;
   else

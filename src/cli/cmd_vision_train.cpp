@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <nlohmann/json.hpp>
 
 #include "scadas/core/road_conditions.hpp"
 #include "scadas/sim/camera_renderer.hpp"

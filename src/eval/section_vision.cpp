@@ -1,4 +1,6 @@
 // Section 5 of the report: vision accuracy on rendered frames and photos.
+#include <nlohmann/json.hpp>
+
 #include "eval_context.hpp"
 #include "scadas/agent/frame_plan.hpp"
 #include "scadas/core/realdata.hpp"

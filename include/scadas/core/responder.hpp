@@ -7,6 +7,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "scadas/core/function_call.hpp"
@@ -19,6 +20,11 @@
 #include "scadas/core/units.hpp"
 
 namespace scadas {
+
+// The question the local responder closes a recommendation with (the agent
+// puts what it adds to a reply, its doubt or the fleet's figure, before a
+// reply's closing question, whatever its wording).
+inline constexpr std::string_view kApplyQuestion = "Would you like to apply this setting?";
 
 // What the actuator did with this turn's request.
 struct ActuationOutcome {

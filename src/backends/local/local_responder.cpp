@@ -16,8 +16,6 @@
 namespace scadas {
 namespace {
 
-constexpr const char* kApplyQuestion = "Would you like to apply this setting?";
-
 std::string Capitalize(std::string s) {
   if (!s.empty()) s[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(s[0])));
   return s;
@@ -166,8 +164,8 @@ class LocalResponder final : public Responder {
       return r;
     }
     r.proposal = SetSpeedCall(speed);
-    r.text =
-        lead + "I recommend " + FormatSpeed(speed, c.units) + ": " + reason + ". " + kApplyQuestion;
+    r.text = lead + "I recommend " + FormatSpeed(speed, c.units) + ": " + reason + ". " +
+             std::string(kApplyQuestion);
     return r;
   }
 
