@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Installs, builds and runs every test; prints CTest's summary. Then the whole
 # suite again under AddressSanitizer + UndefinedBehaviorSanitizer in
-# build-asan/ (scripts/sanitize.sh: about 15 minutes on 2 cores from a fresh
+# build-asan/ (scripts/sanitize.sh: about 19 minutes on 2 cores from a fresh
 # clone; SCADAS_SANITIZE=0 skips it), then each libFuzzer target for
 # SCADAS_FUZZ_SECONDS (default 60) in a clang build (scripts/fuzz.sh;
 # SCADAS_FUZZ_SECONDS=0 skips it).
