@@ -10,6 +10,7 @@
 #include "camera_car.hpp"
 #include "scadas/agent/agent.hpp"
 #include "scadas/backends/local/local_modules.hpp"
+#include "scadas/core/responder.hpp"
 #include "scadas/memory/scene_memory.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
@@ -178,6 +179,45 @@ TEST(BeliefAgent, WipersRunningOutweighACameraReadingClearAt095AndTheReplySaysWh
         << t.response;
     EXPECT_FALSE(j["context"]["belief"]["signals_likelihood"].is_null());
   }
+}
+
+// A model words its closing question its own way; what the agent adds (here
+// the wipers' doubt) still comes before the question, which still ends the reply.
+class ModelWordedQuestion final : public Responder {
+ public:
+  static constexpr std::string_view kQuestion = "Shall I set that for you?";
+  explicit ModelWordedQuestion(std::unique_ptr<Responder> inner) : inner_(std::move(inner)) {}
+  Result<Response> Respond(const RefinedQuery& q, const TurnContext& c) override {
+    Result<Response> r = inner_->Respond(q, c);
+    if (r.ok()) {
+      const size_t at = r->text.find(kApplyQuestion);
+      if (at != std::string::npos) r->text.replace(at, kApplyQuestion.size(), kQuestion);
+    }
+    return r;
+  }
+
+ private:
+  std::unique_ptr<Responder> inner_;
+};
+
+TEST(BeliefAgent, TheDoubtIsSaidBeforeTheClosingQuestionHoweverTheModelWordsIt) {
+  Result<Telemetry> start = PresetTelemetry("highway");
+  ASSERT_TRUE(start.ok());
+  ConfidentlyClear vision;
+  CameraCar car(*start);
+  ASSERT_TRUE(car.SetSignals({{"wipers", "low"}, {"fog_lights", false}}).ok());
+  AgentModules m = MakeLocalModules();
+  m.responder = std::make_unique<ModelWordedQuestion>(std::move(m.responder));
+  Agent agent(std::move(m), &car, &vision, AgentOptions{});
+  car.Drive("hw_south", 300, View(RoadType::kHighway, Weather::kRain, 0), 8);
+  TurnTrace t = agent.RunTurn({kAsk, std::nullopt, std::nullopt});
+  const std::string q(ModelWordedQuestion::kQuestion);
+  const size_t doubt = t.response.find("our wipers are on, so I'm assuming a wet road");
+  const size_t ask = t.response.find(q);
+  ASSERT_NE(doubt, std::string::npos) << t.response;
+  ASSERT_NE(ask, std::string::npos) << t.response;
+  EXPECT_LT(doubt, ask) << t.response;
+  EXPECT_EQ(t.response.substr(t.response.size() - q.size()), q) << t.response;
 }
 
 TEST(BeliefAgent, WipersOffInFogTheCamerasFogStillCounts) {
