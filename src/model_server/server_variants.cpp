@@ -84,6 +84,16 @@ std::string ContentOf(const CannedReply& r) {
   return m.contains("content") && m["content"].is_string() ? m["content"].get<std::string>() : "";
 }
 
+// One server-sent event of a streamed chat completion: a chunk with `delta`
+// and `finish` ("stop", or null while it streams).
+std::string SseChunk(const char* id, const nlohmann::json& delta, const nlohmann::json& finish) {
+  nlohmann::json chunk = {
+      {"id", id},
+      {"object", "chat.completion.chunk"},
+      {"choices", {{{"index", 0}, {"delta", delta}, {"finish_reason", finish}}}}};
+  return "data: " + chunk.dump() + "\n\n";
+}
+
 }  // namespace
 
 std::vector<std::string> ServerVariantNames() { return kNames; }
@@ -123,11 +133,7 @@ Result<ServerVariant> ParseServerVariant(const std::string& name) {
 std::string SseBody(const std::string& content, const nlohmann::json& usage,
                     size_t chars_per_chunk) {
   auto event = [](const nlohmann::json& delta, const nlohmann::json& finish) {
-    nlohmann::json chunk = {
-        {"id", "chatcmpl-test"},
-        {"object", "chat.completion.chunk"},
-        {"choices", {{{"index", 0}, {"delta", delta}, {"finish_reason", finish}}}}};
-    return "data: " + chunk.dump() + "\n\n";
+    return SseChunk("chatcmpl-test", delta, finish);
   };
   std::string out = event({{"role", "assistant"}, {"content", ""}}, nullptr);
   for (size_t i = 0; i < content.size(); i += chars_per_chunk) {
@@ -243,11 +249,7 @@ ChatTestServer::Handler PacedHandler(std::shared_ptr<ScriptedChatModel> model, P
       return reply;
     }
     auto event = [](const nlohmann::json& delta, const nlohmann::json& finish) {
-      nlohmann::json chunk = {
-          {"id", "chatcmpl-paced"},
-          {"object", "chat.completion.chunk"},
-          {"choices", {{{"index", 0}, {"delta", delta}, {"finish_reason", finish}}}}};
-      return "data: " + chunk.dump() + "\n\n";
+      return SseChunk("chatcmpl-paced", delta, finish);
     };
     CannedReply paced;
     paced.headers.push_back({"Content-Type", "text/event-stream"});
