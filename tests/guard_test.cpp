@@ -167,5 +167,12 @@ TEST(FunctionCallJson, MalformedCallsAreErrorsNotCrashes) {
   }
 }
 
+// The page's question says a speed as every reply does: "40 MPH", and a
+// metric driver's whole km/h (the wire carries 70 km/h as 43.49... mph).
+TEST(PageQuestion, SaysTheSpeedInTheRepliesUnitWords) {
+  EXPECT_EQ(PageQuestion(SetSpeedCall(40), Units::kImperial), "Set speed to 40 MPH?");
+  EXPECT_EQ(PageQuestion(SetSpeedCall(70 / kKmhPerMph), Units::kMetric), "Set speed to 70 km/h?");
+}
+
 }  // namespace
 }  // namespace scadas

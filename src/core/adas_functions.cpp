@@ -60,10 +60,9 @@ std::vector<AdasFunctionSpec> MakeTable() {
   speed.done = [](const FunctionCall& c, Units u) {
     return "Speed has been set to " + Speed(c, u) + ".";
   };
+  // The page says the speed as the replies do (FormatSpeed: "40 MPH", "70 km/h").
   speed.page_question = [](const FunctionCall& c, Units u) {
-    return "Set speed to " +
-           std::to_string(std::lround(InUnits(c.arguments["speed"].get<double>(), u))) + " " +
-           (u == Units::kMetric ? "km/h" : "mph") + "?";
+    return "Set speed to " + Speed(c, u) + "?";
   };
   speed.check_road = SpeedWithinRoad;
   speed.apply = [](const FunctionCall& c, Telemetry* t) {
