@@ -1,6 +1,7 @@
 // The front-camera renderer: albedo layers with a depth buffer, then light,
-// then the wet road's mirror image, then fog per pixel depth, then rain in
-// front of everything (spray, drops on the glass, sometimes streaks).
+// then the wet road's mirror image, then fog per pixel depth, then rain or
+// falling snow in front of everything (spray, drops on the glass, sometimes
+// streaks; flakes).
 #include "scadas/sim/camera_renderer.hpp"
 
 #include <algorithm>
@@ -29,10 +30,12 @@ using render::AddHalos;
 using render::ApplyFog;
 using render::Bgr;
 using render::Camera;
+using render::CoverRoadWithSnow;
 using render::DescribeGroundTruth;
 using render::DrawBuildings;
 using render::DrawMarkings;
 using render::DrawRain;
+using render::DrawSnowfall;
 using render::DrawVehicles;
 using render::EncodeJpeg;
 using render::FillGround;
@@ -73,6 +76,10 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
   const Weather weather = v.weather == Weather::kUnknown ? Weather::kClear : v.weather;
   const double beta = v.fog_beta > 0 ? v.fog_beta : DefaultFogBeta(weather);
   const bool wet = weather == Weather::kRain;
+  // A weather that lies white on the ground (snow): white ground, slush on
+  // the road, flakes before the lens (the table's white_cover).
+  const WeatherRow* weather_row = FindWeather(weather);
+  const bool snow = weather_row && weather_row->white_cover;
   std::mt19937 rng(v.seed);
 
   Camera c{FocalPx(o.width), o.width / 2.0, HorizonRow(o.height), o.width, o.height};
@@ -90,6 +97,15 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
            Bgr(200, 200, 200)};
   }
   if (urban) pal.ground = v.night ? Bgr(60, 60, 60) : Bgr(150, 150, 152);
+  if (snow) {  // a bright, flat overcast over white ground
+    if (!v.night) {
+      pal.sky_top = Bgr(188, 186, 184);
+      pal.sky_horizon = Bgr(212, 211, 210);
+      pal.airlight = Bgr(210, 210, 212);
+    }
+    pal.ground = v.night ? Bgr(150, 150, 155) : Bgr(236, 237, 240);
+    pal.asphalt = Bgr(78, 78, 82);  // wet, dark tracks
+  }
   if (wet && !v.night) {  // heavier overcast than fog
     pal.sky_top = Bgr(125, 120, 118);
     pal.sky_horizon = Bgr(170, 168, 166);
@@ -131,6 +147,7 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
       return static_cast<float>(c.f * lat / std::max(0.5, c.cx - x));
     });
   }
+  if (snow) CoverRoadWithSnow(c, l, v.lanes, img, depth);
   DrawMarkings(c, v, l, urban, rng, img, depth);
   std::vector<Window> windows;
   if (v.buildings) DrawBuildings(c, l, rng, img, depth, &windows);
@@ -144,7 +161,7 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
 
   // Light: day ambient (overcast in rain/fog), or night ambient plus the
   // ego's low beams, which fall off with distance and off-axis.
-  const float day_light = weather == Weather::kClear ? 1.f : wet ? 0.75f : 0.85f;
+  const float day_light = weather == Weather::kClear ? 1.f : wet ? 0.75f : snow ? 0.92f : 0.85f;
   for (int y = 0; y < o.height; ++y) {
     cv::Vec3f* row = img.ptr<cv::Vec3f>(y);
     const float* drow = depth.ptr<float>(y);
@@ -181,6 +198,7 @@ Result<RenderedFrame> RenderCameraFrame(const CameraView& v, const RenderOptions
     ApplyFog(depth, beta, pal.airlight, weather == Weather::kClear, img);
   }
   if (wet) DrawRain(c, v, v.night ? Bgr(70, 70, 72) : pal.airlight * 0.95f, rng, img);
+  if (snow) DrawSnowfall(c, v.night, rng, img);
 
   auto jpeg = EncodeJpeg(img, o.jpeg_quality);
   if (!jpeg.ok()) return jpeg.status();

@@ -1,4 +1,4 @@
-// Rain and fog on a camera frame (see camera_weather.hpp).
+// Rain, fog and snow on a camera frame (see camera_weather.hpp).
 //
 // Rain as it mostly shows on a camera (streaks are rare in real footage).
 #include "camera_weather.hpp"
@@ -145,6 +145,54 @@ void DrawRain(const Camera& c, const CameraView& v, const cv::Vec3f& mist, std::
   }
   if (since_sweep > 0.5)
     cv::GaussianBlur(img, img, cv::Size(0, 0), img.cols / 400.0 * (2 * since_sweep - 0.4));
+}
+
+void CoverRoadWithSnow(const Camera& c, const Layout& l, int lanes, cv::Mat3f& img,
+                       cv::Mat1f& depth) {
+  // Packed snow over the lanes, the asphalt showing only in the wheel tracks.
+  const cv::Vec3f slush = Bgr(212, 213, 216), track = Bgr(85, 85, 88);
+  FillGround(c, img, depth, kNearDrawM, 1000, l.right_edge, l.left_edge, slush);
+  for (int i = 0; i < lanes; ++i) {
+    const double centre = l.right_edge + (i + 0.5) * l.lane_w;
+    for (double side : {-0.8, 0.8}) {
+      FillGround(c, img, depth, kNearDrawM, 1000, centre + side - 0.28, centre + side + 0.28,
+                 track);
+    }
+  }
+}
+
+void DrawSnowfall(const Camera& c, bool night, std::mt19937& rng, cv::Mat3f& img) {
+  const int W = img.cols, H = img.rows;
+  std::uniform_real_distribution<double> u(0, 1);
+  const double density = 0.3 + 0.7 * u(rng);  // light to heavy snowfall
+  const int n = static_cast<int>(density * W * H / 260);
+  cv::Mat1f alpha(H, W, 0.f);
+  cv::Mat3f flakes(H, W, cv::Vec3f(0, 0, 0));
+  const double px = W / 640.0;
+  for (int i = 0; i < n; ++i) {
+    const double x = u(rng) * W, y = u(rng) * H;
+    // Near flakes (rare) are big and soft; most are small and far.
+    const double near = std::pow(u(rng), 3);
+    const double r = (0.7 + 3.5 * near) * px;
+    float level = 240;
+    if (night) {  // lit by the low beams: bright in front, dim at the sides
+      const double off = std::abs(x - c.cx) / c.f;
+      level = static_cast<float>(240 * (0.25 + 0.7 * std::exp(-std::pow(off / 0.6, 2))));
+    }
+    const float a = static_cast<float>(0.55 + 0.35 * u(rng));
+    cv::circle(alpha, cv::Point2d(x, y), std::max(1, static_cast<int>(std::lround(r))),
+               cv::Scalar(a), cv::FILLED, cv::LINE_AA);
+    cv::circle(flakes, cv::Point2d(x, y), std::max(1, static_cast<int>(std::lround(r))),
+               cv::Scalar::all(level * a), cv::FILLED, cv::LINE_AA);  // premultiplied
+  }
+  cv::GaussianBlur(alpha, alpha, cv::Size(0, 0), 0.7 * px);
+  cv::GaussianBlur(flakes, flakes, cv::Size(0, 0), 0.7 * px);
+  for (int y = 0; y < H; ++y) {
+    for (int x = 0; x < W; ++x) {
+      const float a = std::min(1.f, alpha(y, x));
+      if (a > 0.002f) img(y, x) = img(y, x) * (1 - a) + flakes(y, x);
+    }
+  }
 }
 
 }  // namespace scadas::render

@@ -39,4 +39,13 @@ void AddHalos(const cv::Mat3f& lights, double beta, cv::Mat3f& img);
 void DrawRain(const Camera& c, const CameraView& v, const cv::Vec3f& mist, std::mt19937& rng,
               cv::Mat3f& img);
 
+// Snow on the road: packed white over the lanes but for two dark wheel
+// tracks in each (the ground beside the road is the palette's, white).
+void CoverRoadWithSnow(const Camera& c, const Layout& l, int lanes, cv::Mat3f& img,
+                       cv::Mat1f& depth);
+
+// Falling snow in front of everything: soft white flakes, bigger and fewer
+// near the lens, dimmer at night away from the headlights.
+void DrawSnowfall(const Camera& c, bool night, std::mt19937& rng, cv::Mat3f& img);
+
 }  // namespace scadas::render

@@ -3,6 +3,8 @@
 
 #include <random>
 
+#include "scadas/core/road_conditions.hpp"
+
 namespace scadas {
 
 DriverHabits DriverHabits::FromSeed(std::uint32_t seed) {
@@ -29,9 +31,10 @@ Wipers WipersForRain(std::optional<double> visibility_m) {
 }
 
 double OutsideTemperatureC(Weather w, bool night) {
-  // A mild season: a clear day is warm, rain cools the air, fog forms in
-  // cool still air; nights are colder by a few degrees.
-  double c = w == Weather::kRain ? 11 : w == Weather::kFog ? 7 : 18;
+  // The weather's own air (the road-conditions table); nights are colder
+  // by a few degrees.
+  const WeatherRow* row = FindWeather(w);
+  const double c = row ? row->outside_temp_c : FindWeather(Weather::kClear)->outside_temp_c;
   return night ? c - 5 : c;
 }
 

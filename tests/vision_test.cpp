@@ -14,6 +14,7 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/core/realdata.hpp"
 #include "scadas/sim/camera_renderer.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
@@ -188,36 +189,31 @@ TEST(VisionAnalyzer, SeesNightOnRenderedNightFrames) {
   EXPECT_GE(night, 18);  // measured 20/20 (58/60 over 60 frames)
 }
 
-// --- Accuracy on freshly rendered frames: the issue's 2x3 matrix ----------
+// --- Accuracy on freshly rendered frames: 2 scenarios x every weather -----
 
-struct Cell {
-  const char* scenario;
-  Weather weather;
-};
-
+// Every cell of scenario x the table's weathers.
 VisionEval EvaluateRendered(int start, int per_cell) {
   std::vector<LabelledFrame> frames;
-  for (Cell c : {Cell{"highway", Weather::kClear}, Cell{"highway", Weather::kRain},
-                 Cell{"highway", Weather::kFog}, Cell{"downtown", Weather::kClear},
-                 Cell{"downtown", Weather::kRain}, Cell{"downtown", Weather::kFog}}) {
-    for (int i = start; i < start + per_cell; ++i) {
-      Result<SyntheticFrame> sf = SyntheticScenarioFrame(c.scenario, c.weather, false, i);
-      EXPECT_TRUE(sf.ok());
-      Result<RenderedFrame> f = RenderCameraFrame(sf->view);
-      EXPECT_TRUE(f.ok());
-      LabelledFrame lf;
-      lf.file = std::string(c.scenario) + "-" + std::string(ToString(c.weather)) + "-" +
-                std::to_string(i);
-      lf.bytes = f->jpeg;
-      lf.group = std::string(c.scenario) + "-" + std::string(ToString(c.weather));
-      lf.weather = f->facts.weather;
-      lf.road_type = f->facts.road_type;
-      lf.light = f->facts.light;
-      lf.traffic = f->facts.traffic;
-      lf.visibility_m = VisibilityFromBeta(f->fog_beta);
-      lf.lanes = f->facts.lanes;
-      lf.vehicles_ahead = f->facts.vehicles_ahead;
-      frames.push_back(std::move(lf));
+  for (const char* scenario : {"highway", "downtown"}) {
+    for (const WeatherRow& row : WeatherTable()) {
+      for (int i = start; i < start + per_cell; ++i) {
+        Result<SyntheticFrame> sf = SyntheticScenarioFrame(scenario, row.weather, false, i);
+        EXPECT_TRUE(sf.ok());
+        Result<RenderedFrame> f = RenderCameraFrame(sf->view);
+        EXPECT_TRUE(f.ok());
+        LabelledFrame lf;
+        lf.file = std::string(scenario) + "-" + std::string(row.word) + "-" + std::to_string(i);
+        lf.bytes = f->jpeg;
+        lf.group = std::string(scenario) + "-" + std::string(row.word);
+        lf.weather = f->facts.weather;
+        lf.road_type = f->facts.road_type;
+        lf.light = f->facts.light;
+        lf.traffic = f->facts.traffic;
+        lf.visibility_m = VisibilityFromBeta(f->fog_beta);
+        lf.lanes = f->facts.lanes;
+        lf.vehicles_ahead = f->facts.vehicles_ahead;
+        frames.push_back(std::move(lf));
+      }
     }
   }
   auto analyzer = MakeLocalSceneAnalyzer();
@@ -225,7 +221,7 @@ VisionEval EvaluateRendered(int start, int per_cell) {
 }
 
 void ExpectIssueTargets(const VisionEval& ev) {
-  EXPECT_EQ(ev.frames, 360);
+  EXPECT_EQ(ev.frames, 2 * 60 * WeatherCount());
   EXPECT_EQ(ev.errors, 0);
   EXPECT_GE(ev.weather.Accuracy(), 0.95) << ev.Markdown();
   EXPECT_GE(ev.road_type.Accuracy(), 0.95) << ev.Markdown();

@@ -91,6 +91,25 @@ WorkFrame MeasurePhotometry(const cv::Mat& src, int H, SceneSignals* s) {
   return w;
 }
 
+// Snow lying on the ground: the nearest ground (the bottom quarter of the
+// frame, a few metres from a dash camera) is nearly as bright as the
+// brightest of the frame, bright outright, and has no colour (snow's albedo
+// is about 0.85, asphalt's 0.1, concrete's 0.35). Fog veils it less than
+// anything farther, and grass has colour. Sun-lit concrete and a wet road's
+// glare pass too, so it is one feature of the model, not a rule.
+void MeasureWhiteGround(const WorkFrame& w, SceneSignals* s) {
+  const int H = w.gray.rows;
+  const cv::Mat near_gray = w.gray.rowRange(H * 3 / 4, H);
+  const cv::Mat near_sat = [&] {
+    std::vector<cv::Mat> ch;
+    cv::split(w.raw_hsv.rowRange(H * 3 / 4, H), ch);
+    return ch[1];
+  }();
+  const double bright = std::max(170.0, 0.85 * Percentile8(w.gray, 0.97));
+  const cv::Mat white = (near_gray >= bright) & (near_sat < 40);
+  s->white_ground = cv::countNonZero(white) / static_cast<double>(near_gray.total());
+}
+
 // Upper region (above the horizon row yh): sky, buildings, rain against the sky.
 void MeasureAboveHorizon(const WorkFrame& w, int yh, SceneSignals* s) {
   const int W = w.gray.cols;
@@ -342,6 +361,7 @@ Result<FrameSignals> ExtractFrameSignals(const std::string& image,
   MeasureWetRoad(w, yh, s);
   MeasureHalos(w, s);
   MeasureFarContrast(w, yh, s);
+  MeasureWhiteGround(w, s);
   const cv::Mat g640 = MeasureSlantedStreaks(src, aspect, s);
   ScoreHandSetCues(s);
   if (!s->featureless) CountOnTheRoad(src, g640, w, cam, options, &fs);

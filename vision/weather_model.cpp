@@ -84,7 +84,8 @@ const std::vector<std::string>& WeatherFeatureNames() {
       "sky_saturation", "blue_sky",       "saturation",   "dark_channel",  "airlight",
       "contrast",       "log_visibility", "streaks",      "road_vertical", "mirror_corr",
       "road_glare",     "fine_detail",    "sky_luma_std", "light_halo",    "mean_luma",
-      "top_luma",       "edge_density",   "night",        "rain_score",    "fog_score"};
+      "top_luma",       "edge_density",   "night",        "rain_score",    "fog_score",
+      "white_ground"};
   return names;
 }
 
@@ -95,7 +96,8 @@ std::vector<double> WeatherFeatures(const SceneSignals& s) {
           s.road_vertical, s.mirror_corr, s.road_glare, s.fine_detail, s.sky_luma_std, s.light_halo,
           s.mean_luma / 255, s.top_luma / 255, s.edge_density, s.night ? 1.0 : 0.0,
           // The hand-set scores of earlier versions: thresholds in one number.
-          std::clamp(s.rain_score, -10.0, 10.0), std::clamp(s.fog_score, -10.0, 10.0)};
+          std::clamp(s.rain_score, -10.0, 10.0), std::clamp(s.fog_score, -10.0, 10.0),
+          s.white_ground};
 }
 
 std::vector<double> RawProbabilities(const WeatherModel& m, const std::vector<double>& x,
@@ -172,6 +174,7 @@ ClearAirEvidence MeasureClearAir(const SceneSignals& s, const ClearAirParams& k)
   ClearAirEvidence e;
   e.dry = std::max(blue, colour);
   e.open_air = std::min(blue, Ramp(s.far_contrast, k.contrast_lo, k.contrast_hi));
+  e.white_cover = Ramp(s.white_ground, k.white_lo, k.white_hi);
   return e;
 }
 
@@ -187,6 +190,19 @@ WeatherProbabilities HoldToClearAir(const WeatherProbabilities& p, const ClearAi
     const double taken = q.p[w.index] * k.fog_cut * e.open_air;
     q.p[w.index] -= taken;
     clear += taken;
+  }
+  // A road under snow shows white ground before the car: without it, a
+  // white-cover weather keeps only the share the evidence allows, and the
+  // rest goes back to the others in their own proportions (the model's
+  // answer given that it is not that weather).
+  for (const WeatherRow& w : WeatherTable()) {
+    if (!w.white_cover) continue;
+    const double was = q.p[w.index];
+    const double kept = was * std::max(k.white_floor, e.white_cover);
+    if (was >= 1 - 1e-12 || kept >= was) continue;
+    const double scale = (1 - kept) / (1 - was);
+    for (double& v : q.p) v *= scale;
+    q.p[w.index] = kept;
   }
   if (e.dry < 1) {
     const double most = 1 / (1 - e.dry);  // clear : rain at most

@@ -78,6 +78,7 @@ nlohmann::json SignalsJson(const SceneSignals& s) {
           {"light_halo", s.light_halo},
           {"blue_sky", s.blue_sky},
           {"far_contrast", s.far_contrast},
+          {"white_ground", s.white_ground},
           {"dry_evidence", s.dry_evidence},
           {"open_air", s.open_air},
           {"weather_novelty", s.weather_novelty},

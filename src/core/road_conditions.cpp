@@ -11,6 +11,11 @@ constexpr double kWetDecelFtps2 = 8.4;
 // Drivers' manuals (e.g. the US CDL manual, 2.6 "Slippery surfaces") say to cut speed by about a
 // third on a wet road.
 constexpr double kWetLimitFraction = 2.0 / 3.0;
+// A snow-covered road: tyre-road friction about 0.2 (packed snow; 0.35 is
+// AASHTO's dry design value behind 11.2 ft/s2), so a = 0.2 g = 6.4 ft/s2.
+// The CDL manual's same section: "On packed snow, reduce speed by a half, or more."
+constexpr double kSnowDecelFtps2 = 6.4;
+constexpr double kSnowLimitFraction = 0.5;
 
 std::vector<WeatherRow> MakeWeatherTable() {
   std::vector<WeatherRow> t;
@@ -32,6 +37,7 @@ std::vector<WeatherRow> MakeWeatherTable() {
     // rarer the faster; fog lights almost never.
     r.wipers_intermittent = 0.04, r.wipers_low = 0.015, r.wipers_high = 0.005;
     r.fog_lights = 0.02;
+    r.outside_temp_c = 18;
     t.push_back(r);
   }
   {
@@ -55,6 +61,7 @@ std::vector<WeatherRow> MakeWeatherTable() {
     // In rain wipers run, faster in harder rain; some use fog lights in heavy rain.
     r.wipers_intermittent = 0.30, r.wipers_low = 0.35, r.wipers_high = 0.20;
     r.fog_lights = 0.08;
+    r.outside_temp_c = 11;
     t.push_back(r);
   }
   {
@@ -84,6 +91,34 @@ std::vector<WeatherRow> MakeWeatherTable() {
     // half the drivers use fog lights (the law: visibility under 100 m).
     r.wipers_intermittent = 0.12, r.wipers_low = 0.05, r.wipers_high = 0.01;
     r.fog_lights = 0.45;
+    r.outside_temp_c = 7;
+    t.push_back(r);
+  }
+  {
+    WeatherRow r;
+    r.weather = Weather::kSnow;
+    r.word = "snow";
+    r.synonyms = {"snowy", "snowing", "snowfall"};
+    r.said = {"snow", "snowy", "snowing", "snow-covered", "icy"};
+    r.decel_ftps2 = kSnowDecelFtps2;
+    r.limit_fraction = kSnowLimitFraction;
+    r.cap_words = "half";
+    r.surface = "snow-covered road";
+    r.surface_is = "snow covers the road";
+    // Falling snow hides the distance less than fog: a few hundred metres.
+    r.typical_visibility_m = 250;
+    r.white_cover = true;
+    r.it_is = "snowing";
+    r.taken_as = "snowy";
+    r.in_weather = "in snow";
+    r.among_drivers = "in snow";
+    r.scene_answer = "It's snowing and the road is covered";
+    r.heard = {"snowing", "snowy", "icy"};
+    // Snow sticks to the glass: wipers run in most snowfall, slower than in
+    // rain; fog lights somewhat more often than in rain.
+    r.wipers_intermittent = 0.35, r.wipers_low = 0.30, r.wipers_high = 0.10;
+    r.fog_lights = 0.15;
+    r.outside_temp_c = -3;
     t.push_back(r);
   }
   for (size_t i = 0; i < t.size(); ++i) t[i].index = static_cast<int>(i);

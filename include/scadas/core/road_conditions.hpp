@@ -14,9 +14,9 @@
 
 namespace scadas {
 
-// A weather is known when it has a row in the table. Rows past the enum's
-// named weathers are the table's own (snow): readers go by their row's
-// properties, never by a name, so a new weather needs no new enumerator.
+// A weather is known when it has a row in the table. Readers go by the
+// row's properties (its friction, whether it veils the view or lies white on
+// the ground), never by its name: a new weather is an enumerator and a row.
 struct WeatherRow {
   Weather weather = Weather::kUnknown;
   int index = 0;          // position in every per-weather vector (0..WeatherCount()-1)
@@ -52,6 +52,8 @@ struct WeatherRow {
 
   // The car's signals in this weather (the scene belief): P(on | weather).
   double wipers_intermittent = 0, wipers_low = 0, wipers_high = 0, fog_lights = 0;
+  // The outside air in it, for the simulated car's thermometer (a mild season).
+  double outside_temp_c = 18;
 
   bool Slippery() const { return !surface.empty(); }
 };

@@ -16,7 +16,7 @@
 namespace scadas {
 
 enum class RoadType { kUnknown, kHighway, kUrban };
-enum class Weather { kUnknown, kClear, kRain, kFog };
+enum class Weather { kUnknown, kClear, kRain, kFog, kSnow };
 enum class Light { kUnknown, kDay, kNight };
 enum class Traffic { kUnknown, kLight, kModerate, kHeavy };
 

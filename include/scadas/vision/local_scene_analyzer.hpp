@@ -87,6 +87,7 @@ struct SceneSignals {
   double light_halo = 0;     // ring around the brightest pixels against them: high in fog
   double far_contrast =
       0;  // (p90 - p10) / (p90 + p10) of the band at the horizon: a veil lowers it
+  double white_ground = 0;  // bottom quarter's share as bright as the frame's brightest, colourless
   bool night = false;
   bool featureless = false;
   // The weather classifier's view (vision/weather_model.hpp).

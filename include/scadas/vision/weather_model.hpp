@@ -57,9 +57,14 @@ const WeatherModel& DefaultWeatherModel();
 // wet one, whatever the classifier learned, so it may not prefer clear over
 // rain by more than this evidence allows; and fog, which would veil the
 // distance and the sky, is unlikely where both show (issue 25).
+//
+// And snow on the road shows as white ground in front of the car
+// (SceneSignals::white_ground): without it a white-cover weather (snow) is
+// held to the little the evidence allows.
 struct ClearAirEvidence {
-  double dry = 0;       // 0..1: colour or blue sky (sun-lit, unveiled)
-  double open_air = 0;  // 0..1: blue sky and a horizon that keeps its contrast
+  double dry = 0;          // 0..1: colour or blue sky (sun-lit, unveiled)
+  double open_air = 0;     // 0..1: blue sky and a horizon that keeps its contrast
+  double white_cover = 0;  // 0..1: white, colourless ground before the car
 };
 
 // Where each cue starts and stops counting (ramps from lo to hi). Chosen on
@@ -70,12 +75,15 @@ struct ClearAirParams {
   double colour_lo = 0.15, colour_hi = 0.22;      // mean saturation (balanced)
   double contrast_lo = 0.25, contrast_hi = 0.45;  // far_contrast at the horizon
   double fog_cut = 0.9;  // share of fog's probability open air takes away at most
+  double white_lo = 0.15, white_hi = 0.4;  // white_ground share of the nearest ground
+  double white_floor = 0.1;  // share of a white-cover weather kept with no white ground
 };
 
 ClearAirEvidence MeasureClearAir(const SceneSignals& s, const ClearAirParams& params = {});
 // The classifier's probabilities held to the evidence: clear at most
-// 1 / (1 - dry) times as likely as rain (no bound at dry = 1), and fog cut by
-// open air. Mass taken from clear goes to rain, mass taken from fog to clear.
+// 1 / (1 - dry) times as likely as rain (no bound at dry = 1), fog cut by
+// open air, snow cut without white cover. Mass taken from clear goes to
+// rain, from fog to clear, from snow to the rest in proportion.
 WeatherProbabilities HoldToClearAir(const WeatherProbabilities& p, const ClearAirEvidence& e,
                                     const ClearAirParams& params = {});
 
