@@ -157,7 +157,8 @@ TEST(BeliefAgent, WipersRunningOutweighACameraReadingClearAt095AndTheReplySaysWh
   const int wet_mph = RecommendSpeed(wet, *start, policy).speed_mph;
   for (const char* wipers : {"off", "low"}) {
     CameraCar car(*start);
-    ASSERT_TRUE(car.SetSignals({{"wipers", wipers}, {"fog_lights", false}}).ok());
+    ASSERT_TRUE(
+        car.SetSignals({{"wipers", wipers}, {"fog_lights", false}, {"outside_temp_c", 12}}).ok());
     Agent agent(MakeLocalModules(), &car, &vision, AgentOptions{});
     car.Drive("hw_south", 300, View(RoadType::kHighway, Weather::kRain, 0), 8);
     TurnTrace t = agent.RunTurn({kAsk, std::nullopt, std::nullopt});

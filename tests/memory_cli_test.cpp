@@ -189,7 +189,7 @@ TEST_F(MemoryCli, AuditStatsAndRebuildIndex) {
             0u);
   Outcome text = Scadas("--memory " + db_ + " memory audit");
   EXPECT_NE(text.out.find("modified"), std::string::npos);
-  EXPECT_NE(Scadas("--memory " + db_ + " memory audit --weather snow").code, 0);
+  EXPECT_NE(Scadas("--memory " + db_ + " memory audit --weather hail").code, 0);
 
   fs::remove(db_ + ".faiss");
   Outcome stats = Scadas("--memory " + db_ + " memory stats --json");

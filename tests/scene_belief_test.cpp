@@ -197,12 +197,15 @@ TEST(SceneBelief, HearsTheDriversWeatherAnswerAndNothingElse) {
 
 // ---- The car's own signals as evidence ----
 
+// The wipers on an autumn day (12 C: too warm for snow, which the
+// thermometer rules out).
 CarSignals Wiping(Wipers w) {
   CarSignals s;
   s.wipers = w;
   s.wipers_auto = false;
   s.fog_lights = false;
   s.headlights = false;
+  s.outside_temp_c = 12;
   return s;
 }
 
@@ -215,8 +218,10 @@ TEST(SceneBelief, WipersOnOutweighAConfidentClearCameraAndSayWhy) {
   EXPECT_GT(s.camera_weather.Of(Weather::kClear),
             0.95);  // the camera's own reading is kept and shown
   ASSERT_TRUE(s.signals_likelihood);
-  EXPECT_GT(s.signals_likelihood->Of(Weather::kRain), 0.8);
+  EXPECT_LT(s.signals_likelihood->Of(Weather::kClear), 0.05);
+  EXPECT_GT(s.signals_likelihood->Of(Weather::kRain), 2 * s.signals_likelihood->Of(Weather::kFog));
   EXPECT_GE(s.weather.Of(Weather::kRain), b.params().plausible);
+  EXPECT_LT(s.weather.Of(Weather::kSnow), 0.01);  // 12 C
   const SceneFacts planned = b.WorstPlausible(Highway());
   EXPECT_EQ(planned.weather, Weather::kRain);
   EXPECT_LT(RecommendSpeed(planned, Highway()).speed_mph,
@@ -251,7 +256,9 @@ TEST(SceneBelief, WipersOffProveNothing) {
     off.Observe(Frame(i * 0.5, Weather::kRain, 0.7, std::nullopt));
     unknown.Observe(Frame(i * 0.5, Weather::kRain, 0.7, std::nullopt));
   }
-  off.ObserveSignals(Wiping(Wipers::kOff));
+  CarSignals wipers_off = Wiping(Wipers::kOff);
+  wipers_off.outside_temp_c.reset();  // the thermometer is evidence of its own (snow)
+  off.ObserveSignals(wipers_off);
   EXPECT_DOUBLE_EQ(off.Snapshot().weather.Of(Weather::kRain),
                    unknown.Snapshot().weather.Of(Weather::kRain));
   EXPECT_FALSE(off.Snapshot().signals_likelihood);
@@ -312,6 +319,7 @@ TEST(SceneBelief, HeadlightsAreCarriedButNotWeighed) {
       without.Observe(Frame(i * 0.5, Weather::kClear, 0.8, std::nullopt, light));
     }
     CarSignals s = Wiping(Wipers::kOff);
+    s.outside_temp_c.reset();  // the thermometer is evidence of its own (snow)
     s.headlights = true;
     with.ObserveSignals(s);
     EXPECT_DOUBLE_EQ(with.Snapshot().weather.Of(Weather::kFog),
@@ -320,6 +328,24 @@ TEST(SceneBelief, HeadlightsAreCarriedButNotWeighed) {
     EXPECT_EQ(with.Snapshot().signals.headlights, true);  // shown all the same
     EXPECT_EQ(with.WorstPlausible(Highway()).weather, without.WorstPlausible(Highway()).weather);
   }
+}
+
+TEST(SceneBelief, WipersInFreezingAirAllowForASnowCoveredRoad) {
+  SceneBelief b;
+  for (int i = 0; i < 12; ++i) b.Observe(Frame(i * 0.5, Weather::kClear, 0.95, std::nullopt));
+  CarSignals cold = Wiping(Wipers::kLow);
+  cold.outside_temp_c = -2;
+  b.ObserveSignals(cold);
+  EXPECT_GE(b.Snapshot().weather.Of(Weather::kSnow), b.params().plausible);
+  const SceneFacts planned = b.WorstPlausible(Highway());
+  EXPECT_EQ(planned.weather, Weather::kSnow);
+  // Half the limit at most on packed snow, below the wet road's two thirds.
+  EXPECT_LE(RecommendSpeed(planned, Highway()).speed_mph, 0.5 * 65);
+  // The same wipers without a thermometer leave snow plausible too; at 12 C it is not.
+  CarSignals warm = cold;
+  warm.outside_temp_c = 12;
+  b.ObserveSignals(warm);
+  EXPECT_EQ(b.WorstPlausible(Highway()).weather, Weather::kRain);
 }
 
 TEST(SceneBelief, TheDriversWordAndGivenFactsOverrideTheSignals) {

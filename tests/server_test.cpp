@@ -410,7 +410,7 @@ TEST_F(ServerTest, MemoryAuditListsTheDriversDecisions) {
   ASSERT_EQ(j["count"], 1) << a.body;
   EXPECT_EQ(j["entries"][0]["decision"], "accepted");
   EXPECT_TRUE(j["entries"][0]["executed"].get<bool>());
-  ExpectErrorShape(Get("/api/memory/audit?weather=snow"), 400, "invalid_request_error");
+  ExpectErrorShape(Get("/api/memory/audit?weather=hail"), 400, "invalid_request_error");
   ExpectErrorShape(Get("/api/memory/audit?limit=abc"), 400, "invalid_request_error");
   EXPECT_EQ(Get("/api/memory/audit?weather=fog").Json()["count"], 0);
   server_.reset();

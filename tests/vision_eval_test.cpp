@@ -15,6 +15,7 @@
 
 #include "scadas/agent/frame_plan.hpp"
 #include "scadas/core/realdata.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/sim/camera_renderer.hpp"
 
 namespace scadas {
@@ -62,27 +63,27 @@ class VisionEvalCli : public ::testing::Test {
     std::ofstream(dir_ / "mine" / "LABELS.csv") << "file,weather,note\n"
                                                    "a.jpg,clear,\n"
                                                    "b.jpg,fog,\n"
-                                                   "c.jpg,snow,\"a white road, \"\"snow\"\"\"\n";
+                                                   "c.jpg,sand,\"a sandstorm, \"\"sand\"\"\"\n";
   }
   void TearDown() override { fs::remove_all(dir_); }
   fs::path dir_;
 };
 
-TEST_F(VisionEvalCli, ASnowRowIsUnscoredAndEveryImageIsWritten) {
+TEST_F(VisionEvalCli, ASandRowIsUnscoredAndEveryImageIsWritten) {
   const fs::path csv = dir_ / "out.csv";
   CliResult r = Scadas("vision eval --json --labels " + (dir_ / "mine" / "LABELS.csv").string() +
                        " --per-image " + csv.string());
   ASSERT_EQ(r.code, 0) << r.out;
   nlohmann::json j = nlohmann::json::parse(r.out);
   EXPECT_EQ(j["frames"], 3);
-  EXPECT_EQ(j["weather"]["total"], 2);  // the snow row is not scored
+  EXPECT_EQ(j["weather"]["total"], 2);  // the sand row is not scored (no such weather)
   EXPECT_EQ(j["unscored"]["frames"], 1);
-  EXPECT_EQ(j["unscored"]["labels"]["snow"], 1);
+  EXPECT_EQ(j["unscored"]["labels"]["sand"], 1);
   ASSERT_EQ(j["images"].size(), 3u);
-  const nlohmann::json& snow = j["images"][2];
-  EXPECT_EQ(snow["truth"], "snow");
-  EXPECT_FALSE(snow["scored"].get<bool>());
-  EXPECT_EQ(snow["source"], "mine");
+  const nlohmann::json& sand = j["images"][2];
+  EXPECT_EQ(sand["truth"], "sand");
+  EXPECT_FALSE(sand["scored"].get<bool>());
+  EXPECT_EQ(sand["source"], "mine");
   for (const auto& img : j["images"]) {
     for (const char* k :
          {"file", "answer", "weather_p", "confidence", "novelty", "unsure", "plan"}) {
@@ -97,17 +98,15 @@ TEST_F(VisionEvalCli, ASnowRowIsUnscoredAndEveryImageIsWritten) {
   std::vector<std::string> rows;
   for (std::string l; std::getline(in, l);) rows.push_back(l);
   ASSERT_EQ(rows.size(), 4u);
-  EXPECT_EQ(rows[0].rfind("source,file,time_s,truth,scored,answer,p_clear,p_rain,p_fog,confidence,"
-                          "novelty,unsure,plan_weather",
-                          0),
-            0u)
-      << rows[0];
-  EXPECT_NE(rows[3].find(",snow,0,"), std::string::npos) << rows[3];
+  std::string header = "source,file,time_s,truth,scored,answer,";
+  for (const std::string& w : WeatherWords()) header += "p_" + w + ",";  // one a weather
+  EXPECT_EQ(rows[0].rfind(header + "confidence,novelty,unsure,plan_weather", 0), 0u) << rows[0];
+  EXPECT_NE(rows[3].find(",sand,0,"), std::string::npos) << rows[3];
 
   CliResult text = Scadas("vision eval --labels " + (dir_ / "mine" / "LABELS.csv").string());
   ASSERT_EQ(text.code, 0) << text.out;
   EXPECT_NE(text.out.find("unscored: 1"), std::string::npos) << text.out;
-  EXPECT_NE(text.out.find("c.jpg: snow"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("c.jpg: sand"), std::string::npos) << text.out;
   EXPECT_NE(text.out.find("dangerous misses"), std::string::npos) << text.out;
 }
 

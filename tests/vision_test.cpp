@@ -14,8 +14,8 @@
 #include <opencv2/imgproc.hpp>
 #include <sstream>
 
-#include "scadas/core/road_conditions.hpp"
 #include "scadas/core/realdata.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/sim/camera_renderer.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
 #include "scadas/vision/vision_eval.hpp"

@@ -396,9 +396,10 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
   std::vector<double> nov;
   for (const WeatherSample& s : train) nov.push_back(Novelty(m, s.x));
   m.soft_novelty = std::max(1.0, Quantile(nov, 0.95));
-  // Unsure from 2.5x the 95th percentile (a colour chart is 2.7x), and never
-  // on a frame it was fitted on.
-  m.max_novelty = std::max(2.5 * m.soft_novelty, 1.1 * *std::max_element(nov.begin(), nov.end()));
+  // Unsure from 2.5x the 95th percentile (a colour chart is 2.7x), and not
+  // on the frames it was fitted on but for the odd few (0.1 %): one far-out
+  // jittered copy must not widen what counts as a road for everything.
+  m.max_novelty = std::max(2.5 * m.soft_novelty, 1.1 * Quantile(nov, 0.999));
   m.provenance = {{"train_samples", train.size()},
                   {"calibration_samples", calibration.size()},
                   {"calibration_log_loss", best_loss},

@@ -131,6 +131,11 @@ void SceneBelief::Recombine() {
     // The signal is a state of now, weighed once on the camera's belief of
     // now: it neither compounds frame by frame nor fades while it holds.
     p_[i] = weigh ? (trust * cam_[i] + (1 - trust) / n) * l[i] : cam_[i];
+    // The thermometer rules out what cannot fall in air this warm (snow),
+    // on its own: it is no evidence among the others (a warm day says
+    // nothing of rain or fog), so it does not open the camera to them.
+    const std::optional<double>& temp = signals_.outside_temp_c;
+    if (temp && *temp > WeatherTable()[i].max_temp_c) p_[i] *= params_.too_warm_factor;
   }
   Normalise(&p_);
 }

@@ -119,6 +119,7 @@ std::vector<WeatherRow> MakeWeatherTable() {
     r.wipers_intermittent = 0.35, r.wipers_low = 0.30, r.wipers_high = 0.10;
     r.fog_lights = 0.15;
     r.outside_temp_c = -3;
+    r.max_temp_c = 4;  // wet snow falls up to about 4 C and melts on a road above it
     t.push_back(r);
   }
   for (size_t i = 0; i < t.size(); ++i) t[i].index = static_cast<int>(i);

@@ -80,6 +80,9 @@ struct BeliefParams {
   // A rain sensor wipes only for water on the glass: a dry-weather wipe is
   // this much rarer than a driver's.
   double wipers_auto_dry_factor = 0.3;
+  // A weather in air warmer than its row's max_temp_c (snow above 4 C) keeps
+  // this share of its probability.
+  double too_warm_factor = 0.01;
   // Headlights are carried but not weighed: at night everyone has them on,
   // by day many drive with them always (habit, automatic lights under a
   // dark sky): at most a 1.2-1.3 nudge toward rain or fog, which on a

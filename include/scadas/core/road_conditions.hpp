@@ -54,6 +54,9 @@ struct WeatherRow {
   double wipers_intermittent = 0, wipers_low = 0, wipers_high = 0, fog_lights = 0;
   // The outside air in it, for the simulated car's thermometer (a mild season).
   double outside_temp_c = 18;
+  // The warmest air it happens in (snow: a little above freezing); a car's
+  // thermometer reading above it all but rules the weather out.
+  double max_temp_c = 99;
 
   bool Slippery() const { return !surface.empty(); }
 };
