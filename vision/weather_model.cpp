@@ -84,8 +84,7 @@ const std::vector<std::string>& WeatherFeatureNames() {
       "sky_saturation", "blue_sky",       "saturation",   "dark_channel",  "airlight",
       "contrast",       "log_visibility", "streaks",      "road_vertical", "mirror_corr",
       "road_glare",     "fine_detail",    "sky_luma_std", "light_halo",    "mean_luma",
-      "top_luma",       "edge_density",   "night",        "rain_score",    "fog_score",
-      "white_ground"};
+      "top_luma",       "edge_density",   "night",        "rain_score",    "fog_score"};
   return names;
 }
 
@@ -96,8 +95,7 @@ std::vector<double> WeatherFeatures(const SceneSignals& s) {
           s.road_vertical, s.mirror_corr, s.road_glare, s.fine_detail, s.sky_luma_std, s.light_halo,
           s.mean_luma / 255, s.top_luma / 255, s.edge_density, s.night ? 1.0 : 0.0,
           // The hand-set scores of earlier versions: thresholds in one number.
-          std::clamp(s.rain_score, -10.0, 10.0), std::clamp(s.fog_score, -10.0, 10.0),
-          s.white_ground};
+          std::clamp(s.rain_score, -10.0, 10.0), std::clamp(s.fog_score, -10.0, 10.0)};
 }
 
 std::vector<double> RawProbabilities(const WeatherModel& m, const std::vector<double>& x,
@@ -140,16 +138,17 @@ WeatherCall ClassifyWeather(const WeatherModel& m, const SceneSignals& s, bool f
   // By day a clear call must be backed by what only clear air shows; the
   // rendered night frames are the model's own, and a night photo has no sky
   // colour to read.
-  if (!c.unsure && !s.night) {
-    c.clear_air = MeasureClearAir(s);
-    c.p = HoldToClearAir(c.p, c.clear_air);
-  }
+  if (!s.night) c.clear_air = MeasureClearAir(s);
+  if (!c.unsure && !s.night) c.p = HoldToClearAir(c.p, c.clear_air);
   if (c.unsure) {
     // Keep a trace of the evidence, but close to flat: the belief downstream
     // should not move much on this frame.
     const double keep = 0.25;
     const double flat = 1.0 / static_cast<double>(c.p.p.size());
     for (double& v : c.p.p) v = keep * v + (1 - keep) * flat;
+    // Whatever the frame is, white ground shows by day: without it, flat
+    // is no reason to plan for a snow-covered road.
+    if (!s.night) c.p = HoldToWhiteCover(c.p, c.clear_air);
     c.weather = Weather::kUnknown;
     c.confidence = 0.2;
   } else {
@@ -178,19 +177,9 @@ ClearAirEvidence MeasureClearAir(const SceneSignals& s, const ClearAirParams& k)
   return e;
 }
 
-WeatherProbabilities HoldToClearAir(const WeatherProbabilities& p, const ClearAirEvidence& e,
-                                    const ClearAirParams& k) {
+WeatherProbabilities HoldToWhiteCover(const WeatherProbabilities& p, const ClearAirEvidence& e,
+                                      const ClearAirParams& k) {
   WeatherProbabilities q = p;
-  double& clear = q.p[WeatherIndex(Weather::kClear)];
-  double& rain = q.p[WeatherIndex(Weather::kRain)];
-  // Open air rules out a veil before the view: a veiling weather's (fog's)
-  // probability goes to clear.
-  for (const WeatherRow& w : WeatherTable()) {
-    if (!w.veils_view) continue;
-    const double taken = q.p[w.index] * k.fog_cut * e.open_air;
-    q.p[w.index] -= taken;
-    clear += taken;
-  }
   // A road under snow shows white ground before the car: without it, a
   // white-cover weather keeps only the share the evidence allows, and the
   // rest goes back to the others in their own proportions (the model's
@@ -204,6 +193,22 @@ WeatherProbabilities HoldToClearAir(const WeatherProbabilities& p, const ClearAi
     for (double& v : q.p) v *= scale;
     q.p[w.index] = kept;
   }
+  return q;
+}
+
+WeatherProbabilities HoldToClearAir(const WeatherProbabilities& p, const ClearAirEvidence& e,
+                                    const ClearAirParams& k) {
+  WeatherProbabilities q = HoldToWhiteCover(p, e, k);
+  double& clear = q.p[WeatherIndex(Weather::kClear)];
+  double& rain = q.p[WeatherIndex(Weather::kRain)];
+  // Open air rules out a veil before the view: a veiling weather's (fog's)
+  // probability goes to clear.
+  for (const WeatherRow& w : WeatherTable()) {
+    if (!w.veils_view) continue;
+    const double taken = q.p[w.index] * k.fog_cut * e.open_air;
+    q.p[w.index] -= taken;
+    clear += taken;
+  }
   if (e.dry < 1) {
     const double most = 1 / (1 - e.dry);  // clear : rain at most
     if (clear > most * rain) {
@@ -215,7 +220,7 @@ WeatherProbabilities HoldToClearAir(const WeatherProbabilities& p, const ClearAi
   return q;
 }
 
-Result<WeatherModel> WeatherModel::FromJson(const nlohmann::json& j) {
+Result<WeatherModel> WeatherModel::FromJson(const nlohmann::json& j, bool partial) {
   WeatherModel m;
   try {
     m.features = j.at("features").get<std::vector<std::string>>();
@@ -249,7 +254,7 @@ Result<WeatherModel> WeatherModel::FromJson(const nlohmann::json& j) {
                                        " does not have one value per feature");
       }
     }
-    for (int k = 0; k < classes; ++k) {
+    for (int k = 0; k < classes && !partial; ++k) {
       if (!seen[k]) {
         return Status::InvalidArgument("weather model: no class for " +
                                        std::string(ToString(WeatherOfClass(k))) + "; retrain it");
@@ -313,6 +318,15 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
     }
     wsum += s.weight;
   }
+  const WeatherModel* base = o.keep;
+  if (base && (base->features != WeatherFeatureNames() || base->mean.size() != n)) {
+    return Status::InvalidArgument("the model to keep was trained on other features");
+  }
+  // A class of the kept model stays as it was (the same standardisation,
+  // weights, temperature and novelty): only the table's new weathers are fitted.
+  auto kept = [base](int k) {
+    return base && k < static_cast<int>(base->weights.size()) && !base->weights[k].empty();
+  };
   WeatherModel m;
   m.features = WeatherFeatureNames();
   m.mean.assign(n, 0);
@@ -324,6 +338,10 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
     for (size_t j = 0; j < n; ++j) m.scale[j] += s.weight * std::pow(s.x[j] - m.mean[j], 2) / wsum;
   }
   for (double& v : m.scale) v = std::max(std::sqrt(v), kScaleFloor);
+  if (base) {
+    m.mean = base->mean;
+    m.scale = base->scale;
+  }
   std::vector<std::vector<double>> z, zl;  // for the novelty, for the logits
   for (const WeatherSample& s : train) {
     z.push_back(Standardise(m, s.x));
@@ -334,6 +352,11 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
   m.weights.assign(classes, std::vector<double>(n, 0));
   m.class_mean.assign(classes, {});
   m.class_scale.assign(classes, {});
+  for (int k = 0; k < classes; ++k) {
+    if (!kept(k)) continue;
+    m.bias[k] = base->bias[k];
+    m.weights[k] = base->weights[k];
+  }
 
   // Full-batch gradient descent on the weighted, ridge-penalised log loss:
   // convex, so deterministic and independent of the sample order.
@@ -349,6 +372,7 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
       }
     }
     for (int k = 0; k < classes; ++k) {
+      if (kept(k)) continue;
       m.bias[k] -= o.learning_rate * gb[k];
       for (size_t j = 0; j < n; ++j) {
         m.weights[k][j] -= o.learning_rate * (gw[k][j] + o.l2 * m.weights[k][j]);
@@ -369,10 +393,15 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
       best_t = t;
     }
   }
-  m.temperature = best_t;
+  m.temperature = base ? base->temperature : best_t;
 
   // Novelty: each class's spread in the standardised space.
   for (int k = 0; k < classes; ++k) {
+    if (kept(k)) {
+      m.class_mean[k] = base->class_mean[k];
+      m.class_scale[k] = base->class_scale[k];
+      continue;
+    }
     std::vector<double> mu(n, 0), var(n, 0);
     double ws = 0;
     for (size_t i = 0; i < train.size(); ++i) {
@@ -400,11 +429,23 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
   // on the frames it was fitted on but for the odd few (0.1 %): one far-out
   // jittered copy must not widen what counts as a road for everything.
   m.max_novelty = std::max(2.5 * m.soft_novelty, 1.1 * Quantile(nov, 0.999));
+  if (base) {  // what counts as a road stays as it was
+    m.soft_novelty = base->soft_novelty;
+    m.max_novelty = base->max_novelty;
+  }
   m.provenance = {{"train_samples", train.size()},
                   {"calibration_samples", calibration.size()},
                   {"calibration_log_loss", best_loss},
                   {"l2", o.l2},
                   {"iterations", o.iterations}};
+  if (base) {
+    nlohmann::json classes_kept = nlohmann::json::array();
+    for (int k = 0; k < classes; ++k) {
+      if (kept(k)) classes_kept.push_back(ToString(WeatherOfClass(k)));
+    }
+    m.provenance["kept_classes"] = classes_kept;
+    m.provenance["kept_from"] = base->provenance;
+  }
   return m;
 }
 

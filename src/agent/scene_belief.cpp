@@ -126,11 +126,11 @@ void SceneBelief::Recombine() {
   // Wipers or fog lights are direct evidence the camera may have missed:
   // its confidence does not veto them.
   const double trust = std::clamp(params_.camera_trust, 0.0, 1.0);
-  const double n = static_cast<double>(cam_.size());
+  const std::vector<double> unseen = Flat(signals_.outside_temp_c);
   for (size_t i = 0; i < cam_.size(); ++i) {
     // The signal is a state of now, weighed once on the camera's belief of
     // now: it neither compounds frame by frame nor fades while it holds.
-    p_[i] = weigh ? (trust * cam_[i] + (1 - trust) / n) * l[i] : cam_[i];
+    p_[i] = weigh ? (trust * cam_[i] + (1 - trust) * unseen[i]) * l[i] : cam_[i];
     // The thermometer rules out what cannot fall in air this warm (snow),
     // on its own: it is no evidence among the others (a warm day says
     // nothing of rain or fog), so it does not open the camera to them.
@@ -142,7 +142,8 @@ void SceneBelief::Recombine() {
 
 void SceneBelief::Widen(const std::string& why) {
   const double w = params_.widen;
-  for (double& p : cam_) p = (1 - w) * p + w / static_cast<double>(cam_.size());
+  const std::vector<double> unseen = Flat();
+  for (size_t i = 0; i < cam_.size(); ++i) cam_[i] = (1 - w) * cam_[i] + w * unseen[i];
   p_night_ = (1 - w) * p_night_ + w / 2;
   vis_.clear();
   frames_ = 0;
@@ -185,7 +186,12 @@ void SceneBelief::Observe(const FrameEvidence& e) {
   // Sticky transitions: a change is possible but rare between two frames.
   const int n = WeatherCount();
   std::vector<double> prior(n);
-  for (int i = 0; i < n; ++i) prior[i] = cam_[i] * (1 - hop) + (1 - cam_[i]) * hop / (n - 1);
+  // The hop goes to each other weather as readily as a belief that has seen
+  // nothing takes it (Flat: snow a tenth as readily).
+  const std::vector<double> unseen = Flat(signals_.outside_temp_c);
+  for (int i = 0; i < n; ++i) {
+    prior[i] = cam_[i] * (1 - hop) + (1 - cam_[i]) * hop * unseen[i] / (1 - unseen[i]);
+  }
   const double flat = 1.0 / n;
   bool evidence = false;  // a flat frame is no evidence either
   for (int i = 0; i < n; ++i) evidence = evidence || std::abs(e.weather_p.p[i] - flat) >= 1e-9;

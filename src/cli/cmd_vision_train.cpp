@@ -8,7 +8,9 @@
 #include <fstream>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
+#include "scadas/core/file_bytes.hpp"
 #include "scadas/core/road_conditions.hpp"
 #include "scadas/sim/camera_renderer.hpp"
 #include "scadas/vision/vision_eval.hpp"
@@ -84,6 +86,11 @@ CLI::App* AddVisionTrain(CLI::App* vision, const std::shared_ptr<TrainCli>& o) {
   train->add_option("--per-cell", o->per_cell, "Rendered day frames per scenario and weather")
       ->check(CLI::Range(4, 400))
       ->capture_default_str();
+  train
+      ->add_option("--keep", o->keep,
+                   "A model whose weathers stay exactly as they are: only the table's weathers "
+                   "it lacks are fitted (how a new weather is added)")
+      ->check(CLI::ExistingFile);
   return train;
 }
 
@@ -117,11 +124,24 @@ int RunVisionTrain(const GlobalOptions& g, const TrainCli& o) {
   for (vision::WeatherSample& s : real_cal) {
     if (s.source.find("jittered") != std::string::npos) cal.push_back(std::move(s));
   }
-  Result<vision::WeatherModel> m = vision::TrainWeatherModel(train, cal);
+  vision::TrainOptions options;
+  std::optional<vision::WeatherModel> keep;
+  if (!o.keep.empty()) {
+    Result<std::string> text = ReadFileBytes(o.keep);
+    if (!text.ok()) return Fail(text.status().message());
+    const nlohmann::json j = nlohmann::json::parse(*text, nullptr, false);
+    if (j.is_discarded()) return Fail(o.keep + ": not JSON");
+    Result<vision::WeatherModel> base = vision::WeatherModel::FromJson(j, /*partial=*/true);
+    if (!base.ok()) return Fail(o.keep + ": " + base.status().message());
+    keep = std::move(*base);
+    options.keep = &*keep;
+  }
+  Result<vision::WeatherModel> m = vision::TrainWeatherModel(train, cal, options);
   if (!m.ok()) return Fail(m.status().message());
   m->provenance["command"] = "scadas vision train --labels" + labels_words + " --split " + o.split +
                              " --out " + o.out + " --per-cell " + std::to_string(o.per_cell) +
-                             " --real-weight " + std::to_string(o.real_weight);
+                             " --real-weight " + std::to_string(o.real_weight) +
+                             (o.keep.empty() ? "" : " --keep " + o.keep);
   m->provenance["rendered_train"] = {{"day_indexes", {kTrainDay, kTrainDay + o.per_cell - 1}},
                                      {"night_indexes", {kTrainNight, kTrainNight + n_night - 1}},
                                      {"jittered_copies", 1}};

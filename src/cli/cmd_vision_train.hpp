@@ -16,6 +16,7 @@ struct TrainCli {
   std::string out;
   int per_cell = 40;       // rendered day frames per scenario x weather
   double real_weight = 3;  // a real photo counts for this many rendered frames
+  std::string keep;        // a model whose classes stay as they are ("" : fit them all)
 };
 
 CLI::App* AddVisionTrain(CLI::App* vision, const std::shared_ptr<TrainCli>& o);

@@ -108,6 +108,7 @@ std::vector<WeatherRow> MakeWeatherTable() {
     // Falling snow hides the distance less than fog: a few hundred metres.
     r.typical_visibility_m = 250;
     r.white_cover = true;
+    r.unseen_weight = 0.1;
     r.it_is = "snowing";
     r.taken_as = "snowy";
     r.in_weather = "in snow";

@@ -186,8 +186,19 @@ class SceneBelief {
   // and the belief (the camera's weighed with the car's signals) that every read uses.
   std::vector<double> cam_ = Flat();
   std::vector<double> p_ = Flat();
-  static std::vector<double> Flat() {
-    return std::vector<double>(WeatherCount(), 1.0 / WeatherCount());
+  // What a belief that has seen nothing holds: the rows' unseen_weight,
+  // normalised (clear, rain and fog alike; snow a tenth of one). With a
+  // thermometer reading cold enough for it, a weather is as ready as any.
+  static std::vector<double> Flat(std::optional<double> outside_temp_c = std::nullopt) {
+    std::vector<double> p;
+    double sum = 0;
+    for (const WeatherRow& r : WeatherTable()) {
+      const bool cold = outside_temp_c && *outside_temp_c <= r.max_temp_c;
+      p.push_back(cold ? 1.0 : r.unseen_weight);
+      sum += p.back();
+    }
+    for (double& v : p) v /= sum;
+    return p;
   }
   CarSignals signals_;
   double p_night_ = 0.5;

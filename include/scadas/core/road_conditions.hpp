@@ -41,6 +41,11 @@ struct WeatherRow {
   // It falls as white flakes and lies white on the ground and the road (snow):
   // what a camera sees of it.
   bool white_cover = false;
+  // How readily a belief that has seen nothing takes it as possible, against
+  // 1 for the others: less for a weather that shows itself (snow lies white
+  // by day, and the thermometer tells it), so that not knowing is never a
+  // reason to plan for it.
+  double unseen_weight = 1;
 
   // Words in replies.
   std::string_view it_is;               // "it is raining"

@@ -43,7 +43,9 @@ struct WeatherModel {
   double soft_novelty = 4, max_novelty = 12;
   nlohmann::json provenance;  // how it was trained (command, splits, figures)
 
-  static Result<WeatherModel> FromJson(const nlohmann::json& j);
+  // `partial`: a model of fewer weathers than the table (the one to keep
+  // when a weather is added); a missing class has no weights.
+  static Result<WeatherModel> FromJson(const nlohmann::json& j, bool partial = false);
   nlohmann::json ToJson() const;
 };
 
@@ -86,6 +88,11 @@ ClearAirEvidence MeasureClearAir(const SceneSignals& s, const ClearAirParams& pa
 // rain, from fog to clear, from snow to the rest in proportion.
 WeatherProbabilities HoldToClearAir(const WeatherProbabilities& p, const ClearAirEvidence& e,
                                     const ClearAirParams& params = {});
+// The snow part alone (also applied to unsure frames by day): a white-cover
+// weather keeps max(white_floor, white_cover) of its probability, the rest
+// going to the others in proportion.
+WeatherProbabilities HoldToWhiteCover(const WeatherProbabilities& p, const ClearAirEvidence& e,
+                                      const ClearAirParams& params = {});
 
 struct WeatherCall {
   WeatherProbabilities p;
@@ -93,7 +100,7 @@ struct WeatherCall {
   double confidence = 0;  // p of the call; when unsure, how little any call is worth
   double novelty = 0;
   bool unsure = false;
-  ClearAirEvidence clear_air;  // not applied at night, nor to unsure frames
+  ClearAirEvidence clear_air;  // not applied at night; to unsure frames only the white cover
 };
 
 // Probabilities before novelty and frame-quality handling (for training).
@@ -117,6 +124,10 @@ struct TrainOptions {
   double l2 = 0.002;  // ridge penalty on the (standardised) weights
   int iterations = 6000;
   double learning_rate = 0.5;
+  // A model to keep: its classes, standardisation, temperature and novelty
+  // bounds stay exactly as they are and only the table's weathers it lacks
+  // are fitted, so adding a weather changes nothing the others answered.
+  const WeatherModel* keep = nullptr;
 };
 
 // Fits the logistic weights on `train`, the temperature on `calibration`
