@@ -8,6 +8,8 @@
 #include <sstream>
 #include <vector>
 
+#include "scadas/core/road_conditions.hpp"
+
 namespace scadas {
 namespace {
 
@@ -150,10 +152,36 @@ std::vector<double> GridLimitsMph() {
   return out;
 }
 
-int Wetness(Weather w) { return w == Weather::kClear ? 0 : 1; }  // rain and fog both wet the road
+// b's surface is at least as slippery as a's: no more friction and no
+// looser cap (clear < rain = fog < snow), read from the table.
+bool AtLeastAsSlippery(Weather b, Weather a) {
+  const WeatherRow &rb = *FindWeather(b), &ra = *FindWeather(a);
+  return rb.decel_ftps2 <= ra.decel_ftps2 && rb.limit_fraction <= ra.limit_fraction;
+}
 
 // Issue 15 item 5: downtown (35 mph), fog with 60 m of visibility was
 // recommended 30 mph and rain with 400 m 20: fog read as safer than drizzle.
+// A snow-covered road: packed snow's friction (0.2 g) and half the limit
+// (the CDL manual: "reduce speed by a half, or more"), said as such.
+TEST(SpeedPolicy, ASnowCoveredRoadGetsHalfTheLimitAndSaysWhy) {
+  Telemetry highway = Road(65, RoadType::kHighway);
+  auto snow = RecommendSpeed(Scene(RoadType::kHighway, Weather::kSnow, 1000), highway);
+  auto rain = RecommendSpeed(Scene(RoadType::kHighway, Weather::kRain, 1000), highway);
+  EXPECT_TRUE(snow.wet);
+  EXPECT_EQ(snow.decel_ftps2, 6.4);
+  EXPECT_EQ(snow.speed_mph, 30);  // 65 / 2 = 32.5, down to a 5 step
+  EXPECT_EQ(rain.speed_mph, 40);  // two thirds
+  EXPECT_EQ(SpeedReason(snow, Scene(RoadType::kHighway, Weather::kSnow, 1000), Units::kImperial),
+            "snow covers the road, and braking takes longer, so I keep at least half below the 65 "
+            "MPH limit");
+  // With 100 m of visibility the sight distance binds, and on snow it is
+  // longer: 34.6 mph against 38.3 on a wet road, 30 against 35 in steps.
+  auto snow_near = RecommendSpeed(Scene(RoadType::kHighway, Weather::kSnow, 100), highway);
+  auto rain_near = RecommendSpeed(Scene(RoadType::kHighway, Weather::kRain, 100), highway);
+  EXPECT_EQ(snow_near.speed_mph, 30);
+  EXPECT_EQ(rain_near.speed_mph, 35);
+}
+
 TEST(SpeedPolicy, FogIsNeverFasterThanRainWithMoreVisibility) {
   Telemetry downtown = Road(35, RoadType::kUrban);
   auto fog = RecommendSpeed(Scene(RoadType::kUrban, Weather::kFog, 60), downtown);
@@ -170,7 +198,8 @@ TEST(SpeedPolicy, FogIsNeverFasterThanRainWithMoreVisibility) {
 // visibility never gets a higher speed; and every speed is a whole step of
 // the driver's unit, at most the limit.
 TEST(SpeedPolicy, LowerVisibilityOrWetterNeverGivesAHigherSpeedOverAGrid) {
-  const Weather weathers[] = {Weather::kClear, Weather::kRain, Weather::kFog};
+  std::vector<Weather> weathers;
+  for (const WeatherRow& r : WeatherTable()) weathers.push_back(r.weather);
   const double visibilities[] = {5,   10,  20,  30,  40,  50,  60,  80,   100,  120,
                                  150, 200, 250, 300, 400, 600, 800, 1000, 2000, 5000};
   int checked = 0, failures = 0;
@@ -204,7 +233,7 @@ TEST(SpeedPolicy, LowerVisibilityOrWetterNeverGivesAHigherSpeedOverAGrid) {
               for (const Point& a : pts) {
                 for (const Point& b : pts) {
                   // b is at least as severe as a: as wet or wetter, no more visibility.
-                  if (Wetness(b.w) < Wetness(a.w) || b.vis > a.vis) continue;
+                  if (!AtLeastAsSlippery(b.w, a.w) || b.vis > a.vis) continue;
                   ++checked;
                   if (b.mph <= a.mph + 1e-9) continue;
                   if (failures++ < 5) {

@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <numeric>
 #include <opencv2/core.hpp>
@@ -18,6 +19,7 @@
 #include "scadas/sim/camera_renderer.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
 #include "scadas/vision/vision_eval.hpp"
+#include "scadas/vision/weather_train.hpp"
 
 namespace scadas::vision {
 namespace {
@@ -242,6 +244,95 @@ TEST(WeatherModel, TrainingSeparatesClassesAndTheModelRoundTrips) {
   ASSERT_TRUE(back.ok()) << back.status().ToString();
   EXPECT_EQ(RawProbabilities(*back, held[0].x, 1), RawProbabilities(*m, held[0].x, 1));
   EXPECT_FALSE(WeatherModel::FromJson(nlohmann::json{{"features", {"x"}}}).ok());
+}
+
+// How a weather is added (vision train --keep): the kept classes, their
+// standardisation, temperature and novelty stay exactly as they were; only
+// the missing class is fitted.
+TEST(WeatherModel, AddingAWeatherKeepsTheOthersExactlyAsTheyWere) {
+  std::mt19937 rng(5);
+  std::normal_distribution<double> noise(0, 0.3);
+  const size_t n = WeatherFeatureNames().size();
+  std::vector<WeatherSample> train;
+  for (int i = 0; i < 400; ++i) {
+    WeatherSample s;
+    s.label = i % WeatherCount();
+    s.x.resize(n);
+    for (size_t j = 0; j < n; ++j) s.x[j] = noise(rng) + (static_cast<int>(j) == s.label);
+    train.push_back(s);
+  }
+  Result<WeatherModel> full = TrainWeatherModel(train, {});
+  ASSERT_TRUE(full.ok()) << full.status().ToString();
+  // The model as it was before the last row of the table existed.
+  nlohmann::json before = full->ToJson();
+  before["classes"].erase(before["classes"].size() - 1);
+  before["temperature"] = 1.7;
+  EXPECT_FALSE(WeatherModel::FromJson(before).ok());  // a shipped model must have every row
+  Result<WeatherModel> base = WeatherModel::FromJson(before, /*partial=*/true);
+  ASSERT_TRUE(base.ok()) << base.status().ToString();
+  TrainOptions keep;
+  keep.keep = &*base;
+  Result<WeatherModel> added = TrainWeatherModel(train, {}, keep);
+  ASSERT_TRUE(added.ok()) << added.status().ToString();
+  const int last = WeatherCount() - 1;
+  for (int k = 0; k < last; ++k) {
+    EXPECT_EQ(added->weights[k], base->weights[k]) << k;
+    EXPECT_EQ(added->bias[k], base->bias[k]) << k;
+    EXPECT_EQ(added->class_mean[k], base->class_mean[k]) << k;
+  }
+  EXPECT_EQ(added->mean, base->mean);
+  EXPECT_EQ(added->temperature, 1.7);
+  EXPECT_EQ(added->max_novelty, base->max_novelty);
+  EXPECT_FALSE(added->weights[last].empty());
+  // The new class is learned: its own samples are mostly called it.
+  int hit = 0, of = 0;
+  for (const WeatherSample& s : train) {
+    if (s.label != last) continue;
+    auto p = RawProbabilities(*added, s.x, added->temperature);
+    hit += std::max_element(p.begin(), p.end()) - p.begin() == last;
+    ++of;
+  }
+  EXPECT_GE(hit, of * 8 / 10);
+}
+
+// Snow as another camera would show it (jittered colour, exposure, blur,
+// crop, JPEG). The bar is snow or unsure, never clear; measured
+// 2026-12-25: 26 of 40 snow or unsure, 12 rain (a wet-road plan), 2 clear
+// (the model's snow class is fitted on one jittered copy a frame). These
+// figures may only get better.
+TEST(WeatherModel, SnowThroughAnotherCameraIsMostlySnowOrUnsure) {
+  int snow_or_unsure = 0, clear = 0, frames = 0;
+  for (int i = 1000; i < 1020; ++i) {
+    for (const char* scenario : {"highway", "downtown"}) {
+      Result<std::string> j = JitterFrame(Rendered(scenario, Weather::kSnow, i), 77 + i);
+      ASSERT_TRUE(j.ok());
+      SceneSignals sig;
+      Result<SceneAnalysis> a = AnalyzeFrame(*j, {}, &sig);
+      ASSERT_TRUE(a.ok());
+      ++frames;
+      clear += a->facts.weather == Weather::kClear;
+      snow_or_unsure += a->facts.weather == Weather::kSnow || a->unsure;
+    }
+  }
+  EXPECT_GE(snow_or_unsure, 26) << "of " << frames;
+  EXPECT_LE(clear, 2) << "of " << frames;
+}
+
+// DAWN's mist-013 (in its fog folder; its note: "looks like SNOW"): white
+// slush on the road under falling snow. Never read or planned as clear.
+TEST(WeatherModel, ARealSnowyRoadIsNeverReadClear) {
+  std::optional<fs::path> real = RealDataDir();
+  if (!real) GTEST_SKIP() << kNoRealData;
+  const fs::path photo = *real / "images" / "fog" / "dawn_mist-013.jpg";
+  if (!fs::exists(photo)) GTEST_SKIP() << "no " << photo << " here";
+  std::ifstream in(photo, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  SceneSignals s;
+  Result<SceneAnalysis> a = AnalyzeFrame(bytes, {}, &s);
+  ASSERT_TRUE(a.ok());
+  EXPECT_NE(a->facts.weather, Weather::kClear);
+  EXPECT_LT(a->weather_p.Of(Weather::kClear), 0.15);
+  EXPECT_GT(s.white_ground, 0.15);  // the white cover is seen
 }
 
 }  // namespace

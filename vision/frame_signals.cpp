@@ -93,7 +93,7 @@ WorkFrame MeasurePhotometry(const cv::Mat& src, int H, SceneSignals* s) {
 
 // Snow lying on the ground: the nearest ground (the bottom quarter of the
 // frame, a few metres from a dash camera) is nearly as bright as the
-// brightest of the frame, bright outright, and has no colour (snow's albedo
+// brightest of the frame (whatever the exposure), not dark, and has no colour (snow's albedo
 // is about 0.85, asphalt's 0.1, concrete's 0.35). Fog veils it less than
 // anything farther, and grass has colour. Sun-lit concrete and a wet road's
 // glare pass too, so it is one feature of the model, not a rule.
@@ -105,7 +105,7 @@ void MeasureWhiteGround(const WorkFrame& w, SceneSignals* s) {
     cv::split(w.raw_hsv.rowRange(H * 3 / 4, H), ch);
     return ch[1];
   }();
-  const double bright = std::max(170.0, 0.85 * Percentile8(w.gray, 0.97));
+  const double bright = std::max(100.0, 0.85 * Percentile8(w.gray, 0.97));
   const cv::Mat white = (near_gray >= bright) & (near_sat < 40);
   s->white_ground = cv::countNonZero(white) / static_cast<double>(near_gray.total());
 }
