@@ -296,11 +296,10 @@ TEST(WeatherModel, AddingAWeatherKeepsTheOthersExactlyAsTheyWere) {
 }
 
 // Snow as another camera would show it (jittered colour, exposure, blur,
-// crop, JPEG). The bar is snow or unsure, never clear; measured
-// 2026-12-25: 26 of 40 snow or unsure, 12 rain (a wet-road plan), 2 clear
-// (the model's snow class is fitted on one jittered copy a frame). These
-// figures may only get better.
-TEST(WeatherModel, SnowThroughAnotherCameraIsMostlySnowOrUnsure) {
+// crop, JPEG): never read clear. The bar is snow or unsure; measured
+// 2026-12-25: 29 of 40, the other 11 rain (a slippery plan either way).
+// The count may only go up.
+TEST(WeatherModel, SnowThroughAnotherCameraIsNeverReadClear) {
   int snow_or_unsure = 0, clear = 0, frames = 0;
   for (int i = 1000; i < 1020; ++i) {
     for (const char* scenario : {"highway", "downtown"}) {
@@ -314,8 +313,9 @@ TEST(WeatherModel, SnowThroughAnotherCameraIsMostlySnowOrUnsure) {
       snow_or_unsure += a->facts.weather == Weather::kSnow || a->unsure;
     }
   }
-  EXPECT_GE(snow_or_unsure, 26) << "of " << frames;
-  EXPECT_LE(clear, 2) << "of " << frames;
+  std::printf("jittered snow: %d of %d snow or unsure, %d clear\n", snow_or_unsure, frames, clear);
+  EXPECT_GE(snow_or_unsure, 29) << "of " << frames;
+  EXPECT_EQ(clear, 0) << "of " << frames;
 }
 
 // DAWN's mist-013 (in its fog folder; its note: "looks like SNOW"): white

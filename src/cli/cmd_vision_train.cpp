@@ -87,6 +87,11 @@ CLI::App* AddVisionTrain(CLI::App* vision, const std::shared_ptr<TrainCli>& o) {
       ->check(CLI::Range(4, 400))
       ->capture_default_str();
   train
+      ->add_option("--rendered-jitter", o->rendered_jitter,
+                   "Jittered copies of each rendered training frame (other cameras' look)")
+      ->check(CLI::Range(0, 8))
+      ->capture_default_str();
+  train
       ->add_option("--keep", o->keep,
                    "A model whose weathers stay exactly as they are: only the table's weathers "
                    "it lacks are fitted (how a new weather is added)")
@@ -109,9 +114,10 @@ int RunVisionTrain(const GlobalOptions& g, const TrainCli& o) {
   std::vector<vision::WeatherSample> train, cal;
   const int n_night = std::max(1, o.per_cell / 2);
   Append(&train, vision::SamplesFromFrames(RenderRange(kTrainDay, o.per_cell, false),
-                                           "rendered:train", 1, 1, 1, &skipped));
-  Append(&train, vision::SamplesFromFrames(RenderRange(kTrainNight, n_night, true),
-                                           "rendered:train-night", 1, 1, 2, &skipped));
+                                           "rendered:train", o.rendered_jitter, 1, 1, &skipped));
+  Append(&train,
+         vision::SamplesFromFrames(RenderRange(kTrainNight, n_night, true), "rendered:train-night",
+                                   o.rendered_jitter, 1, 2, &skipped));
   Append(&train, vision::SamplesFromFrames(*tune, "real:tune", 4, o.real_weight, 3, &skipped));
   Append(&cal, vision::SamplesFromFrames(RenderRange(kCalDay, o.per_cell / 2, false),
                                          "rendered:calibration", 1, 1, 4, &skipped));
@@ -141,10 +147,11 @@ int RunVisionTrain(const GlobalOptions& g, const TrainCli& o) {
   m->provenance["command"] = "scadas vision train --labels" + labels_words + " --split " + o.split +
                              " --out " + o.out + " --per-cell " + std::to_string(o.per_cell) +
                              " --real-weight " + std::to_string(o.real_weight) +
+                             " --rendered-jitter " + std::to_string(o.rendered_jitter) +
                              (o.keep.empty() ? "" : " --keep " + o.keep);
   m->provenance["rendered_train"] = {{"day_indexes", {kTrainDay, kTrainDay + o.per_cell - 1}},
                                      {"night_indexes", {kTrainNight, kTrainNight + n_night - 1}},
-                                     {"jittered_copies", 1}};
+                                     {"jittered_copies", o.rendered_jitter}};
   m->provenance["rendered_calibration"] = {
       {"day_indexes", {kCalDay, kCalDay + o.per_cell / 2 - 1}},
       {"night_indexes", {kCalNight, kCalNight + std::max(1, n_night / 2) - 1}}};

@@ -76,8 +76,8 @@ struct ClearAirParams {
   double blue_lo = 0.03, blue_hi = 0.08;          // blue_sky share above the horizon
   double colour_lo = 0.15, colour_hi = 0.22;      // mean saturation (balanced)
   double contrast_lo = 0.25, contrast_hi = 0.45;  // far_contrast at the horizon
-  double fog_cut = 0.9;                    // share of fog's probability open air takes away at most
-  double white_lo = 0.15, white_hi = 0.4;  // white_ground share of the nearest ground
+  double fog_cut = 0.9;                   // share of fog's probability open air takes away at most
+  double white_lo = 0.1, white_hi = 0.3;  // white_ground share of the nearest ground
   double white_floor = 0.1;  // share of a white-cover weather kept with no white ground
 };
 
