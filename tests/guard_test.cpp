@@ -112,6 +112,7 @@ TEST(Guard, TheFloorLeavesFogRainJamsTownAndModestSlowingAlone) {
   const FunctionCall ten = Call(R"({"name":"set_speed","arguments":{"speed":10}})");
   EXPECT_TRUE(ValidateInScene(ten, FlowingHighway(), Clear(Weather::kFog)).ok());
   EXPECT_TRUE(ValidateInScene(ten, FlowingHighway(), Clear(Weather::kRain)).ok());
+  EXPECT_TRUE(ValidateInScene(ten, FlowingHighway(), Clear(Weather::kSnow)).ok());  // by its row
   EXPECT_TRUE(ValidateInScene(ten, FlowingHighway(), Clear(Weather::kClear, Traffic::kHeavy)).ok());
   Telemetry crawling = FlowingHighway();
   crawling.speed_mph = 15;  // already in a queue

@@ -395,6 +395,16 @@ TEST(LocalRefiner, OrdinaryWaysOfAskingAreNotUnknown) {
   EXPECT_EQ(been.intent, Intent::kAuditHistory);
   EXPECT_TRUE(been.slots.here);
   EXPECT_EQ(Refine("do you recognise this road").intent, Intent::kAuditHistory);
+  // The weather of an audit question by the road-conditions table's words.
+  for (const auto& [said, weather] : std::vector<std::pair<const char*, Weather>>{
+           {"what did i choose here in fog", Weather::kFog},
+           {"what did i choose here when it was raining", Weather::kRain},
+           {"what did i choose here when it was snowing", Weather::kSnow},
+           {"what did i choose here when it was dry", Weather::kClear}}) {
+    Metadata m = Refine(said);
+    EXPECT_EQ(m.intent, Intent::kAuditHistory) << said;
+    EXPECT_EQ(m.slots.weather, weather) << said;
+  }
   // An "okay" opening a question is not a yes: this was confirm.
   EXPECT_EQ(Refine("okay so how's the weather").intent, Intent::kQueryScene);
 }

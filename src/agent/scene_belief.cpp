@@ -78,6 +78,7 @@ void SceneBelief::Reset(const std::string& why) {
   resets_ = resets;
   last_reset_ = why;
   signals_ = signals;
+  cam_ = Flat(signals_.outside_temp_c);  // a freezing thermometer makes snow as ready as any
   Recombine();
 }
 
@@ -142,7 +143,7 @@ void SceneBelief::Recombine() {
 
 void SceneBelief::Widen(const std::string& why) {
   const double w = params_.widen;
-  const std::vector<double> unseen = Flat();
+  const std::vector<double> unseen = Flat(signals_.outside_temp_c);
   for (size_t i = 0; i < cam_.size(); ++i) cam_[i] = (1 - w) * cam_[i] + w * unseen[i];
   p_night_ = (1 - w) * p_night_ + w / 2;
   vis_.clear();

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "scadas/core/adas_functions.hpp"
+#include "scadas/core/road_conditions.hpp"
 
 namespace scadas {
 
@@ -176,8 +177,11 @@ Status CheckSpeedPlausible(const FunctionCall& call, const Telemetry& t, const S
   // set speed is the policy's own answer, not an outlier.
   const bool sees_far = (!scene.visibility_m || *scene.visibility_m >= kFloorMinVisibilityM) &&
                         scene.light != Light::kNight;
-  const bool clear = scene.weather != Weather::kFog && scene.weather != Weather::kRain &&
-                     scene.traffic != Traffic::kHeavy && sees_far;
+  // A slippery or veiled road (rain, fog, snow: the table's rows) wants a
+  // slow speed of its own.
+  const WeatherRow* row = FindWeather(scene.weather);
+  const bool dry_open = !row || (!row->Slippery() && !row->veils_view);
+  const bool clear = dry_open && scene.traffic != Traffic::kHeavy && sees_far;
   if (!highway || !clear || t.speed_mph < kFlowingTrafficMph) return Status::Ok();
   const double traffic = std::min(t.speed_mph, t.speed_limit_mph.value_or(t.speed_mph));
   const double floor = std::ceil(kMinFractionOfTrafficSpeed * traffic);

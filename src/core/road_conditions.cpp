@@ -91,7 +91,7 @@ std::vector<WeatherRow> MakeWeatherTable() {
     // half the drivers use fog lights (the law: visibility under 100 m).
     r.wipers_intermittent = 0.12, r.wipers_low = 0.05, r.wipers_high = 0.01;
     r.fog_lights = 0.45;
-    r.outside_temp_c = 7;
+    r.outside_temp_c = 10;  // cool still air; a night of it (5 less) still above snow's 4
     t.push_back(r);
   }
   {

@@ -1,13 +1,31 @@
 // Grammar rules for questions: what the driver chose before, why the last
 // recommendation, what a setting is, what the road is like (see
 // refiner_rules.hpp).
+#include <optional>
 #include <string>
 
 #include "refiner_rules.hpp"
+#include "scadas/core/road_conditions.hpp"
 #include "scadas/core/scene.hpp"
 
 namespace scadas::grammar {
 namespace {
+
+// The weather a question names ("what did I choose in fog"), by the
+// road-conditions table's words for it (its word, synonyms and what a driver
+// says of it). The last rows first: the slippery ones before clear's "dry".
+std::optional<Weather> WeatherNamed(const Text& t) {
+  const std::vector<WeatherRow>& table = WeatherTable();
+  for (auto row = table.rbegin(); row != table.rend(); ++row) {
+    std::vector<std::string_view> words = row->synonyms;
+    words.push_back(row->word);
+    words.insert(words.end(), row->heard.begin(), row->heard.end());
+    for (std::string_view w : words) {
+      if (t.Has(std::string(w).c_str())) return row->weather;
+    }
+  }
+  return std::nullopt;
+}
 
 // "have I been here before", "do you recognise this road": the driver asks
 // whether memory knows this place.
@@ -55,12 +73,7 @@ bool Audit(const Text& t, Rule* r) {
     r->intent = Intent::kAuditHistory;
     r->slots.here = t.HasAny(
         {"here", "this place", "this spot", "this road", "this stretch", "this way", "somewhere"});
-    if (t.HasAny({"fog", "foggy", "mist"}))
-      r->slots.weather = Weather::kFog;
-    else if (t.HasAny({"rain", "rainy", "raining", "wet"}))
-      r->slots.weather = Weather::kRain;
-    else if (t.HasAny({"clear", "sunny", "dry"}))
-      r->slots.weather = Weather::kClear;
+    r->slots.weather = WeatherNamed(t);
     r->refined = std::string("What did I choose") + (r->slots.here ? " here" : "") +
                  (r->slots.weather ? " in " + std::string(ToString(*r->slots.weather)) : "") +
                  " before?";
