@@ -169,6 +169,32 @@ TEST(Demo, WithVisionTheAgentReadsTheRenderedFramesAndStillActsOnlyOnConfirmatio
   EXPECT_TRUE(j["scene_sources"].contains("vision"));
 }
 
+// Snow through the whole loop on the real SUMO: the renderer draws it, the
+// analyser reads it, the car's thermometer (-3 C) lets the belief plan for
+// it, the guard lets a snow-covered road's slow speed through, and the car
+// reaches it: half the 65 mph limit, lap after lap.
+TEST(Demo, InSnowTheAgentSeesItAndProposesHalfTheLimitEveryLap) {
+  std::unique_ptr<SceneAnalyzer> vision = MakeLocalSceneAnalyzer();
+  DemoOptions o;
+  o.scenario = "highway";
+  o.laps = 2;
+  o.pace = 60;
+  o.weather = Weather::kSnow;
+  o.vision = vision.get();
+  std::ostringstream dialogue, progress;
+  Result<DemoSummary> s = RunDemo(o, dialogue, progress);
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_TRUE(s->error.empty()) << s->error << "\n" << progress.str();
+  EXPECT_EQ(s->recommendations, 4) << dialogue.str();
+  EXPECT_EQ(s->max_over_truth_mph, 0) << dialogue.str();
+  for (const DemoRevisit& r : s->revisits) {
+    EXPECT_EQ(r.weather, "snow") << dialogue.str();
+    for (double mph : r.recommended_mph) EXPECT_EQ(mph, 30) << dialogue.str();
+  }
+  EXPECT_GE(s->set_speeds_reached, 1) << dialogue.str();
+  EXPECT_NE(dialogue.str().find("snow covers the road"), std::string::npos) << dialogue.str();
+}
+
 TEST(Demo, WithMemoryTheDriversLapOneChoiceIsWhatLaterLapsPropose) {
   std::filesystem::path dir =
       std::filesystem::temp_directory_path() / ("scadas_demo_mem_" + std::to_string(::getpid()));
