@@ -96,15 +96,13 @@ WorkFrame MeasurePhotometry(const cv::Mat& src, int H, SceneSignals* s) {
 // brightest of the frame (whatever the exposure), not dark, and has no colour (snow's albedo
 // is about 0.85, asphalt's 0.1, concrete's 0.35). Fog veils it less than
 // anything farther, and grass has colour. Sun-lit concrete and a wet road's
-// glare pass too, so it is one feature of the model, not a rule.
+// glare pass too, so it is evidence against snow where it is missing
+// (HoldToWhiteCover), not a feature of the model.
 void MeasureWhiteGround(const WorkFrame& w, SceneSignals* s) {
   const int H = w.gray.rows;
   const cv::Mat near_gray = w.gray.rowRange(H * 3 / 4, H);
-  const cv::Mat near_sat = [&] {
-    std::vector<cv::Mat> ch;
-    cv::split(w.raw_hsv.rowRange(H * 3 / 4, H), ch);
-    return ch[1];
-  }();
+  cv::Mat near_sat;
+  cv::extractChannel(w.raw_hsv.rowRange(H * 3 / 4, H), near_sat, 1);
   const double bright = std::max(100.0, 0.85 * Percentile8(w.gray, 0.97));
   const cv::Mat white = (near_gray >= bright) & (near_sat < 40);
   s->white_ground = cv::countNonZero(white) / static_cast<double>(near_gray.total());

@@ -329,18 +329,20 @@ Result<WeatherModel> TrainWeatherModel(const std::vector<WeatherSample>& train,
   };
   WeatherModel m;
   m.features = WeatherFeatureNames();
-  m.mean.assign(n, 0);
-  m.scale.assign(n, 0);
-  for (const WeatherSample& s : train) {
-    for (size_t j = 0; j < n; ++j) m.mean[j] += s.weight * s.x[j] / wsum;
-  }
-  for (const WeatherSample& s : train) {
-    for (size_t j = 0; j < n; ++j) m.scale[j] += s.weight * std::pow(s.x[j] - m.mean[j], 2) / wsum;
-  }
-  for (double& v : m.scale) v = std::max(std::sqrt(v), kScaleFloor);
   if (base) {
     m.mean = base->mean;
     m.scale = base->scale;
+  } else {
+    m.mean.assign(n, 0);
+    m.scale.assign(n, 0);
+    for (const WeatherSample& s : train) {
+      for (size_t j = 0; j < n; ++j) m.mean[j] += s.weight * s.x[j] / wsum;
+    }
+    for (const WeatherSample& s : train) {
+      for (size_t j = 0; j < n; ++j)
+        m.scale[j] += s.weight * std::pow(s.x[j] - m.mean[j], 2) / wsum;
+    }
+    for (double& v : m.scale) v = std::max(std::sqrt(v), kScaleFloor);
   }
   std::vector<std::vector<double>> z, zl;  // for the novelty, for the logits
   for (const WeatherSample& s : train) {
