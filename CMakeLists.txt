@@ -104,6 +104,7 @@ add_subdirectory(memory)       # scadas_memory: SQLite + faiss scene memory
 add_subdirectory(fleet)        # scadas_fleet: the fleet tier on PostgreSQL (libpq)
 add_subdirectory(vision)       # scadas_vision: the local scene analyser (OpenCV)
 add_subdirectory(sim)          # scadas_sim: SUMO bridge, camera, virtual vehicle
+add_subdirectory(speech)       # scadas_speech: PocketSphinx recognition, espeak-ng speech out
 add_subdirectory(src/agent)    # scadas_agent: the turn, the gate, the scene belief
 add_subdirectory(src/demo)     # scadas_demo: `scadas demo`
 add_subdirectory(src/server)   # scadas_server: HTTP + WebSocket, the page (web/)

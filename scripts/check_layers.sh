@@ -3,7 +3,7 @@
 # place the layers are told):
 #
 #   1 core
-#   2 memory, vision, sim, backends/local, backends/openai    (each: core only)
+#   2 memory, vision, sim, speech, backends/local, backends/openai    (each: core only)
 #   3 agent (core + layer 2), fleet (core, memory),
 #     model_server (core, backends/local, backends/openai)
 #   4 apps: demo, server, eval; cli, the executable, wires them all
@@ -20,7 +20,8 @@
 # 3. With --links, CMake's link graph (--graphviz, from a scratch configure)
 #    must keep to the same rule, and the third-party libraries to their owners:
 #    libcurl to backends/openai, ZeroMQ to sim, OpenCV to memory, vision and
-#    sim (the camera renderer draws the simulator's frames), libpq to fleet.
+#    sim (the camera renderer draws the simulator's frames), libpq to fleet,
+#    pocketsphinx and espeak-ng to speech.
 # Tests and fuzzers are outside the rule (they pin any module, white-box).
 #   bash scripts/check_layers.sh [--links]
 #   bash scripts/check_layers.sh --self-test   the check fails on planted leaks
@@ -34,19 +35,20 @@ declare -A allowed=(
   [memory]="core memory"
   [vision]="core vision"
   [sim]="core sim"
+  [speech]="core speech"
   [backends/local]="core backends/local"
   [backends/openai]="core backends/openai"
   [agent]="core memory vision sim backends/local backends/openai agent"
   [fleet]="core memory fleet"
   [model_server]="core backends/local backends/openai model_server"
   [demo]="core memory vision sim backends/local backends/openai agent demo"
-  [server]="core memory vision sim backends/local backends/openai agent server"
-  [eval]="core memory vision sim backends/local backends/openai agent model_server demo eval"
-  [cli]="core memory vision sim backends/local backends/openai agent fleet model_server demo server eval cli"
+  [server]="core memory vision sim speech backends/local backends/openai agent server"
+  [eval]="core memory vision sim speech backends/local backends/openai agent model_server demo eval"
+  [cli]="core memory vision sim speech backends/local backends/openai agent fleet model_server demo server eval cli"
 )
 # Where each module's sources are (its public headers are include/scadas/<module>/).
 declare -A sources=(
-  [core]="src/core" [memory]="memory" [vision]="vision" [sim]="sim"
+  [core]="src/core" [memory]="memory" [vision]="vision" [sim]="sim" [speech]="speech"
   [backends/local]="src/backends/local" [backends/openai]="src/backends/openai"
   [agent]="src/agent" [fleet]="fleet" [model_server]="src/model_server"
   [demo]="src/demo" [server]="src/server" [eval]="src/eval" [cli]="src/cli"
@@ -216,7 +218,7 @@ OPTS
   module_of() {
     case "$1" in
       scadas_core) echo core ;; scadas_memory) echo memory ;; scadas_fleet) echo fleet ;; scadas_vision) echo vision ;;
-      scadas_sim) echo sim ;; scadas_backend_local) echo backends/local ;;
+      scadas_sim) echo sim ;; scadas_speech) echo speech ;; scadas_backend_local) echo backends/local ;;
       scadas_backend_openai) echo backends/openai ;; scadas_agent) echo agent ;;
       scadas_model_server) echo model_server ;;
       scadas_demo) echo demo ;; scadas_server) echo server ;;
@@ -240,6 +242,7 @@ OPTS
       *ZMQ* | *zmq*) owners="sim" ;;
       opencv_*) owners="memory vision sim" ;;
       *LIBPQ* | *libpq*) owners="fleet" ;;
+      *POCKETSPHINX* | *pocketsphinx* | *ESPEAK* | *espeak*) owners="speech" ;;
       *) continue ;;
     esac
     [[ " $owners " == *" $fm "* ]] && continue

@@ -19,6 +19,7 @@ PACKAGES=(
   postgresql-15 libpq-dev
   chromium fonts-dejavu-core
   gnuplot-nox
+  libpocketsphinx-dev pocketsphinx-en-us libespeak-ng-dev espeak-ng-data sox
   clang libclang-rt-14-dev clang-format
 )
 # The browser test runs node (>= 20 for playwright-core); Debian's nodejs only

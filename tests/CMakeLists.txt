@@ -150,6 +150,15 @@ scadas_test(server_load_test server_load_test.cpp LABELS load TIMEOUT 180)
 target_link_libraries(server_load_test PRIVATE scadas_server scadas_memory Boost::headers Threads::Threads
                       spdlog::spdlog)
 
+# The voice on board (speech/): recognition, speech out, the ask-back of an
+# unsure "yes", `scadas listen` and spoken replay lines; and speak_wav, which
+# the browser speech test feeds to Chromium's fake microphone.
+scadas_test(speech_test speech_test.cpp)
+target_link_libraries(speech_test PRIVATE scadas_speech)
+add_dependencies(speech_test scadas)
+add_executable(speak_wav speak_wav.cpp)
+target_link_libraries(speak_wav PRIVATE scadas_speech scadas_warnings)
+
 # The browser test: headless Debian chromium driven by playwright-core (npm,
 # no browser download) against `scadas serve`. npm installs into
 # tests/browser/node_modules (git-ignored) in a CTest fixture.
@@ -182,6 +191,17 @@ if(SCADAS_NODE AND SCADAS_NPM)
     SKIP_RETURN_CODE 77
     TIMEOUT 120
     ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data-browser-stream"
+    ENVIRONMENT_MODIFICATION "XDG_CONFIG_HOME=set:${CMAKE_CURRENT_BINARY_DIR}/xdg-config")
+  # The voice on board in a real browser: fake microphones playing espeak-ng's words.
+  add_test(NAME browser_speech_test
+           COMMAND ${SCADAS_NODE} ${CMAKE_CURRENT_SOURCE_DIR}/browser/speech_test.mjs
+                   --scadas $<TARGET_FILE:scadas> --speak $<TARGET_FILE:speak_wav>
+                   --artifacts ${PROJECT_BINARY_DIR}/artifacts)
+  set_tests_properties(browser_speech_test PROPERTIES
+    FIXTURES_REQUIRED browser_deps
+    SKIP_RETURN_CODE 77
+    TIMEOUT 120
+    ENVIRONMENT "XDG_DATA_HOME=${CMAKE_CURRENT_BINARY_DIR}/xdg-data-browser-speech"
     ENVIRONMENT_MODIFICATION "XDG_CONFIG_HOME=set:${CMAKE_CURRENT_BINARY_DIR}/xdg-config")
 else()
   message(WARNING "node/npm not found: the browser tests are not registered")

@@ -15,17 +15,23 @@
   let conversation = null;
   const seenTurns = new Set();
   const units = { speed: 'mph' };
+  // What the server offers (state.speech): on-board recognition of
+  // push-to-talk audio, and who speaks the replies ("onboard": it sends a
+  // WAV of each sentence; "browser": this page's speechSynthesis).
+  let serverSpeech = { listens: false, speaks: 'browser' };
+  let myClient = null;
+  let speechFor = null;  // the "speech" message whose WAV comes next
 
   // ------------------------------------------------------------ connection
   function connect() {
     const proto = location.protocol === 'https:' ? 'wss:' : 'ws:';
     const url = proto + '//' + location.host + '/ws' + (token ? '?token=' + encodeURIComponent(token) : '');
     ws = new WebSocket(url);
-    ws.binaryType = 'blob';
+    ws.binaryType = 'arraybuffer';
     ws.onopen = () => { retry = 500; setLink(true); };
     ws.onclose = () => { setLink(false); setTimeout(connect, retry); retry = Math.min(retry * 2, 5000); };
     ws.onmessage = (ev) => {
-      if (typeof ev.data !== 'string') return showFrame(ev.data);
+      if (typeof ev.data !== 'string') return binary(ev.data);
       let m;
       try { m = JSON.parse(ev.data); } catch (e) { return; }
       handle(m);
@@ -72,7 +78,11 @@
           $('unit1').textContent = $('unit2').textContent = units.speed;
           $('noframe').textContent = m.info.camera ? 'Waiting for the camera…' : 'No camera (virtual vehicle)';
         }
-        if (m.type === 'hello') (m.history || []).forEach((t) => addTurn(t, false));
+        if (m.type === 'hello') {
+          myClient = m.client;
+          (m.history || []).forEach((t) => addTurn(t, false));
+        }
+        if (m.speech) { serverSpeech = m.speech; setupMic(); }
         showTelemetry(m.telemetry, m.valid);
         setPending(m.pending);
         break;
@@ -82,6 +92,15 @@
         break;
       case 'sentence':
         addSentence(m.text);
+        break;
+      case 'listening':
+        $('voice').textContent = 'Listening… (heard on board)';
+        break;
+      case 'heard':
+        $('voice').textContent = m.text ? 'Heard: "' + m.text + '" (confidence ' + m.confidence.toFixed(2) + ')' : 'Nothing heard — hold the button while you speak.';
+        break;
+      case 'speech':
+        speechFor = m;
         break;
       case 'turn':
         addTurn(m.trace, true);
@@ -115,6 +134,38 @@
       (valid === false ? ' · telemetry not valid' : '');
   }
   function flag(el, on) { el.textContent = on ? 'ON' : 'OFF'; el.className = 'value flag ' + (on ? 'on' : 'off'); }
+
+  // Binary messages: camera JPEGs, or the WAV of a reply sentence ("RIFF"),
+  // which comes right after its "speech" message.
+  function binary(buf) {
+    const b = new Uint8Array(buf, 0, Math.min(4, buf.byteLength));
+    if (b.length === 4 && b[0] === 0x52 && b[1] === 0x49 && b[2] === 0x46 && b[3] === 0x46) {
+      const m = speechFor;
+      speechFor = null;
+      // The page that asked plays the reply (every page for a turn from the API).
+      if (m && (m.client === myClient || !m.client)) playWav(buf);
+      return;
+    }
+    showFrame(new Blob([buf], { type: 'image/jpeg' }));
+  }
+  const playQueue = [];
+  let playing = false;
+  function playWav(buf) {
+    if (muted) return;
+    playQueue.push(URL.createObjectURL(new Blob([buf], { type: 'audio/wav' })));
+    if (!playing) playNext();
+  }
+  function playNext() {
+    const url = playQueue.shift();
+    if (!url) { playing = false; return; }
+    playing = true;
+    const a = new Audio(url);
+    const next = () => { URL.revokeObjectURL(url); playNext(); };
+    a.onended = next;
+    a.onerror = next;
+    const p = a.play();
+    if (p && p.catch) p.catch(next);
+  }
 
   function showFrame(blob) {
     const url = URL.createObjectURL(blob);
@@ -212,6 +263,8 @@
 
   // ------------------------------------------------------------ voice
   function speak(text, queued) {
+    // On-board speech: the server's WAVs are played instead (playWav).
+    if (serverSpeech.speaks === 'onboard') return;
     if (muted || !('speechSynthesis' in window) || !text) return;
     try {
       if (!queued) window.speechSynthesis.cancel();
@@ -232,6 +285,65 @@
 
   const Recognition = window.SpeechRecognition || window.webkitSpeechRecognition;
   const mic = $('mic');
+  // Push-to-talk heard on board: the microphone through an AudioWorklet at
+  // 16 kHz, streamed as 16-bit PCM between audio_start and audio_end. No
+  // audio leaves the car; the Web Speech API (which sends it to a cloud
+  // service in Chromium) is only the fallback for a server that cannot listen.
+  let capture = null;  // {ctx, stream, node} while the button is held
+  async function startTalk(ev) {
+    ev.preventDefault();
+    if (capture) return;
+    capture = {};
+    const c = capture;
+    try {
+      // The raw microphone: the browser's echo cancelling, noise suppression
+      // and gain control reshape speech in ways the recogniser was not trained on.
+      c.stream = await navigator.mediaDevices.getUserMedia({ audio: { channelCount: 1, echoCancellation: false, noiseSuppression: false, autoGainControl: false } });
+      c.ctx = new AudioContext({ sampleRate: 16000 });
+      await c.ctx.audioWorklet.addModule('mic-worklet.js');
+      c.node = new AudioWorkletNode(c.ctx, 'mic-capture');
+      c.node.port.onmessage = (e) => {
+        if (e.data === 'flushed') return finishTalk(c);
+        if (ws && ws.readyState === WebSocket.OPEN) ws.send(e.data);
+      };
+      if (!send({ type: 'audio_start', id: nextId++ })) throw new Error('not connected');
+      c.ctx.createMediaStreamSource(c.stream).connect(c.node);
+      mic.classList.add('listening');
+      if (c.released) stopTalk();
+    } catch (e) {
+      $('voice').textContent = 'Microphone: ' + (e.message || e.name || e);
+      release(c);
+      capture = null;
+    }
+  }
+  function stopTalk() {
+    const c = capture;
+    if (!c) return;
+    if (!c.node) { c.released = true; return; }  // still starting: stop when it has
+    c.node.port.postMessage('flush');  // the last samples, then audio_end
+  }
+  function finishTalk(c) {
+    send({ type: 'audio_end', id: nextId++ });
+    $('voice').textContent = 'Recognising…';
+    release(c);
+    capture = null;
+  }
+  function release(c) {
+    mic.classList.remove('listening');
+    if (c.stream) c.stream.getTracks().forEach((t) => t.stop());
+    if (c.ctx) c.ctx.close();
+  }
+  let micReady = false;
+  function setupMic() {
+    if (micReady || !serverSpeech.listens || !navigator.mediaDevices || !window.AudioWorkletNode) return;
+    micReady = true;
+    mic.disabled = false;
+    mic.onpointerdown = startTalk;
+    mic.onpointerup = stopTalk;
+    mic.onpointerleave = stopTalk;
+    $('voice').textContent = 'Hold the microphone to talk (heard on board).';
+    $('voice').dataset.state = 'onboard';
+  }
   if (!Recognition) {
     mic.disabled = true;
     $('voice').textContent = 'Voice input is unavailable in this browser — type instead.';
@@ -257,9 +369,9 @@
       rec.start();
     };
     const stop = () => { if (rec) rec.stop(); };
-    mic.addEventListener('pointerdown', start);
-    mic.addEventListener('pointerup', stop);
-    mic.addEventListener('pointerleave', stop);
+    mic.onpointerdown = start;
+    mic.onpointerup = stop;
+    mic.onpointerleave = stop;
     $('voice').textContent = 'Hold the microphone to talk.';
     $('voice').dataset.state = 'available';
   }

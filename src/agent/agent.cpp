@@ -75,6 +75,7 @@ TurnTrace Agent::RunTurn(const TurnInput& in) {
   unsaved_.reset();
   const std::optional<RefinedQuery> pressed = PressedQuery(in.button);
   tr.utterance = pressed ? pressed->utterance : in.utterance;
+  if (!pressed) tr.heard_confidence = in.heard_confidence;
 
   const Telemetry t = SenseCar(&tr);
   EarlyVision early = StartPerceiving(in, tr.utterance, t, &tr);

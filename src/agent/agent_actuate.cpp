@@ -2,6 +2,7 @@
 // checked against the driver's own words, taken from the gate, validated in
 // the scene and only then applied to the car.
 #include <cmath>
+#include <cstdio>
 
 #include "scadas/agent/agent.hpp"
 #include "turn_notes.hpp"
@@ -18,6 +19,12 @@ ActuatorDecision PressedConfirm(const PendingProposal* pending) {
   else
     d.refusal = "there is nothing waiting for confirmation";
   return d;
+}
+
+std::string FormatConfidence(double confidence) {
+  char text[16];
+  std::snprintf(text, sizeof text, "%.2f", confidence);
+  return text;
 }
 
 }  // namespace
@@ -80,6 +87,16 @@ ActuationOutcome Agent::Actuate(const RefinedQuery& q, bool pressed, const Telem
     return out;
   }
   if (d->execute) {
+    // A decision the recogniser was unsure of is asked back, never applied;
+    // the proposal stays pending.
+    if (!pressed && tr->heard_confidence &&
+        *tr->heard_confidence < options_.min_decision_confidence) {
+      out.asked_back = q.utterance;
+      out.refusal = "I'm not sure I heard \"" + q.utterance + "\"";
+      tr->notes.push_back("asked back " + d->execute->name + ": heard with confidence " +
+                          FormatConfidence(*tr->heard_confidence));
+      return out;
+    }
     if (Status s = pressed ? Status::Ok() : CheckHeardDecision(q, *d->execute); !s.ok()) {
       out.refusal = s.message();
       tr->notes.push_back("refused " + d->execute->name + ": " + s.message());

@@ -34,6 +34,24 @@ Result<std::map<std::string, std::string>> ReadFrames(const std::string& file,
   return frames;
 }
 
+// Every spoken line's audio, read and checked before the first turn runs.
+Result<std::map<int, Pcm>> ReadAudio(const std::string& file, const std::vector<ReplayTurn>& turns,
+                                     const SpeechRecognizer* recognizer) {
+  std::map<int, Pcm> audio;
+  for (const ReplayTurn& t : turns) {
+    if (!t.audio_path) continue;
+    if (recognizer == nullptr) {
+      return Status::InvalidArgument(Where(file, t) + "audio: no speech recogniser");
+    }
+    Result<Pcm> pcm = ReadWav(*t.audio_path);
+    if (!pcm.ok()) {
+      return Status::InvalidArgument(Where(file, t) + "audio: " + pcm.status().message());
+    }
+    audio.emplace(t.line, std::move(*pcm));
+  }
+  return audio;
+}
+
 // A recording, opened before the first turn runs, with its telemetry track.
 struct OpenedRecording {
   std::unique_ptr<DriveRecording> frames;
@@ -89,6 +107,8 @@ Result<std::vector<TurnTrace>> RunScriptedSession(const std::string& file,
   if (!frames.ok()) return frames.status();
   Result<std::map<int, OpenedRecording>> recordings = OpenRecordings(file, turns);
   if (!recordings.ok()) return recordings.status();
+  Result<std::map<int, Pcm>> audio = ReadAudio(file, turns, options.recognizer);
+  if (!audio.ok()) return audio.status();
   VirtualVehicle car(options.start);
   // The car, with a recorded drive playing on it for the lines that give one.
   RecordedDriveVehicle vehicle(&car);
@@ -127,6 +147,14 @@ Result<std::vector<TurnTrace>> RunScriptedSession(const std::string& file,
     }
     TurnInput in{t.utterance, t.scene, std::nullopt};
     if (t.frame_path) in.frame = frames->at(*t.frame_path);
+    if (t.audio_path) {
+      Result<Transcript> heard = options.recognizer->Recognize(audio->at(t.line));
+      if (!heard.ok()) {
+        return Status::InvalidArgument(Where(file, t) + "audio: " + heard.status().message());
+      }
+      in.utterance = heard->text;
+      in.heard_confidence = heard->confidence;
+    }
     traces.push_back(agent.RunTurn(in));
     if (note) traces.back().notes.push_back(*note);
     if (options.on_turn) options.on_turn(traces.back());

@@ -8,6 +8,7 @@ add_executable(scadas
   cmd_fleet.cpp
   fleet_replication.cpp
   cmd_vision.cpp
+  cmd_listen.cpp
   cmd_vision_train.cpp
   cmd_sim.cpp
   cmd_demo.cpp
@@ -18,7 +19,7 @@ add_executable(scadas
   cmd_test_server.cpp
 )
 target_link_libraries(scadas PRIVATE
-  scadas_core scadas_memory scadas_fleet scadas_vision scadas_sim scadas_backend_local scadas_backend_openai
+  scadas_core scadas_memory scadas_fleet scadas_vision scadas_speech scadas_sim scadas_backend_local scadas_backend_openai
   scadas_agent scadas_demo scadas_server scadas_eval scadas_model_server
   CLI11::CLI11 spdlog::spdlog scadas_warnings)
 # The README's commands call build/scadas.

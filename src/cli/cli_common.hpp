@@ -114,6 +114,8 @@ void RegisterFleet(CLI::App& app, const GlobalOptions& g,
                    std::vector<std::pair<CLI::App*, Runner>>* runners);
 
 void RegisterVision(CLI::App& app, const GlobalOptions& g, Runner* run);
+// `scadas listen FILE.wav...`: the on-board recogniser's transcripts.
+void RegisterListen(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterSim(CLI::App& app, const GlobalOptions& g, Runner* run);
 void RegisterDemo(CLI::App& app, const GlobalOptions& g, Runner* run);
 // `scadas serve` and `scadas serve bench`.

@@ -137,7 +137,8 @@ void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run) {
                 "Fewer frames and turns, model delays scaled down 20x (seconds, for tests)");
   sub->add_option(
          "--section", opts->sections,
-         "Run only this section (repeatable; default all): " + JoinNames(EvalSectionNames()))
+         "Run only this section (repeatable; default all but speech, which runs only "
+         "when named): " + JoinNames(EvalSectionNames()))
       ->check(CLI::IsMember(EvalSectionNames()));
   CLI::App* cons = sub->add_subcommand(
       "consistency",

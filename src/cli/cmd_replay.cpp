@@ -6,6 +6,7 @@
 #include "scadas/agent/session_runner.hpp"
 #include "scadas/core/replay.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
+#include "scadas/speech/pocketsphinx_recognizer.hpp"
 #include "scadas/vision/local_scene_analyzer.hpp"
 #include "session_printer.hpp"
 
@@ -33,6 +34,15 @@ int RunReplay(const GlobalOptions& g, const ReplayOptions& o) {
   Result<FleetReplication> fleet = StartFleetReplication(g, memory->get(), g.MemoryPath());
   if (!fleet.ok()) return Fail(fleet.status().message());
   session.agent = g.AgentOptionsWith(memory->get());
+  // The recogniser is loaded only for a file with spoken lines.
+  std::unique_ptr<SpeechRecognizer> recognizer;
+  for (const ReplayTurn& t : *turns) {
+    if (!t.audio_path || recognizer) continue;
+    Result<std::unique_ptr<SpeechRecognizer>> r = MakePocketSphinxRecognizer();
+    if (!r.ok()) return Fail(r.status().message());
+    recognizer = std::move(*r);
+  }
+  session.recognizer = recognizer.get();
   session.on_turn = [&g](const TurnTrace& t) { PrintTurn(t, g.json, std::cout); };
   Result<std::vector<TurnTrace>> traces = RunScriptedSession(
       o.file, *turns, std::move(backend->modules), backend->vision.get(), session);

@@ -18,6 +18,8 @@
 #include "scadas/sim/sim_bridge.hpp"
 #include "scadas/sim/sumo_vehicle.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
+#include "scadas/speech/pocketsphinx_recognizer.hpp"
+#include "scadas/speech/speech_synthesizer.hpp"
 #include "stop_signals.hpp"
 
 namespace scadas::cli {
@@ -33,6 +35,7 @@ struct ServeOptions {
   std::string token;
   std::vector<std::string> allow_origins;
   bool truth = false;  // sim: the renderer's ground truth instead of the vision module
+  std::string speech = "onboard";  // the replies' voice: espeak-ng here, or the browser's
 };
 
 struct BenchOptions {
@@ -164,6 +167,23 @@ int RunServe(const GlobalOptions& g, const ServeOptions& o) {
                     {"scene", o.truth ? "truth" : "vision"}};
   }
 
+  // The voice on board: push-to-talk heard here, replies spoken here unless
+  // --speech browser. Without the models the page still works by text.
+  std::unique_ptr<SpeechRecognizer> recognizer;
+  if (Result<std::unique_ptr<SpeechRecognizer>> r = MakePocketSphinxRecognizer(); r.ok()) {
+    recognizer = std::move(*r);
+  } else {
+    std::cerr << "scadas serve: push-to-talk is off: " << r.status().message() << "\n";
+  }
+  std::unique_ptr<SpeechSynthesizer> synthesizer;
+  if (o.speech == "onboard") {
+    Result<std::unique_ptr<SpeechSynthesizer>> s = MakeEspeakSynthesizer();
+    if (!s.ok()) return Fail(s.status().message() + " (or serve with --speech browser)");
+    synthesizer = std::move(*s);
+  }
+  session.recognizer = recognizer.get();
+  session.synthesizer = synthesizer.get();
+
   AgentOptions ao = g.AgentOptionsWith(memory->get());
   Agent agent(std::move(backend->modules), vehicle.get(), backend->vision.get(), ao);
   session.agent = &agent;
@@ -279,6 +299,11 @@ void RegisterServe(CLI::App& app, const GlobalOptions& g,
       ->envname("SCADAS_TOKEN");
   sub->add_option("--allow-origin", o->allow_origins,
                   "Another origin allowed to connect (repeatable)");
+  sub->add_option("--speech", o->speech,
+                  "Who speaks the replies: onboard (espeak-ng here; the page plays the audio) or "
+                  "browser (the browser's own voices, when it has any)")
+      ->check(CLI::IsMember({"onboard", "browser"}))
+      ->capture_default_str();
 
   auto bench = std::make_shared<BenchOptions>();
   CLI::App* b = sub->add_subcommand(

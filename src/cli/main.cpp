@@ -166,6 +166,9 @@ int main(int argc, char** argv) {
   RegisterFleet(app, g, &runners);
   RegisterVision(app, g, &vision);
   runners.emplace_back(app.get_subcommand("vision"), vision);
+  Runner listen;
+  RegisterListen(app, g, &listen);
+  runners.emplace_back(app.get_subcommand("listen"), listen);
   Runner sim;
   RegisterSim(app, g, &sim);
   runners.emplace_back(app.get_subcommand("sim"), sim);

@@ -31,6 +31,7 @@ add_library(scadas_core STATIC
   sentences.cpp
   file_bytes.cpp
   image_header.cpp
+  audio.cpp
   process_tuning.cpp
   replay.cpp
   clock.cpp

@@ -107,12 +107,20 @@ Result<std::vector<ReplayTurn>> ParseReplay(const std::string& text, const std::
     nlohmann::json j = nlohmann::json::parse(line, nullptr, /*allow_exceptions=*/false);
     if (j.is_discarded()) return fail("not valid JSON");
     if (!j.is_object()) return fail("each line must be a JSON object");
-    if (!j.contains("utterance") || !j["utterance"].is_string()) {
-      return fail("missing string field 'utterance'");
+    const bool spoken = j.contains("audio");
+    if (spoken && (!j["audio"].is_string() || j.contains("utterance"))) {
+      return fail("'audio' must be a WAV file path, given in place of 'utterance'");
+    }
+    if (!spoken && (!j.contains("utterance") || !j["utterance"].is_string())) {
+      return fail("missing string field 'utterance' (or 'audio')");
     }
     ReplayTurn t;
     t.line = n;
-    t.utterance = j["utterance"].get<std::string>();
+    if (spoken) {
+      t.audio_path = resolve(j["audio"].get<std::string>());
+    } else {
+      t.utterance = j["utterance"].get<std::string>();
+    }
     if (j.contains("telemetry")) {
       Telemetry probe;
       if (Status s = TelemetryFromJson(j["telemetry"], &probe); !s.ok()) {
@@ -176,7 +184,7 @@ Result<std::vector<ReplayTurn>> ParseReplay(const std::string& text, const std::
     }
     for (const auto& [key, _] : j.items()) {
       if (key != "utterance" && key != "telemetry" && key != "scene" && key != "frame" &&
-          key != "recording" && key != "at_s") {
+          key != "recording" && key != "at_s" && key != "audio") {
         return fail("unknown field '" + key + "'");
       }
     }

@@ -57,6 +57,7 @@ void to_json(nlohmann::json& j, const TurnTrace& t) {
   j["proposal"] = t.proposal ? nlohmann::json(*t.proposal) : nlohmann::json();
   j["command"] = t.command ? nlohmann::json(*t.command) : nlohmann::json();
   if (!t.notes.empty()) j["notes"] = t.notes;
+  if (t.heard_confidence) j["heard_confidence"] = std::round(*t.heard_confidence * 1000) / 1000;
   if (t.fell_back) j["fell_back"] = true;
   for (const TurnTrace::Fallback& f : t.fallbacks)
     j["fallback_reasons"].push_back({{"module", f.module}, {"reason", ToString(f.reason)}});

@@ -15,6 +15,7 @@ add_library(scadas_eval STATIC
   section_adequacy.cpp
   section_streaming.cpp
   section_deadline.cpp
+  section_speech.cpp
   consistency.cpp
   recording.cpp
   session_runner.cpp
@@ -23,7 +24,7 @@ add_library(scadas_eval STATIC
 target_include_directories(scadas_eval PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scadas_eval
   PUBLIC scadas_core scadas_backend_openai
-  PRIVATE scadas_agent scadas_backend_local scadas_vision scadas_sim scadas_memory
+  PRIVATE scadas_agent scadas_backend_local scadas_vision scadas_speech scadas_sim scadas_memory
           scadas_model_server scadas_warnings)
 # Where data/sessions is found by default.
 target_compile_definitions(scadas_eval PRIVATE SCADAS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -17,6 +17,9 @@ struct SectionEntry {
   const char* title;  // in the summary
   void (*run)(eval::Ctx&);
   int (*steps)(const EvalOptions&);
+  // Run only when named (--section): minutes of audio to synthesise and hear,
+  // kept out of the default run and so out of the tests' quick reports.
+  bool on_request = false;
 };
 
 const std::vector<SectionEntry>& Sections() {
@@ -35,13 +38,14 @@ const std::vector<SectionEntry>& Sections() {
       {"first-word", "time to first word", Streaming,
        [](const EvalOptions&) { return kStreamingSteps; }},
       {"deadline", "turn deadline", Deadline, [](const EvalOptions&) { return kDeadlineSteps; }},
+      {"speech", "speech on board", Speech, SpeechSteps, /*on_request=*/true},
   };
   return kSections;
 }
 
 bool Selected(const EvalOptions& o, const SectionEntry& s) {
-  return o.sections.empty() ||
-         std::find(o.sections.begin(), o.sections.end(), s.name) != o.sections.end();
+  if (o.sections.empty()) return !s.on_request;
+  return std::find(o.sections.begin(), o.sections.end(), s.name) != o.sections.end();
 }
 
 }  // namespace

@@ -25,6 +25,8 @@ double SecondsSince(Clock::time_point t0);
 std::string Fixed(double v, int digits = 1);
 double Median(std::vector<double> v);
 double Mean(const std::vector<double>& v);
+// The q-quantile (0..1) by the nearest-rank method; 0 for no values.
+double Percentile(std::vector<double> v, double q);
 
 // A one-line progress bar redrawn in place: "[#####.....]  50%  latency".
 class Progress {
@@ -94,6 +96,7 @@ void VisionAccuracy(Ctx& c);
 void Adequacy(Ctx& c);
 void Streaming(Ctx& c);
 void Deadline(Ctx& c);
+void Speech(Ctx& c);
 
 // Progress steps each section takes (the bar's total is their sum).
 int SpeedTableSteps(const EvalOptions& o);
@@ -105,5 +108,6 @@ constexpr int kVisionAccuracySteps = 2;
 constexpr int kAdequacySteps = 2;
 constexpr int kStreamingSteps = 3;
 constexpr int kDeadlineSteps = 4;
+int SpeechSteps(const EvalOptions& o);
 
 }  // namespace scadas::eval

@@ -18,13 +18,6 @@
 namespace scadas::eval {
 namespace {
 
-double Percentile(std::vector<double> v, double p) {
-  if (v.empty()) return 0;
-  std::sort(v.begin(), v.end());
-  const size_t i = static_cast<size_t>(std::ceil(p * static_cast<double>(v.size()))) - 1;
-  return v[std::min(i, v.size() - 1)];
-}
-
 // A drive's worth of requests, round and round.
 const char* const kWords[] = {"could you recommend a safe speed for this road",
                               "what is my set speed", "set the speed to 30 mph", "yes",

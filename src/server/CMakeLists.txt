@@ -25,5 +25,5 @@ add_library(scadas_server STATIC
 )
 target_include_directories(scadas_server PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(scadas_server
-  PUBLIC scadas_core scadas_agent
+  PUBLIC scadas_core scadas_agent scadas_speech
   PRIVATE scadas_memory Boost::headers Threads::Threads spdlog::spdlog scadas_warnings)

@@ -7,6 +7,7 @@
 #include <random>
 
 #include "scadas/core/adas_functions.hpp"
+#include "scadas/core/sentences.hpp"
 #include "scadas/core/turn_trace.hpp"
 
 namespace scadas::server {
@@ -148,9 +149,41 @@ void Engine::Tick(bool force) {
   }
 }
 
+Result<nlohmann::json> Engine::SpokenTurn(const std::string& bytes,
+                                          const nlohmann::json& request_id, int client) {
+  if (s_.recognizer == nullptr)
+    return Status::FailedPrecondition("this server does not listen (no speech recogniser)");
+  Pcm pcm;
+  pcm.samples.resize(bytes.size() / 2);
+  for (size_t i = 0; i < pcm.samples.size(); ++i) {
+    pcm.samples[i] = static_cast<int16_t>(static_cast<unsigned char>(bytes[2 * i]) |
+                                          static_cast<unsigned char>(bytes[2 * i + 1]) << 8);
+  }
+  Result<Transcript> heard = s_.recognizer->Recognize(pcm);
+  if (!heard.ok()) return heard.status();
+  broadcast_(Shared({{"type", "heard"},
+                     {"text", heard->text},
+                     {"confidence", heard->confidence},
+                     {"model", heard->model},
+                     {"audio_s", heard->audio_s},
+                     {"tail_ms", heard->tail_ms},
+                     {"id", request_id},
+                     {"client", client}}),
+             false);
+  if (heard->text.empty()) {
+    char s[16];
+    std::snprintf(s, sizeof s, "%.1f", pcm.seconds());
+    return Status::InvalidArgument(std::string("no words were heard in the ") + s +
+                                   " s recording; hold the button while you speak");
+  }
+  return Turn(ButtonPress::kNone, heard->text, std::nullopt, request_id, client,
+              heard->confidence);
+}
+
 Result<nlohmann::json> Engine::Turn(ButtonPress button, const std::string& text,
                                     std::optional<int> expected_turn,
-                                    const nlohmann::json& request_id, int client) {
+                                    const nlohmann::json& request_id, int client,
+                                    std::optional<double> heard_confidence) {
   std::string utterance;
   if (button == ButtonPress::kNone) {
     utterance = Trim(text);
@@ -177,16 +210,20 @@ Result<nlohmann::json> Engine::Turn(ButtonPress button, const std::string& text,
     in.utterance = utterance;
   }
   in.button = button;  // typed: the agent takes it as the decision, not as words
+  in.heard_confidence = heard_confidence;
   // Each sentence of the reply as soon as the agent passes it on (streamed
   // and cleared by the guard): the page shows and speaks it before the turn
   // ends. The "turn" message below still carries the whole reply.
-  in.on_sentence = [this, &request_id, client](const std::string& sentence) {
+  bool streamed = false;  // sentences went out (and were spoken) while the reply streamed
+  in.on_sentence = [this, &request_id, client, &streamed](const std::string& sentence) {
+    streamed = true;
     broadcast_(Shared({{"type", "sentence"},
                        {"text", sentence},
                        {"turn", turns_ + 1},
                        {"id", request_id},
                        {"client", client}}),
                false);
+    Speak(sentence, turns_ + 1, request_id, client);
   };
   const auto start = Clock::now();
   TurnTrace trace = s_.agent->RunTurn(in);
@@ -209,8 +246,14 @@ Result<nlohmann::json> Engine::Turn(ButtonPress button, const std::string& text,
                       {"server_ms", ms},
                       {"input", button == ButtonPress::kConfirm  ? "confirm"
                                 : button == ButtonPress::kCancel ? "cancel"
+                                : heard_confidence               ? "audio"
                                                                  : "utterance"}};
   broadcast_(Shared(m), false);
+  // A reply that did not stream (the local backend) is spoken whole, after
+  // the turn's text is on the pages.
+  if (!streamed) {
+    for (const std::string& s : SplitSentences(trace.response)) Speak(s, trace.turn, request_id, client);
+  }
   Tick(true);  // the command's effect, at once
   return j;
 }
@@ -225,6 +268,8 @@ nlohmann::json Engine::State(int clients) const {
   j["valid"] = t.ok() && t->valid;
   if (!t.ok()) j["telemetry_error"] = t.status().message();
   j["pending"] = PendingJson();
+  j["speech"] = {{"listens", s_.recognizer != nullptr},
+                 {"speaks", s_.synthesizer != nullptr ? "onboard" : "browser"}};
   j["history"] = nlohmann::json::array();
   for (const auto& h : history_) j["history"].push_back(h);
   return j;
@@ -234,6 +279,25 @@ Result<nlohmann::json> Engine::SetSignals(const nlohmann::json& fields) {
   if (Status s = s_.vehicle->SetSignals(fields); !s.ok()) return s;
   Tick(true);  // every page sees the new signals at once
   return TelemetryMessage();
+}
+
+void Engine::Speak(const std::string& sentence, int turn, const nlohmann::json& request_id,
+                   int client) {
+  if (s_.synthesizer == nullptr) return;
+  Result<Pcm> pcm = s_.synthesizer->Synthesize(sentence, s_.voice);
+  if (!pcm.ok()) {
+    spdlog::warn("serve: no speech for a sentence: {}", pcm.status().message());
+    return;
+  }
+  auto wav = std::make_shared<const std::string>(EncodeWav(*pcm));
+  broadcast_(Shared({{"type", "speech"},
+                     {"text", sentence},
+                     {"turn", turn},
+                     {"id", request_id},
+                     {"client", client},
+                     {"bytes", wav->size()}}),
+             false);
+  broadcast_(wav, true);  // right behind its "speech" message, in order
 }
 
 Result<nlohmann::json> Engine::Audit(const AuditFilter& filter) {

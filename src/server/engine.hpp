@@ -44,7 +44,12 @@ class Engine {
   // telemetry.
   Result<nlohmann::json> Turn(ButtonPress button, const std::string& text,
                               std::optional<int> expected_turn, const nlohmann::json& request_id,
-                              int client);
+                              int client, std::optional<double> heard_confidence = std::nullopt);
+  // Push-to-talk: recognises `pcm` (16 kHz mono 16-bit little-endian bytes),
+  // broadcasts what was heard and runs it as a turn. kFailedPrecondition
+  // when this server does not listen, kInvalidArgument when nothing was heard.
+  Result<nlohmann::json> SpokenTurn(const std::string& pcm, const nlohmann::json& request_id,
+                                    int client);
   nlohmann::json State(int clients) const;
   // Sets the car's signals (Vehicle::SetSignals) and answers, and
   // broadcasts, the telemetry with them; kFailedPrecondition on the
@@ -58,6 +63,8 @@ class Engine {
   void Tick(bool force);
   nlohmann::json PendingJson() const;
   nlohmann::json TelemetryMessage();
+  // On-board speech out: a "speech" message and the sentence's WAV.
+  void Speak(const std::string& sentence, int turn, const nlohmann::json& request_id, int client);
 
   DriveSession s_;
   ServerOptions o_;

@@ -188,6 +188,16 @@ void Hub::OnWsMessage(const std::shared_ptr<WsSession>& s, const std::string& te
   if (!in.fields.contains("type") || !in.fields["type"].is_string())
     return bad("the message needs a string \"type\"", in.id);
   const std::string type = in.fields["type"].get<std::string>();
+  // Push-to-talk's recording lives in the page's session (network thread).
+  if (type == "audio_start") {
+    s->BeginAudio();
+    return SendTo(w, {{"type", "listening"}, {"id", in.id}});
+  }
+  if (type == "audio_end") {
+    std::optional<std::string> audio = s->TakeAudio();
+    if (!audio) return bad("audio_end without audio_start", in.id);
+    in.audio = std::move(*audio);
+  }
   for (const Operation& op : Operations()) {
     if (op.ws_type == nullptr || type != op.ws_type) continue;
     const bool answers = op.ws_answers;

@@ -62,6 +62,17 @@ ReadInput ReadTurn(ButtonPress button) {
   };
 }
 
+// audio_end: the recording the page streamed, heard and run as a turn.
+Result<Work> ReadSpoken(const OperationInput& in) {
+  if (in.audio.empty())
+    return Status::InvalidArgument("no audio came between audio_start and audio_end");
+  return Work([audio = in.audio, id = in.id, client = in.client](const EngineContext& c) -> Result<Answer> {
+    Result<nlohmann::json> trace = c.engine.SpokenTurn(audio, id, client);
+    if (!trace.ok()) return trace.status();
+    return JsonAnswer(*trace);
+  });
+}
+
 Result<Work> ReadAudit(const OperationInput& in) {
   AuditQueryText q;
   q.weather = TextField(in.fields, "weather");
@@ -121,6 +132,7 @@ std::vector<Operation> MakeOperations() {
       TurnOperation("utterance", "/api/turn", ButtonPress::kNone),
       TurnOperation("confirm", "/api/confirm", ButtonPress::kConfirm),
       TurnOperation("cancel", "/api/cancel", ButtonPress::kCancel),
+      {"audio_end", nullptr, nullptr, ReadSpoken, /*on_engine=*/true, /*ws_answers=*/false},
       {"state", "GET", "/api/state", Always(State)},
       {"signals", "POST", "/api/signals", ReadSignals, /*on_engine=*/true},
       {"ping", nullptr, nullptr, ReadPing, /*on_engine=*/false},

@@ -25,6 +25,8 @@ struct OperationInput {
   nlohmann::json fields = nlohmann::json::object();
   nlohmann::json id;  // the caller's "id", echoed in what the turn sends; null: none
   int client = 0;     // the page that sent it (WebSocket); 0 over HTTP
+  // audio_end: the PCM the page streamed since its audio_start (WsSession).
+  std::string audio;
 };
 
 // A successful operation's answer: the HTTP body, or the WebSocket message

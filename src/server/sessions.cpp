@@ -33,7 +33,8 @@ void WsSession::Accept(http::request<http::string_body> req) {
 
 void WsSession::Send(std::shared_ptr<const std::string> data, bool binary) {
   if (closed_) return;
-  if (binary && queue_.size() > 4) return;
+  // Camera frames are dropped for a page that is behind; reply audio is not.
+  if (binary && queue_.size() > 4 && data->rfind("RIFF", 0) != 0) return;
   if (queue_.size() > 512) {
     Close();
     return;
@@ -62,12 +63,21 @@ void WsSession::OnRead(beast::error_code ec, std::size_t n) {
   }
   std::string text = beast::buffers_to_string(buffer_.data());
   buffer_.consume(buffer_.size());
-  if (!ws_.got_text()) {
+  const size_t max_audio =
+      static_cast<size_t>(hub_->options().max_audio_s * kSpeechRate * 2);  // 16-bit samples
+  if (!ws_.got_text() && audio_ && audio_->size() + text.size() <= max_audio) {
+    audio_->append(text);  // push-to-talk PCM
+  } else if (!ws_.got_text()) {
+    const bool over = audio_.has_value();
+    audio_.reset();
     hub_->SendTo(weak_from_this(),
                  {{"type", "error"},
                   {"error",
-                   {{"message", "binary messages are not accepted; send JSON text"},
-                    {"type", "invalid_request_error"}}}});
+                   {{"message", over ? "the recording is longer than " +
+                                           std::to_string(static_cast<int>(hub_->options().max_audio_s)) +
+                                           " s and was dropped"
+                                     : "binary messages are audio after audio_start; send JSON text"},
+                    {"type", over ? "payload_too_large" : "invalid_request_error"}}}});
   } else if (n > hub_->options().max_message_bytes) {
     hub_->SendTo(weak_from_this(),
                  {{"type", "error"},

@@ -10,6 +10,7 @@
 #include <boost/beast/websocket.hpp>
 #include <deque>
 #include <memory>
+#include <optional>
 #include <string>
 #include <utility>
 
@@ -34,6 +35,15 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void Send(std::shared_ptr<const std::string> data, bool binary);
   void Close();
 
+  // Push-to-talk: audio_start opens this page's recording, binary messages
+  // append to it, audio_end takes it (empty: none was open).
+  void BeginAudio() { audio_ = std::string(); }
+  std::optional<std::string> TakeAudio() {
+    std::optional<std::string> a = std::move(audio_);
+    audio_.reset();
+    return a;
+  }
+
  private:
   struct Out {
     std::shared_ptr<const std::string> data;
@@ -49,6 +59,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   Hub* hub_;
   int id_;
   std::deque<Out> queue_;
+  std::optional<std::string> audio_;  // the recording open since audio_start
   bool closed_ = false;
   std::shared_ptr<std::atomic<int>> queued_ = std::make_shared<std::atomic<int>>(0);
 };

@@ -61,13 +61,14 @@ export function stop(proc) {
 // A fresh profile each run (playwright passes it as --user-data-dir). Every
 // page of the context records what it speaks in window.__spoken, each entry
 // {text, t} with t the page's performance.now() when speak() was called.
-export async function launch(profileDir) {
+// `extraArgs`: more chromium flags (the speech test's fake microphone).
+export async function launch(profileDir, extraArgs = []) {
   const { chromium } = await import('playwright-core');
   const context = await chromium.launchPersistentContext(profileDir, {
     executablePath: chromiumPath,
     headless: true,
     args: ['--headless', '--no-sandbox', '--disable-gpu', '--disable-quic', '--no-first-run',
-      '--disable-background-networking', '--disable-component-update', '--disable-sync'],
+      '--disable-background-networking', '--disable-component-update', '--disable-sync', ...extraArgs],
     viewport: { width: 1280, height: 800 },  // a tablet in landscape
   });
   await context.addInitScript(() => {

@@ -1,7 +1,7 @@
 // Browser test: headless Debian chromium (playwright-core, no browser download)
 // against `scadas serve`. Types a recommendation request, sees the pending
-// proposal, presses Confirm and sees the set speed change; checks the
-// voice-unavailable notice; then restarts the server under the open page
+// proposal, presses Confirm and sees the set speed change; checks that the
+// microphone is heard on board with no Web Speech API; then restarts the server under the open page
 // (SIGINT, same port: a car's ignition cycle) and checks the page shows and
 // speaks the new conversation's turns, the old dialogue marked as earlier;
 // saves a screenshot.
@@ -20,7 +20,10 @@ const noSim = args.includes('--no-sim') || process.env.SCADAS_BROWSER_NO_SIM ===
 const started = Date.now();
 
 const tmp = fs.mkdtempSync(path.join(os.tmpdir(), 'scadas-browser-'));
-const serveArgs = ['serve', '--port', '0', '--memory', path.join(tmp, 'memory.db'), '--scenario', 'downtown'];
+// --speech browser: this test hears the replies through speechSynthesis
+// (speech_test.mjs hears the on-board audio).
+const serveArgs = ['serve', '--port', '0', '--memory', path.join(tmp, 'memory.db'), '--scenario', 'downtown',
+  '--speech', 'browser'];
 if (noSim) serveArgs.push('--no-sim');
 else serveArgs.push('--weather', 'fog');
 // Starts `scadas serve` on `port` (0: any); its `url` resolves to its URL.
@@ -53,9 +56,12 @@ try {
   await page.waitForFunction(() => document.getElementById('link').textContent === 'connected', null, { timeout: 15000 });
   log('page connected (chromium had speech recognition:', hadSpeech, ')');
 
+  // No Web Speech API, yet push-to-talk works: the server hears it on board.
+  await page.waitForFunction(() => document.getElementById('voice').dataset.state === 'onboard', null, { timeout: 10000 })
+    .catch(() => {});
   const voice = await page.textContent('#voice');
-  if (!/voice input is unavailable/i.test(voice)) fail(`voice notice missing, got "${voice}"`);
-  if (!(await page.isDisabled('#mic'))) fail('the mic button should be disabled without the Web Speech API');
+  if (!/heard on board/i.test(voice)) fail(`on-board voice notice missing, got "${voice}"`);
+  if (await page.isDisabled('#mic')) fail('the mic button should work without the Web Speech API (heard on board)');
   log('voice notice:', voice);
 
   if (!noSim) {

@@ -28,7 +28,8 @@ try {
   // No turn deadline: this test is about streaming at the paper's pace, which
   // the default 2 s deadline answers on board instead.
   server = startScadas(scadas, ['--backend', 'openai', '--base-url', baseUrl, '--no-memory',
-    '--turn-deadline', '0', 'serve', '--port', '0', '--no-sim'], /listening on (http:\/\/\S+)/);
+    '--turn-deadline', '0', 'serve', '--port', '0', '--no-sim', '--speech', 'browser'],
+  /listening on (http:\/\/\S+)/);
   const url = await server.url;
   context = await launch(path.join(tmp, 'profile'));
   const page = await context.newPage();

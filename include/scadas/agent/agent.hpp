@@ -48,6 +48,10 @@ struct AgentOptions {
   BeliefParams belief;
   // Times the modules and ages recalled scenes (borrowed; must outlive the agent).
   const Clock* clock = &Clock::Real();
+  // Words from a recogniser (TurnInput::heard_confidence) heard less surely
+  // than this are not taken as a decision: a "yes" is asked back ("Did you
+  // say "yes"?") and nothing is applied. docs/speech.md says how it was chosen.
+  double min_decision_confidence = 0.5;
 };
 
 // A decision the driver made on the screen rather than in words: the page's
@@ -67,6 +71,9 @@ struct TurnInput {
   // Together the sentences are TurnTrace::response.
   std::function<void(const std::string& sentence)> on_sentence = {};
   ButtonPress button = ButtonPress::kNone;
+  // The recogniser's confidence in `utterance` (Transcript::confidence) when
+  // it was spoken; null for typed words.
+  std::optional<double> heard_confidence = std::nullopt;
 };
 
 class Agent {

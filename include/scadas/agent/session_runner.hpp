@@ -13,6 +13,7 @@
 #include "scadas/core/agent_modules.hpp"
 #include "scadas/core/replay.hpp"
 #include "scadas/core/scene_analyzer.hpp"
+#include "scadas/core/speech_recognizer.hpp"
 #include "scadas/core/status.hpp"
 #include "scadas/core/turn_trace.hpp"
 #include "scadas/core/vehicle.hpp"
@@ -25,12 +26,15 @@ struct ScriptedSessionOptions {
   // Called with each turn's trace as soon as the turn ran (e.g. to print it
   // while the session goes on); may be empty.
   std::function<void(const TurnTrace&)> on_turn;
+  // Hears the lines that give "audio" (borrowed; null: such a line is an error).
+  SpeechRecognizer* recognizer = nullptr;
 };
 
 // Runs `turns` (read from `file`, which names the errors) in order and
 // returns their traces. Every frame is read, and every recording and its
 // telemetry track opened, before the first turn runs, so a missing one runs
-// nothing; the error is "FILE:LINE: frame: ..." or "FILE:LINE: recording: ...". A
+// nothing; the error is "FILE:LINE: frame: ..." or "FILE:LINE: recording: ..." (and every spoken
+// line's WAV is read first, "FILE:LINE: audio: ..."). A
 // telemetry line the vehicle refuses ends the session with "FILE:LINE: ...".
 // `vision` may be null (no camera analysis); it must outlive the call.
 Result<std::vector<TurnTrace>> RunScriptedSession(const std::string& file,

@@ -11,6 +11,10 @@
 // the frames and telemetry up to that time feed the scene belief. A line
 // giving `frame` or `recording: null` ends it; a new `recording` starts one.
 //
+// A spoken turn gives "audio": "turn.wav" (a 16-bit PCM mono WAV, resolved as
+// frames are; this line only) in place of the utterance: the recogniser's
+// transcript is the utterance.
+//
 // The whole file is read and checked before any turn runs, so a malformed
 // file runs nothing and the error names the file and line.
 #pragma once
@@ -45,6 +49,7 @@ struct ReplayTurn {
   std::optional<std::string> frame_path;     // effective frame (carried over), resolved
   std::optional<ReplayRecording> recording;  // effective recording (carried over)
   std::optional<double> at_s;                // the turn's time in it (set with a recording)
+  std::optional<std::string> audio_path;     // this line's spoken words, resolved
 };
 
 // A telemetry track: one JSON object a line, each a telemetry (the fields of

@@ -31,6 +31,9 @@ struct ActuationOutcome {
   std::optional<CommandResult> command;  // an executed (or failed) command
   std::optional<FunctionCall> proposed;  // a direct request turned into a proposal
   std::optional<std::string> refusal;    // why nothing was executed or proposed
+  // A decision the recogniser was unsure of: the words it heard, to be asked
+  // back ("Did you say "yes"?"); nothing was applied.
+  std::optional<std::string> asked_back;
 };
 
 // Everything the reply may be grounded in. Text fields that came from the

@@ -30,6 +30,8 @@ struct ModuleTiming {
 struct TurnTrace {
   int turn = 0;
   std::string utterance;
+  // The recogniser's confidence in the words when they were spoken (null: typed).
+  std::optional<double> heard_confidence;
   std::string refined;
   Metadata metadata;
   Telemetry telemetry;

@@ -32,7 +32,7 @@ struct EvalOptions {
   std::vector<std::string> scenarios = {"highway", "downtown"};
   // Fewer frames and turns, and model delays scaled down 20x: for tests.
   bool quick = false;
-  // Only these sections (EvalSectionNames()); empty: all of them.
+  // Only these sections (EvalSectionNames()); empty: all of them but speech.
   std::vector<std::string> sections;
   std::string source_dir;       // the repository (data/sessions); "" = SCADAS_SOURCE_DIR
   std::string realdata_dir;     // photos with LABELS.csv; "" = $SCADAS_REALDATA/images if set
@@ -41,7 +41,8 @@ struct EvalOptions {
 };
 
 // The sections' short names, in report order: speed, revisits, latency,
-// model-latency, tokens, vision, adequacy, first-word.
+// model-latency, tokens, vision, adequacy, first-word, speech (speech only
+// when named: it synthesises and hears a few thousand utterances).
 std::vector<std::string> EvalSectionNames();
 
 struct EvalSummary {

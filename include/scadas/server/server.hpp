@@ -22,12 +22,21 @@
 // WebSocket, client -> server (text, JSON):
 //   {"type":"utterance","text":"...","id"?}  {"type":"confirm","turn"?,"id"?}
 //   {"type":"cancel","id"?}  {"type":"state"}  {"type":"ping"}
+//   push-to-talk: {"type":"audio_start","id"?}, then binary messages of
+//   16 kHz mono 16-bit little-endian PCM, then {"type":"audio_end","id"?}:
+//   the server recognises it and runs the transcript as the driver's turn
+//   ("heard" first, then the "turn" every page gets). A connection dropped
+//   before audio_end runs nothing: the audio was only in its buffer.
 // server -> client: {"type":"hello"|"state", ...state}, {"type":"telemetry", ...},
 //   {"type":"turn","trace":TurnTrace,"pending","id","client","server_ms"},
 //   hello, state and turn carry "conversation", an id new with each server
 //   run (turn numbers restart at 1 with it);
 //   {"type":"error","error":{"message","type"},"id"?}, {"type":"pong"};
-//   binary messages are JPEG camera frames.
+//   {"type":"listening","id"} (audio_start taken), {"type":"heard","text",
+//   "confidence","model","audio_s","tail_ms","id","client"};
+//   with on-board speech, {"type":"speech","text","turn","id","client","bytes"}
+//   for each reply sentence, followed by its audio as a binary WAV;
+//   binary messages are JPEG camera frames or those WAVs ("RIFF" first).
 // Every error, HTTP or WebSocket, is {"error":{"message","type"}} (HTTP with
 // the matching status); bad input never ends the session.
 #pragma once
@@ -40,8 +49,10 @@
 #include <vector>
 
 #include "scadas/agent/agent.hpp"
+#include "scadas/core/speech_recognizer.hpp"
 #include "scadas/core/status.hpp"
 #include "scadas/core/vehicle.hpp"
+#include "scadas/speech/speech_synthesizer.hpp"
 
 namespace scadas {
 
@@ -70,6 +81,7 @@ struct ServerOptions {
   double telemetry_period_s = 0.2;  // telemetry pushed this often (when it changed)
   double frame_period_s = 0.25;     // camera checked this often (new frames only)
   int history_turns = 50;           // turns a newly connected page is shown
+  double max_audio_s = 30;          // push-to-talk: longer recordings are refused
 };
 
 // What the server drives. Everything here is used on the engine thread only.
@@ -81,6 +93,12 @@ struct DriveSession {
   // simulator's renderer drew); null: the utterance alone.
   std::function<TurnInput(const std::string& utterance)> make_input;
   nlohmann::json info = nlohmann::json::object();  // shown in the state ("mode", "scenario")
+  // Push-to-talk audio is heard by this (borrowed; null: audio is refused).
+  SpeechRecognizer* recognizer = nullptr;
+  // Speech out on board (--speech onboard): each reply sentence as a WAV for
+  // the pages to play (borrowed; null: the browser speaks, --speech browser).
+  SpeechSynthesizer* synthesizer = nullptr;
+  Voice voice;
 };
 
 class Server {

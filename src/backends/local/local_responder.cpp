@@ -190,6 +190,10 @@ class LocalResponder final : public Responder {
     }
     if (a.command)
       return Text("I couldn't apply it: " + a.command->error + ". Nothing was changed.");
+    if (a.asked_back) {
+      return Text("Did you say \"" + *a.asked_back +
+                  "\"? Say it again to apply it, or no to leave it.");
+    }
     std::string why = a.refusal.value_or("there is nothing waiting for confirmation");
     if (why.find("expired") != std::string::npos ||
         why.find("conditions changed") != std::string::npos) {

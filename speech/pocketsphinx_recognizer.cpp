@@ -1,0 +1,168 @@
+#include "scadas/speech/pocketsphinx_recognizer.hpp"
+
+#include <pocketsphinx.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+
+namespace scadas {
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+double MsSince(SteadyClock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(SteadyClock::now() - t0).count();
+}
+
+std::string Env(const char* name, const std::string& fallback) {
+  const char* v = std::getenv(name);
+  return v && *v ? std::string(v) : fallback;
+}
+
+// One PocketSphinx decoder over one language model and dictionary.
+class Decoder {
+ public:
+  static Result<std::unique_ptr<Decoder>> Open(const std::string& hmm, const std::string& lm,
+                                               const std::string& dict) {
+    for (const std::string& p : {hmm, lm, dict}) {
+      if (!std::filesystem::exists(p))
+        return Status::NotFound("speech model file " + p + " is missing (install pocketsphinx-en-us, "
+                                "or rebuild scadas for the domain model)");
+    }
+    cmd_ln_t* config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", hmm.c_str(), "-lm", lm.c_str(),
+                                   "-dict", dict.c_str(), "-logfn", "/dev/null", nullptr);
+    if (config == nullptr) return Status::Internal("pocketsphinx refused its configuration");
+    ps_decoder_t* ps = ps_init(config);
+    cmd_ln_free_r(config);
+    if (ps == nullptr) return Status::Internal("pocketsphinx could not load " + lm);
+    return std::unique_ptr<Decoder>(new Decoder(ps));
+  }
+  ~Decoder() { ps_free(ps_); }
+  Decoder(const Decoder&) = delete;
+  Decoder& operator=(const Decoder&) = delete;
+
+  // Feeds the audio as a microphone would and reads the words. A fresh
+  // decoder's cepstral mean normalisation starts from the acoustic model's
+  // initial guess and adapts during its first utterance, which is heard
+  // badly for it ("turn on lane keeping" -> "uh on lane keeping"): that one
+  // is decoded twice, and its timing says so (both passes count).
+  Result<Transcript> Decode(const Pcm& audio) {
+    if (adapted_) return DecodeOnce(audio);
+    Result<Transcript> first = DecodeOnce(audio);
+    if (!first.ok()) return first;
+    adapted_ = true;
+    Result<Transcript> t = DecodeOnce(audio);
+    if (t.ok()) {
+      t->decode_ms += first->decode_ms;
+      t->tail_ms += first->decode_ms;
+    }
+    return t;
+  }
+
+ private:
+  // 100 ms at a time, as a microphone delivers it.
+  Result<Transcript> DecodeOnce(const Pcm& audio) {
+    Transcript t;
+    t.audio_s = audio.seconds();
+    const auto t0 = SteadyClock::now();
+    if (ps_start_utt(ps_) < 0) return Status::Internal("pocketsphinx could not start an utterance");
+    const size_t chunk = kSpeechRate / 10;
+    const size_t n = audio.samples.size();
+    SteadyClock::time_point last_in = t0;
+    for (size_t at = 0; at < n; at += chunk) {
+      last_in = SteadyClock::now();
+      const size_t len = std::min(chunk, n - at);
+      if (ps_process_raw(ps_, audio.samples.data() + at, len, FALSE, FALSE) < 0)
+        return Status::Internal("pocketsphinx failed on the audio");
+    }
+    ps_end_utt(ps_);
+    int32 score = 0;
+    const char* hyp = ps_get_hyp(ps_, &score);
+    t.text = hyp ? hyp : "";
+    t.confidence = t.text.empty() ? 0 : WordConfidence();
+    t.tail_ms = MsSince(last_in);
+    t.decode_ms = MsSince(t0);
+    return t;
+  }
+
+  explicit Decoder(ps_decoder_t* ps) : ps_(ps) {}
+
+  // The lowest posterior of a word in the best path (fillers and silences
+  // aside): the sentence is as sure as its least sure word.
+  double WordConfidence() {
+    logmath_t* lmath = ps_get_logmath(ps_);
+    double lowest = 1;
+    bool any = false;
+    for (ps_seg_t* s = ps_seg_iter(ps_); s != nullptr; s = ps_seg_next(s)) {
+      const std::string w = ps_seg_word(s);
+      if (w.empty() || w.front() == '<' || w.front() == '[' || w == "<sil>") continue;
+      int32 ascr = 0, lscr = 0, lback = 0;
+      const double p = logmath_exp(lmath, ps_seg_prob(s, &ascr, &lscr, &lback));
+      lowest = std::min(lowest, std::clamp(p, 0.0, 1.0));
+      any = true;
+    }
+    return any ? lowest : 0;
+  }
+
+  ps_decoder_t* ps_;
+  bool adapted_ = false;  // an utterance has been heard: the normalisation has adapted
+};
+
+class PocketSphinxRecognizer : public SpeechRecognizer {
+ public:
+  PocketSphinxRecognizer(PocketSphinxOptions o, std::unique_ptr<Decoder> domain)
+      : o_(std::move(o)), domain_(std::move(domain)) {}
+
+  Result<Transcript> Recognize(const Pcm& audio) override {
+    if (audio.sample_rate != kSpeechRate) {
+      return Status::InvalidArgument("audio at " + std::to_string(audio.sample_rate) +
+                                     " Hz given to the recogniser (expected " +
+                                     std::to_string(kSpeechRate) + ")");
+    }
+    Result<Transcript> t = domain_->Decode(audio);
+    if (!t.ok()) return t;
+    t->model = "domain";
+    if (t->confidence >= o_.fallback_below) return t;
+    if (!generic_) {
+      Result<std::unique_ptr<Decoder>> g =
+          Decoder::Open(o_.acoustic_model, o_.generic_lm, o_.generic_dict);
+      if (!g.ok()) return t;  // no generic model here: the domain's words, unsure as they are
+      generic_ = std::move(*g);
+    }
+    Result<Transcript> g = generic_->Decode(audio);
+    if (!g.ok() || g->confidence <= t->confidence) return t;
+    // The driver waited for both decodes.
+    g->decode_ms += t->decode_ms;
+    g->tail_ms += t->decode_ms;
+    g->model = "generic";
+    return g;
+  }
+
+ private:
+  PocketSphinxOptions o_;
+  std::unique_ptr<Decoder> domain_;
+  std::unique_ptr<Decoder> generic_;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<SpeechRecognizer>> MakePocketSphinxRecognizer(
+    const PocketSphinxOptions& options) {
+  PocketSphinxOptions o = options;
+  const std::string models = SCADAS_POCKETSPHINX_MODELDIR "/en-us";
+  const std::string built = Env("SCADAS_SPEECH_DIR", SCADAS_SPEECH_BUILT_DIR);
+  if (o.acoustic_model.empty()) o.acoustic_model = Env("SCADAS_SPEECH_HMM", models + "/en-us");
+  if (o.domain_lm.empty()) o.domain_lm = built + "/domain.lm";
+  if (o.domain_dict.empty()) o.domain_dict = built + "/domain.dic";
+  if (o.generic_lm.empty()) o.generic_lm = models + "/en-us.lm.bin";
+  if (o.generic_dict.empty()) o.generic_dict = models + "/cmudict-en-us.dict";
+  Result<std::unique_ptr<Decoder>> domain = Decoder::Open(o.acoustic_model, o.domain_lm, o.domain_dict);
+  if (!domain.ok()) return domain.status();
+  return std::unique_ptr<SpeechRecognizer>(
+      new PocketSphinxRecognizer(std::move(o), std::move(*domain)));
+}
+
+}  // namespace scadas
