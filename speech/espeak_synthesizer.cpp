@@ -53,7 +53,8 @@ Result<std::unique_ptr<SpeechSynthesizer>> MakeEspeakSynthesizer() {
     if (r > 0) espeak_SetSynthCallback(Collect);
     return r;
   }();
-  if (rate <= 0) return Status::Unavailable("espeak-ng could not start (is espeak-ng-data installed?)");
+  if (rate <= 0)
+    return Status::Unavailable("espeak-ng could not start (is espeak-ng-data installed?)");
   return std::unique_ptr<SpeechSynthesizer>(new EspeakSynthesizer(rate));
 }
 

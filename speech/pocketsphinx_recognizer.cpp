@@ -29,7 +29,8 @@ class Decoder {
                                                const std::string& dict) {
     for (const std::string& p : {hmm, lm, dict}) {
       if (!std::filesystem::exists(p))
-        return Status::NotFound("speech model file " + p + " is missing (install pocketsphinx-en-us, "
+        return Status::NotFound("speech model file " + p +
+                                " is missing (install pocketsphinx-en-us, "
                                 "or rebuild scadas for the domain model)");
     }
     cmd_ln_t* config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", hmm.c_str(), "-lm", lm.c_str(),
@@ -159,7 +160,8 @@ Result<std::unique_ptr<SpeechRecognizer>> MakePocketSphinxRecognizer(
   if (o.domain_dict.empty()) o.domain_dict = built + "/domain.dic";
   if (o.generic_lm.empty()) o.generic_lm = models + "/en-us.lm.bin";
   if (o.generic_dict.empty()) o.generic_dict = models + "/cmudict-en-us.dict";
-  Result<std::unique_ptr<Decoder>> domain = Decoder::Open(o.acoustic_model, o.domain_lm, o.domain_dict);
+  Result<std::unique_ptr<Decoder>> domain =
+      Decoder::Open(o.acoustic_model, o.domain_lm, o.domain_dict);
   if (!domain.ok()) return domain.status();
   return std::unique_ptr<SpeechRecognizer>(
       new PocketSphinxRecognizer(std::move(o), std::move(*domain)));

@@ -11,14 +11,17 @@ const char* const kOnes[] = {"zero",    "one",     "two",       "three",    "fou
                              "five",    "six",     "seven",     "eight",    "nine",
                              "ten",     "eleven",  "twelve",    "thirteen", "fourteen",
                              "fifteen", "sixteen", "seventeen", "eighteen", "nineteen"};
-const char* const kTens[] = {"", "", "twenty", "thirty", "forty", "fifty", "sixty", "seventy",
-                             "eighty", "ninety"};
+const char* const kTens[] = {"",      "",      "twenty",  "thirty", "forty",
+                             "fifty", "sixty", "seventy", "eighty", "ninety"};
 
 // Written forms that are said differently, after lower-casing.
 const std::unordered_map<std::string, std::string>& Said() {
-  static const std::unordered_map<std::string, std::string> k = {
-      {"km/h", "kilometres per hour"}, {"kmh", "k m h"}, {"kph", "k p h"},
-      {"mph", "m p h"},                {"km", "kilometres"}, {"&", "and"}};
+  static const std::unordered_map<std::string, std::string> k = {{"km/h", "kilometres per hour"},
+                                                                 {"kmh", "k m h"},
+                                                                 {"kph", "k p h"},
+                                                                 {"mph", "m p h"},
+                                                                 {"km", "kilometres"},
+                                                                 {"&", "and"}};
   return k;
 }
 
@@ -49,7 +52,8 @@ std::vector<std::string> SplitWords(std::string_view text) {
 
 std::string SpokenForm(std::string_view text) {
   std::string lower;
-  for (char c : text) lower.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
+  for (char c : text)
+    lower.push_back(static_cast<char>(std::tolower(static_cast<unsigned char>(c))));
   // Whitespace-separated tokens; "km/h" is looked up before '/' splits it.
   std::string spaced;
   for (char c : lower) spaced.push_back(std::isspace(static_cast<unsigned char>(c)) ? ' ' : c);

@@ -9,9 +9,12 @@ namespace scadas {
 
 std::string_view ToString(CabinNoise n) {
   switch (n) {
-    case CabinNoise::kBrown: return "brown";
-    case CabinNoise::kPink: return "pink";
-    case CabinNoise::kRoad: return "road";
+    case CabinNoise::kBrown:
+      return "brown";
+    case CabinNoise::kPink:
+      return "pink";
+    case CabinNoise::kRoad:
+      return "road";
   }
   return "?";
 }

@@ -341,11 +341,19 @@ TEST(SceneBelief, WipersInFreezingAirAllowForASnowCoveredRoad) {
   EXPECT_EQ(planned.weather, Weather::kSnow);
   // Half the limit at most on packed snow, below the wet road's two thirds.
   EXPECT_LE(RecommendSpeed(planned, Highway()).speed_mph, 0.5 * 65);
+  // The reply says which road it assumes, the snow-covered one, not a wet one.
+  const std::string doubt = DoubtWords(b, Highway());
+  EXPECT_NE(doubt.find("wipers are on, so I'm assuming a snow-covered road"),
+            std::string::npos)
+      << doubt;
+  EXPECT_EQ(doubt.find("wet"), std::string::npos) << doubt;
   // The same wipers without a thermometer leave snow plausible too; at 12 C it is not.
   CarSignals warm = cold;
   warm.outside_temp_c = 12;
   b.ObserveSignals(warm);
   EXPECT_EQ(b.WorstPlausible(Highway()).weather, Weather::kRain);
+  EXPECT_NE(DoubtWords(b, Highway()).find("so I'm assuming a wet road"), std::string::npos)
+      << DoubtWords(b, Highway());
 }
 
 TEST(SceneBelief, TheDriversWordAndGivenFactsOverrideTheSignals) {

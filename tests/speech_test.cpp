@@ -59,10 +59,10 @@ std::string WavHeader(int channels, int bits, int rate) {
 }
 
 TEST(Wav, UnsupportedFilesAreRefusedNamingTheFileAndTheFormat) {
-  for (const auto& [bytes, why] : std::vector<std::pair<std::string, std::string>>{
-           {WavHeader(2, 16, 16000), "2 channels"},
-           {WavHeader(1, 8, 16000), "8-bit samples"},
-           {"just some text", "not a WAV file"}}) {
+  for (const auto& [bytes, why] :
+       std::vector<std::pair<std::string, std::string>>{{WavHeader(2, 16, 16000), "2 channels"},
+                                                        {WavHeader(1, 8, 16000), "8-bit samples"},
+                                                        {"just some text", "not a WAV file"}}) {
     Result<Pcm> r = ParseWav(bytes, "turn.wav");
     ASSERT_FALSE(r.ok()) << why;
     EXPECT_EQ(r.status().message().rfind("turn.wav: ", 0), 0u) << r.status().message();
@@ -83,7 +83,8 @@ TEST(Wav, OtherRatesAreResampledToSixteenKilohertz) {
   EXPECT_EQ(r.sample_rate, kSpeechRate);
   EXPECT_NEAR(r.seconds(), 1.0, 0.01);
   int crossings = 0;
-  for (size_t i = 1; i < r.samples.size(); ++i) crossings += (r.samples[i - 1] < 0) != (r.samples[i] < 0);
+  for (size_t i = 1; i < r.samples.size(); ++i)
+    crossings += (r.samples[i - 1] < 0) != (r.samples[i] < 0);
   EXPECT_NEAR(crossings / 2.0, 440, 3);
 }
 
@@ -186,8 +187,9 @@ TEST(Replay, SpokenLinesAreHeardAndRun) {
 TEST(Replay, ABadAudioLineRunsNothingAndNamesTheLine) {
   TempDir dir;
   std::ofstream(dir.file("noise.wav")) << "not audio";
-  Result<std::vector<ReplayTurn>> turns = ParseReplay(
-      "{\"utterance\": \"what is my set speed\"}\n{\"audio\": \"noise.wav\"}\n", "r.jsonl", dir.path());
+  Result<std::vector<ReplayTurn>> turns =
+      ParseReplay("{\"utterance\": \"what is my set speed\"}\n{\"audio\": \"noise.wav\"}\n",
+                  "r.jsonl", dir.path());
   ASSERT_TRUE(turns.ok());
   ScriptedSessionOptions o;
   o.recognizer = &Ears();
@@ -234,8 +236,8 @@ TEST(ListenCli, ABadFileIsOneErrorLineNamingItAndTheFormat) {
   CliRun r = Scadas("listen " + dir.file("stereo.wav"), dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.out, "");
-  EXPECT_EQ(r.err, "scadas: error: " + dir.file("stereo.wav") +
-                       ": it has 2 channels (expected " + kExpectedWav + ")\n");
+  EXPECT_EQ(r.err, "scadas: error: " + dir.file("stereo.wav") + ": it has 2 channels (expected " +
+                       kExpectedWav + ")\n");
   CliRun missing = Scadas("listen " + dir.file("none.wav"), dir);
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("none.wav"), std::string::npos);

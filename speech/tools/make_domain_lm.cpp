@@ -50,10 +50,11 @@ std::vector<std::string> CorpusSentences(const std::string& path) {
 // Every speed and step the grammar reads, said the ways a driver says them.
 std::vector<std::string> NumberSentences() {
   std::vector<std::string> out;
-  const char* units[] = {"", "miles per hour", "miles an hour", "m p h", "kilometres per hour",
-                         "kilometres an hour", "k p h"};
-  const char* frames[] = {"set the speed to {}", "make it {}", "{}", "go {}", "set speed to {}",
-                          "no make it {}"};
+  const char* units[] = {"",      "miles per hour",      "miles an hour",
+                         "m p h", "kilometres per hour", "kilometres an hour",
+                         "k p h"};
+  const char* frames[] = {"set the speed to {}", "make it {}",   "{}", "go {}",
+                          "set speed to {}",     "no make it {}"};
   int f = 0;
   for (int n = 1; n <= 140; ++n) {
     for (const char* u : units) {
@@ -62,7 +63,8 @@ std::vector<std::string> NumberSentences() {
       out.push_back(frame.replace(frame.find("{}"), 2, said));
     }
   }
-  for (int n = 1; n <= 4; ++n) out.push_back("set the following distance to " + scadas::NumberWords(n));
+  for (int n = 1; n <= 4; ++n)
+    out.push_back("set the following distance to " + scadas::NumberWords(n));
   return out;
 }
 
@@ -151,8 +153,7 @@ int main(int argc, char** argv) {
     return t == bi_total.end() ? 1.0 : kDiscount * bi_types[u] / t->second;
   };
   std::map<Words, double> p2;
-  for (const auto& [k, n] : c.bi)
-    p2[k] = (n - kDiscount) / bi_total[k[0]] + bow1(k[0]) * p1[k[1]];
+  for (const auto& [k, n] : c.bi) p2[k] = (n - kDiscount) / bi_total[k[0]] + bow1(k[0]) * p1[k[1]];
   auto bow2 = [&](const Words& uv) {
     auto t = tri_total.find(uv);
     return t == tri_total.end() ? 1.0 : kDiscount * tri_types[uv] / t->second;

@@ -10,7 +10,7 @@ namespace scadas {
 
 std::string DoubtWords(const SceneBelief& belief, const Telemetry& t,
                        const SpeedPolicyParams& policy) {
-  std::string clause = belief.DoubtClause();
+  std::string clause = belief.DoubtClause(belief.WorstPlausible(t, policy).weather);
   if (clause.empty()) return "";
   clause[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(clause[0])));
   std::string out = clause + ".";
@@ -33,12 +33,13 @@ std::string DoubtWords(const SceneBelief& belief, const Telemetry& t,
   return out;
 }
 
-SignalWords SignalClauses(const BeliefSnapshot& s, const BeliefParams& params, bool wet_planned) {
+SignalWords SignalClauses(const BeliefSnapshot& s, const BeliefParams& params,
+                          const WeatherRow* planned) {
   SignalWords w;
   if (s.driver_weather || !s.signals_likelihood) return w;  // the driver's word, or no signal on
   const bool wipers_on = s.signals.wipers && *s.signals.wipers != Wipers::kOff;
-  if (wipers_on && wet_planned) {
-    w.wipers = "your wipers are on, so I'm assuming a wet road";
+  if (wipers_on && planned) {
+    w.wipers = "your wipers are on, so I'm assuming a " + std::string(planned->surface);
     // Said only when the camera had its own say (frames), not a flat start.
     if (s.frames > 0 && s.camera_weather.Of(Weather::kClear) >= 0.5)
       w.wipers += " although the camera sees a dry one";

@@ -32,7 +32,25 @@ bool SlipperyPlausible(const std::vector<double>& p, double plausible) {
   return false;
 }
 
-const int kRainIndex = WeatherIndex(Weather::kRain);
+// The slippery road a doubt assumes, in order: the planned weather, when it
+// falls on the road (rain, snow); the likeliest plausible one that does; the
+// planned one that veils the view (fog); the likeliest plausible slippery one.
+// Null: no slippery road is plausible.
+const WeatherRow* AssumedSurface(const std::vector<double>& p, double plausible, Weather planned) {
+  for (const bool falls : {true, false}) {
+    const WeatherRow* r = FindWeather(planned);
+    if (r && r->Slippery() && r->veils_view != falls) return r;
+    const WeatherRow* likeliest = nullptr;
+    for (const WeatherRow& w : WeatherTable()) {
+      if (w.Slippery() && (!falls || !w.veils_view) && p[w.index] >= plausible &&
+          (likeliest == nullptr || p[w.index] > p[likeliest->index])) {
+        likeliest = &w;
+      }
+    }
+    if (likeliest) return likeliest;
+  }
+  return nullptr;
+}
 
 }  // namespace
 
@@ -356,19 +374,22 @@ bool SceneBelief::SameConditions(const SceneFacts& stored) const {
   return true;
 }
 
-std::string SceneBelief::DoubtClause() const {
+std::string SceneBelief::DoubtClause(Weather planned) const {
   if (driver_weather_) return "";
   const BeliefSnapshot s = Snapshot();
+  const WeatherRow* surface = AssumedSurface(p_, params_.plausible, planned);
   std::vector<std::string> parts;  // each clause says what is assumed and why
   // The car's own signals first: they say why more plainly than a doubt.
-  const SignalWords signal = SignalClauses(s, params_, WetPossible());
+  const SignalWords signal = SignalClauses(s, params_, WetPossible() ? surface : nullptr);
   if (!signal.wipers.empty()) parts.push_back(signal.wipers);
   if (!signal.fog_lights.empty()) parts.push_back(signal.fog_lights);
   if (!signal.wipers.empty()) {
-    // The wipers already say why the road is taken as wet.
-  } else if (p_[kRainIndex] >= params_.plausible && s.weather_call != Weather::kRain) {
-    // Rain is possible but not what the camera mostly sees.
-    parts.push_back("I can't tell for sure whether it's raining, so I'm assuming a wet road");
+    // The wipers already say why the road is taken as slippery.
+  } else if (surface && !surface->veils_view && p_[surface->index] >= params_.plausible &&
+             s.weather_call != surface->weather) {
+    // Rain (or snow) is possible but not what the camera mostly sees.
+    parts.push_back("I can't tell for sure whether it's " + std::string(surface->it_is) +
+                    ", so I'm assuming a " + std::string(surface->surface));
   } else if (s.assumes_wet && signal.fog_lights.empty()) {
     parts.push_back("I can't tell for sure whether the road is dry, so I'm assuming a wet one");
   }

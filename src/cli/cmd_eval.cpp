@@ -135,10 +135,10 @@ void RegisterEval(CLI::App& app, const GlobalOptions& g, Runner* run) {
       ->capture_default_str();
   sub->add_flag("--quick", opts->quick,
                 "Fewer frames and turns, model delays scaled down 20x (seconds, for tests)");
-  sub->add_option(
-         "--section", opts->sections,
-         "Run only this section (repeatable; default all but speech, which runs only "
-         "when named): " + JoinNames(EvalSectionNames()))
+  sub->add_option("--section", opts->sections,
+                  "Run only this section (repeatable; default all but speech, which runs only "
+                  "when named): " +
+                      JoinNames(EvalSectionNames()))
       ->check(CLI::IsMember(EvalSectionNames()));
   CLI::App* cons = sub->add_subcommand(
       "consistency",

@@ -35,18 +35,17 @@ int RunListen(const GlobalOptions& g, const ListenOptions& o) {
     Result<Transcript> t = (*rec)->Recognize(audio[i]);
     if (!t.ok()) return Fail(o.files[i] + ": " + t.status().message());
     if (g.json) {
-      nlohmann::json j = {{"file", o.files[i]},         {"text", t->text},
-                          {"confidence", t->confidence}, {"audio_s", t->audio_s},
-                          {"decode_ms", t->decode_ms},   {"tail_ms", t->tail_ms},
-                          {"model", t->model}};
+      nlohmann::json j = {
+          {"file", o.files[i]},    {"text", t->text},           {"confidence", t->confidence},
+          {"audio_s", t->audio_s}, {"decode_ms", t->decode_ms}, {"tail_ms", t->tail_ms},
+          {"model", t->model}};
       std::cout << j.dump() << "\n";
     } else {
       char conf[16];
       std::snprintf(conf, sizeof conf, "%.2f", t->confidence);
-      std::cout << o.files[i] << ": \"" << t->text << "\" (confidence " << conf << ", "
-                << t->model << " model; " << Ms(t->audio_s * 1000) << " of audio, transcript "
-                << Ms(t->tail_ms) << " after the end of speech, " << Ms(t->decode_ms)
-                << " decoding in all)\n";
+      std::cout << o.files[i] << ": \"" << t->text << "\" (confidence " << conf << ", " << t->model
+                << " model; " << Ms(t->audio_s * 1000) << " of audio, transcript " << Ms(t->tail_ms)
+                << " after the end of speech, " << Ms(t->decode_ms) << " decoding in all)\n";
     }
   }
   return kExitOk;

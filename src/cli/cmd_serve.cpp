@@ -34,7 +34,7 @@ struct ServeOptions {
   double pace = 1;
   std::string token;
   std::vector<std::string> allow_origins;
-  bool truth = false;  // sim: the renderer's ground truth instead of the vision module
+  bool truth = false;              // sim: the renderer's ground truth instead of the vision module
   std::string speech = "onboard";  // the replies' voice: espeak-ng here, or the browser's
 };
 

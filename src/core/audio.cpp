@@ -61,7 +61,8 @@ Result<Pcm> ParseWav(std::string_view b, const std::string& name) {
       if (!have_fmt) return bad("its data comes before its format");
       if (bits != 16) return bad("it has " + std::to_string(bits) + "-bit samples");
       if (channels != 1) return bad("it has " + std::to_string(channels) + " channels");
-      if (rate < 4000 || rate > 192000) return bad("its rate " + std::to_string(rate) + " Hz is not audio");
+      if (rate < 4000 || rate > 192000)
+        return bad("its rate " + std::to_string(rate) + " Hz is not audio");
       Pcm pcm;
       pcm.sample_rate = static_cast<int>(rate);
       pcm.samples.resize(len / 2);

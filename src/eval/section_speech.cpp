@@ -16,14 +16,14 @@
 #include "scadas/backends/local/paraphrase_corpus.hpp"
 #include "scadas/core/refiner.hpp"
 #include "scadas/speech/pocketsphinx_recognizer.hpp"
-#include "scadas/speech/spoken_form.hpp"
 #include "scadas/speech/speech_synthesizer.hpp"
+#include "scadas/speech/spoken_form.hpp"
 #include "scadas/speech/test_audio.hpp"
 
 namespace scadas::eval {
 namespace {
 
-const Voice kVoices[] = {{"en-us", 150, 50}, {"en", 175, 50}, {"en-us+f3", 165, 60},
+const Voice kVoices[] = {{"en-us", 150, 50},    {"en", 175, 50},    {"en-us+f3", 165, 60},
                          {"en-us+m3", 190, 40}, {"en-us", 200, 50}, {"en", 140, 45}};
 const CabinNoise kNoises[] = {CabinNoise::kBrown, CabinNoise::kPink, CabinNoise::kRoad};
 // SNR levels; "clean" is drawn at 30 dB on the plots.
@@ -32,10 +32,10 @@ const double kSnrs[] = {kClean, 20, 10, 5};
 
 // Decisions said with a proposal pending (the corpus's held-out ones come on top).
 const char* const kDecisions[][2] = {
-    {"yes", "confirm"},         {"yes please", "confirm"}, {"go ahead", "confirm"},
-    {"okay do it", "confirm"},  {"sure", "confirm"},       {"yeah", "confirm"},
-    {"no", "reject"},           {"no thanks", "reject"},   {"cancel", "reject"},
-    {"leave it", "reject"},     {"not now", "reject"},     {"don't", "reject"}};
+    {"yes", "confirm"},        {"yes please", "confirm"}, {"go ahead", "confirm"},
+    {"okay do it", "confirm"}, {"sure", "confirm"},       {"yeah", "confirm"},
+    {"no", "reject"},          {"no thanks", "reject"},   {"cancel", "reject"},
+    {"leave it", "reject"},    {"not now", "reject"},     {"don't", "reject"}};
 
 bool IsDecision(Intent i) {
   return i == Intent::kConfirm || i == Intent::kReject || i == Intent::kModify;
@@ -50,9 +50,9 @@ struct SpokenRow {
 
 struct Heard {
   int words = 0, errors = 0;
-  bool correct = false;     // intent and slots as the corpus says, and not asked back
-  bool asked_back = false;  // a decision heard below the agent's confidence: asked again
-  bool costly = false;      // an actuation, a confirmation or another number, not said
+  bool correct = false;          // intent and slots as the corpus says, and not asked back
+  bool asked_back = false;       // a decision heard below the agent's confidence: asked again
+  bool costly = false;           // an actuation, a confirmation or another number, not said
   bool costly_decision = false;  // of those, a decision that would apply something at once
   Transcript t;
   Metadata got;
@@ -61,8 +61,8 @@ struct Heard {
 struct Level {
   std::vector<Heard> all;
   std::vector<double> tail, decode, rtf, tail_3s;
-  int words = 0, errors = 0, correct = 0, decisions = 0, decisions_right = 0, asked = 0,
-      costly = 0, costly_decisions = 0;
+  int words = 0, errors = 0, correct = 0, decisions = 0, decisions_right = 0, asked = 0, costly = 0,
+      costly_decisions = 0;
 };
 
 std::vector<SpokenRow> TestRows(bool quick) {
@@ -145,10 +145,12 @@ void Speech(Ctx& c) {
   std::vector<Pcm> clean;
   for (size_t i = 0; i < rows.size(); ++i) {
     const SpokenRow& r = rows[i];
-    const std::string key = std::to_string(Fnv1a32(r.voice.name + "|" + std::to_string(r.voice.words_per_minute) + "|" +
-                                                    std::to_string(r.voice.pitch) + "|" + r.spoken));
+    const std::string key =
+        std::to_string(Fnv1a32(r.voice.name + "|" + std::to_string(r.voice.words_per_minute) + "|" +
+                               std::to_string(r.voice.pitch) + "|" + r.spoken));
     const fs::path wav = cache / ("u" + key + ".wav");
-    Result<Pcm> pcm = fs::exists(wav) ? ReadWav(wav.string()) : SpeakAt16k(**tts, r.spoken, r.voice);
+    Result<Pcm> pcm =
+        fs::exists(wav) ? ReadWav(wav.string()) : SpeakAt16k(**tts, r.spoken, r.voice);
     if (!pcm.ok()) {
       c.Note("speech skipped: " + pcm.status().message());
       return;
@@ -168,7 +170,8 @@ void Speech(Ctx& c) {
     Level& L = levels[snr];
     for (size_t i = 0; i < rows.size(); ++i) {
       const SpokenRow& r = rows[i];
-      const Pcm audio = snr >= kClean ? clean[i] : MixAtSnr(clean[i], noise[r.noise], snr, i * 7919);
+      const Pcm audio =
+          snr >= kClean ? clean[i] : MixAtSnr(clean[i], noise[r.noise], snr, i * 7919);
       Result<Transcript> t = (*rec)->Recognize(audio);
       if (!t.ok()) {
         c.Note("speech: " + t.status().message());
@@ -190,18 +193,21 @@ void Speech(Ctx& c) {
       L.rtf.push_back(t->decode_ms / 1000 / std::max(0.1, t->audio_s));
       if (t->audio_s >= 2.5 && t->audio_s <= 3.5) L.tail_3s.push_back(t->tail_ms);
       auto q = [](std::string s) {
-        for (char& ch : s) if (ch == '"') ch = '\'';
+        for (char& ch : s)
+          if (ch == '"') ch = '\'';
         return "\"" + s + "\"";
       };
-      csv << (snr >= kClean ? std::string("clean") : Fixed(snr, 0)) << "," << ToString(r.noise) << ","
-          << r.voice.name << "," << r.voice.words_per_minute << "," << r.gold.pending.value_or("-") << ","
-          << ToString(r.gold.intent) << "," << ToString(h.got.intent) << "," << h.correct << ","
-          << h.asked_back << "," << h.costly << "," << Fixed(t->confidence, 3) << "," << t->model << ","
-          << Fixed(t->audio_s, 2) << "," << Fixed(t->tail_ms, 1) << "," << Fixed(t->decode_ms, 1) << ","
-          << q(r.spoken) << "," << q(t->text) << "\n";
+      csv << (snr >= kClean ? std::string("clean") : Fixed(snr, 0)) << "," << ToString(r.noise)
+          << "," << r.voice.name << "," << r.voice.words_per_minute << ","
+          << r.gold.pending.value_or("-") << "," << ToString(r.gold.intent) << ","
+          << ToString(h.got.intent) << "," << h.correct << "," << h.asked_back << "," << h.costly
+          << "," << Fixed(t->confidence, 3) << "," << t->model << "," << Fixed(t->audio_s, 2) << ","
+          << Fixed(t->tail_ms, 1) << "," << Fixed(t->decode_ms, 1) << "," << q(r.spoken) << ","
+          << q(t->text) << "\n";
       L.all.push_back(std::move(h));
       if (i % 20 == 0)
-        c.progress->Show("speech: " + SnrName(snr) + " " + std::to_string(i) + "/" + std::to_string(rows.size()));
+        c.progress->Show("speech: " + SnrName(snr) + " " + std::to_string(i) + "/" +
+                         std::to_string(rows.size()));
     }
     c.progress->Step("speech: " + SnrName(snr));
   }
@@ -219,9 +225,11 @@ void Speech(Ctx& c) {
        << Fixed(min_conf, 2)
        << "), repeated to the driver and never applied. *Costly*: an actuation, a confirmation "
           "or another number heard where none was said (asked-back ones excluded: they apply "
-          "nothing); *of them decisions*: a confirmation or modification heard where none was said, which "
+          "nothing); *of them decisions*: a confirmation or modification heard where none was "
+          "said, which "
           "would apply at once (the others are requests, which the agent answers with a proposal "
-          "that states the heard value and waits for a yes). Latency: from the end of the audio to the transcript, the audio fed in 100 "
+          "that states the heard value and waits for a yes). Latency: from the end of the audio to "
+          "the transcript, the audio fed in 100 "
           "ms chunks as a microphone delivers it; *3 s*: the utterances of 2.5-3.5 s. RTF: "
           "decode time over audio length (below 1 keeps up with the microphone).\n\n";
   c.md << "| SNR | utterances | WER | intent + slots | decisions | asked back | costly | of them "
@@ -236,10 +244,10 @@ void Speech(Ctx& c) {
     c.md << "| " << SnrName(snr) << " | " << n << " | " << Fixed(wer, 1) << " % | "
          << Pct(L.correct, n) << " | " << Pct(L.decisions_right, L.decisions) << " | " << L.asked
          << " | " << L.costly << " | " << L.costly_decisions << " | "
-         << Fixed(Percentile(L.tail, 0.5), 0) << " ms | "
-         << Fixed(Percentile(L.tail, 0.99), 0) << " ms | " << Fixed(Percentile(L.tail_3s, 0.99), 0)
-         << " ms | " << Fixed(Percentile(L.decode, 0.99), 0) << " ms | "
-         << Fixed(Percentile(L.rtf, 0.99), 2) << " |\n";
+         << Fixed(Percentile(L.tail, 0.5), 0) << " ms | " << Fixed(Percentile(L.tail, 0.99), 0)
+         << " ms | " << Fixed(Percentile(L.tail_3s, 0.99), 0) << " ms | "
+         << Fixed(Percentile(L.decode, 0.99), 0) << " ms | " << Fixed(Percentile(L.rtf, 0.99), 2)
+         << " |\n";
     dat << (snr >= kClean ? 30 : snr) << " " << wer << " " << (n ? 100.0 * L.correct / n : 0) << " "
         << (L.decisions ? 100.0 * L.decisions_right / L.decisions : 0) << " " << L.costly << " "
         << Percentile(L.tail, 0.5) << " " << Percentile(L.tail, 0.99) << " "
@@ -266,23 +274,28 @@ void Speech(Ctx& c) {
   const std::string x =
       "set xlabel 'SNR (dB; 30 = clean)'\nset xrange [3:32]\nset xtics ('5' 5, '10' 10, '20' 20, "
       "'clean' 30)\nset grid\nset key bottom right\n";
-  c.PlotOrNote("speech_wer", "set title 'Word error rate against SNR'\nset ylabel 'WER (%)'\n" + x +
-                                 "plot 'speech_by_snr.dat' using 1:2 title 'WER' with linespoints pt 7\n");
-  c.PlotOrNote("speech_accuracy",
-               "set title 'Understanding against SNR'\nset ylabel '%'\nset yrange [0:105]\n" + x +
-                   "plot 'speech_by_snr.dat' using 1:3 title 'intent + slots' with linespoints pt 7, "
-                   "'' using 1:4 title 'confirmations and refusals' with linespoints pt 5, "
-                   "90 title 'target 90 %' with lines dt 2\n");
-  c.PlotOrNote("speech_costly", "set title 'Costly misreads against SNR'\nset ylabel 'utterances'\n"
-                                "set yrange [0:*]\n" + x +
-                                    "plot 'speech_by_snr.dat' using 1:5 title 'costly misreads' with "
-                                    "linespoints pt 7\n");
-  c.PlotOrNote("speech_latency",
-               "set title 'Recognition latency against SNR'\nset ylabel 'ms'\nset yrange [0:*]\n" + x +
-                   "plot 'speech_by_snr.dat' using 1:6 title 'end of speech -> transcript p50' with "
-                   "linespoints pt 7, '' using 1:7 title 'p99' with linespoints pt 5, '' using 1:8 "
-                   "title 'whole decode p99' with linespoints pt 9, 300 title 'target 300 ms' with "
-                   "lines dt 2\n");
+  c.PlotOrNote("speech_wer",
+               "set title 'Word error rate against SNR'\nset ylabel 'WER (%)'\n" + x +
+                   "plot 'speech_by_snr.dat' using 1:2 title 'WER' with linespoints pt 7\n");
+  c.PlotOrNote(
+      "speech_accuracy",
+      "set title 'Understanding against SNR'\nset ylabel '%'\nset yrange [0:105]\n" + x +
+          "plot 'speech_by_snr.dat' using 1:3 title 'intent + slots' with linespoints pt 7, "
+          "'' using 1:4 title 'confirmations and refusals' with linespoints pt 5, "
+          "90 title 'target 90 %' with lines dt 2\n");
+  c.PlotOrNote("speech_costly",
+               "set title 'Costly misreads against SNR'\nset ylabel 'utterances'\n"
+               "set yrange [0:*]\n" +
+                   x +
+                   "plot 'speech_by_snr.dat' using 1:5 title 'costly misreads' with "
+                   "linespoints pt 7\n");
+  c.PlotOrNote(
+      "speech_latency",
+      "set title 'Recognition latency against SNR'\nset ylabel 'ms'\nset yrange [0:*]\n" + x +
+          "plot 'speech_by_snr.dat' using 1:6 title 'end of speech -> transcript p50' with "
+          "linespoints pt 7, '' using 1:7 title 'p99' with linespoints pt 5, '' using 1:8 "
+          "title 'whole decode p99' with linespoints pt 9, 300 title 'target 300 ms' with "
+          "lines dt 2\n");
 }
 
 }  // namespace scadas::eval

@@ -176,8 +176,7 @@ Result<nlohmann::json> Engine::SpokenTurn(const std::string& bytes,
     return Status::InvalidArgument(std::string("no words were heard in the ") + s +
                                    " s recording; hold the button while you speak");
   }
-  return Turn(ButtonPress::kNone, heard->text, std::nullopt, request_id, client,
-              heard->confidence);
+  return Turn(ButtonPress::kNone, heard->text, std::nullopt, request_id, client, heard->confidence);
 }
 
 Result<nlohmann::json> Engine::Turn(ButtonPress button, const std::string& text,
@@ -252,7 +251,8 @@ Result<nlohmann::json> Engine::Turn(ButtonPress button, const std::string& text,
   // A reply that did not stream (the local backend) is spoken whole, after
   // the turn's text is on the pages.
   if (!streamed) {
-    for (const std::string& s : SplitSentences(trace.response)) Speak(s, trace.turn, request_id, client);
+    for (const std::string& s : SplitSentences(trace.response))
+      Speak(s, trace.turn, request_id, client);
   }
   Tick(true);  // the command's effect, at once
   return j;

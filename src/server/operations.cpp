@@ -66,11 +66,12 @@ ReadInput ReadTurn(ButtonPress button) {
 Result<Work> ReadSpoken(const OperationInput& in) {
   if (in.audio.empty())
     return Status::InvalidArgument("no audio came between audio_start and audio_end");
-  return Work([audio = in.audio, id = in.id, client = in.client](const EngineContext& c) -> Result<Answer> {
-    Result<nlohmann::json> trace = c.engine.SpokenTurn(audio, id, client);
-    if (!trace.ok()) return trace.status();
-    return JsonAnswer(*trace);
-  });
+  return Work(
+      [audio = in.audio, id = in.id, client = in.client](const EngineContext& c) -> Result<Answer> {
+        Result<nlohmann::json> trace = c.engine.SpokenTurn(audio, id, client);
+        if (!trace.ok()) return trace.status();
+        return JsonAnswer(*trace);
+      });
 }
 
 Result<Work> ReadAudit(const OperationInput& in) {

@@ -70,14 +70,15 @@ void WsSession::OnRead(beast::error_code ec, std::size_t n) {
   } else if (!ws_.got_text()) {
     const bool over = audio_.has_value();
     audio_.reset();
-    hub_->SendTo(weak_from_this(),
-                 {{"type", "error"},
-                  {"error",
-                   {{"message", over ? "the recording is longer than " +
-                                           std::to_string(static_cast<int>(hub_->options().max_audio_s)) +
-                                           " s and was dropped"
-                                     : "binary messages are audio after audio_start; send JSON text"},
-                    {"type", over ? "payload_too_large" : "invalid_request_error"}}}});
+    hub_->SendTo(
+        weak_from_this(),
+        {{"type", "error"},
+         {"error",
+          {{"message", over ? "the recording is longer than " +
+                                  std::to_string(static_cast<int>(hub_->options().max_audio_s)) +
+                                  " s and was dropped"
+                            : "binary messages are audio after audio_start; send JSON text"},
+           {"type", over ? "payload_too_large" : "invalid_request_error"}}}});
   } else if (n > hub_->options().max_message_bytes) {
     hub_->SendTo(weak_from_this(),
                  {{"type", "error"},

@@ -155,8 +155,9 @@ class SceneBelief {
   bool SameConditions(const SceneFacts& stored) const;
   // The plain words of the doubt a reply should own up to, or "" when the
   // belief is sure, e.g. "I can't tell for sure whether it's raining, so I'm
-  // assuming a wet road".
-  std::string DoubtClause() const;
+  // assuming a wet road". `planned` is the weather the speed was planned for
+  // (WorstPlausible's): the clause names its surface ("a snow-covered road").
+  std::string DoubtClause(Weather planned = Weather::kUnknown) const;
   // The question to ask the driver when the doubt changes the answer.
   static std::string WeatherQuestion() {
     return "Is it raining? Tell me \"it's raining\" or \"it's dry\" and I'll take it into account.";
@@ -225,15 +226,18 @@ std::string DoubtWords(const SceneBelief& belief, const Telemetry& t,
 
 // What the car's own signals made the belief assume, as clauses of the
 // doubt (belief_words.cpp); each "" when that signal is off, unknown or
-// changed nothing. `wet_planned`: the policy plans a wet road.
-//   wipers: "your wipers are on, so I'm assuming a wet road" (and "although
+// changed nothing. `planned`: the slippery row the policy plans for (null:
+// a dry road).
+//   wipers: "your wipers are on, so I'm assuming a wet road" (the planned
+//           row's surface: "a snow-covered road" in snow; and "although
 //           the camera sees a dry one" when the camera alone reads it dry)
 //   fog_lights: "your fog lights are on, so I'm allowing for fog" (only when
 //           the camera alone would not have: otherwise it has said so)
 struct SignalWords {
   std::string wipers, fog_lights;
 };
-SignalWords SignalClauses(const BeliefSnapshot& s, const BeliefParams& params, bool wet_planned);
+SignalWords SignalClauses(const BeliefSnapshot& s, const BeliefParams& params,
+                          const WeatherRow* planned);
 
 // A driver's statement of the weather ("it's raining", "it is dry", "yes
 // it's foggy"), the answer to WeatherQuestion(); nullopt for anything else.
