@@ -343,8 +343,7 @@ TEST(SceneBelief, WipersInFreezingAirAllowForASnowCoveredRoad) {
   EXPECT_LE(RecommendSpeed(planned, Highway()).speed_mph, 0.5 * 65);
   // The reply says which road it assumes, the snow-covered one, not a wet one.
   const std::string doubt = DoubtWords(b, Highway());
-  EXPECT_NE(doubt.find("wipers are on, so I'm assuming a snow-covered road"),
-            std::string::npos)
+  EXPECT_NE(doubt.find("wipers are on, so I'm assuming a snow-covered road"), std::string::npos)
       << doubt;
   EXPECT_EQ(doubt.find("wet"), std::string::npos) << doubt;
   // The same wipers without a thermometer leave snow plausible too; at 12 C it is not.
