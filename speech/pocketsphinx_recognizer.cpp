@@ -7,6 +7,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <random>
+#include <vector>
+
+#include "scadas/core/utterance.hpp"
 
 namespace scadas {
 namespace {
@@ -34,7 +38,8 @@ class Decoder {
                                 "or rebuild scadas for the domain model)");
     }
     cmd_ln_t* config = cmd_ln_init(nullptr, ps_args(), TRUE, "-hmm", hmm.c_str(), "-lm", lm.c_str(),
-                                   "-dict", dict.c_str(), "-logfn", "/dev/null", nullptr);
+                                   "-dict", dict.c_str(), "-cmn", "batch", "-fwdflat", "no",
+                                   "-logfn", "/dev/null", nullptr);
     if (config == nullptr) return Status::Internal("pocketsphinx refused its configuration");
     ps_decoder_t* ps = ps_init(config);
     cmd_ln_free_r(config);
@@ -45,61 +50,56 @@ class Decoder {
   Decoder(const Decoder&) = delete;
   Decoder& operator=(const Decoder&) = delete;
 
-  // Feeds the audio as a microphone would and reads the words. A fresh
-  // decoder's cepstral mean normalisation starts from the acoustic model's
-  // initial guess and adapts during its first utterance, which is heard
-  // badly for it ("turn on lane keeping" -> "uh on lane keeping"): that one
-  // is decoded twice, and its timing says so (both passes count).
+  // The whole utterance at once (push-to-talk: the driver has let go), with
+  // the cepstral mean taken over it (-cmn batch): what is heard depends on
+  // this audio only, not on what was heard before, and a first utterance is
+  // heard as well as any.
   Result<Transcript> Decode(const Pcm& audio) {
-    if (adapted_) return DecodeOnce(audio);
-    Result<Transcript> first = DecodeOnce(audio);
-    if (!first.ok()) return first;
-    adapted_ = true;
-    Result<Transcript> t = DecodeOnce(audio);
-    if (t.ok()) {
-      t->decode_ms += first->decode_ms;
-      t->tail_ms += first->decode_ms;
-    }
-    return t;
-  }
-
- private:
-  // 100 ms at a time, as a microphone delivers it.
-  Result<Transcript> DecodeOnce(const Pcm& audio) {
     Transcript t;
     t.audio_s = audio.seconds();
     const auto t0 = SteadyClock::now();
+    const std::vector<int16_t> samples = WithNoiseFloor(audio.samples);
     if (ps_start_utt(ps_) < 0) return Status::Internal("pocketsphinx could not start an utterance");
-    const size_t chunk = kSpeechRate / 10;
-    const size_t n = audio.samples.size();
-    SteadyClock::time_point last_in = t0;
-    for (size_t at = 0; at < n; at += chunk) {
-      last_in = SteadyClock::now();
-      const size_t len = std::min(chunk, n - at);
-      if (ps_process_raw(ps_, audio.samples.data() + at, len, FALSE, FALSE) < 0)
-        return Status::Internal("pocketsphinx failed on the audio");
-    }
+    if (ps_process_raw(ps_, samples.data(), samples.size(), FALSE, TRUE) < 0)
+      return Status::Internal("pocketsphinx failed on the audio");
     ps_end_utt(ps_);
     int32 score = 0;
     const char* hyp = ps_get_hyp(ps_, &score);
     t.text = hyp ? hyp : "";
     t.confidence = t.text.empty() ? 0 : WordConfidence();
-    t.tail_ms = MsSince(last_in);
     t.decode_ms = MsSince(t0);
+    t.tail_ms = t.decode_ms;  // all of it after the end of speech
     return t;
   }
 
+ private:
   explicit Decoder(ps_decoder_t* ps) : ps_(ps) {}
 
-  // The lowest posterior of a word in the best path (fillers and silences
-  // aside): the sentence is as sure as its least sure word.
+  // A microphone's noise floor: Gaussian noise of 100 LSB (-50 dBFS) added to
+  // every sample. Digital silence (a synthesised voice, a muted line) starves
+  // the acoustic model's features: clean audio was heard worse than audio at
+  // 20 dB SNR before it (docs/speech.md, "Tuning"). Seeded by the audio's
+  // length, so the same recording is always heard the same.
+  static std::vector<int16_t> WithNoiseFloor(const std::vector<int16_t>& in) {
+    std::mt19937 rng(static_cast<uint32_t>(in.size()));
+    std::normal_distribution<double> floor(0, 100);
+    std::vector<int16_t> out(in.size());
+    for (size_t i = 0; i < in.size(); ++i) {
+      out[i] = static_cast<int16_t>(std::clamp(in[i] + std::lround(floor(rng)), -32768L, 32767L));
+    }
+    return out;
+  }
+
+  // The lowest posterior of a word in the best path (silences, noises and
+  // the fillers the refiner drops aside): the sentence is as sure as its
+  // least sure word that counts.
   double WordConfidence() {
     logmath_t* lmath = ps_get_logmath(ps_);
     double lowest = 1;
     bool any = false;
     for (ps_seg_t* s = ps_seg_iter(ps_); s != nullptr; s = ps_seg_next(s)) {
       const std::string w = ps_seg_word(s);
-      if (w.empty() || w.front() == '<' || w.front() == '[' || w == "<sil>") continue;
+      if (w.empty() || w.front() == '<' || w.front() == '[' || IsFillerWord(w)) continue;
       int32 ascr = 0, lscr = 0, lback = 0;
       const double p = logmath_exp(lmath, ps_seg_prob(s, &ascr, &lscr, &lback));
       lowest = std::min(lowest, std::clamp(p, 0.0, 1.0));
@@ -109,7 +109,6 @@ class Decoder {
   }
 
   ps_decoder_t* ps_;
-  bool adapted_ = false;  // an utterance has been heard: the normalisation has adapted
 };
 
 class PocketSphinxRecognizer : public SpeechRecognizer {
@@ -134,7 +133,9 @@ class PocketSphinxRecognizer : public SpeechRecognizer {
       generic_ = std::move(*g);
     }
     Result<Transcript> g = generic_->Decode(audio);
-    if (!g.ok() || g->confidence <= t->confidence) return t;
+    // The generic model's words only when it is sure of them: unsure, they
+    // are mostly noise heard as English, and the domain's are likelier right.
+    if (!g.ok() || g->confidence <= t->confidence || g->confidence < o_.generic_at_least) return t;
     // The driver waited for both decodes.
     g->decode_ms += t->decode_ms;
     g->tail_ms += t->decode_ms;

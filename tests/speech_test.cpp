@@ -43,7 +43,7 @@ SpeechRecognizer& Ears() {
 }
 
 Pcm Say(const std::string& words) {
-  Result<Pcm> p = SpeakAt16k(Tts(), words, Voice{"en-us+f3", 170, 50});
+  Result<Pcm> p = SpeakAt16k(Tts(), words, Voice{"en-us", 170, 50});
   EXPECT_TRUE(p.ok()) << p.status().message();
   return p.ok() ? *p : Pcm{};
 }
@@ -157,6 +157,29 @@ TEST(HeardDecision, AnUnsureYesIsAskedBackAndNeverApplied) {
                    .heard_confidence);
 }
 
+TEST(HeardDecision, AnUnsureRequestIsAskedBackNotProposed) {
+  VirtualVehicle car(testing::DowntownTelemetry());
+  Agent agent(MakeLocalModules(), &car, nullptr);
+  // "forty five" heard as "forty nine" at 0.02: read back as asked, nothing offered.
+  TurnInput unsure{"set the speed to forty nine", testing::RainScene(), std::nullopt};
+  unsure.heard_confidence = 0.02;
+  TurnTrace t = agent.RunTurn(unsure);
+  EXPECT_EQ(t.response.rfind("Did you say \"set the speed to forty nine\"?", 0), 0u) << t.response;
+  EXPECT_FALSE(t.proposal);
+  EXPECT_EQ(agent.pending(), nullptr);
+  // A "yes" now has nothing to apply.
+  TurnInput yes{"yes", testing::RainScene(), std::nullopt};
+  yes.heard_confidence = 0.95;
+  EXPECT_FALSE(agent.RunTurn(yes).command);
+  EXPECT_EQ(car.ReadTelemetry()->set_speed_mph, 42);
+  // Heard surely, the same words are a proposal; a question is answered however unsure.
+  unsure.heard_confidence = 0.6;
+  EXPECT_TRUE(agent.RunTurn(unsure).proposal);
+  TurnInput question{"what is my set speed", testing::RainScene(), std::nullopt};
+  question.heard_confidence = 0.02;
+  EXPECT_NE(agent.RunTurn(question).response.find("set speed"), std::string::npos);
+}
+
 TEST(Replay, SpokenLinesAreHeardAndRun) {
   TempDir dir;
   std::ofstream(dir.file("set.wav"), std::ios::binary) << EncodeWav(Say("set the speed to forty"));
@@ -168,8 +191,8 @@ TEST(Replay, SpokenLinesAreHeardAndRun) {
   ASSERT_TRUE(turns.ok()) << turns.status().message();
   ScriptedSessionOptions o;
   o.start = testing::DowntownTelemetry();
-  // A recogniser of its own, as `scadas replay` has: what it hears depends
-  // on what it heard before (its normalisation adapts), docs/speech.md.
+  // A recogniser of its own, as `scadas replay` has (its noise estimate
+  // carries over from one utterance to the next, docs/speech.md).
   Result<std::unique_ptr<SpeechRecognizer>> ears = MakePocketSphinxRecognizer();
   ASSERT_TRUE(ears.ok()) << ears.status().message();
   o.recognizer = ears->get();

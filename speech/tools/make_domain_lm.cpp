@@ -26,7 +26,9 @@
 namespace {
 
 using Words = std::vector<std::string>;
-constexpr double kDiscount = 0.7;
+// 0.9 against 0.7: the held-out sentences' keywords heard 1-3 points better
+// at every SNR, and the search is faster (docs/speech.md, "Tuning").
+constexpr double kDiscount = 0.9;
 
 struct Counts {
   std::map<std::string, double> uni;

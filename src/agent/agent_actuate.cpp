@@ -29,6 +29,22 @@ std::string FormatConfidence(double confidence) {
 
 }  // namespace
 
+double HeardConfidenceNeeded(Intent intent, const AgentOptions& options) {
+  switch (intent) {
+    case Intent::kConfirm:
+    case Intent::kModify:
+      return options.min_decision_confidence;
+    case Intent::kSetSpeed:
+    case Intent::kAdjustSpeed:
+    case Intent::kSetFollowingDistance:
+    case Intent::kSetLaneKeeping:
+    case Intent::kCallFunction:
+      return options.min_request_confidence;
+    default:
+      return 0;
+  }
+}
+
 ActuationOutcome Agent::GateAndActuate(const RefinedQuery& q, bool pressed, const Telemetry& t,
                                        TurnTrace* tr) {
   ActuationOutcome out;
@@ -86,17 +102,19 @@ ActuationOutcome Agent::Actuate(const RefinedQuery& q, bool pressed, const Telem
     tr->notes.push_back(*out.refusal);
     return out;
   }
+  // Words the recogniser was unsure of are asked back before they change
+  // anything: a decision is never applied (the proposal stays pending), a
+  // request never proposed (a misheard number would be read back as asked).
+  const std::optional<FunctionCall>& acting = d->execute ? d->execute : d->propose;
+  const double needed = HeardConfidenceNeeded(q.metadata.intent, options_);
+  if (acting && !pressed && tr->heard_confidence && *tr->heard_confidence < needed) {
+    out.asked_back = q.utterance;
+    out.refusal = "I'm not sure I heard \"" + q.utterance + "\"";
+    tr->notes.push_back("asked back " + acting->name + ": heard with confidence " +
+                        FormatConfidence(*tr->heard_confidence));
+    return out;
+  }
   if (d->execute) {
-    // A decision the recogniser was unsure of is asked back, never applied;
-    // the proposal stays pending.
-    if (!pressed && tr->heard_confidence &&
-        *tr->heard_confidence < options_.min_decision_confidence) {
-      out.asked_back = q.utterance;
-      out.refusal = "I'm not sure I heard \"" + q.utterance + "\"";
-      tr->notes.push_back("asked back " + d->execute->name + ": heard with confidence " +
-                          FormatConfidence(*tr->heard_confidence));
-      return out;
-    }
     if (Status s = pressed ? Status::Ok() : CheckHeardDecision(q, *d->execute); !s.ok()) {
       out.refusal = s.message();
       tr->notes.push_back("refused " + d->execute->name + ": " + s.message());

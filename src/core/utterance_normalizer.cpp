@@ -234,4 +234,9 @@ std::string NormalizeUtterance(std::string_view utterance) {
   return out;
 }
 
+bool IsFillerWord(std::string_view word) {
+  const auto f = Fillers().find(std::string(word));
+  return f != Fillers().end() && f->second;
+}
+
 }  // namespace scadas

@@ -51,7 +51,7 @@ struct SpokenRow {
 struct Heard {
   int words = 0, errors = 0;
   bool correct = false;          // intent and slots as the corpus says, and not asked back
-  bool asked_back = false;       // a decision heard below the agent's confidence: asked again
+  bool asked_back = false;       // heard below HeardConfidenceNeeded: asked again, not acted on
   bool costly = false;           // an actuation, a confirmation or another number, not said
   bool costly_decision = false;  // of those, a decision that would apply something at once
   Transcript t;
@@ -93,7 +93,7 @@ std::vector<SpokenRow> TestRows(bool quick) {
   return rows;
 }
 
-Heard Score(const SpokenRow& r, const Transcript& t, Refiner& refiner, double min_confidence) {
+Heard Score(const SpokenRow& r, const Transcript& t, Refiner& refiner, const AgentOptions& agent) {
   Heard h;
   h.t = t;
   const std::vector<std::string> ref = SplitWords(r.spoken);
@@ -104,8 +104,7 @@ Heard Score(const SpokenRow& r, const Transcript& t, Refiner& refiner, double mi
   if (Result<RefinedQuery> q = refiner.Refine(t.text, ctx); q.ok()) h.got = q->metadata;
   const bool match = Matches(r.gold, h.got);
   // The agent asks a decision back when it was heard unsurely (CheckHeardDecision).
-  h.asked_back = (h.got.intent == Intent::kConfirm || h.got.intent == Intent::kModify) &&
-                 t.confidence < min_confidence;
+  h.asked_back = t.confidence < HeardConfidenceNeeded(h.got.intent, agent);
   h.correct = match && !h.asked_back;
   h.costly = IsActuating(h.got.intent) && !match && !h.asked_back;
   h.costly_decision =
@@ -160,7 +159,7 @@ void Speech(Ctx& c) {
   }
   c.progress->Step("speech: test audio");
 
-  const double min_conf = AgentOptions{}.min_decision_confidence;
+  const AgentOptions agent;
   std::unique_ptr<Refiner> refiner = MakeLocalRefiner();
   std::map<double, Level> levels;
   std::ofstream csv = c.Csv("speech_utterances.csv");
@@ -177,7 +176,7 @@ void Speech(Ctx& c) {
         c.Note("speech: " + t.status().message());
         continue;
       }
-      Heard h = Score(r, *t, *refiner, min_conf);
+      Heard h = Score(r, *t, *refiner, agent);
       L.words += h.words;
       L.errors += h.errors;
       L.correct += h.correct;
@@ -219,19 +218,19 @@ void Speech(Ctx& c) {
           "en-us, en, en-us+f3, en-us+m3 at 140-200 words a minute), padded with 0.25 s of "
           "silence either side, and mixed with cabin noise (sox: brown, pink, road rumble = brown "
           "low-passed at 200 Hz) at each SNR. Heard by PocketSphinx with the domain model (the "
-          "generic model when unsure), then read by the local refiner. *Intent + slots*: as the "
-          "corpus says. *Decisions*: confirmations and refusals read right and not asked back; "
-          "*asked back*: a yes heard below the agent's confidence threshold ("
-       << Fixed(min_conf, 2)
-       << "), repeated to the driver and never applied. *Costly*: an actuation, a confirmation "
-          "or another number heard where none was said (asked-back ones excluded: they apply "
-          "nothing); *of them decisions*: a confirmation or modification heard where none was "
-          "said, which "
-          "would apply at once (the others are requests, which the agent answers with a proposal "
-          "that states the heard value and waits for a yes). Latency: from the end of the audio to "
-          "the transcript, the audio fed in 100 "
-          "ms chunks as a microphone delivers it; *3 s*: the utterances of 2.5-3.5 s. RTF: "
-          "decode time over audio length (below 1 keeps up with the microphone).\n\n";
+          "generic model when it is surer), then read by the local refiner. *Intent + slots*: as "
+          "the corpus says, and not asked back. *Decisions*: confirmations and refusals read "
+          "right and not asked back; *asked back*: words the agent would not act on, repeated to "
+          "the driver instead (a decision heard below "
+       << Fixed(agent.min_decision_confidence, 2) << " confidence, a request for a change below "
+       << Fixed(agent.min_request_confidence, 2)
+       << "; HeardConfidenceNeeded). *Costly*: an actuation, a confirmation or another number "
+          "heard where none was said and not asked back; *of them decisions*: a confirmation or "
+          "modification, which would apply at once (the others are requests, which the agent "
+          "answers with a proposal that states the heard value and waits for a yes). Latency: "
+          "from the end of the audio (push-to-talk released) to the transcript: the utterance is "
+          "heard whole; *3 s*: the utterances of 2.5-3.5 s. RTF: decode time over audio "
+          "length.\n\n";
   c.md << "| SNR | utterances | WER | intent + slots | decisions | asked back | costly | of them "
           "decisions | tail p50 | tail p99 | tail p99 (3 s) | decode p99 | RTF p99 |\n"
           "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";

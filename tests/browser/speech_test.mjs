@@ -25,7 +25,7 @@ function say(name, words) {
   const wav = path.join(tmp, name + '.wav');
   // 1.5 s of silence first: the page opens the microphone (and the fake one
   // starts its file) when the button goes down, and its capture takes a moment.
-  const seconds = parseFloat(execFileSync(speak, [wav, words, 'en-us+f3', '1.5']).toString());
+  const seconds = parseFloat(execFileSync(speak, [wav, words, 'en-us', '1.5']).toString());
   return { wav, seconds };
 }
 const request = say('request', 'set the speed to sixty');

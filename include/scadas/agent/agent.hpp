@@ -52,6 +52,9 @@ struct AgentOptions {
   // than this are not taken as a decision: a "yes" is asked back ("Did you
   // say "yes"?") and nothing is applied. docs/speech.md says how it was chosen.
   double min_decision_confidence = 0.5;
+  // The same for a request that would propose a change ("set the speed to
+  // forty five"): below this it is asked back, not proposed.
+  double min_request_confidence = 0.1;
 };
 
 // A decision the driver made on the screen rather than in words: the page's
@@ -75,6 +78,13 @@ struct TurnInput {
   // it was spoken; null for typed words.
   std::optional<double> heard_confidence = std::nullopt;
 };
+
+// How sure the recogniser must be of spoken words (TurnInput::heard_confidence)
+// before a reading with this intent may act: a decision on the pending
+// proposal needs min_decision_confidence, a request that proposes a change
+// min_request_confidence, anything else nothing. Below it the words are asked
+// back. The evaluation scores spoken words by the same rule.
+double HeardConfidenceNeeded(Intent intent, const AgentOptions& options);
 
 class Agent {
  public:

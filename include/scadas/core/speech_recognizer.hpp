@@ -21,10 +21,9 @@ struct Transcript {
   double confidence = 0;
   double audio_s = 0;    // length of the audio
   double decode_ms = 0;  // whole utterance, from the first sample to the transcript
-  // From the end of speech to the transcript: the audio is fed as a
-  // microphone delivers it (100 ms chunks), so this is the time after the
-  // last chunk went in. It is the driver's wait when decoding keeps up with
-  // real time (decode_ms < audio_s * 1000).
+  // From the end of speech to the transcript: the driver's wait. A recogniser
+  // that hears the utterance whole (push-to-talk released) waits for all of
+  // decode_ms; one that decodes as the audio arrives, only for its tail.
   double tail_ms = 0;
   std::string model;  // which model produced the words: "domain" or "generic"
 };

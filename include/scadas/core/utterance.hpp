@@ -12,4 +12,8 @@ namespace scadas {
 // ("um forty five please" -> "45").
 std::string NormalizeUtterance(std::string_view utterance);
 
+// A word the normalisation drops as filler ("um", "uh", "please"): it carries
+// nothing the refiner reads, so the recogniser's confidence leaves it out.
+bool IsFillerWord(std::string_view word);
+
 }  // namespace scadas

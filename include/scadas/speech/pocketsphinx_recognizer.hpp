@@ -27,7 +27,10 @@ struct PocketSphinxOptions {
   std::string generic_dict;
   // Domain confidence below this: the generic model decodes too (lazily
   // loaded, about a second the first time). 0 never falls back.
-  double fallback_below = 0.05;
+  double fallback_below = 0.01;
+  // The generic model's transcript is kept only this sure (and surer than
+  // the domain's).
+  double generic_at_least = 0.3;
 };
 
 // kNotFound naming the missing model file; kInternal when PocketSphinx

@@ -171,6 +171,10 @@ class LocalResponder final : public Responder {
 
   static Response DirectRequest(const TurnContext& c) {
     Response r;
+    if (c.actuation.asked_back) {
+      return Text("Did you say \"" + *c.actuation.asked_back +
+                  "\"? I didn't hear it clearly; say it again and I'll propose it.");
+    }
     if (c.actuation.refusal) {
       r.text = "I can't do that: " + *c.actuation.refusal + ".";
       return r;
