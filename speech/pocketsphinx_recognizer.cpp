@@ -80,15 +80,28 @@ class Decoder {
   // the acoustic model's features: clean audio was heard worse than audio at
   // 20 dB SNR before it (docs/speech.md, "Tuning"). Seeded by the audio's
   // length, so the same recording is always heard the same.
+  // A quiet recording (a far microphone, a low input gain) is first brought
+  // up to a speaking level, at most 16x, so the floor stays below it.
   static std::vector<int16_t> WithNoiseFloor(const std::vector<int16_t>& in) {
+    std::vector<int> level(in.size());
+    for (size_t i = 0; i < in.size(); ++i) level[i] = std::abs(static_cast<int>(in[i]));
+    double gain = 1;
+    if (!level.empty()) {
+      auto loud = level.begin() + static_cast<long>(level.size() * 999 / 1000);
+      std::nth_element(level.begin(), loud, level.end());
+      if (*loud > 0 && *loud < kSpeakingPeak) gain = std::min(16.0, kSpeakingPeak / *loud);
+    }
     std::mt19937 rng(static_cast<uint32_t>(in.size()));
     std::normal_distribution<double> floor(0, 100);
     std::vector<int16_t> out(in.size());
     for (size_t i = 0; i < in.size(); ++i) {
-      out[i] = static_cast<int16_t>(std::clamp(in[i] + std::lround(floor(rng)), -32768L, 32767L));
+      const long v = std::lround(in[i] * gain + floor(rng));
+      out[i] = static_cast<int16_t>(std::clamp(v, -32768L, 32767L));
     }
     return out;
   }
+  // The 99.9th percentile of |sample| a recording is brought up to (-12 dBFS).
+  static constexpr double kSpeakingPeak = 8000;
 
   // The lowest posterior of a word in the best path (silences, noises and
   // the fillers the refiner drops aside): the sentence is as sure as its

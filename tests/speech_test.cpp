@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
@@ -59,16 +60,51 @@ std::string WavHeader(int channels, int bits, int rate) {
 }
 
 TEST(Wav, UnsupportedFilesAreRefusedNamingTheFileAndTheFormat) {
+  std::string alaw = WavHeader(1, 8, 8000);
+  alaw[20] = 6;  // G.711 A-law: compressed
   for (const auto& [bytes, why] :
-       std::vector<std::pair<std::string, std::string>>{{WavHeader(2, 16, 16000), "2 channels"},
-                                                        {WavHeader(1, 8, 16000), "8-bit samples"},
+       std::vector<std::pair<std::string, std::string>>{{WavHeader(1, 12, 16000), "12-bit samples"},
+                                                        {WavHeader(0, 16, 16000), "0 channels"},
+                                                        {alaw, "compressed (format 6)"},
+                                                        {"ID3\x03 an mp3 file", "not a WAV file"},
                                                         {"just some text", "not a WAV file"}}) {
     Result<Pcm> r = ParseWav(bytes, "turn.wav");
     ASSERT_FALSE(r.ok()) << why;
     EXPECT_EQ(r.status().message().rfind("turn.wav: ", 0), 0u) << r.status().message();
     EXPECT_NE(r.status().message().find(why), std::string::npos) << r.status().message();
-    EXPECT_NE(r.status().message().find("16-bit PCM WAV, mono"), std::string::npos);
+    EXPECT_NE(r.status().message().find(std::string("(expected ") + kExpectedWav + ")"),
+              std::string::npos);
   }
+}
+
+// A phone's or a recorder's file (44.1 kHz stereo 24-bit, 48 kHz float) is
+// heard as the same words as the 16 kHz mono one.
+TEST(Wav, RecordersFormatsAreMixedToMonoAndHeardTheSame) {
+  TempDir dir;
+  const std::string mono = dir.file("mono.wav");
+  std::ofstream(mono, std::ios::binary) << EncodeWav(Say("set the speed to sixty"));
+  const std::vector<std::vector<std::string>> formats = {
+      {"-r", "44100", "-c", "2", "-b", "24", "-e", "signed-integer"},
+      {"-r", "48000", "-c", "1", "-b", "32", "-e", "floating-point"},
+      {"-r", "22050", "-c", "2", "-b", "8", "-e", "unsigned-integer"}};
+  for (const std::vector<std::string>& f : formats) {
+    std::string out = dir.file("other.wav"), cmd = "sox " + mono;
+    for (const std::string& a : f) cmd += " " + a;
+    ASSERT_EQ(std::system((cmd + " " + out).c_str()), 0) << cmd;
+    Result<Pcm> pcm = ReadWav(out);
+    ASSERT_TRUE(pcm.ok()) << pcm.status().message();
+    EXPECT_EQ(pcm->sample_rate, kSpeechRate);
+    Result<Transcript> t = Ears().Recognize(*pcm);
+    ASSERT_TRUE(t.ok());
+    EXPECT_EQ(t->text, "set the speed to sixty") << cmd;
+  }
+  // And a quiet one (a far microphone, 26 dB down) too.
+  Result<Pcm> quiet = ReadWav(mono);
+  ASSERT_TRUE(quiet.ok());
+  for (int16_t& v : quiet->samples) v = static_cast<int16_t>(v / 20);
+  Result<Transcript> t = Ears().Recognize(*quiet);
+  ASSERT_TRUE(t.ok());
+  EXPECT_EQ(t->text, "set the speed to sixty");
 }
 
 TEST(Wav, OtherRatesAreResampledToSixteenKilohertz) {
@@ -255,12 +291,14 @@ TEST(ListenCli, PrintsEachTranscriptWithConfidenceAndTiming) {
 
 TEST(ListenCli, ABadFileIsOneErrorLineNamingItAndTheFormat) {
   TempDir dir;
-  std::ofstream(dir.file("stereo.wav"), std::ios::binary) << WavHeader(2, 16, 44100);
-  CliRun r = Scadas("listen " + dir.file("stereo.wav"), dir);
+  std::string adpcm = WavHeader(1, 4, 16000);
+  adpcm[20] = 17;  // IMA ADPCM, as some dictaphones write
+  std::ofstream(dir.file("memo.wav"), std::ios::binary) << adpcm;
+  CliRun r = Scadas("listen " + dir.file("memo.wav"), dir);
   EXPECT_EQ(r.code, 2);
   EXPECT_EQ(r.out, "");
-  EXPECT_EQ(r.err, "scadas: error: " + dir.file("stereo.wav") + ": it has 2 channels (expected " +
-                       kExpectedWav + ")\n");
+  EXPECT_EQ(r.err, "scadas: error: " + dir.file("memo.wav") +
+                       ": it is compressed (format 17) (expected " + kExpectedWav + ")\n");
   CliRun missing = Scadas("listen " + dir.file("none.wav"), dir);
   EXPECT_EQ(missing.code, 2);
   EXPECT_NE(missing.err.find("none.wav"), std::string::npos);

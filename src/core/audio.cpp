@@ -19,6 +19,37 @@ uint16_t U16(std::string_view b, size_t at) {
   return static_cast<uint16_t>(static_cast<unsigned char>(b[at]) |
                                static_cast<unsigned char>(b[at + 1]) << 8);
 }
+// One sample at `at`, as a fraction of full scale (-1..1).
+double SampleAt(std::string_view b, size_t at, int bits, bool floating) {
+  if (floating && bits == 32) {
+    const uint32_t u = U32(b, at);
+    float f;
+    std::memcpy(&f, &u, sizeof f);
+    return std::isfinite(f) ? std::clamp(static_cast<double>(f), -1.0, 1.0) : 0;
+  }
+  if (floating) {
+    const uint64_t u = static_cast<uint64_t>(U32(b, at)) | static_cast<uint64_t>(U32(b, at + 4))
+                                                               << 32;
+    double d;
+    std::memcpy(&d, &u, sizeof d);
+    return std::isfinite(d) ? std::clamp(d, -1.0, 1.0) : 0;
+  }
+  switch (bits) {
+    case 8:  // unsigned, centred on 128
+      return (static_cast<unsigned char>(b[at]) - 128) / 128.0;
+    case 16:
+      return static_cast<int16_t>(U16(b, at)) / 32768.0;
+    case 24: {
+      int32_t v =
+          static_cast<int32_t>(static_cast<uint32_t>(U16(b, at)) |
+                               static_cast<uint32_t>(static_cast<unsigned char>(b[at + 2])) << 16);
+      if (v & 0x800000) v -= 0x1000000;
+      return v / 8388608.0;
+    }
+    default:
+      return static_cast<int32_t>(U32(b, at)) / 2147483648.0;
+  }
+}
 void Put32(std::string* s, uint32_t v) {
   for (int i = 0; i < 4; ++i) s->push_back(static_cast<char>((v >> (8 * i)) & 0xff));
 }
@@ -36,7 +67,7 @@ Result<Pcm> ParseWav(std::string_view b, const std::string& name) {
   if (b.size() < 12 || b.substr(0, 4) != "RIFF" || b.substr(8, 4) != "WAVE")
     return bad("not a WAV file");
   bool have_fmt = false;
-  uint16_t channels = 0, bits = 0;
+  uint16_t format = 0, channels = 0, bits = 0;
   uint32_t rate = 0;
   size_t at = 12;
   while (at + 8 <= b.size()) {
@@ -48,26 +79,40 @@ Result<Pcm> ParseWav(std::string_view b, const std::string& name) {
     if (len > b.size() - body) len = b.size() - body;
     if (id == "fmt ") {
       if (len < 16) return bad("its format chunk is too short");
-      uint16_t format = U16(b, body);
+      format = U16(b, body);
       channels = U16(b, body + 2);
       rate = U32(b, body + 4);
       bits = U16(b, body + 14);
       // WAVE_FORMAT_EXTENSIBLE names the real format in its sub-format GUID.
       if (format == 0xFFFE && len >= 26) format = U16(b, body + 24);
-      if (format == 3) return bad("it holds floating-point samples");
-      if (format != 1) return bad("it is compressed (format " + std::to_string(format) + ")");
+      if (format != 1 && format != 3)
+        return bad("it is compressed (format " + std::to_string(format) + ")");
       have_fmt = true;
     } else if (id == "data") {
       if (!have_fmt) return bad("its data comes before its format");
-      if (bits != 16) return bad("it has " + std::to_string(bits) + "-bit samples");
-      if (channels != 1) return bad("it has " + std::to_string(channels) + " channels");
+      const bool integer = format == 1 && (bits == 8 || bits == 16 || bits == 24 || bits == 32);
+      const bool floating = format == 3 && (bits == 32 || bits == 64);
+      if (!integer && !floating) {
+        return bad("it has " + std::to_string(bits) + "-bit " +
+                   (format == 3 ? "floating-point " : "") + "samples");
+      }
+      if (channels < 1 || channels > 8)
+        return bad("it has " + std::to_string(channels) + " channels");
       if (rate < 4000 || rate > 192000)
         return bad("its rate " + std::to_string(rate) + " Hz is not audio");
+      const size_t width = bits / 8, frame = width * channels;
       Pcm pcm;
       pcm.sample_rate = static_cast<int>(rate);
-      pcm.samples.resize(len / 2);
-      for (size_t i = 0; i < pcm.samples.size(); ++i)
-        pcm.samples[i] = static_cast<int16_t>(U16(b, body + 2 * i));
+      pcm.samples.resize(len / frame);
+      // Every channel mixed into one (a phone's or a recorder's stereo).
+      for (size_t i = 0; i < pcm.samples.size(); ++i) {
+        double sum = 0;
+        for (size_t c = 0; c < channels; ++c) {
+          sum += SampleAt(b, body + i * frame + c * width, bits, floating);
+        }
+        const double v = sum / channels * 32768.0;
+        pcm.samples[i] = static_cast<int16_t>(std::clamp(std::lround(v), -32768L, 32767L));
+      }
       if (pcm.samples.empty()) return bad("it has no samples");
       return pcm;
     }

@@ -25,7 +25,10 @@ struct Pcm {
 };
 
 // The format every audio error names.
-inline constexpr const char* kExpectedWav = "a 16-bit PCM WAV, mono (any rate; 16 kHz is native)";
+// What ParseWav reads: uncompressed PCM, mixed to mono (and ReadWav resamples).
+inline constexpr const char* kExpectedWav =
+    "a PCM WAV: 8-, 16-, 24- or 32-bit integer or 32/64-bit float samples, any rate, any "
+    "channels (mixed to mono, resampled to 16 kHz)";
 
 // Parses a RIFF/WAVE file's bytes; `name` is the file named in errors
 // ("NAME: not a WAV file (expected ...)").
