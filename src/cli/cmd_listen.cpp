@@ -59,9 +59,7 @@ void RegisterListen(CLI::App& app, const GlobalOptions& g, Runner* run) {
       "listen",
       "Recognise speech on board (PocketSphinx, the domain model first): each file's transcript "
       "with its confidence and timing");
-  sub->add_option("files", opts->files,
-                  std::string("Audio files: ") + kExpectedWav + "; other rates are resampled")
-      ->required();
+  sub->add_option("files", opts->files, std::string("Audio files: ") + kExpectedWav)->required();
   *run = [&g, opts] { return RunListen(g, *opts); };
 }
 

@@ -1,5 +1,6 @@
 #include "session_printer.hpp"
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 
 namespace scadas::cli {
@@ -10,7 +11,13 @@ void PrintTurn(const TurnTrace& t, bool json, std::ostream& out) {
     out.flush();
     return;
   }
-  out << "you>    " << t.utterance << "\n";
+  out << "you>    " << t.utterance;
+  if (t.heard_confidence) {  // spoken: what the recogniser heard, and how surely
+    char sure[48];
+    std::snprintf(sure, sizeof sure, "   (heard, confidence %.2f)", *t.heard_confidence);
+    out << sure;
+  }
+  out << "\n";
   out << "scadas> " << t.response << "\n";
   PrintTurnDetails(t, out);
 }

@@ -23,9 +23,10 @@ function fail(message) { throw new Error(message); }
 // The words each tablet's microphone hears, and how long (s) to hold the button.
 function say(name, words) {
   const wav = path.join(tmp, name + '.wav');
-  // 1.5 s of silence first: the page opens the microphone (and the fake one
-  // starts its file) when the button goes down, and its capture takes a moment.
-  const seconds = parseFloat(execFileSync(speak, [wav, words, 'en-us', '1.5']).toString());
+  // 3 s of silence first: the page opens the microphone (and the fake one
+  // starts its file) when the button goes down, and its capture takes a
+  // moment (over 1.5 s on a loaded machine under the sanitizers).
+  const seconds = parseFloat(execFileSync(speak, [wav, words, 'en-us', '3']).toString());
   return { wav, seconds };
 }
 const request = say('request', 'set the speed to sixty');
@@ -67,7 +68,7 @@ try {
   async function hold(page, seconds) {
     await page.locator('#mic').hover();
     await page.mouse.down();
-    await page.waitForTimeout(Math.round(seconds * 1000) + 300);
+    await page.waitForTimeout(Math.round(seconds * 1000) + 1000);
     await page.mouse.up();
   }
   const youSaid = (page) => page.$$eval('.msg.you .bubble', (els) => els.map((e) => e.textContent));
