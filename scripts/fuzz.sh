@@ -18,7 +18,7 @@ cd "$(dirname "$0")/.."
 SECONDS_EACH="${SCADAS_FUZZ_SECONDS:-60}"
 SEED="${SCADAS_FUZZ_SEED:-1}"
 TARGETS=(fuzz_utterance fuzz_function_call fuzz_scene_facts fuzz_bridge_message fuzz_replay
-  fuzz_traci_reply)
+  fuzz_traci_reply fuzz_wav)
 [ $# -gt 0 ] && TARGETS=("$@")
 
 SAN="-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer"

@@ -6,7 +6,7 @@
 #  - SCADAS_FUZZ=ON with clang (scripts/fuzz.sh configures build-fuzz):
 #    <name>, a libFuzzer binary with ASan + UBSan.
 set(SCADAS_FUZZ_TARGETS fuzz_utterance fuzz_function_call fuzz_scene_facts fuzz_bridge_message
-    fuzz_replay fuzz_traci_reply)
+    fuzz_replay fuzz_traci_reply fuzz_wav)
 # The TraCI codec is private to sim/ and needs only scadas_core and SUMO's
 # constants header, so its target compiles it in: the libFuzzer build has no
 # scadas_sim, and this way the codec is instrumented there.
