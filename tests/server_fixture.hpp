@@ -162,6 +162,7 @@ class ServerTest : public ::testing::Test {
     s.agent = agent_.get();
     s.vehicle = vehicle_.get();
     s.memory = memory;
+    s.recognizer = recognizer_;
     s.make_input = [scene](const std::string& u) { return TurnInput{u, scene, std::nullopt}; };
     s.info = {{"mode", "virtual"}, {"scenario", "downtown"}};
     o.port = 0;
@@ -183,6 +184,7 @@ class ServerTest : public ::testing::Test {
   std::unique_ptr<Agent> agent_;
   std::unique_ptr<Server> server_;
   int port_ = 0;
+  SpeechRecognizer* recognizer_ = nullptr;  // push-to-talk heard by this (set before StartServer)
 };
 
 }  // namespace scadas::test

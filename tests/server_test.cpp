@@ -14,6 +14,9 @@
 
 #include "scadas/backends/local/local_modules.hpp"
 #include "scadas/sim/virtual_vehicle.hpp"
+#include "scadas/speech/pocketsphinx_recognizer.hpp"
+#include "scadas/speech/speech_synthesizer.hpp"
+#include "scadas/speech/test_audio.hpp"
 #include "server_fixture.hpp"
 
 namespace {
@@ -284,6 +287,56 @@ TEST_F(ServerTest, BadWebSocketMessagesGetErrorsAndTheConnectionKeepsWorking) {
   json t = c.NextOf("turn");
   ASSERT_FALSE(t.is_null());
   EXPECT_TRUE(t["pending"].is_object());
+}
+
+// Push-to-talk: a page that drops its connection mid-utterance runs nothing
+// and stores nothing (the audio was only in its buffer); the same words
+// spoken whole on another page are heard and proposed on both.
+TEST_F(ServerTest, PushToTalkDroppedMidUtteranceRunsNothingAndWholeIsATurn) {
+  Result<std::unique_ptr<SpeechRecognizer>> ears = MakePocketSphinxRecognizer();
+  ASSERT_TRUE(ears.ok()) << ears.status().message();
+  Result<std::unique_ptr<SpeechSynthesizer>> tts = MakeEspeakSynthesizer();
+  ASSERT_TRUE(tts.ok()) << tts.status().message();
+  Result<Pcm> words = SpeakAt16k(**tts, "set the speed to twenty five", Voice{});
+  ASSERT_TRUE(words.ok());
+  std::string pcm;
+  for (int16_t v : words->samples) {
+    pcm.push_back(static_cast<char>(v & 0xff));
+    pcm.push_back(static_cast<char>((v >> 8) & 0xff));
+  }
+  recognizer_ = ears->get();
+  StartServer();
+  WsClient b(port_);
+  ASSERT_FALSE(b.NextOf("hello").is_null());
+  {
+    WsClient a(port_);
+    ASSERT_FALSE(a.NextOf("hello").is_null());
+    a.SendJson({{"type", "audio_start"}});
+    ASSERT_FALSE(a.NextOf("listening").is_null());
+    a.SendBinary(pcm.substr(0, pcm.size() / 2));
+  }  // dropped before audio_end
+  b.SendJson({{"type", "ping"}, {"id", 1}});
+  for (json m = b.Next(5); !m.is_null(); m = b.Next(5)) {
+    ASSERT_NE(m["type"], "heard") << m.dump();
+    ASSERT_NE(m["type"], "turn") << m.dump();
+    if (m["type"] == "pong") break;
+  }
+  json state = json::parse(Get("/api/state").body);
+  EXPECT_TRUE(state["history"].empty()) << state.dump();
+  EXPECT_TRUE(state["pending"].is_null()) << state.dump();
+
+  b.SendJson({{"type", "audio_start"}});
+  ASSERT_FALSE(b.NextOf("listening").is_null());
+  for (size_t at = 0; at < pcm.size(); at += 3200) b.SendBinary(pcm.substr(at, 3200));  // 100 ms
+  b.SendJson({{"type", "audio_end"}});
+  json heard = b.NextOf("heard", 20);
+  ASSERT_FALSE(heard.is_null());
+  EXPECT_EQ(heard["text"], "set the speed to twenty five") << heard.dump();
+  json turn = b.NextOf("turn", 20);
+  ASSERT_FALSE(turn.is_null());
+  EXPECT_EQ(turn["input"], "audio");
+  ASSERT_TRUE(turn["pending"].is_object()) << turn.dump();
+  EXPECT_EQ(turn["pending"]["arguments"]["speed"], 25);
 }
 
 // The engine queue is shared out per page: one page flooding turns hears
