@@ -299,11 +299,7 @@ TEST_F(ServerTest, PushToTalkDroppedMidUtteranceRunsNothingAndWholeIsATurn) {
   ASSERT_TRUE(tts.ok()) << tts.status().message();
   Result<Pcm> words = SpeakAt16k(**tts, "set the speed to twenty five", Voice{});
   ASSERT_TRUE(words.ok());
-  std::string pcm;
-  for (int16_t v : words->samples) {
-    pcm.push_back(static_cast<char>(v & 0xff));
-    pcm.push_back(static_cast<char>((v >> 8) & 0xff));
-  }
+  const std::string pcm = EncodeWav(*words).substr(44);  // the samples, as the page sends them
   recognizer_ = ears->get();
   StartServer();
   WsClient b(port_);

@@ -129,6 +129,15 @@ Result<Pcm> ReadWav(const std::string& path, int rate) {
   return Resample(*pcm, rate);
 }
 
+Pcm PcmFromLe16(std::string_view bytes) {
+  Pcm pcm;
+  pcm.samples.resize(bytes.size() / 2);
+  for (size_t i = 0; i < pcm.samples.size(); ++i) {
+    pcm.samples[i] = static_cast<int16_t>(U16(bytes, 2 * i));
+  }
+  return pcm;
+}
+
 std::string EncodeWav(const Pcm& pcm) {
   std::string s = "RIFF";
   const uint32_t data = static_cast<uint32_t>(pcm.samples.size() * 2);

@@ -153,12 +153,7 @@ Result<nlohmann::json> Engine::SpokenTurn(const std::string& bytes,
                                           const nlohmann::json& request_id, int client) {
   if (s_.recognizer == nullptr)
     return Status::FailedPrecondition("this server does not listen (no speech recogniser)");
-  Pcm pcm;
-  pcm.samples.resize(bytes.size() / 2);
-  for (size_t i = 0; i < pcm.samples.size(); ++i) {
-    pcm.samples[i] = static_cast<int16_t>(static_cast<unsigned char>(bytes[2 * i]) |
-                                          static_cast<unsigned char>(bytes[2 * i + 1]) << 8);
-  }
+  const Pcm pcm = PcmFromLe16(bytes);
   Result<Transcript> heard = s_.recognizer->Recognize(pcm);
   if (!heard.ok()) return heard.status();
   broadcast_(Shared({{"type", "heard"},

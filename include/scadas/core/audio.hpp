@@ -37,6 +37,9 @@ Result<Pcm> ParseWav(std::string_view bytes, const std::string& name);
 Result<Pcm> ReadWav(const std::string& path, int rate = kSpeechRate);
 // A canonical 44-byte-header WAV of `pcm`.
 std::string EncodeWav(const Pcm& pcm);
+// Raw 16-bit little-endian mono samples at kSpeechRate (push-to-talk's
+// WebSocket stream); a trailing odd byte is dropped.
+Pcm PcmFromLe16(std::string_view bytes);
 // Band-limited (windowed sinc) resampling; the same audio when already at `rate`.
 Pcm Resample(const Pcm& pcm, int rate);
 

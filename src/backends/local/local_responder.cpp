@@ -169,11 +169,16 @@ class LocalResponder final : public Responder {
     return r;
   }
 
+  // Words the recogniser was unsure of, repeated to the driver (nothing acted on).
+  static Response AskedBack(const std::string& heard, const std::string& what_next) {
+    return Text("Did you say \"" + heard + "\"? " + what_next);
+  }
+
   static Response DirectRequest(const TurnContext& c) {
     Response r;
     if (c.actuation.asked_back) {
-      return Text("Did you say \"" + *c.actuation.asked_back +
-                  "\"? I didn't hear it clearly; say it again and I'll propose it.");
+      return AskedBack(*c.actuation.asked_back,
+                       "I didn't hear it clearly; say it again and I'll propose it.");
     }
     if (c.actuation.refusal) {
       r.text = "I can't do that: " + *c.actuation.refusal + ".";
@@ -194,10 +199,8 @@ class LocalResponder final : public Responder {
     }
     if (a.command)
       return Text("I couldn't apply it: " + a.command->error + ". Nothing was changed.");
-    if (a.asked_back) {
-      return Text("Did you say \"" + *a.asked_back +
-                  "\"? Say it again to apply it, or no to leave it.");
-    }
+    if (a.asked_back)
+      return AskedBack(*a.asked_back, "Say it again to apply it, or no to leave it.");
     std::string why = a.refusal.value_or("there is nothing waiting for confirmation");
     if (why.find("expired") != std::string::npos ||
         why.find("conditions changed") != std::string::npos) {
